@@ -1,0 +1,36 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// G-buffer pass, fragment stage: store what the lighting pass needs and nothing else — the
+// camera-relative position, the renormalised interpolated normal, and the material index.
+
+#include "lighting.glsl"
+#include "gbuffer_encoding.glsl"
+
+layout(location = 0) in vec3 v_position;
+layout(location = 1) in vec3 v_normal;
+layout(location = 2) flat in uint v_material;
+
+layout(std430, set = 0, binding = 0) readonly buffer Materials { Material materials[]; };
+
+layout(location = 0) out vec4 out_position;
+layout(location = 1) out vec4 out_normal;
+layout(location = 2) out uint out_material;
+
+// Bit 31 of the material word: the surface has no usable normal (zero-length or missing), so the
+// lighting pass gives it the ambient term only. 0xFFFFFFFF (the clear value) means "no geometry".
+const uint NO_NORMAL_BIT = 0x80000000u;
+
+void main() {
+    // Interpolation shortens normals between differing vertex normals: renormalise (Phong 1975).
+    float len2 = dot(v_normal, v_normal);
+    vec3 n = len2 > 0.0 ? v_normal * inversesqrt(len2) : vec3(0.0);
+    bool two_sided = materials[v_material].ka.w > 0.5;
+    if (!gl_FrontFacing) {
+        // glTF: single-sided materials are back-face culled; two-sided ones are lit from behind.
+        if (!two_sided) discard;
+        n = -n;
+    }
+    out_position = vec4(v_position, 1.0);
+    out_normal = encode_normal(n);
+    out_material = v_material | (len2 > 0.0 ? 0u : NO_NORMAL_BIT);
+}

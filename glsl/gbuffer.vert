@@ -1,0 +1,24 @@
+#version 460
+// G-buffer pass, vertex stage: world-space vertices (already flattened by the loader) are made
+// camera-relative here, so every later stage works near the origin where f32 is most precise.
+
+layout(location = 0) in vec3 in_position;
+layout(location = 1) in vec3 in_normal;
+layout(location = 2) in uint in_material;
+
+layout(push_constant) uniform Frame {
+    mat4 view_proj;   // projection × camera rotation (no translation: positions are camera-relative)
+    vec4 eye;         // world-space camera position
+} frame;
+
+layout(location = 0) out vec3 v_position;
+layout(location = 1) out vec3 v_normal;
+layout(location = 2) flat out uint v_material;
+
+void main() {
+    vec3 p = in_position - frame.eye.xyz;
+    v_position = p;
+    v_normal = in_normal;
+    v_material = in_material;
+    gl_Position = frame.view_proj * vec4(p, 1.0);
+}

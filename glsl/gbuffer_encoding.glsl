@@ -1,0 +1,55 @@
+// gbuffer_encoding.glsl — how the G-buffer stores positions and normals. build.rs compiles the G-buffer
+// and lighting shaders once per layout, defining POSITION_ENCODING and NORMAL_ENCODING; the Rust side
+// (src/gbuffer_layout.rs) picks the matching image formats and SPIR-V.
+//
+//   POSITION_ENCODING 0: camera-relative xyz in RGBA32F        1: camera-relative xyz in RGBA16F
+//   NORMAL_ENCODING   0: xyz in RGBA16F      1: xyz in RGBA32F   2: octahedral in RG16_SNORM
+//                     (octahedral map: Cigolle et al., JCGT 2014, "A Survey of Efficient
+//                      Representations for Independent Unit Vectors", §3.1)
+
+#ifndef ILLUME_GBUFFER_ENCODING_GLSL
+#define ILLUME_GBUFFER_ENCODING_GLSL
+
+#if POSITION_ENCODING == 0
+#define POSITION_FORMAT rgba32f
+#elif POSITION_ENCODING == 1
+#define POSITION_FORMAT rgba16f
+#endif
+
+#if NORMAL_ENCODING == 0
+#define NORMAL_FORMAT rgba16f
+#elif NORMAL_ENCODING == 1
+#define NORMAL_FORMAT rgba32f
+#elif NORMAL_ENCODING == 2
+#define NORMAL_FORMAT rg16_snorm
+#endif
+
+vec2 sign_not_zero(vec2 v) {
+    return vec2(v.x >= 0.0 ? 1.0 : -1.0, v.y >= 0.0 ? 1.0 : -1.0);
+}
+
+// A zero normal ("no usable normal") must survive the round trip as zero: the .w / magnitude marks it.
+vec4 encode_normal(vec3 n) {
+#if NORMAL_ENCODING == 2
+    if (dot(n, n) == 0.0) return vec4(0.0);
+    vec2 p = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
+    if (n.z < 0.0) p = (1.0 - abs(p.yx)) * sign_not_zero(p);
+    return vec4(p, 0.0, 0.0);
+#else
+    return vec4(n, 0.0);
+#endif
+}
+
+vec3 decode_normal(vec4 e) {
+#if NORMAL_ENCODING == 2
+    // A zero normal is told apart by the material word's NO_NORMAL_BIT, not here: (0, 0) is +Z.
+    vec3 n = vec3(e.xy, 1.0 - abs(e.x) - abs(e.y));
+    if (n.z < 0.0) n.xy = (1.0 - abs(n.yx)) * sign_not_zero(n.xy);
+    return normalize(n);
+#else
+    float len2 = dot(e.xyz, e.xyz);
+    return len2 > 0.0 ? e.xyz * inversesqrt(len2) : vec3(0.0);
+#endif
+}
+
+#endif

@@ -1,0 +1,117 @@
+// lighting.glsl — illume's one lighting equation. Every lighting shader (the per-pixel compute pass,
+// the Gouraud vertex pass, the flat per-triangle pass) includes this file; none has its own copy.
+// The Rust mirror in f64 is src/reference/lighting.rs and must stay term-for-term identical.
+//
+//   I = ka·Ia + Σ_i att_i · spot_i · I_li · [ kd·(N·L_i) + ks·spec_i ]          (Phong 1975; OpenGL 1.x)
+//
+//   both bracket terms count only where N·L_i > 0 (the seed's conditions);
+//   spec_i = (N·H_i)^n, H = normalize(L + V)                (Blinn-Phong, Blinn 1977; SPECULAR_MODEL 0)
+//   spec_i = (V·R_i)^n, R = 2(L·N)N − L                    (Phong; SPECULAR_MODEL 1)
+//   spec_i counts only where its base is > 0, so pow() never sees a negative or zero base.
+//   att_i: 1 / (kc + kl·d + kq·d²)                                  (polynomial, the seed's model)
+//          max(min(1 − (d/range)⁴, 1), 0) / max(d², 1e-8)           (KHR_lights_punctual)
+//   spot_i: 0 if cos θ < cos(outer), else cos θ ^ exponent           (the seed's / OpenGL's model)
+//           a = clamp((cos θ − cos outer) / max(1e-3, cos inner − cos outer), 0, 1); a²   (KHR smooth)
+//
+// Positions are camera-relative (the eye is the origin), so V = normalize(−P).
+
+#ifndef ILLUME_LIGHTING_GLSL
+#define ILLUME_LIGHTING_GLSL
+
+const uint LIGHT_POINT = 0u;
+const uint LIGHT_SPOT = 1u;
+const uint LIGHT_DIRECTIONAL = 2u;
+const uint ATTENUATION_KHR = 0u;
+const uint ATTENUATION_POLYNOMIAL = 1u;
+const uint FALLOFF_SMOOTH = 0u;
+const uint FALLOFF_EXPONENT = 1u;
+
+// std430, 96 bytes; mirrored by GpuLight in src/gpu_types.rs.
+struct Light {
+    vec4 position;   // xyz: camera-relative position (point, spot)
+    vec4 direction;  // xyz: unit direction the light travels (spot, directional); w: range, 0 = none
+    vec4 intensity;  // rgb: I_l = colour × intensity
+    vec4 spot;       // x: cos(outer cone), y: cos(inner cone), z: spot exponent
+    vec4 atten;      // xyz: kc, kl, kq
+    uvec4 kind;      // x: LIGHT_*, y: ATTENUATION_*, z: FALLOFF_*
+};
+
+// std430, 48 bytes; mirrored by GpuMaterial in src/gpu_types.rs.
+struct Material {
+    vec4 ka;         // rgb: ka; w: 1 = two-sided
+    vec4 kd;         // rgb: kd
+    vec4 ks;         // rgb: ks; w: shininess n
+};
+
+// 0 = Blinn-Phong (N·H)^n, 1 = Phong (V·R)^n. A specialisation constant: one pipeline per model,
+// no per-pixel branch on a choice the frame has already made.
+layout(constant_id = 0) const uint SPECULAR_MODEL = 0u;
+
+float distance_attenuation(Light light, float d) {
+    if (light.kind.y == ATTENUATION_POLYNOMIAL) {
+        return 1.0 / (light.atten.x + light.atten.y * d + light.atten.z * d * d);
+    }
+    float window = 1.0;
+    if (light.direction.w > 0.0) {
+        float r = d / light.direction.w;
+        window = clamp(1.0 - (r * r) * (r * r), 0.0, 1.0);
+    }
+    return window / max(d * d, 1e-8);
+}
+
+// L: unit vector from the surface towards the light.
+float spot_attenuation(Light light, vec3 L) {
+    float cos_angle = dot(light.direction.xyz, -L);
+    if (light.kind.z == FALLOFF_EXPONENT) {
+        if (cos_angle < light.spot.x) return 0.0;
+        // Exponent 0 means "no falloff inside the cone"; avoids pow(0, 0) at a π/2 cone's rim.
+        if (light.spot.z == 0.0) return 1.0;
+        return pow(max(cos_angle, 0.0), light.spot.z);
+    }
+    float scale = 1.0 / max(1e-3, light.spot.y - light.spot.x);
+    float a = clamp((cos_angle - light.spot.x) * scale, 0.0, 1.0);
+    return a * a;
+}
+
+float specular_base(vec3 N, vec3 L, vec3 V) {
+    if (SPECULAR_MODEL == 1u) {
+        vec3 R = 2.0 * dot(L, N) * N - L;
+        return dot(V, R);
+    }
+    vec3 h = L + V;
+    float hh = dot(h, h);
+    // L = −V: the half vector is undefined; no highlight.
+    if (hh < 1e-12) return 0.0;
+    return dot(N, h * inversesqrt(hh));
+}
+
+// The bracket of one light, times its attenuation and intensity. P camera-relative, N and V unit.
+vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
+    vec3 L;
+    float att = 1.0;
+    if (light.kind.x == LIGHT_DIRECTIONAL) {
+        L = -light.direction.xyz;
+    } else {
+        vec3 to_light = light.position.xyz - P;
+        float d = length(to_light);
+        // A light exactly at the shaded point has no direction: it contributes nothing.
+        if (d == 0.0) return vec3(0.0);
+        L = to_light / d;
+        att = distance_attenuation(light, d);
+        if (light.kind.x == LIGHT_SPOT) att *= spot_attenuation(light, L);
+    }
+    float n_dot_l = dot(N, L);
+    if (n_dot_l <= 0.0 || att <= 0.0) return vec3(0.0);
+    vec3 bracket = m.kd.rgb * n_dot_l;
+    float base = specular_base(N, L, V);
+    if (base > 0.0 && any(greaterThan(m.ks.rgb, vec3(0.0)))) {
+        bracket += m.ks.rgb * pow(base, m.ks.w);
+    }
+    return att * light.intensity.rgb * bracket;
+}
+
+vec3 ambient_term(Material m, vec3 ambient) {
+    return m.ka.rgb * ambient;
+}
+
+#endif

@@ -1,0 +1,124 @@
+//! The G-buffer layout: which image formats hold positions and normals. A choice, not a constant:
+//! the shaders are compiled once per layout (build.rs) and the chart measures what each one costs.
+
+use ash::vk;
+
+/// How positions are stored. Always camera-relative: the eye is the origin, so precision does not
+/// depend on where the scene sits in the world.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+pub enum PositionEncoding {
+    /// RGBA32F, 16 bytes per pixel.
+    #[default]
+    F32,
+    /// RGBA16F, 8 bytes per pixel (≈ 3 significant decimal digits).
+    F16,
+}
+
+/// How normals are stored.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+pub enum NormalEncoding {
+    /// xyz in RGBA16F, 8 bytes per pixel.
+    #[default]
+    F16,
+    /// xyz in RGBA32F, 16 bytes per pixel.
+    F32,
+    /// Octahedral map in RG16_SNORM, 4 bytes per pixel (Cigolle et al. 2014).
+    Oct16,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+pub struct GBufferLayout {
+    pub position: PositionEncoding,
+    pub normal: NormalEncoding,
+}
+
+/// The material word: R32_UINT material index (bit 31: no usable normal; all ones: no geometry).
+pub const MATERIAL_FORMAT: vk::Format = vk::Format::R32_UINT;
+/// Reversed-Z depth in D32_SFLOAT.
+pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+impl GBufferLayout {
+    pub fn position_format(&self) -> vk::Format {
+        match self.position {
+            PositionEncoding::F32 => vk::Format::R32G32B32A32_SFLOAT,
+            PositionEncoding::F16 => vk::Format::R16G16B16A16_SFLOAT,
+        }
+    }
+
+    pub fn normal_format(&self) -> vk::Format {
+        match self.normal {
+            NormalEncoding::F16 => vk::Format::R16G16B16A16_SFLOAT,
+            NormalEncoding::F32 => vk::Format::R32G32B32A32_SFLOAT,
+            NormalEncoding::Oct16 => vk::Format::R16G16_SNORM,
+        }
+    }
+
+    /// The suffix build.rs gives the shader variants compiled for this layout ("p0n0", ...).
+    pub fn shader_suffix(&self) -> String {
+        let p = match self.position {
+            PositionEncoding::F32 => 0,
+            PositionEncoding::F16 => 1,
+        };
+        let n = match self.normal {
+            NormalEncoding::F16 => 0,
+            NormalEncoding::F32 => 1,
+            NormalEncoding::Oct16 => 2,
+        };
+        format!("p{p}n{n}")
+    }
+
+    /// Bytes per pixel of the whole G-buffer, material word and depth included.
+    pub fn bytes_per_pixel(&self) -> u64 {
+        let (p, n) = texel_bytes(*self);
+        p + n + 4 + 4
+    }
+}
+
+/// Bytes per texel of the (position, normal) images.
+pub fn texel_bytes(layout: GBufferLayout) -> (u64, u64) {
+    let p = match layout.position {
+        PositionEncoding::F32 => 16,
+        PositionEncoding::F16 => 8,
+    };
+    let n = match layout.normal {
+        NormalEncoding::F16 => 8,
+        NormalEncoding::F32 => 16,
+        NormalEncoding::Oct16 => 4,
+    };
+    (p, n)
+}
+
+fn floats(texel: &[u8], count: usize, half: bool) -> Vec<f32> {
+    if half {
+        texel.chunks_exact(2).take(count).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()).collect()
+    } else {
+        texel.chunks_exact(4).take(count).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
+    }
+}
+
+/// Host decode of one position texel (for G-buffer readback in tests).
+pub fn decode_position(layout: GBufferLayout, texel: &[u8]) -> [f32; 3] {
+    let v = floats(texel, 3, layout.position == PositionEncoding::F16);
+    [v[0], v[1], v[2]]
+}
+
+/// Host decode of one normal texel; mirrors decode_normal in glsl/gbuffer_encoding.glsl.
+pub fn decode_normal(layout: GBufferLayout, texel: &[u8]) -> [f32; 3] {
+    match layout.normal {
+        NormalEncoding::F16 | NormalEncoding::F32 => {
+            let v = floats(texel, 3, layout.normal == NormalEncoding::F16);
+            [v[0], v[1], v[2]]
+        }
+        NormalEncoding::Oct16 => {
+            let snorm = |b: &[u8]| (i16::from_le_bytes([b[0], b[1]]) as f32 / 32767.0).max(-1.0);
+            let (x, y) = (snorm(&texel[0..2]), snorm(&texel[2..4]));
+            let mut n = glam::Vec3::new(x, y, 1.0 - x.abs() - y.abs());
+            if n.z < 0.0 {
+                let (ox, oy) = (n.x, n.y);
+                n.x = (1.0 - oy.abs()) * if ox >= 0.0 { 1.0 } else { -1.0 };
+                n.y = (1.0 - ox.abs()) * if oy >= 0.0 { 1.0 } else { -1.0 };
+            }
+            n.normalize().to_array()
+        }
+    }
+}

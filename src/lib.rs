@@ -1,0 +1,39 @@
+//! illume — a headless Vulkan compute-shader shading engine on raw `ash`.
+//!
+//! Data flow of one frame (see README.md):
+//! glTF → [`scene::Scene`] (validated, world space) → [`renderer::GpuScene`] → G-buffer pass
+//! (graphics) → lighting pass (compute, multi-light Blinn-Phong) → readback → PNG / EXR.
+//!
+//! The f64 reference in [`reference`] evaluates the same equation on the CPU; tests measure the GPU
+//! against it.
+
+pub mod camera;
+pub mod error;
+pub mod gbuffer_layout;
+pub mod gpu_types;
+pub mod options;
+pub mod output;
+pub mod passes;
+pub mod reference;
+pub mod renderer;
+pub mod scene;
+pub mod shaders;
+pub mod vulkan;
+
+pub use error::{Error, Result};
+pub use options::{RenderOptions, SpecularModel};
+pub use renderer::{Context, ContextOptions, GpuScene, RenderOutput};
+pub use scene::Scene;
+
+/// The camera a render uses: `key` (index or name) if given, else the scene's first camera, else one
+/// that frames the scene's bounds.
+pub fn choose_camera(scene: &Scene, key: Option<&str>) -> Result<scene::Camera> {
+    match key {
+        Some(k) => scene.find_camera(k).cloned().ok_or_else(|| {
+            let names: Vec<String> =
+                scene.cameras.iter().enumerate().map(|(i, c)| format!("{i}{}", c.name.as_ref().map(|n| format!(" '{n}'")).unwrap_or_default())).collect();
+            Error::Options(format!("unknown camera '{k}' (scene cameras: {})", if names.is_empty() { "none".into() } else { names.join(", ") }))
+        }),
+        None => Ok(scene.cameras.first().cloned().unwrap_or_else(|| camera::framing_camera(scene))),
+    }
+}

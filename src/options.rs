@@ -1,0 +1,59 @@
+//! What a caller chooses per render.
+
+use crate::gbuffer_layout::GBufferLayout;
+
+/// The specular term of the lighting equation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+pub enum SpecularModel {
+    /// (N·H)^n with H = normalize(L + V) (Blinn 1977). The default.
+    #[default]
+    BlinnPhong,
+    /// (V·R)^n with R = 2(L·N)N − L (Phong 1975).
+    Phong,
+}
+
+impl SpecularModel {
+    /// The value of the SPECULAR_MODEL specialisation constant (constant_id 0).
+    pub fn spec_constant(self) -> u32 {
+        match self {
+            SpecularModel::BlinnPhong => 0,
+            SpecularModel::Phong => 1,
+        }
+    }
+}
+
+/// Largest image side accepted (lavapipe's maxImageDimension2D is 16384; the renderer also checks the
+/// device limit).
+pub const MAX_SIDE: u32 = 16384;
+
+#[derive(Clone, Debug)]
+pub struct RenderOptions {
+    pub width: u32,
+    pub height: u32,
+    pub specular: SpecularModel,
+    pub layout: GBufferLayout,
+    /// Also read the G-buffer back (tests, debugging).
+    pub read_gbuffer: bool,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), layout: GBufferLayout::default(), read_gbuffer: false }
+    }
+}
+
+impl RenderOptions {
+    pub fn validate(&self, max_side: u32) -> crate::error::Result<()> {
+        let max = max_side.min(MAX_SIDE);
+        if self.width == 0 || self.height == 0 {
+            return Err(crate::error::Error::Options(format!("resolution {}×{} has a zero side", self.width, self.height)));
+        }
+        if self.width > max || self.height > max {
+            return Err(crate::error::Error::Options(format!(
+                "resolution {}×{} exceeds the device's maximum image side {max}",
+                self.width, self.height
+            )));
+        }
+        Ok(())
+    }
+}

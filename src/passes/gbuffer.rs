@@ -1,0 +1,87 @@
+//! G-buffer pass (glsl/gbuffer.vert, glsl/gbuffer.frag): rasterises the whole scene in one indexed
+//! draw into camera-relative position, normal, material word and reversed-Z depth.
+
+use crate::error::Result;
+use crate::gbuffer_layout::{GBufferLayout, DEPTH_FORMAT, MATERIAL_FORMAT};
+use crate::gpu_types::GBufferParams;
+use crate::options::SpecularModel;
+use crate::renderer::{FrameTargets, GpuScene};
+use crate::scene::Vertex;
+use crate::shaders::spirv;
+use crate::vulkan::pipeline::{binding, Pipeline, ShaderModule};
+use crate::vulkan::Device;
+use ash::vk;
+use std::sync::Arc;
+
+pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: SpecularModel) -> Result<Pipeline> {
+    let vs = ShaderModule::new(device, spirv("gbuffer.vert")?, "gbuffer.vert")?;
+    let fs_name = format!("gbuffer.frag.{}", layout.shader_suffix());
+    let fs = ShaderModule::new(device, spirv(&fs_name)?, &fs_name)?;
+    // One interleaved binding: position (vec3), normal (vec3), material index (uint).
+    let bindings = [vk::VertexInputBindingDescription { binding: 0, stride: std::mem::size_of::<Vertex>() as u32, input_rate: vk::VertexInputRate::VERTEX }];
+    let attributes = [
+        vk::VertexInputAttributeDescription { location: 0, binding: 0, format: vk::Format::R32G32B32_SFLOAT, offset: 0 },
+        vk::VertexInputAttributeDescription { location: 1, binding: 0, format: vk::Format::R32G32B32_SFLOAT, offset: 12 },
+        vk::VertexInputAttributeDescription { location: 2, binding: 0, format: vk::Format::R32_UINT, offset: 24 },
+    ];
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+        .vertex_binding_descriptions(&bindings)
+        .vertex_attribute_descriptions(&attributes);
+    let set = [binding(0, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::FRAGMENT)];
+    let push = vk::PushConstantRange { stage_flags: vk::ShaderStageFlags::VERTEX, offset: 0, size: std::mem::size_of::<GBufferParams>() as u32 };
+    Pipeline::graphics(
+        device,
+        &vs,
+        &fs,
+        &vertex_input,
+        &[layout.position_format(), layout.normal_format(), MATERIAL_FORMAT],
+        DEPTH_FORMAT,
+        &set,
+        push,
+        &[(0, specular.spec_constant())],
+        &format!("gbuffer pipeline {}", layout.shader_suffix()),
+    )
+}
+
+/// Records the pass. The targets must be in COLOR_ATTACHMENT_OPTIMAL / DEPTH_ATTACHMENT_OPTIMAL.
+pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set: vk::DescriptorSet, targets: &FrameTargets, scene: &GpuScene, params: &GBufferParams) {
+    let extent = targets.extent;
+    let color = |view: vk::ImageView, clear: vk::ClearColorValue| {
+        vk::RenderingAttachmentInfo::default()
+            .image_view(view)
+            .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+            .load_op(vk::AttachmentLoadOp::CLEAR)
+            .store_op(vk::AttachmentStoreOp::STORE)
+            .clear_value(vk::ClearValue { color: clear })
+    };
+    let zero = vk::ClearColorValue { float32: [0.0; 4] };
+    // All ones in the material word marks "no geometry": the lighting pass writes the background there.
+    let no_geometry = vk::ClearColorValue { uint32: [u32::MAX; 4] };
+    let colors = [color(targets.position.view, zero), color(targets.normal.view, zero), color(targets.material.view, no_geometry)];
+    // Reversed-Z: clear depth to 0 (infinitely far) and keep fragments with GREATER depth.
+    let depth = vk::RenderingAttachmentInfo::default()
+        .image_view(targets.depth.view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } });
+    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    let rendering = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&colors).depth_attachment(&depth);
+    let viewport = vk::Viewport { x: 0.0, y: 0.0, width: extent.width as f32, height: extent.height as f32, min_depth: 0.0, max_depth: 1.0 };
+    let raw = &device.raw;
+    // SAFETY: `cmd` is recording; every handle is live until the frame's fence signals.
+    unsafe {
+        raw.cmd_begin_rendering(cmd, &rendering);
+        raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+        raw.cmd_set_viewport(cmd, 0, &[viewport]);
+        raw.cmd_set_scissor(cmd, 0, &[area]);
+        raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[set], &[]);
+        raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(params));
+        if scene.index_count > 0 {
+            raw.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[0]);
+            raw.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
+            raw.cmd_draw_indexed(cmd, scene.index_count, 1, 0, 0, 0);
+        }
+        raw.cmd_end_rendering(cmd);
+    }
+}

@@ -1,0 +1,5 @@
+//! One file per pass, named like its GLSL: each creates its pipeline and records its commands.
+
+pub mod gbuffer;
+pub mod lighting;
+pub mod readback;

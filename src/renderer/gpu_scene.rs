@@ -1,0 +1,47 @@
+//! A scene's GPU resources: vertex, index and material buffers in device-local memory, uploaded once
+//! through a staging buffer. Lights are per frame (they are made camera-relative for each view).
+
+use super::Context;
+use crate::error::{Error, Result};
+use crate::gpu_types::GpuMaterial;
+use crate::scene::Scene;
+use crate::vulkan::{Buffer, MemoryLocation};
+use ash::vk;
+
+pub struct GpuScene {
+    pub vertices: Buffer,
+    pub indices: Buffer,
+    pub materials: Buffer,
+    pub index_count: u32,
+    pub vertex_count: u32,
+}
+
+impl GpuScene {
+    pub fn new(ctx: &Context, scene: &Scene) -> Result<Self> {
+        let index_count = u32::try_from(scene.indices.len()).map_err(|_| Error::InvalidScene("more than 2³² indices".into()))?;
+        let materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
+        let vertices = upload(ctx, bytemuck::cast_slice(&scene.vertices), vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER, "scene vertices")?;
+        let indices = upload(ctx, bytemuck::cast_slice(&scene.indices), vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER, "scene indices")?;
+        let materials = upload(ctx, bytemuck::cast_slice(&materials), vk::BufferUsageFlags::STORAGE_BUFFER, "scene materials")?;
+        Ok(GpuScene { vertices, indices, materials, index_count, vertex_count: scene.vertices.len() as u32 })
+    }
+}
+
+/// Creates a device-local buffer holding `bytes`: written into a host-visible staging buffer, then
+/// copied by the GPU, because device-local memory need not be host-visible (on discrete GPUs it is not).
+pub(crate) fn upload(ctx: &Context, bytes: &[u8], usage: vk::BufferUsageFlags, name: &str) -> Result<Buffer> {
+    let device = &ctx.device;
+    let size = bytes.len() as u64;
+    let staging = Buffer::new(device, size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu, &format!("{name} staging"))?;
+    staging.write(bytes)?;
+    let buffer = Buffer::new(device, size, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly, name)?;
+    if size > 0 {
+        ctx.commands.run(&format!("upload {name}"), |cmd| {
+            let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size };
+            // SAFETY: both buffers are live and at least `size` bytes; the submit waits for completion
+            // (the fence also makes the copy visible to later submissions' reads).
+            unsafe { device.raw.cmd_copy_buffer(cmd, staging.raw, buffer.raw, &[region]) };
+        })?;
+    }
+    Ok(buffer)
+}

@@ -1,0 +1,13 @@
+//! The renderer's front door. What lives long sits in [`Context`] (instance, device, command pool,
+//! pipelines); what belongs to one scene sits in [`GpuScene`]; what belongs to one image size sits in
+//! [`FrameTargets`]. One process renders many scenes and frames on one Context.
+
+mod context;
+mod frame;
+mod gpu_scene;
+mod targets;
+
+pub use context::{Context, ContextOptions};
+pub use frame::{GBufferReadback, RenderOutput};
+pub use gpu_scene::GpuScene;
+pub use targets::FrameTargets;

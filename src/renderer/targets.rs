@@ -1,0 +1,42 @@
+//! The images of one frame size: G-buffer (position, normal, material word, depth), the lit HDR
+//! image, and the host-visible readback buffer.
+
+use super::Context;
+use crate::error::Result;
+use crate::gbuffer_layout::{GBufferLayout, DEPTH_FORMAT, MATERIAL_FORMAT};
+use crate::vulkan::{Buffer, Image, MemoryLocation};
+use ash::vk;
+
+pub const OUTPUT_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+
+pub struct FrameTargets {
+    pub extent: vk::Extent2D,
+    pub layout: GBufferLayout,
+    pub position: Image,
+    pub normal: Image,
+    pub material: Image,
+    pub depth: Image,
+    pub output: Image,
+    pub readback: Buffer,
+}
+
+impl FrameTargets {
+    pub fn new(ctx: &Context, width: u32, height: u32, layout: GBufferLayout) -> Result<Self> {
+        let d = &ctx.device;
+        let extent = vk::Extent2D { width, height };
+        use vk::ImageUsageFlags as U;
+        // G-buffer images are colour attachments for the raster pass, storage images for the compute
+        // pass, and transfer sources for tests that read the G-buffer back.
+        let gbuf = U::COLOR_ATTACHMENT | U::STORAGE | U::TRANSFER_SRC;
+        Ok(FrameTargets {
+            extent,
+            layout,
+            position: Image::new_2d(d, extent, layout.position_format(), gbuf, "gbuffer position")?,
+            normal: Image::new_2d(d, extent, layout.normal_format(), gbuf, "gbuffer normal")?,
+            material: Image::new_2d(d, extent, MATERIAL_FORMAT, gbuf, "gbuffer material")?,
+            depth: Image::new_2d(d, extent, DEPTH_FORMAT, U::DEPTH_STENCIL_ATTACHMENT, "gbuffer depth")?,
+            output: Image::new_2d(d, extent, OUTPUT_FORMAT, U::STORAGE | U::COLOR_ATTACHMENT | U::TRANSFER_SRC, "lit image")?,
+            readback: Buffer::new(d, width as u64 * height as u64 * 16, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu, "readback")?,
+        })
+    }
+}

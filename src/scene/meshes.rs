@@ -1,0 +1,146 @@
+//! Flattening one mesh instance into the scene's world-space vertex and index arrays.
+
+use super::accessors::{read_indices, read_vec3};
+use super::conventions::label;
+use super::validate::{MAX_INDICES, MAX_VERTICES};
+use super::Vertex;
+use glam::{DMat3, DMat4, DVec3};
+use gltf::mesh::{Mode, Semantic};
+
+/// Where a mesh instance goes, and how its glTF material indices map to scene material indices.
+pub(crate) struct Target<'s> {
+    pub vertices: &'s mut Vec<Vertex>,
+    pub indices: &'s mut Vec<u32>,
+    pub material_index: &'s mut dyn FnMut(Option<usize>) -> u32,
+}
+
+/// Appends every primitive of `mesh`, transformed by the node's `world` matrix.
+pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u8>], out: &mut Target<'_>) -> Result<(), String> {
+    let linear = DMat3::from_mat4(*world);
+    // Normals transform by the inverse-transpose so they stay perpendicular under non-uniform scale.
+    let normal_matrix = Some(linear.inverse().transpose()).filter(|m| linear.determinant() != 0.0 && m.is_finite());
+    // A mirroring transform turns counter-clockwise triangles clockwise; swapping two corners restores
+    // the front-face convention.
+    let mirrored = linear.determinant() < 0.0;
+    for primitive in mesh.primitives() {
+        let owner = format!("{} primitive {}", label("mesh", mesh.index(), mesh.name()), primitive.index());
+        let mut triangles = triangles(&primitive, buffers, &owner)?;
+        if mirrored {
+            triangles.iter_mut().for_each(|t| t.swap(1, 2));
+        }
+        let positions = read_vec3(
+            &primitive.get(&Semantic::Positions).ok_or_else(|| format!("{owner} has no POSITION attribute"))?,
+            buffers,
+            &format!("POSITION of {owner}"),
+        )?;
+        let positions: Vec<DVec3> = positions.iter().map(|p| world.transform_point3(DVec3::from(p.map(f64::from)))).collect();
+        if positions.iter().any(|p| !p.as_vec3().is_finite()) {
+            return Err(format!("POSITION of {owner} is not finite after the node transform"));
+        }
+        if let Some(&bad) = triangles.iter().flatten().find(|&&i| i as usize >= positions.len()) {
+            return Err(format!("{owner}: index {bad} out of range: primitive has {} vertices", positions.len()));
+        }
+        let normals = match primitive.get(&Semantic::Normals) {
+            Some(accessor) => Some(read_vec3(&accessor, buffers, &format!("NORMAL of {owner}"))?),
+            None => None,
+        };
+        let material = (out.material_index)(primitive.material().index());
+        match normals {
+            Some(normals) if normals.len() != positions.len() => {
+                return Err(format!("{owner}: NORMAL has {} elements but POSITION has {}", normals.len(), positions.len()));
+            }
+            Some(normals) => {
+                let world_normals = normals.iter().map(|n| transform_normal(normal_matrix, n));
+                let vertices = positions.iter().zip(world_normals).map(|(p, n)| vertex(*p, n, material));
+                let base = reserve(out, positions.len(), 3 * triangles.len(), &owner)?;
+                out.vertices.extend(vertices);
+                out.indices.extend(triangles.iter().flatten().map(|i| base + i));
+            }
+            None => {
+                // Face normals need a vertex per triangle corner: shared vertices would average them.
+                let base = reserve(out, 3 * triangles.len(), 3 * triangles.len(), &owner)?;
+                for t in &triangles {
+                    let [a, b, c] = t.map(|i| positions[i as usize]);
+                    let n = (b - a).cross(c - a).normalize_or_zero();
+                    out.vertices.extend([a, b, c].map(|p| vertex(p, n, material)));
+                }
+                out.indices.extend(base..base + 3 * triangles.len() as u32);
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Reads the primitive's indices (or 0..n when it has none) and converts its mode to a triangle list.
+fn triangles(primitive: &gltf::Primitive<'_>, buffers: &[Vec<u8>], owner: &str) -> Result<Vec<[u32; 3]>, String> {
+    let mode = primitive.mode();
+    if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+        return Err(format!("{owner}: mode {mode:?} is not supported (triangles, strips and fans are)"));
+    }
+    let indices = match primitive.indices() {
+        Some(accessor) => read_indices(&accessor, buffers, &format!("indices of {owner}"))?,
+        None => {
+            let count = primitive.get(&Semantic::Positions).map_or(0, |a| a.count());
+            (0..u32::try_from(count).map_err(|_| format!("{owner}: too many vertices"))?).collect()
+        }
+    };
+    to_triangle_list(mode, &indices).ok_or_else(|| format!("{owner}: {} indices do not form whole triangles", indices.len()))
+}
+
+/// glTF 2.0 §3.7.2.1: strip triangle i = (v_i, v_{i+1+i%2}, v_{i+2−i%2}); fan triangle i =
+/// (v_{i+1}, v_{i+2}, v_0). Both keep the winding of the first triangle. None for a triangle list whose
+/// length is not a multiple of 3.
+pub(crate) fn to_triangle_list(mode: Mode, v: &[u32]) -> Option<Vec<[u32; 3]>> {
+    let n = v.len();
+    match mode {
+        Mode::Triangles if n % 3 == 0 => Some(v.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()),
+        Mode::TriangleStrip => Some((0..n.saturating_sub(2)).map(|i| [v[i], v[i + 1 + i % 2], v[i + 2 - i % 2]]).collect()),
+        Mode::TriangleFan => Some((0..n.saturating_sub(2)).map(|i| [v[i + 1], v[i + 2], v[0]]).collect()),
+        _ => None,
+    }
+}
+
+/// World normal, normalised; [0,0,0] ("no usable normal") for a singular transform or a zero normal.
+fn transform_normal(normal_matrix: Option<DMat3>, n: &[f32; 3]) -> DVec3 {
+    normal_matrix.map_or(DVec3::ZERO, |m| (m * DVec3::from(n.map(f64::from))).normalize_or_zero())
+}
+
+fn vertex(position: DVec3, normal: DVec3, material: u32) -> Vertex {
+    Vertex { position: position.as_vec3().to_array(), normal: normal.as_vec3().to_array(), material }
+}
+
+/// Guards the u32 index space and absurd sizes before growing the arrays; returns the base index.
+fn reserve(out: &mut Target<'_>, vertices: usize, indices: usize, owner: &str) -> Result<u32, String> {
+    let total_vertices = out.vertices.len() + vertices;
+    let total_indices = out.indices.len() + indices;
+    if total_vertices > MAX_VERTICES || total_indices > MAX_INDICES {
+        return Err(format!("{owner}: the scene would exceed {MAX_VERTICES} vertices or {MAX_INDICES} indices"));
+    }
+    out.vertices.reserve(vertices);
+    out.indices.reserve(indices);
+    Ok(out.vertices.len() as u32)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_and_fans_keep_the_first_triangles_winding() {
+        let v = [10, 11, 12, 13, 14];
+        assert_eq!(to_triangle_list(Mode::TriangleStrip, &v), Some(vec![[10, 11, 12], [11, 13, 12], [12, 13, 14]]));
+        assert_eq!(to_triangle_list(Mode::TriangleFan, &v), Some(vec![[11, 12, 10], [12, 13, 10], [13, 14, 10]]));
+        assert_eq!(to_triangle_list(Mode::TriangleStrip, &v[..2]), Some(vec![]));
+        assert_eq!(to_triangle_list(Mode::Triangles, &v[..4]), None);
+        assert_eq!(to_triangle_list(Mode::Triangles, &v[..3]), Some(vec![[10, 11, 12]]));
+    }
+
+    #[test]
+    fn singular_transforms_give_zero_normals() {
+        assert_eq!(transform_normal(None, &[0.0, 1.0, 0.0]), DVec3::ZERO);
+        assert_eq!(transform_normal(Some(DMat3::IDENTITY), &[0.0, 0.0, 0.0]), DVec3::ZERO);
+        let m = DMat3::from_diagonal(DVec3::new(2.0, 1.0, 1.0)).inverse().transpose();
+        let n = transform_normal(Some(m), &[1.0, 1.0, 0.0]);
+        assert!((n - DVec3::new(0.5, 1.0, 0.0).normalize()).length() < 1e-12);
+    }
+}

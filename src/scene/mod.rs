@@ -1,0 +1,150 @@
+//! The CPU-side scene: everything the renderer and the f64 reference need, already validated.
+//!
+//! A [`Scene`] is flattened: every glTF mesh primitive instance has been transformed to world space
+//! (positions by the node's world matrix, normals by its inverse-transpose, in f64) and appended to one
+//! vertex and one index array, so the GPU draws the whole scene with one indexed draw and every lighting
+//! method (flat, Gouraud, Phong) sees the same world-space data.
+//!
+//! Conventions for glTF extras are documented in `docs/scene-conventions.md` and implemented in
+//! [`conventions`].
+
+pub mod builder;
+pub mod conventions;
+pub mod gltf_load;
+pub mod validate;
+
+// Parts of the glTF loader, split by topic; `gltf_load` is the entry point.
+mod accessors;
+mod cameras;
+mod lights;
+mod meshes;
+
+use glam::{DMat4, DVec3};
+
+pub use builder::SceneBuilder;
+pub use gltf_load::load;
+
+/// One vertex as the GPU reads it (std430 / vertex-input layout: 28 bytes, tightly packed).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Vertex {
+    /// World-space position.
+    pub position: [f32; 3],
+    /// World-space unit normal (the loader normalises; a zero vector marks "no usable normal").
+    pub normal: [f32; 3],
+    /// Index into [`Scene::materials`].
+    pub material: u32,
+}
+
+/// Classic Phong/Blinn-Phong material parameters (linear RGB).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Material {
+    pub name: Option<String>,
+    pub ka: DVec3,
+    pub kd: DVec3,
+    pub ks: DVec3,
+    /// Specular exponent n ≥ 0.
+    pub shininess: f64,
+    /// glTF `doubleSided`: back faces are shaded with the normal flipped towards the viewer.
+    pub two_sided: bool,
+}
+
+impl Default for Material {
+    /// The glTF default material (baseColor 1, metallic 1, roughness 1) mapped through the
+    /// conventions: kd = 1, ks = 0.04, n = 2/α² − 2 = 0 for α = roughness² = 1, ka = kd.
+    fn default() -> Self {
+        conventions::material_from_pbr(DVec3::ONE, 1.0, 0.04 * DVec3::ONE, None)
+    }
+}
+
+/// How a spotlight's intensity falls off with the angle to its axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SpotFalloff {
+    /// KHR_lights_punctual's smooth falloff between inner and outer cone angle.
+    Smooth,
+    /// The seed's (OpenGL 1.x) model: 0 outside the outer cone, else cos(angle)^exponent.
+    Exponent(f64),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    Point,
+    /// Cone angles in radians, 0 ≤ inner ≤ outer ≤ π/2.
+    Spot { inner_cone: f64, outer_cone: f64, falloff: SpotFalloff },
+    Directional,
+}
+
+/// Distance attenuation of point and spot lights (directional lights have none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Attenuation {
+    /// KHR_lights_punctual recommendation: max(min(1 − (d/range)⁴, 1), 0) / max(d², ε).
+    Khr { range: Option<f64> },
+    /// The seed's model: 1 / (kc + kl·d + kq·d²).
+    Polynomial { kc: f64, kl: f64, kq: f64 },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Light {
+    pub name: Option<String>,
+    pub kind: LightKind,
+    /// World-space position (unused for directional lights).
+    pub position: DVec3,
+    /// World-space unit direction the light travels (node −Z); unused for point lights.
+    pub direction: DVec3,
+    /// I_l = color × intensity, linear RGB.
+    pub intensity: DVec3,
+    pub attenuation: Attenuation,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Vertical field of view in radians; `zfar` None = infinite.
+    Perspective { yfov: f64, znear: f64, zfar: Option<f64> },
+    /// Half height of the view volume (glTF `ymag`); the half width follows from the image aspect.
+    Orthographic { ymag: f64, znear: f64, zfar: f64 },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    pub name: Option<String>,
+    /// Camera-to-world transform (rigid: rotation + translation; scale removed). The camera looks down
+    /// its local −Z with +Y up, as in glTF.
+    pub camera_to_world: DMat4,
+    pub projection: Projection,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scene {
+    pub vertices: Vec<Vertex>,
+    /// Triangle list into `vertices`.
+    pub indices: Vec<u32>,
+    /// Never empty: index 0 is the glTF default material when any primitive lacks one.
+    pub materials: Vec<Material>,
+    pub lights: Vec<Light>,
+    pub cameras: Vec<Camera>,
+    /// Ambient intensity I_a (linear RGB).
+    pub ambient: DVec3,
+    /// Colour of pixels with no geometry (linear RGB).
+    pub background: DVec3,
+}
+
+impl Scene {
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// Axis-aligned bounds of all vertex positions (None for an empty scene).
+    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
+        let mut it = self.vertices.iter().map(|v| DVec3::from(v.position.map(f64::from)));
+        let first = it.next()?;
+        Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+    }
+
+    /// Finds a camera by index ("0") or by name.
+    pub fn find_camera(&self, key: &str) -> Option<&Camera> {
+        if let Ok(i) = key.parse::<usize>() {
+            return self.cameras.get(i);
+        }
+        self.cameras.iter().find(|c| c.name.as_deref() == Some(key))
+    }
+}

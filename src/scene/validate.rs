@@ -1,0 +1,157 @@
+//! The invariants every [`Scene`] must meet before it reaches the GPU or the f64 reference, whether
+//! it was loaded from glTF or built in code. The loader checks most of them as it reads (to name the
+//! glTF object at fault); this is the final, format-independent gate.
+
+use super::{Attenuation, LightKind, Projection, Scene, SpotFalloff};
+use glam::DVec3;
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Most vertices a scene may have: indices are u32, and beyond this the vertex buffer alone would be
+/// 56 GiB, which no target GPU holds.
+pub const MAX_VERTICES: usize = 1 << 31;
+/// Most indices a scene may have (also keeps index byte sizes far from u32/usize overflow).
+pub const MAX_INDICES: usize = 1 << 31;
+
+/// How far a light direction may be from unit length (f64 rounding of a normalised vector is ~1e-16).
+const UNIT_TOLERANCE: f64 = 1e-9;
+
+/// Checks `scene`; the error is one line naming the first broken invariant.
+pub fn validate(scene: &Scene) -> Result<(), String> {
+    if scene.vertices.len() > MAX_VERTICES || scene.indices.len() > MAX_INDICES {
+        return Err(format!("more than {MAX_VERTICES} vertices or {MAX_INDICES} indices"));
+    }
+    if scene.indices.len() % 3 != 0 {
+        return Err(format!("{} indices do not form whole triangles", scene.indices.len()));
+    }
+    if scene.materials.is_empty() {
+        return Err("the scene has no materials (it needs at least the default one)".into());
+    }
+    for (i, v) in scene.vertices.iter().enumerate() {
+        if !v.position.iter().chain(&v.normal).all(|x| x.is_finite()) {
+            return Err(format!("vertex {i}: position or normal is not finite"));
+        }
+        if v.material as usize >= scene.materials.len() {
+            return Err(format!("vertex {i}: material {} out of range: scene has {} materials", v.material, scene.materials.len()));
+        }
+    }
+    if let Some(&bad) = scene.indices.iter().find(|&&i| i as usize >= scene.vertices.len()) {
+        return Err(format!("index {bad} out of range: scene has {} vertices", scene.vertices.len()));
+    }
+    for (i, m) in scene.materials.iter().enumerate() {
+        let colours = [("ka", m.ka), ("kd", m.kd), ("ks", m.ks)];
+        if let Some((key, _)) = colours.iter().find(|(_, c)| !non_negative(*c)) {
+            return Err(format!("material {i}: {key} must be finite and >= 0"));
+        }
+        if !(m.shininess.is_finite() && m.shininess >= 0.0) {
+            return Err(format!("material {i}: shininess must be finite and >= 0"));
+        }
+    }
+    for (i, l) in scene.lights.iter().enumerate() {
+        light(l).map_err(|e| format!("light {i}: {e}"))?;
+    }
+    for (i, c) in scene.cameras.iter().enumerate() {
+        camera(c).map_err(|e| format!("camera {i}: {e}"))?;
+    }
+    if !non_negative(scene.ambient) || !non_negative(scene.background) {
+        return Err("ambient and background must be finite and >= 0".into());
+    }
+    Ok(())
+}
+
+fn light(l: &super::Light) -> Result<(), String> {
+    if !non_negative(l.intensity) {
+        return Err("intensity must be finite and >= 0".into());
+    }
+    if !l.position.is_finite() {
+        return Err("position is not finite".into());
+    }
+    if l.kind != LightKind::Point && !((l.direction.length() - 1.0).abs() <= UNIT_TOLERANCE) {
+        return Err("direction is not a unit vector".into());
+    }
+    if let LightKind::Spot { inner_cone, outer_cone, falloff } = l.kind {
+        if !(0.0 <= inner_cone && inner_cone <= outer_cone && outer_cone <= FRAC_PI_2) {
+            return Err("cone angles must satisfy 0 <= inner <= outer <= pi/2".into());
+        }
+        if let SpotFalloff::Exponent(e) = falloff {
+            if !(e.is_finite() && e >= 0.0) {
+                return Err("spot exponent must be finite and >= 0".into());
+            }
+        }
+    }
+    match l.attenuation {
+        Attenuation::Khr { range: Some(r) } if !(r.is_finite() && r > 0.0) => Err("range must be finite and > 0".into()),
+        Attenuation::Polynomial { kc, kl, kq } if !(non_negative(DVec3::new(kc, kl, kq)) && kc + kl + kq > 0.0) => {
+            Err("attenuation kc, kl, kq must be finite, >= 0 and not all zero".into())
+        }
+        _ => Ok(()),
+    }
+}
+
+fn camera(c: &super::Camera) -> Result<(), String> {
+    if !c.camera_to_world.is_finite() {
+        return Err("camera_to_world is not finite".into());
+    }
+    let ok = match c.projection {
+        Projection::Perspective { yfov, znear, zfar } => {
+            yfov > 0.0 && yfov < PI && znear > 0.0 && znear.is_finite() && zfar.map_or(true, |f| f > znear && f.is_finite())
+        }
+        Projection::Orthographic { ymag, znear, zfar } => {
+            ymag > 0.0 && ymag.is_finite() && znear >= 0.0 && zfar > znear && zfar.is_finite()
+        }
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("invalid projection {:?}", c.projection))
+    }
+}
+
+fn non_negative(c: DVec3) -> bool {
+    c.is_finite() && c.min_element() >= 0.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Light, Material, Vertex};
+
+    fn scene() -> Scene {
+        let v = |x: f32| Vertex { position: [x, 0.0, 0.0], normal: [0.0, 0.0, 1.0], material: 0 };
+        Scene {
+            vertices: vec![v(0.0), v(1.0), v(2.0)],
+            indices: vec![0, 1, 2],
+            materials: vec![Material::default()],
+            lights: vec![Light {
+                name: None,
+                kind: LightKind::Directional,
+                position: DVec3::ZERO,
+                direction: DVec3::NEG_Z,
+                intensity: DVec3::ONE,
+                attenuation: Attenuation::Khr { range: None },
+            }],
+            cameras: vec![],
+            ambient: DVec3::ZERO,
+            background: DVec3::ZERO,
+        }
+    }
+
+    #[test]
+    fn accepts_a_good_scene_and_names_each_broken_invariant() {
+        assert_eq!(validate(&scene()), Ok(()));
+        let cases: [(fn(&mut Scene), &str); 7] = [
+            (|s| s.indices[2] = 3, "index 3 out of range"),
+            (|s| s.vertices[1].material = 1, "vertex 1: material 1 out of range"),
+            (|s| s.vertices[0].normal[2] = f32::NAN, "vertex 0: position or normal is not finite"),
+            (|s| s.materials.clear(), "no materials"),
+            (|s| s.lights[0].direction = DVec3::new(0.0, 0.0, -2.0), "light 0: direction is not a unit vector"),
+            (|s| s.lights[0].intensity.x = -1.0, "light 0: intensity"),
+            (|s| s.indices.push(0), "whole triangles"),
+        ];
+        for (break_it, expected) in cases {
+            let mut s = scene();
+            break_it(&mut s);
+            let err = validate(&s).unwrap_err();
+            assert!(err.contains(expected), "{err:?} should contain {expected:?}");
+        }
+    }
+}
