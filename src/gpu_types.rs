@@ -87,6 +87,27 @@ pub struct GBufferParams {
     pub eye: [f32; 4],
 }
 
+/// Push constants of the colour raster pass (`Frame` in raster_color.*): 112 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct RasterParams {
+    pub view_proj: [f32; 16],
+    pub eye: [f32; 4],
+    pub ambient: [f32; 4],
+    /// y: light count.
+    pub counts: [u32; 4],
+}
+
+/// Push constants of the surface lighting pass (`Params` in surface_lighting.comp): 48 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SurfaceParams {
+    pub eye: [f32; 4],
+    pub ambient: [f32; 4],
+    /// x: elements (vertices or triangles), y: light count.
+    pub counts: [u32; 4],
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,6 +117,8 @@ mod tests {
         assert_eq!(std::mem::size_of::<GpuMaterial>(), 48);
         assert_eq!(std::mem::size_of::<LightingParams>(), 48);
         assert_eq!(std::mem::size_of::<GBufferParams>(), 80);
+        assert_eq!(std::mem::size_of::<RasterParams>(), 112);
+        assert_eq!(std::mem::size_of::<SurfaceParams>(), 48);
         assert_eq!(std::mem::size_of::<crate::scene::Vertex>(), 28);
     }
 }

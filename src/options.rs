@@ -22,6 +22,32 @@ impl SpecularModel {
     }
 }
 
+/// Where the lighting equation is evaluated (the polygon shading method).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+pub enum ShadingMethod {
+    /// Once per triangle, at its centroid with its face normal; one colour per polygon.
+    Flat,
+    /// At every vertex (compute pass), colours interpolated by the rasteriser (Gouraud 1971).
+    Gouraud,
+    /// Per pixel from interpolated, renormalised normals via the G-buffer (Phong 1975). The default.
+    #[default]
+    Phong,
+    /// Per pixel in the fragment shader of a single forward pass (a baseline for benchmarks).
+    Forward,
+}
+
+impl ShadingMethod {
+    /// The METHOD macro value of the raster_color / surface_lighting shader variants.
+    pub fn shader_variant(self) -> &'static str {
+        match self {
+            ShadingMethod::Flat => "m0",
+            ShadingMethod::Gouraud => "m1",
+            ShadingMethod::Forward => "m2",
+            ShadingMethod::Phong => "deferred",
+        }
+    }
+}
+
 /// Largest image side accepted (lavapipe's maxImageDimension2D is 16384; the renderer also checks the
 /// device limit).
 pub const MAX_SIDE: u32 = 16384;
@@ -31,6 +57,7 @@ pub struct RenderOptions {
     pub width: u32,
     pub height: u32,
     pub specular: SpecularModel,
+    pub shading: ShadingMethod,
     pub layout: GBufferLayout,
     /// Also read the G-buffer back (tests, debugging).
     pub read_gbuffer: bool,
@@ -38,7 +65,7 @@ pub struct RenderOptions {
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), layout: GBufferLayout::default(), read_gbuffer: false }
+        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), shading: ShadingMethod::default(), layout: GBufferLayout::default(), read_gbuffer: false }
     }
 }
 

@@ -17,13 +17,7 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
     let vs = ShaderModule::new(device, spirv("gbuffer.vert")?, "gbuffer.vert")?;
     let fs_name = format!("gbuffer.frag.{}", layout.shader_suffix());
     let fs = ShaderModule::new(device, spirv(&fs_name)?, &fs_name)?;
-    // One interleaved binding: position (vec3), normal (vec3), material index (uint).
-    let bindings = [vk::VertexInputBindingDescription { binding: 0, stride: std::mem::size_of::<Vertex>() as u32, input_rate: vk::VertexInputRate::VERTEX }];
-    let attributes = [
-        vk::VertexInputAttributeDescription { location: 0, binding: 0, format: vk::Format::R32G32B32_SFLOAT, offset: 0 },
-        vk::VertexInputAttributeDescription { location: 1, binding: 0, format: vk::Format::R32G32B32_SFLOAT, offset: 12 },
-        vk::VertexInputAttributeDescription { location: 2, binding: 0, format: vk::Format::R32_UINT, offset: 24 },
-    ];
+    let (bindings, attributes) = vertex_input(true);
     let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
         .vertex_binding_descriptions(&bindings)
         .vertex_attribute_descriptions(&attributes);
@@ -43,9 +37,64 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
     )
 }
 
+/// One interleaved binding: position (vec3, location 0), normal (vec3, location 1), material index
+/// (uint, location 2) — `Vertex`. Passes that light before rasterising leave the normal out
+/// (an attribute the shader does not read costs fetches, and the validation layer warns about it).
+pub fn vertex_input(with_normal: bool) -> ([vk::VertexInputBindingDescription; 1], Vec<vk::VertexInputAttributeDescription>) {
+    let attribute = |location, format, offset| vk::VertexInputAttributeDescription { location, binding: 0, format, offset };
+    let mut attributes = vec![attribute(0, vk::Format::R32G32B32_SFLOAT, 0)];
+    if with_normal {
+        attributes.push(attribute(1, vk::Format::R32G32B32_SFLOAT, 12));
+    }
+    attributes.push(attribute(2, vk::Format::R32_UINT, 24));
+    ([vk::VertexInputBindingDescription { binding: 0, stride: std::mem::size_of::<Vertex>() as u32, input_rate: vk::VertexInputRate::VERTEX }], attributes)
+}
+
+/// Reversed-Z depth: cleared to 0 (infinitely far); the pipelines keep fragments with GREATER depth.
+pub fn depth_attachment(targets: &FrameTargets) -> vk::RenderingAttachmentInfo<'static> {
+    vk::RenderingAttachmentInfo::default()
+        .image_view(targets.depth.view)
+        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+        .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } })
+}
+
+/// Begins dynamic rendering, draws the whole scene in one indexed draw, ends rendering.
+#[allow(clippy::too_many_arguments)]
+pub fn draw_scene(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    pipeline: &Pipeline,
+    set: vk::DescriptorSet,
+    rendering: &vk::RenderingInfo,
+    extent: vk::Extent2D,
+    scene: &GpuScene,
+    push_stages: vk::ShaderStageFlags,
+    push: &[u8],
+) {
+    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    let viewport = vk::Viewport { x: 0.0, y: 0.0, width: extent.width as f32, height: extent.height as f32, min_depth: 0.0, max_depth: 1.0 };
+    let raw = &device.raw;
+    // SAFETY: `cmd` is recording; every handle is live until the frame's fence signals.
+    unsafe {
+        raw.cmd_begin_rendering(cmd, rendering);
+        raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
+        raw.cmd_set_viewport(cmd, 0, &[viewport]);
+        raw.cmd_set_scissor(cmd, 0, &[area]);
+        raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[set], &[]);
+        raw.cmd_push_constants(cmd, pipeline.layout, push_stages, 0, push);
+        if scene.index_count > 0 {
+            raw.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[0]);
+            raw.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
+            raw.cmd_draw_indexed(cmd, scene.index_count, 1, 0, 0, 0);
+        }
+        raw.cmd_end_rendering(cmd);
+    }
+}
+
 /// Records the pass. The targets must be in COLOR_ATTACHMENT_OPTIMAL / DEPTH_ATTACHMENT_OPTIMAL.
 pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set: vk::DescriptorSet, targets: &FrameTargets, scene: &GpuScene, params: &GBufferParams) {
-    let extent = targets.extent;
     let color = |view: vk::ImageView, clear: vk::ClearColorValue| {
         vk::RenderingAttachmentInfo::default()
             .image_view(view)
@@ -58,30 +107,8 @@ pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set:
     // All ones in the material word marks "no geometry": the lighting pass writes the background there.
     let no_geometry = vk::ClearColorValue { uint32: [u32::MAX; 4] };
     let colors = [color(targets.position.view, zero), color(targets.normal.view, zero), color(targets.material.view, no_geometry)];
-    // Reversed-Z: clear depth to 0 (infinitely far) and keep fragments with GREATER depth.
-    let depth = vk::RenderingAttachmentInfo::default()
-        .image_view(targets.depth.view)
-        .image_layout(vk::ImageLayout::DEPTH_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .clear_value(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } });
-    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    let depth = depth_attachment(targets);
+    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: targets.extent };
     let rendering = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&colors).depth_attachment(&depth);
-    let viewport = vk::Viewport { x: 0.0, y: 0.0, width: extent.width as f32, height: extent.height as f32, min_depth: 0.0, max_depth: 1.0 };
-    let raw = &device.raw;
-    // SAFETY: `cmd` is recording; every handle is live until the frame's fence signals.
-    unsafe {
-        raw.cmd_begin_rendering(cmd, &rendering);
-        raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-        raw.cmd_set_viewport(cmd, 0, &[viewport]);
-        raw.cmd_set_scissor(cmd, 0, &[area]);
-        raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[set], &[]);
-        raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(params));
-        if scene.index_count > 0 {
-            raw.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[0]);
-            raw.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
-            raw.cmd_draw_indexed(cmd, scene.index_count, 1, 0, 0, 0);
-        }
-        raw.cmd_end_rendering(cmd);
-    }
+    draw_scene(device, cmd, pipeline, set, &rendering, targets.extent, scene, vk::ShaderStageFlags::VERTEX, bytemuck::bytes_of(params));
 }

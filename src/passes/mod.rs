@@ -2,4 +2,6 @@
 
 pub mod gbuffer;
 pub mod lighting;
+pub mod raster_color;
 pub mod readback;
+pub mod surface_lighting;

@@ -2,7 +2,7 @@
 
 use crate::error::Result;
 use crate::gbuffer_layout::GBufferLayout;
-use crate::options::SpecularModel;
+use crate::options::{ShadingMethod, SpecularModel};
 use crate::passes;
 use crate::vulkan::pipeline::Pipeline;
 use crate::vulkan::{CommandPool, Device, DeviceSelector, Instance};
@@ -21,6 +21,8 @@ pub struct ContextOptions {
 pub(crate) enum PipelineKey {
     GBuffer(GBufferLayout, SpecularModel),
     Lighting(GBufferLayout, SpecularModel),
+    SurfaceLighting(ShadingMethod, SpecularModel),
+    RasterColor(ShadingMethod, SpecularModel),
 }
 
 pub struct Context {
@@ -53,6 +55,8 @@ impl Context {
         let pipeline = Arc::new(match key {
             PipelineKey::GBuffer(layout, spec) => passes::gbuffer::create_pipeline(&self.device, layout, spec)?,
             PipelineKey::Lighting(layout, spec) => passes::lighting::create_pipeline(&self.device, layout, spec)?,
+            PipelineKey::SurfaceLighting(method, spec) => passes::surface_lighting::create_pipeline(&self.device, method, spec)?,
+            PipelineKey::RasterColor(method, spec) => passes::raster_color::create_pipeline(&self.device, method, spec)?,
         });
         cache.insert(key, pipeline.clone());
         Ok(pipeline)

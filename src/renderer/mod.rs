@@ -3,6 +3,8 @@
 //! [`FrameTargets`]. One process renders many scenes and frames on one Context.
 
 mod context;
+mod deferred;
+mod direct;
 mod frame;
 mod gpu_scene;
 mod targets;
@@ -10,4 +12,4 @@ mod targets;
 pub use context::{Context, ContextOptions};
 pub use frame::{GBufferReadback, RenderOutput};
 pub use gpu_scene::GpuScene;
-pub use targets::FrameTargets;
+pub use targets::{FrameTargets, OUTPUT_FORMAT};

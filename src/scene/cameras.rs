@@ -21,7 +21,7 @@ pub(crate) fn convert(camera: &gltf::Camera<'_>, node: &gltf::Node<'_>, world: &
             if !(znear > 0.0 && znear.is_finite()) {
                 return Err(format!("{owner}: znear must be finite and > 0"));
             }
-            if zfar.is_some_and(|f| !(f > znear)) {
+            if zfar.is_some_and(|f| f.is_nan() || f <= znear) {
                 return Err(format!("{owner}: zfar must be greater than znear"));
             }
             Projection::Perspective { yfov, znear, zfar: zfar.filter(|f| f.is_finite()) }

@@ -14,6 +14,7 @@ use super::{cameras, lights, validate, Material, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DQuat, DVec3};
 use gltf::buffer::Source;
+use gltf::json::validation::Validate;
 use std::path::Path;
 
 /// Loads and flattens the default scene of a glTF file (scene 0 when the file names no default).
@@ -71,7 +72,7 @@ fn parse(bytes: &[u8]) -> Result<gltf::Gltf, String> {
     if is_glb {
         // gltf 1.4 computes `header.length - 12` unchecked: reject such headers before it does.
         let length = bytes.get(8..12).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
-        if length.map_or(true, |n| n < 20) {
+        if length.is_none_or(|n| n < 20) {
             return Err("malformed GLB: header is truncated or declares a length below 20 bytes".into());
         }
     } else {
@@ -80,20 +81,28 @@ fn parse(bytes: &[u8]) -> Result<gltf::Gltf, String> {
             return Err("not a glTF file (neither a JSON object nor binary glTF)".into());
         }
     }
-    gltf::Gltf::from_slice(bytes).map_err(|e| match e {
-        gltf::Error::Validation(problems) => {
-            let more = match problems.len() {
-                0 | 1 => String::new(),
-                n => format!(" (and {} more problems)", n - 1),
-            };
-            let first = problems.first().map(|(path, err)| format!("{path}: {err}")).unwrap_or_default();
-            format!("invalid glTF: {first}{more}")
-        }
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| match e {
         gltf::Error::Deserialize(e) if is_glb => format!("malformed JSON in GLB: {e}"),
         gltf::Error::Deserialize(e) => format!("malformed JSON: {e}"),
         e if is_glb => format!("malformed GLB: {e}"),
         e => format!("cannot parse glTF: {e}"),
-    })
+    })?;
+    // gltf's own schema checks (references in range, required fields, known enums), run here rather
+    // than by `Gltf::from_slice` so that one rule can be relaxed: POSITION `min`/`max` are required by
+    // the spec but unused here (bounds come from the data), and many exporters omit them.
+    let root = gltf.document.as_json();
+    let mut problems = Vec::new();
+    root.validate(root, gltf::json::Path::new, &mut |path: &dyn Fn() -> gltf::json::Path, error| {
+        let path = path();
+        if !(path.as_str().ends_with(".min") || path.as_str().ends_with(".max")) {
+            problems.push(format!("{path}: {error}"));
+        }
+    });
+    match problems.len() {
+        0 => Ok(gltf),
+        1 => Err(format!("invalid glTF: {}", problems[0])),
+        n => Err(format!("invalid glTF: {} (and {} more problems)", problems[0], n - 1)),
+    }
 }
 
 /// Reads every buffer: the GLB binary chunk, a base64 `data:` URI, or a file relative to the glTF.
@@ -190,7 +199,7 @@ fn local_matrix(transform: &gltf::scene::Transform) -> Option<DMat4> {
             let [x, y, z, w] = rotation.map(f64::from);
             let q = DQuat::from_xyzw(x, y, z, w);
             let len = q.length();
-            if !(len > 0.0) {
+            if !(len.is_finite() && len > 0.0) {
                 return None;
             }
             let t = DVec3::from(translation.map(f64::from));

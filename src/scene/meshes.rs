@@ -93,7 +93,7 @@ fn triangles(primitive: &gltf::Primitive<'_>, buffers: &[Vec<u8>], owner: &str) 
 pub(crate) fn to_triangle_list(mode: Mode, v: &[u32]) -> Option<Vec<[u32; 3]>> {
     let n = v.len();
     match mode {
-        Mode::Triangles if n % 3 == 0 => Some(v.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()),
+        Mode::Triangles if n.is_multiple_of(3) => Some(v.chunks_exact(3).map(|t| [t[0], t[1], t[2]]).collect()),
         Mode::TriangleStrip => Some((0..n.saturating_sub(2)).map(|i| [v[i], v[i + 1 + i % 2], v[i + 2 - i % 2]]).collect()),
         Mode::TriangleFan => Some((0..n.saturating_sub(2)).map(|i| [v[i + 1], v[i + 2], v[0]]).collect()),
         _ => None,

@@ -20,7 +20,7 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
     if scene.vertices.len() > MAX_VERTICES || scene.indices.len() > MAX_INDICES {
         return Err(format!("more than {MAX_VERTICES} vertices or {MAX_INDICES} indices"));
     }
-    if scene.indices.len() % 3 != 0 {
+    if !scene.indices.len().is_multiple_of(3) {
         return Err(format!("{} indices do not form whole triangles", scene.indices.len()));
     }
     if scene.materials.is_empty() {
@@ -65,7 +65,7 @@ fn light(l: &super::Light) -> Result<(), String> {
     if !l.position.is_finite() {
         return Err("position is not finite".into());
     }
-    if l.kind != LightKind::Point && !((l.direction.length() - 1.0).abs() <= UNIT_TOLERANCE) {
+    if l.kind != LightKind::Point && (!l.direction.is_finite() || (l.direction.length() - 1.0).abs() > UNIT_TOLERANCE) {
         return Err("direction is not a unit vector".into());
     }
     if let LightKind::Spot { inner_cone, outer_cone, falloff } = l.kind {
@@ -93,7 +93,7 @@ fn camera(c: &super::Camera) -> Result<(), String> {
     }
     let ok = match c.projection {
         Projection::Perspective { yfov, znear, zfar } => {
-            yfov > 0.0 && yfov < PI && znear > 0.0 && znear.is_finite() && zfar.map_or(true, |f| f > znear && f.is_finite())
+            yfov > 0.0 && yfov < PI && znear > 0.0 && znear.is_finite() && zfar.is_none_or(|f| f > znear && f.is_finite())
         }
         Projection::Orthographic { ymag, znear, zfar } => {
             ymag > 0.0 && ymag.is_finite() && znear >= 0.0 && zfar > znear && zfar.is_finite()
@@ -138,7 +138,8 @@ mod tests {
     #[test]
     fn accepts_a_good_scene_and_names_each_broken_invariant() {
         assert_eq!(validate(&scene()), Ok(()));
-        let cases: [(fn(&mut Scene), &str); 7] = [
+        type Breaker = fn(&mut Scene);
+        let cases: [(Breaker, &str); 7] = [
             (|s| s.indices[2] = 3, "index 3 out of range"),
             (|s| s.vertices[1].material = 1, "vertex 1: material 1 out of range"),
             (|s| s.vertices[0].normal[2] = f32::NAN, "vertex 0: position or normal is not finite"),

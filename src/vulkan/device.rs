@@ -41,6 +41,8 @@ pub struct DeviceInfo {
     pub dynamic_rendering: bool,
     pub synchronization2: bool,
     pub pipeline_statistics_query: bool,
+    /// Needed by flat shading: gl_PrimitiveID in a fragment shader declares the Geometry capability.
+    pub geometry_shader: bool,
     pub storage_image_extended_formats: bool,
     pub storage_image_read_without_format: bool,
     /// Why illume cannot use this device, if it cannot.
@@ -130,6 +132,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice, index: usize) -> Device
         dynamic_rendering: f13.dynamic_rendering != 0,
         synchronization2: f13.synchronization2 != 0,
         pipeline_statistics_query: f.pipeline_statistics_query != 0,
+        geometry_shader: f.geometry_shader != 0,
         storage_image_extended_formats: f.shader_storage_image_extended_formats != 0,
         storage_image_read_without_format: f.shader_storage_image_read_without_format != 0,
         unusable,
@@ -167,6 +170,7 @@ impl Device {
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true).maintenance4(true);
         let features = vk::PhysicalDeviceFeatures::default()
             .pipeline_statistics_query(info.pipeline_statistics_query)
+            .geometry_shader(info.geometry_shader)
             .shader_storage_image_extended_formats(info.storage_image_extended_formats);
         let create = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)

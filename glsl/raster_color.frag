@@ -1,0 +1,52 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// The colour raster pass's fragment stage: METHOD 0 flat (the triangle's colour by gl_PrimitiveID),
+// 1 Gouraud (interpolated vertex colours), 2 forward (lighting.glsl per fragment, all lights).
+
+#include "lighting.glsl"
+
+layout(push_constant) uniform Frame {
+    mat4 view_proj;
+    vec4 eye;
+    vec4 ambient;
+    uvec4 counts;     // y: light count
+} frame;
+
+layout(std430, set = 0, binding = 0) readonly buffer Colors { vec4 colors[]; };
+layout(std430, set = 0, binding = 1) readonly buffer Materials { Material materials[]; };
+layout(std430, set = 0, binding = 2) readonly buffer Lights { Light lights[]; };
+
+#if METHOD == 1
+layout(location = 0) in vec3 v_front;
+layout(location = 1) in vec3 v_back;
+#elif METHOD == 2
+layout(location = 0) in vec3 v_position;
+layout(location = 1) in vec3 v_normal;
+#endif
+layout(location = 2) flat in uint v_material;
+
+layout(location = 0) out vec4 out_color;
+
+void main() {
+    Material m = materials[v_material];
+    bool two_sided = m.ka.w > 0.5;
+    // glTF: single-sided materials are back-face culled.
+    if (!gl_FrontFacing && !two_sided) discard;
+#if METHOD == 0
+    // One draw covers the whole scene, so gl_PrimitiveID is the triangle's index.
+    vec3 color = colors[2 * gl_PrimitiveID + (gl_FrontFacing ? 0 : 1)].rgb;
+#elif METHOD == 1
+    vec3 color = gl_FrontFacing ? v_front : v_back;
+#else
+    float len2 = dot(v_normal, v_normal);
+    vec3 N = len2 > 0.0 ? v_normal * inversesqrt(len2) : vec3(0.0);
+    if (!gl_FrontFacing) N = -N;
+    vec3 color = ambient_term(m, frame.ambient.rgb);
+    float dist = length(v_position);
+    if (len2 > 0.0 && dist > 0.0) {
+        vec3 V = -v_position / dist;
+        for (uint i = 0u; i < frame.counts.y; ++i) color += light_contribution(lights[i], m, v_position, N, V);
+    }
+#endif
+    out_color = vec4(color, 1.0);
+}

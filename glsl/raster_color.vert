@@ -1,0 +1,40 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// The colour raster pass's vertex stage, shared by three methods (METHOD): 0 flat, 1 Gouraud,
+// 2 forward (per-fragment lighting in one pass, the baseline the deferred path is compared with).
+
+layout(location = 0) in vec3 in_position;
+#if METHOD == 2
+layout(location = 1) in vec3 in_normal;
+#endif
+layout(location = 2) in uint in_material;
+
+layout(push_constant) uniform Frame {
+    mat4 view_proj;   // projection × camera rotation (positions are camera-relative)
+    vec4 eye;
+    vec4 ambient;
+    uvec4 counts;     // y: light count
+} frame;
+
+#if METHOD == 1
+layout(std430, set = 0, binding = 0) readonly buffer Colors { vec4 colors[]; };
+layout(location = 0) out vec3 v_front;
+layout(location = 1) out vec3 v_back;
+#elif METHOD == 2
+layout(location = 0) out vec3 v_position;
+layout(location = 1) out vec3 v_normal;
+#endif
+layout(location = 2) flat out uint v_material;
+
+void main() {
+    vec3 p = in_position - frame.eye.xyz;
+#if METHOD == 1
+    v_front = colors[2 * gl_VertexIndex].rgb;
+    v_back = colors[2 * gl_VertexIndex + 1].rgb;
+#elif METHOD == 2
+    v_position = p;
+    v_normal = in_normal;
+#endif
+    v_material = in_material;
+    gl_Position = frame.view_proj * vec4(p, 1.0);
+}

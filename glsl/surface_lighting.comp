@@ -1,0 +1,64 @@
+#version 460
+#extension GL_GOOGLE_include_directive : require
+// Lighting at mesh elements instead of pixels, for the two methods that light before rasterising:
+//   GOURAUD (METHOD 1): one invocation per vertex, at the vertex position with the vertex normal
+//                       (Gouraud 1971); the rasteriser interpolates the result.
+//   FLAT    (METHOD 0): one invocation per triangle, at its centroid with its face normal
+//                       (normalize((b − a) × (c − a)), counter-clockwise front as in glTF).
+// Each element gets two colours: for its front side and, for two-sided materials, its back side
+// (normal flipped). The equation itself is lighting.glsl's, shared with the per-pixel pass.
+
+#include "lighting.glsl"
+
+layout(local_size_x = 64, local_size_y = 1, local_size_z = 1) in;
+
+layout(std430, set = 0, binding = 0) readonly buffer Vertices { float vertex_data[]; };
+layout(std430, set = 0, binding = 1) readonly buffer Indices { uint indices[]; };
+layout(std430, set = 0, binding = 2) readonly buffer Materials { Material materials[]; };
+layout(std430, set = 0, binding = 3) readonly buffer Lights { Light lights[]; };
+layout(std430, set = 0, binding = 4) writeonly buffer Colors { vec4 colors[]; };  // [2i]: front, [2i+1]: back
+
+layout(push_constant) uniform Params {
+    vec4 eye;        // world-space camera position: positions are made camera-relative first
+    vec4 ambient;    // rgb: I_a
+    uvec4 counts;    // x: elements (vertices or triangles), y: lights
+} params;
+
+#include "scene_data.glsl"
+
+vec3 shade(vec3 P, vec3 N, Material m) {
+    vec3 color = ambient_term(m, params.ambient.rgb);
+    float dist = length(P);
+    if (dot(N, N) == 0.0 || dist == 0.0) return color;  // no usable normal: ambient only
+    vec3 V = -P / dist;
+    for (uint i = 0u; i < params.counts.y; ++i) {
+        color += light_contribution(lights[i], m, P, N, V);
+    }
+    return color;
+}
+
+void main() {
+    uint e = gl_GlobalInvocationID.x;
+    if (e >= params.counts.x) return;
+#if METHOD == 1
+    vec3 P = vertex_position(e) - params.eye.xyz;
+    vec3 N = vertex_normal(e);
+    float len2 = dot(N, N);
+    N = len2 > 0.0 ? N * inversesqrt(len2) : vec3(0.0);
+    uint material = vertex_material(e);
+#else
+    uint i0 = indices[3u * e], i1 = indices[3u * e + 1u], i2 = indices[3u * e + 2u];
+    vec3 a = vertex_position(i0) - params.eye.xyz;
+    vec3 b = vertex_position(i1) - params.eye.xyz;
+    vec3 c = vertex_position(i2) - params.eye.xyz;
+    vec3 P = (a + b + c) / 3.0;
+    vec3 face = cross(b - a, c - a);
+    float len2 = dot(face, face);
+    // A zero-area triangle has no face normal: ambient only.
+    vec3 N = len2 > 0.0 ? face * inversesqrt(len2) : vec3(0.0);
+    uint material = vertex_material(i0);
+#endif
+    Material m = materials[material];
+    colors[2u * e] = vec4(shade(P, N, m), 1.0);
+    colors[2u * e + 1u] = m.ka.w > 0.5 ? vec4(shade(P, -N, m), 1.0) : vec4(0.0);
+}

@@ -1,0 +1,46 @@
+//! Colour raster pass (glsl/raster_color.vert/.frag): draws the scene straight into the lit image —
+//! flat (per-triangle colours), Gouraud (interpolated vertex colours) or forward (per-fragment
+//! lighting). Same vertex input and depth convention as the G-buffer pass.
+
+use super::gbuffer::vertex_input;
+use crate::error::Result;
+use crate::gbuffer_layout::DEPTH_FORMAT;
+use crate::gpu_types::RasterParams;
+use crate::options::{ShadingMethod, SpecularModel};
+use crate::renderer::{FrameTargets, GpuScene};
+use crate::shaders::spirv;
+use crate::vulkan::pipeline::{binding, Pipeline, ShaderModule};
+use crate::vulkan::Device;
+use ash::vk;
+use std::sync::Arc;
+
+pub fn create_pipeline(device: &Arc<Device>, method: ShadingMethod, specular: SpecularModel) -> Result<Pipeline> {
+    let variant = method.shader_variant();
+    let vs = ShaderModule::new(device, spirv(&format!("raster_color.vert.{variant}"))?, "raster_color.vert")?;
+    let fs = ShaderModule::new(device, spirv(&format!("raster_color.frag.{variant}"))?, "raster_color.frag")?;
+    let (bindings, attributes) = vertex_input(method == ShadingMethod::Forward);
+    let input = vk::PipelineVertexInputStateCreateInfo::default().vertex_binding_descriptions(&bindings).vertex_attribute_descriptions(&attributes);
+    let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+    let sb = vk::DescriptorType::STORAGE_BUFFER;
+    // colours, materials, lights (as in the shaders).
+    let set = [binding(0, sb, both), binding(1, sb, both), binding(2, sb, both)];
+    let push = vk::PushConstantRange { stage_flags: both, offset: 0, size: std::mem::size_of::<RasterParams>() as u32 };
+    let formats = [crate::renderer::OUTPUT_FORMAT];
+    Pipeline::graphics(device, &vs, &fs, &input, &formats, DEPTH_FORMAT, &set, push, &[(0, specular.spec_constant())], &format!("raster colour {method:?} {specular:?}"))
+}
+
+/// Records the pass into the output image (COLOR_ATTACHMENT_OPTIMAL) and depth.
+pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set: vk::DescriptorSet, targets: &FrameTargets, scene: &GpuScene, params: &RasterParams, background: [f32; 4]) {
+    let extent = targets.extent;
+    let color = [vk::RenderingAttachmentInfo::default()
+        .image_view(targets.output.view)
+        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
+        .load_op(vk::AttachmentLoadOp::CLEAR)
+        .store_op(vk::AttachmentStoreOp::STORE)
+        .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: background } })];
+    let depth = super::gbuffer::depth_attachment(targets);
+    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    let rendering = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&color).depth_attachment(&depth);
+    let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+    super::gbuffer::draw_scene(device, cmd, pipeline, set, &rendering, extent, scene, both, bytemuck::bytes_of(params));
+}
