@@ -18,6 +18,7 @@ pub mod reference;
 pub mod renderer;
 pub mod scene;
 pub mod shaders;
+pub mod shapes;
 pub mod vulkan;
 
 pub use error::{Error, Result};

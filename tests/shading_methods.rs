@@ -80,3 +80,34 @@ fn only_per_pixel_methods_keep_a_highlight_inside_a_large_triangle() {
         }
     }
 }
+
+/// Phong interpolation on a tessellated sphere converges to the smooth sphere's exact image: the
+/// error shrinks as tessellation grows, and at the finest level it is below 1/255 on ≥ 99 % of the
+/// pixels the sphere covers.
+#[test]
+fn phong_on_a_sphere_converges_to_the_analytic_truth() {
+    let ctx = common::gpu::context();
+    let view = View::new(&Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y).inverse(), projection: Projection::Perspective { yfov: 0.7, znear: 0.1, zfar: None } }, 200, 200);
+    let mut fractions = Vec::new();
+    for segments in [8, 16, 32, 64, 128, 256] {
+        let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05));
+        let m = b.material(Material { name: None, ka: DVec3::splat(1.0), kd: DVec3::new(0.6, 0.4, 0.3), ks: DVec3::splat(0.5), shininess: 60.0, two_sided: false });
+        let surface = illume::shapes::uv_sphere(&mut b, DVec3::ZERO, 1.0, segments, m);
+        b.light(Light { name: None, kind: LightKind::Point, position: DVec3::new(2.0, 2.0, 3.0), direction: DVec3::NEG_Z, intensity: DVec3::splat(12.0), attenuation: Attenuation::Khr { range: None } });
+        let scene = b.build().unwrap();
+        let gpu = GpuScene::new(&ctx, &scene).unwrap();
+        let out = ctx.render(&scene, &gpu, &view, &RenderOptions { width: 200, height: 200, ..Default::default() }).unwrap();
+        common::gpu::assert_clean(&ctx, "sphere convergence");
+        let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
+        let errs: Vec<f64> = out.pixels.iter().zip(&truth.pixels).filter_map(|(g, t)| t.map(|t| (0..3).map(|c| (g[c] as f64 - t[c]).abs()).fold(0.0, f64::max))).collect();
+        let within = errs.iter().filter(|&&e| e < 1.0 / 255.0).count() as f64 / errs.len() as f64;
+        let rmse = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
+        println!("{segments:4} segments: RMSE {rmse:.5}, within 1/255 {:.2} % of {} covered pixels", 100.0 * within, errs.len());
+        fractions.push((segments, rmse, within));
+    }
+    for w in fractions.windows(2) {
+        assert!(w[1].1 <= w[0].1 * 1.05, "RMSE did not shrink from {} to {} segments: {:?}", w[0].0, w[1].0, fractions);
+    }
+    let finest = fractions.last().unwrap();
+    assert!(finest.2 >= 0.99, "at {} segments only {:.2} % within 1/255", finest.0, 100.0 * finest.2);
+}
