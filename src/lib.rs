@@ -7,6 +7,7 @@
 //! The f64 reference in [`reference`] evaluates the same equation on the CPU; tests measure the GPU
 //! against it.
 
+pub mod analysis;
 pub mod camera;
 pub mod error;
 pub mod gbuffer_layout;

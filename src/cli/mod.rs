@@ -1,0 +1,32 @@
+//! Subcommands. Shared argument groups live here.
+
+pub mod info;
+pub mod render;
+
+use illume::vulkan::DeviceSelector;
+use illume::ContextOptions;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Clone, Debug)]
+pub struct DeviceArgs {
+    /// Vulkan device: index or name substring (default: a hardware GPU if present, else lavapipe)
+    #[arg(long)]
+    pub device: Option<String>,
+    /// Enable the Khronos validation layer (also ILLUME_VALIDATION=1)
+    #[arg(long)]
+    pub validation: bool,
+}
+
+impl DeviceArgs {
+    pub fn context(&self) -> anyhow::Result<illume::Context> {
+        Ok(illume::Context::new(&ContextOptions {
+            validation: self.validation,
+            device: self.device.as_deref().map(DeviceSelector::parse).unwrap_or_default(),
+        })?)
+    }
+}
+
+/// The default scene shipped in assets/.
+pub fn default_scene() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/default.gltf")
+}
