@@ -1,12 +1,17 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// Lighting pass (Phong interpolation): one invocation per pixel reads the G-buffer and sums every
-// light with the shared equation in lighting.glsl.
+// Lighting pass (Phong interpolation): one invocation per pixel reads the G-buffer and sums the
+// lights with the shared equation in lighting.glsl. With CULLING on, each 16×16 tile first builds
+// the list of lights that can reach its pixels in shared memory (tiled deferred shading), then every
+// pixel of the tile loops over that list only.
 
 #include "lighting.glsl"
 #include "gbuffer_encoding.glsl"
 
-layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
+layout(constant_id = 4) const bool CULLING = true;
+
+#define TILE 16
+layout(local_size_x = TILE, local_size_y = TILE, local_size_z = 1) in;
 
 // Storage images declare their formats: lavapipe has no shaderStorageImageReadWithoutFormat.
 layout(set = 0, binding = 0, POSITION_FORMAT) uniform readonly image2D g_position;
@@ -25,24 +30,73 @@ layout(push_constant) uniform Params {
 const uint NO_GEOMETRY = 0xFFFFFFFFu;
 const uint NO_NORMAL_BIT = 0x80000000u;
 
+#include "light_culling.glsl"
+
+// A float's bits as a uint whose unsigned order is the float order (negative floats flipped), so
+// atomicMin/atomicMax on uints give float min/max.
+uint ordered(float f) {
+    uint u = floatBitsToUint(f);
+    return (u & 0x80000000u) != 0u ? ~u : u | 0x80000000u;
+}
+float unordered(uint u) {
+    return uintBitsToFloat((u & 0x80000000u) != 0u ? u & 0x7FFFFFFFu : ~u);
+}
+
+#define MAX_TILE_LIGHTS 1024
+shared uint tile_lo[3];
+shared uint tile_hi[3];
+shared uint tile_count;
+shared uint tile_lights[MAX_TILE_LIGHTS];
+
 void main() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy);
-    if (px.x >= int(params.size.x) || px.y >= int(params.size.y)) return;
+    bool inside = px.x < int(params.size.x) && px.y < int(params.size.y);
+    uint word = inside ? imageLoad(g_material, px).x : NO_GEOMETRY;
+    bool geometry = word != NO_GEOMETRY;
+    vec3 P = geometry ? imageLoad(g_position, px).xyz : vec3(0.0);
 
-    uint word = imageLoad(g_material, px).x;
-    if (word == NO_GEOMETRY) {
+    if (CULLING) {
+        // 1. The tile's bounds: min/max of its pixels' positions (pixels without geometry don't count).
+        if (gl_LocalInvocationIndex == 0u) {
+            for (int i = 0; i < 3; ++i) { tile_lo[i] = 0xFFFFFFFFu; tile_hi[i] = 0u; }
+            tile_count = 0u;
+        }
+        barrier();
+        if (geometry) {
+            for (int i = 0; i < 3; ++i) { atomicMin(tile_lo[i], ordered(P[i])); atomicMax(tile_hi[i], ordered(P[i])); }
+        }
+        barrier();
+        // 2. Each invocation tests every 256th light against the bounds and appends the survivors.
+        bool any_geometry = tile_hi[0] != 0u;
+        if (any_geometry) {
+            vec3 lo = vec3(unordered(tile_lo[0]), unordered(tile_lo[1]), unordered(tile_lo[2]));
+            vec3 hi = vec3(unordered(tile_hi[0]), unordered(tile_hi[1]), unordered(tile_hi[2]));
+            for (uint i = gl_LocalInvocationIndex; i < params.size.z; i += TILE * TILE) {
+                if (light_reaches_box(lights[i], lo, hi)) {
+                    uint slot = atomicAdd(tile_count, 1u);
+                    if (slot < MAX_TILE_LIGHTS) tile_lights[slot] = i;
+                }
+            }
+        }
+        barrier();
+    }
+    if (!inside) return;
+    if (!geometry) {
         imageStore(out_color, px, vec4(params.background.rgb, 1.0));
         return;
     }
+
     Material m = materials[word & ~NO_NORMAL_BIT];
     vec3 color = ambient_term(m, params.ambient.rgb);
-    vec3 P = imageLoad(g_position, px).xyz;
     float dist = length(P);
     if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {
         vec3 N = decode_normal(imageLoad(g_normal, px));
         vec3 V = -P / dist;
-        for (uint i = 0u; i < params.size.z; ++i) {
-            color += light_contribution(lights[i], m, P, N, V);
+        // An overflowing tile list falls back to every light: slower, never wrong.
+        if (CULLING && tile_count <= MAX_TILE_LIGHTS) {
+            for (uint k = 0u; k < tile_count; ++k) color += light_contribution(lights[tile_lights[k]], m, P, N, V);
+        } else {
+            for (uint i = 0u; i < params.size.z; ++i) color += light_contribution(lights[i], m, P, N, V);
         }
     }
     imageStore(out_color, px, vec4(color, 1.0));

@@ -32,7 +32,7 @@ struct Light {
     vec4 direction;  // xyz: unit direction the light travels (spot, directional); w: range, 0 = none
     vec4 intensity;  // rgb: I_l = colour × intensity
     vec4 spot;       // x: cos(outer cone), y: cos(inner cone), z: spot exponent
-    vec4 atten;      // xyz: kc, kl, kq
+    vec4 atten;      // xyz: kc, kl, kq; w: cull radius (0 = unbounded), see src/gpu_types.rs
     uvec4 kind;      // x: LIGHT_*, y: ATTENUATION_*, z: FALLOFF_*
 };
 
@@ -47,8 +47,14 @@ struct Material {
 // no per-pixel branch on a choice the frame has already made.
 layout(constant_id = 0) const uint SPECULAR_MODEL = 0u;
 
+// What the scene contains, as specialisation constants: code for features a scene lacks is removed
+// when the pipeline is compiled, so no pixel branches on them ("model no more than a scene needs").
+layout(constant_id = 1) const bool SCENE_HAS_SPOT = true;
+layout(constant_id = 2) const bool SCENE_HAS_POLYNOMIAL = true;   // any light with 1/(kc + kl·d + kq·d²)
+layout(constant_id = 3) const bool SCENE_HAS_KHR = true;          // any light with the KHR window / d²
+
 float distance_attenuation(Light light, float d) {
-    if (light.kind.y == ATTENUATION_POLYNOMIAL) {
+    if (SCENE_HAS_POLYNOMIAL && (!SCENE_HAS_KHR || light.kind.y == ATTENUATION_POLYNOMIAL)) {
         return 1.0 / (light.atten.x + light.atten.y * d + light.atten.z * d * d);
     }
     float window = 1.0;
@@ -98,7 +104,7 @@ vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
         if (d == 0.0) return vec3(0.0);
         L = to_light / d;
         att = distance_attenuation(light, d);
-        if (light.kind.x == LIGHT_SPOT) att *= spot_attenuation(light, L);
+        if (SCENE_HAS_SPOT && light.kind.x == LIGHT_SPOT) att *= spot_attenuation(light, L);
     }
     float n_dot_l = dot(N, L);
     if (n_dot_l <= 0.0 || att <= 0.0) return vec3(0.0);

@@ -36,9 +36,91 @@ impl GpuMaterial {
     }
 }
 
+/// Below this contribution a light is treated as out of reach: half an 8-bit quantisation step.
+pub const CULL_THRESHOLD: f64 = 0.5 / 255.0;
+
+/// The distance beyond which `light` adds less than [`CULL_THRESHOLD`] to any channel of any pixel:
+/// with I = the light's brightest channel and B = the largest kd + ks channel over the scene's
+/// materials (N·L ≤ 1 and spec ≤ 1 bound the bracket by B), the contribution is at most
+/// I·B·att(d), so the radius solves att(r) = threshold / (I·B). KHR lights with a range use
+/// min(range, that radius). Returns 0 for "unbounded" (polynomial attenuation with kl = kq = 0) and
+/// the smallest positive f32 for a light too weak to ever reach the threshold.
+pub fn cull_radius(light: &crate::scene::Light, max_brdf: f64) -> f32 {
+    let reach = light.intensity.max_element() * max_brdf / CULL_THRESHOLD;
+    if !(reach > 0.0) {
+        return f32::MIN_POSITIVE;
+    }
+    let r = match light.attenuation {
+        Attenuation::Khr { range } => {
+            let r = reach.sqrt();
+            range.map_or(r, |range| r.min(range))
+        }
+        Attenuation::Polynomial { kc, kl, kq } => {
+            if kc >= reach {
+                return f32::MIN_POSITIVE;
+            }
+            if kq > 0.0 {
+                // kq·d² + kl·d + kc − reach = 0, the positive root.
+                (-kl + (kl * kl - 4.0 * kq * (kc - reach)).sqrt()) / (2.0 * kq)
+            } else if kl > 0.0 {
+                (reach - kc) / kl
+            } else {
+                return 0.0;
+            }
+        }
+    };
+    (r as f32).max(f32::MIN_POSITIVE)
+}
+
+/// The largest kd + ks channel over all materials (bounds the bracket of the lighting equation).
+pub fn max_brdf(scene: &Scene) -> f64 {
+    scene.materials.iter().map(|m| (m.kd + m.ks).max_element()).fold(0.0, f64::max)
+}
+
+/// Which features the scene's lights use: the specialisation constants SCENE_HAS_* of lighting.glsl.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
+pub struct SceneFeatures {
+    pub spot: bool,
+    pub polynomial: bool,
+    pub khr: bool,
+}
+
+impl SceneFeatures {
+    pub fn of(scene: &Scene) -> Self {
+        let mut f = SceneFeatures::default();
+        for l in &scene.lights {
+            f.spot |= matches!(l.kind, LightKind::Spot { .. });
+            if !matches!(l.kind, LightKind::Directional) {
+                match l.attenuation {
+                    Attenuation::Khr { .. } => f.khr = true,
+                    Attenuation::Polynomial { .. } => f.polynomial = true,
+                }
+            }
+        }
+        f
+    }
+
+    /// Every feature on: one pipeline that handles any scene.
+    pub fn all() -> Self {
+        SceneFeatures { spot: true, polynomial: true, khr: true }
+    }
+
+    /// (constant_id, value) pairs for constant_ids 1–3.
+    pub fn spec_constants(&self) -> [(u32, u32); 3] {
+        [(1, self.spot as u32), (2, self.polynomial as u32), (3, self.khr as u32)]
+    }
+}
+
+/// Specialisation constants 0–3 shared by every pipeline that includes lighting.glsl.
+pub fn spec_constants(specular: crate::options::SpecularModel, features: SceneFeatures) -> [(u32, u32); 4] {
+    let f = features.spec_constants();
+    [(0, specular.spec_constant()), f[0], f[1], f[2]]
+}
+
 /// Converts the scene's lights for one view: positions become camera-relative (computed in f64, so a
 /// scene far from the origin keeps its precision).
 pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
+    let brdf = max_brdf(scene);
     scene
         .lights
         .iter()
@@ -54,9 +136,10 @@ pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
                 }
                 LightKind::Directional => (2, [0.0; 4], 0),
             };
+            let radius = cull_radius(l, brdf);
             let (att_form, atten, range) = match l.attenuation {
-                Attenuation::Khr { range } => (0, [0.0; 4], range.unwrap_or(0.0) as f32),
-                Attenuation::Polynomial { kc, kl, kq } => (1, [kc as f32, kl as f32, kq as f32, 0.0], 0.0),
+                Attenuation::Khr { range } => (0, [0.0, 0.0, 0.0, radius], range.unwrap_or(0.0) as f32),
+                Attenuation::Polynomial { kc, kl, kq } => (1, [kc as f32, kl as f32, kq as f32, radius], 0.0),
             };
             GpuLight {
                 position: v4(l.position - eye, 0.0),

@@ -59,13 +59,17 @@ pub struct RenderOptions {
     pub specular: SpecularModel,
     pub shading: ShadingMethod,
     pub layout: GBufferLayout,
+    /// Tiled light culling in the lighting pass (off = every light for every pixel).
+    pub culling: bool,
+    /// Specialise pipelines to the features the scene uses (off = one pipeline for every scene).
+    pub specialize: bool,
     /// Also read the G-buffer back (tests, debugging).
     pub read_gbuffer: bool,
 }
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), shading: ShadingMethod::default(), layout: GBufferLayout::default(), read_gbuffer: false }
+        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), shading: ShadingMethod::default(), layout: GBufferLayout::default(), culling: true, specialize: true, read_gbuffer: false }
     }
 }
 

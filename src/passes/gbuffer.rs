@@ -4,7 +4,6 @@
 use crate::error::Result;
 use crate::gbuffer_layout::{GBufferLayout, DEPTH_FORMAT, MATERIAL_FORMAT};
 use crate::gpu_types::GBufferParams;
-use crate::options::SpecularModel;
 use crate::renderer::{FrameTargets, GpuScene};
 use crate::scene::Vertex;
 use crate::shaders::spirv;
@@ -13,7 +12,7 @@ use crate::vulkan::Device;
 use ash::vk;
 use std::sync::Arc;
 
-pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: SpecularModel) -> Result<Pipeline> {
+pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout) -> Result<Pipeline> {
     let vs = ShaderModule::new(device, spirv("gbuffer.vert")?, "gbuffer.vert")?;
     let fs_name = format!("gbuffer.frag.{}", layout.shader_suffix());
     let fs = ShaderModule::new(device, spirv(&fs_name)?, &fs_name)?;
@@ -32,7 +31,7 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
         DEPTH_FORMAT,
         &set,
         push,
-        &[(0, specular.spec_constant())],
+        &[],
         &format!("gbuffer pipeline {}", layout.shader_suffix()),
     )
 }

@@ -5,6 +5,7 @@
 use super::gbuffer::vertex_input;
 use crate::error::Result;
 use crate::gbuffer_layout::DEPTH_FORMAT;
+use crate::gpu_types::{spec_constants, SceneFeatures};
 use crate::gpu_types::RasterParams;
 use crate::options::{ShadingMethod, SpecularModel};
 use crate::renderer::{FrameTargets, GpuScene};
@@ -14,7 +15,7 @@ use crate::vulkan::Device;
 use ash::vk;
 use std::sync::Arc;
 
-pub fn create_pipeline(device: &Arc<Device>, method: ShadingMethod, specular: SpecularModel) -> Result<Pipeline> {
+pub fn create_pipeline(device: &Arc<Device>, method: ShadingMethod, specular: SpecularModel, features: SceneFeatures) -> Result<Pipeline> {
     let variant = method.shader_variant();
     let vs = ShaderModule::new(device, spirv(&format!("raster_color.vert.{variant}"))?, "raster_color.vert")?;
     let fs = ShaderModule::new(device, spirv(&format!("raster_color.frag.{variant}"))?, "raster_color.frag")?;
@@ -26,7 +27,7 @@ pub fn create_pipeline(device: &Arc<Device>, method: ShadingMethod, specular: Sp
     let set = [binding(0, sb, both), binding(1, sb, both), binding(2, sb, both)];
     let push = vk::PushConstantRange { stage_flags: both, offset: 0, size: std::mem::size_of::<RasterParams>() as u32 };
     let formats = [crate::renderer::OUTPUT_FORMAT];
-    Pipeline::graphics(device, &vs, &fs, &input, &formats, DEPTH_FORMAT, &set, push, &[(0, specular.spec_constant())], &format!("raster colour {method:?} {specular:?}"))
+    Pipeline::graphics(device, &vs, &fs, &input, &formats, DEPTH_FORMAT, &set, push, &spec_constants(specular, features), &format!("raster colour {method:?} {specular:?}"))
 }
 
 /// Records the pass into the output image (COLOR_ATTACHMENT_OPTIMAL) and depth.

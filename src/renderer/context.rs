@@ -2,6 +2,7 @@
 
 use crate::error::Result;
 use crate::gbuffer_layout::GBufferLayout;
+use crate::gpu_types::SceneFeatures;
 use crate::options::{ShadingMethod, SpecularModel};
 use crate::passes;
 use crate::vulkan::pipeline::Pipeline;
@@ -19,10 +20,11 @@ pub struct ContextOptions {
 
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub(crate) enum PipelineKey {
-    GBuffer(GBufferLayout, SpecularModel),
-    Lighting(GBufferLayout, SpecularModel),
-    SurfaceLighting(ShadingMethod, SpecularModel),
-    RasterColor(ShadingMethod, SpecularModel),
+    GBuffer(GBufferLayout),
+    /// Layout, specular model, scene features, tiled culling on/off.
+    Lighting(GBufferLayout, SpecularModel, SceneFeatures, bool),
+    SurfaceLighting(ShadingMethod, SpecularModel, SceneFeatures),
+    RasterColor(ShadingMethod, SpecularModel, SceneFeatures),
 }
 
 pub struct Context {
@@ -53,10 +55,10 @@ impl Context {
             return Ok(p.clone());
         }
         let pipeline = Arc::new(match key {
-            PipelineKey::GBuffer(layout, spec) => passes::gbuffer::create_pipeline(&self.device, layout, spec)?,
-            PipelineKey::Lighting(layout, spec) => passes::lighting::create_pipeline(&self.device, layout, spec)?,
-            PipelineKey::SurfaceLighting(method, spec) => passes::surface_lighting::create_pipeline(&self.device, method, spec)?,
-            PipelineKey::RasterColor(method, spec) => passes::raster_color::create_pipeline(&self.device, method, spec)?,
+            PipelineKey::GBuffer(layout) => passes::gbuffer::create_pipeline(&self.device, layout)?,
+            PipelineKey::Lighting(layout, spec, features, culling) => passes::lighting::create_pipeline(&self.device, layout, spec, features, culling)?,
+            PipelineKey::SurfaceLighting(method, spec, features) => passes::surface_lighting::create_pipeline(&self.device, method, spec, features)?,
+            PipelineKey::RasterColor(method, spec, features) => passes::raster_color::create_pipeline(&self.device, method, spec, features)?,
         });
         cache.insert(key, pipeline.clone());
         Ok(pipeline)

@@ -19,8 +19,8 @@ impl Context {
     pub(crate) fn record_deferred(&self, f: &FrameInputs, timestamps: &mut TimestampPool) -> Result<Option<GBufferBuffers>> {
         let device = &self.device;
         let (options, targets) = (f.options, f.targets);
-        let gbuffer_pipeline = self.pipeline(PipelineKey::GBuffer(options.layout, options.specular))?;
-        let lighting_pipeline = self.pipeline(PipelineKey::Lighting(options.layout, options.specular))?;
+        let gbuffer_pipeline = self.pipeline(PipelineKey::GBuffer(options.layout))?;
+        let lighting_pipeline = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, options.culling))?;
         let pool = DescriptorPool::new(device, 2, "deferred frame descriptors")?;
         let gbuffer_set = pool.set(gbuffer_pipeline.set_layout, &[Resource::StorageBuffer(&f.gpu.materials)], "gbuffer set")?;
         let lighting_set = pool.set(

@@ -29,8 +29,8 @@ impl Context {
             ShadingMethod::Gouraud => gpu.vertex_count,
             _ => 0,
         };
-        let surface_pipeline = if elements > 0 { Some(self.pipeline(PipelineKey::SurfaceLighting(method, options.specular))?) } else { None };
-        let raster_pipeline = self.pipeline(PipelineKey::RasterColor(method, options.specular))?;
+        let surface_pipeline = if elements > 0 { Some(self.pipeline(PipelineKey::SurfaceLighting(method, options.specular, f.features))?) } else { None };
+        let raster_pipeline = self.pipeline(PipelineKey::RasterColor(method, options.specular, f.features))?;
         // Two colours (front, back) per element, written and read only by the GPU.
         let colors = Buffer::new(device, elements as u64 * 32, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuOnly, "element colours")?;
         let pool = DescriptorPool::new(device, 2, "direct frame descriptors")?;

@@ -5,7 +5,7 @@
 use super::{Context, FrameTargets, GpuScene};
 use crate::camera::View;
 use crate::error::{Error, Result};
-use crate::gpu_types::lights_for_view;
+use crate::gpu_types::{lights_for_view, SceneFeatures};
 use crate::options::{RenderOptions, ShadingMethod};
 use crate::passes;
 use crate::scene::Scene;
@@ -46,6 +46,8 @@ pub(crate) struct FrameInputs<'a> {
     pub ambient: [f32; 4],
     pub background: [f32; 4],
     pub light_count: u32,
+    /// Features the pipelines are specialised to (all on when specialisation is off).
+    pub features: SceneFeatures,
     /// Camera-relative lights, written by the host for this frame.
     pub lights: Buffer,
 }
@@ -84,6 +86,7 @@ impl Context {
             ambient: rgb(scene.ambient, 0.0),
             background: rgb(scene.background, 1.0),
             light_count: lights.len() as u32,
+            features: if options.specialize { SceneFeatures::of(scene) } else { SceneFeatures::all() },
             lights: light_buffer,
         };
 

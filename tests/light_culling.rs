@@ -1,0 +1,61 @@
+//! Tiled light culling must not change the image beyond its documented bound: lights with a KHR range
+//! are culled exactly (they contribute 0 beyond it), lights without one beyond the radius where they
+//! add under half a quantisation step (0.5/255) per light. Checked against brute force and the f64
+//! truth, with point and spot lights of both attenuation forms spread over a plane.
+
+mod common;
+
+use glam::{DMat4, DVec3};
+use illume::camera::View;
+use illume::reference::{render_truth, Surface};
+use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder, SpotFalloff};
+use illume::{GpuScene, RenderOptions, SpecularModel};
+
+fn scene(lights: usize, with_range: bool) -> (illume::Scene, Surface) {
+    let mut b = SceneBuilder::new().ambient(DVec3::splat(0.02));
+    let m = b.material(Material { name: None, ka: DVec3::ONE, kd: DVec3::new(0.6, 0.6, 0.6), ks: DVec3::splat(0.3), shininess: 30.0, two_sided: false });
+    let (origin, a, bb) = (DVec3::new(-10.0, -10.0, 0.0), DVec3::new(20.0, 0.0, 0.0), DVec3::new(0.0, 20.0, 0.0));
+    b.quad(origin, a, bb, m);
+    // A deterministic spread: a jittered grid of small lights 0.3–0.8 above the plane.
+    let side = (lights as f64).sqrt().ceil() as usize;
+    for i in 0..lights {
+        let (gx, gy) = ((i % side) as f64, (i / side) as f64);
+        let h = |k: f64| ((i as f64 * 12.9898 + k * 78.233).sin() * 43758.5453).fract().abs();
+        let p = DVec3::new(-9.5 + 19.0 * (gx + h(1.0)) / side as f64, -9.5 + 19.0 * (gy + h(2.0)) / side as f64, 0.3 + 0.5 * h(3.0));
+        let attenuation = match (with_range, i % 2) {
+            (true, _) => Attenuation::Khr { range: Some(1.5) },
+            (false, 0) => Attenuation::Khr { range: None },
+            (false, _) => Attenuation::Polynomial { kc: 1.0, kl: 0.5, kq: 4.0 },
+        };
+        let kind = if i % 3 == 0 { LightKind::Spot { inner_cone: 0.3, outer_cone: 0.7, falloff: SpotFalloff::Smooth } } else { LightKind::Point };
+        let color = DVec3::new(0.5 + 0.5 * h(4.0), 0.5 + 0.5 * h(5.0), 0.5 + 0.5 * h(6.0));
+        b.light(Light { name: None, kind, position: p, direction: DVec3::new(h(7.0) - 0.5, h(8.0) - 0.5, -1.0).normalize(), intensity: color * 0.05, attenuation });
+    }
+    (b.build().unwrap(), Surface::Quad { origin, a, b: bb, material: m })
+}
+
+#[test]
+fn culling_matches_brute_force_and_the_truth() {
+    let ctx = common::gpu::context();
+    let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -9.0, 7.0), DVec3::new(0.0, -1.0, 0.0), DVec3::Z).inverse(), projection: Projection::Perspective { yfov: 1.0, znear: 0.1, zfar: None } };
+    let (w, h) = (256, 192);
+    let view = View::new(&camera, w, h);
+    for (lights, with_range) in [(300, true), (300, false)] {
+        let (scene, surface) = scene(lights, with_range);
+        let gpu = GpuScene::new(&ctx, &scene).unwrap();
+        let render = |culling| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, ..Default::default() }).unwrap();
+        let (culled, brute) = (render(true), render(false));
+        common::gpu::assert_clean(&ctx, "culling");
+        let max_diff = culled.pixels.iter().zip(&brute.pixels).map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
+        let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
+        let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
+        println!("{lights} lights, range {with_range}: culled vs brute max {max_diff:.2e}; culled vs truth max {:.4}, within 2/255 {:.3} %; lighting ms culled {:?} brute {:?}", stats.max, 100.0 * stats.within_2_255, culled.pass_ms, brute.pass_ms);
+        if with_range {
+            assert!(max_diff < 1e-5, "range-limited lights must cull exactly, differ by {max_diff}");
+        } else {
+            // Each culled light adds < 0.5/255 where it is culled; few lights overlap that far out.
+            assert!(max_diff < 2.0 / 255.0, "culling changed a pixel by {max_diff}");
+        }
+        assert!(stats.within_2_255 >= 0.999, "culled image vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
+    }
+}
