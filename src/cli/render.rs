@@ -1,32 +1,18 @@
 //! `illume render`: one scene, one image.
 
-use super::{default_scene, DeviceArgs};
-use illume::camera::View;
-use illume::options::ShadingMethod;
+use super::{DeviceArgs, SceneArgs};
 use illume::output::{self, Transfer};
-use illume::{GpuScene, RenderOptions, SpecularModel};
+use illume::GpuScene;
 use std::path::PathBuf;
 use std::time::Instant;
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// glTF 2.0 scene (.gltf or .glb); without it, the default scene in assets/
-    scene: Option<PathBuf>,
+    #[command(flatten)]
+    scene: SceneArgs,
     /// Output image (.png: 8-bit, .exr: float32 linear)
     #[arg(short, long)]
     output: PathBuf,
-    #[arg(long, default_value_t = 1280)]
-    width: u32,
-    #[arg(long, default_value_t = 720)]
-    height: u32,
-    /// Camera index or name (default: the scene's first camera, else one framing the scene)
-    #[arg(long)]
-    camera: Option<String>,
-    #[arg(long, value_enum, default_value_t = SpecularModel::BlinnPhong)]
-    specular: SpecularModel,
-    /// Polygon shading method (forward: per-fragment lighting in one pass, a benchmark baseline)
-    #[arg(long, value_enum, default_value_t = ShadingMethod::Phong)]
-    shading: ShadingMethod,
     /// PNG encoding (EXR is always linear)
     #[arg(long, value_enum, default_value_t = Transfer::Srgb)]
     transfer: Transfer,
@@ -36,27 +22,22 @@ pub struct Args {
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let start = Instant::now();
-    // Check what needs no device first, so bad arguments fail fast.
     output::format_of(&a.output)?;
-    let options = RenderOptions { width: a.width, height: a.height, specular: a.specular, shading: a.shading, ..Default::default() };
-    options.validate(illume::options::MAX_SIDE)?;
-    let path = a.scene.unwrap_or_else(default_scene);
-    let scene = illume::scene::load(&path)?;
-    let camera = illume::choose_camera(&scene, a.camera.as_deref())?;
+    let options = a.scene.options()?;
+    let (scene, view) = a.scene.load()?;
     let ctx = a.device.context()?;
     let gpu = GpuScene::new(&ctx, &scene)?;
-    let view = View::new(&camera, a.width, a.height);
     let image = ctx.render(&scene, &gpu, &view, &options)?;
-    output::write(&a.output, a.width, a.height, &image.pixels, a.transfer)?;
-    let passes: Vec<String> = image.pass_ms.iter().map(|(n, ms)| format!("{n} {ms:.2} ms")).collect();
+    output::write(&a.output, options.width, options.height, &image.pixels, a.transfer)?;
+    let passes: Vec<String> = image.passes.iter().map(|p| format!("{} {:.2} ms", p.name, p.ms)).collect();
     eprintln!(
         "illume: wrote {} ({}×{}, {} triangles, {} lights, {:?}) on {} in {:.0} ms [GPU: {}]",
         a.output.display(),
-        a.width,
-        a.height,
+        options.width,
+        options.height,
         scene.triangle_count(),
         scene.lights.len(),
-        a.shading,
+        options.shading,
         ctx.device.info.name,
         start.elapsed().as_secs_f64() * 1e3,
         passes.join(", ")

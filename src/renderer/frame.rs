@@ -10,7 +10,7 @@ use crate::options::{RenderOptions, ShadingMethod};
 use crate::passes;
 use crate::scene::Scene;
 use crate::vulkan::barrier::{self, ImageTransition};
-use crate::vulkan::query::TimestampPool;
+use crate::vulkan::query::{PassStats, TimestampPool};
 use crate::vulkan::{Buffer, MemoryLocation};
 use ash::vk;
 use glam::DVec3;
@@ -24,6 +24,8 @@ pub struct RenderOutput {
     pub pixels: Vec<[f32; 4]>,
     /// GPU time per pass in milliseconds, in recording order.
     pub pass_ms: Vec<(&'static str, f64)>,
+    /// Time and shader invocations per pass, in recording order.
+    pub passes: Vec<PassStats>,
     pub gbuffer: Option<GBufferReadback>,
 }
 
@@ -101,7 +103,9 @@ impl Context {
         let n = (options.width * options.height) as usize;
         let pixels: Vec<[f32; 4]> = targets.readback.read(n)?;
         let gbuffer = gbuffer_readback.map(|g| g.decode(options.layout, n)).transpose()?;
-        Ok(RenderOutput { width: options.width, height: options.height, pixels, pass_ms: timestamps.read()?, gbuffer })
+        let passes = timestamps.read()?;
+        let pass_ms = passes.iter().map(|p| (p.name, p.ms)).collect();
+        Ok(RenderOutput { width: options.width, height: options.height, pixels, pass_ms, passes, gbuffer })
     }
 }
 

@@ -1,6 +1,7 @@
-//! Timestamp queries: every pass brackets itself with two timestamps from the start, so profiling is
-//! a view on data the renderer always records. Ticks are masked to timestampValidBits and scaled by
-//! timestampPeriod (on lavapipe: CPU nanoseconds, period 1).
+//! Per-pass queries: every pass brackets itself with two timestamps and, where the device has the
+//! pipelineStatisticsQuery feature, one pipeline-statistics query (vertex, fragment and compute shader
+//! invocations). Recorded from the start, so profiling is a view on data every frame has. Ticks are
+//! masked to timestampValidBits and scaled by timestampPeriod (on lavapipe: CPU nanoseconds, period 1).
 
 use super::device::Device;
 use crate::error::Result;
@@ -10,8 +11,28 @@ use std::sync::Arc;
 pub struct TimestampPool {
     device: Arc<Device>,
     pool: vk::QueryPool,
+    /// One pipeline-statistics query per pass, if the device supports them.
+    statistics: Option<vk::QueryPool>,
     capacity: u32,
     names: Vec<&'static str>,
+}
+
+/// The statistics a pass records, in the order Vulkan returns them (ascending flag bits).
+const STATISTICS: vk::QueryPipelineStatisticFlags = vk::QueryPipelineStatisticFlags::from_raw(
+    vk::QueryPipelineStatisticFlags::VERTEX_SHADER_INVOCATIONS.as_raw()
+        | vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS.as_raw()
+        | vk::QueryPipelineStatisticFlags::COMPUTE_SHADER_INVOCATIONS.as_raw(),
+);
+
+/// What one pass cost.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct PassStats {
+    pub name: &'static str,
+    pub ms: f64,
+    /// None where the device has no pipeline-statistics queries.
+    pub vertex_invocations: Option<u64>,
+    pub fragment_invocations: Option<u64>,
+    pub compute_invocations: Option<u64>,
 }
 
 impl TimestampPool {
@@ -21,53 +42,91 @@ impl TimestampPool {
         // SAFETY: valid create-info; destroyed in Drop.
         let pool = unsafe { device.raw.create_query_pool(&info, None) }?;
         device.name(pool, "pass timestamps");
-        Ok(TimestampPool { device: device.clone(), pool, capacity: 2 * passes, names: Vec::new() })
+        let statistics = if device.info.pipeline_statistics_query {
+            let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::PIPELINE_STATISTICS).query_count(passes).pipeline_statistics(STATISTICS);
+            // SAFETY: the feature was enabled at device creation; destroyed in Drop.
+            let stats = unsafe { device.raw.create_query_pool(&info, None) }?;
+            device.name(stats, "pass pipeline statistics");
+            Some(stats)
+        } else {
+            None
+        };
+        Ok(TimestampPool { device: device.clone(), pool, statistics, capacity: 2 * passes, names: Vec::new() })
     }
 
     /// Resets the pool inside the command buffer, before any query is written.
     pub fn reset(&mut self, cmd: vk::CommandBuffer) {
         self.names.clear();
         // SAFETY: `cmd` is recording, outside a render pass instance.
-        unsafe { self.device.raw.cmd_reset_query_pool(cmd, self.pool, 0, self.capacity) };
+        unsafe {
+            self.device.raw.cmd_reset_query_pool(cmd, self.pool, 0, self.capacity);
+            if let Some(stats) = self.statistics {
+                self.device.raw.cmd_reset_query_pool(cmd, stats, 0, self.capacity / 2);
+            }
+        }
     }
 
-    /// Writes the start timestamp of pass `name`; pair with [`end`](Self::end).
+    /// Writes the start timestamp of pass `name` and begins its statistics query; pair with
+    /// [`end`](Self::end). Both must be outside a dynamic-rendering instance.
     pub fn begin(&mut self, cmd: vk::CommandBuffer, name: &'static str) {
         let index = 2 * self.names.len() as u32;
         assert!(index < self.capacity, "timestamp pool too small for pass {name}");
         self.names.push(name);
         // ALL_COMMANDS: the timestamp is written once every earlier command has reached this point.
         // SAFETY: `cmd` is recording; the query was reset in this command buffer.
-        unsafe { self.device.raw.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, self.pool, index) };
+        unsafe {
+            self.device.raw.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, self.pool, index);
+            if let Some(stats) = self.statistics {
+                self.device.raw.cmd_begin_query(cmd, stats, index / 2, vk::QueryControlFlags::empty());
+            }
+        }
     }
 
     pub fn end(&mut self, cmd: vk::CommandBuffer) {
         let index = 2 * self.names.len() as u32 - 1;
-        // SAFETY: as in begin().
-        unsafe { self.device.raw.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, self.pool, index) };
+        // SAFETY: as in begin(); the statistics query of this pass is active.
+        unsafe {
+            if let Some(stats) = self.statistics {
+                self.device.raw.cmd_end_query(cmd, stats, index / 2);
+            }
+            self.device.raw.cmd_write_timestamp2(cmd, vk::PipelineStageFlags2::ALL_COMMANDS, self.pool, index);
+        }
     }
 
-    /// Milliseconds per pass, after the frame's fence has signalled.
-    pub fn read(&self) -> Result<Vec<(&'static str, f64)>> {
-        let count = 2 * self.names.len();
-        if count == 0 {
+    /// Time and invocation counts per pass, after the frame's fence has signalled.
+    pub fn read(&self) -> Result<Vec<PassStats>> {
+        let passes = self.names.len();
+        if passes == 0 {
             return Ok(Vec::new());
         }
-        let mut ticks = vec![0u64; count];
-        // SAFETY: all queries 0..count were written by a completed submission; WAIT makes it explicit.
+        let mut ticks = vec![0u64; 2 * passes];
+        // SAFETY: all queries were written by a completed submission; WAIT makes it explicit.
         unsafe {
             self.device.raw.get_query_pool_results(self.pool, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
         }?;
+        let mut counts = vec![[0u64; 3]; passes];
+        if let Some(stats) = self.statistics {
+            // SAFETY: as above; each query returns three u64 (the three statistics flags).
+            unsafe { self.device.raw.get_query_pool_results(stats, 0, &mut counts, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) }?;
+        }
         let bits = self.device.info.timestamp_valid_bits;
         let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
         let period = self.device.info.timestamp_period_ns as f64;
+        let has = self.statistics.is_some();
         Ok(self
             .names
             .iter()
             .enumerate()
             .map(|(i, &name)| {
                 let (a, b) = (ticks[2 * i] & mask, ticks[2 * i + 1] & mask);
-                (name, b.wrapping_sub(a) as f64 * period * 1e-6)
+                let c = counts[i];
+                PassStats {
+                    name,
+                    ms: (b.wrapping_sub(a) & mask) as f64 * period * 1e-6,
+                    vertex_invocations: has.then_some(c[0]),
+                    fragment_invocations: has.then_some(c[1]),
+                    compute_invocations: has.then_some(c[2]),
+                }
             })
             .collect())
     }
@@ -76,6 +135,11 @@ impl TimestampPool {
 impl Drop for TimestampPool {
     fn drop(&mut self) {
         // SAFETY: no pending command buffer uses the pool.
-        unsafe { self.device.raw.destroy_query_pool(self.pool, None) };
+        unsafe {
+            self.device.raw.destroy_query_pool(self.pool, None);
+            if let Some(stats) = self.statistics {
+                self.device.raw.destroy_query_pool(stats, None);
+            }
+        }
     }
 }
