@@ -15,15 +15,32 @@ struct Cli {
 enum Command {
     /// Render a glTF scene to PNG or EXR
     Render(cli::render::Args),
+    /// Per-pass GPU time and shader invocations of a scene (median of --repeat frames)
+    Profile(cli::profile::Args),
     /// List Vulkan devices and the limits and features illume relies on
     Info(cli::info::Args),
+    /// Sweep method × tessellation × specular × G-buffer layout: GPU time vs error, as CSV and chart
+    Chart(cli::chart::Args),
 }
 
 fn main() {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
-    let result = match Cli::parse().command {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if matches!(e.kind(), clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand) => e.exit(),
+        Err(e) => {
+            // clap's message is several lines (usage, hints); the first names the problem.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
+            eprintln!("illume: {first} (see --help)");
+            std::process::exit(2);
+        }
+    };
+    let result = match cli.command {
         Command::Render(args) => cli::render::run(args),
         Command::Info(args) => cli::info::run(args),
+        Command::Chart(args) => cli::chart::run(args),
+        Command::Profile(args) => cli::profile::run(args),
     };
     if let Err(e) = result {
         // One line: the chain of causes joined, so scripts can grep it.

@@ -1,7 +1,12 @@
 //! Subcommands. Shared argument groups live here.
 
+pub mod chart;
 pub mod info;
+pub mod profile;
 pub mod render;
+mod scene_args;
+
+pub use scene_args::SceneArgs;
 
 use illume::vulkan::DeviceSelector;
 use illume::ContextOptions;
