@@ -2,3 +2,4 @@
 //! and the tests.
 
 pub mod metrics;
+pub mod chart;

@@ -3,10 +3,12 @@
 //!
 //! The `gltf` crate parses and validates the JSON (references, enums, required fields); everything
 //! past that is done here, because `gltf::import` and its `Reader` trust the file: a GLB header with a
-//! length below 12 underflows, a buffer URI with bad percent-encoding hits an `unwrap`, and an accessor
-//! larger than its buffer view panics on slicing. So this module reads the file and the buffers itself
-//! and [`super::accessors`] checks every byte range before reading it. Nothing from the file can
-//! panic; every problem becomes one line naming the object at fault.
+//! length below 12 underflows, a buffer URI with bad percent-encoding hits an `unwrap`, an accessor
+//! larger than its buffer view panics on slicing, and even the schema validation indexes `accessors`
+//! with an unchecked POSITION reference. So this module pre-checks that reference and the GLB header,
+//! reads the buffers itself, and [`super::accessors`] checks every byte range before reading it.
+//! Nothing from the file can panic (no `catch_unwind` needed; fuzzed with mutated JSON and GLB bytes);
+//! every problem becomes one line naming the object at fault.
 
 use super::conventions::{label, material_from_gltf, scene_lighting};
 use super::meshes::{append_mesh, Target};
@@ -14,7 +16,8 @@ use super::{cameras, lights, validate, Material, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DQuat, DVec3};
 use gltf::buffer::Source;
-use gltf::json::validation::Validate;
+use gltf::json::mesh::Semantic;
+use gltf::json::validation::{Checked, Validate};
 use std::path::Path;
 
 /// Loads and flattens the default scene of a glTF file (scene 0 when the file names no default).
@@ -91,6 +94,16 @@ fn parse(bytes: &[u8]) -> Result<gltf::Gltf, String> {
     // than by `Gltf::from_slice` so that one rule can be relaxed: POSITION `min`/`max` are required by
     // the spec but unused here (bounds come from the data), and many exporters omit them.
     let root = gltf.document.as_json();
+    // gltf-json's POSITION min/max check indexes `accessors` with the POSITION reference before that
+    // reference is checked, and panics when it is out of range: check those references first.
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = primitive.attributes.get(&Checked::Valid(Semantic::Positions));
+            if position.is_some_and(|i| i.value() >= root.accessors.len()) {
+                return Err(format!("invalid glTF: meshes[{m}].primitives[{p}].attributes[\"POSITION\"]: Index out of range"));
+            }
+        }
+    }
     let mut problems = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path: &dyn Fn() -> gltf::json::Path, error| {
         let path = path();

@@ -24,9 +24,9 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u
     let mirrored = linear.determinant() < 0.0;
     for primitive in mesh.primitives() {
         let owner = format!("{} primitive {}", label("mesh", mesh.index(), mesh.name()), primitive.index());
-        let mut triangles = triangles(&primitive, buffers, &owner)?;
-        if mirrored {
-            triangles.iter_mut().for_each(|t| t.swap(1, 2));
+        let mode = primitive.mode();
+        if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
+            return Err(format!("{owner}: mode {mode:?} is not supported (triangles, strips and fans are)"));
         }
         let positions = read_vec3(
             &primitive.get(&Semantic::Positions).ok_or_else(|| format!("{owner} has no POSITION attribute"))?,
@@ -36,6 +36,11 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u
         let positions: Vec<DVec3> = positions.iter().map(|p| world.transform_point3(DVec3::from(p.map(f64::from)))).collect();
         if positions.iter().any(|p| !p.as_vec3().is_finite()) {
             return Err(format!("POSITION of {owner} is not finite after the node transform"));
+        }
+        // Positions first: they bound the vertex count before any index array is allocated.
+        let mut triangles = triangles(&primitive, positions.len(), buffers, &owner)?;
+        if mirrored {
+            triangles.iter_mut().for_each(|t| t.swap(1, 2));
         }
         if let Some(&bad) = triangles.iter().flatten().find(|&&i| i as usize >= positions.len()) {
             return Err(format!("{owner}: index {bad} out of range: primitive has {} vertices", positions.len()));
@@ -71,20 +76,14 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u
     Ok(())
 }
 
-/// Reads the primitive's indices (or 0..n when it has none) and converts its mode to a triangle list.
-fn triangles(primitive: &gltf::Primitive<'_>, buffers: &[Vec<u8>], owner: &str) -> Result<Vec<[u32; 3]>, String> {
-    let mode = primitive.mode();
-    if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
-        return Err(format!("{owner}: mode {mode:?} is not supported (triangles, strips and fans are)"));
-    }
+/// Reads the primitive's indices (or 0..vertex_count when it has none) and converts its mode to a
+/// triangle list.
+fn triangles(primitive: &gltf::Primitive<'_>, vertex_count: usize, buffers: &[Vec<u8>], owner: &str) -> Result<Vec<[u32; 3]>, String> {
     let indices = match primitive.indices() {
         Some(accessor) => read_indices(&accessor, buffers, &format!("indices of {owner}"))?,
-        None => {
-            let count = primitive.get(&Semantic::Positions).map_or(0, |a| a.count());
-            (0..u32::try_from(count).map_err(|_| format!("{owner}: too many vertices"))?).collect()
-        }
+        None => (0..u32::try_from(vertex_count).map_err(|_| format!("{owner}: too many vertices"))?).collect(),
     };
-    to_triangle_list(mode, &indices).ok_or_else(|| format!("{owner}: {} indices do not form whole triangles", indices.len()))
+    to_triangle_list(primitive.mode(), &indices).ok_or_else(|| format!("{owner}: {} indices do not form whole triangles", indices.len()))
 }
 
 /// glTF 2.0 §3.7.2.1: strip triangle i = (v_i, v_{i+1+i%2}, v_{i+2−i%2}); fan triangle i =

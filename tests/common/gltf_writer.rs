@@ -54,7 +54,7 @@ impl GltfWriter {
 
     /// Adds `bytes` as a buffer view (4-byte aligned) and returns the view index.
     pub fn view(&mut self, bytes: &[u8], stride: Option<usize>) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let mut view = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
@@ -65,11 +65,17 @@ impl GltfWriter {
         self.push("bufferViews", view)
     }
 
-    /// A float VEC3 accessor (POSITION or NORMAL).
+    /// A float VEC3 accessor (POSITION or NORMAL), with the `min`/`max` the spec asks for.
     pub fn vec3(&mut self, data: &[[f32; 3]]) -> usize {
         let bytes: Vec<u8> = data.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
         let view = self.view(&bytes, None);
-        self.push("accessors", json!({"bufferView": view, "componentType": 5126, "count": data.len(), "type": "VEC3"}))
+        let finite = |k: usize| data.iter().map(move |v| v[k]).filter(|x| x.is_finite());
+        let min: Vec<f32> = (0..3).map(|k| finite(k).fold(f32::MAX, f32::min)).collect();
+        let max: Vec<f32> = (0..3).map(|k| finite(k).fold(f32::MIN, f32::max)).collect();
+        self.push(
+            "accessors",
+            json!({"bufferView": view, "componentType": 5126, "count": data.len(), "type": "VEC3", "min": min, "max": max}),
+        )
     }
 
     /// A SCALAR index accessor of component type U8, U16 or U32.
@@ -107,7 +113,9 @@ impl GltfWriter {
     /// Adds a node as a root of scene 0.
     pub fn root(&mut self, node: Value) -> usize {
         let i = self.node(node);
-        self.json["scenes"][0]["nodes"].as_array_mut().map(|a| a.push(json!(i)));
+        if let Some(roots) = self.json["scenes"][0]["nodes"].as_array_mut() {
+            roots.push(json!(i));
+        }
         i
     }
 
@@ -160,9 +168,9 @@ impl GltfWriter {
 pub fn glb(json: &[u8], bin: &[u8]) -> Vec<u8> {
     let pad = |n: usize| (4 - n % 4) % 4;
     let mut json = json.to_vec();
-    json.extend(std::iter::repeat(b' ').take(pad(json.len())));
+    json.extend(std::iter::repeat_n(b' ', pad(json.len())));
     let mut bin = bin.to_vec();
-    bin.extend(std::iter::repeat(0).take(pad(bin.len())));
+    bin.extend(std::iter::repeat_n(0, pad(bin.len())));
     let total = 12 + 8 + json.len() + if bin.is_empty() { 0 } else { 8 + bin.len() };
     let mut out = Vec::with_capacity(total);
     out.extend_from_slice(b"glTF");

@@ -153,7 +153,7 @@ pub fn run_sweep(ctx: &Context, config: &SweepConfig, progress: &mut dyn FnMut(&
                 for &method in &config.methods {
                     let layouts: Vec<Option<GBufferLayout>> = if method == ShadingMethod::Phong { config.layouts.iter().copied().map(Some).collect() } else { vec![None] };
                     for layout in layouts {
-                        let options = RenderOptions { width: w, height: h, specular, shading: method, layout: layout.unwrap_or_default(), read_gbuffer: false };
+                        let options = RenderOptions { width: w, height: h, specular, shading: method, layout: layout.unwrap_or_default(), ..Default::default() };
                         if !targets.contains_key(&options.layout) {
                             targets.insert(options.layout, FrameTargets::new(ctx, w, h, options.layout)?);
                         }
