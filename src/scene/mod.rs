@@ -118,7 +118,7 @@ pub struct Scene {
     pub vertices: Vec<Vertex>,
     /// Triangle list into `vertices`.
     pub indices: Vec<u32>,
-    /// Never empty: index 0 is the glTF default material when any primitive lacks one.
+    /// Never empty: the glTF default material is appended when a primitive has none (or there are none).
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,
     pub cameras: Vec<Camera>,
