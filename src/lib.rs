@@ -8,6 +8,7 @@
 //! against it.
 
 pub mod analysis;
+pub mod bench;
 pub mod camera;
 pub mod error;
 pub mod gbuffer_layout;

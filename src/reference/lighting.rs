@@ -1,4 +1,4 @@
-//! The lighting equation in f64 — the same formula as glsl/lighting.glsl, term for term:
+//! The lighting equation on the CPU — the same formula as glsl/lighting.glsl, term for term:
 //!
 //!   I = ka·Ia + Σ_i att_i · spot_i · I_li · [ kd·(N·L_i) + ks·spec_i ]      (Phong 1975; OpenGL 1.x)
 //!
@@ -7,103 +7,186 @@
 //! max(min(1 − (d/range)⁴, 1), 0) / max(d², 1e-8); spot_i = cos θ^e inside the cone (0 outside) or the
 //! KHR smooth falloff a² with a = clamp((cos θ − cos outer) / max(1e-3, cos inner − cos outer), 0, 1).
 //! See the GLSL for the cases where a term is undefined (L = −V, a light at the point).
+//!
+//! Written once, instantiated twice by a macro: [`f64`] is the reference every GPU image is measured
+//! against (the truth renderer); [`f32`] is the CPU baseline of the benchmarks. Lights and materials
+//! are converted once into the precision's own structs, positions relative to a chosen origin (the
+//! eye, for camera-relative shading as on the GPU).
 
-use crate::options::SpecularModel;
-use crate::scene::{Attenuation, Light, LightKind, Material, SpotFalloff};
-use glam::DVec3;
+macro_rules! lighting_equation {
+    ($real:ident, $vec:ident) => {
+        use crate::options::SpecularModel;
+        use crate::scene::{self, SpotFalloff};
+        use glam::{$vec, DVec3 as SceneVec};
 
-pub fn distance_attenuation(attenuation: &Attenuation, d: f64) -> f64 {
-    match *attenuation {
-        Attenuation::Polynomial { kc, kl, kq } => 1.0 / (kc + kl * d + kq * d * d),
-        Attenuation::Khr { range } => {
-            let window = match range {
-                Some(r) if r > 0.0 => (1.0 - (d / r).powi(4)).clamp(0.0, 1.0),
-                _ => 1.0,
+        fn v(d: SceneVec) -> $vec {
+            $vec::new(d.x as $real, d.y as $real, d.z as $real)
+        }
+
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub enum Kind {
+            Point,
+            /// cos(outer), cos(inner), exponent (None = KHR smooth falloff).
+            Spot { cos_outer: $real, cos_inner: $real, exponent: Option<$real> },
+            Directional,
+        }
+
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub enum Attenuation {
+            Khr { range: Option<$real> },
+            Polynomial { kc: $real, kl: $real, kq: $real },
+        }
+
+        /// A light in this precision. `direction` is the unit direction the light travels.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Light {
+            pub kind: Kind,
+            pub position: $vec,
+            pub direction: $vec,
+            pub intensity: $vec,
+            pub attenuation: Attenuation,
+        }
+
+        impl Light {
+            /// The scene light with its position relative to `origin`.
+            pub fn camera_relative(l: &scene::Light, origin: SceneVec) -> Self {
+                let kind = match l.kind {
+                    scene::LightKind::Point => Kind::Point,
+                    scene::LightKind::Directional => Kind::Directional,
+                    scene::LightKind::Spot { inner_cone, outer_cone, falloff } => Kind::Spot {
+                        cos_outer: outer_cone.cos() as $real,
+                        cos_inner: inner_cone.cos() as $real,
+                        exponent: match falloff {
+                            SpotFalloff::Smooth => None,
+                            SpotFalloff::Exponent(e) => Some(e as $real),
+                        },
+                    },
+                };
+                let attenuation = match l.attenuation {
+                    scene::Attenuation::Khr { range } => Attenuation::Khr { range: range.map(|r| r as $real) },
+                    scene::Attenuation::Polynomial { kc, kl, kq } => Attenuation::Polynomial { kc: kc as $real, kl: kl as $real, kq: kq as $real },
+                };
+                Light { kind, position: v(l.position - origin), direction: v(l.direction), intensity: v(l.intensity), attenuation }
+            }
+        }
+
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        pub struct Material {
+            pub ka: $vec,
+            pub kd: $vec,
+            pub ks: $vec,
+            pub shininess: $real,
+        }
+
+        impl From<&scene::Material> for Material {
+            fn from(m: &scene::Material) -> Self {
+                Material { ka: v(m.ka), kd: v(m.kd), ks: v(m.ks), shininess: m.shininess as $real }
+            }
+        }
+
+        pub fn distance_attenuation(attenuation: &Attenuation, d: $real) -> $real {
+            match *attenuation {
+                Attenuation::Polynomial { kc, kl, kq } => 1.0 / (kc + kl * d + kq * d * d),
+                Attenuation::Khr { range } => {
+                    let window = match range {
+                        Some(r) if r > 0.0 => (1.0 - (d / r).powi(4)).clamp(0.0, 1.0),
+                        _ => 1.0,
+                    };
+                    window / (d * d).max(1e-8)
+                }
+            }
+        }
+
+        /// `l`: unit vector from the surface towards the light.
+        pub fn spot_attenuation(direction: $vec, cos_outer: $real, cos_inner: $real, exponent: Option<$real>, l: $vec) -> $real {
+            let cos_angle = direction.dot(-l);
+            match exponent {
+                Some(e) => {
+                    if cos_angle < cos_outer {
+                        0.0
+                    } else if e == 0.0 {
+                        1.0
+                    } else {
+                        cos_angle.max(0.0).powf(e)
+                    }
+                }
+                None => {
+                    let scale = 1.0 / (cos_inner - cos_outer).max(1e-3);
+                    let a = ((cos_angle - cos_outer) * scale).clamp(0.0, 1.0);
+                    a * a
+                }
+            }
+        }
+
+        pub fn specular_base(model: SpecularModel, n: $vec, l: $vec, view: $vec) -> $real {
+            match model {
+                SpecularModel::Phong => view.dot(2.0 * l.dot(n) * n - l),
+                SpecularModel::BlinnPhong => {
+                    let h = l + view;
+                    let hh = h.dot(h);
+                    if hh < 1e-12 {
+                        0.0
+                    } else {
+                        n.dot(h / hh.sqrt())
+                    }
+                }
+            }
+        }
+
+        /// One light's contribution at `p` with unit normal `n` and unit view vector `view` (towards the eye).
+        pub fn light_contribution(light: &Light, m: &Material, model: SpecularModel, p: $vec, n: $vec, view: $vec) -> $vec {
+            let (l, att) = match light.kind {
+                Kind::Directional => (-light.direction, 1.0),
+                Kind::Point | Kind::Spot { .. } => {
+                    let to_light = light.position - p;
+                    let d = to_light.length();
+                    if d == 0.0 {
+                        return $vec::ZERO;
+                    }
+                    let l = to_light / d;
+                    let mut att = distance_attenuation(&light.attenuation, d);
+                    if let Kind::Spot { cos_outer, cos_inner, exponent } = light.kind {
+                        att *= spot_attenuation(light.direction, cos_outer, cos_inner, exponent, l);
+                    }
+                    (l, att)
+                }
             };
-            window / (d * d).max(1e-8)
+            let n_dot_l = n.dot(l);
+            if n_dot_l <= 0.0 || att <= 0.0 {
+                return $vec::ZERO;
+            }
+            let mut bracket = m.kd * n_dot_l;
+            let base = specular_base(model, n, l, view);
+            if base > 0.0 && m.ks.max_element() > 0.0 {
+                bracket += m.ks * base.powf(m.shininess);
+            }
+            att * light.intensity * bracket
         }
-    }
-}
 
-/// `l`: unit vector from the surface towards the light.
-pub fn spot_attenuation(direction: DVec3, inner: f64, outer: f64, falloff: SpotFalloff, l: DVec3) -> f64 {
-    let cos_angle = direction.dot(-l);
-    let cos_outer = outer.cos();
-    match falloff {
-        SpotFalloff::Exponent(e) => {
-            if cos_angle < cos_outer {
-                0.0
-            } else if e == 0.0 {
-                1.0
-            } else {
-                cos_angle.max(0.0).powf(e)
+        /// The whole equation at one point: ambient plus every light. `n == 0` means no usable normal
+        /// (ambient only), as on the GPU. `p` and `eye` share the lights' origin.
+        pub fn shade(lights: &[Light], m: &Material, ambient: $vec, model: SpecularModel, p: $vec, n: $vec, eye: $vec) -> $vec {
+            let mut color = m.ka * ambient;
+            let to_eye = eye - p;
+            let dist = to_eye.length();
+            if n == $vec::ZERO || dist == 0.0 {
+                return color;
             }
-        }
-        SpotFalloff::Smooth => {
-            let scale = 1.0 / (inner.cos() - cos_outer).max(1e-3);
-            let a = ((cos_angle - cos_outer) * scale).clamp(0.0, 1.0);
-            a * a
-        }
-    }
-}
-
-pub fn specular_base(model: SpecularModel, n: DVec3, l: DVec3, v: DVec3) -> f64 {
-    match model {
-        SpecularModel::Phong => v.dot(2.0 * l.dot(n) * n - l),
-        SpecularModel::BlinnPhong => {
-            let h = l + v;
-            let hh = h.dot(h);
-            if hh < 1e-12 {
-                0.0
-            } else {
-                n.dot(h / hh.sqrt())
+            let view = to_eye / dist;
+            for light in lights {
+                color += light_contribution(light, m, model, p, n, view);
             }
-        }
-    }
-}
-
-/// One light's contribution at point `p` with unit normal `n` and unit view vector `v` (towards the eye).
-pub fn light_contribution(light: &Light, m: &Material, model: SpecularModel, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
-    let (l, att) = match light.kind {
-        LightKind::Directional => (-light.direction, 1.0),
-        LightKind::Point | LightKind::Spot { .. } => {
-            let to_light = light.position - p;
-            let d = to_light.length();
-            if d == 0.0 {
-                return DVec3::ZERO;
-            }
-            let l = to_light / d;
-            let mut att = distance_attenuation(&light.attenuation, d);
-            if let LightKind::Spot { inner_cone, outer_cone, falloff } = light.kind {
-                att *= spot_attenuation(light.direction, inner_cone, outer_cone, falloff, l);
-            }
-            (l, att)
+            color
         }
     };
-    let n_dot_l = n.dot(l);
-    if n_dot_l <= 0.0 || att <= 0.0 {
-        return DVec3::ZERO;
-    }
-    let mut bracket = m.kd * n_dot_l;
-    let base = specular_base(model, n, l, v);
-    if base > 0.0 && m.ks.max_element() > 0.0 {
-        bracket += m.ks * base.powf(m.shininess);
-    }
-    att * light.intensity * bracket
 }
 
-/// The whole equation at one point: ambient plus every light. `n == 0` means no usable normal
-/// (ambient only), as on the GPU.
-pub fn shade(lights: &[Light], m: &Material, ambient: DVec3, model: SpecularModel, p: DVec3, n: DVec3, eye: DVec3) -> DVec3 {
-    let mut color = m.ka * ambient;
-    let to_eye = eye - p;
-    let dist = to_eye.length();
-    if n == DVec3::ZERO || dist == 0.0 {
-        return color;
-    }
-    let v = to_eye / dist;
-    for light in lights {
-        color += light_contribution(light, m, model, p, n, v);
-    }
-    color
+/// The reference precision: every accuracy claim is measured against this.
+pub mod f64 {
+    lighting_equation!(f64, DVec3);
+}
+
+/// The CPU baseline of the benchmarks (same equation, the GPU's precision).
+pub mod f32 {
+    lighting_equation!(f32, Vec3);
 }

@@ -2,7 +2,7 @@
 //! camera.rs) against analytic surfaces and evaluates the lighting equation with the exact position
 //! and normal. Threads with rayon, one row per task.
 
-use super::lighting::shade;
+use super::lighting::f64 as eq;
 use crate::camera::View;
 use crate::options::SpecularModel;
 use crate::scene::Scene;
@@ -66,6 +66,9 @@ pub struct TruthImage {
 /// are shaded with the normal flipped.
 pub fn render_truth(scene: &Scene, surfaces: &[Surface], view: &View, model: SpecularModel) -> TruthImage {
     let eye = view.eye();
+    // World-space lights and materials in the reference's own structs, converted once.
+    let lights: Vec<eq::Light> = scene.lights.iter().map(|l| eq::Light::camera_relative(l, DVec3::ZERO)).collect();
+    let materials: Vec<eq::Material> = scene.materials.iter().map(eq::Material::from).collect();
     let rows: Vec<Vec<Option<DVec3>>> = (0..view.height)
         .into_par_iter()
         .map(|y| {
@@ -84,7 +87,7 @@ pub fn render_truth(scene: &Scene, surfaces: &[Surface], view: &View, model: Spe
                     hit.map(|(t, n, m)| {
                         let p = o + t * d;
                         let n = if n.dot(d) > 0.0 { -n } else { n };
-                        shade(&scene.lights, &scene.materials[m as usize], scene.ambient, model, p, n, eye)
+                        eq::shade(&lights, &materials[m as usize], scene.ambient, model, p, n, eye)
                     })
                 })
                 .collect()

@@ -1,0 +1,7 @@
+//! Performance benchmarks (`illume bench perf`): light-count, triangle-count and resolution scaling
+//! of the deferred renderer with and without tiled culling, against a forward-shading baseline and a
+//! CPU baseline. Timings are GPU timestamps (lavapipe: CPU nanoseconds); nothing here asserts a time.
+
+pub mod cpu_baseline;
+pub mod perf;
+pub mod scenes;

@@ -1,0 +1,151 @@
+//! The performance sweep: for each resolution and light count, the deferred renderer with tiled
+//! culling, the same without culling (brute force), the forward baseline (same equation in a fragment
+//! shader, one pass, all lights) and the CPU baseline (same equation over the same G-buffer, f32,
+//! rayon + glam); then triangle-count scaling at a fixed light count.
+
+use super::{cpu_baseline, scenes};
+use crate::error::Result;
+use crate::gbuffer_layout::GBufferLayout;
+use crate::options::{RenderOptions, ShadingMethod};
+use crate::renderer::{Context, FrameTargets, GpuScene};
+use crate::scene::Scene;
+
+#[derive(Clone, Debug)]
+pub struct PerfConfig {
+    pub resolutions: Vec<(u32, u32)>,
+    pub light_counts: Vec<usize>,
+    /// Sphere tessellations (segments) for the triangle-count experiment, at `triangle_lights` lights.
+    pub segments: Vec<u32>,
+    pub triangle_lights: usize,
+    pub spheres_per_side: u32,
+    /// Frames per point (median reported); points whose first frame takes over 2 s run once.
+    pub repeats: usize,
+    pub cpu_baseline: bool,
+    /// Skip brute-force, forward and CPU points above this many pixel-light evaluations (they take
+    /// minutes on lavapipe at 4096 lights and 1080p); 0 = no limit.
+    pub max_brute_evaluations: f64,
+}
+
+impl Default for PerfConfig {
+    fn default() -> Self {
+        PerfConfig {
+            resolutions: vec![(1280, 720), (1920, 1080)],
+            light_counts: vec![1, 8, 64, 512, 1024, 4096],
+            segments: vec![16, 32, 64, 128, 256],
+            triangle_lights: 64,
+            spheres_per_side: 4,
+            repeats: 3,
+            cpu_baseline: true,
+            max_brute_evaluations: 0.0,
+        }
+    }
+}
+
+impl PerfConfig {
+    /// A small sweep for tests and CI.
+    pub fn quick() -> Self {
+        PerfConfig { resolutions: vec![(320, 180)], light_counts: vec![1, 8, 64], segments: vec![16, 32], triangle_lights: 8, repeats: 1, ..Default::default() }
+    }
+}
+
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct PerfRow {
+    pub experiment: &'static str,
+    pub variant: &'static str,
+    pub width: u32,
+    pub height: u32,
+    pub lights: usize,
+    pub triangles: usize,
+    /// G-buffer or raster pass.
+    pub geometry_ms: f64,
+    /// Lighting pass (compute, or the CPU loop for the CPU baseline); 0 for forward (it lights while
+    /// rasterising: its whole cost is in geometry_ms).
+    pub lighting_ms: f64,
+    pub frame_ms: f64,
+    /// Covered pixels × lights / time of the pass that lights: brute-force-equivalent for the culled
+    /// variant (it evaluates fewer).
+    pub pixel_lights_per_s: f64,
+    pub device: String,
+}
+
+pub const VARIANTS: [&str; 4] = ["deferred, culled", "deferred, brute force", "forward", "CPU baseline"];
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+struct Bench<'a> {
+    ctx: &'a Context,
+    config: &'a PerfConfig,
+    device: String,
+}
+
+impl Bench<'_> {
+    /// Median (geometry ms, lighting ms, frame ms) of the GPU passes over the configured repeats.
+    fn time(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions) -> Result<(f64, f64, f64)> {
+        let view = scenes::view(options.width, options.height);
+        let mut samples = Vec::new();
+        for i in 0..self.config.repeats.max(1) {
+            let out = self.ctx.render_into(scene, gpu, &view, options, targets)?;
+            let pass = |names: &[&str]| out.passes.iter().filter(|p| names.contains(&p.name)).map(|p| p.ms).sum::<f64>();
+            let sample = (pass(&["gbuffer", "raster"]), pass(&["lighting"]), out.passes.iter().map(|p| p.ms).sum::<f64>());
+            samples.push(sample);
+            if i == 0 && sample.2 > 2000.0 {
+                break;
+            }
+        }
+        Ok((median(samples.iter().map(|s| s.0).collect()), median(samples.iter().map(|s| s.1).collect()), median(samples.iter().map(|s| s.2).collect())))
+    }
+
+    fn point(&self, experiment: &'static str, lights: usize, segments: u32, (w, h): (u32, u32), rows: &mut Vec<PerfRow>) -> Result<()> {
+        let scene = scenes::light_field(lights, self.config.spheres_per_side, segments)?;
+        let gpu = GpuScene::new(self.ctx, &scene)?;
+        let layout = GBufferLayout::default();
+        let targets = FrameTargets::new(self.ctx, w, h, layout)?;
+        let base = RenderOptions { width: w, height: h, layout, ..Default::default() };
+        // Covered pixels (from the G-buffer) for the evaluation rate; also the CPU baseline's input.
+        let view = scenes::view(w, h);
+        let gbuffer = self.ctx.render_into(&scene, &gpu, &view, &RenderOptions { read_gbuffer: true, ..base.clone() }, &targets)?.gbuffer.expect("requested");
+        let covered = gbuffer.material.iter().filter(|&&m| m != u32::MAX).count() as f64;
+        let evaluations = covered * lights as f64;
+        let heavy = self.config.max_brute_evaluations > 0.0 && evaluations > self.config.max_brute_evaluations;
+        let mut row = |variant, (geometry_ms, lighting_ms, frame_ms): (f64, f64, f64)| {
+            let lit_ms = if lighting_ms > 0.0 { lighting_ms } else { geometry_ms };
+            rows.push(PerfRow { experiment, variant, width: w, height: h, lights, triangles: scene.triangle_count(), geometry_ms, lighting_ms, frame_ms, pixel_lights_per_s: evaluations / (lit_ms * 1e-3), device: self.device.clone() });
+        };
+        row(VARIANTS[0], self.time(&scene, &gpu, &targets, &base)?);
+        if !heavy {
+            row(VARIANTS[1], self.time(&scene, &gpu, &targets, &RenderOptions { culling: false, ..base.clone() })?);
+            row(VARIANTS[2], self.time(&scene, &gpu, &targets, &RenderOptions { shading: ShadingMethod::Forward, ..base.clone() })?);
+            if self.config.cpu_baseline {
+                let ms = cpu_baseline::time_ms(&scene, &view, &gbuffer, self.config.repeats);
+                row(VARIANTS[3], (0.0, ms, ms));
+            }
+        }
+        log::info!("bench: {experiment} {w}×{h}, {lights} lights, {} triangles done", scene.triangle_count());
+        Ok(())
+    }
+}
+
+/// Runs the sweep. `progress` is called after each point with (done, total).
+pub fn run(ctx: &Context, config: &PerfConfig, mut progress: impl FnMut(usize, usize)) -> Result<Vec<PerfRow>> {
+    let bench = Bench { ctx, config, device: ctx.device.info.name.clone() };
+    let mut rows = Vec::new();
+    let total = config.resolutions.len() * config.light_counts.len() + config.segments.len();
+    let mut done = 0;
+    for &res in &config.resolutions {
+        for &lights in &config.light_counts {
+            bench.point("lights", lights, 32, res, &mut rows)?;
+            done += 1;
+            progress(done, total);
+        }
+    }
+    let res = *config.resolutions.last().unwrap_or(&(1280, 720));
+    for &segments in &config.segments {
+        bench.point("triangles", config.triangle_lights, segments, res, &mut rows)?;
+        done += 1;
+        progress(done, total);
+    }
+    Ok(rows)
+}
