@@ -16,6 +16,7 @@ impl Default for Scene {
         Scene {
             vertices: Vec::new(),
             indices: Vec::new(),
+            meshes: Vec::new(),
             materials: Vec::new(),
             lights: Vec::new(),
             cameras: Vec::new(),
@@ -59,6 +60,13 @@ impl SceneBuilder {
     /// Appends an indexed triangle mesh given in world space. `normals` must match `positions` in length.
     pub fn mesh(&mut self, positions: &[DVec3], normals: &[DVec3], indices: &[u32], material: u32) -> &mut Self {
         let base = self.scene.vertices.len() as u32;
+        self.scene.meshes.push(super::MeshRange {
+            name: format!("mesh {}", self.scene.meshes.len()),
+            first_index: self.scene.indices.len() as u32,
+            index_count: indices.len() as u32,
+            first_vertex: base,
+            vertex_count: positions.len() as u32,
+        });
         for (p, n) in positions.iter().zip(normals) {
             self.scene.vertices.push(Vertex {
                 position: p.as_vec3().to_array(),
@@ -75,6 +83,14 @@ impl SceneBuilder {
         let n = a.cross(b).normalize();
         let p = [origin, origin + a, origin + a + b, origin + b];
         self.mesh(&p, &[n; 4], &[0, 1, 2, 0, 2, 3], material)
+    }
+
+    /// Names the mesh added last (for `--explain` output and reports).
+    pub fn name_last_mesh(&mut self, name: &str) -> &mut Self {
+        if let Some(m) = self.scene.meshes.last_mut() {
+            m.name = name.to_string();
+        }
+        self
     }
 
     pub fn build(self) -> crate::error::Result<Scene> {

@@ -43,6 +43,7 @@ fn load_inner(path: &Path) -> Result<Scene, String> {
     let mut scene = Scene {
         vertices: Vec::new(),
         indices: Vec::new(),
+        meshes: Vec::new(),
         materials: Vec::new(),
         lights: Vec::new(),
         cameras: Vec::new(),
@@ -58,7 +59,7 @@ fn load_inner(path: &Path) -> Result<Scene, String> {
             materials.len() as u32 - 1
         }),
     };
-    let mut target = Target { vertices: &mut scene.vertices, indices: &mut scene.indices, material_index: &mut material_index };
+    let mut target = Target { vertices: &mut scene.vertices, indices: &mut scene.indices, meshes: &mut scene.meshes, material_index: &mut material_index };
     flatten(&document, &gltf_scene, &buffers, &mut target, &mut scene.lights, &mut scene.cameras)?;
     if materials.is_empty() {
         materials.push(Material::default());

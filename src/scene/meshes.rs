@@ -11,6 +11,7 @@ use gltf::mesh::{Mode, Semantic};
 pub(crate) struct Target<'s> {
     pub vertices: &'s mut Vec<Vertex>,
     pub indices: &'s mut Vec<u32>,
+    pub meshes: &'s mut Vec<super::MeshRange>,
     pub material_index: &'s mut dyn FnMut(Option<usize>) -> u32,
 }
 
@@ -50,6 +51,7 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u
             None => None,
         };
         let material = (out.material_index)(primitive.material().index());
+        let (first_index, first_vertex) = (out.indices.len() as u32, out.vertices.len() as u32);
         match normals {
             Some(normals) if normals.len() != positions.len() => {
                 return Err(format!("{owner}: NORMAL has {} elements but POSITION has {}", normals.len(), positions.len()));
@@ -72,6 +74,13 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u
                 out.indices.extend(base..base + 3 * triangles.len() as u32);
             }
         }
+        out.meshes.push(super::MeshRange {
+            name: owner,
+            first_index,
+            index_count: out.indices.len() as u32 - first_index,
+            first_vertex,
+            vertex_count: out.vertices.len() as u32 - first_vertex,
+        });
     }
     Ok(())
 }

@@ -113,11 +113,23 @@ pub struct Camera {
     pub projection: Projection,
 }
 
+/// One mesh primitive instance's slice of the flattened arrays (what `--shading auto` decides for).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshRange {
+    pub name: String,
+    pub first_index: u32,
+    pub index_count: u32,
+    pub first_vertex: u32,
+    pub vertex_count: u32,
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     pub vertices: Vec<Vertex>,
     /// Triangle list into `vertices`.
     pub indices: Vec<u32>,
+    /// The mesh primitive instances, in order, covering `indices` and `vertices` without gaps.
+    pub meshes: Vec<MeshRange>,
     /// Never empty: the glTF default material is appended when a primitive has none (or there are none).
     pub materials: Vec<Material>,
     pub lights: Vec<Light>,

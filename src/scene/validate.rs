@@ -37,6 +37,13 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
     if let Some(&bad) = scene.indices.iter().find(|&&i| i as usize >= scene.vertices.len()) {
         return Err(format!("index {bad} out of range: scene has {} vertices", scene.vertices.len()));
     }
+    for m in &scene.meshes {
+        let indices_end = m.first_index as u64 + m.index_count as u64;
+        let vertices_end = m.first_vertex as u64 + m.vertex_count as u64;
+        if indices_end > scene.indices.len() as u64 || vertices_end > scene.vertices.len() as u64 || m.index_count % 3 != 0 {
+            return Err(format!("{}: its index or vertex range lies outside the scene's arrays", m.name));
+        }
+    }
     for (i, m) in scene.materials.iter().enumerate() {
         let colours = [("ka", m.ka), ("kd", m.kd), ("ks", m.ks)];
         if let Some((key, _)) = colours.iter().find(|(_, c)| !non_negative(*c)) {
@@ -120,6 +127,7 @@ mod tests {
         Scene {
             vertices: vec![v(0.0), v(1.0), v(2.0)],
             indices: vec![0, 1, 2],
+            meshes: vec![],
             materials: vec![Material::default()],
             lights: vec![Light {
                 name: None,
