@@ -9,7 +9,7 @@ layout(push_constant) uniform Frame {
     mat4 view_proj;
     vec4 eye;
     vec4 ambient;
-    uvec4 counts;     // y: light count
+    uvec4 counts;     // y: light count; z: index of the draw's first triangle (flat)
 } frame;
 
 layout(std430, set = 0, binding = 0) readonly buffer Colors { vec4 colors[]; };
@@ -33,8 +33,9 @@ void main() {
     // glTF: single-sided materials are back-face culled.
     if (!gl_FrontFacing && !two_sided) discard;
 #if METHOD == 0
-    // One draw covers the whole scene, so gl_PrimitiveID is the triangle's index.
-    vec3 color = colors[2 * gl_PrimitiveID + (gl_FrontFacing ? 0 : 1)].rgb;
+    // gl_PrimitiveID counts from 0 in each draw: the draw's first triangle comes as a push constant.
+    uint triangle = frame.counts.z + uint(gl_PrimitiveID);
+    vec3 color = colors[2u * triangle + (gl_FrontFacing ? 0u : 1u)].rgb;
 #elif METHOD == 1
     vec3 color = gl_FrontFacing ? v_front : v_back;
 #else

@@ -13,7 +13,7 @@ layout(push_constant) uniform Frame {
     mat4 view_proj;   // projection × camera rotation (positions are camera-relative)
     vec4 eye;
     vec4 ambient;
-    uvec4 counts;     // y: light count
+    uvec4 counts;     // y: light count; z: first triangle of the draw (flat)
 } frame;
 
 #if METHOD == 1

@@ -21,7 +21,7 @@ layout(std430, set = 0, binding = 4) writeonly buffer Colors { vec4 colors[]; };
 layout(push_constant) uniform Params {
     vec4 eye;        // world-space camera position: positions are made camera-relative first
     vec4 ambient;    // rgb: I_a
-    uvec4 counts;    // x: elements (vertices or triangles), y: lights
+    uvec4 counts;    // x: elements (vertices or triangles) of this dispatch, y: lights, z: first element
 } params;
 
 #include "scene_data.glsl"
@@ -38,8 +38,8 @@ vec3 shade(vec3 P, vec3 N, Material m) {
 }
 
 void main() {
-    uint e = gl_GlobalInvocationID.x;
-    if (e >= params.counts.x) return;
+    if (gl_GlobalInvocationID.x >= params.counts.x) return;
+    uint e = params.counts.z + gl_GlobalInvocationID.x;
 #if METHOD == 1
     vec3 P = vertex_position(e) - params.eye.xyz;
     vec3 N = vertex_normal(e);

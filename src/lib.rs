@@ -8,6 +8,7 @@
 //! against it.
 
 pub mod analysis;
+pub mod auto;
 pub mod bench;
 pub mod camera;
 pub mod error;
@@ -21,6 +22,7 @@ pub mod renderer;
 pub mod scene;
 pub mod shaders;
 pub mod shapes;
+pub mod stability;
 pub mod vulkan;
 
 pub use error::{Error, Result};

@@ -34,6 +34,8 @@ pub enum ShadingMethod {
     Phong,
     /// Per pixel in the fragment shader of a single forward pass (a baseline for benchmarks).
     Forward,
+    /// Per mesh, the cheapest of flat, Gouraud and Phong whose estimated error is under the tolerance.
+    Auto,
 }
 
 impl ShadingMethod {
@@ -43,7 +45,7 @@ impl ShadingMethod {
             ShadingMethod::Flat => "m0",
             ShadingMethod::Gouraud => "m1",
             ShadingMethod::Forward => "m2",
-            ShadingMethod::Phong => "deferred",
+            ShadingMethod::Phong | ShadingMethod::Auto => "deferred",
         }
     }
 }
@@ -63,13 +65,17 @@ pub struct RenderOptions {
     pub culling: bool,
     /// Specialise pipelines to the features the scene uses (off = one pipeline for every scene).
     pub specialize: bool,
+    /// `--shading auto`'s tolerance, in units of 1/255 (linear).
+    pub tolerance: f64,
+    /// An explicit method per mesh (Scene::meshes order); overrides `shading`.
+    pub plan: Option<Vec<ShadingMethod>>,
     /// Also read the G-buffer back (tests, debugging).
     pub read_gbuffer: bool,
 }
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), shading: ShadingMethod::default(), layout: GBufferLayout::default(), culling: true, specialize: true, read_gbuffer: false }
+        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), shading: ShadingMethod::default(), layout: GBufferLayout::default(), culling: true, specialize: true, tolerance: 2.0, plan: None, read_gbuffer: false }
     }
 }
 

@@ -2,6 +2,7 @@
 
 use super::{DeviceArgs, SceneArgs};
 use illume::output::{self, Transfer};
+use illume::options::ShadingMethod;
 use illume::GpuScene;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -16,6 +17,9 @@ pub struct Args {
     /// PNG encoding (EXR is always linear)
     #[arg(long, value_enum, default_value_t = Transfer::Srgb)]
     transfer: Transfer,
+    /// Print which shading method each mesh gets and why (--shading auto decides per mesh)
+    #[arg(long)]
+    explain: bool,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -23,10 +27,21 @@ pub struct Args {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let start = Instant::now();
     output::format_of(&a.output)?;
-    let options = a.scene.options()?;
+    let mut options = a.scene.options()?;
     let (scene, view) = a.scene.load()?;
     let ctx = a.device.context()?;
     let gpu = GpuScene::new(&ctx, &scene)?;
+    if options.shading == ShadingMethod::Auto {
+        let choices = illume::auto::choose(&scene, &gpu.meshes, &view, &options);
+        if a.explain {
+            for c in &choices {
+                println!("{:40} {:8} {}", c.mesh, format!("{:?}", c.method).to_lowercase(), c.reason);
+            }
+        }
+        options.plan = Some(choices.into_iter().map(|c| c.method).collect());
+    } else if a.explain {
+        println!("every mesh: {:?} (chosen with --shading; --shading auto decides per mesh)", options.shading);
+    }
     let image = ctx.render(&scene, &gpu, &view, &options)?;
     output::write(&a.output, options.width, options.height, &image.pixels, a.transfer)?;
     let passes: Vec<String> = image.passes.iter().map(|p| format!("{} {:.2} ms", p.name, p.ms)).collect();

@@ -28,6 +28,9 @@ pub struct SceneArgs {
     /// G-buffer normal encoding
     #[arg(long, value_enum, default_value_t = NormalEncoding::default())]
     pub gbuffer_normal: NormalEncoding,
+    /// --shading auto: the largest estimated error accepted for a cheaper method, in 1/255 units
+    #[arg(long, default_value_t = 2.0)]
+    pub tolerance: f64,
     /// Turn tiled light culling off (every light for every pixel)
     #[arg(long)]
     pub no_culling: bool,
@@ -46,8 +49,11 @@ impl SceneArgs {
             layout: GBufferLayout { position: self.gbuffer_position, normal: self.gbuffer_normal },
             culling: !self.no_culling,
             specialize: !self.no_specialize,
+            tolerance: self.tolerance,
+            plan: None,
             read_gbuffer: false,
         };
+        anyhow::ensure!(self.tolerance.is_finite() && self.tolerance >= 0.0, "--tolerance {} must be a finite number >= 0", self.tolerance);
         // Checked before any file or device is touched, so bad arguments fail fast.
         options.validate(illume::options::MAX_SIDE)?;
         Ok(options)

@@ -92,14 +92,13 @@ impl Context {
             lights: light_buffer,
         };
 
-        let mut timestamps = TimestampPool::new(&self.device, 4)?;
-        let gbuffer_readback = match options.shading {
-            ShadingMethod::Phong => self.record_deferred(&frame, &mut timestamps)?,
-            _ => {
-                self.record_direct(&frame, &mut timestamps)?;
-                None
-            }
+        let plan = match (&options.plan, options.shading) {
+            (Some(plan), _) => plan.clone(),
+            (None, ShadingMethod::Auto) => crate::auto::choose(scene, &gpu.meshes, view, options).into_iter().map(|c| c.method).collect(),
+            (None, method) => vec![method; gpu.meshes.len()],
         };
+        let mut timestamps = TimestampPool::new(&self.device, 6)?;
+        let gbuffer_readback = self.record_frame(&frame, &plan, &mut timestamps)?;
         let n = (options.width * options.height) as usize;
         let pixels: Vec<[f32; 4]> = targets.readback.read(n)?;
         let gbuffer = gbuffer_readback.map(|g| g.decode(options.layout, n)).transpose()?;

@@ -14,6 +14,8 @@ pub struct GpuScene {
     pub materials: Buffer,
     pub index_count: u32,
     pub vertex_count: u32,
+    /// The scene's mesh ranges (one covering everything for a scene built without them).
+    pub meshes: Vec<crate::scene::MeshRange>,
 }
 
 impl GpuScene {
@@ -23,7 +25,13 @@ impl GpuScene {
         let vertices = upload(ctx, bytemuck::cast_slice(&scene.vertices), vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER, "scene vertices")?;
         let indices = upload(ctx, bytemuck::cast_slice(&scene.indices), vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER, "scene indices")?;
         let materials = upload(ctx, bytemuck::cast_slice(&materials), vk::BufferUsageFlags::STORAGE_BUFFER, "scene materials")?;
-        Ok(GpuScene { vertices, indices, materials, index_count, vertex_count: scene.vertices.len() as u32 })
+        let vertex_count = scene.vertices.len() as u32;
+        let meshes = if scene.meshes.is_empty() && index_count > 0 {
+            vec![crate::scene::MeshRange { name: "scene".into(), first_index: 0, index_count, first_vertex: 0, vertex_count }]
+        } else {
+            scene.meshes.clone()
+        };
+        Ok(GpuScene { vertices, indices, materials, index_count, vertex_count, meshes })
     }
 }
 

@@ -3,9 +3,9 @@
 //! [`FrameTargets`]. One process renders many scenes and frames on one Context.
 
 mod context;
-mod deferred;
-mod direct;
 mod frame;
+mod gbuffer_readback;
+mod record;
 mod gpu_scene;
 mod targets;
 
