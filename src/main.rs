@@ -17,10 +17,15 @@ enum Command {
     Render(cli::render::Args),
     /// Per-pass GPU time and shader invocations of a scene (median of --repeat frames)
     Profile(cli::profile::Args),
+    /// Benchmarks (`illume bench perf`)
+    #[command(subcommand)]
+    Bench(cli::bench::Bench),
     /// List Vulkan devices and the limits and features illume relies on
     Info(cli::info::Args),
     /// Sweep method × tessellation × specular × G-buffer layout: GPU time vs error, as CSV and chart
     Chart(cli::chart::Args),
+    /// Run the stability suite (edge cases of the lighting equation and the shading methods): table, CSV, JSON
+    Stability(cli::stability::Args),
 }
 
 fn main() {
@@ -39,8 +44,10 @@ fn main() {
     let result = match cli.command {
         Command::Render(args) => cli::render::run(args),
         Command::Info(args) => cli::info::run(args),
+        Command::Bench(b) => cli::bench::run(b),
         Command::Chart(args) => cli::chart::run(args),
         Command::Profile(args) => cli::profile::run(args),
+        Command::Stability(args) => cli::stability::run(args),
     };
     if let Err(e) = result {
         // One line: the chain of causes joined, so scripts can grep it.

@@ -2,6 +2,8 @@
 //! of the deferred renderer with and without tiled culling, against a forward-shading baseline and a
 //! CPU baseline. Timings are GPU timestamps (lavapipe: CPU nanoseconds); nothing here asserts a time.
 
+pub mod auto;
 pub mod cpu_baseline;
 pub mod perf;
+pub mod plot;
 pub mod scenes;

@@ -85,6 +85,8 @@ impl Bench<'_> {
     /// Median (geometry ms, lighting ms, frame ms) of the GPU passes over the configured repeats.
     fn time(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions) -> Result<(f64, f64, f64)> {
         let view = scenes::view(options.width, options.height);
+        // One frame outside the measurement: lavapipe compiles a pipeline's shaders on first use.
+        self.ctx.render_into(scene, gpu, &view, options, targets)?;
         let mut samples = Vec::new();
         for i in 0..self.config.repeats.max(1) {
             let out = self.ctx.render_into(scene, gpu, &view, options, targets)?;

@@ -59,3 +59,30 @@ pub fn view(width: u32, height: u32) -> View {
     };
     View::new(&camera, width, height)
 }
+
+/// The `--shading auto` scene, with its analytic surfaces for the truth: a matte ground (grid of
+/// 32×32 cells), a matte sphere and a glossy sphere (both `segments` segments), a directional and a
+/// distant point light. Each mesh suits a different method; auto should find which.
+pub fn auto_scene(segments: u32) -> crate::error::Result<(Scene, Vec<crate::reference::Surface>, View)> {
+    let mut b = SceneBuilder::new().ambient(DVec3::splat(0.08)).background(DVec3::new(0.02, 0.02, 0.03));
+    let matte = |c: DVec3| Material { name: None, ka: c, kd: c, ks: DVec3::ZERO, shininess: 1.0, two_sided: false };
+    let ground = b.material(matte(DVec3::new(0.5, 0.5, 0.45)));
+    let clay = b.material(matte(DVec3::new(0.3, 0.5, 0.7)));
+    let glossy = b.material(Material { name: None, ka: DVec3::new(0.6, 0.2, 0.2), kd: DVec3::new(0.6, 0.2, 0.2), ks: DVec3::splat(0.6), shininess: 400.0, two_sided: false });
+    let surfaces = vec![
+        grid_quad(&mut b, DVec3::new(-4.0, -4.0, 0.0), DVec3::new(8.0, 0.0, 0.0), DVec3::new(0.0, 8.0, 0.0), 32, ground),
+        uv_sphere(&mut b, DVec3::new(-1.3, 0.0, 1.0), 1.0, segments, clay),
+        uv_sphere(&mut b, DVec3::new(1.3, 0.0, 1.0), 1.0, segments, glossy),
+    ];
+    for (i, name) in ["ground (matte grid)", "matte sphere", "glossy sphere"].iter().enumerate() {
+        b.scene_mesh_name(i, name);
+    }
+    b.light(Light { name: None, kind: LightKind::Directional, position: DVec3::ZERO, direction: DVec3::new(-0.4, 0.5, -1.0).normalize(), intensity: DVec3::splat(0.6), attenuation: Attenuation::Khr { range: None } });
+    b.light(Light { name: None, kind: LightKind::Point, position: DVec3::new(3.0, -4.0, 6.0), direction: DVec3::NEG_Z, intensity: DVec3::splat(20.0), attenuation: Attenuation::Khr { range: None } });
+    let camera = Camera {
+        name: Some("auto".into()),
+        camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -6.0, 3.5), DVec3::new(0.0, 0.0, 0.7), DVec3::Z).inverse(),
+        projection: Projection::Perspective { yfov: 0.8, znear: 0.1, zfar: None },
+    };
+    Ok((b.build()?, surfaces, View::new(&camera, 480, 320)))
+}

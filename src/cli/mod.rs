@@ -1,9 +1,11 @@
 //! Subcommands. Shared argument groups live here.
 
+pub mod bench;
 pub mod chart;
 pub mod info;
 pub mod profile;
 pub mod render;
+pub mod stability;
 mod scene_args;
 
 pub use scene_args::SceneArgs;

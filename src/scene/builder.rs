@@ -85,9 +85,9 @@ impl SceneBuilder {
         self.mesh(&p, &[n; 4], &[0, 1, 2, 0, 2, 3], material)
     }
 
-    /// Names the mesh added last (for `--explain` output and reports).
-    pub fn name_last_mesh(&mut self, name: &str) -> &mut Self {
-        if let Some(m) = self.scene.meshes.last_mut() {
+    /// Names mesh `index` (for `--explain` output and reports).
+    pub fn scene_mesh_name(&mut self, index: usize, name: &str) -> &mut Self {
+        if let Some(m) = self.scene.meshes.get_mut(index) {
             m.name = name.to_string();
         }
         self

@@ -1,0 +1,139 @@
+//! `illume bench perf`: the performance sweep, as CSV, chart and a summary table.
+
+use super::DeviceArgs;
+use anyhow::Context as _;
+use illume::bench::perf::{self, PerfConfig, PerfRow, VARIANTS};
+use std::path::PathBuf;
+
+#[derive(clap::Subcommand)]
+pub enum Bench {
+    /// Light-count, triangle-count and resolution scaling: culled, brute force, forward, CPU
+    Perf(PerfArgs),
+    /// --shading auto vs all-Phong, all-Gouraud, all-flat: frame time and error vs the f64 truth
+    Auto(AutoArgs),
+}
+
+#[derive(clap::Args)]
+pub struct AutoArgs {
+    #[arg(long, default_value_t = 128)]
+    segments: u32,
+    #[arg(long, default_value_t = 1280)]
+    width: u32,
+    #[arg(long, default_value_t = 720)]
+    height: u32,
+    #[arg(long, default_value_t = 5)]
+    repeats: usize,
+    /// Tolerance for auto, in 1/255 units
+    #[arg(long, default_value_t = 2.0)]
+    tolerance: f64,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+fn run_auto(a: AutoArgs) -> anyhow::Result<()> {
+    anyhow::ensure!((3..=4096).contains(&a.segments), "--segments {} is out of range (3 to 4096)", a.segments);
+    anyhow::ensure!((1..=1000).contains(&a.repeats), "--repeats {} is out of range (1 to 1000)", a.repeats);
+    illume::RenderOptions { width: a.width, height: a.height, ..Default::default() }.validate(illume::options::MAX_SIDE)?;
+    let ctx = a.device.context()?;
+    let rows = illume::bench::auto::run(&ctx, a.segments, (a.width, a.height), a.repeats, a.tolerance)?;
+    println!("auto scene, {} segments, {}×{}, {}", a.segments, a.width, a.height, ctx.device.info.name);
+    println!("| method | frame ms (median) | p99 error (/255) | RMSE (/255) | within 2/255 |\n|---|---|---|---|---|");
+    for r in &rows {
+        println!("| {} | {:.1} | {:.2} | {:.3} | {:.3} % |", r.method, r.frame_ms, r.p99_255, r.rmse_255, 100.0 * r.within_2_255);
+    }
+    if let Some(r) = rows.iter().find(|r| !r.plan.is_empty()) {
+        println!("auto plan: {}", r.plan);
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct PerfArgs {
+    /// Where to write perf.csv, perf.png, perf.svg, perf.md
+    #[arg(long, default_value = "bench")]
+    out_dir: PathBuf,
+    /// A small sweep (one small resolution, 1–64 lights) for a quick check
+    #[arg(long)]
+    quick: bool,
+    /// Frames per point (median)
+    #[arg(long)]
+    repeats: Option<usize>,
+    /// Light counts, comma-separated
+    #[arg(long, value_delimiter = ',')]
+    lights: Option<Vec<usize>>,
+    /// Skip the brute-force, forward and CPU variants above this many pixel-light evaluations
+    #[arg(long)]
+    max_brute_evaluations: Option<f64>,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+pub fn run(b: Bench) -> anyhow::Result<()> {
+    match b {
+        Bench::Perf(a) => run_perf(a),
+        Bench::Auto(a) => run_auto(a),
+    }
+}
+
+fn run_perf(a: PerfArgs) -> anyhow::Result<()> {
+    let mut config = if a.quick { PerfConfig::quick() } else { PerfConfig::default() };
+    if let Some(r) = a.repeats {
+        anyhow::ensure!((1..=1000).contains(&r), "--repeats {r} is out of range (1 to 1000)");
+        config.repeats = r;
+    }
+    if let Some(l) = a.lights {
+        anyhow::ensure!(l.iter().all(|&n| n <= 1 << 20), "--lights: at most 1048576 lights");
+        config.light_counts = l;
+    }
+    if let Some(m) = a.max_brute_evaluations {
+        config.max_brute_evaluations = m;
+    }
+    std::fs::create_dir_all(&a.out_dir).with_context(|| format!("{}: cannot create", a.out_dir.display()))?;
+    let ctx = a.device.context()?;
+    if ctx.device.is_lavapipe() {
+        eprintln!("bench: lavapipe threads: {}", super::profile::lavapipe_threads());
+    }
+    let rows = perf::run(&ctx, &config, |done, total| eprintln!("bench: {done}/{total} points"))?;
+    let csv_path = a.out_dir.join("perf.csv");
+    let mut w = csv::Writer::from_path(&csv_path).with_context(|| format!("{}: cannot write", csv_path.display()))?;
+    for r in &rows {
+        w.serialize(r)?;
+    }
+    w.flush()?;
+    illume::bench::plot::write_png(&a.out_dir.join("perf.png"), &rows)?;
+    illume::bench::plot::write_svg(&a.out_dir.join("perf.svg"), &rows)?;
+    let md = summary(&rows);
+    std::fs::write(a.out_dir.join("perf.md"), &md)?;
+    println!("{md}");
+    Ok(())
+}
+
+/// Markdown tables: frame time per light count (one table per resolution), and triangle scaling.
+fn summary(rows: &[PerfRow]) -> String {
+    let mut out = String::new();
+    let device = rows.first().map(|r| r.device.as_str()).unwrap_or("?");
+    let mut res: Vec<(u32, u32)> = rows.iter().filter(|r| r.experiment == "lights").map(|r| (r.width, r.height)).collect();
+    res.sort();
+    res.dedup();
+    let cell = |r: Option<&PerfRow>| r.map_or("—".into(), |r| format!("{:.1} ms", r.frame_ms));
+    for (w, h) in res {
+        out += &format!("\n#### {w}×{h}, {device}: frame time (GPU passes; CPU baseline: its lighting loop)\n\n| lights | {} | culled lighting pass | culled Gpix·light/s (brute-force equiv.) |\n|---|---|---|---|---|---|---|\n", VARIANTS.join(" | "));
+        let mut counts: Vec<usize> = rows.iter().filter(|r| r.experiment == "lights" && (r.width, r.height) == (w, h)).map(|r| r.lights).collect();
+        counts.dedup();
+        for n in counts {
+            let find = |v: &str| rows.iter().find(|r| r.experiment == "lights" && (r.width, r.height) == (w, h) && r.lights == n && r.variant == v);
+            let culled = find(VARIANTS[0]);
+            out += &format!(
+                "| {n} | {} | {} | {} |\n",
+                VARIANTS.iter().map(|v| cell(find(v))).collect::<Vec<_>>().join(" | "),
+                culled.map_or("—".into(), |r| format!("{:.1} ms", r.lighting_ms)),
+                culled.map_or("—".into(), |r| format!("{:.2}", r.pixel_lights_per_s * 1e-9))
+            );
+        }
+    }
+    out += "\n#### Triangle scaling (deferred, culled)\n\n| triangles | resolution | lights | G-buffer ms | lighting ms | frame ms |\n|---|---|---|---|---|---|\n";
+    for r in rows.iter().filter(|r| r.experiment == "triangles" && r.variant == VARIANTS[0]) {
+        out += &format!("| {} | {}×{} | {} | {:.1} | {:.1} | {:.1} |\n", r.triangles, r.width, r.height, r.lights, r.geometry_ms, r.lighting_ms, r.frame_ms);
+    }
+    out
+}
