@@ -1,0 +1,64 @@
+//! Case 12: the method × tessellation matrix — one smooth surface (a sphere with a highlight) meshed
+//! from very coarse to fine, every method measured against the analytic sphere.
+
+use super::common::*;
+use super::CaseReport;
+use crate::error::Result;
+use crate::options::{ShadingMethod, SpecularModel};
+use crate::reference::render_truth;
+use crate::renderer::{Context, GpuScene};
+use crate::scene::{Attenuation, SceneBuilder};
+use crate::shapes::uv_sphere;
+use glam::DVec3;
+
+pub const NAME: &str = "Coarse vs fine tessellation of one smooth surface";
+
+/// Segments around the equator (rings = segments / 2).
+const SEGMENTS: [u32; 8] = [6, 8, 12, 16, 24, 32, 64, 128];
+
+/// Per (method, segments): RMSE, p99 error and the highlight's lost fraction against the truth.
+pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
+    let mut run = Run::new(ctx, 12, NAME);
+    let camera = look(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y, 0.7, 0.1);
+    let view = view(&camera, 128);
+    let mut rmse: Vec<(ShadingMethod, u32, f64)> = Vec::new();
+    for segments in SEGMENTS {
+        let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05)).background(DVec3::new(0.0, 0.0, 1.0));
+        let m = b.material(material(1.0, DVec3::new(0.6, 0.4, 0.3), 0.5, 60.0));
+        let surface = uv_sphere(&mut b, DVec3::ZERO, 1.0, segments, m);
+        b.light(point(DVec3::new(2.0, 2.0, 3.0), 12.0, Attenuation::Khr { range: None }));
+        let scene = b.build()?;
+        let gpu = GpuScene::new(ctx, &scene)?;
+        let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
+        for method in METHODS {
+            let out = run.render(&scene, &gpu, &view, method, &options())?;
+            let s = stats(&out, &truth, scene.background);
+            if method == ShadingMethod::Phong {
+                run.report("reference", format!("silhouette pixels missed, {segments} segments"), s.missed as f64);
+            }
+            run.report(&name(method), format!("RMSE, {segments} segments"), s.rmse);
+            run.report(&name(method), format!("p99 error, {segments} segments"), s.p99);
+            run.report(&name(method), format!("peak lost, {segments} segments"), s.highlight_loss());
+            if segments == SEGMENTS[SEGMENTS.len() - 1] && is_per_pixel(method) {
+                run.at_least(&name(method), format!("fraction within 2/255, {segments} segments"), s.within_2_255, 0.99);
+            }
+            rmse.push((method, segments, s.rmse));
+        }
+    }
+    let at = |m: ShadingMethod, n: u32| rmse.iter().find(|r| r.0 == m && r.1 == n).map_or(f64::NAN, |r| r.2);
+    let (coarse, fine) = (SEGMENTS[0], SEGMENTS[SEGMENTS.len() - 1]);
+    for method in METHODS {
+        // Every method converges to the smooth surface as the mesh is refined.
+        run.at_most(&name(method), format!("RMSE {fine} / RMSE {coarse} segments"), at(method, fine) / at(method, coarse), 0.25);
+    }
+    for &n in &SEGMENTS[2..] {
+        // From 12 segments on, interpolating normals is never worse than interpolating colours, and
+        // interpolating colours never worse than one colour per triangle.
+        run.at_most("Phong", format!("RMSE / Gouraud's, {n} segments"), at(ShadingMethod::Phong, n) / at(ShadingMethod::Gouraud, n), 1.0);
+        run.at_most("Gouraud", format!("RMSE / Flat's, {n} segments"), at(ShadingMethod::Gouraud, n) / at(ShadingMethod::Flat, n), 1.0);
+    }
+    // The wrong ones are measurably wrong at a typical coarse tessellation.
+    run.at_least("Flat", "RMSE, 16 segments (must be wrong)", at(ShadingMethod::Flat, 16), 0.02);
+    run.note("UV sphere of radius 1 at 6 to 128 segments (rings = segments / 2), eye at (0, 0, 4), 128 x 128; point light (KHR 1/d^2, intensity 12) at (2, 2, 3); kd (0.6, 0.4, 0.3), ks 0.5, shininess 60. Errors over the pixels the true sphere covers (silhouette pixels the mesh misses count, for every method alike).");
+    Ok(run.finish())
+}
