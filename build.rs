@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 /// (source file, stage, variant axes). Each axis is (macro, values); a shader is compiled once per
 /// combination and named `file.MACRO_INITIALvalue...`, e.g. `lighting.comp.p0n2`, `raster_color.frag.m1`.
 type Axis = (&'static str, char, &'static [u32]);
-const LAYOUT: &[Axis] = &[("POSITION_ENCODING", 'p', &[0, 1]), ("NORMAL_ENCODING", 'n', &[0, 1, 2])];
+const LAYOUT: &[Axis] = &[("POSITION_ENCODING", 'p', &[0, 1, 2]), ("NORMAL_ENCODING", 'n', &[0, 1, 2])];
 const SURFACE_METHOD: &[Axis] = &[("METHOD", 'm', &[0, 1])];
 const RASTER_METHOD: &[Axis] = &[("METHOD", 'm', &[0, 1, 2])];
 const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[

@@ -12,6 +12,12 @@ layout(location = 2) flat in uint v_material;
 
 layout(std430, set = 0, binding = 0) readonly buffer Materials { Material materials[]; };
 
+layout(push_constant) uniform Frame {
+    mat4 view_proj;
+    vec4 eye;
+    vec4 forward;     // the camera's unit viewing direction
+} frame;
+
 layout(location = 0) out vec4 out_position;
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out uint out_material;
@@ -30,7 +36,7 @@ void main() {
         if (!two_sided) discard;
         n = -n;
     }
-    out_position = vec4(v_position, 1.0);
+    out_position = encode_position(v_position, frame.forward.xyz);
     out_normal = encode_normal(n);
     out_material = v_material | (len2 > 0.0 ? 0u : NO_NORMAL_BIT);
 }

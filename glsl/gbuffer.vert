@@ -9,6 +9,7 @@ layout(location = 2) in uint in_material;
 layout(push_constant) uniform Frame {
     mat4 view_proj;   // projection × camera rotation (no translation: positions are camera-relative)
     vec4 eye;         // world-space camera position
+    vec4 forward;     // the camera's unit viewing direction (for depth-only position encoding)
 } frame;
 
 layout(location = 0) out vec3 v_position;

@@ -3,6 +3,8 @@
 // (src/gbuffer_layout.rs) picks the matching image formats and SPIR-V.
 //
 //   POSITION_ENCODING 0: camera-relative xyz in RGBA32F        1: camera-relative xyz in RGBA16F
+//                     2: view depth (along the camera's forward axis) in R32F; the lighting pass
+//                        rebuilds the position from the pixel's ray (4 bytes instead of 16)
 //   NORMAL_ENCODING   0: xyz in RGBA16F      1: xyz in RGBA32F   2: octahedral in RG16_SNORM
 //                     (octahedral map: Cigolle et al., JCGT 2014, "A Survey of Efficient
 //                      Representations for Independent Unit Vectors", §3.1)
@@ -14,7 +16,18 @@
 #define POSITION_FORMAT rgba32f
 #elif POSITION_ENCODING == 1
 #define POSITION_FORMAT rgba16f
+#elif POSITION_ENCODING == 2
+#define POSITION_FORMAT r32f
 #endif
+
+// `p` camera-relative; `forward` the camera's unit viewing direction.
+vec4 encode_position(vec3 p, vec3 forward) {
+#if POSITION_ENCODING == 2
+    return vec4(dot(p, forward), 0.0, 0.0, 0.0);
+#else
+    return vec4(p, 1.0);
+#endif
+}
 
 #if NORMAL_ENCODING == 0
 #define NORMAL_FORMAT rgba16f

@@ -25,7 +25,28 @@ layout(push_constant) uniform Params {
     vec4 ambient;      // rgb: I_a
     vec4 background;   // rgb: colour of pixels with no geometry
     uvec4 size;        // x, y: image size; z: light count
+    // For POSITION_ENCODING 2 (depth only): the camera's axes (camera-to-world rotation columns)
+    // and its projection: x, y = tan(half fov) × aspect, tan(half fov) — or xmag, ymag when z = 1
+    // (orthographic).
+    vec4 right;
+    vec4 up;
+    vec4 back;
+    vec4 projection;
 } params;
+
+// The camera-relative position of pixel `px` from the G-buffer.
+vec3 load_position(ivec2 px) {
+    vec4 e = imageLoad(g_position, px);
+#if POSITION_ENCODING == 2
+    // The pixel centre's ray, as camera.rs defines it (View::pixel_ray), at view depth e.x.
+    vec2 ndc = (vec2(px) + 0.5) / vec2(params.size.xy) * 2.0 - 1.0;
+    float z = e.x;
+    vec2 xy = params.projection.z > 0.5 ? ndc * params.projection.xy : ndc * params.projection.xy * z;
+    return mat3(params.right.xyz, params.up.xyz, params.back.xyz) * vec3(xy.x, -xy.y, -z);
+#else
+    return e.xyz;
+#endif
+}
 
 const uint NO_GEOMETRY = 0xFFFFFFFFu;
 const uint NO_NORMAL_BIT = 0x80000000u;
@@ -53,7 +74,7 @@ void main() {
     bool inside = px.x < int(params.size.x) && px.y < int(params.size.y);
     uint word = inside ? imageLoad(g_material, px).x : NO_GEOMETRY;
     bool geometry = word != NO_GEOMETRY;
-    vec3 P = geometry ? imageLoad(g_position, px).xyz : vec3(0.0);
+    vec3 P = geometry ? load_position(px) : vec3(0.0);
 
     if (CULLING) {
         // 1. The tile's bounds: min/max of its pixels' positions (pixels without geometry don't count).
@@ -99,5 +120,5 @@ void main() {
             for (uint i = 0u; i < params.size.z; ++i) color += light_contribution(lights[i], m, P, N, V);
         }
     }
-    imageStore(out_color, px, vec4(color, 1.0));
+    imageStore(out_color, px, vec4(sanitize(color), 1.0));
 }

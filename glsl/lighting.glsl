@@ -7,7 +7,8 @@
 //   both bracket terms count only where N·L_i > 0 (the seed's conditions);
 //   spec_i = (N·H_i)^n, H = normalize(L + V)                (Blinn-Phong, Blinn 1977; SPECULAR_MODEL 0)
 //   spec_i = (V·R_i)^n, R = 2(L·N)N − L                    (Phong; SPECULAR_MODEL 1)
-//   spec_i counts only where its base is > 0, so pow() never sees a negative or zero base.
+//   spec_i counts only where its base is > 0, so pow() never sees a negative or zero base, and only
+//   where N·L > SPECULAR_HORIZON (1e-4); see the robustness guards below for NaN, Inf and overflow.
 //   att_i: 1 / (kc + kl·d + kq·d²)                                  (polynomial, the seed's model)
 //          max(min(1 − (d/range)⁴, 1), 0) / max(d², 1e-8)           (KHR_lights_punctual)
 //   spot_i: 0 if cos θ < cos(outer), else cos θ ^ exponent           (the seed's / OpenGL's model)
@@ -53,6 +54,40 @@ layout(constant_id = 1) const bool SCENE_HAS_SPOT = true;
 layout(constant_id = 2) const bool SCENE_HAS_POLYNOMIAL = true;   // any light with 1/(kc + kl·d + kq·d²)
 layout(constant_id = 3) const bool SCENE_HAS_KHR = true;          // any light with the KHR window / d²
 
+// ---- Robustness guards. Each is measured by a case of the stability suite (src/stability/,
+// docs/stability.md) and mirrored in src/reference/lighting.rs. NaN is tested on the bits, not with
+// isnan() or x != x, which a compiler that assumes NaN-free float maths may fold away.
+
+// The largest finite f32. The pixel's sum is clamped to it, so a sum that overflows (4225 lights of
+// 1e37) saturates instead of becoming +Inf (case 10), as does an infinite parameter (case 11).
+const float COLOR_MAX = 3.40282347e38;
+
+// The specular term, unlike the diffuse one, has no N·L factor: at the horizon it would jump from
+// its full value to 0. It needs N·L > 1e-4 (0.006° above the horizon), so that the f32 rounding of
+// an N·L that is 0 in exact arithmetic (a light in the surface plane: ±1e-7/d) cannot switch
+// highlights on and off from pixel to pixel (case 5). The diffuse term, continuous there, keeps N·L > 0.
+const float SPECULAR_HORIZON = 1e-4;
+
+bool is_nan(float x) {
+    return (floatBitsToUint(x) & 0x7FFFFFFFu) > 0x7F800000u;
+}
+
+// NaN → 0, then clamp to [0, COLOR_MAX] (+Inf → COLOR_MAX). Applied to every colour a shader writes
+// (cases 10, 11).
+vec3 sanitize(vec3 c) {
+    bvec3 nan = greaterThan(floatBitsToUint(c) & uvec3(0x7FFFFFFFu), uvec3(0x7F800000u));
+    return mix(clamp(c, vec3(0.0), vec3(COLOR_MAX)), vec3(0.0), nan);
+}
+
+// pow for the equation's cosines (N·H, V·R, the spot's cos θ; callers pass a base ≥ 0): the base is
+// clamped to ≤ 1, since rounding can leave a cosine an ulp above 1 (1.0000001^1e6 = 1.1), and a base
+// of 1 gives 1 for every exponent, since pow(1, +Inf) is exp2(Inf · 0) = NaN on GPUs (an exponent
+// beyond f32, e.g. a spot exponent of 1e39, arrives as +Inf) (cases 4, 8).
+float cos_pow(float c, float e) {
+    float x = min(c, 1.0);
+    return x >= 1.0 ? 1.0 : pow(x, e);
+}
+
 float distance_attenuation(Light light, float d) {
     if (SCENE_HAS_POLYNOMIAL && (!SCENE_HAS_KHR || light.kind.y == ATTENUATION_POLYNOMIAL)) {
         return 1.0 / (light.atten.x + light.atten.y * d + light.atten.z * d * d);
@@ -67,12 +102,15 @@ float distance_attenuation(Light light, float d) {
 
 // L: unit vector from the surface towards the light.
 float spot_attenuation(Light light, vec3 L) {
+    // A zero spot direction (rejected by validation) has no cone: the spot contributes nothing
+    // (without this, a pi/2 cone with exponent 0 would light everything, as cos θ = 0 ≥ cos(pi/2)) (case 8).
+    if (dot(light.direction.xyz, light.direction.xyz) == 0.0) return 0.0;
     float cos_angle = dot(light.direction.xyz, -L);
     if (light.kind.z == FALLOFF_EXPONENT) {
         if (cos_angle < light.spot.x) return 0.0;
         // Exponent 0 means "no falloff inside the cone"; avoids pow(0, 0) at a π/2 cone's rim.
         if (light.spot.z == 0.0) return 1.0;
-        return pow(max(cos_angle, 0.0), light.spot.z);
+        return cos_pow(max(cos_angle, 0.0), light.spot.z);
     }
     float scale = 1.0 / max(1e-3, light.spot.y - light.spot.x);
     float a = clamp((cos_angle - light.spot.x) * scale, 0.0, 1.0);
@@ -110,14 +148,19 @@ vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
     if (n_dot_l <= 0.0 || att <= 0.0) return vec3(0.0);
     vec3 bracket = m.kd.rgb * n_dot_l;
     float base = specular_base(N, L, V);
-    if (base > 0.0 && any(greaterThan(m.ks.rgb, vec3(0.0)))) {
-        bracket += m.ks.rgb * pow(base, m.ks.w);
+    if (n_dot_l > SPECULAR_HORIZON && base > 0.0 && any(greaterThan(m.ks.rgb, vec3(0.0)))) {
+        bracket += m.ks.rgb * cos_pow(base, m.ks.w);
     }
-    return att * light.intensity.rgb * bracket;
+    vec3 c = att * light.intensity.rgb * bracket;
+    // A contribution that is NaN in any channel (a NaN or Inf·0 parameter that skipped validation)
+    // is dropped: the light contributes nothing at this point, the other lights still do (case 11).
+    return is_nan(c.r + c.g + c.b) ? vec3(0.0) : c;
 }
 
 vec3 ambient_term(Material m, vec3 ambient) {
-    return m.ka.rgb * ambient;
+    vec3 a = m.ka.rgb * ambient;
+    // A NaN ambient term is 0, so it cannot hide the lights (case 11).
+    return is_nan(a.r + a.g + a.b) ? vec3(0.0) : a;
 }
 
 #endif

@@ -49,5 +49,5 @@ void main() {
         for (uint i = 0u; i < frame.counts.y; ++i) color += light_contribution(lights[i], m, v_position, N, V);
     }
 #endif
-    out_color = vec4(color, 1.0);
+    out_color = vec4(sanitize(color), 1.0);
 }

@@ -59,6 +59,6 @@ void main() {
     uint material = vertex_material(i0);
 #endif
     Material m = materials[material];
-    colors[2u * e] = vec4(shade(P, N, m), 1.0);
-    colors[2u * e + 1u] = m.ka.w > 0.5 ? vec4(shade(P, -N, m), 1.0) : vec4(0.0);
+    colors[2u * e] = vec4(sanitize(shade(P, N, m)), 1.0);
+    colors[2u * e + 1u] = m.ka.w > 0.5 ? vec4(sanitize(shade(P, -N, m)), 1.0) : vec4(0.0);
 }

@@ -12,6 +12,8 @@ pub enum PositionEncoding {
     F32,
     /// RGBA16F, 8 bytes per pixel (≈ 3 significant decimal digits).
     F16,
+    /// R32F view depth, 4 bytes per pixel; the lighting pass rebuilds the position from the pixel ray.
+    Depth,
 }
 
 /// How normals are stored.
@@ -42,6 +44,7 @@ impl GBufferLayout {
         match self.position {
             PositionEncoding::F32 => vk::Format::R32G32B32A32_SFLOAT,
             PositionEncoding::F16 => vk::Format::R16G16B16A16_SFLOAT,
+            PositionEncoding::Depth => vk::Format::R32_SFLOAT,
         }
     }
 
@@ -58,6 +61,7 @@ impl GBufferLayout {
         let p = match self.position {
             PositionEncoding::F32 => 0,
             PositionEncoding::F16 => 1,
+            PositionEncoding::Depth => 2,
         };
         let n = match self.normal {
             NormalEncoding::F16 => 0,
@@ -79,6 +83,7 @@ pub fn texel_bytes(layout: GBufferLayout) -> (u64, u64) {
     let p = match layout.position {
         PositionEncoding::F32 => 16,
         PositionEncoding::F16 => 8,
+        PositionEncoding::Depth => 4,
     };
     let n = match layout.normal {
         NormalEncoding::F16 => 8,
@@ -96,10 +101,16 @@ fn floats(texel: &[u8], count: usize, half: bool) -> Vec<f32> {
     }
 }
 
-/// Host decode of one position texel (for G-buffer readback in tests).
+/// Host decode of one position texel (for G-buffer readback in tests): xyz, or for
+/// [`PositionEncoding::Depth`] the view depth in x (rebuild the position with `View::pixel_ray`).
 pub fn decode_position(layout: GBufferLayout, texel: &[u8]) -> [f32; 3] {
-    let v = floats(texel, 3, layout.position == PositionEncoding::F16);
-    [v[0], v[1], v[2]]
+    match layout.position {
+        PositionEncoding::Depth => [floats(texel, 1, false)[0], 0.0, 0.0],
+        _ => {
+            let v = floats(texel, 3, layout.position == PositionEncoding::F16);
+            [v[0], v[1], v[2]]
+        }
+    }
 }
 
 /// Host decode of one normal texel; mirrors decode_normal in glsl/gbuffer_encoding.glsl.

@@ -153,21 +153,51 @@ pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
         .collect()
 }
 
-/// Push constants of the lighting pass (`Params` in lighting.comp): 48 bytes.
+/// Push constants of the lighting pass (`Params` in lighting.comp): 112 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct LightingParams {
     pub ambient: [f32; 4],
     pub background: [f32; 4],
     pub size: [u32; 4],
+    /// The camera for depth-only positions: rotation columns and projection (see lighting.comp).
+    pub camera: CameraParams,
 }
 
-/// Push constants of the G-buffer pass (`Frame` in gbuffer.vert): 80 bytes.
+/// The camera's axes and projection scale, for rebuilding positions from view depth: 64 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct CameraParams {
+    pub right: [f32; 4],
+    pub up: [f32; 4],
+    pub back: [f32; 4],
+    /// x, y: tan(½ fov)·aspect, tan(½ fov) — or xmag, ymag when z = 1 (orthographic).
+    pub projection: [f32; 4],
+}
+
+impl CameraParams {
+    pub fn new(view: &crate::camera::View) -> Self {
+        let m = view.camera_to_world;
+        let col = |v: glam::DVec4| [v.x as f32, v.y as f32, v.z as f32, 0.0];
+        let projection = match view.projection {
+            crate::scene::Projection::Perspective { yfov, .. } => {
+                let t = (yfov / 2.0).tan();
+                [(t * view.aspect()) as f32, t as f32, 0.0, 0.0]
+            }
+            crate::scene::Projection::Orthographic { ymag, .. } => [(ymag * view.aspect()) as f32, ymag as f32, 1.0, 0.0],
+        };
+        CameraParams { right: col(m.x_axis), up: col(m.y_axis), back: col(m.z_axis), projection }
+    }
+}
+
+/// Push constants of the G-buffer pass (`Frame` in gbuffer.vert/.frag): 96 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GBufferParams {
     pub view_proj: [f32; 16],
     pub eye: [f32; 4],
+    /// The camera's unit viewing direction (depth-only position encoding).
+    pub forward: [f32; 4],
 }
 
 /// Push constants of the colour raster pass (`Frame` in raster_color.*): 112 bytes.
@@ -198,8 +228,8 @@ mod tests {
     fn sizes_match_the_shaders() {
         assert_eq!(std::mem::size_of::<GpuLight>(), 96);
         assert_eq!(std::mem::size_of::<GpuMaterial>(), 48);
-        assert_eq!(std::mem::size_of::<LightingParams>(), 48);
-        assert_eq!(std::mem::size_of::<GBufferParams>(), 80);
+        assert_eq!(std::mem::size_of::<LightingParams>(), 112);
+        assert_eq!(std::mem::size_of::<GBufferParams>(), 96);
         assert_eq!(std::mem::size_of::<RasterParams>(), 112);
         assert_eq!(std::mem::size_of::<SurfaceParams>(), 48);
         assert_eq!(std::mem::size_of::<crate::scene::Vertex>(), 28);

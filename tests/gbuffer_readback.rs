@@ -27,7 +27,7 @@ fn gbuffer_normals_are_unit_and_positions_match_the_geometry() {
     let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(eye, DVec3::ZERO, DVec3::Y).inverse(), projection: Projection::Perspective { yfov: 0.8, znear: 0.1, zfar: None } };
     let (w, h) = (96, 64);
     let view = View::new(&camera, w, h);
-    for position in [PositionEncoding::F32, PositionEncoding::F16] {
+    for position in [PositionEncoding::F32, PositionEncoding::F16, PositionEncoding::Depth] {
         for normal_enc in [NormalEncoding::F16, NormalEncoding::F32, NormalEncoding::Oct16] {
             let layout = GBufferLayout { position, normal: normal_enc };
             let options = RenderOptions { width: w, height: h, layout, read_gbuffer: true, ..Default::default() };
@@ -62,7 +62,7 @@ fn gbuffer_normals_are_unit_and_positions_match_the_geometry() {
             };
             assert!(max_len_err < len_tol, "{layout:?}: normal length off by {max_len_err}");
             assert!(max_angle < angle_tol, "{layout:?}: normal off by {max_angle}°");
-            let pos_tol = if position == PositionEncoding::F32 { 1e-5 } else { 2e-3 };
+            let pos_tol = if position == PositionEncoding::F16 { 2e-3 } else { 1e-5 };
             assert!(max_pos_rel < pos_tol, "{layout:?}: position off by {max_pos_rel} (relative)");
         }
     }

@@ -7,6 +7,7 @@ mod common;
 
 use glam::{DMat4, DVec3};
 use illume::camera::View;
+use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::reference::{render_truth, Surface};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder, SpotFalloff};
 use illume::{GpuScene, RenderOptions, SpecularModel};
@@ -80,18 +81,23 @@ fn planes_match_the_exact_answer_for_every_light_camera_and_specular_model() {
         let surfaces = [Surface::Quad { origin: DVec3::new(-4.0, -4.0, 0.0), a: DVec3::new(8.0, 0.0, 0.0), b: DVec3::new(0.0, 8.0, 0.0), material: m }];
         let gpu_scene = GpuScene::new(&ctx, &scene).expect("upload");
         for (camera_name, camera) in cameras() {
-            for specular in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
+            for (specular, layout) in [
+                (SpecularModel::BlinnPhong, GBufferLayout::default()),
+                (SpecularModel::Phong, GBufferLayout::default()),
+                // The smallest layout: positions rebuilt from view depth, octahedral normals.
+                (SpecularModel::BlinnPhong, GBufferLayout { position: PositionEncoding::Depth, normal: NormalEncoding::Oct16 }),
+            ] {
                 let view = View::new(&camera, W, H);
-                let options = RenderOptions { width: W, height: H, specular, ..Default::default() };
+                let options = RenderOptions { width: W, height: H, specular, layout, ..Default::default() };
                 let image = ctx.render(&scene, &gpu_scene, &view, &options).expect("render");
                 common::gpu::assert_clean(&ctx, "plane render");
                 let truth = render_truth(&scene, &surfaces, &view, specular);
                 let covered = truth.pixels.iter().filter(|p| p.is_some()).count();
                 assert!(covered > (W * H) as usize / 4, "{light_name} / {camera_name}: the plane covers only {covered} pixels");
                 let s = compare(&image.pixels, &truth.pixels, scene.background);
-                report.push(format!("{light_name:40} {camera_name:24} {specular:?}: max {:.5}, p99.9 {:.5}, within 2/255 {:.4} %", s.max, s.p999, 100.0 * s.within));
+                report.push(format!("{light_name:40} {camera_name:24} {specular:?} {}: max {:.5}, p99.9 {:.5}, within 2/255 {:.4} %", layout.shader_suffix(), s.max, s.p999, 100.0 * s.within));
                 worst = (worst.0.max(s.max), worst.1.max(s.p999));
-                assert!(s.within >= 0.999, "{light_name} / {camera_name} / {specular:?}: only {:.3} % of pixels within 2/255 (max error {:.4})", 100.0 * s.within, s.max);
+                assert!(s.within >= 0.999, "{light_name} / {camera_name} / {specular:?} / {layout:?}: only {:.3} % of pixels within 2/255 (max error {:.4})", 100.0 * s.within, s.max);
             }
         }
     }

@@ -21,7 +21,7 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout) -> Result<Pi
         .vertex_binding_descriptions(&bindings)
         .vertex_attribute_descriptions(&attributes);
     let set = [binding(0, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::FRAGMENT)];
-    let push = vk::PushConstantRange { stage_flags: vk::ShaderStageFlags::VERTEX, offset: 0, size: std::mem::size_of::<GBufferParams>() as u32 };
+    let push = vk::PushConstantRange { stage_flags: vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT, offset: 0, size: std::mem::size_of::<GBufferParams>() as u32 };
     Pipeline::graphics(
         device,
         &vs,
@@ -106,7 +106,7 @@ pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set:
         device.raw.cmd_begin_rendering(cmd, &rendering);
         device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
         device.raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[set], &[]);
-        device.raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX, 0, bytemuck::bytes_of(params));
+        device.raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT, 0, bytemuck::bytes_of(params));
     }
     bind_scene(device, cmd, targets.extent, scene);
     draw_ranges(device, cmd, ranges);

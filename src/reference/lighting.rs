@@ -6,7 +6,9 @@
 //! (Phong), only where its base > 0; att_i = 1/(kc + kl·d + kq·d²) or the KHR_lights_punctual window
 //! max(min(1 − (d/range)⁴, 1), 0) / max(d², 1e-8); spot_i = cos θ^e inside the cone (0 outside) or the
 //! KHR smooth falloff a² with a = clamp((cos θ − cos outer) / max(1e-3, cos inner − cos outer), 0, 1).
-//! See the GLSL for the cases where a term is undefined (L = −V, a light at the point).
+//! See the GLSL for the cases where a term is undefined (L = −V, a light at the point) and for the
+//! robustness guards (NaN contributions dropped, sums clamped to the largest f32, pow's base clamped
+//! to ≤ 1, specular only above N·L = 1e-4, zero spot direction), mirrored here term for term.
 //!
 //! Written once, instantiated twice by a macro: [`f64`] is the reference every GPU image is measured
 //! against (the truth renderer); [`f32`] is the CPU baseline of the benchmarks. Lights and materials
@@ -84,6 +86,29 @@ macro_rules! lighting_equation {
             }
         }
 
+        // Robustness guards, as in glsl/lighting.glsl (each measured by a case of src/stability/).
+
+        /// The largest finite f32: the pixel's sum is clamped to it (overflow, infinite parameters).
+        pub const COLOR_MAX: $real = f32::MAX as $real;
+        /// The specular term needs N·L above this (rounding of N·L ≈ 0 must not switch it on).
+        pub const SPECULAR_HORIZON: $real = 1e-4;
+
+        /// NaN → 0, then clamp to [0, COLOR_MAX]: what every shader writes.
+        pub fn sanitize(c: $vec) -> $vec {
+            let f = |x: $real| if x.is_nan() { 0.0 } else { x.clamp(0.0, COLOR_MAX) };
+            $vec::new(f(c.x), f(c.y), f(c.z))
+        }
+
+        /// pow for the equation's cosines: base clamped to ≤ 1; a base of 1 gives 1 for any exponent.
+        pub fn cos_pow(c: $real, e: $real) -> $real {
+            let x = c.min(1.0);
+            if x >= 1.0 {
+                1.0
+            } else {
+                x.powf(e)
+            }
+        }
+
         pub fn distance_attenuation(attenuation: &Attenuation, d: $real) -> $real {
             match *attenuation {
                 Attenuation::Polynomial { kc, kl, kq } => 1.0 / (kc + kl * d + kq * d * d),
@@ -99,6 +124,10 @@ macro_rules! lighting_equation {
 
         /// `l`: unit vector from the surface towards the light.
         pub fn spot_attenuation(direction: $vec, cos_outer: $real, cos_inner: $real, exponent: Option<$real>, l: $vec) -> $real {
+            // A zero spot direction has no cone: the spot contributes nothing.
+            if direction.dot(direction) == 0.0 {
+                return 0.0;
+            }
             let cos_angle = direction.dot(-l);
             match exponent {
                 Some(e) => {
@@ -107,7 +136,7 @@ macro_rules! lighting_equation {
                     } else if e == 0.0 {
                         1.0
                     } else {
-                        cos_angle.max(0.0).powf(e)
+                        cos_pow(cos_angle.max(0.0), e)
                     }
                 }
                 None => {
@@ -157,26 +186,34 @@ macro_rules! lighting_equation {
             }
             let mut bracket = m.kd * n_dot_l;
             let base = specular_base(model, n, l, view);
-            if base > 0.0 && m.ks.max_element() > 0.0 {
-                bracket += m.ks * base.powf(m.shininess);
+            if n_dot_l > SPECULAR_HORIZON && base > 0.0 && m.ks.max_element() > 0.0 {
+                bracket += m.ks * cos_pow(base, m.shininess);
             }
-            att * light.intensity * bracket
+            let c = att * light.intensity * bracket;
+            // A contribution that is NaN in any channel is dropped.
+            if (c.x + c.y + c.z).is_nan() {
+                $vec::ZERO
+            } else {
+                c
+            }
         }
 
         /// The whole equation at one point: ambient plus every light. `n == 0` means no usable normal
         /// (ambient only), as on the GPU. `p` and `eye` share the lights' origin.
         pub fn shade(lights: &[Light], m: &Material, ambient: $vec, model: SpecularModel, p: $vec, n: $vec, eye: $vec) -> $vec {
-            let mut color = m.ka * ambient;
+            let a = m.ka * ambient;
+            // A NaN ambient term is 0; the sum is sanitised as every shader's colour write is.
+            let mut color = if (a.x + a.y + a.z).is_nan() { $vec::ZERO } else { a };
             let to_eye = eye - p;
             let dist = to_eye.length();
             if n == $vec::ZERO || dist == 0.0 {
-                return color;
+                return sanitize(color);
             }
             let view = to_eye / dist;
             for light in lights {
                 color += light_contribution(light, m, model, p, n, view);
             }
-            color
+            sanitize(color)
         }
     };
 }

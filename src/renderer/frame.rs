@@ -5,7 +5,7 @@
 use super::{Context, FrameTargets, GpuScene};
 use crate::camera::View;
 use crate::error::{Error, Result};
-use crate::gpu_types::{lights_for_view, SceneFeatures};
+use crate::gpu_types::{lights_for_view, CameraParams, SceneFeatures};
 use crate::options::{RenderOptions, ShadingMethod};
 use crate::passes;
 use crate::scene::Scene;
@@ -45,6 +45,9 @@ pub(crate) struct FrameInputs<'a> {
     /// World → camera rotation × projection (positions are made camera-relative in the shaders).
     pub view_proj: [f32; 16],
     pub eye: [f32; 4],
+    /// The camera's unit viewing direction, axes and projection (depth-only positions).
+    pub forward: [f32; 4],
+    pub camera: CameraParams,
     pub ambient: [f32; 4],
     pub background: [f32; 4],
     pub light_count: u32,
@@ -85,6 +88,8 @@ impl Context {
             options,
             view_proj: (view.projection_matrix() * rotation).as_mat4().to_cols_array(),
             eye: rgb(eye, 0.0),
+            forward: rgb(-view.camera_to_world.z_axis.truncate().normalize(), 0.0),
+            camera: CameraParams::new(view),
             ambient: rgb(scene.ambient, 0.0),
             background: rgb(scene.background, 1.0),
             light_count: lights.len() as u32,
@@ -101,7 +106,7 @@ impl Context {
         let gbuffer_readback = self.record_frame(&frame, &plan, &mut timestamps)?;
         let n = (options.width * options.height) as usize;
         let pixels: Vec<[f32; 4]> = targets.readback.read(n)?;
-        let gbuffer = gbuffer_readback.map(|g| g.decode(options.layout, n)).transpose()?;
+        let gbuffer = gbuffer_readback.map(|g| g.decode(options.layout, view)).transpose()?;
         let passes = timestamps.read()?;
         let pass_ms = passes.iter().map(|p| (p.name, p.ms)).collect();
         Ok(RenderOutput { width: options.width, height: options.height, pixels, pass_ms, passes, gbuffer })

@@ -3,7 +3,8 @@
 
 use super::Context;
 use crate::error::Result;
-use crate::gbuffer_layout::{decode_normal, decode_position, texel_bytes, GBufferLayout};
+use crate::camera::View;
+use crate::gbuffer_layout::{decode_normal, decode_position, texel_bytes, GBufferLayout, PositionEncoding};
 use crate::renderer::{FrameTargets, GBufferReadback};
 use crate::vulkan::{Buffer, MemoryLocation};
 use ash::vk;
@@ -22,12 +23,29 @@ impl GBufferBuffers {
         Ok(GBufferBuffers { position: buf(pb, "gbuffer position readback")?, normal: buf(nb, "gbuffer normal readback")?, material: buf(4, "gbuffer material readback")? })
     }
 
-    pub(crate) fn decode(self, layout: GBufferLayout, n: usize) -> Result<GBufferReadback> {
+    /// Decodes to f32; depth-only positions are rebuilt on the pixel-centre rays of `view` in f64.
+    pub(crate) fn decode(self, layout: GBufferLayout, view: &View) -> Result<GBufferReadback> {
+        let n = (view.width * view.height) as usize;
         let (pb, nb) = texel_bytes(layout);
         let pos: Vec<u8> = self.position.read(n * pb as usize)?;
         let nor: Vec<u8> = self.normal.read(n * nb as usize)?;
         Ok(GBufferReadback {
-            position: pos.chunks_exact(pb as usize).map(|t| decode_position(layout, t)).collect(),
+            position: pos
+                .chunks_exact(pb as usize)
+                .enumerate()
+                .map(|(i, t)| {
+                    let p = decode_position(layout, t);
+                    if layout.position != PositionEncoding::Depth {
+                        return p;
+                    }
+                    let (o, d) = view.pixel_ray(i as u32 % view.width, i as u32 / view.width);
+                    let forward = view.camera_to_world.transform_vector3(glam::DVec3::NEG_Z).normalize();
+                    // o + t·d has view depth p[0]: solve along the ray, relative to the eye.
+                    let rel = o - view.eye();
+                    let t = (p[0] as f64 - rel.dot(forward)) / d.dot(forward);
+                    (rel + t * d).as_vec3().to_array()
+                })
+                .collect(),
             normal: nor.chunks_exact(nb as usize).map(|t| decode_normal(layout, t)).collect(),
             material: self.material.read(n)?,
         })

@@ -111,7 +111,7 @@ impl Context {
                 let to_attach = |image| ImageTransition { image, from: undefined, to: attach };
                 barrier::images(device, cmd, &[to_attach(&targets.position), to_attach(&targets.normal), to_attach(&targets.material), ImageTransition { image: &targets.depth, from: undefined, to: depth_attach }]);
                 timestamps.begin(cmd, "gbuffer");
-                let params = GBufferParams { view_proj: f.view_proj, eye: f.eye };
+                let params = GBufferParams { view_proj: f.view_proj, eye: f.eye, forward: f.forward };
                 passes::gbuffer::record(device, cmd, g, *gset, targets, gpu, &phong, rastered, &params);
                 timestamps.end(cmd);
                 // Attachment writes → storage-image reads in GENERAL (the layout storage images need);
@@ -119,7 +119,7 @@ impl Context {
                 let to_compute = |image| ImageTransition { image, from: attach, to: storage_read };
                 barrier::images(device, cmd, &[to_compute(&targets.position), to_compute(&targets.normal), to_compute(&targets.material), ImageTransition { image: &targets.output, from: undefined, to: storage_write }]);
                 timestamps.begin(cmd, "lighting");
-                passes::lighting::record(device, cmd, l, *lset, &LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, f.light_count, 0] });
+                passes::lighting::record(device, cmd, l, *lset, &LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, f.light_count, 0], camera: f.camera });
                 timestamps.end(cmd);
                 output_state = storage_write;
             }
