@@ -8,11 +8,12 @@ use ash::vk;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
 pub enum PositionEncoding {
     /// RGBA32F, 16 bytes per pixel.
-    #[default]
     F32,
     /// RGBA16F, 8 bytes per pixel (≈ 3 significant decimal digits).
     F16,
     /// R32F view depth, 4 bytes per pixel; the lighting pass rebuilds the position from the pixel ray.
+    /// The default: as precise as RGBA32F positions at a quarter of the bytes (tests/gbuffer_layouts.rs).
+    #[default]
     Depth,
 }
 
@@ -20,11 +21,12 @@ pub enum PositionEncoding {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
 pub enum NormalEncoding {
     /// xyz in RGBA16F, 8 bytes per pixel.
-    #[default]
     F16,
     /// xyz in RGBA32F, 16 bytes per pixel.
     F32,
-    /// Octahedral map in RG16_SNORM, 4 bytes per pixel (Cigolle et al. 2014).
+    /// Octahedral map in RG16_SNORM, 4 bytes per pixel (Cigolle et al. 2014). The default: more
+    /// precise than RGBA16F xyz at half the bytes.
+    #[default]
     Oct16,
 }
 

@@ -4,6 +4,7 @@
 
 pub mod auto;
 pub mod cpu_baseline;
+pub mod gbuffer;
 pub mod perf;
 pub mod plot;
 pub mod scenes;

@@ -9,8 +9,32 @@ use std::path::PathBuf;
 pub enum Bench {
     /// Light-count, triangle-count and resolution scaling: culled, brute force, forward, CPU
     Perf(PerfArgs),
+    /// Accuracy of every G-buffer layout against RGBA32F on the built-in scenes
+    Gbuffer(GbufferArgs),
     /// --shading auto vs all-Phong, all-Gouraud, all-flat: frame time and error vs the f64 truth
     Auto(AutoArgs),
+}
+
+#[derive(clap::Args)]
+pub struct GbufferArgs {
+    #[arg(long, default_value_t = 640)]
+    width: u32,
+    #[arg(long, default_value_t = 400)]
+    height: u32,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+fn run_gbuffer(a: GbufferArgs) -> anyhow::Result<()> {
+    illume::RenderOptions { width: a.width, height: a.height, ..Default::default() }.validate(illume::options::MAX_SIDE)?;
+    let ctx = a.device.context()?;
+    let rows = illume::bench::gbuffer::measure(&ctx, a.width, a.height)?;
+    println!("G-buffer layouts vs RGBA32F positions + normals, Phong, {}×{}, {}", a.width, a.height, ctx.device.info.name);
+    println!("| layout | bytes/pixel | max error (/255) | worst scene |\n|---|---|---|---|");
+    for r in &rows {
+        println!("| {} | {} | {:.3} | {} |", r.layout, r.bytes_per_pixel, r.max_error * 255.0, r.worst_scene);
+    }
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -72,6 +96,7 @@ pub fn run(b: Bench) -> anyhow::Result<()> {
     match b {
         Bench::Perf(a) => run_perf(a),
         Bench::Auto(a) => run_auto(a),
+        Bench::Gbuffer(a) => run_gbuffer(a),
     }
 }
 
