@@ -1,5 +1,6 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 // Lighting pass (Phong interpolation): one invocation per pixel reads the G-buffer and sums the
 // lights with the shared equation in lighting.glsl. With CULLING on, each 16×16 tile first builds
 // the list of lights that can reach its pixels in shared memory (tiled deferred shading), then every
@@ -83,8 +84,11 @@ void main() {
             tile_count = 0u;
         }
         barrier();
-        if (geometry) {
-            for (int i = 0; i < 3; ++i) { atomicMin(tile_lo[i], ordered(P[i])); atomicMax(tile_hi[i], ordered(P[i])); }
+        // Reduce within the subgroup first, then one shared atomic per subgroup (not per pixel).
+        for (int i = 0; i < 3; ++i) {
+            uint lo = subgroupMin(geometry ? ordered(P[i]) : 0xFFFFFFFFu);
+            uint hi = subgroupMax(geometry ? ordered(P[i]) : 0u);
+            if (subgroupElect()) { atomicMin(tile_lo[i], lo); atomicMax(tile_hi[i], hi); }
         }
         barrier();
         // 2. Each invocation tests every 256th light against the bounds and appends the survivors.
