@@ -40,16 +40,7 @@ fn load_inner(path: &Path) -> Result<Scene, String> {
 
     let mut materials = document.materials().map(|m| material_from_gltf(&m)).collect::<Result<Vec<_>, _>>()?;
     let (ambient, background) = scene_lighting(&gltf_scene)?;
-    let mut scene = Scene {
-        vertices: Vec::new(),
-        indices: Vec::new(),
-        meshes: Vec::new(),
-        materials: Vec::new(),
-        lights: Vec::new(),
-        cameras: Vec::new(),
-        ambient,
-        background,
-    };
+    let mut scene = Scene { ambient, background, ..Scene::default() };
     // Primitives without a material get glTF's default material, appended once after the file's own.
     let mut default_index = None;
     let mut material_index = |index: Option<usize>| match index {
