@@ -1,0 +1,44 @@
+//! The benchmarks and the profiler run end to end on a tiny configuration (they are measured by hand
+//! with `illume bench perf`; here only their plumbing and sanity are checked, never their speed).
+
+mod common;
+
+use illume::bench::perf::{self, PerfConfig, VARIANTS};
+
+#[test]
+fn perf_sweep_produces_a_row_per_variant_and_point() {
+    let ctx = common::gpu::context();
+    let config = PerfConfig { resolutions: vec![(160, 90)], light_counts: vec![1, 16], segments: vec![8], triangle_lights: 4, repeats: 1, ..PerfConfig::default() };
+    let rows = perf::run(&ctx, &config, |_, _| {}).unwrap();
+    common::gpu::assert_clean(&ctx, "perf sweep");
+    // 2 light counts × 4 variants + 1 triangle point × 4 variants.
+    assert_eq!(rows.len(), 12, "{rows:#?}");
+    for v in VARIANTS {
+        assert_eq!(rows.iter().filter(|r| r.variant == v).count(), 3, "variant {v}");
+    }
+    for r in &rows {
+        assert!(r.frame_ms.is_finite() && r.frame_ms > 0.0, "{r:?}");
+        assert!(r.pixel_lights_per_s.is_finite() && r.pixel_lights_per_s > 0.0, "{r:?}");
+        assert!(r.triangles > 0 && r.device.contains("llvmpipe"));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    illume::bench::plot::write_png(&dir.path().join("perf.png"), &rows).unwrap();
+    illume::bench::plot::write_svg(&dir.path().join("perf.svg"), &rows).unwrap();
+    assert!(std::fs::metadata(dir.path().join("perf.png")).unwrap().len() > 10_000);
+    assert!(std::fs::read_to_string(dir.path().join("perf.svg")).unwrap().contains("Frame time vs light count"));
+}
+
+#[test]
+fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
+    // Same equation over the same G-buffer: the f32 CPU image equals the GPU's to f32 rounding.
+    let ctx = common::gpu::context();
+    let scene = illume::bench::scenes::light_field(32, 2, 16).unwrap();
+    let view = illume::bench::scenes::view(160, 90);
+    let gpu = illume::GpuScene::new(&ctx, &scene).unwrap();
+    let out = ctx.render(&scene, &gpu, &view, &illume::RenderOptions { width: 160, height: 90, read_gbuffer: true, ..Default::default() }).unwrap();
+    common::gpu::assert_clean(&ctx, "CPU baseline");
+    let cpu = illume::bench::cpu_baseline::shade(&scene, &view, out.gbuffer.as_ref().unwrap(), illume::SpecularModel::BlinnPhong);
+    let max = out.pixels.iter().zip(&cpu).map(|(g, c)| (0..3).map(|i| (g[i] - c[i]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
+    // Culling drops < 0.5/255 per light the GPU skips; the CPU baseline is brute force.
+    assert!(max < 2.0 / 255.0, "CPU baseline and GPU differ by {max}");
+}
