@@ -44,12 +44,8 @@ pub(crate) fn upload(ctx: &Context, bytes: &[u8], usage: vk::BufferUsageFlags, n
     staging.write(bytes)?;
     let buffer = Buffer::new(device, size, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly, name)?;
     if size > 0 {
-        ctx.commands.run(&format!("upload {name}"), |cmd| {
-            let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size };
-            // SAFETY: both buffers are live and at least `size` bytes; the submit waits for completion
-            // (the fence also makes the copy visible to later submissions' reads).
-            unsafe { device.raw.cmd_copy_buffer(cmd, staging.raw, buffer.raw, &[region]) };
-        })?;
+        // The submit waits for completion, which also makes the copy visible to later submissions.
+        ctx.commands.run(&format!("upload {name}"), |cmd| crate::vulkan::commands::copy_buffer(device, cmd, &staging, &buffer, size))?;
     }
     Ok(buffer)
 }

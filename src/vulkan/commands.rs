@@ -64,3 +64,11 @@ impl Drop for CommandPool {
         unsafe { self.device.raw.destroy_command_pool(self.pool, None) };
     }
 }
+
+/// Records a copy of the first `size` bytes of `src` into `dst`.
+pub fn copy_buffer(device: &Device, cmd: vk::CommandBuffer, src: &super::Buffer, dst: &super::Buffer, size: u64) {
+    let region = vk::BufferCopy { src_offset: 0, dst_offset: 0, size };
+    // SAFETY: `cmd` is recording; both buffers are live until the submission completes and hold at
+    // least `size` bytes (the caller sized them).
+    unsafe { device.raw.cmd_copy_buffer(cmd, src.raw, dst.raw, &[region]) };
+}

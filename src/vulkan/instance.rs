@@ -31,8 +31,8 @@ impl Instance {
                 vk::api_version_minor(api)
             )));
         }
-        let layers = unsafe { entry.enumerate_instance_layer_properties() }?;
-        let extensions = unsafe { entry.enumerate_instance_extension_properties(None) }?;
+        // SAFETY: plain queries on a loaded entry.
+        let (layers, extensions) = unsafe { (entry.enumerate_instance_layer_properties()?, entry.enumerate_instance_extension_properties(None)?) };
         let has_layer = layers.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
         let has_debug_utils =
             extensions.iter().any(|e| e.extension_name_as_c_str() == Ok(ash::ext::debug_utils::NAME));
