@@ -107,7 +107,7 @@ void main() {
     }
     if (!inside) return;
     if (!geometry) {
-        imageStore(out_color, px, vec4(params.background.rgb, 1.0));
+        imageStore(out_color, px, vec4(sanitize(params.background.rgb), 1.0));
         return;
     }
 

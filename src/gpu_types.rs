@@ -36,17 +36,19 @@ impl GpuMaterial {
     }
 }
 
-/// Below this contribution a light is treated as out of reach: half an 8-bit quantisation step.
+/// Below this total a light is treated as out of reach: half an 8-bit quantisation step. It bounds
+/// the sum of everything culling drops at a pixel, so it is shared out among the lights that are
+/// culled by it (see [`lights_for_view`]).
 pub const CULL_THRESHOLD: f64 = 0.5 / 255.0;
 
-/// The distance beyond which `light` adds less than [`CULL_THRESHOLD`] to any channel of any pixel:
+/// The distance beyond which `light` adds less than `threshold` to any channel of any pixel:
 /// with I = the light's brightest channel and B = the largest kd + ks channel over the scene's
 /// materials (N·L ≤ 1 and spec ≤ 1 bound the bracket by B), the contribution is at most
 /// I·B·att(d), so the radius solves att(r) = threshold / (I·B). KHR lights with a range use
 /// min(range, that radius). Returns 0 for "unbounded" (polynomial attenuation with kl = kq = 0) and
 /// the smallest positive f32 for a light too weak to ever reach the threshold.
-pub fn cull_radius(light: &crate::scene::Light, max_brdf: f64) -> f32 {
-    let reach = light.intensity.max_element() * max_brdf / CULL_THRESHOLD;
+pub fn cull_radius(light: &crate::scene::Light, max_brdf: f64, threshold: f64) -> f32 {
+    let reach = light.intensity.max_element() * max_brdf / threshold;
     if !(reach > 0.0) {
         return f32::MIN_POSITIVE;
     }
@@ -119,8 +121,15 @@ pub fn spec_constants(specular: crate::options::SpecularModel, features: SceneFe
 
 /// Converts the scene's lights for one view: positions become camera-relative (computed in f64, so a
 /// scene far from the origin keeps its precision).
+///
+/// Lights without a KHR range are culled beyond the radius where they add less than
+/// CULL_THRESHOLD / n, n = the number of such lights: then even if all n were dropped at one pixel,
+/// the sum dropped stays under CULL_THRESHOLD (4225 dim lights, each under 0.5/255, would otherwise
+/// drop half the image; stability case 10). Ranged lights are culled exactly at their range.
 pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
     let brdf = max_brdf(scene);
+    let unranged = scene.lights.iter().filter(|l| !matches!(l.kind, LightKind::Directional) && !matches!(l.attenuation, Attenuation::Khr { range: Some(_) })).count();
+    let threshold = CULL_THRESHOLD / unranged.max(1) as f64;
     scene
         .lights
         .iter()
@@ -136,7 +145,7 @@ pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
                 }
                 LightKind::Directional => (2, [0.0; 4], 0),
             };
-            let radius = cull_radius(l, brdf);
+            let radius = cull_radius(l, brdf, threshold);
             let (att_form, atten, range) = match l.attenuation {
                 Attenuation::Khr { range } => (0, [0.0, 0.0, 0.0, radius], range.unwrap_or(0.0) as f32),
                 Attenuation::Polynomial { kc, kl, kq } => (1, [kc as f32, kl as f32, kq as f32, radius], 0.0),

@@ -49,7 +49,7 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
         if let Some((key, _)) = colours.iter().find(|(_, c)| !non_negative(*c)) {
             return Err(format!("material {i}: {key} must be finite and >= 0"));
         }
-        if !(m.shininess.is_finite() && m.shininess >= 0.0) {
+        if !((m.shininess as f32).is_finite() && m.shininess >= 0.0) {
             return Err(format!("material {i}: shininess must be finite and >= 0"));
         }
     }
@@ -80,8 +80,8 @@ fn light(l: &super::Light) -> Result<(), String> {
             return Err("cone angles must satisfy 0 <= inner <= outer <= pi/2".into());
         }
         if let SpotFalloff::Exponent(e) = falloff {
-            if !(e.is_finite() && e >= 0.0) {
-                return Err("spot exponent must be finite and >= 0".into());
+            if !((e as f32).is_finite() && e >= 0.0) {
+                return Err("spot exponent must be finite (in f32) and >= 0".into());
             }
         }
     }
@@ -114,7 +114,8 @@ fn camera(c: &super::Camera) -> Result<(), String> {
 }
 
 fn non_negative(c: DVec3) -> bool {
-    c.is_finite() && c.min_element() >= 0.0
+    // Finite in f32 too: the GPU sees f32, and 1e39 is finite in f64 but +Inf in f32.
+    c.as_vec3().is_finite() && c.min_element() >= 0.0
 }
 
 #[cfg(test)]

@@ -269,3 +269,19 @@ pub fn grid_with_normals(b: &mut crate::scene::SceneBuilder, origin: DVec3, a: D
     }
     b.mesh(&positions, &normals, &indices, material);
 }
+
+/// Where the ray through pixel (x, y) meets the plane z = 0.
+pub fn plane_hit(view: &View, x: u32, y: u32) -> DVec3 {
+    let (o, d) = view.pixel_ray(x, y);
+    o + (-o.z / d.z) * d
+}
+
+/// A light position, `distance` from the plane z = 0's point seen at pixel (x, y), on the mirror
+/// direction of the eye there: the highlight's peak (N·H = 1, V·R = 1) falls exactly on that pixel's
+/// centre, so a narrow highlight is sampled at its peak instead of missed between pixels.
+pub fn light_for_peak_at(view: &View, x: u32, y: u32, distance: f64) -> DVec3 {
+    let p = plane_hit(view, x, y);
+    let e = view.eye();
+    let mirror = DVec3::new(e.x, e.y, -e.z);
+    p + (p - mirror).normalize() * distance
+}

@@ -38,21 +38,25 @@ pub fn normals_and_degenerate(ctx: &Context) -> Result<CaseReport> {
         let mut k = 0usize;
         grid_with_normals(&mut b, ORIGIN, A, B, 4, m, |_| {
             k += 1;
-            if (k - 1) % every == 0 { DVec3::ZERO } else { DVec3::Z }
+            if (k - 1).is_multiple_of(every) { DVec3::ZERO } else { DVec3::Z }
         });
         let scene = b.build()?;
         let gpu = GpuScene::new(ctx, &scene)?;
         let truth = mesh_truth(&scene, &view, SpecularModel::BlinnPhong, true);
+        // Where the interpolated normal is nonzero but shorter than 1e-3 (next to an edge between two
+        // zero normals), whether f32 interpolation gives exactly zero is rounding: left out, counted.
+        let short: Vec<bool> = (0..truth.pixels.len()).map(|i| mesh_hit(&scene, &view, i).is_some_and(|h| h.interpolated != DVec3::ZERO && h.interpolated.length() < 1e-3)).collect();
+        run.report("reference", format!("pixels with 0 < |interpolated normal| < 1e-3, {what}"), short.iter().filter(|&&s| s).count() as f64);
         for method in METHODS {
             let out = run.render(&scene, &gpu, &view, method, &options())?;
-            let s = stats(&out, &truth, scene.background);
+            let (max, _) = max_error_where(&out.pixels, &truth, |i| !short[i]);
             let quantity = format!("max error vs rule, {what}");
             // Flat uses the face normal, which exists; Gouraud, with some vertices unlit, is only
             // measured when every vertex is (un)lit alike.
             if is_per_pixel(method) || (method == ShadingMethod::Gouraud && every == 1) {
-                run.at_most(&name(method), quantity, s.max, 2.0 * STEP);
+                run.at_most(&name(method), quantity, max, 2.0 * STEP);
             } else {
-                run.report(&name(method), quantity, s.max);
+                run.report(&name(method), quantity, max);
             }
         }
     }
@@ -131,30 +135,33 @@ fn ulp_f32(x: f64) -> f64 {
     (f32::from_bits(x.to_bits() + 1) - x) as f64
 }
 
-/// One copy of the local scene placed at `offset` and scaled by `scale`: a 2 × 2 plane of 4 × 4
-/// cells, a point light 1.5 above it, the eye 2.7 away. Returns the scene, the analytic quad and the
-/// camera, all in f64 world coordinates (the mesh is rounded to f32 like any scene).
-fn placed(offset: DVec3, scale: f64) -> Result<(Scene, Surface, crate::scene::Camera)> {
-    let w = |p: DVec3| offset + scale * p;
+/// One copy of the local scene, turned by a fixed rotation (so that rounding of coordinates moves
+/// the plane along its normal, not only within it), scaled by `scale` and placed at `offset`: a 2 × 2
+/// plane of 4 × 4 cells, a point light 1.5 above it, the eye 2.7 away. Returns the scene, the plane's
+/// point and unit normal, the analytic quad and the camera, all in f64 world coordinates (the mesh
+/// is rounded to f32 like any scene).
+fn placed(offset: DVec3, scale: f64) -> Result<(Scene, (DVec3, DVec3), Surface, crate::scene::Camera)> {
+    let turn = glam::DQuat::from_axis_angle(DVec3::new(1.0, 2.0, 3.0).normalize(), 0.7);
+    let w = |p: DVec3| offset + scale * (turn * p);
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05)).background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(1.0, DVec3::new(0.5, 0.45, 0.4), 0.5, 20.0));
-    let (origin, a, bv) = (w(DVec3::new(-1.0, -1.0, 0.0)), DVec3::new(2.0, 0.0, 0.0) * scale, DVec3::new(0.0, 2.0, 0.0) * scale);
+    let (origin, a, bv) = (w(DVec3::new(-1.0, -1.0, 0.0)), turn * DVec3::new(2.0, 0.0, 0.0) * scale, turn * DVec3::new(0.0, 2.0, 0.0) * scale);
     let surface = grid_quad(&mut b, origin, a, bv, 4, m);
     b.light(point(w(DVec3::new(0.3, 0.4, 1.5)), 1.0, NO_FALLOFF));
-    let camera = look(w(DVec3::new(0.0, -1.2, 2.5)), w(DVec3::ZERO), DVec3::Z, 0.9, 0.1 * scale);
-    Ok((b.build()?, surface, camera))
+    let camera = look(w(DVec3::new(0.0, -1.2, 2.5)), w(DVec3::ZERO), turn * DVec3::Z, 0.9, 0.1 * scale);
+    Ok((b.build()?, (w(DVec3::ZERO), turn * DVec3::Z), surface, camera))
 }
 
 /// Case 9. The same small scene at the origin, 1e4, 1e5 and 1e6 away from it, and scaled by 1e-4.
-/// Measured: the G-buffer's camera-relative positions against the exact ones (F32 and F16 position
-/// encodings), and every method's colour error, against the intended (f64) geometry.
+/// Measured: the G-buffer's camera-relative positions against the exact ones (F32, F16 and depth
+/// position encodings), and every method's colour error, against the intended (f64) geometry.
 pub fn position_precision(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 9, PRECISION);
     // Offsets with fractional parts, so that neither the vertices nor the eye are exact in f32.
     let far = |d: f64| DVec3::new(1.0, 0.7, 0.3) * d + DVec3::new(0.123, 0.456, 0.789);
     let configs = [("at the origin", DVec3::ZERO, 1.0), ("1e4 away", far(1e4), 1.0), ("1e5 away", far(1e5), 1.0), ("1e6 away", far(1e6), 1.0), ("scaled by 1e-4", DVec3::ZERO, 1e-4)];
     for (what, offset, scale) in configs {
-        let (scene, surface, camera) = placed(offset, scale)?;
+        let (scene, (plane_point, normal), surface, camera) = placed(offset, scale)?;
         let view = view(&camera, 96);
         let gpu = GpuScene::new(ctx, &scene)?;
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
@@ -165,42 +172,53 @@ pub fn position_precision(ctx: &Context) -> Result<CaseReport> {
         let exact: Vec<Option<DVec3>> = (0..truth.pixels.len())
             .map(|i| {
                 let (o, d) = view.pixel_ray((i as u32) % view.width, (i as u32) / view.width);
-                let t = -(o.z - offset.z) / d.z;
+                let t = normal.dot(plane_point - o) / normal.dot(d);
                 truth.pixels[i].map(|_| o + t * d - eye)
             })
             .collect();
         for method in METHODS {
-            let layouts: &[PositionEncoding] = if method == ShadingMethod::Phong { &[PositionEncoding::F32, PositionEncoding::F16] } else { &[PositionEncoding::F32] };
+            let layouts: &[PositionEncoding] = if method == ShadingMethod::Phong { &[PositionEncoding::F32, PositionEncoding::F16, PositionEncoding::Depth] } else { &[PositionEncoding::F32] };
             for &encoding in layouts {
                 let layout = GBufferLayout { position: encoding, ..GBufferLayout::default() };
                 let out = run.render(&scene, &gpu, &view, method, &RenderOptions { layout, read_gbuffer: true, ..options() })?;
-                let s = stats(&out, &truth, scene.background);
+                // Rounded vertices also move the quad's edges: pixels on one side of an edge in the
+                // truth and the other on the GPU are counted, and left out of both errors below.
+                let shown = covered(&out.pixels, scene.background);
+                let (colour, _) = max_error_where(&out.pixels, &truth, |i| shown[i]);
                 let label = if method == ShadingMethod::Phong { format!("{what}, positions {encoding:?}") } else { what.to_string() };
-                if let Some(g) = &out.gbuffer {
-                    let (mut abs, mut dist) = (0.0f64, 0.0f64);
-                    for (p, e) in g.position.iter().zip(&exact) {
-                        if let Some(e) = e {
-                            abs = abs.max((DVec3::from(p.map(f64::from)) - *e).length());
-                            dist = dist.max(e.length());
+                if method == ShadingMethod::Phong {
+                    // No G-buffer read back is a failure: NaN is never within a bound.
+                    let (mut abs, mut dist) = if out.gbuffer.is_some() { (0.0f64, 0.0f64) } else { (f64::NAN, 1.0) };
+                    if let Some(g) = &out.gbuffer {
+                        for ((p, e), w) in g.position.iter().zip(&exact).zip(&g.material) {
+                            if let (Some(e), true) = (e, *w != u32::MAX) {
+                                abs = abs.max((DVec3::from(p.map(f64::from)) - *e).length());
+                                dist = dist.max(e.length());
+                            }
                         }
                     }
                     // Rounded vertices and eye (≤ √3·ulp together, stretched up to 2× along rays at
                     // this camera's ≥ 30° incidence) plus the storage format's relative precision.
+                    // (Depth: f32 view depth, the position rebuilt on the pixel ray: as F32.)
                     let storage = if encoding == PositionEncoding::F16 { 2f64.powi(-11) } else { 2f64.powi(-22) };
                     run.at_most("Phong", format!("G-buffer position error / distance, {label}"), abs / dist, (4.0 * quantum) / dist + 2.0 * storage);
                     run.report("Phong", format!("G-buffer position error (world units), {label}"), abs);
                 }
+                if encoding == PositionEncoding::F32 {
+                    let differing = truth.pixels.iter().zip(&shown).filter(|(t, c)| t.is_some() != **c).count();
+                    run.report(&name(method), format!("edge pixels covered by only one of truth and GPU, {what}"), differing as f64);
+                }
                 let quantity = format!("max colour error, {label}");
                 let exact_geometry = quantum <= 1e-3 * scale;
-                if is_per_pixel(method) && exact_geometry && encoding == PositionEncoding::F32 {
-                    run.at_most(&name(method), quantity, s.max, 2.0 * STEP);
+                if is_per_pixel(method) && exact_geometry && encoding != PositionEncoding::F16 {
+                    run.at_most(&name(method), quantity, colour, 2.0 * STEP);
                 } else {
-                    run.report(&name(method), quantity, s.max);
+                    run.report(&name(method), quantity, colour);
                 }
             }
         }
     }
     run.note("Positions are camera-relative in the G-buffer and lights are made camera-relative on the host in f64, so precision depends on distances, not on where the scene is; but vertices are stored as f32 world coordinates and the eye is subtracted in f32 in the vertex shader, so a scene 1e6 from the origin is quantised to 1/16 unit (1e5: 1/128). That error is the G-buffer position error reported here, and the colour errors follow from it.");
-    run.note("Colour errors are asserted for the per-pixel methods with F32 positions while the world quantum is <= 1e-3 of the scene's size; beyond that they are reported. F16 positions keep ~11 bits: relative error <= 2^-11 of the distance to the eye.");
+    run.note("Colour errors are asserted for the per-pixel methods with F32 or Depth positions while the world quantum is <= 1e-3 of the scene's size; beyond that they are reported. F16 positions keep ~11 bits: relative error <= 2^-11 of the distance to the eye; Depth stores the f32 view depth and rebuilds the position on the pixel ray (the G-buffer error shown is of the host's f64 rebuild from the stored depth).");
     Ok(run.finish())
 }

@@ -48,7 +48,10 @@ fn spot_plane(light: Light, validated: bool) -> Result<(Scene, Surface)> {
 pub fn spotlights(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 8, SPOT);
     let view = view(&look(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1), 96);
-    let (top, down) = (DVec3::new(0.0, 0.0, 2.0), DVec3::NEG_Z);
+    // The axis through a pixel centre's point, so that a beam narrower than a pixel (exponent 1e6)
+    // is sampled on its axis.
+    let top = DVec3::new(0.0, 0.0, 2.0);
+    let down = (plane_hit(&view, 52, 45) - top).normalize();
     let (side, sideways) = (DVec3::new(0.0, 0.0, 0.5), DVec3::X);
     let ex = SpotFalloff::Exponent;
     let cases: Vec<(&str, Light, bool, bool)> = vec![
@@ -62,7 +65,7 @@ pub fn spotlights(ctx: &Context) -> Result<CaseReport> {
         ("smooth, inner = outer = pi/2, sideways", spot(side, sideways, FRAC_PI_2, FRAC_PI_2, SpotFalloff::Smooth), true, false),
         ("exponent 1e4, outer 0.5", spot(top, down, 0.0, 0.5, ex(1e4)), true, false),
         ("exponent 1e6, outer 0.5", spot(top, down, 0.0, 0.5, ex(1e6)), true, false),
-        ("exponent 1e39 (inf in f32), outer 0.5", spot(top, down, 0.0, 0.5, ex(1e39)), true, false),
+        ("exponent 1e39 (inf in f32), outer 0.5", spot(top, down, 0.0, 0.5, ex(1e39)), false, false),
         ("zero direction, exponent 0, outer pi/2", spot(top, DVec3::ZERO, 0.0, FRAC_PI_2, ex(0.0)), false, false),
         ("zero direction, smooth, outer pi/2", spot(top, DVec3::ZERO, 0.0, FRAC_PI_2, SpotFalloff::Smooth), false, false),
     ];
@@ -105,7 +108,7 @@ pub fn spotlights(ctx: &Context) -> Result<CaseReport> {
     run.at_least("reference", "exponent falloff at cos theta = cos outer exactly (= cos^e)", spot_attenuation(DVec3::NEG_Z, 0.0, outer, ex(e), l), c.powf(e));
     run.at_most("reference", "smooth falloff at cos theta = cos outer exactly", spot_attenuation(DVec3::NEG_Z, 0.3, outer, SpotFalloff::Smooth, l), 0.0);
     run.note("Rules: exponent falloff is 0 where cos theta < cos(outer) and cos theta^e inside (the rim itself is inside; e = 0 means no falloff inside, so pow(0, 0) never happens); smooth falloff is a^2 with a = clamp((cos theta - cos outer) / max(1e-3, cos inner - cos outer), 0, 1), 0 at the rim. Outer cone 0: the cone is the axis alone. A zero spot direction is rejected by validation; one that reaches the renderer makes the spot contribute nothing.");
-    run.note("Plane 4 x 4 of 16 x 16 cells, eye (0, -1, 3); spot at (0, 0, 2) pointing down, or at (0, 0, 0.5) pointing along +x for the pi/2 cones; intensity 2, no distance falloff. Gouraud and flat sample the cone at vertices/centroids: a narrow cone is lost or smeared (reported).");
+    run.note("Plane 4 x 4 of 16 x 16 cells, eye (0, -1, 3); spot at (0, 0, 2) pointing down at the point seen at the centre of pixel (52, 45), or at (0, 0, 0.5) pointing along +x for the pi/2 cones; intensity 2, no distance falloff. Gouraud and flat sample the cone at vertices/centroids: a narrow cone is lost or smeared (reported).");
     Ok(run.finish())
 }
 

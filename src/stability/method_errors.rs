@@ -4,6 +4,7 @@
 use super::common::*;
 use super::CaseReport;
 use crate::error::Result;
+use crate::gbuffer_layout::{GBufferLayout, NormalEncoding};
 use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
 use crate::reference::render_truth;
 use crate::renderer::{Context, GpuScene};
@@ -89,17 +90,17 @@ pub fn flat_edges(ctx: &Context) -> Result<CaseReport> {
         let out = run.render(&scene, &gpu, &view, method, &options())?;
         let mask: Vec<bool> = covered(&out.pixels, scene.background).iter().zip(&facing).map(|(c, f)| *c && *f).collect();
         let jump = max_neighbour_jump(&out.pixels, view.width, view.height, &mask);
-        let quantity = "largest neighbour jump, facing disc";
+        run.report(&name(method), "largest neighbour jump, facing disc", jump);
         if method == ShadingMethod::Flat {
-            run.report(&name(method), quantity, jump);
             // Measurably wrong: the step at an edge is several times the surface's own variation.
             run.at_least(&name(method), "largest jump / truth's (must be wrong)", jump / truth_jump, 3.0);
         } else {
-            // Continuous: no step larger than the true image's own, plus the f32 tolerance.
-            run.at_most(&name(method), quantity, jump, truth_jump + 2.0 * STEP);
+            // Continuous: the largest change between neighbours is of the order of the true image's
+            // own (C0 interpolation of a 15° mesh bends the gradient, it does not step).
+            run.at_most(&name(method), "largest jump / truth's", jump / truth_jump, 1.5);
         }
-        let s = stats(&out, &truth, scene.background);
-        run.report(&name(method), "RMSE vs truth", s.rmse);
+        let (max, _) = max_error_where(&out.pixels, &truth, |i| mask[i]);
+        run.report(&name(method), "max error vs truth, facing disc", max);
     }
     run.note("UV sphere, 24 segments, radius 1, eye at (0, 0, 4); directional light, kd (0.8, 0.7, 0.6), no specular. Jumps are max-channel differences of horizontally or vertically adjacent pixels where the true normal is within 60 degrees of the view ray.");
     run.note("Flat shading gives each triangle one colour, so every edge is a step; Gouraud interpolates vertex colours and Phong vertex normals, both continuous (C0) across edges.");
@@ -141,7 +142,7 @@ pub fn renormalisation(ctx: &Context) -> Result<CaseReport> {
     let dark = unnormalised.pixels[centre].map_or(f64::NAN, |c| c.x);
     run.report("reference", "centre darkening if not renormalised (fraction)", 1.0 - dark / right);
     for method in METHODS {
-        let out = run.render(&scene, &gpu, &view, method, &RenderOptions { read_gbuffer: true, ..options() })?;
+        let out = run.render(&scene, &gpu, &view, method, &options())?;
         let darkening = 1.0 - out.pixels[centre][0] as f64 / right;
         if is_per_pixel(method) {
             let s = stats(&out, &truth, scene.background);
@@ -152,12 +153,17 @@ pub fn renormalisation(ctx: &Context) -> Result<CaseReport> {
             // by design. Flat uses the face normal (0, 0, 1): exact here.
             run.report(&name(method), "centre darkening (fraction)", darkening);
         }
-        if let Some(g) = &out.gbuffer {
-            let worst = g.normal.iter().zip(&g.material).filter(|(_, w)| **w != u32::MAX).map(|(n, _)| (DVec3::from(n.map(f64::from)).length() - 1.0).abs()).fold(0.0, f64::max);
-            // RGBA16F normals: each component within 2^-11 relative, so the length within ~1e-3.
-            run.at_most(&name(method), "max | |N| - 1 | in the G-buffer (F16 normals)", worst, 2e-3);
-        }
     }
+    // The stored normal itself, in an encoding that keeps xyz as written (RGBA16F; the octahedral
+    // default normalises whatever it is given): its length shows that the G-buffer pass renormalised.
+    let layout = GBufferLayout { normal: NormalEncoding::F16, ..GBufferLayout::default() };
+    let out = run.render(&scene, &gpu, &view, ShadingMethod::Phong, &RenderOptions { layout, read_gbuffer: true, ..options() })?;
+    // (No G-buffer read back is a failure: NaN is never within a bound.)
+    let worst = out.gbuffer.as_ref().map_or(f64::NAN, |g| {
+        g.normal.iter().zip(&g.material).filter(|(_, w)| **w != u32::MAX).map(|(n, _)| (DVec3::from(n.map(f64::from)).length() - 1.0).abs()).fold(0.0, f64::max)
+    });
+    // RGBA16F components are within 2^-11 relative, so the length within ~1e-3.
+    run.at_most("Phong", "max | |N| - 1 | in the G-buffer (F16 xyz normals)", worst, 2e-3);
     run.note("Quad [-1, 1]^2 at z = 0, corner normals normalize(x, y, 1), directional light straight down, kd (0.8, 0.7, 0.6), no specular or ambient. Truth: the f64 hit on the same triangles, barycentric normal, renormalised.");
     run.note("Rule: the G-buffer pass and the forward pass renormalise the interpolated normal per pixel (glsl/gbuffer.frag, raster_color.frag); Gouraud's vertex pass normalises each vertex normal.");
     Ok(run.finish())

@@ -7,7 +7,7 @@
 //! the wrong one is measurably wrong. Every render of every case also counts NaN/Inf pixels; the
 //! bound is zero. The rules illume follows in each case are written up in docs/stability.md.
 
-pub mod common;
+mod common;
 mod geometry;
 mod lights;
 mod method_errors;

@@ -23,7 +23,7 @@ pub fn rows(reports: &[CaseReport]) -> Vec<[String; 6]> {
     let mut rows = Vec::new();
     for r in reports {
         for m in &r.measurements {
-            rows.push([format!("{:>2} {}", r.id, r.name), m.method.clone(), m.quantity.clone(), number(m.value), m.bound.to_string(), if m.ok { "ok".into() } else { "FAIL".into() }]);
+            rows.push([r.id.to_string(), m.method.clone(), m.quantity.clone(), number(m.value), m.bound.to_string(), if m.ok { "ok".into() } else { "FAIL".into() }]);
         }
     }
     rows
@@ -31,7 +31,7 @@ pub fn rows(reports: &[CaseReport]) -> Vec<[String; 6]> {
 
 const HEADER: [&str; 6] = ["case", "method", "quantity", "value", "bound", "ok"];
 
-/// A fixed-width table; the case title is printed once per case.
+/// A fixed-width table, each case's rows under a line with its number and title.
 pub fn table(reports: &[CaseReport]) -> String {
     let rows = rows(reports);
     let mut width = HEADER.map(str::len);
@@ -43,29 +43,28 @@ pub fn table(reports: &[CaseReport]) -> String {
     let line = |cells: [&str; 6]| {
         let mut s = String::new();
         for (i, (c, w)) in cells.iter().zip(width).enumerate() {
-            let pad = w - c.chars().count();
-            if i == 3 {
-                s.push_str(&" ".repeat(pad));
-                s.push_str(c);
+            let pad = " ".repeat(w - c.chars().count());
+            // Numbers right-aligned, text left-aligned.
+            if i == 0 || i == 3 {
+                s += &pad;
+                s += c;
             } else {
-                s.push_str(c);
-                if i < 5 {
-                    s.push_str(&" ".repeat(pad));
-                }
+                s += c;
+                s += &pad;
             }
-            if i < 5 {
-                s.push_str("  ");
-            }
+            s += "  ";
         }
         s.trim_end().to_string() + "\n"
     };
     let mut out = line(HEADER);
-    out.push_str(&line(width.map(|w| "-".repeat(w)).each_ref().map(|s| s.as_str())));
-    let mut last = String::new();
-    for r in &rows {
-        let case = if r[0] == last { "" } else { r[0].as_str() };
-        out.push_str(&line([case, &r[1], &r[2], &r[3], &r[4], &r[5]]));
-        last = r[0].clone();
+    let rule: Vec<String> = width.iter().map(|&w| "-".repeat(w)).collect();
+    out += &line([&rule[0], &rule[1], &rule[2], &rule[3], &rule[4], &rule[5]]);
+    let mut rows = rows.iter();
+    for r in reports {
+        out += &format!("== case {}: {} ({})\n", r.id, r.name, if r.ok() { "ok" } else { "FAILED" });
+        for row in rows.by_ref().take(r.measurements.len()) {
+            out += &line([&row[0], &row[1], &row[2], &row[3], &row[4], &row[5]]);
+        }
     }
     out
 }

@@ -5,7 +5,7 @@ use super::common::*;
 use super::CaseReport;
 use crate::error::Result;
 use crate::options::{ShadingMethod, SpecularModel};
-use crate::reference::render_truth;
+use crate::reference::{render_truth, TruthImage};
 use crate::renderer::{Context, GpuScene};
 use crate::scene::{Attenuation, SceneBuilder};
 use crate::shapes::uv_sphere;
@@ -16,7 +16,8 @@ pub const NAME: &str = "Coarse vs fine tessellation of one smooth surface";
 /// Segments around the equator (rings = segments / 2).
 const SEGMENTS: [u32; 8] = [6, 8, 12, 16, 24, 32, 64, 128];
 
-/// Per (method, segments): RMSE, p99 error and the highlight's lost fraction against the truth.
+/// Per (method, segments): RMSE, p99 error and the highlight's lost fraction against the truth, over
+/// the pixels both cover.
 pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 12, NAME);
     let camera = look(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y, 0.7, 0.1);
@@ -32,10 +33,15 @@ pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
         for method in METHODS {
             let out = run.render(&scene, &gpu, &view, method, &options())?;
-            let s = stats(&out, &truth, scene.background);
+            // Shading error only: pixels the polygonal silhouette leaves uncovered (or covers beyond
+            // the sphere) are counted, not compared.
+            let shown = covered(&out.pixels, scene.background);
             if method == ShadingMethod::Phong {
-                run.report("reference", format!("silhouette pixels missed, {segments} segments"), s.missed as f64);
+                let missed = truth.pixels.iter().zip(&shown).filter(|(t, c)| t.is_some() && !**c).count();
+                run.report("reference", format!("sphere pixels outside the mesh silhouette, {segments} segments"), missed as f64);
             }
+            let inside = TruthImage { width: truth.width, height: truth.height, pixels: truth.pixels.iter().zip(&shown).map(|(t, c)| t.filter(|_| *c)).collect() };
+            let s = stats(&out, &inside, scene.background);
             run.report(&name(method), format!("RMSE, {segments} segments"), s.rmse);
             run.report(&name(method), format!("p99 error, {segments} segments"), s.p99);
             run.report(&name(method), format!("peak lost, {segments} segments"), s.highlight_loss());
@@ -51,6 +57,17 @@ pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
         // Every method converges to the smooth surface as the mesh is refined.
         run.at_most(&name(method), format!("RMSE {fine} / RMSE {coarse} segments"), at(method, fine) / at(method, coarse), 0.25);
     }
+    for method in METHODS {
+        // Largest growth of the RMSE from one level to the next finer one: per-pixel shading converges
+        // monotonically; Gouraud and flat need not (their sampling of the highlight shifts with the mesh).
+        let growth = SEGMENTS.windows(2).map(|w| at(method, w[1]) / at(method, w[0])).fold(0.0, f64::max);
+        let quantity = "largest RMSE(next level) / RMSE(level)";
+        if is_per_pixel(method) {
+            run.at_most(&name(method), quantity, growth, 1.05);
+        } else {
+            run.report(&name(method), quantity, growth);
+        }
+    }
     for &n in &SEGMENTS[2..] {
         // From 12 segments on, interpolating normals is never worse than interpolating colours, and
         // interpolating colours never worse than one colour per triangle.
@@ -59,6 +76,6 @@ pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
     }
     // The wrong ones are measurably wrong at a typical coarse tessellation.
     run.at_least("Flat", "RMSE, 16 segments (must be wrong)", at(ShadingMethod::Flat, 16), 0.02);
-    run.note("UV sphere of radius 1 at 6 to 128 segments (rings = segments / 2), eye at (0, 0, 4), 128 x 128; point light (KHR 1/d^2, intensity 12) at (2, 2, 3); kd (0.6, 0.4, 0.3), ks 0.5, shininess 60. Errors over the pixels the true sphere covers (silhouette pixels the mesh misses count, for every method alike).");
+    run.note("UV sphere of radius 1 at 6 to 128 segments (rings = segments / 2), eye at (0, 0, 4), 128 x 128; point light (KHR 1/d^2, intensity 12) at (2, 2, 3); kd (0.6, 0.4, 0.3), ks 0.5, shininess 60. Errors over the pixels both the true sphere and the mesh cover (the polygonal silhouette is reported as a pixel count, the same for every method).");
     Ok(run.finish())
 }

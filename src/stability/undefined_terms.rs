@@ -37,9 +37,12 @@ fn plane(m: crate::scene::Material, light: crate::scene::Light, ambient: f64) ->
 pub fn shininess(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 4, SHININESS);
     let view = view(&eye_camera(), 96);
+    // The highlight's peak on a pixel centre, so that even n = 1e6 (a lobe narrower than a pixel) is
+    // sampled where f32 matters most.
+    let light = light_for_peak_at(&view, 52, 45, 2.0);
     for (model, model_name) in MODELS {
         for n in [0.0, 1.0, 1e4, 1e6] {
-            let (scene, surface) = plane(material(1.0, DVec3::splat(0.3), 0.6, n), point(DVec3::new(0.3, 0.5, 2.0), 1.0, NO_FALLOFF), 0.05)?;
+            let (scene, surface) = plane(material(1.0, DVec3::splat(0.3), 0.6, n), point(light, 1.0, NO_FALLOFF), 0.05)?;
             let gpu = GpuScene::new(ctx, &scene)?;
             let truth = render_truth(&scene, &[surface], &view, model);
             for method in METHODS {
@@ -76,6 +79,8 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
                 .collect();
             let negative = base.iter().flatten().filter(|&&b| b < 0.0).count();
             run.at_least("reference", format!("pixels with base < 0, n = {n}, {model_name}"), negative as f64, 100.0);
+            let near_zero = base.iter().flatten().filter(|&&b| b.abs() <= 1e-4).count();
+            run.report("reference", format!("pixels with |base| <= 1e-4 (left out), n = {n}, {model_name}"), near_zero as f64);
             for method in METHODS {
                 let out = run.render(&scene, &gpu, &view, method, &RenderOptions { specular: model, ..options() })?;
                 let (max, _) = max_error_where(&out.pixels, &truth, |i| base[i].is_some_and(|b| b.abs() > 1e-4));
@@ -100,7 +105,7 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
         }
     }
     run.note("Rule: the specular term counts only where its base (N.H or V.R) is > 0, so pow never sees a base <= 0 (pow(0, 0) and pow(negative, n) are undefined in GLSL); at n = 0 it is ks wherever the base is > 0. The base is clamped to <= 1 and a base of 1 gives 1 for any n (pow(1, inf) is NaN on GPUs).");
-    run.note("Plane 4 x 4 at z = 0, 8 x 8 cells; eye (0, -1, 3); point light (0.3, 0.5, 2), no falloff; kd 0.3, ks 0.6. Flat and Gouraud are not exact for a highlight (cases 1 and 12): their errors are reported.");
+    run.note("Plane 4 x 4 at z = 0, 8 x 8 cells; eye (0, -1, 3); point light 2 from the plane, placed so that the highlight's peak is the centre of pixel (52, 45) of 96 x 96; no falloff; kd 0.3, ks 0.6. Flat and Gouraud are not exact for a highlight (cases 1 and 12): their errors are reported.");
     Ok(run.finish())
 }
 
@@ -119,7 +124,7 @@ pub fn light_at_surface(ctx: &Context) -> Result<CaseReport> {
         for method in METHODS {
             let out = run.render(&scene, &gpu, &view, method, &options())?;
             let (far, _) = max_error_where(&out.pixels, &truth, |i| !near[i]);
-            let peak = out.pixels.iter().map(|p| rgb(p).max_element()).fold(0.0, f64::max);
+            let peak = out.pixels.iter().zip(&truth.pixels).filter(|(_, t)| t.is_some()).map(|(p, _)| rgb(p).max_element()).fold(0.0, f64::max);
             if height == 0.0 {
                 // N·L = 0: ambient only, for every method, away from the light (within 0.05 of it the
                 // rounding of camera-relative f32 positions decides the sign of N·L).
