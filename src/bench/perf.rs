@@ -79,6 +79,9 @@ struct Bench<'a> {
     ctx: &'a Context,
     config: &'a PerfConfig,
     device: String,
+    /// Variants whose pipelines have run once (lavapipe compiles shaders on first use; the light
+    /// field's pipelines are the same for every light count, so one warm-up frame per variant does).
+    warmed: std::cell::RefCell<Vec<(bool, ShadingMethod)>>,
 }
 
 impl Bench<'_> {
@@ -86,7 +89,11 @@ impl Bench<'_> {
     fn time(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions) -> Result<(f64, f64, f64)> {
         let view = scenes::view(options.width, options.height);
         // One frame outside the measurement: lavapipe compiles a pipeline's shaders on first use.
-        self.ctx.render_into(scene, gpu, &view, options, targets)?;
+        let key = (options.culling, options.shading);
+        if !self.warmed.borrow().contains(&key) {
+            self.ctx.render_into(scene, gpu, &view, options, targets)?;
+            self.warmed.borrow_mut().push(key);
+        }
         let mut samples = Vec::new();
         for i in 0..self.config.repeats.max(1) {
             let out = self.ctx.render_into(scene, gpu, &view, options, targets)?;
@@ -132,7 +139,7 @@ impl Bench<'_> {
 
 /// Runs the sweep. `progress` is called after each point with (done, total).
 pub fn run(ctx: &Context, config: &PerfConfig, mut progress: impl FnMut(usize, usize)) -> Result<Vec<PerfRow>> {
-    let bench = Bench { ctx, config, device: ctx.device.info.name.clone() };
+    let bench = Bench { ctx, config, device: ctx.device.info.name.clone(), warmed: Default::default() };
     let mut rows = Vec::new();
     let total = config.resolutions.len() * config.light_counts.len() + config.segments.len();
     let mut done = 0;

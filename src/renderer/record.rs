@@ -25,6 +25,9 @@ use crate::vulkan::{Buffer, MemoryLocation};
 use ash::vk;
 use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
 
+/// At or below this many lights the lighting pass skips tiled culling.
+pub const CULL_MIN_LIGHTS: u32 = 8;
+
 /// The meshes drawn with `method`.
 fn ranges<'a>(meshes: &'a [MeshRange], plan: &'a [ShadingMethod], method: ShadingMethod) -> Vec<&'a MeshRange> {
     meshes.iter().zip(plan).filter(|(_, m)| **m == method).map(|(r, _)| r).collect()
@@ -69,7 +72,10 @@ impl Context {
         }
         let deferred_pipelines = if deferred {
             let g = self.pipeline(PipelineKey::GBuffer(options.layout))?;
-            let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, options.culling))?;
+            // The tile pass pays for itself only above a few lights (measured on lavapipe with
+            // `illume bench perf --lights 4,8,16`: culled and brute force cross near 8).
+            let culling = options.culling && f.light_count > CULL_MIN_LIGHTS;
+            let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, culling))?;
             let gset = pool.set(g.set_layout, &[Resource::StorageBuffer(&gpu.materials)], "gbuffer set")?;
             let lset = pool.set(
                 l.set_layout,
