@@ -101,6 +101,9 @@ pub struct Row {
     pub frame_ms: f64,
     pub frame_ms_min: f64,
     pub frame_ms_max: f64,
+    /// Median host wall time of one whole render call (recording, submit, wait, readback copy to
+    /// host memory): a cross-check that the GPU timestamps cover the work.
+    pub host_frame_ms: f64,
     /// Errors in linear units (1.0 = full scale), largest channel difference per pixel.
     pub rmse: f64,
     pub max_error: f64,
@@ -135,10 +138,76 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// One point to measure: a scene at one tessellation, uploaded, and the options to render it with.
+struct Point<'a> {
+    chart_scene: ChartScene,
+    segments: u32,
+    built: &'a BuiltScene,
+    gpu: &'a GpuScene,
+    view: &'a View,
+    options: RenderOptions,
+    /// None for methods that do not use the G-buffer (the CSV says "n/a").
+    layout: Option<GBufferLayout>,
+}
+
+/// Renders one warm-up frame (compared with the truth) and `repeats` timed frames.
+fn measure(ctx: &Context, p: &Point, target: &FrameTargets, truth: &TruthImage, repeats: u32) -> crate::Result<Row> {
+    let first = ctx.render_into(&p.built.scene, p.gpu, p.view, &p.options, target)?;
+    let stats = compare(&first.pixels, truth, p.built.scene.background);
+    let mut passes: HashMap<&'static str, Vec<f64>> = HashMap::new();
+    let (mut frames, mut host) = (Vec::new(), Vec::new());
+    for _ in 0..repeats {
+        let t = std::time::Instant::now();
+        let out = ctx.render_into(&p.built.scene, p.gpu, p.view, &p.options, target)?;
+        host.push(t.elapsed().as_secs_f64() * 1e3);
+        for &(name, ms) in &out.pass_ms {
+            passes.entry(name).or_default().push(ms);
+        }
+        frames.push(out.pass_ms.iter().map(|p| p.1).sum::<f64>());
+    }
+    let pass = |name: &str| passes.get(name).map(|v| median(v.clone()));
+    let encoding = |f: fn(GBufferLayout) -> String| p.layout.map(f).unwrap_or_else(|| "n/a".into());
+    Ok(Row {
+        scene: p.chart_scene.name().into(),
+        method: value_name(p.options.shading),
+        segments: p.segments,
+        triangles: p.built.scene.triangle_count(),
+        specular: value_name(p.options.specular),
+        position_encoding: encoding(|l| value_name(l.position)),
+        normal_encoding: encoding(|l| value_name(l.normal)),
+        width: p.options.width,
+        height: p.options.height,
+        repeats,
+        vertex_lighting_ms: pass("vertex lighting"),
+        triangle_lighting_ms: pass("triangle lighting"),
+        gbuffer_ms: pass("gbuffer"),
+        lighting_ms: pass("lighting"),
+        raster_ms: pass("raster"),
+        readback_ms: pass("readback"),
+        frame_ms: median(frames.clone()),
+        frame_ms_min: frames.iter().copied().fold(f64::INFINITY, f64::min),
+        frame_ms_max: frames.iter().copied().fold(0.0, f64::max),
+        host_frame_ms: median(host),
+        rmse: stats.rmse,
+        max_error: stats.max,
+        p99: stats.p99,
+        p999: stats.p999,
+        within_2_255: stats.within_2_255,
+        highlight_loss: stats.highlight_loss(),
+        truth_peak: stats.truth_peak,
+        gpu_peak: stats.gpu_peak,
+        gpu_at_truth_peak: stats.gpu_at_truth_peak,
+        covered_pixels: stats.covered,
+        missed_pixels: stats.missed,
+        device: ctx.device.info.name.clone(),
+    })
+}
+
 /// Runs the sweep. `progress` sees each row as it is measured (the CLI prints it).
 pub fn run_sweep(ctx: &Context, config: &SweepConfig, progress: &mut dyn FnMut(&Row)) -> crate::Result<Vec<Row>> {
-    let (w, h) = (config.width, config.height);
-    let device = ctx.device.info.name.clone();
+    let (width, height) = (config.width, config.height);
+    let repeats = config.repeats.max(1);
+    // Targets depend on size and layout only: made once per layout, reused by every point.
     let mut targets: HashMap<GBufferLayout, FrameTargets> = HashMap::new();
     let mut rows = Vec::with_capacity(config.point_count());
     for &chart_scene in &config.scenes {
@@ -147,63 +216,19 @@ pub fn run_sweep(ctx: &Context, config: &SweepConfig, progress: &mut dyn FnMut(&
         for &segments in &config.segments {
             let built = chart_scene.build(segments)?;
             let gpu = GpuScene::new(ctx, &built.scene)?;
-            let view = View::new(&built.camera, w, h);
+            let view = View::new(&built.camera, width, height);
             for &specular in &config.speculars {
                 let truth = truths.entry(specular).or_insert_with(|| render_truth(&built.scene, &built.surfaces, &view, specular));
-                for &method in &config.methods {
-                    let layouts: Vec<Option<GBufferLayout>> = if method == ShadingMethod::Phong { config.layouts.iter().copied().map(Some).collect() } else { vec![None] };
+                for &shading in &config.methods {
+                    let layouts: Vec<Option<GBufferLayout>> = if shading == ShadingMethod::Phong { config.layouts.iter().copied().map(Some).collect() } else { vec![None] };
                     for layout in layouts {
-                        let options = RenderOptions { width: w, height: h, specular, shading: method, layout: layout.unwrap_or_default(), ..Default::default() };
-                        if !targets.contains_key(&options.layout) {
-                            targets.insert(options.layout, FrameTargets::new(ctx, w, h, options.layout)?);
-                        }
-                        let target = &targets[&options.layout];
-                        let first = ctx.render_into(&built.scene, &gpu, &view, &options, target)?;
-                        let stats = compare(&first.pixels, truth, built.scene.background);
-                        let mut passes: HashMap<&'static str, Vec<f64>> = HashMap::new();
-                        let mut frames = Vec::new();
-                        for _ in 0..config.repeats.max(1) {
-                            let out = ctx.render_into(&built.scene, &gpu, &view, &options, target)?;
-                            for &(name, ms) in &out.pass_ms {
-                                passes.entry(name).or_default().push(ms);
-                            }
-                            frames.push(out.pass_ms.iter().map(|p| p.1).sum::<f64>());
-                        }
-                        let pass = |name: &str| passes.get(name).map(|v| median(v.clone()));
-                        let encoding = |f: fn(GBufferLayout) -> String| layout.map(f).unwrap_or_else(|| "n/a".into());
-                        let row = Row {
-                            scene: chart_scene.name().into(),
-                            method: value_name(method),
-                            segments,
-                            triangles: built.scene.triangle_count(),
-                            specular: value_name(specular),
-                            position_encoding: encoding(|l| value_name(l.position)),
-                            normal_encoding: encoding(|l| value_name(l.normal)),
-                            width: w,
-                            height: h,
-                            repeats: config.repeats.max(1),
-                            vertex_lighting_ms: pass("vertex lighting"),
-                            triangle_lighting_ms: pass("triangle lighting"),
-                            gbuffer_ms: pass("gbuffer"),
-                            lighting_ms: pass("lighting"),
-                            raster_ms: pass("raster"),
-                            readback_ms: pass("readback"),
-                            frame_ms: median(frames.clone()),
-                            frame_ms_min: frames.iter().copied().fold(f64::INFINITY, f64::min),
-                            frame_ms_max: frames.iter().copied().fold(0.0, f64::max),
-                            rmse: stats.rmse,
-                            max_error: stats.max,
-                            p99: stats.p99,
-                            p999: stats.p999,
-                            within_2_255: stats.within_2_255,
-                            highlight_loss: stats.highlight_loss(),
-                            truth_peak: stats.truth_peak,
-                            gpu_peak: stats.gpu_peak,
-                            gpu_at_truth_peak: stats.gpu_at_truth_peak,
-                            covered_pixels: stats.covered,
-                            missed_pixels: stats.missed,
-                            device: device.clone(),
+                        let options = RenderOptions { width, height, specular, shading, layout: layout.unwrap_or_default(), ..Default::default() };
+                        let target = match targets.entry(options.layout) {
+                            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                            std::collections::hash_map::Entry::Vacant(e) => e.insert(FrameTargets::new(ctx, width, height, options.layout)?),
                         };
+                        let point = Point { chart_scene, segments, built: &built, gpu: &gpu, view: &view, options, layout };
+                        let row = measure(ctx, &point, target, truth, repeats)?;
                         progress(&row);
                         rows.push(row);
                     }

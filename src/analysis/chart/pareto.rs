@@ -49,7 +49,7 @@ pub fn cheapest_within(rows: &[Row], target: f64) -> Vec<Headline> {
         if r.rmse < rows[h.most_accurate].rmse {
             h.most_accurate = i;
         }
-        if r.rmse <= target && h.cheapest.map_or(true, |c| r.frame_ms < rows[c].frame_ms) {
+        if r.rmse <= target && h.cheapest.is_none_or(|c| r.frame_ms < rows[c].frame_ms) {
             h.cheapest = Some(i);
         }
     }

@@ -135,11 +135,13 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> std:
                 .configure_mesh()
                 .x_desc("GPU frame time, all passes (ms, log scale)")
                 .y_desc("RMSE vs f64 truth (linear, 1 = full scale, log)")
+                .x_labels(14)
+                .y_labels(12)
                 .label_style(("sans-serif", 14))
                 .axis_desc_style(("sans-serif", 16))
-                .x_label_formatter(&|v| format!("{}", sig(*v)))
-                .y_label_formatter(&|v| format!("{}", sig(*v)))
-                .light_line_style(RGBColor(235, 235, 235))
+                .x_label_formatter(&|v| round_label(*v))
+                .y_label_formatter(&|v| round_label(*v))
+                .light_line_style(WHITE)
                 .draw()
                 .map_err(err)?;
 
@@ -210,11 +212,22 @@ fn display_method(m: &str) -> String {
     }
 }
 
-/// A tick label with at most 3 significant digits and no trailing zeros.
-fn sig(v: f64) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
+/// Log-axis tick labels only at 1, 2 and 5 × 10^k (the other ticks keep their grid line): dense
+/// enough to read values off, sparse enough not to overlap.
+fn round_label(v: f64) -> String {
+    if !(v.is_finite() && v > 0.0) {
+        return String::new();
     }
+    let mantissa = v / 10f64.powf(v.log10().floor());
+    if [1.0, 2.0, 5.0, 10.0].iter().any(|m| (mantissa - m).abs() < 0.02 * m) {
+        sig(v)
+    } else {
+        String::new()
+    }
+}
+
+/// A number with at most 3 significant digits and no trailing zeros.
+fn sig(v: f64) -> String {
     let digits = (2 - v.abs().log10().floor() as i32).max(0) as usize;
     let s = format!("{v:.digits$}");
     if s.contains('.') {
