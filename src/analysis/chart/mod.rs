@@ -53,9 +53,9 @@ impl Default for SweepConfig {
             methods: vec![ShadingMethod::Flat, ShadingMethod::Gouraud, ShadingMethod::Phong],
             segments: vec![8, 16, 32, 64, 128, 256, 512],
             speculars: vec![SpecularModel::BlinnPhong, SpecularModel::Phong],
-            // The default (f32 positions, f16 normals), the widest and the narrowest: both position
-            // and three normal encodings appear.
-            layouts: vec![layout(P::F32, N::F16), layout(P::F32, N::F32), layout(P::F16, N::Oct16)],
+            // The default (view depth, octahedral normals), the widest (RGBA32F both) and two in
+            // between: all three position and all three normal encodings appear.
+            layouts: vec![layout(P::Depth, N::Oct16), layout(P::F32, N::F16), layout(P::F32, N::F32), layout(P::F16, N::Oct16)],
             width: 640,
             height: 480,
             repeats: 5,

@@ -69,7 +69,7 @@ fn color(method: &str, layout_index: usize) -> RGBColor {
         "flat" => RGBColor(230, 120, 20),
         "gouraud" => RGBColor(30, 150, 60),
         "forward" => RGBColor(150, 60, 170),
-        _ => [RGBColor(30, 80, 210), RGBColor(100, 170, 250), RGBColor(10, 30, 110)][layout_index % 3],
+        _ => [RGBColor(30, 80, 210), RGBColor(100, 170, 250), RGBColor(10, 30, 110), RGBColor(0, 170, 190)][layout_index % 4],
     }
 }
 
