@@ -95,12 +95,12 @@ fn planes_match_the_exact_answer_for_every_light_camera_and_specular_model() {
                 let covered = truth.pixels.iter().filter(|p| p.is_some()).count();
                 assert!(covered > (W * H) as usize / 4, "{light_name} / {camera_name}: the plane covers only {covered} pixels");
                 let s = compare(&image.pixels, &truth.pixels, scene.background);
-                report.push(format!("{light_name:40} {camera_name:24} {specular:?} {}: max {:.5}, p99.9 {:.5}, within 2/255 {:.4} %", layout.shader_suffix(), s.max, s.p999, 100.0 * s.within));
+                report.push(format!("{light_name:40} {camera_name:24} {specular:?} {}: max {:.2e}, p99.9 {:.2e}, within 2/255 {:.4} %", layout.shader_suffix(), s.max, s.p999, 100.0 * s.within));
                 worst = (worst.0.max(s.max), worst.1.max(s.p999));
                 assert!(s.within >= 0.999, "{light_name} / {camera_name} / {specular:?} / {layout:?}: only {:.3} % of pixels within 2/255 (max error {:.4})", 100.0 * s.within, s.max);
             }
         }
     }
     println!("{}", report.join("\n"));
-    println!("worst over all cases: max {:.5} ({:.2}/255), p99.9 {:.5} ({:.3}/255)", worst.0, worst.0 * 255.0, worst.1, worst.1 * 255.0);
+    println!("worst over all cases: max {:.3e} ({:.2}/255), p99.9 {:.3e} ({:.5}/255)", worst.0, worst.0 * 255.0, worst.1, worst.1 * 255.0);
 }
