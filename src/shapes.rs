@@ -41,17 +41,16 @@ pub fn uv_sphere(builder: &mut SceneBuilder, center: DVec3, radius: f64, segment
     Surface::Sphere { center, radius, material }
 }
 
-/// A flat quad `origin + u·a + v·b` split into `n × n` cells (2n² triangles), normal a × b.
-pub fn grid_quad(builder: &mut SceneBuilder, origin: DVec3, a: DVec3, b: DVec3, n: u32, material: u32) -> Surface {
+/// The vertices and triangles of `origin + u·a + v·b` split into `n × n` cells (2n² triangles,
+/// counter-clockwise seen from a × b).
+pub fn grid(origin: DVec3, a: DVec3, b: DVec3, n: u32) -> (Vec<DVec3>, Vec<u32>) {
     let n = n.max(1);
-    let normal = a.cross(b).normalize();
     let mut positions = Vec::new();
     for j in 0..=n {
         for i in 0..=n {
             positions.push(origin + a * (i as f64 / n as f64) + b * (j as f64 / n as f64));
         }
     }
-    let normals = vec![normal; positions.len()];
     let mut indices = Vec::new();
     for j in 0..n {
         for i in 0..n {
@@ -59,6 +58,13 @@ pub fn grid_quad(builder: &mut SceneBuilder, origin: DVec3, a: DVec3, b: DVec3, 
             indices.extend([k, k + 1, k + n + 2, k, k + n + 2, k + n + 1]);
         }
     }
+    (positions, indices)
+}
+
+/// A flat quad `origin + u·a + v·b` split into `n × n` cells (2n² triangles), normal a × b.
+pub fn grid_quad(builder: &mut SceneBuilder, origin: DVec3, a: DVec3, b: DVec3, n: u32, material: u32) -> Surface {
+    let (positions, indices) = grid(origin, a, b, n);
+    let normals = vec![a.cross(b).normalize(); positions.len()];
     builder.mesh(&positions, &normals, &indices, material);
     Surface::Quad { origin, a, b, material }
 }

@@ -253,20 +253,8 @@ pub fn covered(pixels: &[[f32; 4]], background: DVec3) -> Vec<bool> {
 /// A flat quad `origin + u·a + v·b` of n × n cells (as shapes::grid_quad) whose vertex normals are
 /// `normal(position)` instead of the plane's: for cases about normals that disagree with the geometry.
 pub fn grid_with_normals(b: &mut crate::scene::SceneBuilder, origin: DVec3, a: DVec3, bv: DVec3, n: u32, material: u32, mut normal: impl FnMut(DVec3) -> DVec3) {
-    let mut positions = Vec::new();
-    for j in 0..=n {
-        for i in 0..=n {
-            positions.push(origin + a * (i as f64 / n as f64) + bv * (j as f64 / n as f64));
-        }
-    }
+    let (positions, indices) = crate::shapes::grid(origin, a, bv, n);
     let normals: Vec<DVec3> = positions.iter().map(|&p| normal(p)).collect();
-    let mut indices = Vec::new();
-    for j in 0..n {
-        for i in 0..n {
-            let k = j * (n + 1) + i;
-            indices.extend([k, k + 1, k + n + 2, k, k + n + 2, k + n + 1]);
-        }
-    }
     b.mesh(&positions, &normals, &indices, material);
 }
 
