@@ -7,7 +7,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
 
-const FONT: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/fonts/DejaVuSans.ttf"));
 const SIZE: (u32, u32) = (1000, 700);
 const COLORS: [RGBColor; 4] = [RGBColor(0, 114, 178), RGBColor(213, 94, 0), RGBColor(0, 158, 115), RGBColor(204, 121, 167)];
 
@@ -64,23 +63,14 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[PerfRow]) -> 
     root.present().map_err(|x| e(&x))
 }
 
-fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        if plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_err() {
-            log::warn!("bench chart: the embedded font did not parse; PNG text will be missing");
-        }
-    });
-}
-
 pub fn write_svg(path: &Path, rows: &[PerfRow]) -> Result<()> {
-    register_font();
+    crate::analysis::font::register();
     let root = SVGBackend::new(path, SIZE).into_drawing_area();
     draw(&root, rows).map_err(|m| Error::Output { path: path.into(), message: m })
 }
 
 pub fn write_png(path: &Path, rows: &[PerfRow]) -> Result<()> {
-    register_font();
+    crate::analysis::font::register();
     let mut buffer = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buffer, SIZE).into_drawing_area();

@@ -14,19 +14,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
-const FONT: &[u8] = include_bytes!(concat!(env!("CARGO_MANIFEST_DIR"), "/assets/fonts/DejaVuSans.ttf"));
 const PANEL: (u32, u32) = (820, 620);
 const TITLE_HEIGHT: u32 = 64;
-
-fn register_font() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    // The font is compiled in and known to parse; a failure would only lose the PNG's text.
-    ONCE.call_once(|| {
-        if plotters::style::register_font("sans-serif", FontStyle::Normal, FONT).is_err() {
-            log::warn!("chart: the embedded font did not parse; PNG text will be missing");
-        }
-    });
-}
 
 /// Image size for `rows`: panels in a grid, scenes down, specular models across.
 fn layout(rows: &[Row]) -> (Vec<String>, Vec<String>, (u32, u32)) {
@@ -45,14 +34,14 @@ fn layout(rows: &[Row]) -> (Vec<String>, Vec<String>, (u32, u32)) {
 }
 
 pub fn write_svg(path: &Path, rows: &[Row]) -> Result<()> {
-    register_font();
+    crate::analysis::font::register();
     let (_, _, size) = layout(rows);
     let root = SVGBackend::new(path, size).into_drawing_area();
     draw(&root, rows).and_then(|_| root.present().map_err(|e| e.to_string())).map_err(|m| Error::Output { path: path.to_path_buf(), message: m })
 }
 
 pub fn write_png(path: &Path, rows: &[Row]) -> Result<()> {
-    register_font();
+    crate::analysis::font::register();
     let (_, _, (w, h)) = layout(rows);
     let mut buffer = vec![0u8; (w * h * 3) as usize];
     {
