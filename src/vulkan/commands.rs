@@ -46,6 +46,7 @@ impl CommandPool {
         unsafe {
             device.end_command_buffer(cmd)?;
             let fence = device.create_fence(&fence_info, None)?;
+            self.device.name(fence, &format!("{name} fence"));
             let cmds = [cmd];
             let submit = vk::SubmitInfo::default().command_buffers(&cmds);
             let submitted = device.queue_submit(self.device.queue, &[submit], fence);
