@@ -49,7 +49,7 @@ fn culling_matches_brute_force_and_the_truth() {
         let max_diff = culled.pixels.iter().zip(&brute.pixels).map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
         let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
-        println!("{lights} lights, range {with_range}: culled vs brute max {max_diff:.2e}; culled vs truth max {:.4}, within 2/255 {:.3} %; lighting ms culled {:?} brute {:?}", stats.max, 100.0 * stats.within_2_255, culled.pass_ms, brute.pass_ms);
+        println!("{lights} lights, range {with_range}: culled vs brute max {max_diff:.2e}; culled vs truth max {:.4}, within 2/255 {:.3} %; lighting ms culled {:?} brute {:?}", stats.max, 100.0 * stats.within_2_255, culled.passes.iter().map(|p| (p.name, p.ms)).collect::<Vec<_>>(), brute.passes.iter().map(|p| (p.name, p.ms)).collect::<Vec<_>>());
         if with_range {
             assert!(max_diff < 1e-5, "range-limited lights must cull exactly, differ by {max_diff}");
         } else {

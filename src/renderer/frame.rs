@@ -22,8 +22,6 @@ pub struct RenderOutput {
     pub height: u32,
     /// Linear RGBA, row-major, top row first.
     pub pixels: Vec<[f32; 4]>,
-    /// GPU time per pass in milliseconds, in recording order.
-    pub pass_ms: Vec<(&'static str, f64)>,
     /// Time and shader invocations per pass, in recording order.
     pub passes: Vec<PassStats>,
     pub gbuffer: Option<GBufferReadback>,
@@ -108,8 +106,7 @@ impl Context {
         let pixels: Vec<[f32; 4]> = targets.readback.read(n)?;
         let gbuffer = gbuffer_readback.map(|g| g.decode(options.layout, view)).transpose()?;
         let passes = timestamps.read()?;
-        let pass_ms = passes.iter().map(|p| (p.name, p.ms)).collect();
-        Ok(RenderOutput { width: options.width, height: options.height, pixels, pass_ms, passes, gbuffer })
+        Ok(RenderOutput { width: options.width, height: options.height, pixels, passes, gbuffer })
     }
 }
 

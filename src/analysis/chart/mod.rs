@@ -160,10 +160,10 @@ fn measure(ctx: &Context, p: &Point, target: &FrameTargets, truth: &TruthImage, 
         let t = std::time::Instant::now();
         let out = ctx.render_into(&p.built.scene, p.gpu, p.view, &p.options, target)?;
         host.push(t.elapsed().as_secs_f64() * 1e3);
-        for &(name, ms) in &out.pass_ms {
+        for &crate::vulkan::query::PassStats { name, ms, .. } in &out.passes {
             passes.entry(name).or_default().push(ms);
         }
-        frames.push(out.pass_ms.iter().map(|p| p.1).sum::<f64>());
+        frames.push(out.passes.iter().map(|p| p.ms).sum::<f64>());
     }
     let pass = |name: &str| passes.get(name).map(|v| median(v.clone()));
     let encoding = |f: fn(GBufferLayout) -> String| p.layout.map(f).unwrap_or_else(|| "n/a".into());
