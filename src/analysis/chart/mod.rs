@@ -245,8 +245,8 @@ mod tests {
     #[test]
     fn point_count_applies_layouts_to_phong_only() {
         let c = SweepConfig::default();
-        // 2 scenes × 7 tessellations × 2 specular × (flat + Gouraud + 3 Phong layouts).
-        assert_eq!(c.point_count(), 2 * 7 * 2 * 5);
+        // 2 scenes × 7 tessellations × 2 specular × (flat + Gouraud + 4 Phong layouts).
+        assert_eq!(c.point_count(), 2 * 7 * 2 * 6);
         assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
     }
