@@ -81,6 +81,12 @@ pub fn write(path: &Path, width: u32, height: u32, pixels: &[[f32; 4]], transfer
         encoded.write_to(&mut w, image_format).map_err(|e| err(format!("encoding failed: {e}")))?;
         std::io::Write::flush(&mut w).map_err(|e| err(format!("write failed: {e}")))?;
     }
+    // tempfile creates its file readable by the owner only; an image is an ordinary file (rw-r--r--).
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644)).map_err(|e| err(format!("cannot set permissions: {e}")))?;
+    }
     tmp.persist(path).map_err(|e| err(format!("cannot move the finished image into place: {}", e.error)))?;
     Ok(())
 }
