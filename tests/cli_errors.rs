@@ -72,9 +72,11 @@ fn an_unwritable_output_leaves_nothing() {
     // The output directory does not exist: the renderer must fail when writing, with no stray file.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("no/such/dir/out.png");
-    let (code, stderr) = illume(&["render", "-o", out.to_str().unwrap(), "--width", "32", "--height", "24"]);
+    let (code, stderr) = illume(&["render", "-o", out.to_str().unwrap(), "--width", "32", "--height", "24", "--validation"]);
     assert_ne!(code, 0);
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    // It must be the write that failed (after a real render), not Vulkan being absent.
+    assert!(stderr.contains("no/such/dir") && !stderr.contains("vulkan:"), "expected an output error, got: {stderr}");
     assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
 }
