@@ -26,7 +26,8 @@ pub struct GpuMaterial {
     pub ks: [f32; 4],
 }
 
-fn v4(v: DVec3, w: f32) -> [f32; 4] {
+/// A DVec3 as a std430 vec4 with `w`.
+pub(crate) fn v4(v: DVec3, w: f32) -> [f32; 4] {
     [v.x as f32, v.y as f32, v.z as f32, w]
 }
 

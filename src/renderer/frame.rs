@@ -5,7 +5,7 @@
 use super::{Context, FrameTargets, GpuScene};
 use crate::camera::View;
 use crate::error::{Error, Result};
-use crate::gpu_types::{lights_for_view, CameraParams, SceneFeatures};
+use crate::gpu_types::{lights_for_view, v4, CameraParams, SceneFeatures};
 use crate::options::{RenderOptions, ShadingMethod};
 use crate::passes;
 use crate::scene::Scene;
@@ -13,7 +13,6 @@ use crate::vulkan::barrier::{self, ImageTransition};
 use crate::vulkan::query::{PassStats, TimestampPool};
 use crate::vulkan::{Buffer, MemoryLocation};
 use ash::vk;
-use glam::DVec3;
 use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
 
 /// The lit image and what was measured while making it.
@@ -55,9 +54,6 @@ pub(crate) struct FrameInputs<'a> {
     pub lights: Buffer,
 }
 
-pub(crate) fn rgb(v: DVec3, w: f32) -> [f32; 4] {
-    [v.x as f32, v.y as f32, v.z as f32, w]
-}
 
 impl Context {
     /// Renders `scene` (uploaded as `gpu`) through `view`.
@@ -85,11 +81,11 @@ impl Context {
             targets,
             options,
             view_proj: (view.projection_matrix() * rotation).as_mat4().to_cols_array(),
-            eye: rgb(eye, 0.0),
-            forward: rgb(-view.camera_to_world.z_axis.truncate().normalize(), 0.0),
+            eye: v4(eye, 0.0),
+            forward: v4(-view.camera_to_world.z_axis.truncate().normalize(), 0.0),
             camera: CameraParams::new(view),
-            ambient: rgb(scene.ambient, 0.0),
-            background: rgb(scene.background, 1.0),
+            ambient: v4(scene.ambient, 0.0),
+            background: v4(scene.background, 1.0),
             light_count: lights.len() as u32,
             features: if options.specialize { SceneFeatures::of(scene) } else { SceneFeatures::all() },
             lights: light_buffer,

@@ -8,7 +8,7 @@ use crate::analysis::metrics;
 use crate::camera::View;
 use crate::error::Result;
 use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
-use crate::reference::lighting::shade;
+use crate::reference::lighting::f64 as eq;
 use crate::reference::TruthImage;
 use crate::renderer::{Context, GpuScene, RenderOutput};
 use crate::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, Scene};
@@ -230,6 +230,9 @@ pub fn mesh_hit(scene: &Scene, view: &View, i: usize) -> Option<MeshHit> {
 /// vertex normal (renormalised if `renormalise`, flipped on back faces), and the f64 equation.
 pub fn mesh_truth(scene: &Scene, view: &View, model: SpecularModel, renormalise: bool) -> TruthImage {
     let eye = view.eye();
+    // Lights and materials in the reference's own structs, converted once, not once per pixel.
+    let lights: Vec<eq::Light> = scene.lights.iter().map(|l| eq::Light::camera_relative(l, DVec3::ZERO)).collect();
+    let materials: Vec<eq::Material> = scene.materials.iter().map(eq::Material::from).collect();
     let pixels = (0..(view.width * view.height) as usize)
         .map(|i| {
             mesh_hit(scene, view, i).map(|h| {
@@ -237,7 +240,7 @@ pub fn mesh_truth(scene: &Scene, view: &View, model: SpecularModel, renormalise:
                 if h.back {
                     n = -n;
                 }
-                shade(&scene.lights, &scene.materials[h.material as usize], scene.ambient, model, h.point, n, eye)
+                eq::shade(&lights, &materials[h.material as usize], scene.ambient, model, h.point, n, eye)
             })
         })
         .collect();
