@@ -1,18 +1,30 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_EXT_control_flow_attributes : require
 // Lighting pass (Phong interpolation): one invocation per pixel reads the G-buffer and sums the
 // lights with the shared equation in lighting.glsl. With CULLING on, each 16×16 tile first builds
 // the list of lights that can reach its pixels in shared memory (tiled deferred shading), then every
-// pixel of the tile loops over that list only.
+// pixel of the tile loops over that list only. With a few lights (UNROLLED_LIGHTS) the loop is
+// unrolled when the pipeline is created and reads the lights at constant offsets of a uniform buffer.
 
 #include "lighting.glsl"
 #include "gbuffer_encoding.glsl"
 
 layout(constant_id = 4) const bool CULLING = true;
+// 0: the light count comes from the push constants and the loop reads the storage buffer. 1 to
+// UNROLLED_MAX_LIGHTS: exactly that many lights, the loop unrolled and reading `few_lights`. Why: a
+// loop counter is not a compile-time uniform, so lavapipe (Mesa 22.3's gallivm) loads each light's 24
+// words lane by lane, 8 times per SIMD batch; a load at a constant uniform-buffer offset is one scalar
+// load broadcast to all lanes. Measured in docs/performance.md ("Few lights").
+layout(constant_id = 5) const uint UNROLLED_LIGHTS = 0u;
+#define UNROLLED_MAX_LIGHTS 8
 
+// The workgroup is a 16×16 tile with culling (TILE), else a strip of 64×4 pixels (specialisation
+// constants 6 and 7, set by the host): without tiles to share, wide rows stream through the images
+// better (measured on lavapipe: ~20 % less time than 16×16 at 1 light, 1920×1080).
 #define TILE 16
-layout(local_size_x = TILE, local_size_y = TILE, local_size_z = 1) in;
+layout(local_size_x_id = 6, local_size_y_id = 7, local_size_z = 1) in;
 
 // Storage images declare their formats: lavapipe has no shaderStorageImageReadWithoutFormat.
 layout(set = 0, binding = 0, POSITION_FORMAT) uniform readonly image2D g_position;
@@ -21,6 +33,8 @@ layout(set = 0, binding = 2, r32ui) uniform readonly uimage2D g_material;
 layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D out_color;
 layout(std430, set = 0, binding = 4) readonly buffer Lights { Light lights[]; };
 layout(std430, set = 0, binding = 5) readonly buffer Materials { Material materials[]; };
+// The first UNROLLED_MAX_LIGHTS lights of binding 4 again (the host pads the buffer to that many).
+layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNROLLED_MAX_LIGHTS]; };
 
 layout(push_constant) uniform Params {
     vec4 ambient;      // rgb: I_a
@@ -106,22 +120,24 @@ void main() {
         barrier();
     }
     if (!inside) return;
-    if (!geometry) {
-        imageStore(out_color, px, vec4(sanitize(params.background.rgb), 1.0));
-        return;
-    }
-
-    Material m = materials[word & ~NO_NORMAL_BIT];
-    vec3 color = ambient_term(m, params.ambient.rgb);
-    float dist = length(P);
-    if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {
-        vec3 N = decode_normal(imageLoad(g_normal, px));
-        vec3 V = -P / dist;
-        // An overflowing tile list falls back to every light: slower, never wrong.
-        if (CULLING && tile_count <= MAX_TILE_LIGHTS) {
-            for (uint k = 0u; k < tile_count; ++k) color += light_contribution(lights[tile_lights[k]], m, P, N, V);
-        } else {
-            for (uint i = 0u; i < params.size.z; ++i) color += light_contribution(lights[i], m, P, N, V);
+    // One imageStore for every pixel, background or not: lavapipe runs both sides of a branch under
+    // a lane mask and scatters each store lane by lane, so a second store site costs a second store.
+    vec3 color = params.background.rgb;
+    if (geometry) {
+        Material m = materials[word & ~NO_NORMAL_BIT];
+        color = ambient_term(m, params.ambient.rgb);
+        float dist = length(P);
+        if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {
+            vec3 N = decode_normal(imageLoad(g_normal, px));
+            vec3 V = -P / dist;
+            if (UNROLLED_LIGHTS > 0u) {
+                [[unroll]] for (uint i = 0u; i < UNROLLED_LIGHTS; ++i) color += light_contribution(few_lights[i], m, P, N, V);
+            } else if (CULLING && tile_count <= MAX_TILE_LIGHTS) {
+                // An overflowing tile list falls back to every light: slower, never wrong.
+                for (uint k = 0u; k < tile_count; ++k) color += light_contribution(lights[tile_lights[k]], m, P, N, V);
+            } else {
+                for (uint i = 0u; i < params.size.z; ++i) color += light_contribution(lights[i], m, P, N, V);
+            }
         }
     }
     imageStore(out_color, px, vec4(sanitize(color), 1.0));

@@ -59,3 +59,27 @@ fn culling_matches_brute_force_and_the_truth() {
         assert!(stats.within_2_255 >= 0.999, "culled image vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
     }
 }
+
+#[test]
+fn the_unrolled_loop_for_few_lights_matches_the_general_loop_and_the_truth() {
+    // 1 to 8 lights take a pipeline specialised to the count (unrolled, lights from a uniform
+    // buffer); `specialize: false` takes the general loop over the storage buffer. Same equation,
+    // same order of summation: the images agree to f32 rounding, and both match the f64 truth.
+    let ctx = common::gpu::context();
+    let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -9.0, 7.0), DVec3::new(0.0, -1.0, 0.0), DVec3::Z).inverse(), projection: Projection::Perspective { yfov: 1.0, znear: 0.1, zfar: None } };
+    let (w, h) = (128, 96);
+    let view = View::new(&camera, w, h);
+    for (lights, with_range) in [(1, false), (3, true), (8, false), (9, false)] {
+        let (scene, surface) = scene(lights, with_range);
+        let gpu = GpuScene::new(&ctx, &scene).unwrap();
+        let render = |specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, specialize, ..Default::default() }).unwrap();
+        let (unrolled, general) = (render(true), render(false));
+        common::gpu::assert_clean(&ctx, "unrolled light loop");
+        let max_diff = unrolled.pixels.iter().zip(&general.pixels).map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
+        let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
+        let stats = illume::analysis::metrics::compare(&unrolled.pixels, &truth, scene.background);
+        println!("{lights} lights: unrolled vs general max {max_diff:.2e}; vs truth max {:.2e}", stats.max);
+        assert!(max_diff < 1e-5, "{lights} lights: the unrolled loop differs from the general one by {max_diff}");
+        assert!(stats.within_2_255 >= 0.999, "{lights} lights vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
+    }
+}

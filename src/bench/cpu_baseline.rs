@@ -1,26 +1,67 @@
 //! The CPU baseline: the lighting equation (reference::lighting, instantiated in f32) over the same
 //! G-buffer the GPU lighting pass reads, every light for every covered pixel, rows in parallel with
-//! rayon. What a straightforward multi-threaded CPU renderer would do with the same data.
+//! rayon. What a straightforward multi-threaded CPU renderer would do with the same data: it reads
+//! the G-buffer as stored (view depth, octahedral normals, material words), decodes each pixel in
+//! f32 exactly as glsl/lighting.comp does, and writes RGBA f32 texels into an image it keeps between
+//! frames, like the GPU's output image.
 
 use crate::camera::View;
+use crate::gbuffer_layout::{decode_normal, GBufferLayout, PositionEncoding};
+use crate::gpu_types::CameraParams;
 use crate::options::SpecularModel;
 use crate::reference::lighting::f32 as eq;
 use crate::renderer::GBufferReadback;
 use crate::scene::Scene;
-use glam::Vec3;
+use glam::{Mat3, Vec2, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// Shades the G-buffer once; returns the linear image.
-pub fn shade(scene: &Scene, view: &View, gbuffer: &GBufferReadback, specular: SpecularModel) -> Vec<Vec3> {
+/// Decodes one pixel's position texel to a camera-relative position, as load_position in
+/// glsl/lighting.comp does (depth-only: rebuilt on the pixel centre's ray in f32).
+struct PositionDecoder {
+    layout: GBufferLayout,
+    axes: Mat3,
+    projection: [f32; 4],
+    size: Vec2,
+}
+
+impl PositionDecoder {
+    fn new(layout: GBufferLayout, view: &View) -> Self {
+        let c = CameraParams::new(view);
+        let v = |a: [f32; 4]| Vec3::new(a[0], a[1], a[2]);
+        PositionDecoder { layout, axes: Mat3::from_cols(v(c.right), v(c.up), v(c.back)), projection: c.projection, size: Vec2::new(view.width as f32, view.height as f32) }
+    }
+
+    fn decode(&self, texel: &[u8], x: u32, y: u32) -> Vec3 {
+        let f32_at = |i: usize| f32::from_le_bytes([texel[4 * i], texel[4 * i + 1], texel[4 * i + 2], texel[4 * i + 3]]);
+        let f16_at = |i: usize| half::f16::from_le_bytes([texel[2 * i], texel[2 * i + 1]]).to_f32();
+        match self.layout.position {
+            PositionEncoding::F32 => Vec3::new(f32_at(0), f32_at(1), f32_at(2)),
+            PositionEncoding::F16 => Vec3::new(f16_at(0), f16_at(1), f16_at(2)),
+            PositionEncoding::Depth => {
+                let z = f32_at(0);
+                let ndc = (Vec2::new(x as f32, y as f32) + 0.5) / self.size * 2.0 - 1.0;
+                let proj = Vec2::new(self.projection[0], self.projection[1]);
+                let xy = if self.projection[2] > 0.5 { ndc * proj } else { ndc * proj * z };
+                self.axes * Vec3::new(xy.x, -xy.y, -z)
+            }
+        }
+    }
+}
+
+/// Shades the G-buffer once into `out` (RGBA, alpha 1), which has one texel per G-buffer pixel.
+pub fn shade_into(scene: &Scene, view: &View, gbuffer: &GBufferReadback, specular: SpecularModel, out: &mut [[f32; 4]]) {
     let eye = view.eye();
     // Camera-relative lights and f32 materials, prepared once (as the GPU path does on the host).
     let lights: Vec<eq::Light> = scene.lights.iter().map(|l| eq::Light::camera_relative(l, eye)).collect();
     let materials: Vec<eq::Material> = scene.materials.iter().map(eq::Material::from).collect();
     let ambient = scene.ambient.as_vec3();
-    let background = scene.background.as_vec3();
+    let background = scene.background.as_vec3().extend(1.0).to_array();
+    let encoded = &gbuffer.encoded;
+    let (pb, nb) = crate::gbuffer_layout::texel_bytes(encoded.layout);
+    let (pb, nb) = (pb as usize, nb as usize);
+    let positions = PositionDecoder::new(encoded.layout, view);
     let width = view.width as usize;
-    let mut out = vec![Vec3::ZERO; gbuffer.material.len()];
     out.par_chunks_mut(width).enumerate().for_each(|(y, row)| {
         for (x, px) in row.iter_mut().enumerate() {
             let i = y * width + x;
@@ -29,27 +70,40 @@ pub fn shade(scene: &Scene, view: &View, gbuffer: &GBufferReadback, specular: Sp
                 background
             } else {
                 let m = &materials[(word & 0x7FFF_FFFF) as usize];
-                let n = if word & 0x8000_0000 != 0 { Vec3::ZERO } else { Vec3::from(gbuffer.normal[i]) };
+                let p = positions.decode(&encoded.position[i * pb..(i + 1) * pb], x as u32, y as u32);
+                let n = if word & 0x8000_0000 != 0 { Vec3::ZERO } else { Vec3::from(decode_normal(encoded.layout, &encoded.normal[i * nb..(i + 1) * nb])) };
                 // Camera-relative position: the eye is the origin.
-                eq::shade(&lights, m, ambient, specular, Vec3::from(gbuffer.position[i]), n, Vec3::ZERO)
+                eq::shade(&lights, m, ambient, specular, p, n, Vec3::ZERO).extend(1.0).to_array()
             };
         }
     });
+}
+
+/// Shades the G-buffer once; returns the linear RGBA image.
+pub fn shade(scene: &Scene, view: &View, gbuffer: &GBufferReadback, specular: SpecularModel) -> Vec<[f32; 4]> {
+    let mut out = vec![[0.0; 4]; gbuffer.material.len()];
+    shade_into(scene, view, gbuffer, specular, &mut out);
     out
 }
 
-/// Median wall time in ms of shading the G-buffer `repeats` times (one run when a run exceeds 2 s).
+/// Median wall time in ms of shading the G-buffer `repeats` times into one image kept between runs
+/// (one run when a run exceeds 2 s). The first run, which also faults the image's pages in, is not
+/// counted, as the GPU's output image is allocated once per size too.
 pub fn time_ms(scene: &Scene, view: &View, gbuffer: &GBufferReadback, repeats: usize) -> f64 {
+    let mut image = vec![[0.0f32; 4]; gbuffer.material.len()];
+    let first = Instant::now();
+    shade_into(scene, view, gbuffer, SpecularModel::BlinnPhong, &mut image);
+    if first.elapsed().as_secs_f64() > 2.0 {
+        return first.elapsed().as_secs_f64() * 1e3;
+    }
     let mut samples = Vec::new();
     for _ in 0..repeats.max(1) {
         let start = Instant::now();
-        let image = shade(scene, view, gbuffer, SpecularModel::BlinnPhong);
+        shade_into(scene, view, gbuffer, SpecularModel::BlinnPhong, &mut image);
         std::hint::black_box(&image);
         samples.push(start.elapsed().as_secs_f64() * 1e3);
-        if samples[0] > 2000.0 {
-            break;
-        }
     }
     samples.sort_by(f64::total_cmp);
     samples[samples.len() / 2]
 }
+

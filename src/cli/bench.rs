@@ -85,11 +85,26 @@ pub struct PerfArgs {
     /// Light counts, comma-separated
     #[arg(long, value_delimiter = ',')]
     lights: Option<Vec<usize>>,
+    /// Resolutions, comma-separated WIDTHxHEIGHT (e.g. 1920x1080)
+    #[arg(long, value_delimiter = ',', value_parser = parse_resolution)]
+    resolutions: Option<Vec<(u32, u32)>>,
+    /// Sphere tessellations (segments) for the triangle-count experiment; empty to skip it
+    #[arg(long, value_delimiter = ',', num_args = 0..)]
+    segments: Option<Vec<u32>>,
     /// Skip the brute-force, forward and CPU variants above this many pixel-light evaluations
     #[arg(long)]
     max_brute_evaluations: Option<f64>,
     #[command(flatten)]
     device: DeviceArgs,
+}
+
+fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once(['x', '×']).ok_or_else(|| format!("{s:?} is not WIDTHxHEIGHT"))?;
+    let parse = |v: &str| v.trim().parse::<u32>().ok().filter(|n| (1..=16384).contains(n));
+    match (parse(w), parse(h)) {
+        (Some(w), Some(h)) => Ok((w, h)),
+        _ => Err(format!("{s:?}: width and height must be whole numbers from 1 to 16384")),
+    }
 }
 
 pub fn run(b: Bench) -> anyhow::Result<()> {
@@ -109,6 +124,13 @@ fn run_perf(a: PerfArgs) -> anyhow::Result<()> {
     if let Some(l) = a.lights {
         anyhow::ensure!(l.iter().all(|&n| n <= 1 << 20), "--lights: at most 1048576 lights");
         config.light_counts = l;
+    }
+    if let Some(r) = a.resolutions {
+        config.resolutions = r;
+    }
+    if let Some(s) = a.segments {
+        anyhow::ensure!(s.iter().all(|&n| (3..=4096).contains(&n)), "--segments: each from 3 to 4096");
+        config.segments = s;
     }
     if let Some(m) = a.max_brute_evaluations {
         config.max_brute_evaluations = m;

@@ -1,5 +1,5 @@
-//! Lighting pass (glsl/lighting.comp): one compute invocation per pixel, one 16×16 workgroup per
-//! tile; culls the light list per tile (optional), reads the G-buffer, writes the linear HDR image.
+//! Lighting pass (glsl/lighting.comp): one compute invocation per pixel; with culling one 16×16
+//! workgroup per tile that culls the light list first; reads the G-buffer, writes the linear HDR image.
 
 use crate::error::Result;
 use crate::gbuffer_layout::GBufferLayout;
@@ -11,29 +11,87 @@ use crate::vulkan::Device;
 use ash::vk;
 use std::sync::Arc;
 
-/// The tile size of lighting.comp (TILE): one workgroup per 16×16 tile.
-pub const WORKGROUP: u32 = 16;
+/// The tile size of lighting.comp (TILE): with culling, one workgroup per 16×16 tile.
+pub const TILE: u32 = 16;
 
-pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: SpecularModel, features: SceneFeatures, culling: bool) -> Result<Pipeline> {
+/// UNROLLED_MAX_LIGHTS of lighting.comp: the most lights the unrolled loop takes.
+pub const UNROLLED_MAX_LIGHTS: u32 = 8;
+
+/// At or below this many lights tiled culling costs more than it saves (measured on lavapipe with
+/// `illume bench perf --lights 4,8,16`: culled and brute force cross near 8).
+pub const CULL_MIN_LIGHTS: u32 = 8;
+
+/// How the lighting pass loops over the lights: a specialisation constant of its pipeline.
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum LightLoop {
+    /// Exactly this many lights (1 to [`UNROLLED_MAX_LIGHTS`]), unrolled, read from a uniform buffer.
+    Unrolled(u32),
+    /// Every light for every pixel; the count is a push constant.
+    All,
+    /// Tiled culling: each 16×16 tile loops over the lights that can reach it.
+    Tiled,
+}
+
+impl LightLoop {
+    /// The loop for `light_count` lights. `culling` allows tiled culling; `unroll` allows a
+    /// pipeline specialised to the light count (off with `--no-specialize`).
+    pub fn choose(light_count: u32, culling: bool, unroll: bool) -> Self {
+        if unroll && (1..=UNROLLED_MAX_LIGHTS).contains(&light_count) {
+            LightLoop::Unrolled(light_count)
+        } else if culling && light_count > CULL_MIN_LIGHTS {
+            LightLoop::Tiled
+        } else {
+            LightLoop::All
+        }
+    }
+
+    /// The workgroup size: a tile when culling, else a strip of rows.
+    pub fn workgroup(self) -> (u32, u32) {
+        if self == LightLoop::Tiled {
+            (TILE, TILE)
+        } else {
+            (64, 4)
+        }
+    }
+
+    /// Specialisation constants 4 (CULLING), 5 (UNROLLED_LIGHTS), 6 and 7 (workgroup size).
+    fn spec_constants(self) -> [(u32, u32); 4] {
+        let unrolled = if let LightLoop::Unrolled(n) = self { n } else { 0 };
+        let (x, y) = self.workgroup();
+        [(4, (self == LightLoop::Tiled) as u32), (5, unrolled), (6, x), (7, y)]
+    }
+}
+
+pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: SpecularModel, features: SceneFeatures, lights: LightLoop) -> Result<Pipeline> {
     let name = format!("lighting.comp.{}", layout.shader_suffix());
     let module = ShaderModule::new(device, spirv(&name)?, &name)?;
     use vk::DescriptorType as D;
     let c = vk::ShaderStageFlags::COMPUTE;
-    // Bindings as declared in lighting.comp: position, normal, material word, output, lights, materials.
-    let set = [binding(0, D::STORAGE_IMAGE, c), binding(1, D::STORAGE_IMAGE, c), binding(2, D::STORAGE_IMAGE, c), binding(3, D::STORAGE_IMAGE, c), binding(4, D::STORAGE_BUFFER, c), binding(5, D::STORAGE_BUFFER, c)];
+    // Bindings as declared in lighting.comp: position, normal, material word, output, lights,
+    // materials, and the first lights again as a uniform buffer (for the unrolled loop).
+    let set = [
+        binding(0, D::STORAGE_IMAGE, c),
+        binding(1, D::STORAGE_IMAGE, c),
+        binding(2, D::STORAGE_IMAGE, c),
+        binding(3, D::STORAGE_IMAGE, c),
+        binding(4, D::STORAGE_BUFFER, c),
+        binding(5, D::STORAGE_BUFFER, c),
+        binding(6, D::UNIFORM_BUFFER, c),
+    ];
     let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<LightingParams>() as u32 };
     let f = features.spec_constants();
-    let spec = [(0, specular.spec_constant()), f[0], f[1], f[2], (4, culling as u32)];
-    Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} culling {culling}", layout.shader_suffix()))
+    let [culling, unrolled, wx, wy] = lights.spec_constants();
+    let spec = [(0, specular.spec_constant()), f[0], f[1], f[2], culling, unrolled, wx, wy];
+    Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} {lights:?}", layout.shader_suffix()))
 }
 
-pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set: vk::DescriptorSet, params: &LightingParams) {
-    let groups = |n: u32| n.div_ceil(WORKGROUP);
+pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, lights: LightLoop, set: vk::DescriptorSet, params: &LightingParams) {
+    let (wx, wy) = lights.workgroup();
     // SAFETY: `cmd` is recording outside a render pass; handles live until the fence signals.
     unsafe {
         device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
         device.raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.layout, 0, &[set], &[]);
         device.raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(params));
-        device.raw.cmd_dispatch(cmd, groups(params.size[0]), groups(params.size[1]), 1);
+        device.raw.cmd_dispatch(cmd, params.size[0].div_ceil(wx), params.size[1].div_ceil(wy), 1);
     }
 }

@@ -21,8 +21,8 @@ pub struct ContextOptions {
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub(crate) enum PipelineKey {
     GBuffer(GBufferLayout),
-    /// Layout, specular model, scene features, tiled culling on/off.
-    Lighting(GBufferLayout, SpecularModel, SceneFeatures, bool),
+    /// Layout, specular model, scene features, how the lights are looped over.
+    Lighting(GBufferLayout, SpecularModel, SceneFeatures, passes::lighting::LightLoop),
     SurfaceLighting(ShadingMethod, SpecularModel, SceneFeatures),
     RasterColor(ShadingMethod, SpecularModel, SceneFeatures),
 }
@@ -56,7 +56,7 @@ impl Context {
         }
         let pipeline = Arc::new(match key {
             PipelineKey::GBuffer(layout) => passes::gbuffer::create_pipeline(&self.device, layout)?,
-            PipelineKey::Lighting(layout, spec, features, culling) => passes::lighting::create_pipeline(&self.device, layout, spec, features, culling)?,
+            PipelineKey::Lighting(layout, spec, features, lights) => passes::lighting::create_pipeline(&self.device, layout, spec, features, lights)?,
             PipelineKey::SurfaceLighting(method, spec, features) => passes::surface_lighting::create_pipeline(&self.device, method, spec, features)?,
             PipelineKey::RasterColor(method, spec, features) => passes::raster_color::create_pipeline(&self.device, method, spec, features)?,
         });

@@ -1,6 +1,5 @@
-//! One frame: upload the per-frame data, record the method's passes in one command buffer, submit,
-//! wait, read back. The passes themselves are recorded by deferred.rs (Phong interpolation through
-//! the G-buffer) and direct.rs (flat, Gouraud, forward: straight into the lit image).
+//! One frame: upload the per-frame data, record the plan's passes in one command buffer (record.rs),
+//! submit, wait, read back.
 
 use super::{Context, FrameTargets, GpuScene};
 use crate::camera::View;
@@ -8,6 +7,7 @@ use crate::error::{Error, Result};
 use crate::gpu_types::{lights_for_view, v4, CameraParams, SceneFeatures};
 use crate::options::{RenderOptions, ShadingMethod};
 use crate::passes;
+use crate::passes::lighting::UNROLLED_MAX_LIGHTS;
 use crate::scene::Scene;
 use crate::vulkan::barrier::{self, ImageTransition};
 use crate::vulkan::query::{PassStats, TimestampPool};
@@ -32,6 +32,15 @@ pub struct GBufferReadback {
     pub normal: Vec<[f32; 3]>,
     /// Material word: index, bit 31 = no usable normal, u32::MAX = no geometry.
     pub material: Vec<u32>,
+    /// The position and normal images as the GPU stored them (texels of `layout`, row-major).
+    pub encoded: EncodedGBuffer,
+}
+
+/// The G-buffer's position and normal images, undecoded: what the lighting pass reads.
+pub struct EncodedGBuffer {
+    pub layout: crate::gbuffer_layout::GBufferLayout,
+    pub position: Vec<u8>,
+    pub normal: Vec<u8>,
 }
 
 /// What every method's recording needs for one frame.
@@ -70,8 +79,13 @@ impl Context {
         }
         // Lights are rewritten every frame and read once by the GPU: host-visible memory, no staging.
         let eye = view.eye();
-        let lights = lights_for_view(scene, eye);
-        let light_buffer = Buffer::new(&self.device, std::mem::size_of_val(lights.as_slice()) as u64, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::CpuToGpu, "frame lights")?;
+        let mut lights = lights_for_view(scene, eye);
+        let light_count = lights.len() as u32;
+        // Padded with zeroed (never read) lights to at least UNROLLED_MAX_LIGHTS, so that the
+        // lighting pass's uniform-buffer view of the first lights always has its declared size.
+        lights.resize(lights.len().max(UNROLLED_MAX_LIGHTS as usize), bytemuck::Zeroable::zeroed());
+        let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_BUFFER;
+        let light_buffer = Buffer::new(&self.device, std::mem::size_of_val(lights.as_slice()) as u64, usage, MemoryLocation::CpuToGpu, "frame lights")?;
         light_buffer.write(&lights)?;
         // The view matrix without translation: the shaders subtract the eye themselves.
         let mut rotation = view.world_to_camera();
@@ -86,7 +100,7 @@ impl Context {
             camera: CameraParams::new(view),
             ambient: v4(scene.ambient, 0.0),
             background: v4(scene.background, 1.0),
-            light_count: lights.len() as u32,
+            light_count,
             features: if options.specialize { SceneFeatures::of(scene) } else { SceneFeatures::all() },
             lights: light_buffer,
         };

@@ -5,7 +5,7 @@ use super::Context;
 use crate::error::Result;
 use crate::camera::View;
 use crate::gbuffer_layout::{decode_normal, decode_position, texel_bytes, GBufferLayout, PositionEncoding};
-use crate::renderer::{FrameTargets, GBufferReadback};
+use crate::renderer::{EncodedGBuffer, FrameTargets, GBufferReadback};
 use crate::vulkan::{Buffer, MemoryLocation};
 use ash::vk;
 
@@ -48,6 +48,7 @@ impl GBufferBuffers {
                 .collect(),
             normal: nor.chunks_exact(nb as usize).map(|t| decode_normal(layout, t)).collect(),
             material: self.material.read(n)?,
+            encoded: EncodedGBuffer { layout, position: pos, normal: nor },
         })
     }
 }

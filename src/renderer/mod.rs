@@ -10,6 +10,6 @@ mod gpu_scene;
 mod targets;
 
 pub use context::{Context, ContextOptions};
-pub use frame::{GBufferReadback, RenderOutput};
+pub use frame::{EncodedGBuffer, GBufferReadback, RenderOutput};
 pub use gpu_scene::GpuScene;
 pub use targets::{FrameTargets, OUTPUT_FORMAT};

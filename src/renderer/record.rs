@@ -17,6 +17,7 @@ use crate::error::{Error, Result};
 use crate::gpu_types::{GBufferParams, LightingParams, RasterParams, SurfaceParams};
 use crate::options::ShadingMethod;
 use crate::passes;
+use crate::passes::lighting::{LightLoop, UNROLLED_MAX_LIGHTS};
 use crate::scene::MeshRange;
 use crate::vulkan::barrier::{self, ImageTransition};
 use crate::vulkan::descriptors::{DescriptorPool, Resource};
@@ -25,8 +26,8 @@ use crate::vulkan::{Buffer, MemoryLocation};
 use ash::vk;
 use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
 
-/// At or below this many lights the lighting pass skips tiled culling.
-pub const CULL_MIN_LIGHTS: u32 = 8;
+/// The size of the lighting pass's uniform-buffer view of the first lights (FewLights).
+const FEW_LIGHTS_BYTES: vk::DeviceSize = UNROLLED_MAX_LIGHTS as vk::DeviceSize * std::mem::size_of::<crate::gpu_types::GpuLight>() as vk::DeviceSize;
 
 /// The meshes drawn with `method`.
 fn ranges<'a>(meshes: &'a [MeshRange], plan: &'a [ShadingMethod], method: ShadingMethod) -> Vec<&'a MeshRange> {
@@ -72,17 +73,15 @@ impl Context {
         }
         let deferred_pipelines = if deferred {
             let g = self.pipeline(PipelineKey::GBuffer(options.layout))?;
-            // The tile pass pays for itself only above a few lights (measured on lavapipe with
-            // `illume bench perf --lights 4,8,16`: culled and brute force cross near 8).
-            let culling = options.culling && f.light_count > CULL_MIN_LIGHTS;
-            let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, culling))?;
+            let light_loop = LightLoop::choose(f.light_count, options.culling, options.specialize);
+            let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop))?;
             let gset = pool.set(g.set_layout, &[Resource::StorageBuffer(&gpu.materials)], "gbuffer set")?;
             let lset = pool.set(
                 l.set_layout,
-                &[Resource::StorageImage(&targets.position), Resource::StorageImage(&targets.normal), Resource::StorageImage(&targets.material), Resource::StorageImage(&targets.output), Resource::StorageBuffer(&f.lights), Resource::StorageBuffer(&gpu.materials)],
+                &[Resource::StorageImage(&targets.position), Resource::StorageImage(&targets.normal), Resource::StorageImage(&targets.material), Resource::StorageImage(&targets.output), Resource::StorageBuffer(&f.lights), Resource::StorageBuffer(&gpu.materials), Resource::UniformBuffer(&f.lights, FEW_LIGHTS_BYTES)],
                 "lighting set",
             )?;
-            Some((g, gset, l, lset))
+            Some((g, gset, l, lset, light_loop))
         } else {
             None
         };
@@ -113,7 +112,7 @@ impl Context {
 
             // 2. Deferred half: G-buffer images start UNDEFINED (the pass clears them).
             let mut output_state = undefined;
-            if let Some((g, gset, l, lset)) = &deferred_pipelines {
+            if let Some((g, gset, l, lset, light_loop)) = &deferred_pipelines {
                 let to_attach = |image| ImageTransition { image, from: undefined, to: attach };
                 barrier::images(device, cmd, &[to_attach(&targets.position), to_attach(&targets.normal), to_attach(&targets.material), ImageTransition { image: &targets.depth, from: undefined, to: depth_attach }]);
                 timestamps.begin(cmd, "gbuffer");
@@ -125,7 +124,7 @@ impl Context {
                 let to_compute = |image| ImageTransition { image, from: attach, to: storage_read };
                 barrier::images(device, cmd, &[to_compute(&targets.position), to_compute(&targets.normal), to_compute(&targets.material), ImageTransition { image: &targets.output, from: undefined, to: storage_write }]);
                 timestamps.begin(cmd, "lighting");
-                passes::lighting::record(device, cmd, l, *lset, &LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, f.light_count, 0], camera: f.camera });
+                passes::lighting::record(device, cmd, l, *light_loop, *lset, &LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, f.light_count, 0], camera: f.camera });
                 timestamps.end(cmd);
                 output_state = storage_write;
             }

@@ -16,14 +16,17 @@ pub struct DescriptorPool {
 pub enum Resource<'a> {
     StorageImage(&'a Image),
     StorageBuffer(&'a Buffer),
+    /// The first `range` bytes of a buffer as a uniform buffer.
+    UniformBuffer(&'a Buffer, vk::DeviceSize),
 }
 
 impl DescriptorPool {
-    /// A pool for `sets` sets with up to 16 storage images and 16 storage buffers each.
+    /// A pool for `sets` sets with up to 16 storage images, 16 storage buffers and 4 uniform buffers each.
     pub fn new(device: &Arc<Device>, sets: u32, name: &str) -> Result<Self> {
         let sizes = [
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_IMAGE, descriptor_count: 16 * sets },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 16 * sets },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 4 * sets },
         ];
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(sets).pool_sizes(&sizes);
         // SAFETY: valid create-info; destroyed in Drop (which frees its sets).
@@ -44,13 +47,14 @@ impl DescriptorPool {
             .iter()
             .map(|r| match r {
                 Resource::StorageImage(img) => [vk::DescriptorImageInfo::default().image_view(img.view).image_layout(vk::ImageLayout::GENERAL)],
-                Resource::StorageBuffer(_) => [vk::DescriptorImageInfo::default()],
+                Resource::StorageBuffer(_) | Resource::UniformBuffer(..) => [vk::DescriptorImageInfo::default()],
             })
             .collect();
         let buffer_infos: Vec<[vk::DescriptorBufferInfo; 1]> = resources
             .iter()
             .map(|r| match r {
                 Resource::StorageBuffer(buf) => [vk::DescriptorBufferInfo::default().buffer(buf.raw).range(vk::WHOLE_SIZE)],
+                Resource::UniformBuffer(buf, range) => [vk::DescriptorBufferInfo::default().buffer(buf.raw).range(*range)],
                 Resource::StorageImage(_) => [vk::DescriptorBufferInfo::default()],
             })
             .collect();
@@ -62,6 +66,7 @@ impl DescriptorPool {
                 match r {
                     Resource::StorageImage(_) => w.descriptor_type(vk::DescriptorType::STORAGE_IMAGE).image_info(&image_infos[i]),
                     Resource::StorageBuffer(_) => w.descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(&buffer_infos[i]),
+                    Resource::UniformBuffer(..) => w.descriptor_type(vk::DescriptorType::UNIFORM_BUFFER).buffer_info(&buffer_infos[i]),
                 }
             })
             .collect();
