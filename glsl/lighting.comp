@@ -18,6 +18,10 @@ layout(constant_id = 4) const bool CULLING = true;
 // words lane by lane, 8 times per SIMD batch; a load at a constant uniform-buffer offset is one scalar
 // load broadcast to all lanes. Measured in docs/performance.md ("Few lights").
 layout(constant_id = 5) const uint UNROLLED_LIGHTS = 0u;
+// Of those, the first UNROLLED_DIRECTIONAL are directional, the next UNROLLED_POINT point lights,
+// the rest spot lights (the host orders the buffer so): each unrolled light runs only its kind's code.
+layout(constant_id = 8) const uint UNROLLED_DIRECTIONAL = 0u;
+layout(constant_id = 9) const uint UNROLLED_POINT = 0u;
 #define UNROLLED_MAX_LIGHTS 8
 
 // The workgroup is a 16×16 tile with culling (TILE), else a strip of 64×4 pixels (specialisation
@@ -131,7 +135,10 @@ void main() {
             vec3 N = decode_normal(imageLoad(g_normal, px));
             vec3 V = -P / dist;
             if (UNROLLED_LIGHTS > 0u) {
-                [[unroll]] for (uint i = 0u; i < UNROLLED_LIGHTS; ++i) color += light_contribution(few_lights[i], m, P, N, V);
+                [[unroll]] for (uint i = 0u; i < UNROLLED_LIGHTS; ++i) {
+                uint kind = i < UNROLLED_DIRECTIONAL ? LIGHT_DIRECTIONAL : i < UNROLLED_DIRECTIONAL + UNROLLED_POINT ? LIGHT_POINT : LIGHT_SPOT;
+                color += light_contribution_of_kind(few_lights[i], kind, m, P, N, V);
+            }
             } else if (CULLING && tile_count <= MAX_TILE_LIGHTS) {
                 // An overflowing tile list falls back to every light: slower, never wrong.
                 for (uint k = 0u; k < tile_count; ++k) color += light_contribution(lights[tile_lights[k]], m, P, N, V);

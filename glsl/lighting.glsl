@@ -130,10 +130,12 @@ float specular_base(vec3 N, vec3 L, vec3 V) {
 }
 
 // The bracket of one light, times its attenuation and intensity. P camera-relative, N and V unit.
-vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
+// `kind` is light.kind.x, passed separately so that a caller that knows it at compile time (the
+// unrolled loop of lighting.comp) compiles only that kind's code.
+vec3 light_contribution_of_kind(Light light, uint kind, Material m, vec3 P, vec3 N, vec3 V) {
     vec3 L;
     float att = 1.0;
-    if (light.kind.x == LIGHT_DIRECTIONAL) {
+    if (kind == LIGHT_DIRECTIONAL) {
         L = -light.direction.xyz;
     } else {
         vec3 to_light = light.position.xyz - P;
@@ -142,7 +144,7 @@ vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
         if (d == 0.0) return vec3(0.0);
         L = to_light / d;
         att = distance_attenuation(light, d);
-        if (SCENE_HAS_SPOT && light.kind.x == LIGHT_SPOT) att *= spot_attenuation(light, L);
+        if (SCENE_HAS_SPOT && kind == LIGHT_SPOT) att *= spot_attenuation(light, L);
     }
     float n_dot_l = dot(N, L);
     if (n_dot_l <= 0.0 || att <= 0.0) return vec3(0.0);
@@ -155,6 +157,10 @@ vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
     // A contribution that is NaN in any channel (a NaN or Inf·0 parameter that skipped validation)
     // is dropped: the light contributes nothing at this point, the other lights still do (case 11).
     return is_nan(c.r + c.g + c.b) ? vec3(0.0) : c;
+}
+
+vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
+    return light_contribution_of_kind(light, light.kind.x, m, P, N, V);
 }
 
 vec3 ambient_term(Material m, vec3 ambient) {

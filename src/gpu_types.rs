@@ -131,7 +131,7 @@ pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
     let brdf = max_brdf(scene);
     let unranged = scene.lights.iter().filter(|l| !matches!(l.kind, LightKind::Directional) && !matches!(l.attenuation, Attenuation::Khr { range: Some(_) })).count();
     let threshold = CULL_THRESHOLD / unranged.max(1) as f64;
-    scene
+    let mut lights = scene
         .lights
         .iter()
         .map(|l| {
@@ -160,7 +160,17 @@ pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
                 kind: [kind, att_form, falloff, 0],
             }
         })
-        .collect()
+        .collect::<Vec<_>>();
+    // Directional lights first, then point, then spot lights (a stable sort: scene order within a
+    // kind), so that a pipeline specialised to a few lights knows each one's kind (lighting.comp).
+    lights.sort_by_key(|l| [1, 2, 0][l.kind[0] as usize]);
+    lights
+}
+
+/// How many of `lights` are directional, point and spot lights.
+pub fn kind_counts(lights: &[GpuLight]) -> [u32; 3] {
+    let count = |k: u32| lights.iter().filter(|l| l.kind[0] == k).count() as u32;
+    [count(2), count(0), count(1)]
 }
 
 /// Push constants of the lighting pass (`Params` in lighting.comp): 112 bytes.

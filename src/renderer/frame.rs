@@ -57,6 +57,8 @@ pub(crate) struct FrameInputs<'a> {
     pub ambient: [f32; 4],
     pub background: [f32; 4],
     pub light_count: u32,
+    /// Directional, point and spot lights among them (the buffer holds them in that order).
+    pub light_kinds: [u32; 3],
     /// Features the pipelines are specialised to (all on when specialisation is off).
     pub features: SceneFeatures,
     /// Camera-relative lights, written by the host for this frame.
@@ -81,6 +83,7 @@ impl Context {
         let eye = view.eye();
         let mut lights = lights_for_view(scene, eye);
         let light_count = lights.len() as u32;
+        let light_kinds = crate::gpu_types::kind_counts(&lights);
         // Padded with zeroed (never read) lights to at least UNROLLED_MAX_LIGHTS, so that the
         // lighting pass's uniform-buffer view of the first lights always has its declared size.
         lights.resize(lights.len().max(UNROLLED_MAX_LIGHTS as usize), bytemuck::Zeroable::zeroed());
@@ -101,6 +104,7 @@ impl Context {
             ambient: v4(scene.ambient, 0.0),
             background: v4(scene.background, 1.0),
             light_count,
+            light_kinds,
             features: if options.specialize { SceneFeatures::of(scene) } else { SceneFeatures::all() },
             lights: light_buffer,
         };

@@ -73,7 +73,7 @@ impl Context {
         }
         let deferred_pipelines = if deferred {
             let g = self.pipeline(PipelineKey::GBuffer(options.layout))?;
-            let light_loop = LightLoop::choose(f.light_count, options.culling, options.specialize);
+            let light_loop = LightLoop::choose(f.light_kinds, options.culling, options.specialize);
             let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop))?;
             let gset = pool.set(g.set_layout, &[Resource::StorageBuffer(&gpu.materials)], "gbuffer set")?;
             let lset = pool.set(
