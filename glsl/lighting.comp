@@ -19,9 +19,11 @@ layout(constant_id = 4) const bool CULLING = true;
 // load broadcast to all lanes. Measured in docs/performance.md ("Few lights").
 layout(constant_id = 5) const uint UNROLLED_LIGHTS = 0u;
 // Of those, the first UNROLLED_DIRECTIONAL are directional, the next UNROLLED_POINT point lights,
-// the rest spot lights (the host orders the buffer so): each unrolled light runs only its kind's code.
+// the next UNROLLED_SMOOTH_SPOT spot lights with the smooth falloff, the rest spot lights with the
+// exponent falloff (the host orders the buffer so): each unrolled light runs only its kind's code.
 layout(constant_id = 8) const uint UNROLLED_DIRECTIONAL = 0u;
 layout(constant_id = 9) const uint UNROLLED_POINT = 0u;
+layout(constant_id = 10) const uint UNROLLED_SMOOTH_SPOT = 0u;
 #define UNROLLED_MAX_LIGHTS 8
 
 // The workgroup is a 16×16 tile with culling (TILE), else a strip of 64×4 pixels (specialisation
@@ -136,8 +138,10 @@ void main() {
             vec3 V = -P / dist;
             if (UNROLLED_LIGHTS > 0u) {
                 [[unroll]] for (uint i = 0u; i < UNROLLED_LIGHTS; ++i) {
-                uint kind = i < UNROLLED_DIRECTIONAL ? LIGHT_DIRECTIONAL : i < UNROLLED_DIRECTIONAL + UNROLLED_POINT ? LIGHT_POINT : LIGHT_SPOT;
-                color += light_contribution_of_kind(few_lights[i], kind, m, P, N, V);
+                const uint spots = UNROLLED_DIRECTIONAL + UNROLLED_POINT;
+                uint kind = i < UNROLLED_DIRECTIONAL ? LIGHT_DIRECTIONAL : i < spots ? LIGHT_POINT : LIGHT_SPOT;
+                uint falloff = i < spots + UNROLLED_SMOOTH_SPOT ? FALLOFF_SMOOTH : FALLOFF_EXPONENT;
+                color += light_contribution_of_kind(few_lights[i], kind, falloff, m, P, N, V);
             }
             } else if (CULLING && tile_count <= MAX_TILE_LIGHTS) {
                 // An overflowing tile list falls back to every light: slower, never wrong.

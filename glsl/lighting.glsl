@@ -88,33 +88,35 @@ float cos_pow(float c, float e) {
     return x >= 1.0 ? 1.0 : pow(x, e);
 }
 
+// Choices made by a light's own parameters are selects, not branches, here and in
+// spot_attenuation: lavapipe re-specialises a shader on uniform-buffer values that alone decide a
+// branch ("inlinable uniforms") each time the buffer is bound — every frame — and recompiles it.
 float distance_attenuation(Light light, float d) {
-    if (SCENE_HAS_POLYNOMIAL && (!SCENE_HAS_KHR || light.kind.y == ATTENUATION_POLYNOMIAL)) {
-        return 1.0 / (light.atten.x + light.atten.y * d + light.atten.z * d * d);
-    }
-    float window = 1.0;
-    if (light.direction.w > 0.0) {
-        float r = d / light.direction.w;
-        window = clamp(1.0 - (r * r) * (r * r), 0.0, 1.0);
-    }
-    return window / max(d * d, 1e-8);
+    float polynomial = 1.0 / (light.atten.x + light.atten.y * d + light.atten.z * d * d);
+    float r = d / light.direction.w;
+    float window = light.direction.w > 0.0 ? clamp(1.0 - (r * r) * (r * r), 0.0, 1.0) : 1.0;
+    float khr = window / max(d * d, 1e-8);
+    if (!SCENE_HAS_KHR) return polynomial;
+    if (!SCENE_HAS_POLYNOMIAL) return khr;
+    return light.kind.y == ATTENUATION_POLYNOMIAL ? polynomial : khr;
 }
 
-// L: unit vector from the surface towards the light.
-float spot_attenuation(Light light, vec3 L) {
+// L: unit vector from the surface towards the light; `falloff` is light.kind.z.
+float spot_attenuation(Light light, uint falloff, vec3 L) {
+    float cos_angle = dot(light.direction.xyz, -L);
+    float a;
+    if (falloff == FALLOFF_EXPONENT) {
+        // Exponent 0 means "no falloff inside the cone"; avoids pow(0, 0) at a π/2 cone's rim.
+        float inside = light.spot.z == 0.0 ? 1.0 : cos_pow(max(cos_angle, 0.0), light.spot.z);
+        a = cos_angle < light.spot.x ? 0.0 : inside;
+    } else {
+        float scale = 1.0 / max(1e-3, light.spot.y - light.spot.x);
+        float s = clamp((cos_angle - light.spot.x) * scale, 0.0, 1.0);
+        a = s * s;
+    }
     // A zero spot direction (rejected by validation) has no cone: the spot contributes nothing
     // (without this, a pi/2 cone with exponent 0 would light everything, as cos θ = 0 ≥ cos(pi/2)) (case 8).
-    if (dot(light.direction.xyz, light.direction.xyz) == 0.0) return 0.0;
-    float cos_angle = dot(light.direction.xyz, -L);
-    if (light.kind.z == FALLOFF_EXPONENT) {
-        if (cos_angle < light.spot.x) return 0.0;
-        // Exponent 0 means "no falloff inside the cone"; avoids pow(0, 0) at a π/2 cone's rim.
-        if (light.spot.z == 0.0) return 1.0;
-        return cos_pow(max(cos_angle, 0.0), light.spot.z);
-    }
-    float scale = 1.0 / max(1e-3, light.spot.y - light.spot.x);
-    float a = clamp((cos_angle - light.spot.x) * scale, 0.0, 1.0);
-    return a * a;
+    return dot(light.direction.xyz, light.direction.xyz) == 0.0 ? 0.0 : a;
 }
 
 float specular_base(vec3 N, vec3 L, vec3 V) {
@@ -130,9 +132,9 @@ float specular_base(vec3 N, vec3 L, vec3 V) {
 }
 
 // The bracket of one light, times its attenuation and intensity. P camera-relative, N and V unit.
-// `kind` is light.kind.x, passed separately so that a caller that knows it at compile time (the
-// unrolled loop of lighting.comp) compiles only that kind's code.
-vec3 light_contribution_of_kind(Light light, uint kind, Material m, vec3 P, vec3 N, vec3 V) {
+// `kind` and `falloff` are light.kind.x and .z, passed separately so that a caller that knows them
+// at compile time (the unrolled loop of lighting.comp) compiles only that kind's code.
+vec3 light_contribution_of_kind(Light light, uint kind, uint falloff, Material m, vec3 P, vec3 N, vec3 V) {
     vec3 L;
     float att = 1.0;
     if (kind == LIGHT_DIRECTIONAL) {
@@ -144,7 +146,7 @@ vec3 light_contribution_of_kind(Light light, uint kind, Material m, vec3 P, vec3
         if (d == 0.0) return vec3(0.0);
         L = to_light / d;
         att = distance_attenuation(light, d);
-        if (SCENE_HAS_SPOT && kind == LIGHT_SPOT) att *= spot_attenuation(light, L);
+        if (SCENE_HAS_SPOT && kind == LIGHT_SPOT) att *= spot_attenuation(light, falloff, L);
     }
     float n_dot_l = dot(N, L);
     if (n_dot_l <= 0.0 || att <= 0.0) return vec3(0.0);
@@ -160,7 +162,7 @@ vec3 light_contribution_of_kind(Light light, uint kind, Material m, vec3 P, vec3
 }
 
 vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
-    return light_contribution_of_kind(light, light.kind.x, m, P, N, V);
+    return light_contribution_of_kind(light, light.kind.x, light.kind.z, m, P, N, V);
 }
 
 vec3 ambient_term(Material m, vec3 ambient) {

@@ -161,16 +161,30 @@ pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
             }
         })
         .collect::<Vec<_>>();
-    // Directional lights first, then point, then spot lights (a stable sort: scene order within a
-    // kind), so that a pipeline specialised to a few lights knows each one's kind (lighting.comp).
-    lights.sort_by_key(|l| [1, 2, 0][l.kind[0] as usize]);
+    // Directional lights first, then point lights, spot lights with the smooth falloff, spot lights
+    // with the exponent falloff (a stable sort: scene order within a class), so that a pipeline
+    // specialised to a few lights knows each one's kind (lighting.comp).
+    lights.sort_by_key(light_class);
     lights
 }
 
-/// How many of `lights` are directional, point and spot lights.
-pub fn kind_counts(lights: &[GpuLight]) -> [u32; 3] {
-    let count = |k: u32| lights.iter().filter(|l| l.kind[0] == k).count() as u32;
-    [count(2), count(0), count(1)]
+/// 0 directional, 1 point, 2 smooth spot, 3 exponent spot: the order of [`lights_for_view`].
+fn light_class(l: &GpuLight) -> usize {
+    match (l.kind[0], l.kind[2]) {
+        (2, _) => 0,
+        (0, _) => 1,
+        (_, 0) => 2,
+        _ => 3,
+    }
+}
+
+/// How many of `lights` are directional, point, smooth-spot and exponent-spot lights.
+pub fn kind_counts(lights: &[GpuLight]) -> [u32; 4] {
+    let mut counts = [0; 4];
+    for l in lights {
+        counts[light_class(l)] += 1;
+    }
+    counts
 }
 
 /// Push constants of the lighting pass (`Params` in lighting.comp): 112 bytes.

@@ -24,9 +24,9 @@ pub const CULL_MIN_LIGHTS: u32 = 8;
 /// How the lighting pass loops over the lights: a specialisation constant of its pipeline.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub enum LightLoop {
-    /// Exactly this many directional, point and spot lights, in that order (1 to
-    /// [`UNROLLED_MAX_LIGHTS`] in all): unrolled, each light's kind known, read from a uniform buffer.
-    Unrolled([u32; 3]),
+    /// Exactly this many directional, point, smooth-spot and exponent-spot lights, in that order (1
+    /// to [`UNROLLED_MAX_LIGHTS`] in all): unrolled, each light's kind known, read from a uniform buffer.
+    Unrolled([u32; 4]),
     /// Every light for every pixel; the count is a push constant.
     All,
     /// Tiled culling: each 16×16 tile loops over the lights that can reach it.
@@ -34,9 +34,9 @@ pub enum LightLoop {
 }
 
 impl LightLoop {
-    /// The loop for `kinds` = [directional, point, spot] lights. `culling` allows tiled culling;
+    /// The loop for `kinds` = [directional, point, smooth spot, exponent spot] lights. `culling` allows tiled culling;
     /// `unroll` allows a pipeline specialised to the light counts (off with `--no-specialize`).
-    pub fn choose(kinds: [u32; 3], culling: bool, unroll: bool) -> Self {
+    pub fn choose(kinds: [u32; 4], culling: bool, unroll: bool) -> Self {
         let light_count: u32 = kinds.iter().sum();
         if unroll && (1..=UNROLLED_MAX_LIGHTS).contains(&light_count) {
             LightLoop::Unrolled(kinds)
@@ -56,12 +56,12 @@ impl LightLoop {
         }
     }
 
-    /// Specialisation constants 4 (CULLING), 5 (UNROLLED_LIGHTS), 6 and 7 (workgroup size), 8 and 9
-    /// (UNROLLED_DIRECTIONAL, UNROLLED_POINT).
-    fn spec_constants(self) -> [(u32, u32); 6] {
-        let [d, p, s] = if let LightLoop::Unrolled(k) = self { k } else { [0; 3] };
+    /// Specialisation constants 4 (CULLING), 5 (UNROLLED_LIGHTS), 6 and 7 (workgroup size), 8 to 10
+    /// (UNROLLED_DIRECTIONAL, UNROLLED_POINT, UNROLLED_SMOOTH_SPOT).
+    fn spec_constants(self) -> [(u32, u32); 7] {
+        let [d, p, s, e] = if let LightLoop::Unrolled(k) = self { k } else { [0; 4] };
         let (x, y) = self.workgroup();
-        [(4, (self == LightLoop::Tiled) as u32), (5, d + p + s), (6, x), (7, y), (8, d), (9, p)]
+        [(4, (self == LightLoop::Tiled) as u32), (5, d + p + s + e), (6, x), (7, y), (8, d), (9, p), (10, s)]
     }
 }
 
@@ -83,8 +83,8 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
     ];
     let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<LightingParams>() as u32 };
     let f = features.spec_constants();
-    let [culling, unrolled, wx, wy, directional, point] = lights.spec_constants();
-    let spec = [(0, specular.spec_constant()), f[0], f[1], f[2], culling, unrolled, wx, wy, directional, point];
+    let [culling, unrolled, wx, wy, directional, point, smooth_spot] = lights.spec_constants();
+    let spec = [(0, specular.spec_constant()), f[0], f[1], f[2], culling, unrolled, wx, wy, directional, point, smooth_spot];
     Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} {lights:?}", layout.shader_suffix()))
 }
 

@@ -57,8 +57,9 @@ pub(crate) struct FrameInputs<'a> {
     pub ambient: [f32; 4],
     pub background: [f32; 4],
     pub light_count: u32,
-    /// Directional, point and spot lights among them (the buffer holds them in that order).
-    pub light_kinds: [u32; 3],
+    /// Directional, point, smooth-spot and exponent-spot lights among them (the buffer holds them
+    /// in that order).
+    pub light_kinds: [u32; 4],
     /// Features the pipelines are specialised to (all on when specialisation is off).
     pub features: SceneFeatures,
     /// Camera-relative lights, written by the host for this frame.
