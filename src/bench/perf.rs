@@ -30,7 +30,7 @@ impl Default for PerfConfig {
     fn default() -> Self {
         PerfConfig {
             resolutions: vec![(1280, 720), (1920, 1080)],
-            light_counts: vec![1, 8, 64, 512, 1024, 4096],
+            light_counts: vec![1, 8, 16, 32, 64, 512, 1024, 4096],
             segments: vec![16, 32, 64, 128, 256],
             triangle_lights: 64,
             spheres_per_side: 4,
