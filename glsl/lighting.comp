@@ -145,9 +145,13 @@ void main() {
             }
             } else if (CULLING && tile_count <= MAX_TILE_LIGHTS) {
                 // An overflowing tile list falls back to every light: slower, never wrong.
-                for (uint k = 0u; k < tile_count; ++k) color += light_contribution(lights[tile_lights[k]], m, P, N, V);
+                // do-while, not for: lavapipe tests a loop's exit after the body, so a for loop runs
+                // one more body with every lane masked off (a whole wasted light evaluation).
+                uint k = 0u;
+                if (tile_count > 0u) do { color += light_contribution(lights[tile_lights[k]], m, P, N, V); } while (++k < tile_count);
             } else {
-                for (uint i = 0u; i < params.size.z; ++i) color += light_contribution(lights[i], m, P, N, V);
+                uint i = 0u;
+                if (params.size.z > 0u) do { color += light_contribution(lights[i], m, P, N, V); } while (++i < params.size.z);
             }
         }
     }
