@@ -116,12 +116,13 @@ void main() {
         if (any_geometry) {
             vec3 lo = vec3(unordered(tile_lo[0]), unordered(tile_lo[1]), unordered(tile_lo[2]));
             vec3 hi = vec3(unordered(tile_hi[0]), unordered(tile_hi[1]), unordered(tile_hi[2]));
-            for (uint i = gl_LocalInvocationIndex; i < params.size.z; i += TILE * TILE) {
+            uint i = gl_LocalInvocationIndex;
+            if (i < params.size.z) do {
                 if (light_reaches_box(lights[i], lo, hi)) {
                     uint slot = atomicAdd(tile_count, 1u);
                     if (slot < MAX_TILE_LIGHTS) tile_lights[slot] = i;
                 }
-            }
+            } while ((i += TILE * TILE) < params.size.z);
         }
         barrier();
     }
