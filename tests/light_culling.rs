@@ -34,12 +34,17 @@ fn scene(lights: usize, with_range: bool) -> (illume::Scene, Surface) {
     (b.build().unwrap(), Surface::Quad { origin, a, b: bb, material: m })
 }
 
+/// Looking down at the plane from one side, over most of the lights.
+fn view(w: u32, h: u32) -> View {
+    let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -9.0, 7.0), DVec3::new(0.0, -1.0, 0.0), DVec3::Z).inverse(), projection: Projection::Perspective { yfov: 1.0, znear: 0.1, zfar: None } };
+    View::new(&camera, w, h)
+}
+
 #[test]
 fn culling_matches_brute_force_and_the_truth() {
     let ctx = common::gpu::context();
-    let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -9.0, 7.0), DVec3::new(0.0, -1.0, 0.0), DVec3::Z).inverse(), projection: Projection::Perspective { yfov: 1.0, znear: 0.1, zfar: None } };
     let (w, h) = (256, 192);
-    let view = View::new(&camera, w, h);
+    let view = view(w, h);
     for (lights, with_range) in [(300, true), (300, false)] {
         let (scene, surface) = scene(lights, with_range);
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
@@ -66,9 +71,8 @@ fn the_unrolled_loop_for_few_lights_matches_the_general_loop_and_the_truth() {
     // buffer); `specialize: false` takes the general loop over the storage buffer. Same equation,
     // same order of summation: the images agree to f32 rounding, and both match the f64 truth.
     let ctx = common::gpu::context();
-    let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -9.0, 7.0), DVec3::new(0.0, -1.0, 0.0), DVec3::Z).inverse(), projection: Projection::Perspective { yfov: 1.0, znear: 0.1, zfar: None } };
     let (w, h) = (128, 96);
-    let view = View::new(&camera, w, h);
+    let view = view(w, h);
     for (lights, with_range) in [(1, false), (3, true), (8, false), (9, false)] {
         let (scene, surface) = scene(lights, with_range);
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
