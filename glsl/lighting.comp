@@ -127,8 +127,7 @@ void main() {
         barrier();
     }
     if (!inside) return;
-    // One imageStore for every pixel, background or not: lavapipe runs both sides of a branch under
-    // a lane mask and scatters each store lane by lane, so a second store site costs a second store.
+    // One store site for background and lit pixels alike.
     vec3 color = params.background.rgb;
     if (geometry) {
         Material m = materials[word & ~NO_NORMAL_BIT];
@@ -139,11 +138,11 @@ void main() {
             vec3 V = -P / dist;
             if (UNROLLED_LIGHTS > 0u) {
                 [[unroll]] for (uint i = 0u; i < UNROLLED_LIGHTS; ++i) {
-                const uint spots = UNROLLED_DIRECTIONAL + UNROLLED_POINT;
-                uint kind = i < UNROLLED_DIRECTIONAL ? LIGHT_DIRECTIONAL : i < spots ? LIGHT_POINT : LIGHT_SPOT;
-                uint falloff = i < spots + UNROLLED_SMOOTH_SPOT ? FALLOFF_SMOOTH : FALLOFF_EXPONENT;
-                color += light_contribution_of_kind(few_lights[i], kind, falloff, m, P, N, V);
-            }
+                    const uint first_spot = UNROLLED_DIRECTIONAL + UNROLLED_POINT;
+                    uint kind = i < UNROLLED_DIRECTIONAL ? LIGHT_DIRECTIONAL : i < first_spot ? LIGHT_POINT : LIGHT_SPOT;
+                    uint falloff = i < first_spot + UNROLLED_SMOOTH_SPOT ? FALLOFF_SMOOTH : FALLOFF_EXPONENT;
+                    color += light_contribution_of_kind(few_lights[i], kind, falloff, m, P, N, V);
+                }
             } else if (CULLING && tile_count <= MAX_TILE_LIGHTS) {
                 // An overflowing tile list falls back to every light: slower, never wrong.
                 // do-while, not for: lavapipe tests a loop's exit after the body, so a for loop runs
