@@ -45,7 +45,7 @@ layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNROLL
 layout(push_constant) uniform Params {
     vec4 ambient;      // rgb: I_a
     vec4 background;   // rgb: colour of pixels with no geometry
-    uvec4 size;        // x, y: image size; z: light count
+    uvec4 size;        // x, y: image size; z: light count; w: origin of the dispatched rectangle, x | y << 16
     // For POSITION_ENCODING 2 (depth only): the camera's axes (camera-to-world rotation columns)
     // and its projection: x, y = tan(half fov) × aspect, tan(half fov) — or xmag, ymag when z = 1
     // (orthographic).
@@ -91,7 +91,8 @@ shared uint tile_count;
 shared uint tile_lights[MAX_TILE_LIGHTS];
 
 void main() {
-    ivec2 px = ivec2(gl_GlobalInvocationID.xy);
+    // The dispatch covers only the rectangle the deferred meshes can reach (src/renderer/screen_rect.rs).
+    ivec2 px = ivec2(gl_GlobalInvocationID.xy + uvec2(params.size.w & 0xFFFFu, params.size.w >> 16));
     bool inside = px.x < int(params.size.x) && px.y < int(params.size.y);
     uint word = inside ? imageLoad(g_material, px).x : NO_GEOMETRY;
     bool geometry = word != NO_GEOMETRY;

@@ -88,13 +88,21 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
     Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} {lights:?}", layout.shader_suffix()))
 }
 
-pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, lights: LightLoop, set: vk::DescriptorSet, params: &LightingParams) {
+/// Records the pass over the pixels [x0, x1) × [y0, y1) of `rect` (x0, y0 multiples of the tile);
+/// `params.size[3]` must hold x0 | y0 << 16 (see [`rect_origin`]).
+pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, lights: LightLoop, set: vk::DescriptorSet, params: &LightingParams, rect: [u32; 4]) {
     let (wx, wy) = lights.workgroup();
+    let (w, h) = (rect[2].saturating_sub(rect[0]), rect[3].saturating_sub(rect[1]));
     // SAFETY: `cmd` is recording outside a render pass; handles live until the fence signals.
     unsafe {
         device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
         device.raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.layout, 0, &[set], &[]);
         device.raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(params));
-        device.raw.cmd_dispatch(cmd, params.size[0].div_ceil(wx), params.size[1].div_ceil(wy), 1);
+        device.raw.cmd_dispatch(cmd, w.div_ceil(wx), h.div_ceil(wy), 1);
     }
+}
+
+/// The push-constant word holding the rectangle's origin (x0 | y0 << 16; images are ≤ 16384 wide).
+pub fn rect_origin(rect: [u32; 4]) -> u32 {
+    rect[0] | rect[1] << 16
 }

@@ -48,6 +48,7 @@ pub(crate) struct FrameInputs<'a> {
     pub gpu: &'a GpuScene,
     pub targets: &'a FrameTargets,
     pub options: &'a RenderOptions,
+    pub view: &'a View,
     /// World → camera rotation × projection (positions are made camera-relative in the shaders).
     pub view_proj: [f32; 16],
     pub eye: [f32; 4],
@@ -98,6 +99,7 @@ impl Context {
             gpu,
             targets,
             options,
+            view,
             view_proj: (view.projection_matrix() * rotation).as_mat4().to_cols_array(),
             eye: v4(eye, 0.0),
             forward: v4(-view.camera_to_world.z_axis.truncate().normalize(), 0.0),
@@ -127,6 +129,15 @@ impl Context {
 
 /// The end of every frame: the lit image (in `from`) goes to TRANSFER_SRC and is copied to the
 /// readback buffer; `extra` images (already in TRANSFER_SRC) are copied too.
+impl FrameInputs<'_> {
+    /// The colour the lighting pass writes where there is no geometry: the background, clamped as
+    /// sanitize() in lighting.glsl clamps it, alpha 1.
+    pub(crate) fn background_texel(&self) -> [f32; 4] {
+        let b = |c: f32| if c.is_nan() { 0.0 } else { c.clamp(0.0, f32::MAX) };
+        [b(self.background[0]), b(self.background[1]), b(self.background[2]), 1.0]
+    }
+}
+
 pub(crate) fn record_readback(
     ctx: &Context,
     cmd: vk::CommandBuffer,

@@ -16,6 +16,8 @@ pub struct GpuScene {
     pub vertex_count: u32,
     /// The scene's mesh ranges (one covering everything for a scene built without them).
     pub meshes: Vec<crate::scene::MeshRange>,
+    /// Each mesh's world-space bounding box (None for a mesh without vertices).
+    pub bounds: Vec<Option<super::screen_rect::Bounds>>,
 }
 
 impl GpuScene {
@@ -31,7 +33,14 @@ impl GpuScene {
         } else {
             scene.meshes.clone()
         };
-        Ok(GpuScene { vertices, indices, materials, index_count, vertex_count, meshes })
+        let bounds = meshes
+            .iter()
+            .map(|m| {
+                let range = m.first_vertex as usize..(m.first_vertex as usize + m.vertex_count as usize).min(scene.vertices.len());
+                super::screen_rect::bounds(scene.vertices.get(range).unwrap_or(&[]).iter().map(|v| v.position))
+            })
+            .collect();
+        Ok(GpuScene { vertices, indices, materials, index_count, vertex_count, meshes, bounds })
     }
 }
 

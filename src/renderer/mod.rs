@@ -6,6 +6,7 @@ mod context;
 mod frame;
 mod gbuffer_readback;
 mod record;
+mod screen_rect;
 mod gpu_scene;
 mod targets;
 

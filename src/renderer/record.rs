@@ -71,9 +71,18 @@ impl Context {
                 raster.push((method, list, raster_set(method, colors)?));
             }
         }
+        let full_rect = [0, 0, options.width, options.height];
         let deferred_pipelines = if deferred {
             let g = self.pipeline(PipelineKey::GBuffer(options.layout))?;
             let light_loop = LightLoop::choose(f.light_kinds, options.culling, options.specialize);
+            // Only the pixels the Phong meshes can cover need the lighting pass (screen_rect.rs);
+            // --no-specialize lights the whole image.
+            let lit_rect = if options.specialize {
+                let boxes: Vec<_> = meshes.iter().zip(&gpu.bounds).zip(plan).filter(|(_, m)| **m == ShadingMethod::Phong).filter_map(|((_, b), _)| *b).collect();
+                super::screen_rect::covered_rect(&boxes, f.view, passes::lighting::TILE)
+            } else {
+                full_rect
+            };
             let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop))?;
             let gset = pool.set(g.set_layout, &[Resource::StorageBuffer(&gpu.materials)], "gbuffer set")?;
             let lset = pool.set(
@@ -81,7 +90,7 @@ impl Context {
                 &[Resource::StorageImage(&targets.position), Resource::StorageImage(&targets.normal), Resource::StorageImage(&targets.material), Resource::StorageImage(&targets.output), Resource::StorageBuffer(&f.lights), Resource::StorageBuffer(&gpu.materials), Resource::UniformBuffer(&f.lights, FEW_LIGHTS_BYTES)],
                 "lighting set",
             )?;
-            Some((g, gset, l, lset, light_loop))
+            Some((g, gset, l, lset, light_loop, lit_rect))
         } else {
             None
         };
@@ -112,8 +121,19 @@ impl Context {
 
             // 2. Deferred half: G-buffer images start UNDEFINED (the pass clears them).
             let mut output_state = undefined;
-            if let Some((g, gset, l, lset, light_loop)) = &deferred_pipelines {
+            if let Some((g, gset, l, lset, light_loop, lit_rect)) = &deferred_pipelines {
+                let lit_rect = *lit_rect;
                 let to_attach = |image| ImageTransition { image, from: undefined, to: attach };
+                // The output image: cleared to the background outside the lighting pass's rectangle
+                // (a clear is a transfer write; GENERAL serves both the clear and the storage writes).
+                let output_from = if lit_rect == full_rect {
+                    undefined
+                } else {
+                    let cleared = (S::CLEAR, A::TRANSFER_WRITE, L::GENERAL);
+                    barrier::images(device, cmd, &[ImageTransition { image: &targets.output, from: undefined, to: cleared }]);
+                    crate::vulkan::commands::clear_color_image(device, cmd, &targets.output, L::GENERAL, f.background_texel());
+                    cleared
+                };
                 barrier::images(device, cmd, &[to_attach(&targets.position), to_attach(&targets.normal), to_attach(&targets.material), ImageTransition { image: &targets.depth, from: undefined, to: depth_attach }]);
                 timestamps.begin(cmd, "gbuffer");
                 let params = GBufferParams { view_proj: f.view_proj, eye: f.eye, forward: f.forward };
@@ -122,9 +142,10 @@ impl Context {
                 // Attachment writes → storage-image reads in GENERAL (the layout storage images need);
                 // the output image goes UNDEFINED → GENERAL for writing.
                 let to_compute = |image| ImageTransition { image, from: attach, to: storage_read };
-                barrier::images(device, cmd, &[to_compute(&targets.position), to_compute(&targets.normal), to_compute(&targets.material), ImageTransition { image: &targets.output, from: undefined, to: storage_write }]);
+                barrier::images(device, cmd, &[to_compute(&targets.position), to_compute(&targets.normal), to_compute(&targets.material), ImageTransition { image: &targets.output, from: output_from, to: storage_write }]);
                 timestamps.begin(cmd, "lighting");
-                passes::lighting::record(device, cmd, l, *light_loop, *lset, &LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, f.light_count, 0], camera: f.camera });
+                let size = [options.width, options.height, f.light_count, passes::lighting::rect_origin(lit_rect)];
+                passes::lighting::record(device, cmd, l, *light_loop, *lset, &LightingParams { ambient: f.ambient, background: f.background, size, camera: f.camera }, lit_rect);
                 timestamps.end(cmd);
                 output_state = storage_write;
             }

@@ -73,3 +73,13 @@ pub fn copy_buffer(device: &Device, cmd: vk::CommandBuffer, src: &super::Buffer,
     // least `size` bytes (the caller sized them).
     unsafe { device.raw.cmd_copy_buffer(cmd, src.raw, dst.raw, &[region]) };
 }
+
+/// Records a clear of every texel of the colour image `image`, which is in `layout` (GENERAL or
+/// TRANSFER_DST_OPTIMAL, the layouts vkCmdClearColorImage accepts), to `rgba`.
+pub fn clear_color_image(device: &Device, cmd: vk::CommandBuffer, image: &super::Image, layout: vk::ImageLayout, rgba: [f32; 4]) {
+    let color = vk::ClearColorValue { float32: rgba };
+    let range = super::memory::full_range(vk::ImageAspectFlags::COLOR);
+    // SAFETY: `cmd` is recording outside a render pass; the image is live until the submission
+    // completes, was created with TRANSFER_DST usage and is in `layout`.
+    unsafe { device.raw.cmd_clear_color_image(cmd, image.raw, layout, &color, &[range]) };
+}
