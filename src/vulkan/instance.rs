@@ -41,6 +41,10 @@ impl Instance {
                 "validation requested but VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers)".into(),
             ));
         }
+        // Without debug_utils there is no messenger, and validation messages would go unseen.
+        if validation && !has_debug_utils {
+            return Err(Error::Vulkan("validation requested but the Vulkan loader offers no VK_EXT_debug_utils to report messages through".into()));
+        }
 
         let app = vk::ApplicationInfo::default()
             .application_name(c"illume")
