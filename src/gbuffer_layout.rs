@@ -95,33 +95,30 @@ pub fn texel_bytes(layout: GBufferLayout) -> (u64, u64) {
     (p, n)
 }
 
-fn floats(texel: &[u8], count: usize, half: bool) -> Vec<f32> {
-    if half {
-        texel.chunks_exact(2).take(count).map(|b| half::f16::from_le_bytes([b[0], b[1]]).to_f32()).collect()
-    } else {
-        texel.chunks_exact(4).take(count).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect()
-    }
+/// The first three f16 or f32 channels of a texel (no allocation: the CPU baseline calls this per pixel).
+fn xyz(texel: &[u8], half: bool) -> [f32; 3] {
+    std::array::from_fn(|i| {
+        if half {
+            half::f16::from_le_bytes([texel[2 * i], texel[2 * i + 1]]).to_f32()
+        } else {
+            f32::from_le_bytes([texel[4 * i], texel[4 * i + 1], texel[4 * i + 2], texel[4 * i + 3]])
+        }
+    })
 }
 
-/// Host decode of one position texel (for G-buffer readback in tests): xyz, or for
-/// [`PositionEncoding::Depth`] the view depth in x (rebuild the position with `View::pixel_ray`).
+/// Host decode of one position texel (G-buffer readback, the CPU baseline): xyz, or for
+/// [`PositionEncoding::Depth`] the view depth in x (rebuild the position on the pixel's ray).
 pub fn decode_position(layout: GBufferLayout, texel: &[u8]) -> [f32; 3] {
     match layout.position {
-        PositionEncoding::Depth => [floats(texel, 1, false)[0], 0.0, 0.0],
-        _ => {
-            let v = floats(texel, 3, layout.position == PositionEncoding::F16);
-            [v[0], v[1], v[2]]
-        }
+        PositionEncoding::Depth => [f32::from_le_bytes([texel[0], texel[1], texel[2], texel[3]]), 0.0, 0.0],
+        _ => xyz(texel, layout.position == PositionEncoding::F16),
     }
 }
 
 /// Host decode of one normal texel; mirrors decode_normal in glsl/gbuffer_encoding.glsl.
 pub fn decode_normal(layout: GBufferLayout, texel: &[u8]) -> [f32; 3] {
     match layout.normal {
-        NormalEncoding::F16 | NormalEncoding::F32 => {
-            let v = floats(texel, 3, layout.normal == NormalEncoding::F16);
-            [v[0], v[1], v[2]]
-        }
+        NormalEncoding::F16 | NormalEncoding::F32 => xyz(texel, layout.normal == NormalEncoding::F16),
         NormalEncoding::Oct16 => {
             let snorm = |b: &[u8]| (i16::from_le_bytes([b[0], b[1]]) as f32 / 32767.0).max(-1.0);
             let (x, y) = (snorm(&texel[0..2]), snorm(&texel[2..4]));

@@ -6,7 +6,7 @@
 //! frames, like the GPU's output image.
 
 use crate::camera::View;
-use crate::gbuffer_layout::{decode_normal, GBufferLayout, PositionEncoding};
+use crate::gbuffer_layout::{decode_normal, decode_position, GBufferLayout, PositionEncoding};
 use crate::gpu_types::CameraParams;
 use crate::options::SpecularModel;
 use crate::reference::lighting::f32 as eq;
@@ -33,13 +33,11 @@ impl PositionDecoder {
     }
 
     fn decode(&self, texel: &[u8], x: u32, y: u32) -> Vec3 {
-        let f32_at = |i: usize| f32::from_le_bytes([texel[4 * i], texel[4 * i + 1], texel[4 * i + 2], texel[4 * i + 3]]);
-        let f16_at = |i: usize| half::f16::from_le_bytes([texel[2 * i], texel[2 * i + 1]]).to_f32();
+        let stored = decode_position(self.layout, texel);
         match self.layout.position {
-            PositionEncoding::F32 => Vec3::new(f32_at(0), f32_at(1), f32_at(2)),
-            PositionEncoding::F16 => Vec3::new(f16_at(0), f16_at(1), f16_at(2)),
+            PositionEncoding::F32 | PositionEncoding::F16 => Vec3::from(stored),
             PositionEncoding::Depth => {
-                let z = f32_at(0);
+                let z = stored[0];
                 let ndc = (Vec2::new(x as f32, y as f32) + 0.5) / self.size * 2.0 - 1.0;
                 let proj = Vec2::new(self.projection[0], self.projection[1]);
                 let xy = if self.projection[2] > 0.5 { ndc * proj } else { ndc * proj * z };
