@@ -78,7 +78,7 @@ impl Context {
             // Only the pixels the Phong meshes can cover need the lighting pass (screen_rect.rs);
             // --no-specialize lights the whole image.
             let lit_rect = if options.specialize {
-                let boxes: Vec<_> = meshes.iter().zip(&gpu.bounds).zip(plan).filter(|(_, m)| **m == ShadingMethod::Phong).filter_map(|((_, b), _)| *b).collect();
+                let boxes: Vec<_> = gpu.bounds.iter().zip(plan).filter(|(_, m)| **m == ShadingMethod::Phong).filter_map(|(b, _)| *b).collect();
                 super::screen_rect::covered_rect(&boxes, f.view, passes::lighting::TILE)
             } else {
                 full_rect
