@@ -73,6 +73,12 @@ impl<'a> Run<'a> {
         self.measure(method, quantity, value, Bound::Report);
     }
 
+    /// `value` ≤ `limit` where `asserted` (the methods and conditions a case holds to a bound),
+    /// else only reported.
+    pub fn at_most_if(&mut self, asserted: bool, method: &str, quantity: impl Into<String>, value: f64, limit: f64) {
+        self.measure(method, quantity, value, if asserted { Bound::AtMost(limit) } else { Bound::Report });
+    }
+
     pub fn note(&mut self, text: impl Into<String>) {
         self.report.notes.push(text.into());
     }

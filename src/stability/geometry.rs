@@ -53,11 +53,7 @@ pub fn normals_and_degenerate(ctx: &Context) -> Result<CaseReport> {
             let quantity = format!("max error vs rule, {what}");
             // Flat uses the face normal, which exists; Gouraud, with some vertices unlit, is only
             // measured when every vertex is (un)lit alike.
-            if is_per_pixel(method) || (method == ShadingMethod::Gouraud && every == 1) {
-                run.at_most(&name(method), quantity, max, 2.0 * STEP);
-            } else {
-                run.report(&name(method), quantity, max);
-            }
+            run.at_most_if(is_per_pixel(method) || (method == ShadingMethod::Gouraud && every == 1), &name(method), quantity, max, 2.0 * STEP);
         }
     }
 
@@ -77,11 +73,7 @@ pub fn normals_and_degenerate(ctx: &Context) -> Result<CaseReport> {
     for method in METHODS {
         let out = run.render(&scene, &gpu, &view, method, &options())?;
         let s = stats(&out, &truth, scene.background);
-        if is_per_pixel(method) {
-            run.at_most(&name(method), "max error vs truth, missing NORMAL", s.max, 2.0 * STEP);
-        } else {
-            run.report(&name(method), "max error vs truth, missing NORMAL", s.max);
-        }
+        run.at_most_if(is_per_pixel(method), &name(method), "max error vs truth, missing NORMAL", s.max, 2.0 * STEP);
     }
 
     // (d) Zero-area triangles before the real ones (so flat's gl_PrimitiveID indexing is exercised):
@@ -210,11 +202,7 @@ pub fn position_precision(ctx: &Context) -> Result<CaseReport> {
                 }
                 let quantity = format!("max colour error, {label}");
                 let exact_geometry = quantum <= 1e-3 * scale;
-                if is_per_pixel(method) && exact_geometry && encoding != PositionEncoding::F16 {
-                    run.at_most(&name(method), quantity, colour, 2.0 * STEP);
-                } else {
-                    run.report(&name(method), quantity, colour);
-                }
+                run.at_most_if(is_per_pixel(method) && exact_geometry && encoding != PositionEncoding::F16, &name(method), quantity, colour, 2.0 * STEP);
             }
         }
     }

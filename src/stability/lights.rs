@@ -90,15 +90,10 @@ pub fn spotlights(ctx: &Context) -> Result<CaseReport> {
             let out = run.render(&scene, &gpu, &view, method, &options())?;
             let (max, _) = max_error_where(&out.pixels, &truth, |i| !on_step[i]);
             let quantity = format!("max error, {what}");
-            if is_per_pixel(method) {
-                // f32 cos θ near 1 is good to a few ulps: relative error of cos^e is e·δ (as case 4).
-                // An exponent beyond f32 (1e39) is +Inf on the GPU: cos^∞ = 0 for cos < 1 on both sides.
-                let sensitivity = if exponent > f32::MAX as f64 { 0.0 } else { (exponent * 2.0 * f64::from(f32::EPSILON)).min(1.0) };
-                let bound = 2.0 * STEP + 2.0 * 0.9 * sensitivity;
-                run.at_most(&name(method), quantity, max, bound);
-            } else {
-                run.report(&name(method), quantity, max);
-            }
+            // f32 cos θ near 1 is good to a few ulps: relative error of cos^e is e·δ (as case 4).
+            // An exponent beyond f32 (1e39) is +Inf on the GPU: cos^∞ = 0 for cos < 1 on both sides.
+            let sensitivity = if exponent > f32::MAX as f64 { 0.0 } else { (exponent * 2.0 * f64::from(f32::EPSILON)).min(1.0) };
+            run.at_most_if(is_per_pixel(method), &name(method), quantity, max, 2.0 * STEP + 2.0 * 0.9 * sensitivity);
         }
     }
     // Exactly at the cutoff, in f64: cos θ = cos(outer) counts as inside (the test is cos θ < cos outer).
@@ -151,12 +146,8 @@ pub fn many_and_bright(ctx: &Context) -> Result<CaseReport> {
             let label = if culling || method != ShadingMethod::Phong { name(method) } else { "Phong (no culling)".to_string() };
             let rel = max_relative_error(&out.pixels, &truth);
             let quantity = format!("max relative error, {what}");
-            if is_per_pixel(method) {
-                // 4225 f32 additions: relative error ≤ 4225·2^-24 ≈ 2.5e-4, well inside 2/255.
-                run.at_most(&label, quantity, rel, 2.0 * STEP);
-            } else {
-                run.report(&label, quantity, rel);
-            }
+            // 4225 f32 additions: relative error ≤ 4225·2^-24 ≈ 2.5e-4, well inside 2/255.
+            run.at_most_if(is_per_pixel(method), &label, quantity, rel, 2.0 * STEP);
             if intensity == 1e37 {
                 let saturated = out.pixels.iter().filter(|p| p[..3].contains(&f32::MAX)).count();
                 run.report(&label, format!("pixels saturated at f32::MAX, {what}"), saturated as f64);

@@ -40,12 +40,8 @@ pub fn gouraud_highlight(ctx: &Context) -> Result<CaseReport> {
             let s = stats(&out, &truth, scene.background);
             let lost = s.highlight_loss();
             let quantity = format!("peak lost (fraction), {n}x{n} cells");
-            if is_per_pixel(method) {
-                // The same pixel centres as the truth: only f32 rounding separates them.
-                run.at_most(&name(method), quantity, lost, 2.0 * STEP / s.truth_peak);
-            } else {
-                run.report(&name(method), quantity, lost);
-            }
+            // The same pixel centres as the truth: only f32 rounding separates them.
+            run.at_most_if(is_per_pixel(method), &name(method), quantity, lost, 2.0 * STEP / s.truth_peak);
             losses.push((method, n, lost));
         }
     }

@@ -68,11 +68,7 @@ pub fn non_finite_parameters(ctx: &Context) -> Result<CaseReport> {
             let out = run.render(&scene, &gpu, &view, method, &options())?;
             let rel = max_relative_error(&out.pixels, &truth);
             let quantity = format!("max relative error vs reference, {what}");
-            if is_per_pixel(method) {
-                run.at_most(&name(method), quantity, rel, 2.0 * STEP);
-            } else {
-                run.report(&name(method), quantity, rel);
-            }
+            run.at_most_if(is_per_pixel(method), &name(method), quantity, rel, 2.0 * STEP);
         }
     }
     run.note("Rules (glsl/lighting.glsl, mirrored in src/reference/lighting.rs): a light whose contribution at a point is NaN in any channel contributes nothing there; an ambient term that is NaN is 0; the pixel's sum is clamped to [0, 3.4028235e38], so +Inf (an infinite intensity, ks or ambient, or 1/0 attenuation) saturates at the largest f32. The base of every pow is clamped to <= 1 and a base of 1 gives 1 for any exponent. Validation rejects every one of these scenes; these rules only keep a scene that skipped validation from writing NaN or Inf.");

@@ -62,11 +62,7 @@ pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
         // monotonically; Gouraud and flat need not (their sampling of the highlight shifts with the mesh).
         let growth = SEGMENTS.windows(2).map(|w| at(method, w[1]) / at(method, w[0])).fold(0.0, f64::max);
         let quantity = "largest RMSE(next level) / RMSE(level)";
-        if is_per_pixel(method) {
-            run.at_most(&name(method), quantity, growth, 1.05);
-        } else {
-            run.report(&name(method), quantity, growth);
-        }
+        run.at_most_if(is_per_pixel(method), &name(method), quantity, growth, 1.05);
     }
     for &n in &SEGMENTS[2..] {
         // From 12 segments on, interpolating normals is never worse than interpolating colours, and

@@ -49,14 +49,10 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
                 let out = run.render(&scene, &gpu, &view, method, &RenderOptions { specular: model, ..options() })?;
                 let s = stats(&out, &truth, scene.background);
                 let quantity = format!("max error, n = {n:e}, {model_name}");
-                if is_per_pixel(method) {
-                    // f32 computes the base b to a few ulps (δ ≈ 4·2^-24); b^n then has relative error
-                    // n·δ/b, so for large n the bound grows as ks·n·δ (1e6: ≈ 0.14).
-                    let bound = 2.0 * STEP + 0.6 * (n * 4.0 * f64::from(f32::EPSILON) / 2.0).min(1.0);
-                    run.at_most(&name(method), quantity, s.max, bound);
-                } else {
-                    run.report(&name(method), quantity, s.max);
-                }
+                // f32 computes the base b to a few ulps (δ ≈ 4·2^-24); b^n then has relative error
+                // n·δ/b, so for large n the bound grows as ks·n·δ (1e6: ≈ 0.14).
+                let bound = 2.0 * STEP + 0.6 * (n * 4.0 * f64::from(f32::EPSILON) / 2.0).min(1.0);
+                run.at_most_if(is_per_pixel(method), &name(method), quantity, s.max, bound);
             }
         }
     }
@@ -85,11 +81,7 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
                 let out = run.render(&scene, &gpu, &view, method, &RenderOptions { specular: model, ..options() })?;
                 let (max, _) = max_error_where(&out.pixels, &truth, |i| base[i].is_some_and(|b| b.abs() > 1e-4));
                 let quantity = format!("max error, base crosses 0, n = {n}, {model_name}");
-                if is_per_pixel(method) {
-                    run.at_most(&name(method), quantity, max, 2.0 * STEP);
-                } else {
-                    run.report(&name(method), quantity, max);
-                }
+                run.at_most_if(is_per_pixel(method), &name(method), quantity, max, 2.0 * STEP);
             }
         }
     }
