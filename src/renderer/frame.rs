@@ -57,16 +57,14 @@ pub(crate) struct FrameInputs<'a> {
     pub camera: CameraParams,
     pub ambient: [f32; 4],
     pub background: [f32; 4],
-    pub light_count: u32,
-    /// Directional, point, smooth-spot and exponent-spot lights among them (the buffer holds them
-    /// in that order).
+    /// Directional, point, smooth-spot and exponent-spot lights (the buffer holds them in that
+    /// order, padded after them; see [`FrameInputs::light_count`]).
     pub light_kinds: [u32; 4],
     /// Features the pipelines are specialised to (all on when specialisation is off).
     pub features: SceneFeatures,
     /// Camera-relative lights, written by the host for this frame.
     pub lights: Buffer,
 }
-
 
 impl Context {
     /// Renders `scene` (uploaded as `gpu`) through `view`.
@@ -84,7 +82,6 @@ impl Context {
         // Lights are rewritten every frame and read once by the GPU: host-visible memory, no staging.
         let eye = view.eye();
         let mut lights = lights_for_view(scene, eye);
-        let light_count = lights.len() as u32;
         let light_kinds = crate::gpu_types::kind_counts(&lights);
         // Padded with zeroed (never read) lights to at least UNROLLED_MAX_LIGHTS, so that the
         // lighting pass's uniform-buffer view of the first lights always has its declared size.
@@ -106,7 +103,6 @@ impl Context {
             camera: CameraParams::new(view),
             ambient: v4(scene.ambient, 0.0),
             background: v4(scene.background, 1.0),
-            light_count,
             light_kinds,
             features: if options.specialize { SceneFeatures::of(scene) } else { SceneFeatures::all() },
             lights: light_buffer,
@@ -127,9 +123,11 @@ impl Context {
     }
 }
 
-/// The end of every frame: the lit image (in `from`) goes to TRANSFER_SRC and is copied to the
-/// readback buffer; `extra` images (already in TRANSFER_SRC) are copied too.
 impl FrameInputs<'_> {
+    pub(crate) fn light_count(&self) -> u32 {
+        self.light_kinds.iter().sum()
+    }
+
     /// The colour the lighting pass writes where there is no geometry: the background, clamped as
     /// sanitize() in lighting.glsl clamps it, alpha 1.
     pub(crate) fn background_texel(&self) -> [f32; 4] {
@@ -138,6 +136,8 @@ impl FrameInputs<'_> {
     }
 }
 
+/// The end of every frame: the lit image (in `from`) goes to TRANSFER_SRC and is copied to the
+/// readback buffer; `extra` images (already in TRANSFER_SRC) are copied too.
 pub(crate) fn record_readback(
     ctx: &Context,
     cmd: vk::CommandBuffer,

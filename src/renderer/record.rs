@@ -110,7 +110,7 @@ impl Context {
                 timestamps.begin(cmd, name);
                 for r in list.iter() {
                     let (base, count) = if per_vertex { (r.first_vertex, r.vertex_count) } else { (r.first_index / 3, r.index_count / 3) };
-                    passes::surface_lighting::record(device, cmd, p, *set, &SurfaceParams { eye: f.eye, ambient: f.ambient, counts: [count, f.light_count, base, 0] });
+                    passes::surface_lighting::record(device, cmd, p, *set, &SurfaceParams { eye: f.eye, ambient: f.ambient, counts: [count, f.light_count(), base, 0] });
                 }
                 timestamps.end(cmd);
             }
@@ -144,7 +144,7 @@ impl Context {
                 let to_compute = |image| ImageTransition { image, from: attach, to: storage_read };
                 barrier::images(device, cmd, &[to_compute(&targets.position), to_compute(&targets.normal), to_compute(&targets.material), ImageTransition { image: &targets.output, from: output_from, to: storage_write }]);
                 timestamps.begin(cmd, "lighting");
-                let size = [options.width, options.height, f.light_count, passes::lighting::rect_origin(lit_rect)];
+                let size = [options.width, options.height, f.light_count(), passes::lighting::rect_origin(lit_rect)];
                 passes::lighting::record(device, cmd, l, *light_loop, *lset, &LightingParams { ambient: f.ambient, background: f.background, size, camera: f.camera }, lit_rect);
                 timestamps.end(cmd);
                 output_state = storage_write;
@@ -156,7 +156,7 @@ impl Context {
                 barrier::images(device, cmd, &[ImageTransition { image: &targets.output, from: output_from, to: attach }, ImageTransition { image: &targets.depth, from: depth_from, to: depth_attach }]);
                 timestamps.begin(cmd, "raster");
                 let draws: Vec<_> = raster.iter().map(|(method, list, (p, set))| (*method, list.as_slice(), p.as_ref(), *set)).collect();
-                let params = RasterParams { view_proj: f.view_proj, eye: f.eye, ambient: f.ambient, counts: [0, f.light_count, 0, 0] };
+                let params = RasterParams { view_proj: f.view_proj, eye: f.eye, ambient: f.ambient, counts: [0, f.light_count(), 0, 0] };
                 passes::raster_color::record(device, cmd, targets, gpu, &draws, &params, f.background, deferred);
                 timestamps.end(cmd);
                 output_state = attach;
