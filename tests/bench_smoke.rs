@@ -20,6 +20,8 @@ fn perf_sweep_produces_a_row_per_variant_and_point() {
         assert!(r.frame_ms.is_finite() && r.frame_ms > 0.0, "{r:?}");
         assert!(r.pixel_lights_per_s.is_finite() && r.pixel_lights_per_s > 0.0, "{r:?}");
         assert!(r.triangles > 0 && r.device.contains("llvmpipe"));
+        // Culling is conservative: a pixel's tile list holds every light that reaches the pixel.
+        assert!(r.reaching_lights > 0.0 && r.tile_list_lights >= r.reaching_lights && r.tile_list_lights <= r.lights as f64, "{r:?}");
     }
     let dir = tempfile::tempdir().unwrap();
     illume::bench::plot::write_png(&dir.path().join("perf.png"), &rows).unwrap();

@@ -84,24 +84,28 @@ pub fn shade(scene: &Scene, view: &View, gbuffer: &GBufferReadback, specular: Sp
     out
 }
 
-/// Median wall time in ms of shading the G-buffer `repeats` times into one image kept between runs
-/// (one run when a run exceeds 2 s). The first run, which also faults the image's pages in, is not
-/// counted, as the GPU's output image is allocated once per size too.
-pub fn time_ms(scene: &Scene, view: &View, gbuffer: &GBufferReadback, repeats: usize) -> f64 {
-    let mut image = vec![[0.0f32; 4]; gbuffer.material.len()];
-    let first = Instant::now();
-    shade_into(scene, view, gbuffer, SpecularModel::BlinnPhong, &mut image);
-    if first.elapsed().as_secs_f64() > 2.0 {
-        return first.elapsed().as_secs_f64() * 1e3;
-    }
-    let mut samples = Vec::new();
-    for _ in 0..repeats.max(1) {
-        let start = Instant::now();
-        shade_into(scene, view, gbuffer, SpecularModel::BlinnPhong, &mut image);
-        std::hint::black_box(&image);
-        samples.push(start.elapsed().as_secs_f64() * 1e3);
-    }
-    samples.sort_by(f64::total_cmp);
-    samples[samples.len() / 2]
+/// Times the CPU baseline one run at a time, into one image kept between runs. The first run,
+/// which also faults the image's pages in, happens in `new` and is not counted, as the GPU's output
+/// image is allocated once per size too.
+pub struct Timer<'a> {
+    scene: &'a Scene,
+    view: &'a View,
+    gbuffer: &'a GBufferReadback,
+    image: Vec<[f32; 4]>,
 }
 
+impl<'a> Timer<'a> {
+    pub fn new(scene: &'a Scene, view: &'a View, gbuffer: &'a GBufferReadback) -> Self {
+        let mut image = vec![[0.0f32; 4]; gbuffer.material.len()];
+        shade_into(scene, view, gbuffer, SpecularModel::BlinnPhong, &mut image);
+        Timer { scene, view, gbuffer, image }
+    }
+
+    /// Wall time in ms of one run.
+    pub fn run_ms(&mut self) -> f64 {
+        let start = Instant::now();
+        shade_into(self.scene, self.view, self.gbuffer, SpecularModel::BlinnPhong, &mut self.image);
+        std::hint::black_box(&self.image);
+        start.elapsed().as_secs_f64() * 1e3
+    }
+}

@@ -3,7 +3,7 @@
 //! shader, one pass, all lights) and the CPU baseline (same equation over the same G-buffer, f32,
 //! rayon + glam); then triangle-count scaling at a fixed light count.
 
-use super::{cpu_baseline, scenes};
+use super::{cpu_baseline, scenes, tile_stats};
 use crate::error::Result;
 use crate::gbuffer_layout::GBufferLayout;
 use crate::options::{RenderOptions, ShadingMethod};
@@ -18,7 +18,7 @@ pub struct PerfConfig {
     pub segments: Vec<u32>,
     pub triangle_lights: usize,
     pub spheres_per_side: u32,
-    /// Frames per point (median reported); points whose first frame takes over 2 s run once.
+    /// Frames per point (median reported); points whose first frame (or CPU run) takes over 2 s run once.
     pub repeats: usize,
     pub cpu_baseline: bool,
     /// Skip brute-force, forward and CPU points above this many pixel-light evaluations (they take
@@ -65,6 +65,10 @@ pub struct PerfRow {
     /// Covered pixels × lights / time of the pass that lights: brute-force-equivalent for the culled
     /// variant (it evaluates fewer).
     pub pixel_lights_per_s: f64,
+    /// The frame's tiles: mean light-list length and mean lights reaching a covered pixel (see
+    /// [`super::tile_stats`]); the same in every variant's row of a point.
+    pub tile_list_lights: f64,
+    pub reaching_lights: f64,
     pub device: String,
 }
 
@@ -87,6 +91,13 @@ struct Bench<'a> {
 impl Bench<'_> {
     /// Median (geometry ms, lighting ms, frame ms) of the GPU passes over the configured repeats.
     fn time(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions) -> Result<(f64, f64, f64)> {
+        self.time_paired(scene, gpu, targets, options, &mut || None).map(|(gpu, _)| gpu)
+    }
+
+    /// As [`Self::time`], running `paired` after each frame and returning the median of what it
+    /// timed (ms) too: two measurements taken in alternation see the same machine (lavapipe and
+    /// the CPU baseline share the CPU, whose speed drifts by ±25 % over minutes here).
+    fn time_paired(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions, paired: &mut dyn FnMut() -> Option<f64>) -> Result<((f64, f64, f64), Option<f64>)> {
         let view = scenes::view(options.width, options.height);
         // One frame outside the measurement: lavapipe compiles a pipeline's shaders on first use.
         let key = (options.culling, options.shading);
@@ -94,17 +105,20 @@ impl Bench<'_> {
             self.ctx.render_into(scene, gpu, &view, options, targets)?;
             self.warmed.borrow_mut().push(key);
         }
-        let mut samples = Vec::new();
+        let (mut samples, mut paired_samples) = (Vec::new(), Vec::new());
         for i in 0..self.config.repeats.max(1) {
             let out = self.ctx.render_into(scene, gpu, &view, options, targets)?;
             let pass = |names: &[&str]| out.passes.iter().filter(|p| names.contains(&p.name)).map(|p| p.ms).sum::<f64>();
             let sample = (pass(&["gbuffer", "raster"]), pass(&["lighting"]), out.passes.iter().map(|p| p.ms).sum::<f64>());
             samples.push(sample);
-            if i == 0 && sample.2 > 2000.0 {
+            let other = paired();
+            paired_samples.extend(other);
+            if i == 0 && (sample.2 > 2000.0 || other.is_some_and(|ms| ms > 2000.0)) {
                 break;
             }
         }
-        Ok((median(samples.iter().map(|s| s.0).collect()), median(samples.iter().map(|s| s.1).collect()), median(samples.iter().map(|s| s.2).collect())))
+        let gpu = (median(samples.iter().map(|s| s.0).collect()), median(samples.iter().map(|s| s.1).collect()), median(samples.iter().map(|s| s.2).collect()));
+        Ok((gpu, (!paired_samples.is_empty()).then(|| median(paired_samples))))
     }
 
     fn point(&self, experiment: &'static str, lights: usize, segments: u32, (w, h): (u32, u32), rows: &mut Vec<PerfRow>) -> Result<()> {
@@ -119,16 +133,20 @@ impl Bench<'_> {
         let covered = gbuffer.material.iter().filter(|&&m| m != u32::MAX).count() as f64;
         let evaluations = covered * lights as f64;
         let heavy = self.config.max_brute_evaluations > 0.0 && evaluations > self.config.max_brute_evaluations;
+        let tiles = tile_stats::measure(&scene, view.eye(), w, h, &gbuffer);
         let mut row = |variant, (geometry_ms, lighting_ms, frame_ms): (f64, f64, f64)| {
             let lit_ms = if lighting_ms > 0.0 { lighting_ms } else { geometry_ms };
-            rows.push(PerfRow { experiment, variant, width: w, height: h, lights, triangles: scene.triangle_count(), geometry_ms, lighting_ms, frame_ms, pixel_lights_per_s: evaluations / (lit_ms * 1e-3), device: self.device.clone() });
+            rows.push(PerfRow { experiment, variant, width: w, height: h, lights, triangles: scene.triangle_count(), geometry_ms, lighting_ms, frame_ms, pixel_lights_per_s: evaluations / (lit_ms * 1e-3), tile_list_lights: tiles.per_pixel_list, reaching_lights: tiles.per_pixel_reaching, device: self.device.clone() });
         };
-        row(VARIANTS[0], self.time(&scene, &gpu, &targets, &base)?);
+        // The CPU baseline runs in alternation with the culled frames: "the lighting pass is no slower
+        // than the CPU baseline" compares the two, and alternation keeps the machine's drift out of it.
+        let mut cpu = (self.config.cpu_baseline && !heavy).then(|| cpu_baseline::Timer::new(&scene, &view, &gbuffer));
+        let (culled, cpu_ms) = self.time_paired(&scene, &gpu, &targets, &base, &mut || cpu.as_mut().map(|t| t.run_ms()))?;
+        row(VARIANTS[0], culled);
         if !heavy {
             row(VARIANTS[1], self.time(&scene, &gpu, &targets, &RenderOptions { culling: false, ..base.clone() })?);
             row(VARIANTS[2], self.time(&scene, &gpu, &targets, &RenderOptions { shading: ShadingMethod::Forward, ..base.clone() })?);
-            if self.config.cpu_baseline {
-                let ms = cpu_baseline::time_ms(&scene, &view, &gbuffer, self.config.repeats);
+            if let Some(ms) = cpu_ms {
                 row(VARIANTS[3], (0.0, ms, ms));
             }
         }

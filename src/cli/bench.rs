@@ -164,17 +164,18 @@ fn summary(rows: &[PerfRow]) -> String {
     res.dedup();
     let cell = |r: Option<&PerfRow>| r.map_or("—".into(), |r| format!("{:.1} ms", r.frame_ms));
     for (w, h) in res {
-        out += &format!("\n#### {w}×{h}, {device}: frame time (GPU passes; CPU baseline: its lighting loop)\n\n| lights | {} | culled lighting pass | culled Gpix·light/s (brute-force equiv.) |\n|---|---|---|---|---|---|---|\n", VARIANTS.join(" | "));
+        out += &format!("\n#### {w}×{h}, {device}: frame time (GPU passes; CPU baseline: its lighting loop)\n\n| lights | {} | culled lighting pass | culled Gpix·light/s (brute-force equiv.) | lights per pixel: tile list / reaching |\n|---|---|---|---|---|---|---|---|\n", VARIANTS.join(" | "));
         let mut counts: Vec<usize> = rows.iter().filter(|r| r.experiment == "lights" && (r.width, r.height) == (w, h)).map(|r| r.lights).collect();
         counts.dedup();
         for n in counts {
             let find = |v: &str| rows.iter().find(|r| r.experiment == "lights" && (r.width, r.height) == (w, h) && r.lights == n && r.variant == v);
             let culled = find(VARIANTS[0]);
             out += &format!(
-                "| {n} | {} | {} | {} |\n",
+                "| {n} | {} | {} | {} | {} |\n",
                 VARIANTS.iter().map(|v| cell(find(v))).collect::<Vec<_>>().join(" | "),
                 culled.map_or("—".into(), |r| format!("{:.1} ms", r.lighting_ms)),
-                culled.map_or("—".into(), |r| format!("{:.2}", r.pixel_lights_per_s * 1e-9))
+                culled.map_or("—".into(), |r| format!("{:.2}", r.pixel_lights_per_s * 1e-9)),
+                culled.map_or("—".into(), |r| format!("{:.1} / {:.1}", r.tile_list_lights, r.reaching_lights))
             );
         }
     }
