@@ -27,11 +27,11 @@ bool cone_hits_sphere(vec3 tip, vec3 dir, float cos_half, float range, vec3 cent
     return !(outside_angle || beyond_range || behind);
 }
 
-bool light_reaches_box(Light light, vec3 lo, vec3 hi) {
-    if (light.kind.x == LIGHT_DIRECTIONAL) return true;
+// A point light (`spot` false) or spot light: directional lights reach every tile and are not tested.
+bool local_light_reaches_box(Light light, bool spot, vec3 lo, vec3 hi) {
     float r = light.atten.w;
     if (r > 0.0 && !sphere_hits_box(light.position.xyz, r, lo, hi)) return false;
-    if (SCENE_HAS_SPOT && light.kind.x == LIGHT_SPOT) {
+    if (spot) {
         vec3 center = 0.5 * (lo + hi);
         float radius = 0.5 * length(hi - lo);
         return cone_hits_sphere(light.position.xyz, light.direction.xyz, light.spot.x, r, center, radius);

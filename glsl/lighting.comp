@@ -1,11 +1,12 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_KHR_shader_subgroup_ballot : require
 #extension GL_EXT_control_flow_attributes : require
 // Lighting pass (Phong interpolation): one invocation per pixel reads the G-buffer and sums the
 // lights with the shared equation in lighting.glsl. With CULLING on, each 16×16 tile first builds
-// the list of lights that can reach its pixels in shared memory (tiled deferred shading), then every
-// pixel of the tile loops over that list only. With a few lights (UNROLLED_LIGHTS) the loop is
+// the lists of point and spot lights that can reach its pixels in shared memory (tiled deferred
+// shading), then every pixel of the tile loops over the directional lights and those lists only. With a few lights (UNROLLED_LIGHTS) the loop is
 // unrolled when the pipeline is created and reads the lights at constant offsets of a uniform buffer.
 
 #include "lighting.glsl"
@@ -42,10 +43,19 @@ layout(std430, set = 0, binding = 5) readonly buffer Materials { Material materi
 // The first UNROLLED_MAX_LIGHTS lights of binding 4 again (the host pads the buffer to that many).
 layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNROLLED_MAX_LIGHTS]; };
 
+// Light `i` of the buffer, for an `i` that is the same in every invocation (a loop counter, an entry
+// of the tile's list). Why the broadcast: lavapipe (Mesa 22.3's gallivm) loads a buffer element whose
+// index it cannot prove uniform lane by lane (24 words × 8 lanes per light); the first lane's index,
+// broadcast, lets LLVM fold those into one load per word. Measured in docs/performance.md.
+Light light_at(uint i) {
+    return lights[subgroupBroadcastFirst(i)];
+}
+
 layout(push_constant) uniform Params {
     vec4 ambient;      // rgb: I_a
     vec4 background;   // rgb: colour of pixels with no geometry
     uvec4 size;        // x, y: image size; z: light count; w: origin of the dispatched rectangle, x | y << 16
+    uvec4 kinds;       // directional, point, smooth-spot, exponent-spot light counts (the buffer's order)
     // For POSITION_ENCODING 2 (depth only): the camera's axes (camera-to-world rotation columns)
     // and its projection: x, y = tan(half fov) × aspect, tan(half fov) — or xmag, ymag when z = 1
     // (orthographic).
@@ -84,11 +94,16 @@ float unordered(uint u) {
     return uintBitsToFloat((u & 0x80000000u) != 0u ? u & 0x7FFFFFFFu : ~u);
 }
 
+// The tile's lists share one array: point lights from its start, spot lights from its end, so
+// that each list can be looped over with only its kind's code (a loop over a mixed list would run
+// point and spot code for every light). Directional lights reach every tile and need no list.
 #define MAX_TILE_LIGHTS 1024
 shared uint tile_lo[3];
 shared uint tile_hi[3];
-shared uint tile_count;
+shared uint tile_points;
+shared uint tile_spots;
 shared uint tile_lights[MAX_TILE_LIGHTS];
+uint tile_spot(uint k) { return tile_lights[MAX_TILE_LIGHTS - 1u - k]; }
 
 void main() {
     // The dispatch covers only the rectangle the deferred meshes can reach (src/renderer/screen_rect.rs).
@@ -98,11 +113,14 @@ void main() {
     bool geometry = word != NO_GEOMETRY;
     vec3 P = geometry ? load_position(px) : vec3(0.0);
 
+    uint first_local = params.kinds.x;
+    uint first_spot = first_local + params.kinds.y;
     if (CULLING) {
         // 1. The tile's bounds: min/max of its pixels' positions (pixels without geometry don't count).
         if (gl_LocalInvocationIndex == 0u) {
             for (int i = 0; i < 3; ++i) { tile_lo[i] = 0xFFFFFFFFu; tile_hi[i] = 0u; }
-            tile_count = 0u;
+            tile_points = 0u;
+            tile_spots = 0u;
         }
         barrier();
         // Reduce within the subgroup first, then one shared atomic per subgroup (not per pixel).
@@ -112,16 +130,21 @@ void main() {
             if (subgroupElect()) { atomicMin(tile_lo[i], lo); atomicMax(tile_hi[i], hi); }
         }
         barrier();
-        // 2. Each invocation tests every 256th light against the bounds and appends the survivors.
+        // 2. Each invocation tests every 256th point or spot light against the bounds and appends
+        // the survivors to its kind's list (the host orders the buffer: directional, point, spot).
         bool any_geometry = tile_hi[0] != 0u;
         if (any_geometry) {
             vec3 lo = vec3(unordered(tile_lo[0]), unordered(tile_lo[1]), unordered(tile_lo[2]));
             vec3 hi = vec3(unordered(tile_hi[0]), unordered(tile_hi[1]), unordered(tile_hi[2]));
-            uint i = gl_LocalInvocationIndex;
+            uint i = first_local + gl_LocalInvocationIndex;
             if (i < params.size.z) do {
-                if (light_reaches_box(lights[i], lo, hi)) {
-                    uint slot = atomicAdd(tile_count, 1u);
-                    if (slot < MAX_TILE_LIGHTS) tile_lights[slot] = i;
+                bool spot = SCENE_HAS_SPOT && i >= first_spot;
+                if (local_light_reaches_box(lights[i], spot, lo, hi)) {
+                    // A full array (both lists together over MAX_TILE_LIGHTS) is detected below;
+                    // the slots written then may collide, but are not read.
+                    uint slot;
+                    if (spot) slot = atomicAdd(tile_spots, 1u); else slot = atomicAdd(tile_points, 1u);
+                    if (slot < MAX_TILE_LIGHTS) tile_lights[spot ? MAX_TILE_LIGHTS - 1u - slot : slot] = i;
                 }
             } while ((i += TILE * TILE) < params.size.z);
         }
@@ -144,15 +167,33 @@ void main() {
                     uint falloff = i < first_spot + UNROLLED_SMOOTH_SPOT ? FALLOFF_SMOOTH : FALLOFF_EXPONENT;
                     color += light_contribution_of_kind(few_lights[i], kind, falloff, m, P, N, V);
                 }
-            } else if (CULLING && tile_count <= MAX_TILE_LIGHTS) {
-                // An overflowing tile list falls back to every light: slower, never wrong.
+            } else {
+                // One loop per kind, each compiling only its kind's code; a kind the scene lacks has
+                // no loop. The point and spot loops run over the tile's lists, or over every light
+                // of their kind without culling or when the tile's array is full (slower, never wrong).
                 // do-while, not for: lavapipe tests a loop's exit after the body, so a for loop runs
                 // one more body with every lane masked off (a whole wasted light evaluation).
-                uint k = 0u;
-                if (tile_count > 0u) do { color += light_contribution(lights[tile_lights[k]], m, P, N, V); } while (++k < tile_count);
-            } else {
-                uint i = 0u;
-                if (params.size.z > 0u) do { color += light_contribution(lights[i], m, P, N, V); } while (++i < params.size.z);
+                bool every = !CULLING || tile_points + tile_spots > MAX_TILE_LIGHTS;
+                uint points = every ? params.kinds.y : tile_points;
+                uint spots = every ? params.size.z - first_spot : tile_spots;
+                if (SCENE_HAS_DIRECTIONAL) {
+                    uint i = 0u;
+                    if (first_local > 0u) do { color += light_contribution_of_kind(light_at(i), LIGHT_DIRECTIONAL, 0u, m, P, N, V); } while (++i < first_local);
+                }
+                if (SCENE_HAS_POINT) {
+                    uint k = 0u;
+                    if (points > 0u) do {
+                        uint i = every ? first_local + k : tile_lights[k];
+                        color += light_contribution_of_kind(light_at(i), LIGHT_POINT, 0u, m, P, N, V);
+                    } while (++k < points);
+                }
+                if (SCENE_HAS_SPOT) {
+                    uint k = 0u;
+                    if (spots > 0u) do {
+                        Light light = light_at(every ? first_spot + k : tile_spot(k));
+                        color += light_contribution_of_kind(light, LIGHT_SPOT, light.kind.z, m, P, N, V);
+                    } while (++k < spots);
+                }
             }
         }
     }

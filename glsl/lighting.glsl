@@ -53,6 +53,13 @@ layout(constant_id = 0) const uint SPECULAR_MODEL = 0u;
 layout(constant_id = 1) const bool SCENE_HAS_SPOT = true;
 layout(constant_id = 2) const bool SCENE_HAS_POLYNOMIAL = true;   // any light with 1/(kc + kl·d + kq·d²)
 layout(constant_id = 3) const bool SCENE_HAS_KHR = true;          // any light with the KHR window / d²
+// Which light kinds and spot falloffs occur. A shader's loop over lights of any kind runs, on a SIMD
+// driver, every kind's code for every light, masked (lavapipe executes both sides of a branch): a
+// kind the scene lacks is removed here, and when one kind or falloff is left no branch remains.
+layout(constant_id = 11) const bool SCENE_HAS_DIRECTIONAL = true;
+layout(constant_id = 12) const bool SCENE_HAS_POINT = true;
+layout(constant_id = 13) const bool SCENE_HAS_SMOOTH_SPOT = true;
+layout(constant_id = 14) const bool SCENE_HAS_EXPONENT_SPOT = true;
 
 // ---- Robustness guards. Each is measured by a case of the stability suite (src/stability/,
 // docs/stability.md) and mirrored in src/reference/lighting.rs. NaN is tested on the bits, not with
@@ -105,7 +112,7 @@ float distance_attenuation(Light light, float d) {
 float spot_attenuation(Light light, uint falloff, vec3 L) {
     float cos_angle = dot(light.direction.xyz, -L);
     float a;
-    if (falloff == FALLOFF_EXPONENT) {
+    if (!SCENE_HAS_SMOOTH_SPOT || (SCENE_HAS_EXPONENT_SPOT && falloff == FALLOFF_EXPONENT)) {
         // Exponent 0 means "no falloff inside the cone"; avoids pow(0, 0) at a π/2 cone's rim.
         float inside = light.spot.z == 0.0 ? 1.0 : cos_pow(max(cos_angle, 0.0), light.spot.z);
         a = cos_angle < light.spot.x ? 0.0 : inside;
@@ -137,7 +144,7 @@ float specular_base(vec3 N, vec3 L, vec3 V) {
 vec3 light_contribution_of_kind(Light light, uint kind, uint falloff, Material m, vec3 P, vec3 N, vec3 V) {
     vec3 L;
     float att = 1.0;
-    if (kind == LIGHT_DIRECTIONAL) {
+    if (SCENE_HAS_DIRECTIONAL && kind == LIGHT_DIRECTIONAL) {
         L = -light.direction.xyz;
     } else {
         vec3 to_light = light.position.xyz - P;

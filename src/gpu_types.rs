@@ -83,7 +83,10 @@ pub fn max_brdf(scene: &Scene) -> f64 {
 /// Which features the scene's lights use: the specialisation constants SCENE_HAS_* of lighting.glsl.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default, serde::Serialize)]
 pub struct SceneFeatures {
-    pub spot: bool,
+    pub directional: bool,
+    pub point: bool,
+    pub smooth_spot: bool,
+    pub exponent_spot: bool,
     pub polynomial: bool,
     pub khr: bool,
 }
@@ -92,7 +95,12 @@ impl SceneFeatures {
     pub fn of(scene: &Scene) -> Self {
         let mut f = SceneFeatures::default();
         for l in &scene.lights {
-            f.spot |= matches!(l.kind, LightKind::Spot { .. });
+            match l.kind {
+                LightKind::Directional => f.directional = true,
+                LightKind::Point => f.point = true,
+                LightKind::Spot { falloff: SpotFalloff::Smooth, .. } => f.smooth_spot = true,
+                LightKind::Spot { falloff: SpotFalloff::Exponent(_), .. } => f.exponent_spot = true,
+            }
             if !matches!(l.kind, LightKind::Directional) {
                 match l.attenuation {
                     Attenuation::Khr { .. } => f.khr = true,
@@ -105,32 +113,38 @@ impl SceneFeatures {
 
     /// Every feature on: one pipeline that handles any scene.
     pub fn all() -> Self {
-        SceneFeatures { spot: true, polynomial: true, khr: true }
+        SceneFeatures { directional: true, point: true, smooth_spot: true, exponent_spot: true, polynomial: true, khr: true }
     }
 
-    /// (constant_id, value) pairs for constant_ids 1–3.
-    pub fn spec_constants(&self) -> [(u32, u32); 3] {
-        [(1, self.spot as u32), (2, self.polynomial as u32), (3, self.khr as u32)]
+    pub fn spot(&self) -> bool {
+        self.smooth_spot || self.exponent_spot
+    }
+
+    /// (constant_id, value) pairs for constant_ids 1–3 and 11–14.
+    pub fn spec_constants(&self) -> [(u32, u32); 7] {
+        let b = |on: bool| on as u32;
+        [(1, b(self.spot())), (2, b(self.polynomial)), (3, b(self.khr)), (11, b(self.directional)), (12, b(self.point)), (13, b(self.smooth_spot)), (14, b(self.exponent_spot))]
     }
 }
 
-/// Specialisation constants 0–3 shared by every pipeline that includes lighting.glsl.
-pub fn spec_constants(specular: crate::options::SpecularModel, features: SceneFeatures) -> [(u32, u32); 4] {
-    let f = features.spec_constants();
-    [(0, specular.spec_constant()), f[0], f[1], f[2]]
+/// Specialisation constants 0–3 and 11–14 shared by every pipeline that includes lighting.glsl.
+pub fn spec_constants(specular: crate::options::SpecularModel, features: SceneFeatures) -> [(u32, u32); 8] {
+    let [a, b, c, d, e, f, g] = features.spec_constants();
+    [(0, specular.spec_constant()), a, b, c, d, e, f, g]
 }
 
 /// Converts the scene's lights for one view: positions become camera-relative (computed in f64, so a
 /// scene far from the origin keeps its precision).
 ///
-/// Lights without a KHR range are culled beyond the radius where they add less than
-/// CULL_THRESHOLD / n, n = the number of such lights: then even if all n were dropped at one pixel,
-/// the sum dropped stays under CULL_THRESHOLD (4225 dim lights, each under 0.5/255, would otherwise
-/// drop half the image; stability case 10). Ranged lights are culled exactly at their range.
+/// Point and spot lights are culled beyond the radius where they add less than CULL_THRESHOLD / n,
+/// n = the number of point and spot lights: then even if all n were dropped at one pixel, the sum
+/// dropped stays under CULL_THRESHOLD (4225 dim lights, each under 0.5/255, would otherwise drop half
+/// the image; stability case 10). A light with a KHR range is culled at its range where that is
+/// nearer (exactly: it adds 0 beyond it).
 pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
     let brdf = max_brdf(scene);
-    let unranged = scene.lights.iter().filter(|l| !matches!(l.kind, LightKind::Directional) && !matches!(l.attenuation, Attenuation::Khr { range: Some(_) })).count();
-    let threshold = CULL_THRESHOLD / unranged.max(1) as f64;
+    let local = scene.lights.iter().filter(|l| !matches!(l.kind, LightKind::Directional)).count();
+    let threshold = CULL_THRESHOLD / local.max(1) as f64;
     let mut lights = scene
         .lights
         .iter()
@@ -187,13 +201,16 @@ pub fn kind_counts(lights: &[GpuLight]) -> [u32; 4] {
     counts
 }
 
-/// Push constants of the lighting pass (`Params` in lighting.comp): 112 bytes.
+/// Push constants of the lighting pass (`Params` in lighting.comp): 128 bytes, the most every
+/// Vulkan device must allow.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct LightingParams {
     pub ambient: [f32; 4],
     pub background: [f32; 4],
     pub size: [u32; 4],
+    /// Directional, point, smooth-spot and exponent-spot light counts, in the light buffer's order.
+    pub kinds: [u32; 4],
     /// The camera for depth-only positions: rotation columns and projection (see lighting.comp).
     pub camera: CameraParams,
 }
@@ -262,7 +279,7 @@ mod tests {
     fn sizes_match_the_shaders() {
         assert_eq!(std::mem::size_of::<GpuLight>(), 96);
         assert_eq!(std::mem::size_of::<GpuMaterial>(), 48);
-        assert_eq!(std::mem::size_of::<LightingParams>(), 112);
+        assert_eq!(std::mem::size_of::<LightingParams>(), 128);
         assert_eq!(std::mem::size_of::<GBufferParams>(), 96);
         assert_eq!(std::mem::size_of::<RasterParams>(), 112);
         assert_eq!(std::mem::size_of::<SurfaceParams>(), 48);

@@ -87,3 +87,55 @@ fn the_unrolled_loop_for_few_lights_matches_the_general_loop_and_the_truth() {
         assert!(stats.within_2_255 >= 0.999, "{lights} lights vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
     }
 }
+
+/// Every kind at once: two dim directional lights, point lights, and spot lights of both falloffs,
+/// all with a KHR range `range` (so that culling is exact).
+fn mixed_scene(lights: usize, range: f64, intensity: f64) -> (illume::Scene, Surface) {
+    let (mut scene, surface) = scene(0, true);
+    for d in [DVec3::new(0.3, 0.2, -1.0), DVec3::new(-0.5, 0.1, -0.8)] {
+        scene.lights.push(Light { name: None, kind: LightKind::Directional, position: DVec3::ZERO, direction: d.normalize(), intensity: DVec3::splat(0.05), attenuation: Attenuation::Khr { range: None } });
+    }
+    let side = (lights as f64).sqrt().ceil() as usize;
+    for i in 0..lights {
+        let (gx, gy) = ((i % side) as f64, (i / side) as f64);
+        let h = |k: f64| ((i as f64 * 7.31 + k * 91.7).sin() * 43758.5453).fract().abs();
+        let position = DVec3::new(-9.5 + 19.0 * (gx + h(1.0)) / side as f64, -9.5 + 19.0 * (gy + h(2.0)) / side as f64, 0.3 + 0.5 * h(3.0));
+        let kind = match i % 4 {
+            0 => LightKind::Spot { inner_cone: 0.2, outer_cone: 0.8, falloff: SpotFalloff::Exponent(6.0) },
+            2 => LightKind::Spot { inner_cone: 0.3, outer_cone: 0.7, falloff: SpotFalloff::Smooth },
+            _ => LightKind::Point,
+        };
+        let direction = DVec3::new(h(7.0) - 0.5, h(8.0) - 0.5, -1.0).normalize();
+        scene.lights.push(Light { name: None, kind, position, direction, intensity: DVec3::new(0.5 + 0.5 * h(4.0), 0.5, 0.5 + 0.5 * h(6.0)) * intensity, attenuation: Attenuation::Khr { range: Some(range) } });
+    }
+    (scene, surface)
+}
+
+#[test]
+fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
+    // The tiled pass loops over directional lights, its point list and its spot list separately,
+    // each with only its kind's code (SCENE_HAS_* specialised from the scene); a tile whose lists
+    // together pass 1024 lights loops over every light of each kind instead. Both must give brute
+    // force's image, to the culling bound, and the f64 truth's. 500 dim lights of long range
+    // are culled at the radius where they add under (0.5/255)/n each, not at their range.
+    let ctx = common::gpu::context();
+    let (w, h) = (96, 72);
+    let view = view(w, h);
+    for (lights, range, intensity) in [(40, 2.5, 0.05), (500, 60.0, 2e-3), (1100, 60.0, 2e-4)] {
+        let (scene, surface) = mixed_scene(lights, range, intensity);
+        let gpu = GpuScene::new(&ctx, &scene).unwrap();
+        let render = |culling, specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, specialize, ..Default::default() }).unwrap();
+        let culled = render(true, true);
+        common::gpu::assert_clean(&ctx, "per-kind light loops");
+        let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
+        let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
+        // Brute force evaluates every light; culling drops less than 0.5/255 per pixel in all
+        // (gpu_types::lights_for_view). The unspecialised pipeline culls the same lists.
+        for (name, other, bound) in [("brute force", render(false, true), 0.5 / 255.0), ("culled, unspecialised", render(true, false), 1e-6)] {
+            let max_diff = culled.pixels.iter().zip(&other.pixels).map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
+            println!("{lights} lights: culled vs {name} max {max_diff:.2e}; vs truth max {:.2e}", stats.max);
+            assert!(max_diff < bound, "{lights} lights: culled differs from {name} by {max_diff}");
+        }
+        assert!(stats.max > 0.0 && stats.within_2_255 >= 0.999, "{lights} lights vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
+    }
+}

@@ -82,9 +82,8 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
         binding(6, D::UNIFORM_BUFFER, c),
     ];
     let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<LightingParams>() as u32 };
-    let f = features.spec_constants();
-    let [culling, unrolled, wx, wy, directional, point, smooth_spot] = lights.spec_constants();
-    let spec = [(0, specular.spec_constant()), f[0], f[1], f[2], culling, unrolled, wx, wy, directional, point, smooth_spot];
+    let shared = crate::gpu_types::spec_constants(specular, features);
+    let spec: Vec<(u32, u32)> = shared.iter().chain(lights.spec_constants().iter()).copied().collect();
     Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} {lights:?}", layout.shader_suffix()))
 }
 

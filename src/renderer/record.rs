@@ -145,7 +145,7 @@ impl Context {
                 barrier::images(device, cmd, &[to_compute(&targets.position), to_compute(&targets.normal), to_compute(&targets.material), ImageTransition { image: &targets.output, from: output_from, to: storage_write }]);
                 timestamps.begin(cmd, "lighting");
                 let size = [options.width, options.height, f.light_count(), passes::lighting::rect_origin(lit_rect)];
-                passes::lighting::record(device, cmd, l, *light_loop, *lset, &LightingParams { ambient: f.ambient, background: f.background, size, camera: f.camera }, lit_rect);
+                passes::lighting::record(device, cmd, l, *light_loop, *lset, &LightingParams { ambient: f.ambient, background: f.background, size, kinds: f.light_kinds, camera: f.camera }, lit_rect);
                 timestamps.end(cmd);
                 output_state = storage_write;
             }

@@ -38,7 +38,8 @@ pub struct DeviceInfo {
     pub max_storage_buffer_range: u32,
     pub max_push_constants_size: u32,
     pub subgroup_size: u32,
-    /// Subgroup arithmetic in compute shaders (the tile-bounds reduction of the lighting pass).
+    /// Subgroup arithmetic in compute shaders (the tile-bounds reduction of the lighting pass; the
+    /// pass also needs ballot, for subgroupBroadcastFirst).
     pub subgroup_arithmetic: bool,
     pub dynamic_rendering: bool,
     pub synchronization2: bool,
@@ -108,8 +109,8 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice, index: usize) -> Device
         Some("needs Vulkan 1.3".to_string())
     } else if f13.dynamic_rendering == 0 || f13.synchronization2 == 0 {
         Some("lacks dynamic rendering or synchronization2".to_string())
-    } else if !(subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC) && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE)) {
-        Some("lacks subgroup arithmetic in compute shaders".to_string())
+    } else if !(subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT) && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE)) {
+        Some("lacks subgroup arithmetic or ballot in compute shaders".to_string())
     } else if graphics_compute_family(instance, pd).is_none() {
         Some("has no graphics+compute queue family".to_string())
     } else {
@@ -133,7 +134,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice, index: usize) -> Device
         max_storage_buffer_range: p.limits.max_storage_buffer_range,
         max_push_constants_size: p.limits.max_push_constants_size,
         subgroup_size: subgroup.subgroup_size,
-        subgroup_arithmetic: subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC) && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE),
+        subgroup_arithmetic: subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT) && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE),
         dynamic_rendering: f13.dynamic_rendering != 0,
         synchronization2: f13.synchronization2 != 0,
         pipeline_statistics_query: f.pipeline_statistics_query != 0,
