@@ -16,6 +16,7 @@ const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[
     ("gbuffer.vert", shaderc::ShaderKind::Vertex, &[]),
     ("gbuffer.frag", shaderc::ShaderKind::Fragment, LAYOUT),
     ("lighting.comp", shaderc::ShaderKind::Compute, LAYOUT),
+    ("tile_culling.comp", shaderc::ShaderKind::Compute, LAYOUT),
     ("surface_lighting.comp", shaderc::ShaderKind::Compute, SURFACE_METHOD),
     ("raster_color.vert", shaderc::ShaderKind::Vertex, RASTER_METHOD),
     ("raster_color.frag", shaderc::ShaderKind::Fragment, RASTER_METHOD),

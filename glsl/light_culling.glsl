@@ -1,4 +1,4 @@
-// light_culling.glsl — does a light reach any point of a box? Used per 16×16 tile by lighting.comp
+// light_culling.glsl — does a light reach any point of a box? Used per 16×16 tile by tile_culling.comp
 // (tiled deferred shading: Andersson, GDC 2011; Olsson & Assarsson 2011).
 //
 // The tile's bounds are the axis-aligned box of the camera-relative G-buffer positions of its pixels:

@@ -209,8 +209,9 @@ pub struct LightingParams {
     pub ambient: [f32; 4],
     pub background: [f32; 4],
     pub size: [u32; 4],
-    /// Directional, point, smooth-spot and exponent-spot light counts, in the light buffer's order.
-    pub kinds: [u32; 4],
+    /// Directional, point and spot light counts (the light buffer's order), and the tile lists'
+    /// capacity (entries per tile; see passes::tile_culling).
+    pub counts: [u32; 4],
     /// The camera for depth-only positions: rotation columns and projection (see lighting.comp).
     pub camera: CameraParams,
 }

@@ -58,8 +58,8 @@ pub struct PerfRow {
     pub triangles: usize,
     /// G-buffer or raster pass.
     pub geometry_ms: f64,
-    /// Lighting pass (compute, or the CPU loop for the CPU baseline); 0 for forward (it lights while
-    /// rasterising: its whole cost is in geometry_ms).
+    /// Lighting: the tile culling and lighting passes (compute), or the CPU loop for the CPU
+    /// baseline; 0 for forward (it lights while rasterising: its whole cost is in geometry_ms).
     pub lighting_ms: f64,
     pub frame_ms: f64,
     /// Covered pixels × lights / time of the pass that lights: brute-force-equivalent for the culled
@@ -109,7 +109,7 @@ impl Bench<'_> {
         for i in 0..self.config.repeats.max(1) {
             let out = self.ctx.render_into(scene, gpu, &view, options, targets)?;
             let pass = |names: &[&str]| out.passes.iter().filter(|p| names.contains(&p.name)).map(|p| p.ms).sum::<f64>();
-            let sample = (pass(&["gbuffer", "raster"]), pass(&["lighting"]), out.passes.iter().map(|p| p.ms).sum::<f64>());
+            let sample = (pass(&["gbuffer", "raster"]), pass(&["tile culling", "lighting"]), out.passes.iter().map(|p| p.ms).sum::<f64>());
             samples.push(sample);
             let other = paired();
             paired_samples.extend(other);

@@ -71,7 +71,7 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
     use vk::DescriptorType as D;
     let c = vk::ShaderStageFlags::COMPUTE;
     // Bindings as declared in lighting.comp: position, normal, material word, output, lights,
-    // materials, and the first lights again as a uniform buffer (for the unrolled loop).
+    // materials, the first lights again as a uniform buffer (for the unrolled loop), the tile lists.
     let set = [
         binding(0, D::STORAGE_IMAGE, c),
         binding(1, D::STORAGE_IMAGE, c),
@@ -80,6 +80,7 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
         binding(4, D::STORAGE_BUFFER, c),
         binding(5, D::STORAGE_BUFFER, c),
         binding(6, D::UNIFORM_BUFFER, c),
+        binding(7, D::STORAGE_BUFFER, c),
     ];
     let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<LightingParams>() as u32 };
     let shared = crate::gpu_types::spec_constants(specular, features);

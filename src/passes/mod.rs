@@ -5,3 +5,4 @@ pub mod lighting;
 pub mod raster_color;
 pub mod readback;
 pub mod surface_lighting;
+pub mod tile_culling;

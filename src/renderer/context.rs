@@ -23,6 +23,7 @@ pub(crate) enum PipelineKey {
     GBuffer(GBufferLayout),
     /// Layout, specular model, scene features, how the lights are looped over.
     Lighting(GBufferLayout, SpecularModel, SceneFeatures, passes::lighting::LightLoop),
+    TileCulling(GBufferLayout, SceneFeatures),
     SurfaceLighting(ShadingMethod, SpecularModel, SceneFeatures),
     RasterColor(ShadingMethod, SpecularModel, SceneFeatures),
 }
@@ -57,6 +58,7 @@ impl Context {
         let pipeline = Arc::new(match key {
             PipelineKey::GBuffer(layout) => passes::gbuffer::create_pipeline(&self.device, layout)?,
             PipelineKey::Lighting(layout, spec, features, lights) => passes::lighting::create_pipeline(&self.device, layout, spec, features, lights)?,
+            PipelineKey::TileCulling(layout, features) => passes::tile_culling::create_pipeline(&self.device, layout, features)?,
             PipelineKey::SurfaceLighting(method, spec, features) => passes::surface_lighting::create_pipeline(&self.device, method, spec, features)?,
             PipelineKey::RasterColor(method, spec, features) => passes::raster_color::create_pipeline(&self.device, method, spec, features)?,
         });

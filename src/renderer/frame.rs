@@ -113,7 +113,7 @@ impl Context {
             (None, ShadingMethod::Auto) => crate::auto::choose(scene, &gpu.meshes, view, options).into_iter().map(|c| c.method).collect(),
             (None, method) => vec![method; gpu.meshes.len()],
         };
-        let mut timestamps = TimestampPool::new(&self.device, 6)?;
+        let mut timestamps = TimestampPool::new(&self.device, 8)?;
         let gbuffer_readback = self.record_frame(&frame, &plan, &mut timestamps)?;
         let n = (options.width * options.height) as usize;
         let pixels: Vec<[f32; 4]> = targets.readback.read(n)?;

@@ -85,12 +85,28 @@ impl Context {
             };
             let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop))?;
             let gset = pool.set(g.set_layout, &[Resource::StorageBuffer(&gpu.materials)], "gbuffer set")?;
+            // The tile lists: written by the culling pass, read by the lighting pass, GPU-only. The
+            // lighting pipeline declares them whether or not it culls, so one word is bound then.
+            let culling = light_loop == LightLoop::Tiled;
+            let (tx, ty) = passes::tile_culling::tiles(lit_rect);
+            let capacity = if culling { passes::tile_culling::list_capacity(f.light_count() - f.light_kinds[0], tx * ty) } else { 0 };
+            let list_bytes = if culling { passes::tile_culling::list_bytes(tx * ty, capacity) } else { 4 };
+            let tile_lists = Buffer::new(device, list_bytes, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuOnly, "tile light lists")?;
             let lset = pool.set(
                 l.set_layout,
-                &[Resource::StorageImage(&targets.position), Resource::StorageImage(&targets.normal), Resource::StorageImage(&targets.material), Resource::StorageImage(&targets.output), Resource::StorageBuffer(&f.lights), Resource::StorageBuffer(&gpu.materials), Resource::UniformBuffer(&f.lights, FEW_LIGHTS_BYTES)],
+                &[Resource::StorageImage(&targets.position), Resource::StorageImage(&targets.normal), Resource::StorageImage(&targets.material), Resource::StorageImage(&targets.output), Resource::StorageBuffer(&f.lights), Resource::StorageBuffer(&gpu.materials), Resource::UniformBuffer(&f.lights, FEW_LIGHTS_BYTES), Resource::StorageBuffer(&tile_lists)],
                 "lighting set",
             )?;
-            Some((g, gset, l, lset, light_loop, lit_rect))
+            let cull = if culling {
+                let c = self.pipeline(PipelineKey::TileCulling(options.layout, f.features))?;
+                let set = pool.set(c.set_layout, &[Resource::StorageImage(&targets.position), Resource::StorageImage(&targets.material), Resource::StorageBuffer(&f.lights), Resource::StorageBuffer(&tile_lists)], "tile culling set")?;
+                Some((c, set))
+            } else {
+                None
+            };
+            let [d, p, s, e] = f.light_kinds;
+            let params = LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, f.light_count(), passes::lighting::rect_origin(lit_rect)], counts: [d, p, s + e, capacity], camera: f.camera };
+            Some((g, gset, l, lset, light_loop, lit_rect, cull, params, tile_lists))
         } else {
             None
         };
@@ -121,7 +137,7 @@ impl Context {
 
             // 2. Deferred half: G-buffer images start UNDEFINED (the pass clears them).
             let mut output_state = undefined;
-            if let Some((g, gset, l, lset, light_loop, lit_rect)) = &deferred_pipelines {
+            if let Some((g, gset, l, lset, light_loop, lit_rect, cull, lighting_params, _tile_lists)) = &deferred_pipelines {
                 let lit_rect = *lit_rect;
                 let to_attach = |image| ImageTransition { image, from: undefined, to: attach };
                 // The output image: cleared to the background outside the lighting pass's rectangle
@@ -143,9 +159,15 @@ impl Context {
                 // the output image goes UNDEFINED → GENERAL for writing.
                 let to_compute = |image| ImageTransition { image, from: attach, to: storage_read };
                 barrier::images(device, cmd, &[to_compute(&targets.position), to_compute(&targets.normal), to_compute(&targets.material), ImageTransition { image: &targets.output, from: output_from, to: storage_write }]);
+                if let Some((c, set)) = cull {
+                    timestamps.begin(cmd, "tile culling");
+                    passes::tile_culling::record(device, cmd, c, *set, lighting_params, lit_rect);
+                    timestamps.end(cmd);
+                    // Tile-list writes → the lighting pass's reads.
+                    barrier::memory(device, cmd, (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ));
+                }
                 timestamps.begin(cmd, "lighting");
-                let size = [options.width, options.height, f.light_count(), passes::lighting::rect_origin(lit_rect)];
-                passes::lighting::record(device, cmd, l, *light_loop, *lset, &LightingParams { ambient: f.ambient, background: f.background, size, kinds: f.light_kinds, camera: f.camera }, lit_rect);
+                passes::lighting::record(device, cmd, l, *light_loop, *lset, lighting_params, lit_rect);
                 timestamps.end(cmd);
                 output_state = storage_write;
             }

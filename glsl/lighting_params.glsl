@@ -1,0 +1,60 @@
+// lighting_params.glsl — what the tile culling pass (tile_culling.comp) and the lighting pass
+// (lighting.comp) share: their push constants (LightingParams in src/gpu_types.rs), the layout of
+// the tiles' light lists, the G-buffer position decode, and uniform light loads. Include after
+// lighting.glsl and gbuffer_encoding.glsl, with `g_position` and `lights` declared.
+
+#ifndef ILLUME_LIGHTING_PARAMS_GLSL
+#define ILLUME_LIGHTING_PARAMS_GLSL
+
+#extension GL_KHR_shader_subgroup_ballot : require
+
+layout(push_constant) uniform Params {
+    vec4 ambient;      // rgb: I_a
+    vec4 background;   // rgb: colour of pixels with no geometry
+    uvec4 size;        // x, y: image size; z: light count; w: origin of the dispatched rectangle, x | y << 16
+    uvec4 counts;      // x: directional, y: point, z: spot lights (the buffer's order); w: tile list capacity
+    // For POSITION_ENCODING 2 (depth only): the camera's axes (camera-to-world rotation columns)
+    // and its projection: x, y = tan(half fov) × aspect, tan(half fov) — or xmag, ymag when z = 1
+    // (orthographic).
+    vec4 right;
+    vec4 up;
+    vec4 back;
+    vec4 projection;
+} params;
+
+// Tiled culling works on TILE × TILE pixel tiles, numbered row by row over the dispatched rectangle.
+#define TILE 16
+// Each tile's list in the tile-list buffer: [point count, spot count, capacity entries]; point
+// lights fill the entries from the front, spot lights from the back, so that the lighting pass can
+// loop over each kind with only its code. Counts over the capacity mean "full": the lighting pass
+// then loops over every light of each kind (slower, never wrong).
+uint tile_list_base(uint tile) {
+    return tile * (2u + params.counts.w);
+}
+
+ivec2 rect_origin() {
+    return ivec2(params.size.w & 0xFFFFu, params.size.w >> 16);
+}
+
+// The camera-relative position of pixel `px` from its G-buffer position texel.
+vec3 decode_position(vec4 e, ivec2 px) {
+#if POSITION_ENCODING == 2
+    // The pixel centre's ray, as camera.rs defines it (View::pixel_ray), at view depth e.x.
+    vec2 ndc = (vec2(px) + 0.5) / vec2(params.size.xy) * 2.0 - 1.0;
+    float z = e.x;
+    vec2 xy = params.projection.z > 0.5 ? ndc * params.projection.xy : ndc * params.projection.xy * z;
+    return mat3(params.right.xyz, params.up.xyz, params.back.xyz) * vec3(xy.x, -xy.y, -z);
+#else
+    return e.xyz;
+#endif
+}
+
+// Light `i` of the buffer, for an `i` that is the same in every invocation (a loop counter, an entry
+// of a tile's list). Why the broadcast: lavapipe (Mesa 22.3's gallivm) loads a buffer element whose
+// index it cannot prove uniform lane by lane (24 words × 8 lanes per light); the first lane's index,
+// broadcast, lets LLVM fold those into one load per word. Measured in docs/performance.md.
+Light light_at(uint i) {
+    return lights[subgroupBroadcastFirst(i)];
+}
+
+#endif
