@@ -2,16 +2,18 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 // Lighting pass (Phong interpolation): one invocation per pixel reads the G-buffer and sums the
-// lights with the shared equation in lighting.glsl. With CULLING on, the tile culling pass
-// (tile_culling.comp) has listed each 16×16 tile's point and spot lights; every pixel of a tile
-// loops over the directional lights and those lists only. With a few lights (UNROLLED_LIGHTS) the
+// lights with the shared equation in lighting.glsl. With CULLING, each 16×16 tile's point and spot
+// lights have been listed (by the tile culling pass, tile_culling.comp, or in shared memory by this
+// workgroup); every pixel of a tile loops over the directional lights and those lists only. With a few lights (UNROLLED_LIGHTS) the
 // loop is unrolled when the pipeline is created and reads the lights at constant offsets of a
 // uniform buffer.
 
 #include "lighting.glsl"
 #include "gbuffer_encoding.glsl"
 
-layout(constant_id = 4) const bool CULLING = true;
+// 0: no culling, every light for every pixel. 1: the tile's lists from the tile culling pass
+// (tile_culling.comp, the default). 2: the lists built here, in shared memory (tile_lists_shared.glsl).
+layout(constant_id = 4) const uint CULLING = 1u;
 // 0: the light count comes from the push constants and the loop reads the storage buffer. 1 to
 // UNROLLED_MAX_LIGHTS: exactly that many lights, the loop unrolled and reading `few_lights`. Why: a
 // loop counter is not a compile-time uniform, so lavapipe (Mesa 22.3's gallivm) loads each light's 24
@@ -46,6 +48,8 @@ layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNROLL
 layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words[]; };
 
 #include "lighting_params.glsl"
+#include "light_culling.glsl"
+#include "tile_lists_shared.glsl"
 
 // Word `i` of the tile lists, for an `i` that is the same in every invocation of the subgroup
 // (the broadcast lets lavapipe load it once; see light_at).
@@ -66,10 +70,19 @@ void main() {
 
     uint first_local = params.counts.x;
     uint first_spot = first_local + params.counts.y;
-    // This workgroup's tile and its list's counts (tiles numbered row by row over the rectangle).
-    uint base = CULLING ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGroups.x) : 0u;
-    uint tile_points = CULLING ? tile_word(base) : 0u;
-    uint tile_spots = CULLING ? tile_word(base + 1u) : 0u;
+    // This workgroup's tile and its lists' counts (tiles numbered row by row over the rectangle).
+    uint base = CULLING == 1u ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGroups.x) : 0u;
+    uint tile_points = 0u, tile_spots = 0u, capacity = 0u;
+    if (CULLING == 1u) {
+        tile_points = tile_word(base);
+        tile_spots = tile_word(base + 1u);
+        capacity = params.counts.w;
+    } else if (CULLING == 2u) {
+        build_shared_tile_lists(geometry, P, first_local, first_spot);
+        tile_points = shared_points;
+        tile_spots = shared_spots;
+        capacity = SHARED_TILE_LIGHTS;
+    }
     if (!inside) return;
     // One store site for background and lit pixels alike.
     vec3 color = params.background.rgb;
@@ -90,11 +103,10 @@ void main() {
             } else {
                 // One loop per kind, each compiling only its kind's code; a kind the scene lacks has
                 // no loop. The point and spot loops run over the tile's lists, or over every light
-                // of their kind without culling or when the tile's array is full (slower, never wrong).
+                // of their kind without culling or when the tile's lists are full (slower, never wrong).
                 // do-while, not for: lavapipe tests a loop's exit after the body, so a for loop runs
                 // one more body with every lane masked off (a whole wasted light evaluation).
-                uint capacity = params.counts.w;
-                bool every = !CULLING || tile_points + tile_spots > capacity;
+                bool every = CULLING == 0u || tile_points + tile_spots > capacity;
                 uint points = every ? params.counts.y : tile_points;
                 uint spots = every ? params.size.z - first_spot : tile_spots;
                 if (SCENE_HAS_DIRECTIONAL) {
@@ -104,14 +116,15 @@ void main() {
                 if (SCENE_HAS_POINT) {
                     uint k = 0u;
                     if (points > 0u) do {
-                        uint i = every ? first_local + k : tile_word(base + 2u + k);
+                        uint i = every ? first_local + k : CULLING == 2u ? shared_lights[k] : tile_word(base + 2u + k);
                         color += light_contribution_of_kind(light_at(i), LIGHT_POINT, 0u, m, P, N, V);
                     } while (++k < points);
                 }
                 if (SCENE_HAS_SPOT) {
                     uint k = 0u;
                     if (spots > 0u) do {
-                        Light light = light_at(every ? first_spot + k : tile_word(base + 2u + capacity - 1u - k));
+                        uint i = every ? first_spot + k : CULLING == 2u ? shared_lights[capacity - 1u - k] : tile_word(base + 2u + capacity - 1u - k);
+                        Light light = light_at(i);
                         color += light_contribution_of_kind(light, LIGHT_SPOT, light.kind.z, m, P, N, V);
                     } while (++k < spots);
                 }

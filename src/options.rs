@@ -63,6 +63,9 @@ pub struct RenderOptions {
     pub layout: GBufferLayout,
     /// Tiled light culling in the lighting pass (off = every light for every pixel).
     pub culling: bool,
+    /// With culling: build the tiles' light lists in the lighting pass's shared memory instead of
+    /// in the tile culling pass (slower on lavapipe; kept for comparison).
+    pub culling_in_pass: bool,
     /// Specialise pipelines to the features the scene uses (off = one pipeline for every scene).
     pub specialize: bool,
     /// `--shading auto`'s tolerance, in units of 1/255 (linear).
@@ -75,7 +78,7 @@ pub struct RenderOptions {
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), shading: ShadingMethod::default(), layout: GBufferLayout::default(), culling: true, specialize: true, tolerance: 2.0, plan: None, read_gbuffer: false }
+        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), shading: ShadingMethod::default(), layout: GBufferLayout::default(), culling: true, culling_in_pass: false, specialize: true, tolerance: 2.0, plan: None, read_gbuffer: false }
     }
 }
 

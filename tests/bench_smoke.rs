@@ -11,8 +11,8 @@ fn perf_sweep_produces_a_row_per_variant_and_point() {
     let config = PerfConfig { resolutions: vec![(160, 90)], light_counts: vec![1, 16], segments: vec![8], triangle_lights: 4, repeats: 1, ..PerfConfig::default() };
     let rows = perf::run(&ctx, &config, |_, _| {}).unwrap();
     common::gpu::assert_clean(&ctx, "perf sweep");
-    // 2 light counts × 4 variants + 1 triangle point × 4 variants.
-    assert_eq!(rows.len(), 12, "{rows:#?}");
+    // 2 light counts × 5 variants + 1 triangle point × 5 variants.
+    assert_eq!(rows.len(), 15, "{rows:#?}");
     for v in VARIANTS {
         assert_eq!(rows.iter().filter(|r| r.variant == v).count(), 3, "variant {v}");
     }

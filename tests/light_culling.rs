@@ -113,7 +113,7 @@ fn mixed_scene(lights: usize, range: f64, intensity: f64) -> (illume::Scene, Sur
 
 #[test]
 fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
-    // The tiled pass loops over directional lights, its point list and its spot list separately,
+    // The lighting pass loops over directional lights, a tile's point list and its spot list separately,
     // each with only its kind's code (SCENE_HAS_* specialised from the scene); a tile whose lists
     // together pass 1024 lights loops over every light of each kind instead. Both must give brute
     // force's image, to the culling bound, and the f64 truth's. 500 dim lights of long range
@@ -124,14 +124,15 @@ fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
     for (lights, range, intensity) in [(40, 2.5, 0.05), (500, 60.0, 2e-3), (1100, 60.0, 2e-4)] {
         let (scene, surface) = mixed_scene(lights, range, intensity);
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
-        let render = |culling, specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, specialize, ..Default::default() }).unwrap();
-        let culled = render(true, true);
+        let render = |culling, culling_in_pass, specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, culling_in_pass, specialize, ..Default::default() }).unwrap();
+        let culled = render(true, false, true);
         common::gpu::assert_clean(&ctx, "per-kind light loops");
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
         let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
         // Brute force evaluates every light; culling drops less than 0.5/255 per pixel in all
         // (gpu_types::lights_for_view). The unspecialised pipeline culls the same lists.
-        for (name, other, bound) in [("brute force", render(false, true), 0.5 / 255.0), ("culled, unspecialised", render(true, false), 1e-6)] {
+        // The lists built in shared memory hold the same lights (in another order within a kind).
+        for (name, other, bound) in [("brute force", render(false, false, true), 0.5 / 255.0), ("culled, unspecialised", render(true, false, false), 1e-6), ("culled in-pass", render(true, true, true), 1e-6)] {
             let max_diff = culled.pixels.iter().zip(&other.pixels).map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
             println!("{lights} lights: culled vs {name} max {max_diff:.2e}; vs truth max {:.2e}", stats.max);
             assert!(max_diff < bound, "{lights} lights: culled differs from {name} by {max_diff}");

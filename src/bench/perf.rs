@@ -1,5 +1,6 @@
 //! The performance sweep: for each resolution and light count, the deferred renderer with tiled
-//! culling, the same without culling (brute force), the forward baseline (same equation in a fragment
+//! culling (lists from the tile culling pass, and built in the lighting pass's shared memory), the
+//! same without culling (brute force), the forward baseline (same equation in a fragment
 //! shader, one pass, all lights) and the CPU baseline (same equation over the same G-buffer, f32,
 //! rayon + glam); then triangle-count scaling at a fixed light count.
 
@@ -72,7 +73,7 @@ pub struct PerfRow {
     pub device: String,
 }
 
-pub const VARIANTS: [&str; 4] = ["deferred, culled", "deferred, brute force", "forward", "CPU baseline"];
+pub const VARIANTS: [&str; 5] = ["deferred, culled", "deferred, brute force", "forward", "CPU baseline", "deferred, culled in-pass"];
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -85,7 +86,7 @@ struct Bench<'a> {
     device: String,
     /// Variants whose pipelines have run once (lavapipe compiles shaders on first use; the light
     /// field's pipelines are the same for every light count, so one warm-up frame per variant does).
-    warmed: std::cell::RefCell<Vec<(bool, ShadingMethod)>>,
+    warmed: std::cell::RefCell<Vec<(bool, bool, ShadingMethod)>>,
 }
 
 impl Bench<'_> {
@@ -100,7 +101,7 @@ impl Bench<'_> {
     fn time_paired(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions, paired: &mut dyn FnMut() -> Option<f64>) -> Result<((f64, f64, f64), Option<f64>)> {
         let view = scenes::view(options.width, options.height);
         // One frame outside the measurement: lavapipe compiles a pipeline's shaders on first use.
-        let key = (options.culling, options.shading);
+        let key = (options.culling, options.culling_in_pass, options.shading);
         if !self.warmed.borrow().contains(&key) {
             self.ctx.render_into(scene, gpu, &view, options, targets)?;
             self.warmed.borrow_mut().push(key);
@@ -143,6 +144,7 @@ impl Bench<'_> {
         let mut cpu = (self.config.cpu_baseline && !heavy).then(|| cpu_baseline::Timer::new(&scene, &view, &gbuffer));
         let (culled, cpu_ms) = self.time_paired(&scene, &gpu, &targets, &base, &mut || cpu.as_mut().map(|t| t.run_ms()))?;
         row(VARIANTS[0], culled);
+        row(VARIANTS[4], self.time(&scene, &gpu, &targets, &RenderOptions { culling_in_pass: true, ..base.clone() })?);
         if !heavy {
             row(VARIANTS[1], self.time(&scene, &gpu, &targets, &RenderOptions { culling: false, ..base.clone() })?);
             row(VARIANTS[2], self.time(&scene, &gpu, &targets, &RenderOptions { shading: ShadingMethod::Forward, ..base.clone() })?);

@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 const SIZE: (u32, u32) = (1000, 700);
-const COLORS: [RGBColor; 4] = [RGBColor(0, 114, 178), RGBColor(213, 94, 0), RGBColor(0, 158, 115), RGBColor(204, 121, 167)];
+const COLORS: [RGBColor; 5] = [RGBColor(0, 114, 178), RGBColor(213, 94, 0), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(86, 180, 233)];
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[PerfRow]) -> std::result::Result<(), String> {
     let e = |x: &dyn std::fmt::Display| x.to_string();

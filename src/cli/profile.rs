@@ -102,7 +102,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         height: options.height,
         triangles: scene.triangle_count(),
         lights: scene.lights.len(),
-        options: format!("{:?}, {:?}, G-buffer {}, culling {}, specialised {}", options.shading, options.specular, options.layout.shader_suffix(), options.culling, options.specialize),
+        options: format!("{:?}, {:?}, G-buffer {}, culling {}{}, specialised {}", options.shading, options.specular, options.layout.shader_suffix(), options.culling, if options.culling_in_pass { " (in pass)" } else { "" }, options.specialize),
         frames: a.repeat,
         frame_median_ms: frame_median,
         passes,

@@ -34,6 +34,9 @@ pub struct SceneArgs {
     /// Turn tiled light culling off (every light for every pixel)
     #[arg(long)]
     pub no_culling: bool,
+    /// Build the tiles' light lists in the lighting pass's shared memory, not in the tile culling pass
+    #[arg(long)]
+    pub culling_in_pass: bool,
     /// Use one general pipeline instead of one specialised to the scene's light features
     #[arg(long)]
     pub no_specialize: bool,
@@ -48,6 +51,7 @@ impl SceneArgs {
             shading: self.shading,
             layout: GBufferLayout { position: self.gbuffer_position, normal: self.gbuffer_normal },
             culling: !self.no_culling,
+            culling_in_pass: self.culling_in_pass,
             specialize: !self.no_specialize,
             tolerance: self.tolerance,
             plan: None,

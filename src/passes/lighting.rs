@@ -29,19 +29,27 @@ pub enum LightLoop {
     Unrolled([u32; 4]),
     /// Every light for every pixel; the count is a push constant.
     All,
-    /// Tiled culling: each 16×16 tile loops over the lights that can reach it.
+    /// Tiled culling: each 16×16 tile loops over the lights that can reach it, listed by the tile
+    /// culling pass (passes::tile_culling).
     Tiled,
+    /// The same, with the lists built by the lighting pass's own workgroup in shared memory.
+    TiledShared,
 }
 
 impl LightLoop {
-    /// The loop for `kinds` = [directional, point, smooth spot, exponent spot] lights. `culling` allows tiled culling;
-    /// `unroll` allows a pipeline specialised to the light counts (off with `--no-specialize`).
-    pub fn choose(kinds: [u32; 4], culling: bool, unroll: bool) -> Self {
+    /// The loop for `kinds` = [directional, point, smooth spot, exponent spot] lights. `culling` allows
+    /// tiled culling (`in_pass`: in shared memory, not by the tile culling pass); `unroll` allows a
+    /// pipeline specialised to the light counts (off with `--no-specialize`).
+    pub fn choose(kinds: [u32; 4], culling: bool, in_pass: bool, unroll: bool) -> Self {
         let light_count: u32 = kinds.iter().sum();
         if unroll && (1..=UNROLLED_MAX_LIGHTS).contains(&light_count) {
             LightLoop::Unrolled(kinds)
         } else if culling && light_count > CULL_MIN_LIGHTS {
-            LightLoop::Tiled
+            if in_pass {
+                LightLoop::TiledShared
+            } else {
+                LightLoop::Tiled
+            }
         } else {
             LightLoop::All
         }
@@ -49,19 +57,24 @@ impl LightLoop {
 
     /// The workgroup size: a tile when culling, else a strip of rows.
     pub fn workgroup(self) -> (u32, u32) {
-        if self == LightLoop::Tiled {
+        if matches!(self, LightLoop::Tiled | LightLoop::TiledShared) {
             (TILE, TILE)
         } else {
             (64, 4)
         }
     }
 
-    /// Specialisation constants 4 (CULLING), 5 (UNROLLED_LIGHTS), 6 and 7 (workgroup size), 8 to 10
+    /// Specialisation constants 4 (CULLING: 0 none, 1 tile pass, 2 shared memory), 5 (UNROLLED_LIGHTS), 6 and 7 (workgroup size), 8 to 10
     /// (UNROLLED_DIRECTIONAL, UNROLLED_POINT, UNROLLED_SMOOTH_SPOT).
     fn spec_constants(self) -> [(u32, u32); 7] {
         let [d, p, s, e] = if let LightLoop::Unrolled(k) = self { k } else { [0; 4] };
         let (x, y) = self.workgroup();
-        [(4, (self == LightLoop::Tiled) as u32), (5, d + p + s + e), (6, x), (7, y), (8, d), (9, p), (10, s)]
+        let culling = match self {
+            LightLoop::Tiled => 1,
+            LightLoop::TiledShared => 2,
+            _ => 0,
+        };
+        [(4, culling), (5, d + p + s + e), (6, x), (7, y), (8, d), (9, p), (10, s)]
     }
 }
 

@@ -74,7 +74,7 @@ impl Context {
         let full_rect = [0, 0, options.width, options.height];
         let deferred_pipelines = if deferred {
             let g = self.pipeline(PipelineKey::GBuffer(options.layout))?;
-            let light_loop = LightLoop::choose(f.light_kinds, options.culling, options.specialize);
+            let light_loop = LightLoop::choose(f.light_kinds, options.culling, options.culling_in_pass, options.specialize);
             // Only the pixels the Phong meshes can cover need the lighting pass (screen_rect.rs);
             // --no-specialize lights the whole image.
             let lit_rect = if options.specialize {
@@ -86,7 +86,7 @@ impl Context {
             let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop))?;
             let gset = pool.set(g.set_layout, &[Resource::StorageBuffer(&gpu.materials)], "gbuffer set")?;
             // The tile lists: written by the culling pass, read by the lighting pass, GPU-only. The
-            // lighting pipeline declares them whether or not it culls, so one word is bound then.
+            // lighting pipeline declares them whether or not it reads them, so one word is bound then.
             let culling = light_loop == LightLoop::Tiled;
             let (tx, ty) = passes::tile_culling::tiles(lit_rect);
             let capacity = if culling { passes::tile_culling::list_capacity(f.light_count() - f.light_kinds[0], tx * ty) } else { 0 };

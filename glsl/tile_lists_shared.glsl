@@ -1,0 +1,67 @@
+// tile_lists_shared.glsl — tiled culling inside the lighting pass (CULLING 2 in lighting.comp), the
+// classic tiled deferred layout (Andersson, GDC 2011): the 256 invocations of a 16×16 tile's
+// workgroup reduce the tile's bounds and test the lights into a list in shared memory. The default
+// (CULLING 1) is the separate tile culling pass, measured faster on lavapipe, where every one of the
+// 32 SIMD batches of the workgroup runs the light tests, masked or not (docs/performance.md).
+// Include after light_culling.glsl and lighting_params.glsl.
+
+#ifndef ILLUME_TILE_LISTS_SHARED_GLSL
+#define ILLUME_TILE_LISTS_SHARED_GLSL
+
+#extension GL_KHR_shader_subgroup_arithmetic : require
+
+// A float's bits as a uint whose unsigned order is the float order (negative floats flipped), so
+// atomicMin/atomicMax on uints give float min/max.
+uint ordered(float f) {
+    uint u = floatBitsToUint(f);
+    return (u & 0x80000000u) != 0u ? ~u : u | 0x80000000u;
+}
+float unordered(uint u) {
+    return uintBitsToFloat((u & 0x80000000u) != 0u ? u & 0x7FFFFFFFu : ~u);
+}
+
+// As the tile pass's lists: point lights from the array's start, spot lights from its end.
+#define SHARED_TILE_LIGHTS 1024
+shared uint tile_lo[3];
+shared uint tile_hi[3];
+shared uint shared_points;
+shared uint shared_spots;
+shared uint shared_lights[SHARED_TILE_LIGHTS];
+
+// Every invocation of the workgroup calls this (it has barriers): `geometry` and `P` are its pixel's.
+void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first_spot) {
+    // 1. The tile's bounds: min/max of its pixels' positions (pixels without geometry don't count).
+    if (gl_LocalInvocationIndex == 0u) {
+        for (int i = 0; i < 3; ++i) { tile_lo[i] = 0xFFFFFFFFu; tile_hi[i] = 0u; }
+        shared_points = 0u;
+        shared_spots = 0u;
+    }
+    barrier();
+    // Reduce within the subgroup first, then one shared atomic per subgroup (not per pixel).
+    for (int i = 0; i < 3; ++i) {
+        uint lo = subgroupMin(geometry ? ordered(P[i]) : 0xFFFFFFFFu);
+        uint hi = subgroupMax(geometry ? ordered(P[i]) : 0u);
+        if (subgroupElect()) { atomicMin(tile_lo[i], lo); atomicMax(tile_hi[i], hi); }
+    }
+    barrier();
+    // 2. Each invocation tests every 256th point or spot light against the bounds and appends the
+    // survivors to its kind's list (the host orders the buffer: directional, point, spot).
+    if (tile_hi[0] != 0u) {
+        vec3 lo = vec3(unordered(tile_lo[0]), unordered(tile_lo[1]), unordered(tile_lo[2]));
+        vec3 hi = vec3(unordered(tile_hi[0]), unordered(tile_hi[1]), unordered(tile_hi[2]));
+        uint i = first_local + gl_LocalInvocationIndex;
+        if (i < params.size.z) do {
+            bool spot = SCENE_HAS_SPOT && i >= first_spot;
+            if (local_light_reaches_box(lights[i], spot, lo, hi)) {
+                // Both lists together past SHARED_TILE_LIGHTS make the tile "full": the slots
+                // written then may collide, but are not read.
+                uint slot;
+                if (spot) slot = atomicAdd(shared_spots, 1u); else slot = atomicAdd(shared_points, 1u);
+                if (slot < SHARED_TILE_LIGHTS) shared_lights[spot ? SHARED_TILE_LIGHTS - 1u - slot : slot] = i;
+            }
+        } while ((i += TILE * TILE) < params.size.z);
+    }
+    barrier();
+}
+
+#endif
