@@ -164,7 +164,8 @@ fn summary(rows: &[PerfRow]) -> String {
     res.dedup();
     let cell = |r: Option<&PerfRow>| r.map_or("—".into(), |r| format!("{:.1} ms", r.frame_ms));
     for (w, h) in res {
-        out += &format!("\n#### {w}×{h}, {device}: frame time (GPU passes; CPU baseline: its lighting loop)\n\n| lights | {} | culled lighting pass | culled Gpix·light/s (brute-force equiv.) | lights per pixel: tile list / reaching |\n|---|---|---|---|---|---|---|---|\n", VARIANTS.join(" | "));
+        let columns = ["lights"].iter().chain(&VARIANTS).copied().chain(["culled lighting (tile culling + lighting passes)", "culled Gpix·light/s (brute-force equiv.)", "lights per pixel: tile list / reaching"]).collect::<Vec<_>>();
+        out += &format!("\n#### {w}×{h}, {device}: frame time (GPU passes; CPU baseline: its lighting loop)\n\n| {} |\n|{}\n", columns.join(" | "), "---|".repeat(columns.len()));
         let mut counts: Vec<usize> = rows.iter().filter(|r| r.experiment == "lights" && (r.width, r.height) == (w, h)).map(|r| r.lights).collect();
         counts.dedup();
         for n in counts {
