@@ -71,7 +71,7 @@ void main() {
     uint first_local = params.counts.x;
     uint first_spot = first_local + params.counts.y;
     // This workgroup's tile and its lists' counts (tiles numbered row by row over the rectangle).
-    uint base = CULLING == 1u ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * gl_NumWorkGroups.x) : 0u;
+    uint base = CULLING == 1u ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * params.size.z) : 0u;
     uint tile_points = 0u, tile_spots = 0u, capacity = 0u;
     if (CULLING == 1u) {
         tile_points = tile_word(base);
@@ -108,7 +108,7 @@ void main() {
                 // one more body with every lane masked off (a whole wasted light evaluation).
                 bool every = CULLING == 0u || tile_points + tile_spots > capacity;
                 uint points = every ? params.counts.y : tile_points;
-                uint spots = every ? params.size.z - first_spot : tile_spots;
+                uint spots = every ? light_count() - first_spot : tile_spots;
                 if (SCENE_HAS_DIRECTIONAL) {
                     uint i = 0u;
                     if (first_local > 0u) do { color += light_contribution_of_kind(light_at(i), LIGHT_DIRECTIONAL, 0u, m, P, N, V); } while (++i < first_local);

@@ -11,7 +11,7 @@
 layout(push_constant) uniform Params {
     vec4 ambient;      // rgb: I_a
     vec4 background;   // rgb: colour of pixels with no geometry
-    uvec4 size;        // x, y: image size; z: light count; w: origin of the dispatched rectangle, x | y << 16
+    uvec4 size;        // x, y: image size; z: tiles per row of the dispatched rectangle; w: its origin, x | y << 16
     uvec4 counts;      // x: directional, y: point, z: spot lights (the buffer's order); w: tile list capacity
     // For POSITION_ENCODING 2 (depth only): the camera's axes (camera-to-world rotation columns)
     // and its projection: x, y = tan(half fov) × aspect, tan(half fov) — or xmag, ymag when z = 1
@@ -22,7 +22,8 @@ layout(push_constant) uniform Params {
     vec4 projection;
 } params;
 
-// Tiled culling works on TILE × TILE pixel tiles, numbered row by row over the dispatched rectangle.
+// Tiled culling works on TILE × TILE pixel tiles, numbered row by row over the dispatched rectangle
+// (size.z per row).
 #define TILE 16
 // Each tile's list in the tile-list buffer: [point count, spot count, capacity entries]; point
 // lights fill the entries from the front, spot lights from the back, so that the lighting pass can
@@ -30,6 +31,10 @@ layout(push_constant) uniform Params {
 // then loops over every light of each kind (slower, never wrong).
 uint tile_list_base(uint tile) {
     return tile * (2u + params.counts.w);
+}
+
+uint light_count() {
+    return params.counts.x + params.counts.y + params.counts.z;
 }
 
 ivec2 rect_origin() {

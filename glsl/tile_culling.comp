@@ -26,11 +26,11 @@ layout(std430, set = 0, binding = 3) writeonly buffer TileLists { uint tile_word
 const uint NO_GEOMETRY = 0xFFFFFFFFu;
 
 void main() {
-    ivec2 rect_size = ivec2(params.size.xy) - rect_origin();
-    uint tiles_x = (uint(rect_size.x) + TILE - 1u) / TILE;
-    uint tiles = tiles_x * ((uint(rect_size.y) + TILE - 1u) / TILE);
+    // The rectangle's tiles, row by row; the buffer holds exactly their lists, and the dispatch is
+    // rounded up to whole workgroups.
+    uint tiles_x = params.size.z;
     uint tile = gl_GlobalInvocationID.x;
-    if (tile >= tiles) return;
+    if (tile_list_base(tile + 1u) > uint(tile_words.length())) return;
     ivec2 corner = rect_origin() + ivec2(tile % tiles_x, tile / tiles_x) * TILE;
 
     // 1. The tile's bounds: the box of its pixels' camera-relative positions (pixels without
@@ -60,7 +60,7 @@ void main() {
     uint base = tile_list_base(tile);
     uint points = 0u, spots = 0u;
     uint i = first_local;
-    if (any_geometry && i < params.size.z) do {
+    if (any_geometry && i < light_count()) do {
         bool spot = SCENE_HAS_SPOT && i >= first_spot;
         if (local_light_reaches_box(light_at(i), spot, lo, hi)) {
             // Past the capacity the counts go on (the list is then "full"), the entries stop.
@@ -72,7 +72,7 @@ void main() {
                 ++points;
             }
         }
-    } while (++i < params.size.z);
+    } while (++i < light_count());
     tile_words[base] = points;
     tile_words[base + 1u] = spots;
 }

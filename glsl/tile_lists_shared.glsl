@@ -50,7 +50,7 @@ void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first
         vec3 lo = vec3(unordered(tile_lo[0]), unordered(tile_lo[1]), unordered(tile_lo[2]));
         vec3 hi = vec3(unordered(tile_hi[0]), unordered(tile_hi[1]), unordered(tile_hi[2]));
         uint i = first_local + gl_LocalInvocationIndex;
-        if (i < params.size.z) do {
+        if (i < light_count()) do {
             bool spot = SCENE_HAS_SPOT && i >= first_spot;
             if (local_light_reaches_box(lights[i], spot, lo, hi)) {
                 // Both lists together past SHARED_TILE_LIGHTS make the tile "full": the slots
@@ -59,7 +59,7 @@ void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first
                 if (spot) slot = atomicAdd(shared_spots, 1u); else slot = atomicAdd(shared_points, 1u);
                 if (slot < SHARED_TILE_LIGHTS) shared_lights[spot ? SHARED_TILE_LIGHTS - 1u - slot : slot] = i;
             }
-        } while ((i += TILE * TILE) < params.size.z);
+        } while ((i += TILE * TILE) < light_count());
     }
     barrier();
 }

@@ -208,6 +208,7 @@ pub fn kind_counts(lights: &[GpuLight]) -> [u32; 4] {
 pub struct LightingParams {
     pub ambient: [f32; 4],
     pub background: [f32; 4],
+    /// Image width and height, tiles per row of the lit rectangle, the rectangle's origin x | y << 16.
     pub size: [u32; 4],
     /// Directional, point and spot light counts (the light buffer's order), and the tile lists'
     /// capacity (entries per tile; see passes::tile_culling).

@@ -105,7 +105,7 @@ impl Context {
                 None
             };
             let [d, p, s, e] = f.light_kinds;
-            let params = LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, f.light_count(), passes::lighting::rect_origin(lit_rect)], counts: [d, p, s + e, capacity], camera: f.camera };
+            let params = LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, tx, passes::lighting::rect_origin(lit_rect)], counts: [d, p, s + e, capacity], camera: f.camera };
             Some((g, gset, l, lset, light_loop, lit_rect, cull, params, tile_lists))
         } else {
             None
