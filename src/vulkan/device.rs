@@ -38,9 +38,9 @@ pub struct DeviceInfo {
     pub max_storage_buffer_range: u32,
     pub max_push_constants_size: u32,
     pub subgroup_size: u32,
-    /// Subgroup arithmetic in compute shaders (the tile-bounds reduction of the lighting pass; the
-    /// pass also needs ballot, for subgroupBroadcastFirst).
-    pub subgroup_arithmetic: bool,
+    /// Subgroup arithmetic and ballot in compute shaders (the in-pass tile-bounds reduction;
+    /// subgroupBroadcastFirst in the tile culling and lighting passes).
+    pub subgroup_arithmetic_and_ballot: bool,
     pub dynamic_rendering: bool,
     pub synchronization2: bool,
     pub pipeline_statistics_query: bool,
@@ -134,7 +134,7 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice, index: usize) -> Device
         max_storage_buffer_range: p.limits.max_storage_buffer_range,
         max_push_constants_size: p.limits.max_push_constants_size,
         subgroup_size: subgroup.subgroup_size,
-        subgroup_arithmetic: subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT) && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE),
+        subgroup_arithmetic_and_ballot: subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT) && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE),
         dynamic_rendering: f13.dynamic_rendering != 0,
         synchronization2: f13.synchronization2 != 0,
         pipeline_statistics_query: f.pipeline_statistics_query != 0,
