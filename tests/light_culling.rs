@@ -138,5 +138,6 @@ fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
             assert!(max_diff < bound, "{lights} lights: culled differs from {name} by {max_diff}");
         }
         assert!(stats.max > 0.0 && stats.within_2_255 >= 0.999, "{lights} lights vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
+        common::gpu::assert_clean(&ctx, "brute force, unspecialised and in-pass renders");
     }
 }
