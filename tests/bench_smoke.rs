@@ -22,6 +22,9 @@ fn perf_sweep_produces_a_row_per_variant_and_point() {
         assert!(r.triangles > 0 && r.device.contains("llvmpipe"));
         // Culling is conservative: a pixel's tile list holds every light that reaches the pixel.
         assert!(r.reaching_lights > 0.0 && r.tile_list_lights >= r.reaching_lights && r.tile_list_lights <= r.lights as f64, "{r:?}");
+        // The culled rows carry the paired lighting ÷ CPU ratio (the CPU baseline runs beside them).
+        assert_eq!(r.lighting_vs_cpu.is_some(), r.variant == VARIANTS[0], "{r:?}");
+        assert!(r.lighting_vs_cpu.is_none_or(|x| x.is_finite() && x > 0.0), "{r:?}");
     }
     let dir = tempfile::tempdir().unwrap();
     illume::bench::plot::write_png(&dir.path().join("perf.png"), &rows).unwrap();

@@ -70,10 +70,18 @@ pub struct PerfRow {
     /// [`super::tile_stats`]); the same in every variant's row of a point.
     pub tile_list_lights: f64,
     pub reaching_lights: f64,
+    /// Culled rows: the median over frames of (tile culling + lighting ms) ÷ the CPU baseline's ms
+    /// in the run that follows the frame. Steadier than the ratio of the two medians: lavapipe's
+    /// frames swing between ~1× and ~2× their best (when one of its threads starts late it does
+    /// both halves of a dispatch), the CPU run next to each frame sees the same machine.
+    pub lighting_vs_cpu: Option<f64>,
     pub device: String,
 }
 
 pub const VARIANTS: [&str; 5] = ["deferred, culled", "deferred, brute force", "forward", "CPU baseline", "deferred, culled in-pass"];
+
+/// Medians of a variant's frames: (geometry ms, lighting ms, frame ms).
+type FrameMs = (f64, f64, f64);
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -91,14 +99,15 @@ struct Bench<'a> {
 
 impl Bench<'_> {
     /// Median (geometry ms, lighting ms, frame ms) of the GPU passes over the configured repeats.
-    fn time(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions) -> Result<(f64, f64, f64)> {
+    fn time(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions) -> Result<FrameMs> {
         self.time_paired(scene, gpu, targets, options, &mut || None).map(|(gpu, _)| gpu)
     }
 
     /// As [`Self::time`], running `paired` after each frame and returning the median of what it
-    /// timed (ms) too: two measurements taken in alternation see the same machine (lavapipe and
-    /// the CPU baseline share the CPU, whose speed drifts by ±25 % over minutes here).
-    fn time_paired(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions, paired: &mut dyn FnMut() -> Option<f64>) -> Result<((f64, f64, f64), Option<f64>)> {
+    /// timed (ms) and the median of the per-frame ratios lighting ms ÷ paired ms too: two
+    /// measurements taken in alternation see the same machine (lavapipe and the CPU baseline share
+    /// the CPU, whose speed drifts by ±25 % over minutes here).
+    fn time_paired(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions, paired: &mut dyn FnMut() -> Option<f64>) -> Result<(FrameMs, Option<(f64, f64)>)> {
         let view = scenes::view(options.width, options.height);
         // One frame outside the measurement: lavapipe compiles a pipeline's shaders on first use.
         let key = (options.culling, options.culling_in_pass, options.shading);
@@ -106,7 +115,7 @@ impl Bench<'_> {
             self.ctx.render_into(scene, gpu, &view, options, targets)?;
             self.warmed.borrow_mut().push(key);
         }
-        let (mut samples, mut paired_samples) = (Vec::new(), Vec::new());
+        let (mut samples, mut paired_samples, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
         for i in 0..self.config.repeats.max(1) {
             let out = self.ctx.render_into(scene, gpu, &view, options, targets)?;
             let pass = |names: &[&str]| out.passes.iter().filter(|p| names.contains(&p.name)).map(|p| p.ms).sum::<f64>();
@@ -114,12 +123,13 @@ impl Bench<'_> {
             samples.push(sample);
             let other = paired();
             paired_samples.extend(other);
+            ratios.extend(other.map(|ms| sample.1 / ms));
             if i == 0 && (sample.2 > 2000.0 || other.is_some_and(|ms| ms > 2000.0)) {
                 break;
             }
         }
         let gpu = (median(samples.iter().map(|s| s.0).collect()), median(samples.iter().map(|s| s.1).collect()), median(samples.iter().map(|s| s.2).collect()));
-        Ok((gpu, (!paired_samples.is_empty()).then(|| median(paired_samples))))
+        Ok((gpu, (!paired_samples.is_empty()).then(|| (median(paired_samples), median(ratios)))))
     }
 
     fn point(&self, experiment: &'static str, lights: usize, segments: u32, (w, h): (u32, u32), rows: &mut Vec<PerfRow>) -> Result<()> {
@@ -135,21 +145,21 @@ impl Bench<'_> {
         let evaluations = covered * lights as f64;
         let heavy = self.config.max_brute_evaluations > 0.0 && evaluations > self.config.max_brute_evaluations;
         let tiles = tile_stats::measure(&scene, view.eye(), w, h, &gbuffer);
-        let mut row = |variant, (geometry_ms, lighting_ms, frame_ms): (f64, f64, f64)| {
+        let mut row = |variant, (geometry_ms, lighting_ms, frame_ms): FrameMs, lighting_vs_cpu| {
             let lit_ms = if lighting_ms > 0.0 { lighting_ms } else { geometry_ms };
-            rows.push(PerfRow { experiment, variant, width: w, height: h, lights, triangles: scene.triangle_count(), geometry_ms, lighting_ms, frame_ms, pixel_lights_per_s: evaluations / (lit_ms * 1e-3), tile_list_lights: tiles.per_pixel_list, reaching_lights: tiles.per_pixel_reaching, device: self.device.clone() });
+            rows.push(PerfRow { experiment, variant, width: w, height: h, lights, triangles: scene.triangle_count(), geometry_ms, lighting_ms, frame_ms, pixel_lights_per_s: evaluations / (lit_ms * 1e-3), tile_list_lights: tiles.per_pixel_list, reaching_lights: tiles.per_pixel_reaching, lighting_vs_cpu, device: self.device.clone() });
         };
         // The CPU baseline runs in alternation with the culled frames: "the lighting pass is no slower
         // than the CPU baseline" compares the two, and alternation keeps the machine's drift out of it.
         let mut cpu = (self.config.cpu_baseline && !heavy).then(|| cpu_baseline::Timer::new(&scene, &view, &gbuffer));
-        let (culled, cpu_ms) = self.time_paired(&scene, &gpu, &targets, &base, &mut || cpu.as_mut().map(|t| t.run_ms()))?;
-        row(VARIANTS[0], culled);
-        row(VARIANTS[4], self.time(&scene, &gpu, &targets, &RenderOptions { culling_in_pass: true, ..base.clone() })?);
+        let (culled, cpu) = self.time_paired(&scene, &gpu, &targets, &base, &mut || cpu.as_mut().map(|t| t.run_ms()))?;
+        row(VARIANTS[0], culled, cpu.map(|(_, ratio)| ratio));
+        row(VARIANTS[4], self.time(&scene, &gpu, &targets, &RenderOptions { culling_in_pass: true, ..base.clone() })?, None);
         if !heavy {
-            row(VARIANTS[1], self.time(&scene, &gpu, &targets, &RenderOptions { culling: false, ..base.clone() })?);
-            row(VARIANTS[2], self.time(&scene, &gpu, &targets, &RenderOptions { shading: ShadingMethod::Forward, ..base.clone() })?);
-            if let Some(ms) = cpu_ms {
-                row(VARIANTS[3], (0.0, ms, ms));
+            row(VARIANTS[1], self.time(&scene, &gpu, &targets, &RenderOptions { culling: false, ..base.clone() })?, None);
+            row(VARIANTS[2], self.time(&scene, &gpu, &targets, &RenderOptions { shading: ShadingMethod::Forward, ..base.clone() })?, None);
+            if let Some((ms, _)) = cpu {
+                row(VARIANTS[3], (0.0, ms, ms), None);
             }
         }
         log::info!("bench: {experiment} {w}×{h}, {lights} lights, {} triangles done", scene.triangle_count());

@@ -164,7 +164,7 @@ fn summary(rows: &[PerfRow]) -> String {
     res.dedup();
     let cell = |r: Option<&PerfRow>| r.map_or("—".into(), |r| format!("{:.1} ms", r.frame_ms));
     for (w, h) in res {
-        let columns = ["lights"].iter().chain(&VARIANTS).copied().chain(["culled lighting (tile culling + lighting passes)", "culled Gpix·light/s (brute-force equiv.)", "lights per pixel: tile list / reaching"]).collect::<Vec<_>>();
+        let columns = ["lights"].iter().chain(&VARIANTS).copied().chain(["culled lighting (tile culling + lighting passes)", "culled lighting ÷ CPU (median of paired frames)", "culled Gpix·light/s (brute-force equiv.)", "lights per pixel: tile list / reaching"]).collect::<Vec<_>>();
         out += &format!("\n#### {w}×{h}, {device}: frame time (GPU passes; CPU baseline: its lighting loop)\n\n| {} |\n|{}\n", columns.join(" | "), "---|".repeat(columns.len()));
         let mut counts: Vec<usize> = rows.iter().filter(|r| r.experiment == "lights" && (r.width, r.height) == (w, h)).map(|r| r.lights).collect();
         counts.dedup();
@@ -172,9 +172,10 @@ fn summary(rows: &[PerfRow]) -> String {
             let find = |v: &str| rows.iter().find(|r| r.experiment == "lights" && (r.width, r.height) == (w, h) && r.lights == n && r.variant == v);
             let culled = find(VARIANTS[0]);
             out += &format!(
-                "| {n} | {} | {} | {} | {} |\n",
+                "| {n} | {} | {} | {} | {} | {} |\n",
                 VARIANTS.iter().map(|v| cell(find(v))).collect::<Vec<_>>().join(" | "),
                 culled.map_or("—".into(), |r| format!("{:.1} ms", r.lighting_ms)),
+                culled.and_then(|r| r.lighting_vs_cpu).map_or("—".into(), |x| format!("{x:.2}")),
                 culled.map_or("—".into(), |r| format!("{:.2}", r.pixel_lights_per_s * 1e-9)),
                 culled.map_or("—".into(), |r| format!("{:.1} / {:.1}", r.tile_list_lights, r.reaching_lights))
             );
