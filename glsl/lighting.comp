@@ -41,6 +41,15 @@ layout(set = 0, binding = 2, r32ui) uniform readonly uimage2D g_material;
 layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D out_color;
 layout(std430, set = 0, binding = 4) readonly buffer Lights { Light lights[]; };
 layout(std430, set = 0, binding = 5) readonly buffer Materials { Material materials[]; };
+// With MATERIALS_UNIFORM (scenes of at most UNIFORM_MATERIALS materials), the first
+// UNIFORM_MATERIALS of binding 5 again, as a uniform buffer (the host pads the buffer to that many;
+// 12 KiB, under the 16 KiB every Vulkan device allows). Why: lavapipe (Mesa 22.3's gallivm) loads a
+// storage-buffer element at a per-pixel index lane by lane, each word behind a branch on the lane's
+// mask and one on the buffer's bounds; a uniform-buffer element at a per-pixel index is a
+// branch-free gather per word. Measured in docs/performance.md ("Materials from a uniform buffer").
+layout(constant_id = 15) const bool MATERIALS_UNIFORM = false;
+#define UNIFORM_MATERIALS 256
+layout(std140, set = 0, binding = 8) uniform FewMaterials { Material few_materials[UNIFORM_MATERIALS]; };
 // The first UNROLLED_MAX_LIGHTS lights of binding 4 again (the host pads the buffer to that many).
 layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNROLLED_MAX_LIGHTS]; };
 
@@ -57,12 +66,19 @@ uint tile_word(uint i) {
     return tile_words[subgroupBroadcastFirst(i)];
 }
 
+Material material_at(uint i) {
+    if (MATERIALS_UNIFORM) return few_materials[i];
+    return materials[i];
+}
+
 const uint NO_GEOMETRY = 0xFFFFFFFFu;
 const uint NO_NORMAL_BIT = 0x80000000u;
 
 void main() {
     // The dispatch covers only the rectangle the deferred meshes can reach (src/renderer/screen_rect.rs).
-    ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
+    // The workgroup's rows are spread over the image (spread_row, for lavapipe's threads).
+    uvec2 group = spread_workgroup();
+    ivec2 px = ivec2(group * gl_WorkGroupSize.xy + gl_LocalInvocationID.xy) + rect_origin();
     bool inside = px.x < int(params.size.x) && px.y < int(params.size.y);
     uint word = inside ? imageLoad(g_material, px).x : NO_GEOMETRY;
     bool geometry = word != NO_GEOMETRY;
@@ -71,7 +87,7 @@ void main() {
     uint first_local = params.counts.x;
     uint first_spot = first_local + params.counts.y;
     // This workgroup's tile and its lists' counts (tiles numbered row by row over the rectangle).
-    uint base = CULLING == 1u ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * params.size.z) : 0u;
+    uint base = CULLING == 1u ? tile_list_base(group.x + group.y * params.size.z) : 0u;
     uint tile_points = 0u, tile_spots = 0u, capacity = 0u;
     if (CULLING == 1u) {
         tile_points = tile_word(base);
@@ -87,7 +103,7 @@ void main() {
     // One store site for background and lit pixels alike.
     vec3 color = params.background.rgb;
     if (geometry) {
-        Material m = materials[word & ~NO_NORMAL_BIT];
+        Material m = material_at(word & ~NO_NORMAL_BIT);
         color = ambient_term(m, params.ambient.rgb);
         float dist = length(P);
         if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {

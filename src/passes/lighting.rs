@@ -17,6 +17,36 @@ pub const TILE: u32 = 16;
 /// UNROLLED_MAX_LIGHTS of lighting.comp: the most lights the unrolled loop takes.
 pub const UNROLLED_MAX_LIGHTS: u32 = 8;
 
+/// UNIFORM_MATERIALS of lighting.comp: a scene with at most this many materials has the lighting
+/// pass read them from a uniform buffer ([`MaterialFetch::Uniform`]).
+pub const UNIFORM_MATERIALS: u32 = 256;
+
+/// The bytes of that uniform buffer's view of the materials (FewMaterials): UNIFORM_MATERIALS
+/// 48-byte materials, 12 KiB, under the 16 KiB maxUniformBufferRange every Vulkan device offers.
+pub const UNIFORM_MATERIAL_BYTES: vk::DeviceSize = UNIFORM_MATERIALS as vk::DeviceSize * std::mem::size_of::<crate::gpu_types::GpuMaterial>() as vk::DeviceSize;
+
+/// Where the lighting pass reads each pixel's material: specialisation constant 15 (MATERIALS_UNIFORM).
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum MaterialFetch {
+    /// From the uniform buffer view of the first [`UNIFORM_MATERIALS`] materials: on lavapipe a
+    /// gather per word instead of a lane-by-lane, branching storage-buffer load (docs/performance.md).
+    Uniform,
+    /// From the storage buffer: any number of materials.
+    Storage,
+}
+
+impl MaterialFetch {
+    /// Uniform when the scene's materials fit and the pipeline may be specialised to the scene
+    /// (`--no-specialize` keeps one general pipeline).
+    pub fn choose(material_count: usize, specialize: bool) -> Self {
+        if specialize && material_count <= UNIFORM_MATERIALS as usize {
+            MaterialFetch::Uniform
+        } else {
+            MaterialFetch::Storage
+        }
+    }
+}
+
 /// At or below this many lights tiled culling costs more than it saves (measured on lavapipe with
 /// `illume bench perf --lights 4,8,16`: culled and brute force cross near 8).
 pub const CULL_MIN_LIGHTS: u32 = 8;
@@ -78,13 +108,14 @@ impl LightLoop {
     }
 }
 
-pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: SpecularModel, features: SceneFeatures, lights: LightLoop) -> Result<Pipeline> {
+pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: SpecularModel, features: SceneFeatures, lights: LightLoop, materials: MaterialFetch) -> Result<Pipeline> {
     let name = format!("lighting.comp.{}", layout.shader_suffix());
     let module = ShaderModule::new(device, spirv(&name)?, &name)?;
     use vk::DescriptorType as D;
     let c = vk::ShaderStageFlags::COMPUTE;
     // Bindings as declared in lighting.comp: position, normal, material word, output, lights,
-    // materials, the first lights again as a uniform buffer (for the unrolled loop), the tile lists.
+    // materials, the first lights again as a uniform buffer (for the unrolled loop), the tile lists,
+    // the first materials again as a uniform buffer (MaterialFetch::Uniform).
     let set = [
         binding(0, D::STORAGE_IMAGE, c),
         binding(1, D::STORAGE_IMAGE, c),
@@ -94,11 +125,13 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
         binding(5, D::STORAGE_BUFFER, c),
         binding(6, D::UNIFORM_BUFFER, c),
         binding(7, D::STORAGE_BUFFER, c),
+        binding(8, D::UNIFORM_BUFFER, c),
     ];
     let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<LightingParams>() as u32 };
     let shared = crate::gpu_types::spec_constants(specular, features);
-    let spec: Vec<(u32, u32)> = shared.iter().chain(lights.spec_constants().iter()).copied().collect();
-    Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} {lights:?}", layout.shader_suffix()))
+    let fetch = (15, (materials == MaterialFetch::Uniform) as u32);
+    let spec: Vec<(u32, u32)> = shared.iter().chain(lights.spec_constants().iter()).chain([&fetch]).copied().collect();
+    Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} {lights:?} {materials:?}", layout.shader_suffix()))
 }
 
 /// Records the pass over the pixels [x0, x1) × [y0, y1) of `rect` (x0, y0 multiples of the tile);

@@ -21,8 +21,8 @@ pub struct ContextOptions {
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub(crate) enum PipelineKey {
     GBuffer(GBufferLayout),
-    /// Layout, specular model, scene features, how the lights are looped over.
-    Lighting(GBufferLayout, SpecularModel, SceneFeatures, passes::lighting::LightLoop),
+    /// Layout, specular model, scene features, how the lights are looped over, where materials are read.
+    Lighting(GBufferLayout, SpecularModel, SceneFeatures, passes::lighting::LightLoop, passes::lighting::MaterialFetch),
     TileCulling(GBufferLayout, SceneFeatures),
     SurfaceLighting(ShadingMethod, SpecularModel, SceneFeatures),
     RasterColor(ShadingMethod, SpecularModel, SceneFeatures),
@@ -57,7 +57,7 @@ impl Context {
         }
         let pipeline = Arc::new(match key {
             PipelineKey::GBuffer(layout) => passes::gbuffer::create_pipeline(&self.device, layout)?,
-            PipelineKey::Lighting(layout, spec, features, lights) => passes::lighting::create_pipeline(&self.device, layout, spec, features, lights)?,
+            PipelineKey::Lighting(layout, spec, features, lights, materials) => passes::lighting::create_pipeline(&self.device, layout, spec, features, lights, materials)?,
             PipelineKey::TileCulling(layout, features) => passes::tile_culling::create_pipeline(&self.device, layout, features)?,
             PipelineKey::SurfaceLighting(method, spec, features) => passes::surface_lighting::create_pipeline(&self.device, method, spec, features)?,
             PipelineKey::RasterColor(method, spec, features) => passes::raster_color::create_pipeline(&self.device, method, spec, features)?,

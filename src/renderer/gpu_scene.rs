@@ -4,6 +4,7 @@
 use super::Context;
 use crate::error::{Error, Result};
 use crate::gpu_types::GpuMaterial;
+use crate::passes::lighting::UNIFORM_MATERIALS;
 use crate::scene::Scene;
 use crate::vulkan::{Buffer, MemoryLocation};
 use ash::vk;
@@ -11,7 +12,11 @@ use ash::vk;
 pub struct GpuScene {
     pub vertices: Buffer,
     pub indices: Buffer,
+    /// The scene's materials, padded with zeroed (never read) ones to at least UNIFORM_MATERIALS, so
+    /// that the lighting pass's uniform-buffer view of them is always in bounds.
     pub materials: Buffer,
+    /// The scene's own materials (without the padding).
+    pub material_count: usize,
     pub index_count: u32,
     pub vertex_count: u32,
     /// The scene's mesh ranges (one covering everything for a scene built without them).
@@ -23,10 +28,12 @@ pub struct GpuScene {
 impl GpuScene {
     pub fn new(ctx: &Context, scene: &Scene) -> Result<Self> {
         let index_count = u32::try_from(scene.indices.len()).map_err(|_| Error::InvalidScene("more than 2³² indices".into()))?;
-        let materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
+        let mut materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
+        let material_count = materials.len();
+        materials.resize(material_count.max(UNIFORM_MATERIALS as usize), bytemuck::Zeroable::zeroed());
         let vertices = upload(ctx, bytemuck::cast_slice(&scene.vertices), vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER, "scene vertices")?;
         let indices = upload(ctx, bytemuck::cast_slice(&scene.indices), vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER, "scene indices")?;
-        let materials = upload(ctx, bytemuck::cast_slice(&materials), vk::BufferUsageFlags::STORAGE_BUFFER, "scene materials")?;
+        let materials = upload(ctx, bytemuck::cast_slice(&materials), vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_BUFFER, "scene materials")?;
         let vertex_count = scene.vertices.len() as u32;
         let meshes = if scene.meshes.is_empty() && index_count > 0 {
             vec![crate::scene::MeshRange { name: "scene".into(), first_index: 0, index_count, first_vertex: 0, vertex_count }]
@@ -40,7 +47,7 @@ impl GpuScene {
                 super::screen_rect::bounds(scene.vertices.get(range).unwrap_or(&[]).iter().map(|v| v.position))
             })
             .collect();
-        Ok(GpuScene { vertices, indices, materials, index_count, vertex_count, meshes, bounds })
+        Ok(GpuScene { vertices, indices, materials, material_count, index_count, vertex_count, meshes, bounds })
     }
 }
 

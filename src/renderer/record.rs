@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::gpu_types::{GBufferParams, LightingParams, RasterParams, SurfaceParams};
 use crate::options::ShadingMethod;
 use crate::passes;
-use crate::passes::lighting::{LightLoop, UNROLLED_MAX_LIGHTS};
+use crate::passes::lighting::{LightLoop, MaterialFetch, UNIFORM_MATERIAL_BYTES, UNROLLED_MAX_LIGHTS};
 use crate::scene::MeshRange;
 use crate::vulkan::barrier::{self, ImageTransition};
 use crate::vulkan::descriptors::{DescriptorPool, Resource};
@@ -83,7 +83,8 @@ impl Context {
             } else {
                 full_rect
             };
-            let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop))?;
+            let fetch = MaterialFetch::choose(gpu.material_count, options.specialize);
+            let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop, fetch))?;
             let gset = pool.set(g.set_layout, &[Resource::StorageBuffer(&gpu.materials)], "gbuffer set")?;
             // The tile lists: written by the culling pass, read by the lighting pass, GPU-only. The
             // lighting pipeline declares them whether or not it reads them, so one word is bound then.
@@ -94,7 +95,7 @@ impl Context {
             let tile_lists = Buffer::new(device, list_bytes, vk::BufferUsageFlags::STORAGE_BUFFER, MemoryLocation::GpuOnly, "tile light lists")?;
             let lset = pool.set(
                 l.set_layout,
-                &[Resource::StorageImage(&targets.position), Resource::StorageImage(&targets.normal), Resource::StorageImage(&targets.material), Resource::StorageImage(&targets.output), Resource::StorageBuffer(&f.lights), Resource::StorageBuffer(&gpu.materials), Resource::UniformBuffer(&f.lights, FEW_LIGHTS_BYTES), Resource::StorageBuffer(&tile_lists)],
+                &[Resource::StorageImage(&targets.position), Resource::StorageImage(&targets.normal), Resource::StorageImage(&targets.material), Resource::StorageImage(&targets.output), Resource::StorageBuffer(&f.lights), Resource::StorageBuffer(&gpu.materials), Resource::UniformBuffer(&f.lights, FEW_LIGHTS_BYTES), Resource::StorageBuffer(&tile_lists), Resource::UniformBuffer(&gpu.materials, UNIFORM_MATERIAL_BYTES)],
                 "lighting set",
             )?;
             let cull = if culling {

@@ -1,0 +1,99 @@
+//! Two ways the lighting pass is laid out for lavapipe must not change the image:
+//! - materials come from a uniform buffer when a scene has at most UNIFORM_MATERIALS of them, from
+//!   the storage buffer otherwise (and with `--no-specialize`);
+//! - the dispatch's rows are spread over 16 bands of the image (spread_row in
+//!   glsl/lighting_params.glsl), which must light every pixel exactly once, also where the rows do
+//!   not divide into 16 bands, for the 64×4 strips and for the 16×16 tiles of tiled culling.
+//! Each image is checked against the f64 truth and against the other path.
+
+mod common;
+
+use glam::{DMat4, DVec3};
+use illume::camera::View;
+use illume::passes::lighting::{MaterialFetch, UNIFORM_MATERIALS};
+use illume::reference::{render_truth, Surface};
+use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder};
+use illume::{GpuScene, RenderOptions, SpecularModel};
+
+/// A `side` × `side` grid of quads over [-4, 4]² (all in view), each with its own material, and `lights` point
+/// lights with a KHR range (culled exactly) over it.
+fn grid(side: usize, lights: usize) -> (illume::Scene, Vec<Surface>) {
+    let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05));
+    let h = |i: usize, k: f64| ((i as f64 * 12.9898 + k * 78.233).sin() * 43758.5453).fract().abs();
+    let cell = 8.0 / side as f64;
+    let mut surfaces = Vec::new();
+    for i in 0..side * side {
+        let c = DVec3::new(0.2 + 0.8 * h(i, 1.0), 0.2 + 0.8 * h(i, 2.0), 0.2 + 0.8 * h(i, 3.0));
+        let material = b.material(Material { name: None, ka: c, kd: c, ks: DVec3::splat(0.5 * h(i, 4.0)), shininess: 10.0 + 90.0 * h(i, 5.0), two_sided: false });
+        let origin = DVec3::new(-4.0 + cell * (i % side) as f64, -4.0 + cell * (i / side) as f64, 0.0);
+        let (a, bb) = (DVec3::new(cell, 0.0, 0.0), DVec3::new(0.0, cell, 0.0));
+        b.quad(origin, a, bb, material);
+        surfaces.push(Surface::Quad { origin, a, b: bb, material });
+    }
+    for i in 0..lights {
+        let position = DVec3::new(-3.8 + 7.6 * h(i, 6.0), -3.8 + 7.6 * h(i, 7.0), 0.4 + 0.6 * h(i, 8.0));
+        b.light(Light { name: None, kind: LightKind::Point, position, direction: DVec3::NEG_Z, intensity: DVec3::splat(if lights == 1 { 10.0 } else { 0.3 }), attenuation: Attenuation::Khr { range: Some(if lights == 1 { 40.0 } else { 1.5 }) } });
+    }
+    (b.build().unwrap(), surfaces)
+}
+
+/// Looking down at the grid from above: all of it in view, the background around it.
+fn view(w: u32, h: u32) -> View {
+    let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -1.0, 12.0), DVec3::ZERO, DVec3::Y).inverse(), projection: Projection::Perspective { yfov: 0.9, znear: 0.1, zfar: None } };
+    View::new(&camera, w, h)
+}
+
+fn max_diff(a: &[[f32; 4]], b: &[[f32; 4]]) -> f32 {
+    a.iter().zip(b).map(|(a, b)| (0..4).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max)
+}
+
+#[test]
+fn materials_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
+    assert_eq!(MaterialFetch::choose(UNIFORM_MATERIALS as usize, true), MaterialFetch::Uniform);
+    assert_eq!(MaterialFetch::choose(UNIFORM_MATERIALS as usize + 1, true), MaterialFetch::Storage);
+    assert_eq!(MaterialFetch::choose(1, false), MaterialFetch::Storage);
+    let ctx = common::gpu::context();
+    let (w, h) = (128, 96);
+    let view = view(w, h);
+    // 16² = 256 materials (the uniform buffer's last slot in use), 17² = 289 (the storage buffer);
+    // 1 light (the unrolled loop) and 40 (tiled culling).
+    for (side, lights) in [(16, 1), (16, 40), (17, 1)] {
+        let (scene, surfaces) = grid(side, lights);
+        let expected = if side == 16 { MaterialFetch::Uniform } else { MaterialFetch::Storage };
+        assert_eq!(MaterialFetch::choose(scene.materials.len(), true), expected, "{} materials", scene.materials.len());
+        let gpu = GpuScene::new(&ctx, &scene).unwrap();
+        let render = |specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, specialize, ..Default::default() }).unwrap();
+        let (specialised, general) = (render(true), render(false));
+        common::gpu::assert_clean(&ctx, "material fetch");
+        let diff = max_diff(&specialised.pixels, &general.pixels);
+        let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
+        let stats = illume::analysis::metrics::compare(&specialised.pixels, &truth, scene.background);
+        println!("{} materials, {lights} lights: specialised vs general max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %", side * side, stats.max, 100.0 * stats.within_2_255);
+        assert!(diff < 1e-5, "{} materials, {lights} lights: the specialised pipeline differs from the general one by {diff}", side * side);
+        assert!(stats.max > 0.0 && stats.within_2_255 >= 0.999, "{} materials vs truth: {:.3} % within 2/255", side * side, 100.0 * stats.within_2_255);
+    }
+}
+
+#[test]
+fn spread_rows_light_every_pixel_once_at_sizes_that_do_not_divide_into_bands() {
+    let ctx = common::gpu::context();
+    // 330 × 290: 73 rows of 64×4 strips (16 bands of 4 rows, 9 left in place) and 19 rows of
+    // 16×16 tiles (16 bands of 1, 3 left); 70 × 50: 13 strip rows, fewer than 16 (none spread).
+    for (w, h) in [(330, 290), (70, 50)] {
+        let view = view(w, h);
+        for lights in [1, 40] {
+            let (scene, surfaces) = grid(4, lights);
+            let gpu = GpuScene::new(&ctx, &scene).unwrap();
+            // Culling on: 40 lights take 16×16 tiles; culling off: every light, 64×4 strips.
+            let render = |culling| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, ..Default::default() }).unwrap();
+            let (culled, brute) = (render(true), render(false));
+            common::gpu::assert_clean(&ctx, "spread rows");
+            let diff = max_diff(&culled.pixels, &brute.pixels);
+            let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
+            let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
+            println!("{w}×{h}, {lights} lights: culled vs brute max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %", stats.max, 100.0 * stats.within_2_255);
+            assert!(diff < 1e-5, "{w}×{h}, {lights} lights: tiles and strips differ by {diff}");
+            assert!(stats.max > 0.0 && stats.within_2_255 >= 0.999, "{w}×{h}, {lights} lights vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
+        }
+    }
+}
