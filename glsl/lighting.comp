@@ -76,9 +76,7 @@ const uint NO_NORMAL_BIT = 0x80000000u;
 
 void main() {
     // The dispatch covers only the rectangle the deferred meshes can reach (src/renderer/screen_rect.rs).
-    // The workgroup's rows are spread over the image (spread_row, for lavapipe's threads).
-    uvec2 group = spread_workgroup();
-    ivec2 px = ivec2(group * gl_WorkGroupSize.xy + gl_LocalInvocationID.xy) + rect_origin();
+    ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
     bool inside = px.x < int(params.size.x) && px.y < int(params.size.y);
     uint word = inside ? imageLoad(g_material, px).x : NO_GEOMETRY;
     bool geometry = word != NO_GEOMETRY;
@@ -87,7 +85,7 @@ void main() {
     uint first_local = params.counts.x;
     uint first_spot = first_local + params.counts.y;
     // This workgroup's tile and its lists' counts (tiles numbered row by row over the rectangle).
-    uint base = CULLING == 1u ? tile_list_base(group.x + group.y * params.size.z) : 0u;
+    uint base = CULLING == 1u ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * params.size.z) : 0u;
     uint tile_points = 0u, tile_spots = 0u, capacity = 0u;
     if (CULLING == 1u) {
         tile_points = tile_word(base);

@@ -41,27 +41,6 @@ ivec2 rect_origin() {
     return ivec2(params.size.w & 0xFFFFu, params.size.w >> 16);
 }
 
-// The rows of a dispatch are spread over SPREAD_BANDS bands of the image: dispatch row r = a·K + b
-// (K = SPREAD_BANDS, a < m = rows / K) covers image row b·m + a; the last rows / K remainder rows,
-// and every row of a dispatch under K rows high, stay in place (a bijection either way). Why:
-// llvmpipe (Mesa 22.3, lp_cs_tpool_queue_task) hands each of its N threads one contiguous 1/N of
-// a dispatch's workgroups, x fastest, so without this thread 0 gets the top of the image; where that
-// is sky it finishes early and waits for the thread with the ground. Spread, every thread gets a
-// share of every band (for N up to K). A real GPU schedules workgroups dynamically; to it this is
-// a few integer operations per invocation. Measured in docs/performance.md ("Spread rows").
-#define SPREAD_BANDS 16u
-
-uint spread_row(uint r, uint rows) {
-    uint m = rows / SPREAD_BANDS;
-    if (r >= m * SPREAD_BANDS) return r;
-    return (r % SPREAD_BANDS) * m + r / SPREAD_BANDS;
-}
-
-// This workgroup's position in the dispatch grid, its row spread (see spread_row).
-uvec2 spread_workgroup() {
-    return uvec2(gl_WorkGroupID.x, spread_row(gl_WorkGroupID.y, gl_NumWorkGroups.y));
-}
-
 // The camera-relative position of pixel `px` from its G-buffer position texel.
 vec3 decode_position(vec4 e, ivec2 px) {
 #if POSITION_ENCODING == 2

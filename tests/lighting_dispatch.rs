@@ -1,9 +1,8 @@
-//! Two ways the lighting pass is laid out for lavapipe must not change the image:
+//! How the lighting pass is dispatched must not change the image:
 //! - materials come from a uniform buffer when a scene has at most UNIFORM_MATERIALS of them, from
 //!   the storage buffer otherwise (and with `--no-specialize`);
-//! - the dispatch's rows are spread over 16 bands of the image (spread_row in
-//!   glsl/lighting_params.glsl), which must light every pixel exactly once, also where the rows do
-//!   not divide into 16 bands, for the 64×4 strips and for the 16×16 tiles of tiled culling.
+//! - the 64×4 strips (no culling, few lights) and the 16×16 tiles (tiled culling) light every pixel
+//!   once also where the image is not a whole number of workgroups.
 //! Each image is checked against the f64 truth and against the other path.
 
 mod common;
@@ -75,10 +74,9 @@ fn materials_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
 }
 
 #[test]
-fn spread_rows_light_every_pixel_once_at_sizes_that_do_not_divide_into_bands() {
+fn strips_and_tiles_light_every_pixel_at_sizes_that_are_not_whole_workgroups() {
     let ctx = common::gpu::context();
-    // 330 × 290: 73 rows of 64×4 strips (16 bands of 4 rows, 9 left in place) and 19 rows of
-    // 16×16 tiles (16 bands of 1, 3 left); 70 × 50: 13 strip rows, fewer than 16 (none spread).
+    // 330 × 290: 5.2 × 72.5 strips, 20.6 × 18.1 tiles; 70 × 50: 1.1 × 12.5 strips, 4.4 × 3.1 tiles.
     for (w, h) in [(330, 290), (70, 50)] {
         let view = view(w, h);
         for lights in [1, 40] {
@@ -87,7 +85,7 @@ fn spread_rows_light_every_pixel_once_at_sizes_that_do_not_divide_into_bands() {
             // Culling on: 40 lights take 16×16 tiles; culling off: every light, 64×4 strips.
             let render = |culling| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, ..Default::default() }).unwrap();
             let (culled, brute) = (render(true), render(false));
-            common::gpu::assert_clean(&ctx, "spread rows");
+            common::gpu::assert_clean(&ctx, "partial workgroups");
             let diff = max_diff(&culled.pixels, &brute.pixels);
             let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
             let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
