@@ -29,9 +29,10 @@ layout(constant_id = 10) const uint UNROLLED_SMOOTH_SPOT = 0u;
 #define UNROLLED_MAX_LIGHTS 8
 
 // The workgroup is a 16×16 tile with culling (TILE), so that every subgroup lies in one tile and
-// the tile's list entries are subgroup-uniform; else a strip of 64×4 pixels (specialisation
-// constants 6 and 7, set by the host): wide rows stream through the images better (measured on
-// lavapipe: ~20 % less time than 16×16 at 1 light, 1920×1080).
+// the tile's list entries are subgroup-uniform; else a strip of 4 rows, 256 or 64 pixels wide
+// (specialisation constants 6 and 7, set by the host, LightLoop::workgroup): wide rows stream
+// through the images better than tiles (~20 % less time than 16×16 at 1 light, 1920×1080), and
+// llvmpipe pays a fixed cost per workgroup, so 256 wide beats 64 where the rectangle allows.
 layout(local_size_x_id = 6, local_size_y_id = 7, local_size_z = 1) in;
 
 // Storage images declare their formats: lavapipe has no shaderStorageImageReadWithoutFormat.

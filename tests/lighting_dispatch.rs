@@ -1,30 +1,31 @@
 //! How the lighting pass is dispatched must not change the image:
 //! - materials come from a uniform buffer when a scene has at most UNIFORM_MATERIALS of them, from
 //!   the storage buffer otherwise (and with `--no-specialize`);
-//! - the 64×4 strips (no culling, few lights) and the 16×16 tiles (tiled culling) light every pixel
-//!   once also where the image is not a whole number of workgroups.
+//! - the 256×4 and 64×4 strips (no culling, few lights) and the 16×16 tiles (tiled culling) light
+//!   every pixel once also where the image is not a whole number of workgroups.
 //! Each image is checked against the f64 truth and against the other path.
 
 mod common;
 
 use glam::{DMat4, DVec3};
 use illume::camera::View;
-use illume::passes::lighting::{MaterialFetch, UNIFORM_MATERIALS};
+use illume::passes::lighting::{LightLoop, MaterialFetch, UNIFORM_MATERIALS};
 use illume::reference::{render_truth, Surface};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder};
 use illume::{GpuScene, RenderOptions, SpecularModel};
 
-/// A `side` × `side` grid of quads over [-4, 4]² (all in view), each with its own material, and `lights` point
-/// lights with a KHR range (culled exactly) over it.
-fn grid(side: usize, lights: usize) -> (illume::Scene, Vec<Surface>) {
+/// A `side` × `side` grid of quads over [-e, e]², each with its own material, and `lights` point
+/// lights with a KHR range (culled exactly) over its middle. From `view`, e = 4 is all in view and
+/// e = 40 covers the whole image.
+fn grid(side: usize, lights: usize, e: f64) -> (illume::Scene, Vec<Surface>) {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05));
     let h = |i: usize, k: f64| ((i as f64 * 12.9898 + k * 78.233).sin() * 43758.5453).fract().abs();
-    let cell = 8.0 / side as f64;
+    let cell = 2.0 * e / side as f64;
     let mut surfaces = Vec::new();
     for i in 0..side * side {
         let c = DVec3::new(0.2 + 0.8 * h(i, 1.0), 0.2 + 0.8 * h(i, 2.0), 0.2 + 0.8 * h(i, 3.0));
         let material = b.material(Material { name: None, ka: c, kd: c, ks: DVec3::splat(0.5 * h(i, 4.0)), shininess: 10.0 + 90.0 * h(i, 5.0), two_sided: false });
-        let origin = DVec3::new(-4.0 + cell * (i % side) as f64, -4.0 + cell * (i / side) as f64, 0.0);
+        let origin = DVec3::new(-e + cell * (i % side) as f64, -e + cell * (i / side) as f64, 0.0);
         let (a, bb) = (DVec3::new(cell, 0.0, 0.0), DVec3::new(0.0, cell, 0.0));
         b.quad(origin, a, bb, material);
         surfaces.push(Surface::Quad { origin, a, b: bb, material });
@@ -57,7 +58,7 @@ fn materials_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
     // 16² = 256 materials (the uniform buffer's last slot in use), 17² = 289 (the storage buffer);
     // 1 light (the unrolled loop) and 40 (tiled culling).
     for (side, lights) in [(16, 1), (16, 40), (17, 1)] {
-        let (scene, surfaces) = grid(side, lights);
+        let (scene, surfaces) = grid(side, lights, 4.0);
         let expected = if side == 16 { MaterialFetch::Uniform } else { MaterialFetch::Storage };
         assert_eq!(MaterialFetch::choose(scene.materials.len(), true), expected, "{} materials", scene.materials.len());
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
@@ -76,21 +77,27 @@ fn materials_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
 #[test]
 fn strips_and_tiles_light_every_pixel_at_sizes_that_are_not_whole_workgroups() {
     let ctx = common::gpu::context();
-    // 330 × 290: 5.2 × 72.5 strips, 20.6 × 18.1 tiles; 70 × 50: 1.1 × 12.5 strips, 4.4 × 3.1 tiles.
-    for (w, h) in [(330, 290), (70, 50)] {
+    // The grid covers the image, so the lit rectangle is the whole image. 480 × 102: 1.9 × 25.5 wide
+    // strips (256×4; the last strip wastes 32 of 256 columns), 30 × 6.4 tiles; 330 × 290: 5.2 × 72.5
+    // narrow strips (64×4: a wide one would waste more than an eighth), 20.6 × 18.1 tiles;
+    // 70 × 50: 1.1 × 12.5 narrow strips, 4.4 × 3.1 tiles.
+    for (w, h, strip) in [(480, 102, 256), (330, 290, 64), (70, 50, 64)] {
+        assert_eq!(LightLoop::All.workgroup(w, &ctx.device.info), (strip, 4), "{w}×{h}");
+        assert_eq!(LightLoop::Tiled.workgroup(w, &ctx.device.info), (16, 16));
         let view = view(w, h);
         for lights in [1, 40] {
-            let (scene, surfaces) = grid(4, lights);
+            let (scene, surfaces) = grid(4, lights, 40.0);
             let gpu = GpuScene::new(&ctx, &scene).unwrap();
-            // Culling on: 40 lights take 16×16 tiles; culling off: every light, 64×4 strips.
+            // Culling on: 40 lights take 16×16 tiles; culling off: every light, in strips.
             let render = |culling| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, ..Default::default() }).unwrap();
             let (culled, brute) = (render(true), render(false));
             common::gpu::assert_clean(&ctx, "partial workgroups");
             let diff = max_diff(&culled.pixels, &brute.pixels);
             let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
             let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
-            println!("{w}×{h}, {lights} lights: culled vs brute max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %", stats.max, 100.0 * stats.within_2_255);
+            println!("{w}×{h}, {lights} lights: culled vs brute max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %, {} of {} pixels with geometry", stats.max, 100.0 * stats.within_2_255, truth.pixels.iter().filter(|p| p.is_some()).count(), w * h);
             assert!(diff < 1e-5, "{w}×{h}, {lights} lights: tiles and strips differ by {diff}");
+            assert!(truth.pixels.iter().all(|p| p.is_some()), "{w}×{h}: the grid must cover the image");
             assert!(stats.max > 0.0 && stats.within_2_255 >= 0.999, "{w}×{h}, {lights} lights vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
         }
     }

@@ -7,7 +7,7 @@ use crate::gpu_types::{LightingParams, SceneFeatures};
 use crate::options::SpecularModel;
 use crate::shaders::spirv;
 use crate::vulkan::pipeline::{binding, Pipeline, ShaderModule};
-use crate::vulkan::Device;
+use crate::vulkan::{Device, DeviceInfo};
 use ash::vk;
 use std::sync::Arc;
 
@@ -47,6 +47,12 @@ impl MaterialFetch {
     }
 }
 
+/// The strips of the lighting pass without tiles: [`STRIP_ROWS`] rows, [`WIDE_STRIP`] or
+/// [`NARROW_STRIP`] pixels wide (see [`LightLoop::workgroup`]).
+pub const WIDE_STRIP: u32 = 256;
+pub const NARROW_STRIP: u32 = 64;
+pub const STRIP_ROWS: u32 = 4;
+
 /// At or below this many lights tiled culling costs more than it saves (measured on lavapipe with
 /// `illume bench perf --lights 4,8,16`: culled and brute force cross near 8).
 pub const CULL_MIN_LIGHTS: u32 = 8;
@@ -85,20 +91,29 @@ impl LightLoop {
         }
     }
 
-    /// The workgroup size: a tile when culling, else a strip of rows.
-    pub fn workgroup(self) -> (u32, u32) {
+    /// The workgroup size (x, y) over a lit rectangle `rect_width` pixels wide: a tile with tiled
+    /// culling; else a strip of [`STRIP_ROWS`] rows, [`WIDE_STRIP`] pixels wide where the device
+    /// allows it and the rectangle's last strip wastes at most an eighth of its width, else
+    /// [`NARROW_STRIP`]. Why wide: llvmpipe pays a fixed cost per workgroup (it calls the shader
+    /// once per workgroup, which then loops over its 8-wide batches); 4× fewer workgroups measured
+    /// 0.86–0.94× the lighting time at 1 light (docs/performance.md, "Wide strips").
+    pub fn workgroup(self, rect_width: u32, device: &DeviceInfo) -> (u32, u32) {
         if matches!(self, LightLoop::Tiled | LightLoop::TiledShared) {
-            (TILE, TILE)
+            return (TILE, TILE);
+        }
+        let fits = device.max_compute_workgroup_invocations >= WIDE_STRIP * STRIP_ROWS && device.max_compute_workgroup_size_x >= WIDE_STRIP;
+        let waste = rect_width.div_ceil(WIDE_STRIP) * WIDE_STRIP - rect_width;
+        if fits && waste * 8 <= rect_width {
+            (WIDE_STRIP, STRIP_ROWS)
         } else {
-            (64, 4)
+            (NARROW_STRIP, STRIP_ROWS)
         }
     }
 
     /// Specialisation constants 4 (CULLING: 0 none, 1 tile pass, 2 shared memory), 5 (UNROLLED_LIGHTS), 6 and 7 (workgroup size), 8 to 10
     /// (UNROLLED_DIRECTIONAL, UNROLLED_POINT, UNROLLED_SMOOTH_SPOT).
-    fn spec_constants(self) -> [(u32, u32); 7] {
+    fn spec_constants(self, (x, y): (u32, u32)) -> [(u32, u32); 7] {
         let [d, p, s, e] = if let LightLoop::Unrolled(k) = self { k } else { [0; 4] };
-        let (x, y) = self.workgroup();
         let culling = match self {
             LightLoop::Tiled => 1,
             LightLoop::TiledShared => 2,
@@ -108,7 +123,8 @@ impl LightLoop {
     }
 }
 
-pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: SpecularModel, features: SceneFeatures, lights: LightLoop, materials: MaterialFetch) -> Result<Pipeline> {
+/// `workgroup` from [`LightLoop::workgroup`].
+pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: SpecularModel, features: SceneFeatures, lights: LightLoop, materials: MaterialFetch, workgroup: (u32, u32)) -> Result<Pipeline> {
     let name = format!("lighting.comp.{}", layout.shader_suffix());
     let module = ShaderModule::new(device, spirv(&name)?, &name)?;
     use vk::DescriptorType as D;
@@ -130,14 +146,14 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
     let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<LightingParams>() as u32 };
     let shared = crate::gpu_types::spec_constants(specular, features);
     let fetch = (15, (materials == MaterialFetch::Uniform) as u32);
-    let spec: Vec<(u32, u32)> = shared.iter().chain(lights.spec_constants().iter()).chain([&fetch]).copied().collect();
-    Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} {lights:?} {materials:?}", layout.shader_suffix()))
+    let spec: Vec<(u32, u32)> = shared.iter().chain(lights.spec_constants(workgroup).iter()).chain([&fetch]).copied().collect();
+    Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} {lights:?} {materials:?} {}x{}", layout.shader_suffix(), workgroup.0, workgroup.1))
 }
 
 /// Records the pass over the pixels [x0, x1) × [y0, y1) of `rect` (x0, y0 multiples of the tile);
 /// `params.size[3]` must hold x0 | y0 << 16 (see [`rect_origin`]).
-pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, lights: LightLoop, set: vk::DescriptorSet, params: &LightingParams, rect: [u32; 4]) {
-    let (wx, wy) = lights.workgroup();
+/// `workgroup` is the pipeline's.
+pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, (wx, wy): (u32, u32), set: vk::DescriptorSet, params: &LightingParams, rect: [u32; 4]) {
     let (w, h) = (rect[2].saturating_sub(rect[0]), rect[3].saturating_sub(rect[1]));
     // SAFETY: `cmd` is recording outside a render pass; handles live until the fence signals.
     unsafe {

@@ -84,7 +84,8 @@ impl Context {
                 full_rect
             };
             let fetch = MaterialFetch::choose(gpu.material_count, options.specialize);
-            let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop, fetch))?;
+            let workgroup = light_loop.workgroup(lit_rect[2] - lit_rect[0], &device.info);
+            let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop, fetch, workgroup))?;
             let gset = pool.set(g.set_layout, &[Resource::StorageBuffer(&gpu.materials)], "gbuffer set")?;
             // The tile lists: written by the culling pass, read by the lighting pass, GPU-only. The
             // lighting pipeline declares them whether or not it reads them, so one word is bound then.
@@ -107,7 +108,7 @@ impl Context {
             };
             let [d, p, s, e] = f.light_kinds;
             let params = LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, tx, passes::lighting::rect_origin(lit_rect)], counts: [d, p, s + e, capacity], camera: f.camera };
-            Some((g, gset, l, lset, light_loop, lit_rect, cull, params, tile_lists))
+            Some((g, gset, l, lset, workgroup, lit_rect, cull, params, tile_lists))
         } else {
             None
         };
@@ -138,7 +139,7 @@ impl Context {
 
             // 2. Deferred half: G-buffer images start UNDEFINED (the pass clears them).
             let mut output_state = undefined;
-            if let Some((g, gset, l, lset, light_loop, lit_rect, cull, lighting_params, _tile_lists)) = &deferred_pipelines {
+            if let Some((g, gset, l, lset, workgroup, lit_rect, cull, lighting_params, _tile_lists)) = &deferred_pipelines {
                 let lit_rect = *lit_rect;
                 let to_attach = |image| ImageTransition { image, from: undefined, to: attach };
                 // The output image: cleared to the background outside the lighting pass's rectangle
@@ -168,7 +169,7 @@ impl Context {
                     barrier::memory(device, cmd, (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE), (S::COMPUTE_SHADER, A::SHADER_STORAGE_READ));
                 }
                 timestamps.begin(cmd, "lighting");
-                passes::lighting::record(device, cmd, l, *light_loop, *lset, lighting_params, lit_rect);
+                passes::lighting::record(device, cmd, l, *workgroup, *lset, lighting_params, lit_rect);
                 timestamps.end(cmd);
                 output_state = storage_write;
             }
