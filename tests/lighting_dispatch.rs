@@ -3,6 +3,7 @@
 //!   the storage buffer otherwise (and with `--no-specialize`);
 //! - the 256×4 and 64×4 strips (no culling, few lights) and the 16×16 tiles (tiled culling) light
 //!   every pixel once also where the image is not a whole number of workgroups.
+//!
 //! Each image is checked against the f64 truth and against the other path.
 
 mod common;
