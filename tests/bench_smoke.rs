@@ -43,7 +43,7 @@ fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
     let out = ctx.render(&scene, &gpu, &view, &illume::RenderOptions { width: 160, height: 90, read_gbuffer: true, ..Default::default() }).unwrap();
     common::gpu::assert_clean(&ctx, "CPU baseline");
     let cpu = illume::bench::cpu_baseline::shade(&scene, &view, out.gbuffer.as_ref().unwrap(), illume::SpecularModel::BlinnPhong);
-    let max = out.pixels.iter().zip(&cpu).map(|(g, c)| (0..3).map(|i| (g[i] - c[i]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
+    let max = common::image::max_abs_diff(&out.pixels, &cpu, 3);
     // Culling drops < 0.5/255 per light the GPU skips; the CPU baseline is brute force.
     assert!(max < 2.0 / 255.0, "CPU baseline and GPU differ by {max}");
 }

@@ -51,7 +51,7 @@ fn culling_matches_brute_force_and_the_truth() {
         let render = |culling| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, ..Default::default() }).unwrap();
         let (culled, brute) = (render(true), render(false));
         common::gpu::assert_clean(&ctx, "culling");
-        let max_diff = culled.pixels.iter().zip(&brute.pixels).map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
+        let max_diff = common::image::max_abs_diff(&culled.pixels, &brute.pixels, 3);
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
         let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
         println!("{lights} lights, range {with_range}: culled vs brute max {max_diff:.2e}; culled vs truth max {:.4}, within 2/255 {:.3} %; lighting ms culled {:?} brute {:?}", stats.max, 100.0 * stats.within_2_255, culled.passes.iter().map(|p| (p.name, p.ms)).collect::<Vec<_>>(), brute.passes.iter().map(|p| (p.name, p.ms)).collect::<Vec<_>>());
@@ -79,7 +79,7 @@ fn the_unrolled_loop_for_few_lights_matches_the_general_loop_and_the_truth() {
         let render = |specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, specialize, ..Default::default() }).unwrap();
         let (unrolled, general) = (render(true), render(false));
         common::gpu::assert_clean(&ctx, "unrolled light loop");
-        let max_diff = unrolled.pixels.iter().zip(&general.pixels).map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
+        let max_diff = common::image::max_abs_diff(&unrolled.pixels, &general.pixels, 3);
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
         let stats = illume::analysis::metrics::compare(&unrolled.pixels, &truth, scene.background);
         println!("{lights} lights: unrolled vs general max {max_diff:.2e}; vs truth max {:.2e}", stats.max);
@@ -133,7 +133,7 @@ fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
         // (gpu_types::lights_for_view). The unspecialised pipeline culls the same lists.
         // The lists built in shared memory hold the same lights (in another order within a kind).
         for (name, other, bound) in [("brute force", render(false, false, true), 0.5 / 255.0), ("culled, unspecialised", render(true, false, false), 1e-6), ("culled in-pass", render(true, true, true), 1e-6)] {
-            let max_diff = culled.pixels.iter().zip(&other.pixels).map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
+            let max_diff = common::image::max_abs_diff(&culled.pixels, &other.pixels, 3);
             println!("{lights} lights: culled vs {name} max {max_diff:.2e}; vs truth max {:.2e}", stats.max);
             assert!(max_diff < bound, "{lights} lights: culled differs from {name} by {max_diff}");
         }

@@ -11,9 +11,10 @@ mod common;
 use glam::{DMat4, DVec3};
 use illume::camera::View;
 use illume::passes::lighting::{LightLoop, MaterialFetch, UNIFORM_MATERIALS};
-use illume::reference::{render_truth, Surface};
+use illume::analysis::metrics::ErrorStats;
+use illume::reference::{render_truth, Surface, TruthImage};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder};
-use illume::{GpuScene, RenderOptions, SpecularModel};
+use illume::{Context, GpuScene, RenderOptions, Scene, SpecularModel};
 
 /// A `side` × `side` grid of quads over [-e, e]², each with its own material, and `lights` point
 /// lights with a KHR range (culled exactly) over its middle. From `view`, e = 4 is all in view and
@@ -44,8 +45,16 @@ fn view(w: u32, h: u32) -> View {
     View::new(&camera, w, h)
 }
 
-fn max_diff(a: &[[f32; 4]], b: &[[f32; 4]]) -> f32 {
-    a.iter().zip(b).map(|(a, b)| (0..4).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max)
+/// Renders `scene` with `a` and with `b` (validation checked): their largest difference, `a`'s
+/// error against the f64 truth, and the truth.
+fn render_pair(ctx: &Context, scene: &Scene, surfaces: &[Surface], view: &View, a: RenderOptions, b: RenderOptions, what: &str) -> (f32, ErrorStats, TruthImage) {
+    let gpu = GpuScene::new(ctx, scene).unwrap();
+    let (first, second) = (ctx.render(scene, &gpu, view, &a).unwrap(), ctx.render(scene, &gpu, view, &b).unwrap());
+    common::gpu::assert_clean(ctx, what);
+    let diff = common::image::max_abs_diff(&first.pixels, &second.pixels, 4);
+    let truth = render_truth(scene, surfaces, view, SpecularModel::BlinnPhong);
+    let stats = illume::analysis::metrics::compare(&first.pixels, &truth, scene.background);
+    (diff, stats, truth)
 }
 
 #[test]
@@ -62,13 +71,8 @@ fn materials_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
         let (scene, surfaces) = grid(side, lights, 4.0);
         let expected = if side == 16 { MaterialFetch::Uniform } else { MaterialFetch::Storage };
         assert_eq!(MaterialFetch::choose(scene.materials.len(), true), expected, "{} materials", scene.materials.len());
-        let gpu = GpuScene::new(&ctx, &scene).unwrap();
-        let render = |specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, specialize, ..Default::default() }).unwrap();
-        let (specialised, general) = (render(true), render(false));
-        common::gpu::assert_clean(&ctx, "material fetch");
-        let diff = max_diff(&specialised.pixels, &general.pixels);
-        let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
-        let stats = illume::analysis::metrics::compare(&specialised.pixels, &truth, scene.background);
+        let options = |specialize| RenderOptions { width: w, height: h, specialize, ..Default::default() };
+        let (diff, stats, _) = render_pair(&ctx, &scene, &surfaces, &view, options(true), options(false), "material fetch");
         println!("{} materials, {lights} lights: specialised vs general max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %", side * side, stats.max, 100.0 * stats.within_2_255);
         assert!(diff < 1e-5, "{} materials, {lights} lights: the specialised pipeline differs from the general one by {diff}", side * side);
         assert!(stats.max > 0.0 && stats.within_2_255 >= 0.999, "{} materials vs truth: {:.3} % within 2/255", side * side, 100.0 * stats.within_2_255);
@@ -88,14 +92,9 @@ fn strips_and_tiles_light_every_pixel_at_sizes_that_are_not_whole_workgroups() {
         let view = view(w, h);
         for lights in [1, 40] {
             let (scene, surfaces) = grid(4, lights, 40.0);
-            let gpu = GpuScene::new(&ctx, &scene).unwrap();
             // Culling on: 40 lights take 16×16 tiles; culling off: every light, in strips.
-            let render = |culling| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, ..Default::default() }).unwrap();
-            let (culled, brute) = (render(true), render(false));
-            common::gpu::assert_clean(&ctx, "partial workgroups");
-            let diff = max_diff(&culled.pixels, &brute.pixels);
-            let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
-            let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
+            let options = |culling| RenderOptions { width: w, height: h, culling, ..Default::default() };
+            let (diff, stats, truth) = render_pair(&ctx, &scene, &surfaces, &view, options(true), options(false), "partial workgroups");
             println!("{w}×{h}, {lights} lights: culled vs brute max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %, {} of {} pixels with geometry", stats.max, 100.0 * stats.within_2_255, truth.pixels.iter().filter(|p| p.is_some()).count(), w * h);
             assert!(diff < 1e-5, "{w}×{h}, {lights} lights: tiles and strips differ by {diff}");
             assert!(truth.pixels.iter().all(|p| p.is_some()), "{w}×{h}: the grid must cover the image");

@@ -35,7 +35,7 @@ fn lighting_only_the_phong_meshes_rectangle_leaves_the_image_unchanged() {
             let render = |specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { plan: Some(plan.clone()), specialize, ..base.clone() }).unwrap();
             let (rect, full) = (render(true), render(false));
             common::gpu::assert_clean(&ctx, "lit rectangle");
-            let max_diff = rect.pixels.iter().zip(&full.pixels).map(|(a, b)| (0..4).map(|c| (a[c] - b[c]).abs()).fold(0.0f32, f32::max)).fold(0.0, f32::max);
+            let max_diff = common::image::max_abs_diff(&rect.pixels, &full.pixels, 4);
             let invocations = |out: &illume::RenderOutput| out.passes.iter().find(|p| p.name == "lighting").map(|p| p.compute_invocations);
             println!("{} lights, {plan:?}: max difference {max_diff:.2e}; lighting invocations {:?} vs {:?}", scene.lights.len(), invocations(&rect), invocations(&full));
             assert!(max_diff < 1e-5, "{plan:?}: lighting a rectangle changed the image by {max_diff}");
