@@ -72,8 +72,9 @@ pub struct PerfRow {
     pub reaching_lights: f64,
     /// Culled rows: the median over frames of (tile culling + lighting ms) ÷ the CPU baseline's ms
     /// in the run that follows the frame. Steadier than the ratio of the two medians: lavapipe's
-    /// frames swing between ~1× and ~2× their best (when one of its threads starts late it does
-    /// both halves of a dispatch), the CPU run next to each frame sees the same machine.
+    /// frames swing between ~1× and ~2× their best (most likely when one of its threads starts
+    /// late and the other does both halves of a dispatch), the CPU run next to each frame sees the
+    /// same machine.
     pub lighting_vs_cpu: Option<f64>,
     pub device: String,
 }
