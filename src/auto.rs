@@ -14,7 +14,7 @@
 //! escape it; the chart and the stability suite measure the methods exactly against the truth.
 
 use crate::camera::View;
-use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
+use crate::options::{ShadingMethod, SpecularModel};
 use crate::reference::lighting::f64 as eq;
 use crate::scene::{MeshRange, Scene};
 use glam::DVec3;
@@ -119,17 +119,16 @@ fn mirror_point(light: &eq::Light, p: [DVec3; 3], n: DVec3, eye: DVec3) -> Optio
 }
 
 /// Chooses a method for each of `meshes`.
-pub fn choose(scene: &Scene, meshes: &[MeshRange], view: &View, options: &RenderOptions) -> Vec<Choice> {
+pub fn choose(scene: &Scene, meshes: &[MeshRange], view: &View, specular: SpecularModel, tolerance: f64) -> Vec<Choice> {
     let ctx = Ctx {
         lights: scene.lights.iter().map(|l| eq::Light::camera_relative(l, DVec3::ZERO)).collect(),
         materials: scene.materials.iter().map(eq::Material::from).collect(),
         two_sided: scene.materials.iter().map(|m| m.two_sided).collect(),
         ambient: scene.ambient,
         eye: view.eye(),
-        model: options.specular,
+        model: specular,
         scene,
     };
-    let tolerance = options.tolerance;
     meshes
         .iter()
         .map(|m| {

@@ -1,11 +1,12 @@
 //! The G-buffer layout: which image formats hold positions and normals. A choice, not a constant:
 //! the shaders are compiled once per layout (build.rs) and the chart measures what each one costs.
 
+use crate::options::Named;
 use ash::vk;
 
 /// How positions are stored. Always camera-relative: the eye is the origin, so precision does not
 /// depend on where the scene sits in the world.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum PositionEncoding {
     /// RGBA32F, 16 bytes per pixel.
     F32,
@@ -18,7 +19,7 @@ pub enum PositionEncoding {
 }
 
 /// How normals are stored.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum NormalEncoding {
     /// xyz in RGBA16F, 8 bytes per pixel.
     F16,
@@ -28,6 +29,42 @@ pub enum NormalEncoding {
     /// precise than RGBA16F xyz at half the bytes.
     #[default]
     Oct16,
+}
+
+impl Named for PositionEncoding {
+    const ALL: &'static [Self] = &[PositionEncoding::F32, PositionEncoding::F16, PositionEncoding::Depth];
+    fn name(self) -> &'static str {
+        match self {
+            PositionEncoding::F32 => "f32",
+            PositionEncoding::F16 => "f16",
+            PositionEncoding::Depth => "depth",
+        }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            PositionEncoding::F32 => "camera-relative xyz in RGBA32F (16 bytes)",
+            PositionEncoding::F16 => "camera-relative xyz in RGBA16F (8 bytes)",
+            PositionEncoding::Depth => "view depth in R32F, position rebuilt from the pixel ray (4 bytes)",
+        }
+    }
+}
+
+impl Named for NormalEncoding {
+    const ALL: &'static [Self] = &[NormalEncoding::F16, NormalEncoding::F32, NormalEncoding::Oct16];
+    fn name(self) -> &'static str {
+        match self {
+            NormalEncoding::F16 => "f16",
+            NormalEncoding::F32 => "f32",
+            NormalEncoding::Oct16 => "oct16",
+        }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            NormalEncoding::F16 => "xyz in RGBA16F (8 bytes)",
+            NormalEncoding::F32 => "xyz in RGBA32F (16 bytes)",
+            NormalEncoding::Oct16 => "octahedral map in RG16_SNORM (4 bytes)",
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]

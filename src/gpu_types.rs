@@ -130,7 +130,7 @@ impl SceneFeatures {
 /// Specialisation constants 0–3 and 11–14 shared by every pipeline that includes lighting.glsl.
 pub fn spec_constants(specular: crate::options::SpecularModel, features: SceneFeatures) -> [(u32, u32); 8] {
     let [a, b, c, d, e, f, g] = features.spec_constants();
-    [(0, specular.spec_constant()), a, b, c, d, e, f, g]
+    [(0, specular as u32), a, b, c, d, e, f, g]
 }
 
 /// Converts the scene's lights for one view: positions become camera-relative (computed in f64, so a

@@ -1,9 +1,23 @@
-//! What a caller chooses per render.
+//! What a caller chooses per render. Every choice is a type: an enum where the values exclude each
+//! other, a struct of independent switches where they do not. The image size is not here: it is
+//! the [`View`](crate::camera::View)'s.
 
 use crate::gbuffer_layout::GBufferLayout;
 
+/// A choice made by name (a command-line flag, a job file's field): every value and its
+/// kebab-case name, the same words everywhere.
+pub trait Named: Copy + PartialEq + 'static {
+    const ALL: &'static [Self];
+    fn name(self) -> &'static str;
+    /// One line on what the value means (for `--help`).
+    fn help(self) -> &'static str;
+    fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|v| v.name() == name)
+    }
+}
+
 /// The specular term of the lighting equation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum SpecularModel {
     /// (N·H)^n with H = normalize(L + V) (Blinn 1977). The default.
     #[default]
@@ -12,18 +26,24 @@ pub enum SpecularModel {
     Phong,
 }
 
-impl SpecularModel {
-    /// The value of the SPECULAR_MODEL specialisation constant (constant_id 0).
-    pub fn spec_constant(self) -> u32 {
+impl Named for SpecularModel {
+    const ALL: &'static [Self] = &[SpecularModel::BlinnPhong, SpecularModel::Phong];
+    fn name(self) -> &'static str {
         match self {
-            SpecularModel::BlinnPhong => 0,
-            SpecularModel::Phong => 1,
+            SpecularModel::BlinnPhong => "blinn-phong",
+            SpecularModel::Phong => "phong",
+        }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            SpecularModel::BlinnPhong => "(N·H)^n, H = normalize(L + V) (Blinn 1977)",
+            SpecularModel::Phong => "(V·R)^n, R = 2(L·N)N − L (Phong 1975)",
         }
     }
 }
 
-/// Where the lighting equation is evaluated (the polygon shading method).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+/// Where the lighting equation is evaluated for one mesh (the polygon shading method).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum ShadingMethod {
     /// Once per triangle, at its centroid with its face normal; one colour per polygon.
     Flat,
@@ -34,19 +54,105 @@ pub enum ShadingMethod {
     Phong,
     /// Per pixel in the fragment shader of a single forward pass (a baseline for benchmarks).
     Forward,
-    /// Per mesh, the cheapest of flat, Gouraud and Phong whose estimated error is under the tolerance.
-    Auto,
 }
 
-impl ShadingMethod {
-    /// The METHOD macro value of the raster_color / surface_lighting shader variants.
-    pub fn shader_variant(self) -> &'static str {
+impl Named for ShadingMethod {
+    const ALL: &'static [Self] = &[ShadingMethod::Flat, ShadingMethod::Gouraud, ShadingMethod::Phong, ShadingMethod::Forward];
+    fn name(self) -> &'static str {
         match self {
-            ShadingMethod::Flat => "m0",
-            ShadingMethod::Gouraud => "m1",
-            ShadingMethod::Forward => "m2",
-            ShadingMethod::Phong | ShadingMethod::Auto => "deferred",
+            ShadingMethod::Flat => "flat",
+            ShadingMethod::Gouraud => "gouraud",
+            ShadingMethod::Phong => "phong",
+            ShadingMethod::Forward => "forward",
         }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            ShadingMethod::Flat => "once per triangle, at its centroid with its face normal",
+            ShadingMethod::Gouraud => "at every vertex, colours interpolated (Gouraud 1971)",
+            ShadingMethod::Phong => "per pixel from interpolated normals, deferred (Phong 1975)",
+            ShadingMethod::Forward => "per pixel in one forward pass (a benchmark baseline)",
+        }
+    }
+}
+
+/// Which method shades which mesh.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Shading {
+    /// Every mesh with one method.
+    All(ShadingMethod),
+    /// Per mesh, the cheapest of flat, Gouraud and Phong whose estimated error stays under
+    /// `tolerance` (in units of 1/255, linear); see [`crate::auto`].
+    Auto { tolerance: f64 },
+    /// An explicit method per mesh, in [`Scene::meshes`](crate::Scene::meshes) order.
+    Plan(Vec<ShadingMethod>),
+}
+
+impl Default for Shading {
+    fn default() -> Self {
+        Shading::All(ShadingMethod::default())
+    }
+}
+
+impl Shading {
+    /// `--shading auto`'s default tolerance: two 8-bit steps.
+    pub const DEFAULT_TOLERANCE: f64 = 2.0;
+}
+
+/// How the lighting pass finds the lights that reach a pixel.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum Culling {
+    /// Every light for every pixel.
+    Off,
+    /// Tiled: the tile culling pass lists each 16×16 tile's lights; the lighting pass loops over
+    /// them. The default (used only above a few lights; see `passes::lighting::LightLoop`).
+    #[default]
+    TilePass,
+    /// Tiled, with the lists built in the lighting pass's shared memory (slower on lavapipe; kept
+    /// for comparison).
+    InPass,
+}
+
+impl Named for Culling {
+    const ALL: &'static [Self] = &[Culling::Off, Culling::TilePass, Culling::InPass];
+    fn name(self) -> &'static str {
+        match self {
+            Culling::Off => "off",
+            Culling::TilePass => "tile-pass",
+            Culling::InPass => "in-pass",
+        }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            Culling::Off => "every light for every pixel",
+            Culling::TilePass => "each tile's lights listed by the tile culling pass",
+            Culling::InPass => "each tile's lights listed in the lighting pass's shared memory",
+        }
+    }
+}
+
+/// What the pipelines may be specialised to (each switch on by default). Off, each gives the
+/// general path, which handles every scene; `Specialization::NONE` is one pipeline per pass for all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub struct Specialization {
+    /// Compile only the light kinds, spot falloffs and attenuation forms the scene uses.
+    pub scene_features: bool,
+    /// Unroll the light loop for 1 to 8 lights, each light's kind known at compile time.
+    pub unrolled_lights: bool,
+    /// Run the lighting pass only over the pixels the Phong meshes can cover.
+    pub lit_rect: bool,
+    /// Read materials from a uniform buffer where the scene has few enough.
+    pub uniform_materials: bool,
+}
+
+impl Specialization {
+    pub const ALL: Specialization = Specialization { scene_features: true, unrolled_lights: true, lit_rect: true, uniform_materials: true };
+    pub const NONE: Specialization = Specialization { scene_features: false, unrolled_lights: false, lit_rect: false, uniform_materials: false };
+}
+
+impl Default for Specialization {
+    fn default() -> Self {
+        Specialization::ALL
     }
 }
 
@@ -54,46 +160,25 @@ impl ShadingMethod {
 /// device limit).
 pub const MAX_SIDE: u32 = 16384;
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct RenderOptions {
-    pub width: u32,
-    pub height: u32,
     pub specular: SpecularModel,
-    pub shading: ShadingMethod,
+    pub shading: Shading,
     pub layout: GBufferLayout,
-    /// Tiled light culling in the lighting pass (off = every light for every pixel).
-    pub culling: bool,
-    /// With culling: build the tiles' light lists in the lighting pass's shared memory instead of
-    /// in the tile culling pass (slower on lavapipe; kept for comparison).
-    pub culling_in_pass: bool,
-    /// Specialise pipelines to the features the scene uses (off = one pipeline for every scene).
-    pub specialize: bool,
-    /// `--shading auto`'s tolerance, in units of 1/255 (linear).
-    pub tolerance: f64,
-    /// An explicit method per mesh (Scene::meshes order); overrides `shading`.
-    pub plan: Option<Vec<ShadingMethod>>,
+    pub culling: Culling,
+    pub specialization: Specialization,
     /// Also read the G-buffer back (tests, debugging).
     pub read_gbuffer: bool,
 }
 
-impl Default for RenderOptions {
-    fn default() -> Self {
-        RenderOptions { width: 1280, height: 720, specular: SpecularModel::default(), shading: ShadingMethod::default(), layout: GBufferLayout::default(), culling: true, culling_in_pass: false, specialize: true, tolerance: 2.0, plan: None, read_gbuffer: false }
+/// Checks an image size against `max_side` (and [`MAX_SIDE`]).
+pub fn check_size(width: u32, height: u32, max_side: u32) -> crate::error::Result<()> {
+    let max = max_side.min(MAX_SIDE);
+    if width == 0 || height == 0 {
+        return Err(crate::error::Error::Options(format!("resolution {width}×{height} has a zero side")));
     }
-}
-
-impl RenderOptions {
-    pub fn validate(&self, max_side: u32) -> crate::error::Result<()> {
-        let max = max_side.min(MAX_SIDE);
-        if self.width == 0 || self.height == 0 {
-            return Err(crate::error::Error::Options(format!("resolution {}×{} has a zero side", self.width, self.height)));
-        }
-        if self.width > max || self.height > max {
-            return Err(crate::error::Error::Options(format!(
-                "resolution {}×{} exceeds the device's maximum image side {max}",
-                self.width, self.height
-            )));
-        }
-        Ok(())
+    if width > max || height > max {
+        return Err(crate::error::Error::Options(format!("resolution {width}×{height} exceeds the device's maximum image side {max}")));
     }
+    Ok(())
 }

@@ -6,13 +6,29 @@ use crate::error::{Error, Result};
 use std::path::Path;
 
 /// The transfer function applied before 8-bit quantisation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Transfer {
     /// IEC 61966-2-1 sRGB encoding.
     #[default]
     Srgb,
     /// Linear values, quantised directly.
     Linear,
+}
+
+impl crate::options::Named for Transfer {
+    const ALL: &'static [Self] = &[Transfer::Srgb, Transfer::Linear];
+    fn name(self) -> &'static str {
+        match self {
+            Transfer::Srgb => "srgb",
+            Transfer::Linear => "linear",
+        }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            Transfer::Srgb => "IEC 61966-2-1 sRGB encoding",
+            Transfer::Linear => "linear values, quantised directly",
+        }
+    }
 }
 
 /// The sRGB encoding (IEC 61966-2-1) of a linear value in [0, 1].

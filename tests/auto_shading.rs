@@ -4,7 +4,7 @@
 mod common;
 
 use illume::analysis::metrics::compare;
-use illume::options::ShadingMethod;
+use illume::options::{Shading, ShadingMethod};
 use illume::reference::render_truth;
 use illume::{GpuScene, RenderOptions, SpecularModel};
 
@@ -13,8 +13,8 @@ fn auto_picks_cheap_methods_where_they_suffice_and_stays_within_tolerance() {
     let ctx = common::gpu::context();
     let (scene, surfaces, view) = illume::bench::scenes::auto_scene(128).unwrap();
     let gpu = GpuScene::new(&ctx, &scene).unwrap();
-    let options = RenderOptions { width: view.width, height: view.height, shading: ShadingMethod::Auto, tolerance: 2.0, ..Default::default() };
-    let choices = illume::auto::choose(&scene, &gpu.meshes, &view, &options);
+    let options = RenderOptions { shading: Shading::Auto { tolerance: 2.0 }, ..Default::default() };
+    let choices = illume::auto::choose(&scene, &gpu.meshes, &view, options.specular, 2.0);
     for c in &choices {
         println!("{:24} {:?}: {}", c.mesh, c.method, c.reason);
     }
@@ -24,13 +24,13 @@ fn auto_picks_cheap_methods_where_they_suffice_and_stays_within_tolerance() {
 
     let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
     let auto = ctx.render(&scene, &gpu, &view, &options).unwrap();
-    let phong = ctx.render(&scene, &gpu, &view, &RenderOptions { shading: ShadingMethod::Phong, ..options.clone() }).unwrap();
+    let phong = ctx.render(&scene, &gpu, &view, &RenderOptions { shading: Shading::All(ShadingMethod::Phong), ..options.clone() }).unwrap();
     common::gpu::assert_clean(&ctx, "auto shading");
     let (a, p) = (compare(&auto.pixels, &truth, scene.background), compare(&phong.pixels, &truth, scene.background));
     println!("auto: p99 {:.2}/255, max {:.2}/255, within 2/255 {:.3} %", a.p99 * 255.0, a.max * 255.0, 100.0 * a.within_2_255);
     println!("phong: p99 {:.2}/255, max {:.2}/255, within 2/255 {:.3} %", p.p99 * 255.0, p.max * 255.0, 100.0 * p.within_2_255);
     // Silhouette pixels (mesh edge vs true sphere) are outside any method's control: judge the 99th
     // percentile, and require auto to lose at most 0.1 % of pixels to the tolerance compared with Phong.
-    assert!(a.p99 * 255.0 <= options.tolerance, "auto p99 error {:.2}/255 exceeds the tolerance", a.p99 * 255.0);
+    assert!(a.p99 * 255.0 <= 2.0, "auto p99 error {:.2}/255 exceeds the tolerance", a.p99 * 255.0);
     assert!(a.within_2_255 >= p.within_2_255 - 0.001, "auto {:.4} vs phong {:.4} within 2/255", a.within_2_255, p.within_2_255);
 }

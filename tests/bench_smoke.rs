@@ -40,7 +40,7 @@ fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
     let scene = illume::bench::scenes::light_field(32, 2, 16).unwrap();
     let view = illume::bench::scenes::view(160, 90);
     let gpu = illume::GpuScene::new(&ctx, &scene).unwrap();
-    let out = ctx.render(&scene, &gpu, &view, &illume::RenderOptions { width: 160, height: 90, read_gbuffer: true, ..Default::default() }).unwrap();
+    let out = ctx.render(&scene, &gpu, &view, &illume::RenderOptions { read_gbuffer: true, ..Default::default() }).unwrap();
     common::gpu::assert_clean(&ctx, "CPU baseline");
     let cpu = illume::bench::cpu_baseline::shade(&scene, &view, out.gbuffer.as_ref().unwrap(), illume::SpecularModel::BlinnPhong);
     let max = common::image::max_abs_diff(&out.pixels, &cpu, 3);

@@ -33,7 +33,7 @@ fn quick_sweep_writes_a_readable_chart_and_orders_the_methods() {
         assert_eq!(r.gbuffer_ms.is_some(), layout_applies, "{what}: G-buffer time {:?}", r.gbuffer_ms);
     }
 
-    for scene in config.scenes.iter().map(|s| s.name()) {
+    for scene in config.scenes.iter().map(|s| illume::options::Named::name(*s)) {
         let phong = rows_of(&rows, scene, "phong");
         for w in phong.windows(2) {
             assert!(w[1].rmse < w[0].rmse, "{scene}: Phong RMSE did not fall from {} to {} segments ({} → {})", w[0].segments, w[1].segments, w[0].rmse, w[1].rmse);

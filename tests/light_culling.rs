@@ -9,6 +9,7 @@ use glam::{DMat4, DVec3};
 use illume::camera::View;
 use illume::reference::{render_truth, Surface};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder, SpotFalloff};
+use illume::options::{Culling, Specialization};
 use illume::{GpuScene, RenderOptions, SpecularModel};
 
 fn scene(lights: usize, with_range: bool) -> (illume::Scene, Surface) {
@@ -48,7 +49,7 @@ fn culling_matches_brute_force_and_the_truth() {
     for (lights, with_range) in [(300, true), (300, false)] {
         let (scene, surface) = scene(lights, with_range);
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
-        let render = |culling| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, ..Default::default() }).unwrap();
+        let render = |culling| ctx.render(&scene, &gpu, &view, &RenderOptions { culling: if culling { Culling::TilePass } else { Culling::Off }, ..Default::default() }).unwrap();
         let (culled, brute) = (render(true), render(false));
         common::gpu::assert_clean(&ctx, "culling");
         let max_diff = common::image::max_abs_diff(&culled.pixels, &brute.pixels, 3);
@@ -76,7 +77,7 @@ fn the_unrolled_loop_for_few_lights_matches_the_general_loop_and_the_truth() {
     for (lights, with_range) in [(1, false), (3, true), (8, false), (9, false)] {
         let (scene, surface) = scene(lights, with_range);
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
-        let render = |specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, specialize, ..Default::default() }).unwrap();
+        let render = |specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { specialization: if specialize { Specialization::ALL } else { Specialization::NONE }, ..Default::default() }).unwrap();
         let (unrolled, general) = (render(true), render(false));
         common::gpu::assert_clean(&ctx, "unrolled light loop");
         let max_diff = common::image::max_abs_diff(&unrolled.pixels, &general.pixels, 3);
@@ -124,15 +125,15 @@ fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
     for (lights, range, intensity) in [(40, 2.5, 0.05), (500, 60.0, 2e-3), (1100, 60.0, 2e-4)] {
         let (scene, surface) = mixed_scene(lights, range, intensity);
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
-        let render = |culling, culling_in_pass, specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { width: w, height: h, culling, culling_in_pass, specialize, ..Default::default() }).unwrap();
-        let culled = render(true, false, true);
+        let render = |culling, specialization| ctx.render(&scene, &gpu, &view, &RenderOptions { culling, specialization, ..Default::default() }).unwrap();
+        let culled = render(Culling::TilePass, Specialization::ALL);
         common::gpu::assert_clean(&ctx, "per-kind light loops");
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
         let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
         // Brute force evaluates every light; culling drops less than 0.5/255 per pixel in all
         // (gpu_types::lights_for_view). The unspecialised pipeline culls the same lists.
         // The lists built in shared memory hold the same lights (in another order within a kind).
-        for (name, other, bound) in [("brute force", render(false, false, true), 0.5 / 255.0), ("culled, unspecialised", render(true, false, false), 1e-6), ("culled in-pass", render(true, true, true), 1e-6)] {
+        for (name, other, bound) in [("brute force", render(Culling::Off, Specialization::ALL), 0.5 / 255.0), ("culled, unspecialised", render(Culling::TilePass, Specialization::NONE), 1e-6), ("culled in-pass", render(Culling::InPass, Specialization::ALL), 1e-6)] {
             let max_diff = common::image::max_abs_diff(&culled.pixels, &other.pixels, 3);
             println!("{lights} lights: culled vs {name} max {max_diff:.2e}; vs truth max {:.2e}", stats.max);
             assert!(max_diff < bound, "{lights} lights: culled differs from {name} by {max_diff}");

@@ -14,6 +14,7 @@ use illume::passes::lighting::{LightLoop, MaterialFetch, UNIFORM_MATERIALS};
 use illume::analysis::metrics::ErrorStats;
 use illume::reference::{render_truth, Surface, TruthImage};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder};
+use illume::options::{Culling, Specialization};
 use illume::{Context, GpuScene, RenderOptions, Scene, SpecularModel};
 
 /// A `side` × `side` grid of quads over [-e, e]², each with its own material, and `lights` point
@@ -71,8 +72,8 @@ fn materials_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
         let (scene, surfaces) = grid(side, lights, 4.0);
         let expected = if side == 16 { MaterialFetch::Uniform } else { MaterialFetch::Storage };
         assert_eq!(MaterialFetch::choose(scene.materials.len(), true), expected, "{} materials", scene.materials.len());
-        let options = |specialize| RenderOptions { width: w, height: h, specialize, ..Default::default() };
-        let (diff, stats, _) = render_pair(&ctx, &scene, &surfaces, &view, options(true), options(false), "material fetch");
+        let options = |specialization| RenderOptions { specialization, ..Default::default() };
+        let (diff, stats, _) = render_pair(&ctx, &scene, &surfaces, &view, options(Specialization::ALL), options(Specialization::NONE), "material fetch");
         println!("{} materials, {lights} lights: specialised vs general max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %", side * side, stats.max, 100.0 * stats.within_2_255);
         assert!(diff < 1e-5, "{} materials, {lights} lights: the specialised pipeline differs from the general one by {diff}", side * side);
         assert!(stats.max > 0.0 && stats.within_2_255 >= 0.999, "{} materials vs truth: {:.3} % within 2/255", side * side, 100.0 * stats.within_2_255);
@@ -93,8 +94,8 @@ fn strips_and_tiles_light_every_pixel_at_sizes_that_are_not_whole_workgroups() {
         for lights in [1, 40] {
             let (scene, surfaces) = grid(4, lights, 40.0);
             // Culling on: 40 lights take 16×16 tiles; culling off: every light, in strips.
-            let options = |culling| RenderOptions { width: w, height: h, culling, ..Default::default() };
-            let (diff, stats, truth) = render_pair(&ctx, &scene, &surfaces, &view, options(true), options(false), "partial workgroups");
+            let options = |culling| RenderOptions { culling, ..Default::default() };
+            let (diff, stats, truth) = render_pair(&ctx, &scene, &surfaces, &view, options(Culling::TilePass), options(Culling::Off), "partial workgroups");
             println!("{w}×{h}, {lights} lights: culled vs brute max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %, {} of {} pixels with geometry", stats.max, 100.0 * stats.within_2_255, truth.pixels.iter().filter(|p| p.is_some()).count(), w * h);
             assert!(diff < 1e-5, "{w}×{h}, {lights} lights: tiles and strips differ by {diff}");
             assert!(truth.pixels.iter().all(|p| p.is_some()), "{w}×{h}: the grid must cover the image");

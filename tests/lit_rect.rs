@@ -5,7 +5,7 @@
 
 mod common;
 
-use illume::options::ShadingMethod;
+use illume::options::{Shading, ShadingMethod, Specialization};
 use glam::DVec3;
 use illume::scene::{Attenuation, Light, LightKind};
 use illume::{GpuScene, RenderOptions};
@@ -29,11 +29,11 @@ fn lighting_only_the_phong_meshes_rectangle_leaves_the_image_unchanged() {
     }
     for scene in [few, many] {
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
-        let base = RenderOptions { width: view.width, height: view.height, ..Default::default() };
+        let base = RenderOptions::default();
         // Ground and matte sphere rasterised (Gouraud), only the glossy sphere deferred; then all Phong.
         for plan in [vec![ShadingMethod::Gouraud, ShadingMethod::Gouraud, ShadingMethod::Phong], vec![ShadingMethod::Phong; 3]] {
-            let render = |specialize| ctx.render(&scene, &gpu, &view, &RenderOptions { plan: Some(plan.clone()), specialize, ..base.clone() }).unwrap();
-            let (rect, full) = (render(true), render(false));
+            let render = |specialization| ctx.render(&scene, &gpu, &view, &RenderOptions { shading: Shading::Plan(plan.clone()), specialization, ..base.clone() }).unwrap();
+            let (rect, full) = (render(Specialization::ALL), render(Specialization::NONE));
             common::gpu::assert_clean(&ctx, "lit rectangle");
             let max_diff = common::image::max_abs_diff(&rect.pixels, &full.pixels, 4);
             let invocations = |out: &illume::RenderOutput| out.passes.iter().find(|p| p.name == "lighting").map(|p| p.compute_invocations);

@@ -88,7 +88,7 @@ fn planes_match_the_exact_answer_for_every_light_camera_and_specular_model() {
                 (SpecularModel::BlinnPhong, GBufferLayout { position: PositionEncoding::Depth, normal: NormalEncoding::Oct16 }),
             ] {
                 let view = View::new(&camera, W, H);
-                let options = RenderOptions { width: W, height: H, specular, layout, ..Default::default() };
+                let options = RenderOptions { specular, layout, ..Default::default() };
                 let image = ctx.render(&scene, &gpu_scene, &view, &options).expect("render");
                 common::gpu::assert_clean(&ctx, "plane render");
                 let truth = render_truth(&scene, &surfaces, &view, specular);

@@ -7,7 +7,7 @@ mod common;
 
 use glam::{DMat4, DVec3};
 use illume::camera::View;
-use illume::options::ShadingMethod;
+use illume::options::{Shading, ShadingMethod};
 use illume::reference::{render_truth, Surface};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder};
 use illume::{GpuScene, RenderOptions, SpecularModel};
@@ -49,7 +49,7 @@ fn every_method_is_exact_for_a_diffuse_plane_under_a_directional_light() {
     for specular in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
         let truth = render_truth(&scene, &[surface], &view, specular);
         for shading in METHODS {
-            let out = ctx.render(&scene, &gpu, &view, &RenderOptions { width: W, height: H, specular, shading, ..Default::default() }).unwrap();
+            let out = ctx.render(&scene, &gpu, &view, &RenderOptions { specular, shading: Shading::All(shading), ..Default::default() }).unwrap();
             common::gpu::assert_clean(&ctx, "shading methods");
             let (within, max) = error(&out.pixels, &truth.pixels, scene.background);
             println!("{shading:?} {specular:?}: within 2/255 {:.3} %, max {max:.4}", 100.0 * within);
@@ -68,7 +68,7 @@ fn only_per_pixel_methods_keep_a_highlight_inside_a_large_triangle() {
     let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
     let peak = truth.pixels.iter().flatten().map(|c| c.x).fold(0.0, f64::max);
     for shading in METHODS {
-        let out = ctx.render(&scene, &gpu, &view, &RenderOptions { width: W, height: H, shading, ..Default::default() }).unwrap();
+        let out = ctx.render(&scene, &gpu, &view, &RenderOptions { shading: Shading::All(shading), ..Default::default() }).unwrap();
         common::gpu::assert_clean(&ctx, "highlight");
         let (within, max) = error(&out.pixels, &truth.pixels, scene.background);
         let gpu_peak = out.pixels.iter().map(|p| p[0] as f64).fold(0.0, f64::max);
@@ -96,7 +96,7 @@ fn phong_on_a_sphere_converges_to_the_analytic_truth() {
         b.light(Light { name: None, kind: LightKind::Point, position: DVec3::new(2.0, 2.0, 3.0), direction: DVec3::NEG_Z, intensity: DVec3::splat(12.0), attenuation: Attenuation::Khr { range: None } });
         let scene = b.build().unwrap();
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
-        let out = ctx.render(&scene, &gpu, &view, &RenderOptions { width: 200, height: 200, ..Default::default() }).unwrap();
+        let out = ctx.render(&scene, &gpu, &view, &RenderOptions::default()).unwrap();
         common::gpu::assert_clean(&ctx, "sphere convergence");
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
         let errs: Vec<f64> = out.pixels.iter().zip(&truth.pixels).filter_map(|(g, t)| t.map(|t| (0..3).map(|c| (g[c] as f64 - t[c]).abs()).fold(0.0, f64::max))).collect();

@@ -5,7 +5,7 @@
 use super::scenes::auto_scene;
 use crate::analysis::metrics::compare;
 use crate::error::Result;
-use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
+use crate::options::{RenderOptions, Shading, ShadingMethod, SpecularModel};
 use crate::reference::render_truth;
 use crate::renderer::{Context, FrameTargets, GpuScene};
 
@@ -28,17 +28,21 @@ pub fn run(ctx: &Context, segments: u32, (width, height): (u32, u32), repeats: u
     view.height = height;
     let gpu = GpuScene::new(ctx, &scene)?;
     let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
-    let base = RenderOptions { width, height, tolerance, ..Default::default() };
+    let base = RenderOptions::default();
     let targets = FrameTargets::new(ctx, width, height, base.layout)?;
     let mut rows = Vec::new();
-    for method in [ShadingMethod::Phong, ShadingMethod::Auto, ShadingMethod::Gouraud, ShadingMethod::Flat] {
-        let mut options = RenderOptions { shading: method, ..base.clone() };
+    let auto = Shading::Auto { tolerance };
+    for shading in [Shading::All(ShadingMethod::Phong), auto, Shading::All(ShadingMethod::Gouraud), Shading::All(ShadingMethod::Flat)] {
+        let (method, mut options) = match shading {
+            Shading::All(m) => (format!("{m:?}"), RenderOptions { shading: Shading::All(m), ..base.clone() }),
+            _ => ("Auto".to_string(), base.clone()),
+        };
         let mut plan = String::new();
-        if method == ShadingMethod::Auto {
+        if let Shading::Auto { tolerance } = shading {
             // Decided once, as `illume render` does; the decision's CPU time is not part of the frame.
-            let choices = crate::auto::choose(&scene, &gpu.meshes, &view, &options);
+            let choices = crate::auto::choose(&scene, &gpu.meshes, &view, options.specular, tolerance);
             plan = choices.iter().map(|c| format!("{}: {:?}", c.mesh, c.method)).collect::<Vec<_>>().join("; ");
-            options.plan = Some(choices.into_iter().map(|c| c.method).collect());
+            options.shading = Shading::Plan(choices.into_iter().map(|c| c.method).collect());
         }
         ctx.render_into(&scene, &gpu, &view, &options, &targets)?; // warm-up: first use compiles shaders
         let mut times = Vec::new();
@@ -50,7 +54,7 @@ pub fn run(ctx: &Context, segments: u32, (width, height): (u32, u32), repeats: u
         }
         times.sort_by(f64::total_cmp);
         let stats = compare(&last.expect("at least one frame").pixels, &truth, scene.background);
-        rows.push(AutoRow { method: format!("{method:?}"), segments, width, height, frame_ms: times[times.len() / 2], p99_255: stats.p99 * 255.0, rmse_255: stats.rmse * 255.0, within_2_255: stats.within_2_255, plan });
+        rows.push(AutoRow { method, segments, width, height, frame_ms: times[times.len() / 2], p99_255: stats.p99 * 255.0, rmse_255: stats.rmse * 255.0, within_2_255: stats.within_2_255, plan });
     }
     Ok(rows)
 }

@@ -55,7 +55,7 @@ pub fn measure(ctx: &Context, width: u32, height: u32) -> Result<Vec<LayoutError
         .collect();
     for (name, scene, view) in &scenes {
         let gpu = GpuScene::new(ctx, scene)?;
-        let render = |layout| ctx.render(scene, &gpu, view, &RenderOptions { width: view.width, height: view.height, layout, ..Default::default() });
+        let render = |layout| ctx.render(scene, &gpu, view, &RenderOptions { layout, ..Default::default() });
         let reference = render(precise)?.pixels;
         for (layout, result) in all_layouts().into_iter().zip(results.iter_mut()) {
             let pixels = render(layout)?.pixels;

@@ -7,7 +7,7 @@
 use super::{cpu_baseline, scenes, tile_stats};
 use crate::error::Result;
 use crate::gbuffer_layout::GBufferLayout;
-use crate::options::{RenderOptions, ShadingMethod};
+use crate::options::{Culling, RenderOptions, Shading, ShadingMethod};
 use crate::renderer::{Context, FrameTargets, GpuScene};
 use crate::scene::Scene;
 
@@ -95,7 +95,7 @@ struct Bench<'a> {
     device: String,
     /// Variants whose pipelines have run once (lavapipe compiles shaders on first use; the light
     /// field's pipelines are the same for every light count, so one warm-up frame per variant does).
-    warmed: std::cell::RefCell<Vec<(bool, bool, ShadingMethod)>>,
+    warmed: std::cell::RefCell<Vec<(Culling, Shading)>>,
 }
 
 impl Bench<'_> {
@@ -109,9 +109,9 @@ impl Bench<'_> {
     /// measurements taken in alternation see the same machine (lavapipe and the CPU baseline share
     /// the CPU, whose speed drifts by ±25 % over minutes here).
     fn time_paired(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions, paired: &mut dyn FnMut() -> Option<f64>) -> Result<(FrameMs, Option<(f64, f64)>)> {
-        let view = scenes::view(options.width, options.height);
+        let view = scenes::view(targets.extent.width, targets.extent.height);
         // One frame outside the measurement: lavapipe compiles a pipeline's shaders on first use.
-        let key = (options.culling, options.culling_in_pass, options.shading);
+        let key = (options.culling, options.shading.clone());
         if !self.warmed.borrow().contains(&key) {
             self.ctx.render_into(scene, gpu, &view, options, targets)?;
             self.warmed.borrow_mut().push(key);
@@ -138,7 +138,7 @@ impl Bench<'_> {
         let gpu = GpuScene::new(self.ctx, &scene)?;
         let layout = GBufferLayout::default();
         let targets = FrameTargets::new(self.ctx, w, h, layout)?;
-        let base = RenderOptions { width: w, height: h, layout, ..Default::default() };
+        let base = RenderOptions { layout, ..Default::default() };
         // Covered pixels (from the G-buffer) for the evaluation rate; also the CPU baseline's input.
         let view = scenes::view(w, h);
         let gbuffer = self.ctx.render_into(&scene, &gpu, &view, &RenderOptions { read_gbuffer: true, ..base.clone() }, &targets)?.gbuffer.expect("requested");
@@ -155,10 +155,10 @@ impl Bench<'_> {
         let mut cpu = (self.config.cpu_baseline && !heavy).then(|| cpu_baseline::Timer::new(&scene, &view, &gbuffer));
         let (culled, cpu) = self.time_paired(&scene, &gpu, &targets, &base, &mut || cpu.as_mut().map(|t| t.run_ms()))?;
         row(VARIANTS[0], culled, cpu.map(|(_, ratio)| ratio));
-        row(VARIANTS[4], self.time(&scene, &gpu, &targets, &RenderOptions { culling_in_pass: true, ..base.clone() })?, None);
+        row(VARIANTS[4], self.time(&scene, &gpu, &targets, &RenderOptions { culling: Culling::InPass, ..base.clone() })?, None);
         if !heavy {
-            row(VARIANTS[1], self.time(&scene, &gpu, &targets, &RenderOptions { culling: false, ..base.clone() })?, None);
-            row(VARIANTS[2], self.time(&scene, &gpu, &targets, &RenderOptions { shading: ShadingMethod::Forward, ..base.clone() })?, None);
+            row(VARIANTS[1], self.time(&scene, &gpu, &targets, &RenderOptions { culling: Culling::Off, ..base.clone() })?, None);
+            row(VARIANTS[2], self.time(&scene, &gpu, &targets, &RenderOptions { shading: Shading::All(ShadingMethod::Forward), ..base.clone() })?, None);
             if let Some((ms, _)) = cpu {
                 row(VARIANTS[3], (0.0, ms, ms), None);
             }

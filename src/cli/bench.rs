@@ -26,7 +26,7 @@ pub struct GbufferArgs {
 }
 
 fn run_gbuffer(a: GbufferArgs) -> anyhow::Result<()> {
-    illume::RenderOptions { width: a.width, height: a.height, ..Default::default() }.validate(illume::options::MAX_SIDE)?;
+    illume::options::check_size(a.width, a.height, illume::options::MAX_SIDE)?;
     let ctx = a.device.context()?;
     let rows = illume::bench::gbuffer::measure(&ctx, a.width, a.height)?;
     println!("G-buffer layouts vs RGBA32F positions + normals, Phong, {}×{}, {}", a.width, a.height, ctx.device.info.name);
@@ -57,7 +57,7 @@ pub struct AutoArgs {
 fn run_auto(a: AutoArgs) -> anyhow::Result<()> {
     anyhow::ensure!((3..=4096).contains(&a.segments), "--segments {} is out of range (3 to 4096)", a.segments);
     anyhow::ensure!((1..=1000).contains(&a.repeats), "--repeats {} is out of range (1 to 1000)", a.repeats);
-    illume::RenderOptions { width: a.width, height: a.height, ..Default::default() }.validate(illume::options::MAX_SIDE)?;
+    illume::options::check_size(a.width, a.height, illume::options::MAX_SIDE)?;
     let ctx = a.device.context()?;
     let rows = illume::bench::auto::run(&ctx, a.segments, (a.width, a.height), a.repeats, a.tolerance)?;
     println!("auto scene, {} segments, {}×{}, {}", a.segments, a.width, a.height, ctx.device.info.name);

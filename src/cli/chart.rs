@@ -1,10 +1,10 @@
 //! `illume chart`: the speed-vs-accuracy sweep (src/analysis/chart/) and its files: chart.csv,
 //! chart.png, chart.svg, summary.json and summary.md in --out-dir.
 
-use super::DeviceArgs;
+use super::{named, DeviceArgs};
 use anyhow::{bail, Context as _};
 use illume::analysis::chart::{self, ChartScene, Summary, SweepConfig};
-use illume::options::{RenderOptions, ShadingMethod};
+use illume::options::ShadingMethod;
 use illume::SpecularModel;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -33,13 +33,13 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     segments: Vec<u32>,
     /// Shading methods (default flat,gouraud,phong; forward is the single-pass baseline)
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_parser = named::<ShadingMethod>(), value_delimiter = ',')]
     methods: Vec<ShadingMethod>,
     /// Specular models (default both; --quick blinn-phong)
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_parser = named::<SpecularModel>(), value_delimiter = ',')]
     specular: Vec<SpecularModel>,
     /// Built-in scenes (default both)
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_parser = named::<ChartScene>(), value_delimiter = ',')]
     scenes: Vec<ChartScene>,
     #[command(flatten)]
     device: DeviceArgs,
@@ -68,7 +68,7 @@ fn config(a: &Args) -> anyhow::Result<SweepConfig> {
     if !(1..=1000).contains(&c.repeats) {
         bail!("--repeats {} is out of range 1..=1000", c.repeats);
     }
-    RenderOptions { width: c.width, height: c.height, ..Default::default() }.validate(illume::options::MAX_SIDE)?;
+    illume::options::check_size(c.width, c.height, illume::options::MAX_SIDE)?;
     c.segments.sort_unstable();
     c.segments.dedup();
     Ok(c)

@@ -6,8 +6,10 @@ pub mod info;
 pub mod profile;
 pub mod render;
 pub mod stability;
+mod named;
 mod scene_args;
 
+pub use named::{named, ShadingArg};
 pub use scene_args::SceneArgs;
 
 use illume::vulkan::DeviceSelector;

@@ -67,7 +67,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let (scene, view) = a.scene.load()?;
     let ctx = a.device.context()?;
     let gpu = GpuScene::new(&ctx, &scene)?;
-    let targets = FrameTargets::new(&ctx, options.width, options.height, options.layout)?;
+    let targets = FrameTargets::new(&ctx, view.width, view.height, options.layout)?;
     // One frame outside the measurement: the first use of a pipeline may pay one-off costs.
     ctx.render_into(&scene, &gpu, &view, &options, &targets)?;
     let mut frames = Vec::new();
@@ -98,11 +98,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         device: ctx.device.info.name.clone(),
         lavapipe_threads: ctx.device.is_lavapipe().then(lavapipe_threads),
         scene: a.scene.scene.as_ref().map_or("default scene".into(), |p| p.display().to_string()),
-        width: options.width,
-        height: options.height,
+        width: view.width,
+        height: view.height,
         triangles: scene.triangle_count(),
         lights: scene.lights.len(),
-        options: format!("{:?}, {:?}, G-buffer {}, culling {}{}, specialised {}", options.shading, options.specular, options.layout.shader_suffix(), options.culling, if options.culling_in_pass { " (in pass)" } else { "" }, options.specialize),
+        options: format!("{:?}, {:?}, G-buffer {}, culling {:?}, {:?}", a.scene.shading, options.specular, options.layout.shader_suffix(), options.culling, options.specialization),
         frames: a.repeat,
         frame_median_ms: frame_median,
         passes,

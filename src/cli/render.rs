@@ -1,8 +1,8 @@
 //! `illume render`: one scene, one image.
 
-use super::{DeviceArgs, SceneArgs};
+use super::{named, DeviceArgs, SceneArgs};
 use illume::output::{self, Transfer};
-use illume::options::ShadingMethod;
+use illume::options::{Named, Shading};
 use illume::GpuScene;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -15,7 +15,7 @@ pub struct Args {
     #[arg(short, long)]
     output: PathBuf,
     /// PNG encoding (EXR is always linear)
-    #[arg(long, value_enum, default_value_t = Transfer::Srgb)]
+    #[arg(long, value_parser = named::<Transfer>(), default_value = Transfer::default().name())]
     transfer: Transfer,
     /// Print which shading method each mesh gets and why (--shading auto decides per mesh)
     #[arg(long)]
@@ -31,28 +31,30 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let (scene, view) = a.scene.load()?;
     let ctx = a.device.context()?;
     let gpu = GpuScene::new(&ctx, &scene)?;
-    if options.shading == ShadingMethod::Auto {
-        let choices = illume::auto::choose(&scene, &gpu.meshes, &view, &options);
-        if a.explain {
-            for c in &choices {
-                println!("{:40} {:8} {}", c.mesh, format!("{:?}", c.method).to_lowercase(), c.reason);
+    match options.shading {
+        Shading::Auto { tolerance } => {
+            let choices = illume::auto::choose(&scene, &gpu.meshes, &view, options.specular, tolerance);
+            if a.explain {
+                for c in &choices {
+                    println!("{:40} {:8} {}", c.mesh, c.method.name(), c.reason);
+                }
             }
+            options.shading = Shading::Plan(choices.into_iter().map(|c| c.method).collect());
         }
-        options.plan = Some(choices.into_iter().map(|c| c.method).collect());
-    } else if a.explain {
-        println!("every mesh: {:?} (chosen with --shading; --shading auto decides per mesh)", options.shading);
+        Shading::All(method) if a.explain => println!("every mesh: {method:?} (chosen with --shading; --shading auto decides per mesh)"),
+        _ => {}
     }
     let image = ctx.render(&scene, &gpu, &view, &options)?;
-    output::write(&a.output, options.width, options.height, &image.pixels, a.transfer)?;
+    output::write(&a.output, image.width, image.height, &image.pixels, a.transfer)?;
     let passes: Vec<String> = image.passes.iter().map(|p| format!("{} {:.2} ms", p.name, p.ms)).collect();
     eprintln!(
         "illume: wrote {} ({}×{}, {} triangles, {} lights, {:?}) on {} in {:.0} ms [GPU: {}]",
         a.output.display(),
-        options.width,
-        options.height,
+        image.width,
+        image.height,
         scene.triangle_count(),
         scene.lights.len(),
-        options.shading,
+        a.scene.shading,
         ctx.device.info.name,
         start.elapsed().as_secs_f64() * 1e3,
         passes.join(", ")

@@ -2,7 +2,8 @@
 
 use illume::camera::View;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
-use illume::options::ShadingMethod;
+use super::{named, named::shading, ShadingArg};
+use illume::options::{Culling, Named, Shading, Specialization};
 use illume::{RenderOptions, Scene, SpecularModel};
 use std::path::PathBuf;
 
@@ -17,19 +18,20 @@ pub struct SceneArgs {
     /// Camera index or name (default: the scene's first camera, else one framing the scene)
     #[arg(long)]
     pub camera: Option<String>,
-    #[arg(long, value_enum, default_value_t = SpecularModel::BlinnPhong)]
+    /// Specular term of the lighting equation
+    #[arg(long, value_parser = named::<SpecularModel>(), default_value = SpecularModel::default().name())]
     pub specular: SpecularModel,
     /// Polygon shading method (forward: per-fragment lighting in one pass, a benchmark baseline)
-    #[arg(long, value_enum, default_value_t = ShadingMethod::Phong)]
-    pub shading: ShadingMethod,
+    #[arg(long, value_parser = shading(), default_value = "phong")]
+    pub shading: ShadingArg,
     /// G-buffer position encoding (camera-relative)
-    #[arg(long, value_enum, default_value_t = PositionEncoding::default())]
+    #[arg(long, value_parser = named::<PositionEncoding>(), default_value = PositionEncoding::default().name())]
     pub gbuffer_position: PositionEncoding,
     /// G-buffer normal encoding
-    #[arg(long, value_enum, default_value_t = NormalEncoding::default())]
+    #[arg(long, value_parser = named::<NormalEncoding>(), default_value = NormalEncoding::default().name())]
     pub gbuffer_normal: NormalEncoding,
     /// --shading auto: the largest estimated error accepted for a cheaper method, in 1/255 units
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = Shading::DEFAULT_TOLERANCE)]
     pub tolerance: f64,
     /// Turn tiled light culling off (every light for every pixel)
     #[arg(long)]
@@ -44,22 +46,22 @@ pub struct SceneArgs {
 
 impl SceneArgs {
     pub fn options(&self) -> anyhow::Result<RenderOptions> {
+        anyhow::ensure!(!(self.no_culling && self.culling_in_pass), "--no-culling and --culling-in-pass contradict each other");
         let options = RenderOptions {
-            width: self.width,
-            height: self.height,
             specular: self.specular,
-            shading: self.shading,
+            shading: self.shading.shading(self.tolerance),
             layout: GBufferLayout { position: self.gbuffer_position, normal: self.gbuffer_normal },
-            culling: !self.no_culling,
-            culling_in_pass: self.culling_in_pass,
-            specialize: !self.no_specialize,
-            tolerance: self.tolerance,
-            plan: None,
+            culling: match (self.no_culling, self.culling_in_pass) {
+                (true, _) => Culling::Off,
+                (false, true) => Culling::InPass,
+                (false, false) => Culling::TilePass,
+            },
+            specialization: if self.no_specialize { Specialization::NONE } else { Specialization::ALL },
             read_gbuffer: false,
         };
         anyhow::ensure!(self.tolerance.is_finite() && self.tolerance >= 0.0, "--tolerance {} must be a finite number >= 0", self.tolerance);
         // Checked before any file or device is touched, so bad arguments fail fast.
-        options.validate(illume::options::MAX_SIDE)?;
+        illume::options::check_size(self.width, self.height, illume::options::MAX_SIDE)?;
         Ok(options)
     }
 

@@ -4,7 +4,7 @@
 use crate::error::Result;
 use crate::gbuffer_layout::GBufferLayout;
 use crate::gpu_types::{LightingParams, SceneFeatures};
-use crate::options::SpecularModel;
+use crate::options::{Culling, SpecularModel};
 use crate::shaders::spirv;
 use crate::vulkan::pipeline::{binding, Pipeline, ShaderModule};
 use crate::vulkan::{Device, DeviceInfo};
@@ -38,8 +38,8 @@ pub enum MaterialFetch {
 impl MaterialFetch {
     /// Uniform when the scene's materials fit and the pipeline may be specialised to the scene
     /// (`--no-specialize` keeps one general pipeline).
-    pub fn choose(material_count: usize, specialize: bool) -> Self {
-        if specialize && material_count <= UNIFORM_MATERIALS as usize {
+    pub fn choose(material_count: usize, uniform_allowed: bool) -> Self {
+        if uniform_allowed && material_count <= UNIFORM_MATERIALS as usize {
             MaterialFetch::Uniform
         } else {
             MaterialFetch::Storage
@@ -73,21 +73,18 @@ pub enum LightLoop {
 }
 
 impl LightLoop {
-    /// The loop for `kinds` = [directional, point, smooth spot, exponent spot] lights. `culling` allows
-    /// tiled culling (`in_pass`: in shared memory, not by the tile culling pass); `unroll` allows a
-    /// pipeline specialised to the light counts (off with `--no-specialize`).
-    pub fn choose(kinds: [u32; 4], culling: bool, in_pass: bool, unroll: bool) -> Self {
+    /// The loop for `kinds` = [directional, point, smooth spot, exponent spot] lights. `culling`
+    /// allows tiled culling above [`CULL_MIN_LIGHTS`]; `unroll` allows a pipeline specialised to the
+    /// light counts.
+    pub fn choose(kinds: [u32; 4], culling: Culling, unroll: bool) -> Self {
         let light_count: u32 = kinds.iter().sum();
         if unroll && (1..=UNROLLED_MAX_LIGHTS).contains(&light_count) {
-            LightLoop::Unrolled(kinds)
-        } else if culling && light_count > CULL_MIN_LIGHTS {
-            if in_pass {
-                LightLoop::TiledShared
-            } else {
-                LightLoop::Tiled
-            }
-        } else {
-            LightLoop::All
+            return LightLoop::Unrolled(kinds);
+        }
+        match culling {
+            Culling::TilePass if light_count > CULL_MIN_LIGHTS => LightLoop::Tiled,
+            Culling::InPass if light_count > CULL_MIN_LIGHTS => LightLoop::TiledShared,
+            _ => LightLoop::All,
         }
     }
 

@@ -17,7 +17,7 @@ use ash::vk;
 use std::sync::Arc;
 
 pub fn create_pipeline(device: &Arc<Device>, method: ShadingMethod, specular: SpecularModel, features: SceneFeatures) -> Result<Pipeline> {
-    let variant = method.shader_variant();
+    let variant = crate::passes::method_variant(method);
     let vs = ShaderModule::new(device, spirv(&format!("raster_color.vert.{variant}"))?, "raster_color.vert")?;
     let fs = ShaderModule::new(device, spirv(&format!("raster_color.frag.{variant}"))?, "raster_color.frag")?;
     let (bindings, attributes) = vertex_input(method == ShadingMethod::Forward);

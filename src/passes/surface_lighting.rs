@@ -14,7 +14,7 @@ use std::sync::Arc;
 pub const WORKGROUP: u32 = 64;
 
 pub fn create_pipeline(device: &Arc<Device>, method: ShadingMethod, specular: SpecularModel, features: SceneFeatures) -> Result<Pipeline> {
-    let name = format!("surface_lighting.comp.{}", method.shader_variant());
+    let name = format!("surface_lighting.comp.{}", crate::passes::method_variant(method));
     let module = ShaderModule::new(device, spirv(&name)?, &name)?;
     let c = vk::ShaderStageFlags::COMPUTE;
     let sb = vk::DescriptorType::STORAGE_BUFFER;

@@ -5,7 +5,7 @@ use super::{Context, FrameTargets, GpuScene};
 use crate::camera::View;
 use crate::error::{Error, Result};
 use crate::gpu_types::{lights_for_view, v4, CameraParams, SceneFeatures};
-use crate::options::{RenderOptions, ShadingMethod};
+use crate::options::{RenderOptions, Shading};
 use crate::passes;
 use crate::passes::lighting::UNROLLED_MAX_LIGHTS;
 use crate::scene::Scene;
@@ -69,14 +69,14 @@ pub(crate) struct FrameInputs<'a> {
 impl Context {
     /// Renders `scene` (uploaded as `gpu`) through `view`.
     pub fn render(&self, scene: &Scene, gpu: &GpuScene, view: &View, options: &RenderOptions) -> Result<RenderOutput> {
-        options.validate(self.device.info.max_image_dimension_2d)?;
-        let targets = FrameTargets::new(self, options.width, options.height, options.layout)?;
+        crate::options::check_size(view.width, view.height, self.device.info.max_image_dimension_2d)?;
+        let targets = FrameTargets::new(self, view.width, view.height, options.layout)?;
         self.render_into(scene, gpu, view, options, &targets)
     }
 
     /// As [`render`](Self::render), into targets the caller keeps between frames of one size.
     pub fn render_into(&self, scene: &Scene, gpu: &GpuScene, view: &View, options: &RenderOptions, targets: &FrameTargets) -> Result<RenderOutput> {
-        if (targets.extent.width, targets.extent.height) != (options.width, options.height) || targets.layout != options.layout {
+        if (targets.extent.width, targets.extent.height) != (view.width, view.height) || targets.layout != options.layout {
             return Err(Error::Options("frame targets do not match the render options".into()));
         }
         // Lights are rewritten every frame and read once by the GPU: host-visible memory, no staging.
@@ -104,22 +104,22 @@ impl Context {
             ambient: v4(scene.ambient, 0.0),
             background: v4(scene.background, 1.0),
             light_kinds,
-            features: if options.specialize { SceneFeatures::of(scene) } else { SceneFeatures::all() },
+            features: if options.specialization.scene_features { SceneFeatures::of(scene) } else { SceneFeatures::all() },
             lights: light_buffer,
         };
 
-        let plan = match (&options.plan, options.shading) {
-            (Some(plan), _) => plan.clone(),
-            (None, ShadingMethod::Auto) => crate::auto::choose(scene, &gpu.meshes, view, options).into_iter().map(|c| c.method).collect(),
-            (None, method) => vec![method; gpu.meshes.len()],
+        let plan = match &options.shading {
+            Shading::Plan(plan) => plan.clone(),
+            Shading::Auto { tolerance } => crate::auto::choose(scene, &gpu.meshes, view, options.specular, *tolerance).into_iter().map(|c| c.method).collect(),
+            Shading::All(method) => vec![*method; gpu.meshes.len()],
         };
         let mut timestamps = TimestampPool::new(&self.device, 8)?;
         let gbuffer_readback = self.record_frame(&frame, &plan, &mut timestamps)?;
-        let n = (options.width * options.height) as usize;
+        let n = (view.width * view.height) as usize;
         let pixels: Vec<[f32; 4]> = targets.readback.read(n)?;
         let gbuffer = gbuffer_readback.map(|g| g.decode(options.layout, view)).transpose()?;
         let passes = timestamps.read()?;
-        Ok(RenderOutput { width: options.width, height: options.height, pixels, passes, gbuffer })
+        Ok(RenderOutput { width: view.width, height: view.height, pixels, passes, gbuffer })
     }
 }
 

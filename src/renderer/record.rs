@@ -39,7 +39,7 @@ impl Context {
         let device = &self.device;
         let (options, targets, gpu) = (f.options, f.targets, f.gpu);
         let meshes = &gpu.meshes;
-        if plan.len() != meshes.len() || plan.contains(&ShadingMethod::Auto) {
+        if plan.len() != meshes.len() {
             return Err(Error::Options(format!("a shading plan needs one concrete method per mesh ({} meshes, {} methods)", meshes.len(), plan.len())));
         }
         let [flat, gouraud, phong, forward] = [ShadingMethod::Flat, ShadingMethod::Gouraud, ShadingMethod::Phong, ShadingMethod::Forward].map(|m| ranges(meshes, plan, m));
@@ -71,19 +71,19 @@ impl Context {
                 raster.push((method, list, raster_set(method, colors)?));
             }
         }
-        let full_rect = [0, 0, options.width, options.height];
+        let full_rect = [0, 0, f.view.width, f.view.height];
         let deferred_pipelines = if deferred {
             let g = self.pipeline(PipelineKey::GBuffer(options.layout))?;
-            let light_loop = LightLoop::choose(f.light_kinds, options.culling, options.culling_in_pass, options.specialize);
+            let light_loop = LightLoop::choose(f.light_kinds, options.culling, options.specialization.unrolled_lights);
             // Only the pixels the Phong meshes can cover need the lighting pass (screen_rect.rs);
             // --no-specialize lights the whole image.
-            let lit_rect = if options.specialize {
+            let lit_rect = if options.specialization.lit_rect {
                 let boxes: Vec<_> = gpu.bounds.iter().zip(plan).filter(|(_, m)| **m == ShadingMethod::Phong).filter_map(|(b, _)| *b).collect();
                 super::screen_rect::covered_rect(&boxes, f.view, passes::lighting::TILE)
             } else {
                 full_rect
             };
-            let fetch = MaterialFetch::choose(gpu.material_count, options.specialize);
+            let fetch = MaterialFetch::choose(gpu.material_count, options.specialization.uniform_materials);
             let workgroup = light_loop.workgroup(lit_rect[2] - lit_rect[0], &device.info);
             let l = self.pipeline(PipelineKey::Lighting(options.layout, options.specular, f.features, light_loop, fetch, workgroup))?;
             let gset = pool.set(g.set_layout, &[Resource::StorageBuffer(&gpu.materials)], "gbuffer set")?;
@@ -107,7 +107,7 @@ impl Context {
                 None
             };
             let [d, p, s, e] = f.light_kinds;
-            let params = LightingParams { ambient: f.ambient, background: f.background, size: [options.width, options.height, tx, passes::lighting::rect_origin(lit_rect)], counts: [d, p, s + e, capacity], camera: f.camera };
+            let params = LightingParams { ambient: f.ambient, background: f.background, size: [f.view.width, f.view.height, tx, passes::lighting::rect_origin(lit_rect)], counts: [d, p, s + e, capacity], camera: f.camera };
             Some((g, gset, l, lset, workgroup, lit_rect, cull, params, tile_lists))
         } else {
             None

@@ -7,7 +7,7 @@ use super::{Bound, CaseReport, Measurement};
 use crate::analysis::metrics;
 use crate::camera::View;
 use crate::error::Result;
-use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
+use crate::options::{RenderOptions, Shading, ShadingMethod, SpecularModel};
 use crate::reference::lighting::f64 as eq;
 use crate::reference::TruthImage;
 use crate::renderer::{Context, GpuScene, RenderOutput};
@@ -45,7 +45,7 @@ impl<'a> Run<'a> {
 
     /// Renders with `method` (the other options from `base`) and counts non-finite pixels.
     pub fn render(&mut self, scene: &Scene, gpu: &GpuScene, view: &View, method: ShadingMethod, base: &RenderOptions) -> Result<RenderOutput> {
-        let options = RenderOptions { width: view.width, height: view.height, shading: method, ..base.clone() };
+        let options = RenderOptions { shading: Shading::All(method), ..base.clone() };
         let out = self.ctx.render(scene, gpu, view, &options)?;
         let bad = out.pixels.iter().filter(|p| p.iter().any(|c| !c.is_finite())).count();
         let key = name(method);

@@ -4,7 +4,7 @@
 use super::common::*;
 use super::CaseReport;
 use crate::error::Result;
-use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
+use crate::options::{Culling, RenderOptions, ShadingMethod, SpecularModel};
 use crate::reference::lighting::spot_attenuation;
 use crate::reference::{render_truth, Surface, TruthImage};
 use crate::renderer::{Context, GpuScene};
@@ -139,11 +139,11 @@ pub fn many_and_bright(ctx: &Context) -> Result<CaseReport> {
         scene.lights = light_grid(intensity);
         crate::scene::validate::validate(&scene).map_err(crate::error::Error::InvalidScene)?;
         let truth = scaled(intensity / dim);
-        let mut variants: Vec<(ShadingMethod, bool)> = METHODS.iter().map(|&m| (m, true)).collect();
-        variants.insert(3, (ShadingMethod::Phong, false));
+        let mut variants: Vec<(ShadingMethod, Culling)> = METHODS.iter().map(|&m| (m, Culling::default())).collect();
+        variants.insert(3, (ShadingMethod::Phong, Culling::Off));
         for (method, culling) in variants {
             let out = run.render(&scene, &gpu, &view, method, &RenderOptions { culling, ..options() })?;
-            let label = if culling || method != ShadingMethod::Phong { name(method) } else { "Phong (no culling)".to_string() };
+            let label = if culling != Culling::Off || method != ShadingMethod::Phong { name(method) } else { "Phong (no culling)".to_string() };
             let rel = max_relative_error(&out.pixels, &truth);
             let quantity = format!("max relative error, {what}");
             // 4225 f32 additions: relative error ≤ 4225·2^-24 ≈ 2.5e-4, well inside 2/255.

@@ -21,7 +21,7 @@ pub use scenes::{BuiltScene, ChartScene};
 use crate::analysis::metrics::compare;
 use crate::camera::View;
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
-use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
+use crate::options::{Named, RenderOptions, Shading, ShadingMethod, SpecularModel};
 use crate::reference::{render_truth, TruthImage};
 use crate::renderer::{Context, FrameTargets, GpuScene};
 use std::collections::HashMap;
@@ -120,9 +120,9 @@ pub struct Row {
     pub device: String,
 }
 
-/// The kebab-case name clap gives a value (the CSV and the command line use the same words).
-pub fn value_name<T: clap::ValueEnum>(v: T) -> String {
-    v.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default()
+/// The kebab-case name of a value (the CSV and the command line use the same words).
+pub fn value_name<T: crate::options::Named>(v: T) -> String {
+    v.name().to_string()
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -145,6 +145,7 @@ struct Point<'a> {
     built: &'a BuiltScene,
     gpu: &'a GpuScene,
     view: &'a View,
+    method: ShadingMethod,
     options: RenderOptions,
     /// None for methods that do not use the G-buffer (the CSV says "n/a").
     layout: Option<GBufferLayout>,
@@ -169,14 +170,14 @@ fn measure(ctx: &Context, p: &Point, target: &FrameTargets, truth: &TruthImage, 
     let encoding = |f: fn(GBufferLayout) -> String| p.layout.map(f).unwrap_or_else(|| "n/a".into());
     Ok(Row {
         scene: p.chart_scene.name().into(),
-        method: value_name(p.options.shading),
+        method: value_name(p.method),
         segments: p.segments,
         triangles: p.built.scene.triangle_count(),
         specular: value_name(p.options.specular),
         position_encoding: encoding(|l| value_name(l.position)),
         normal_encoding: encoding(|l| value_name(l.normal)),
-        width: p.options.width,
-        height: p.options.height,
+        width: p.view.width,
+        height: p.view.height,
         repeats,
         vertex_lighting_ms: pass("vertex lighting"),
         triangle_lighting_ms: pass("triangle lighting"),
@@ -222,12 +223,12 @@ pub fn run_sweep(ctx: &Context, config: &SweepConfig, progress: &mut dyn FnMut(&
                 for &shading in &config.methods {
                     let layouts: Vec<Option<GBufferLayout>> = if shading == ShadingMethod::Phong { config.layouts.iter().copied().map(Some).collect() } else { vec![None] };
                     for layout in layouts {
-                        let options = RenderOptions { width, height, specular, shading, layout: layout.unwrap_or_default(), ..Default::default() };
+                        let options = RenderOptions { specular, shading: Shading::All(shading), layout: layout.unwrap_or_default(), ..Default::default() };
                         let target = match targets.entry(options.layout) {
                             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
                             std::collections::hash_map::Entry::Vacant(e) => e.insert(FrameTargets::new(ctx, width, height, options.layout)?),
                         };
-                        let point = Point { chart_scene, segments, built: &built, gpu: &gpu, view: &view, options, layout };
+                        let point = Point { chart_scene, segments, built: &built, gpu: &gpu, view: &view, method: shading, options, layout };
                         let row = measure(ctx, &point, target, truth, repeats)?;
                         progress(&row);
                         rows.push(row);

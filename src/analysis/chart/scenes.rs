@@ -10,7 +10,7 @@ use crate::Scene;
 use glam::{DMat4, DVec3};
 
 /// A built-in chart scene.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, clap::ValueEnum, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
 pub enum ChartScene {
     /// One glossy sphere (shininess 150) under a point light: a small, bright highlight that coarse
     /// per-vertex lighting misses.
@@ -29,17 +29,24 @@ pub struct BuiltScene {
     pub camera: Camera,
 }
 
-impl ChartScene {
-    pub const ALL: [ChartScene; 2] = [ChartScene::GlossySphere, ChartScene::SphereOnGround];
-
-    /// The kebab-case name used on the command line, in the CSV and in the chart.
-    pub fn name(self) -> &'static str {
+/// The kebab-case names are used on the command line, in the CSV and in the chart.
+impl crate::options::Named for ChartScene {
+    const ALL: &'static [Self] = &[ChartScene::GlossySphere, ChartScene::SphereOnGround];
+    fn name(self) -> &'static str {
         match self {
             ChartScene::GlossySphere => "glossy-sphere",
             ChartScene::SphereOnGround => "sphere-on-ground",
         }
     }
+    fn help(self) -> &'static str {
+        match self {
+            ChartScene::GlossySphere => "one glossy sphere under a point light",
+            ChartScene::SphereOnGround => "a sphere on a ground quad under a spot light",
+        }
+    }
+}
 
+impl ChartScene {
     /// The scene with its spheres at `segments` around the equator (rings = segments / 2); the ground
     /// grid gets segments / 4 cells per side, so the triangle count grows with the same parameter.
     pub fn build(self, segments: u32) -> crate::Result<BuiltScene> {
