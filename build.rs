@@ -100,9 +100,8 @@ fn compile(
             .map(|content| shaderc::ResolvedInclude { resolved_name: path.display().to_string(), content })
             .map_err(|e| format!("cannot include {requested}: {e}"))
     });
-    let artifact = compiler
-        .compile_into_spirv(source, kind, &format!("glsl/{file}"), "main", Some(&options))
-        .map_err(|e| e.to_string())?;
+    let artifact =
+        compiler.compile_into_spirv(source, kind, &format!("glsl/{file}"), "main", Some(&options)).map_err(|e| e.to_string())?;
     Ok(artifact.as_binary_u8().to_vec())
 }
 

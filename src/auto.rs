@@ -67,7 +67,15 @@ impl Ctx<'_> {
         }
         let flat = self.shade(material, centroid, face_n);
         let at_vertices = [0, 1, 2].map(|i| self.shade(material, p[i], n[i]));
-        let mut samples: Vec<[f64; 3]> = vec![[1.0 / 3.0; 3], [0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5], [0.6, 0.2, 0.2], [0.2, 0.6, 0.2], [0.2, 0.2, 0.6]];
+        let mut samples: Vec<[f64; 3]> = vec![
+            [1.0 / 3.0; 3],
+            [0.5, 0.5, 0.0],
+            [0.0, 0.5, 0.5],
+            [0.5, 0.0, 0.5],
+            [0.6, 0.2, 0.2],
+            [0.2, 0.6, 0.2],
+            [0.2, 0.2, 0.6],
+        ];
         samples.extend(self.lights.iter().filter_map(|l| mirror_point(l, p, face_n, self.eye)));
         let (mut flat_err, mut gouraud_err) = (0.0f64, 0.0f64);
         for b in samples {
@@ -146,11 +154,20 @@ pub fn choose(scene: &Scene, meshes: &[MeshRange], view: &View, specular: Specul
             let (flat, gouraud) = (flat * 255.0, gouraud * 255.0);
             let sampled = if stride > 1 { format!(", every {stride}th triangle sampled") } else { String::new() };
             let (method, reason) = if flat <= tolerance {
-                (ShadingMethod::Flat, format!("flat: est. {flat:.2}/255 ≤ {tolerance}/255 (one value per triangle suffices){sampled}"))
+                (
+                    ShadingMethod::Flat,
+                    format!("flat: est. {flat:.2}/255 ≤ {tolerance}/255 (one value per triangle suffices){sampled}"),
+                )
             } else if gouraud <= tolerance {
-                (ShadingMethod::Gouraud, format!("gouraud: est. {gouraud:.2}/255 ≤ {tolerance}/255, flat est. {flat:.2}/255 too high{sampled}"))
+                (
+                    ShadingMethod::Gouraud,
+                    format!("gouraud: est. {gouraud:.2}/255 ≤ {tolerance}/255, flat est. {flat:.2}/255 too high{sampled}"),
+                )
             } else {
-                (ShadingMethod::Phong, format!("phong: flat est. {flat:.2}/255 and gouraud est. {gouraud:.2}/255 exceed {tolerance}/255{sampled}"))
+                (
+                    ShadingMethod::Phong,
+                    format!("phong: flat est. {flat:.2}/255 and gouraud est. {gouraud:.2}/255 exceed {tolerance}/255{sampled}"),
+                )
             };
             Choice { mesh: m.name.clone(), method, flat_error: flat, gouraud_error: gouraud, reason }
         })

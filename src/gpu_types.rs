@@ -123,7 +123,15 @@ impl SceneFeatures {
     /// (constant_id, value) pairs for constant_ids 1–3 and 11–14.
     pub fn spec_constants(&self) -> [(u32, u32); 7] {
         let b = |on: bool| on as u32;
-        [(1, b(self.spot())), (2, b(self.polynomial)), (3, b(self.khr)), (11, b(self.directional)), (12, b(self.point)), (13, b(self.smooth_spot)), (14, b(self.exponent_spot))]
+        [
+            (1, b(self.spot())),
+            (2, b(self.polynomial)),
+            (3, b(self.khr)),
+            (11, b(self.directional)),
+            (12, b(self.point)),
+            (13, b(self.smooth_spot)),
+            (14, b(self.exponent_spot)),
+        ]
     }
 }
 

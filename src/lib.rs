@@ -35,9 +35,16 @@ pub use scene::Scene;
 pub fn choose_camera(scene: &Scene, key: Option<&str>) -> Result<scene::Camera> {
     match key {
         Some(k) => scene.find_camera(k).cloned().ok_or_else(|| {
-            let names: Vec<String> =
-                scene.cameras.iter().enumerate().map(|(i, c)| format!("{i}{}", c.name.as_ref().map(|n| format!(" '{n}'")).unwrap_or_default())).collect();
-            Error::Options(format!("unknown camera '{k}' (scene cameras: {})", if names.is_empty() { "none".into() } else { names.join(", ") }))
+            let names: Vec<String> = scene
+                .cameras
+                .iter()
+                .enumerate()
+                .map(|(i, c)| format!("{i}{}", c.name.as_ref().map(|n| format!(" '{n}'")).unwrap_or_default()))
+                .collect();
+            Error::Options(format!(
+                "unknown camera '{k}' (scene cameras: {})",
+                if names.is_empty() { "none".into() } else { names.join(", ") }
+            ))
         }),
         None => Ok(scene.cameras.first().cloned().unwrap_or_else(|| camera::framing_camera(scene))),
     }

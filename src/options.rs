@@ -146,8 +146,10 @@ pub struct Specialization {
 }
 
 impl Specialization {
-    pub const ALL: Specialization = Specialization { scene_features: true, unrolled_lights: true, lit_rect: true, uniform_materials: true };
-    pub const NONE: Specialization = Specialization { scene_features: false, unrolled_lights: false, lit_rect: false, uniform_materials: false };
+    pub const ALL: Specialization =
+        Specialization { scene_features: true, unrolled_lights: true, lit_rect: true, uniform_materials: true };
+    pub const NONE: Specialization =
+        Specialization { scene_features: false, unrolled_lights: false, lit_rect: false, uniform_materials: false };
 }
 
 impl Default for Specialization {
@@ -178,7 +180,9 @@ pub fn check_size(width: u32, height: u32, max_side: u32) -> crate::error::Resul
         return Err(crate::error::Error::Options(format!("resolution {width}×{height} has a zero side")));
     }
     if width > max || height > max {
-        return Err(crate::error::Error::Options(format!("resolution {width}×{height} exceeds the device's maximum image side {max}")));
+        return Err(crate::error::Error::Options(format!(
+            "resolution {width}×{height} exceeds the device's maximum image side {max}"
+        )));
     }
     Ok(())
 }

@@ -79,7 +79,11 @@ pub fn write(path: &Path, width: u32, height: u32, pixels: &[[f32; 4]], transfer
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let tmp = tempfile::Builder::new().prefix(".illume-").suffix(".tmp").tempfile_in(dir).map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))?;
+    let tmp = tempfile::Builder::new()
+        .prefix(".illume-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))?;
     let encoded = match format {
         Format::Png => image::RgbImage::from_raw(width, height, to_rgb8(pixels, transfer)).map(image::DynamicImage::ImageRgb8),
         Format::Exr => {
@@ -101,7 +105,9 @@ pub fn write(path: &Path, width: u32, height: u32, pixels: &[[f32; 4]], transfer
     #[cfg(unix)]
     {
         use std::os::unix::fs::PermissionsExt;
-        tmp.as_file().set_permissions(std::fs::Permissions::from_mode(0o644)).map_err(|e| err(format!("cannot set permissions: {e}")))?;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .map_err(|e| err(format!("cannot set permissions: {e}")))?;
     }
     tmp.persist(path).map_err(|e| err(format!("cannot move the finished image into place: {}", e.error)))?;
     Ok(())

@@ -24,7 +24,9 @@ fn auto_picks_cheap_methods_where_they_suffice_and_stays_within_tolerance() {
 
     let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
     let auto = ctx.render(&scene, &gpu, &view, &options).unwrap();
-    let phong = ctx.render(&scene, &gpu, &view, &RenderOptions { shading: Shading::All(ShadingMethod::Phong), ..options.clone() }).unwrap();
+    let phong = ctx
+        .render(&scene, &gpu, &view, &RenderOptions { shading: Shading::All(ShadingMethod::Phong), ..options.clone() })
+        .unwrap();
     common::gpu::assert_clean(&ctx, "auto shading");
     let (a, p) = (compare(&auto.pixels, &truth, scene.background), compare(&phong.pixels, &truth, scene.background));
     println!("auto: p99 {:.2}/255, max {:.2}/255, within 2/255 {:.3} %", a.p99 * 255.0, a.max * 255.0, 100.0 * a.within_2_255);

@@ -8,7 +8,14 @@ use illume::bench::perf::{self, PerfConfig, VARIANTS};
 #[test]
 fn perf_sweep_produces_a_row_per_variant_and_point() {
     let ctx = common::gpu::context();
-    let config = PerfConfig { resolutions: vec![(160, 90)], light_counts: vec![1, 16], segments: vec![8], triangle_lights: 4, repeats: 1, ..PerfConfig::default() };
+    let config = PerfConfig {
+        resolutions: vec![(160, 90)],
+        light_counts: vec![1, 16],
+        segments: vec![8],
+        triangle_lights: 4,
+        repeats: 1,
+        ..PerfConfig::default()
+    };
     let rows = perf::run(&ctx, &config, |_, _| {}).unwrap();
     common::gpu::assert_clean(&ctx, "perf sweep");
     // 2 light counts × 5 variants + 1 triangle point × 5 variants.
@@ -21,7 +28,10 @@ fn perf_sweep_produces_a_row_per_variant_and_point() {
         assert!(r.pixel_lights_per_s.is_finite() && r.pixel_lights_per_s > 0.0, "{r:?}");
         assert!(r.triangles > 0 && r.device.contains("llvmpipe"));
         // Culling is conservative: a pixel's tile list holds every light that reaches the pixel.
-        assert!(r.reaching_lights > 0.0 && r.tile_list_lights >= r.reaching_lights && r.tile_list_lights <= r.lights as f64, "{r:?}");
+        assert!(
+            r.reaching_lights > 0.0 && r.tile_list_lights >= r.reaching_lights && r.tile_list_lights <= r.lights as f64,
+            "{r:?}"
+        );
         // The culled rows carry the paired lighting ÷ CPU ratio (the CPU baseline runs beside them).
         assert_eq!(r.lighting_vs_cpu.is_some(), r.variant == VARIANTS[0], "{r:?}");
         assert!(r.lighting_vs_cpu.is_none_or(|x| x.is_finite() && x > 0.0), "{r:?}");

@@ -36,11 +36,24 @@ fn quick_sweep_writes_a_readable_chart_and_orders_the_methods() {
     for scene in config.scenes.iter().map(|s| illume::options::Named::name(*s)) {
         let phong = rows_of(&rows, scene, "phong");
         for w in phong.windows(2) {
-            assert!(w[1].rmse < w[0].rmse, "{scene}: Phong RMSE did not fall from {} to {} segments ({} → {})", w[0].segments, w[1].segments, w[0].rmse, w[1].rmse);
+            assert!(
+                w[1].rmse < w[0].rmse,
+                "{scene}: Phong RMSE did not fall from {} to {} segments ({} → {})",
+                w[0].segments,
+                w[1].segments,
+                w[0].rmse,
+                w[1].rmse
+            );
         }
         let gouraud = rows_of(&rows, scene, "gouraud");
         let (g, p) = (gouraud[0], phong[0]);
-        assert!(g.highlight_loss > p.highlight_loss, "{scene} at {} segments: Gouraud lost {:.3} of the highlight, Phong {:.3}", g.segments, g.highlight_loss, p.highlight_loss);
+        assert!(
+            g.highlight_loss > p.highlight_loss,
+            "{scene} at {} segments: Gouraud lost {:.3} of the highlight, Phong {:.3}",
+            g.segments,
+            g.highlight_loss,
+            p.highlight_loss
+        );
     }
 
     let dir = tempfile::tempdir().expect("temp dir");
@@ -53,7 +66,9 @@ fn quick_sweep_writes_a_readable_chart_and_orders_the_methods() {
     let csv = std::fs::read_to_string(path("chart.csv")).expect("read csv");
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), rows.len() + 1, "one header and one line per point");
-    assert!(lines[0].starts_with("scene,method,segments,triangles") && lines[0].contains("frame_ms") && lines[0].contains("device"));
+    assert!(
+        lines[0].starts_with("scene,method,segments,triangles") && lines[0].contains("frame_ms") && lines[0].contains("device")
+    );
     assert!(lines[1..].iter().all(|l| l.contains(&ctx.device.info.name)), "every row names the device");
 
     let svg = std::fs::read_to_string(path("chart.svg")).expect("read svg");

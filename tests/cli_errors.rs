@@ -48,8 +48,18 @@ fn write(dir: &Path, name: &str, bytes: &[u8]) -> std::path::PathBuf {
 fn bad_scene_files_fail_cleanly() {
     let inputs = tempfile::tempdir().unwrap();
     expect_failure(Some(&inputs.path().join("missing.gltf")), &[], "out.png", &["missing.gltf"]);
-    expect_failure(Some(&write(inputs.path(), "garbage.glb", &[0x13, 0x37, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9])), &[], "out.png", &["garbage.glb"]);
-    expect_failure(Some(&write(inputs.path(), "malformed.gltf", b"{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [")), &[], "out.png", &["malformed.gltf"]);
+    expect_failure(
+        Some(&write(inputs.path(), "garbage.glb", &[0x13, 0x37, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9])),
+        &[],
+        "out.png",
+        &["garbage.glb"],
+    );
+    expect_failure(
+        Some(&write(inputs.path(), "malformed.gltf", b"{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [")),
+        &[],
+        "out.png",
+        &["malformed.gltf"],
+    );
     expect_failure(Some(&write(inputs.path(), "text.gltf", b"this is not json")), &[], "out.png", &["text.gltf"]);
 }
 

@@ -19,6 +19,11 @@ fn the_default_layout_is_the_smallest_within_half_a_step() {
     let index = all_layouts().iter().position(|l| *l == default).unwrap();
     assert!(results[index].max_error < DEFAULT_BOUND, "the default layout errs by {:.3}/255", results[index].max_error * 255.0);
     for r in results.iter().filter(|r| r.bytes_per_pixel < default.bytes_per_pixel()) {
-        assert!(r.max_error >= DEFAULT_BOUND, "{} is smaller than the default and within the bound ({:.3}/255): it should be the default", r.layout, r.max_error * 255.0);
+        assert!(
+            r.max_error >= DEFAULT_BOUND,
+            "{} is smaller than the default and within the bound ({:.3}/255): it should be the default",
+            r.layout,
+            r.max_error * 255.0
+        );
     }
 }

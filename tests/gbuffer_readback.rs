@@ -24,7 +24,11 @@ fn gbuffer_normals_are_unit_and_positions_match_the_geometry() {
     let normal = a.cross(b).normalize();
     let gpu = GpuScene::new(&ctx, &scene).unwrap();
     let eye = DVec3::new(0.3, -1.0, 4.0);
-    let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(eye, DVec3::ZERO, DVec3::Y).inverse(), projection: Projection::Perspective { yfov: 0.8, znear: 0.1, zfar: None } };
+    let camera = Camera {
+        name: None,
+        camera_to_world: DMat4::look_at_rh(eye, DVec3::ZERO, DVec3::Y).inverse(),
+        projection: Projection::Perspective { yfov: 0.8, znear: 0.1, zfar: None },
+    };
     let (w, h) = (96, 64);
     let view = View::new(&camera, w, h);
     for position in [PositionEncoding::F32, PositionEncoding::F16, PositionEncoding::Depth] {

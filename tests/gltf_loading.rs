@@ -2,10 +2,10 @@
 //! normals, index types, containers, primitive modes and every extras convention. Bad input is in
 //! `gltf_loading/errors.rs`.
 
-#[path = "common/gltf_writer.rs"]
-mod gltf_writer;
 #[path = "gltf_loading/errors.rs"]
 mod errors;
+#[path = "common/gltf_writer.rs"]
+mod gltf_writer;
 
 use glam::{DMat4, DQuat, DVec3};
 use gltf_writer::{Container, GltfWriter, U16, U32, U8};
@@ -152,10 +152,16 @@ fn strips_and_fans_become_triangle_lists() {
 #[test]
 fn material_extras_override_the_pbr_derived_values() {
     let mut w = GltfWriter::new();
-    w.push("materials", json!({"name": "Glossy", "extras": {"ka": [0.1, 0, 0], "kd": [0.8, 0.1, 0.1], "ks": [0.5, 0.5, 0.5], "shininess": 150}}));
-    w.push("materials", json!({"name": "Pbr", "doubleSided": true,
+    w.push(
+        "materials",
+        json!({"name": "Glossy", "extras": {"ka": [0.1, 0, 0], "kd": [0.8, 0.1, 0.1], "ks": [0.5, 0.5, 0.5], "shininess": 150}}),
+    );
+    w.push(
+        "materials",
+        json!({"name": "Pbr", "doubleSided": true,
         "pbrMetallicRoughness": {"baseColorFactor": [0.2, 0.4, 0.6, 1], "roughnessFactor": 0.5},
-        "extensions": {"KHR_materials_specular": {"specularFactor": 0.5, "specularColorFactor": [1, 1, 0.5]}}}));
+        "extensions": {"KHR_materials_specular": {"specularFactor": 0.5, "specularColorFactor": [1, 1, 0.5]}}}),
+    );
     w.json["extensionsUsed"] = json!(["KHR_materials_specular"]);
     let tri = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]];
     let n = Some(&[[0.0, 0.0, 1.0]; 3][..]);
@@ -173,7 +179,10 @@ fn material_extras_override_the_pbr_derived_values() {
     assert_eq!(s.materials.len(), 3);
     assert_eq!(s.materials[2], Material::default());
     let glossy = &s.materials[0];
-    assert_eq!((glossy.ka, glossy.kd, glossy.ks, glossy.shininess), (DVec3::new(0.1, 0.0, 0.0), DVec3::new(0.8, 0.1, 0.1), DVec3::splat(0.5), 150.0));
+    assert_eq!(
+        (glossy.ka, glossy.kd, glossy.ks, glossy.shininess),
+        (DVec3::new(0.1, 0.0, 0.0), DVec3::new(0.8, 0.1, 0.1), DVec3::splat(0.5), 150.0)
+    );
     assert!(!glossy.two_sided);
     let pbr = &s.materials[1];
     assert_eq!(pbr.name.as_deref(), Some("Pbr"));
@@ -188,7 +197,8 @@ fn material_extras_override_the_pbr_derived_values() {
 fn lights_follow_the_conventions_in_traversal_order() {
     let mut w = GltfWriter::new();
     let ext = |i: usize| json!({"KHR_lights_punctual": {"light": i}});
-    let point = w.light(json!({"type": "point", "color": [1, 0.5, 0.25], "intensity": 2, "extras": {"attenuation": [1, 0, 0.02]}}));
+    let point =
+        w.light(json!({"type": "point", "color": [1, 0.5, 0.25], "intensity": 2, "extras": {"attenuation": [1, 0, 0.02]}}));
     let smooth = w.light(json!({"type": "spot", "range": 10, "spot": {"innerConeAngle": 0.1, "outerConeAngle": 0.4}}));
     let exponent = w.light(json!({"type": "spot", "spot": {"outerConeAngle": 0.5}, "extras": {"spotExponent": 20}}));
     let sun = w.light(json!({"type": "directional", "name": "Sun", "intensity": 0.3}));
@@ -245,7 +255,10 @@ fn scene_extras_give_ambient_and_background_of_the_default_scene() {
 fn cameras_are_rigid_and_ordered_by_traversal() {
     let mut w = GltfWriter::new();
     w.push("cameras", json!({"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}));
-    w.push("cameras", json!({"name": "ortho cam", "type": "orthographic", "orthographic": {"xmag": 4, "ymag": 2, "znear": 0, "zfar": 100}}));
+    w.push(
+        "cameras",
+        json!({"name": "ortho cam", "type": "orthographic", "orthographic": {"xmag": 4, "ymag": 2, "znear": 0, "zfar": 100}}),
+    );
     let ortho = w.node(json!({"camera": 1, "translation": [0, 0, 1]}));
     w.root(json!({"name": "Persp", "camera": 0, "translation": [0, 1, 5], "rotation": [0, S, 0, S], "scale": [3, 3, 3], "children": [ortho]}));
     w.root(json!({"name": "Second", "camera": 0}));
@@ -269,7 +282,8 @@ fn cameras_are_rigid_and_ordered_by_traversal() {
 
 #[test]
 fn shipped_assets_load_with_every_convention_in_use() {
-    let asset = |p: &str| scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(p)).unwrap_or_else(|e| panic!("{e}"));
+    let asset =
+        |p: &str| scene::load(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(p)).unwrap_or_else(|e| panic!("{e}"));
     for s in [asset("assets/default.gltf"), asset("assets/examples/conventions.gltf")] {
         assert!(s.triangle_count() > 100 && !s.cameras.is_empty());
         assert!(s.ambient.min_element() > 0.0 && s.background.min_element() > 0.0);

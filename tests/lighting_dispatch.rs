@@ -9,12 +9,12 @@
 mod common;
 
 use glam::{DMat4, DVec3};
-use illume::camera::View;
-use illume::passes::lighting::{LightLoop, MaterialFetch, UNIFORM_MATERIALS};
 use illume::analysis::metrics::ErrorStats;
+use illume::camera::View;
+use illume::options::{Culling, Specialization};
+use illume::passes::lighting::{LightLoop, MaterialFetch, UNIFORM_MATERIALS};
 use illume::reference::{render_truth, Surface, TruthImage};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder};
-use illume::options::{Culling, Specialization};
 use illume::{Context, GpuScene, RenderOptions, Scene, SpecularModel};
 
 /// A `side` × `side` grid of quads over [-e, e]², each with its own material, and `lights` point
@@ -27,7 +27,14 @@ fn grid(side: usize, lights: usize, e: f64) -> (illume::Scene, Vec<Surface>) {
     let mut surfaces = Vec::new();
     for i in 0..side * side {
         let c = DVec3::new(0.2 + 0.8 * h(i, 1.0), 0.2 + 0.8 * h(i, 2.0), 0.2 + 0.8 * h(i, 3.0));
-        let material = b.material(Material { name: None, ka: c, kd: c, ks: DVec3::splat(0.5 * h(i, 4.0)), shininess: 10.0 + 90.0 * h(i, 5.0), two_sided: false });
+        let material = b.material(Material {
+            name: None,
+            ka: c,
+            kd: c,
+            ks: DVec3::splat(0.5 * h(i, 4.0)),
+            shininess: 10.0 + 90.0 * h(i, 5.0),
+            two_sided: false,
+        });
         let origin = DVec3::new(-e + cell * (i % side) as f64, -e + cell * (i / side) as f64, 0.0);
         let (a, bb) = (DVec3::new(cell, 0.0, 0.0), DVec3::new(0.0, cell, 0.0));
         b.quad(origin, a, bb, material);
@@ -35,20 +42,39 @@ fn grid(side: usize, lights: usize, e: f64) -> (illume::Scene, Vec<Surface>) {
     }
     for i in 0..lights {
         let position = DVec3::new(-3.8 + 7.6 * h(i, 6.0), -3.8 + 7.6 * h(i, 7.0), 0.4 + 0.6 * h(i, 8.0));
-        b.light(Light { name: None, kind: LightKind::Point, position, direction: DVec3::NEG_Z, intensity: DVec3::splat(if lights == 1 { 10.0 } else { 0.3 }), attenuation: Attenuation::Khr { range: Some(if lights == 1 { 40.0 } else { 1.5 }) } });
+        b.light(Light {
+            name: None,
+            kind: LightKind::Point,
+            position,
+            direction: DVec3::NEG_Z,
+            intensity: DVec3::splat(if lights == 1 { 10.0 } else { 0.3 }),
+            attenuation: Attenuation::Khr { range: Some(if lights == 1 { 40.0 } else { 1.5 }) },
+        });
     }
     (b.build().unwrap(), surfaces)
 }
 
 /// Looking down at the grid from above: all of it in view, the background around it.
 fn view(w: u32, h: u32) -> View {
-    let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -1.0, 12.0), DVec3::ZERO, DVec3::Y).inverse(), projection: Projection::Perspective { yfov: 0.9, znear: 0.1, zfar: None } };
+    let camera = Camera {
+        name: None,
+        camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -1.0, 12.0), DVec3::ZERO, DVec3::Y).inverse(),
+        projection: Projection::Perspective { yfov: 0.9, znear: 0.1, zfar: None },
+    };
     View::new(&camera, w, h)
 }
 
 /// Renders `scene` with `a` and with `b` (validation checked): their largest difference, `a`'s
 /// error against the f64 truth, and the truth.
-fn render_pair(ctx: &Context, scene: &Scene, surfaces: &[Surface], view: &View, a: RenderOptions, b: RenderOptions, what: &str) -> (f32, ErrorStats, TruthImage) {
+fn render_pair(
+    ctx: &Context,
+    scene: &Scene,
+    surfaces: &[Surface],
+    view: &View,
+    a: RenderOptions,
+    b: RenderOptions,
+    what: &str,
+) -> (f32, ErrorStats, TruthImage) {
     let gpu = GpuScene::new(ctx, scene).unwrap();
     let (first, second) = (ctx.render(scene, &gpu, view, &a).unwrap(), ctx.render(scene, &gpu, view, &b).unwrap());
     common::gpu::assert_clean(ctx, what);
@@ -73,10 +99,32 @@ fn materials_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
         let expected = if side == 16 { MaterialFetch::Uniform } else { MaterialFetch::Storage };
         assert_eq!(MaterialFetch::choose(scene.materials.len(), true), expected, "{} materials", scene.materials.len());
         let options = |specialization| RenderOptions { specialization, ..Default::default() };
-        let (diff, stats, _) = render_pair(&ctx, &scene, &surfaces, &view, options(Specialization::ALL), options(Specialization::NONE), "material fetch");
-        println!("{} materials, {lights} lights: specialised vs general max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %", side * side, stats.max, 100.0 * stats.within_2_255);
-        assert!(diff < 1e-5, "{} materials, {lights} lights: the specialised pipeline differs from the general one by {diff}", side * side);
-        assert!(stats.max > 0.0 && stats.within_2_255 >= 0.999, "{} materials vs truth: {:.3} % within 2/255", side * side, 100.0 * stats.within_2_255);
+        let (diff, stats, _) = render_pair(
+            &ctx,
+            &scene,
+            &surfaces,
+            &view,
+            options(Specialization::ALL),
+            options(Specialization::NONE),
+            "material fetch",
+        );
+        println!(
+            "{} materials, {lights} lights: specialised vs general max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %",
+            side * side,
+            stats.max,
+            100.0 * stats.within_2_255
+        );
+        assert!(
+            diff < 1e-5,
+            "{} materials, {lights} lights: the specialised pipeline differs from the general one by {diff}",
+            side * side
+        );
+        assert!(
+            stats.max > 0.0 && stats.within_2_255 >= 0.999,
+            "{} materials vs truth: {:.3} % within 2/255",
+            side * side,
+            100.0 * stats.within_2_255
+        );
     }
 }
 
@@ -95,11 +143,23 @@ fn strips_and_tiles_light_every_pixel_at_sizes_that_are_not_whole_workgroups() {
             let (scene, surfaces) = grid(4, lights, 40.0);
             // Culling on: 40 lights take 16×16 tiles; culling off: every light, in strips.
             let options = |culling| RenderOptions { culling, ..Default::default() };
-            let (diff, stats, truth) = render_pair(&ctx, &scene, &surfaces, &view, options(Culling::TilePass), options(Culling::Off), "partial workgroups");
+            let (diff, stats, truth) = render_pair(
+                &ctx,
+                &scene,
+                &surfaces,
+                &view,
+                options(Culling::TilePass),
+                options(Culling::Off),
+                "partial workgroups",
+            );
             println!("{w}×{h}, {lights} lights: culled vs brute max {diff:.2e}; vs truth max {:.2e}, within 2/255 {:.3} %, {} of {} pixels with geometry", stats.max, 100.0 * stats.within_2_255, truth.pixels.iter().filter(|p| p.is_some()).count(), w * h);
             assert!(diff < 1e-5, "{w}×{h}, {lights} lights: tiles and strips differ by {diff}");
             assert!(truth.pixels.iter().all(|p| p.is_some()), "{w}×{h}: the grid must cover the image");
-            assert!(stats.max > 0.0 && stats.within_2_255 >= 0.999, "{w}×{h}, {lights} lights vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
+            assert!(
+                stats.max > 0.0 && stats.within_2_255 >= 0.999,
+                "{w}×{h}, {lights} lights vs truth: {:.3} % within 2/255",
+                100.0 * stats.within_2_255
+            );
         }
     }
 }

@@ -17,22 +17,37 @@ const H: u32 = 120;
 const METHODS: [ShadingMethod; 4] = [ShadingMethod::Flat, ShadingMethod::Gouraud, ShadingMethod::Phong, ShadingMethod::Forward];
 
 fn camera() -> Camera {
-    Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -2.5, 3.0), DVec3::ZERO, DVec3::Z).inverse(), projection: Projection::Perspective { yfov: 0.9, znear: 0.1, zfar: None } }
+    Camera {
+        name: None,
+        camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -2.5, 3.0), DVec3::ZERO, DVec3::Z).inverse(),
+        projection: Projection::Perspective { yfov: 0.9, znear: 0.1, zfar: None },
+    }
 }
 
 /// Fraction of pixels within 2/255 and the max error, against the truth (background where no hit).
 fn error(pixels: &[[f32; 4]], truth: &[Option<DVec3>], background: DVec3) -> (f64, f64) {
-    let errs: Vec<f64> = pixels.iter().zip(truth).map(|(g, t)| {
-        let t = t.unwrap_or(background);
-        (0..3).map(|c| (g[c] as f64 - t[c]).abs()).fold(0.0, f64::max)
-    }).collect();
+    let errs: Vec<f64> = pixels
+        .iter()
+        .zip(truth)
+        .map(|(g, t)| {
+            let t = t.unwrap_or(background);
+            (0..3).map(|c| (g[c] as f64 - t[c]).abs()).fold(0.0, f64::max)
+        })
+        .collect();
     let within = errs.iter().filter(|&&e| e <= 2.0 / 255.0).count() as f64 / errs.len() as f64;
     (within, errs.iter().copied().fold(0.0, f64::max))
 }
 
 fn plane_scene(light: Light, ks: f64) -> (illume::Scene, Surface) {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.1)).background(DVec3::new(0.0, 0.0, 0.1));
-    let m = b.material(Material { name: None, ka: DVec3::splat(0.5), kd: DVec3::new(0.7, 0.6, 0.5), ks: DVec3::splat(ks), shininess: 40.0, two_sided: false });
+    let m = b.material(Material {
+        name: None,
+        ka: DVec3::splat(0.5),
+        kd: DVec3::new(0.7, 0.6, 0.5),
+        ks: DVec3::splat(ks),
+        shininess: 40.0,
+        two_sided: false,
+    });
     let (origin, a, bb) = (DVec3::new(-3.0, -3.0, 0.0), DVec3::new(6.0, 0.0, 0.0), DVec3::new(0.0, 6.0, 0.0));
     b.quad(origin, a, bb, m);
     b.light(light);
@@ -42,14 +57,23 @@ fn plane_scene(light: Light, ks: f64) -> (illume::Scene, Surface) {
 #[test]
 fn every_method_is_exact_for_a_diffuse_plane_under_a_directional_light() {
     let ctx = common::gpu::context();
-    let light = Light { name: None, kind: LightKind::Directional, position: DVec3::ZERO, direction: DVec3::new(0.3, 0.4, -1.0).normalize(), intensity: DVec3::splat(0.8), attenuation: Attenuation::Khr { range: None } };
+    let light = Light {
+        name: None,
+        kind: LightKind::Directional,
+        position: DVec3::ZERO,
+        direction: DVec3::new(0.3, 0.4, -1.0).normalize(),
+        intensity: DVec3::splat(0.8),
+        attenuation: Attenuation::Khr { range: None },
+    };
     let (scene, surface) = plane_scene(light, 0.0);
     let gpu = GpuScene::new(&ctx, &scene).unwrap();
     let view = View::new(&camera(), W, H);
     for specular in [SpecularModel::BlinnPhong, SpecularModel::Phong] {
         let truth = render_truth(&scene, &[surface], &view, specular);
         for shading in METHODS {
-            let out = ctx.render(&scene, &gpu, &view, &RenderOptions { specular, shading: Shading::All(shading), ..Default::default() }).unwrap();
+            let out = ctx
+                .render(&scene, &gpu, &view, &RenderOptions { specular, shading: Shading::All(shading), ..Default::default() })
+                .unwrap();
             common::gpu::assert_clean(&ctx, "shading methods");
             let (within, max) = error(&out.pixels, &truth.pixels, scene.background);
             println!("{shading:?} {specular:?}: within 2/255 {:.3} %, max {max:.4}", 100.0 * within);
@@ -61,14 +85,22 @@ fn every_method_is_exact_for_a_diffuse_plane_under_a_directional_light() {
 #[test]
 fn only_per_pixel_methods_keep_a_highlight_inside_a_large_triangle() {
     let ctx = common::gpu::context();
-    let light = Light { name: None, kind: LightKind::Point, position: DVec3::new(0.0, -0.5, 1.5), direction: DVec3::NEG_Z, intensity: DVec3::splat(1.5), attenuation: Attenuation::Polynomial { kc: 1.0, kl: 0.0, kq: 0.0 } };
+    let light = Light {
+        name: None,
+        kind: LightKind::Point,
+        position: DVec3::new(0.0, -0.5, 1.5),
+        direction: DVec3::NEG_Z,
+        intensity: DVec3::splat(1.5),
+        attenuation: Attenuation::Polynomial { kc: 1.0, kl: 0.0, kq: 0.0 },
+    };
     let (scene, surface) = plane_scene(light, 0.6);
     let gpu = GpuScene::new(&ctx, &scene).unwrap();
     let view = View::new(&camera(), W, H);
     let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
     let peak = truth.pixels.iter().flatten().map(|c| c.x).fold(0.0, f64::max);
     for shading in METHODS {
-        let out = ctx.render(&scene, &gpu, &view, &RenderOptions { shading: Shading::All(shading), ..Default::default() }).unwrap();
+        let out =
+            ctx.render(&scene, &gpu, &view, &RenderOptions { shading: Shading::All(shading), ..Default::default() }).unwrap();
         common::gpu::assert_clean(&ctx, "highlight");
         let (within, max) = error(&out.pixels, &truth.pixels, scene.background);
         let gpu_peak = out.pixels.iter().map(|p| p[0] as f64).fold(0.0, f64::max);
@@ -87,19 +119,46 @@ fn only_per_pixel_methods_keep_a_highlight_inside_a_large_triangle() {
 #[test]
 fn phong_on_a_sphere_converges_to_the_analytic_truth() {
     let ctx = common::gpu::context();
-    let view = View::new(&Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y).inverse(), projection: Projection::Perspective { yfov: 0.7, znear: 0.1, zfar: None } }, 200, 200);
+    let view = View::new(
+        &Camera {
+            name: None,
+            camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y).inverse(),
+            projection: Projection::Perspective { yfov: 0.7, znear: 0.1, zfar: None },
+        },
+        200,
+        200,
+    );
     let mut fractions = Vec::new();
     for segments in [8, 16, 32, 64, 128, 256] {
         let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05));
-        let m = b.material(Material { name: None, ka: DVec3::splat(1.0), kd: DVec3::new(0.6, 0.4, 0.3), ks: DVec3::splat(0.5), shininess: 60.0, two_sided: false });
+        let m = b.material(Material {
+            name: None,
+            ka: DVec3::splat(1.0),
+            kd: DVec3::new(0.6, 0.4, 0.3),
+            ks: DVec3::splat(0.5),
+            shininess: 60.0,
+            two_sided: false,
+        });
         let surface = illume::shapes::uv_sphere(&mut b, DVec3::ZERO, 1.0, segments, m);
-        b.light(Light { name: None, kind: LightKind::Point, position: DVec3::new(2.0, 2.0, 3.0), direction: DVec3::NEG_Z, intensity: DVec3::splat(12.0), attenuation: Attenuation::Khr { range: None } });
+        b.light(Light {
+            name: None,
+            kind: LightKind::Point,
+            position: DVec3::new(2.0, 2.0, 3.0),
+            direction: DVec3::NEG_Z,
+            intensity: DVec3::splat(12.0),
+            attenuation: Attenuation::Khr { range: None },
+        });
         let scene = b.build().unwrap();
         let gpu = GpuScene::new(&ctx, &scene).unwrap();
         let out = ctx.render(&scene, &gpu, &view, &RenderOptions::default()).unwrap();
         common::gpu::assert_clean(&ctx, "sphere convergence");
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
-        let errs: Vec<f64> = out.pixels.iter().zip(&truth.pixels).filter_map(|(g, t)| t.map(|t| (0..3).map(|c| (g[c] as f64 - t[c]).abs()).fold(0.0, f64::max))).collect();
+        let errs: Vec<f64> = out
+            .pixels
+            .iter()
+            .zip(&truth.pixels)
+            .filter_map(|(g, t)| t.map(|t| (0..3).map(|c| (g[c] as f64 - t[c]).abs()).fold(0.0, f64::max)))
+            .collect();
         let within = errs.iter().filter(|&&e| e < 1.0 / 255.0).count() as f64 / errs.len() as f64;
         let rmse = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
         println!("{segments:4} segments: RMSE {rmse:.5}, within 1/255 {:.2} % of {} covered pixels", 100.0 * within, errs.len());

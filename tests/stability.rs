@@ -18,8 +18,18 @@ fn check(id: u32) {
     for m in r.measurements.iter().filter(|m| m.quantity.starts_with("NaN/Inf")) {
         assert_eq!(m.value, 0.0, "case {id}: {} wrote {} NaN/Inf pixels", m.method, m.value);
     }
-    let failures: Vec<String> = r.failures().iter().map(|m| format!("{} / {}: {} (bound {})", m.method, m.quantity, report::number(m.value), m.bound)).collect();
-    assert!(failures.is_empty(), "case {id} ({}): {} measurements outside their bounds:\n{}", case.name, failures.len(), failures.join("\n"));
+    let failures: Vec<String> = r
+        .failures()
+        .iter()
+        .map(|m| format!("{} / {}: {} (bound {})", m.method, m.quantity, report::number(m.value), m.bound))
+        .collect();
+    assert!(
+        failures.is_empty(),
+        "case {id} ({}): {} measurements outside their bounds:\n{}",
+        case.name,
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 #[test]

@@ -29,7 +29,10 @@ fn search_dir() -> Option<PathBuf> {
     }
     let arch = std::env::var("CARGO_CFG_TARGET_ARCH").ok()?;
     let arch = if arch == "x86" { "i386".to_string() } else { arch };
-    [format!("/usr/lib/{arch}-linux-gnu"), "/usr/lib64".into(), "/usr/lib".into()].into_iter().map(PathBuf::from).find(|p| p.is_dir())
+    [format!("/usr/lib/{arch}-linux-gnu"), "/usr/lib64".into(), "/usr/lib".into()]
+        .into_iter()
+        .map(PathBuf::from)
+        .find(|p| p.is_dir())
 }
 
 /// Whether the archive holds glslang's objects itself (a Vulkan SDK's or a source build's does).

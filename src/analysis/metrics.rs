@@ -89,7 +89,11 @@ mod tests {
     use super::*;
     #[test]
     fn metrics_on_a_known_difference() {
-        let truth = TruthImage { width: 4, height: 1, pixels: vec![Some(DVec3::splat(0.5)), Some(DVec3::splat(1.0)), None, Some(DVec3::ZERO)] };
+        let truth = TruthImage {
+            width: 4,
+            height: 1,
+            pixels: vec![Some(DVec3::splat(0.5)), Some(DVec3::splat(1.0)), None, Some(DVec3::ZERO)],
+        };
         let gpu = [[0.5, 0.5, 0.5, 1.0], [0.9, 1.0, 1.0, 1.0], [7.0, 7.0, 7.0, 1.0], [0.0, 0.0, 0.0, 1.0]];
         let s = compare(&gpu, &truth, DVec3::ZERO);
         assert_eq!(s.covered, 3);

@@ -32,7 +32,9 @@ pub fn run(ctx: &Context, segments: u32, (width, height): (u32, u32), repeats: u
     let targets = FrameTargets::new(ctx, width, height, base.layout)?;
     let mut rows = Vec::new();
     let auto = Shading::Auto { tolerance };
-    for shading in [Shading::All(ShadingMethod::Phong), auto, Shading::All(ShadingMethod::Gouraud), Shading::All(ShadingMethod::Flat)] {
+    for shading in
+        [Shading::All(ShadingMethod::Phong), auto, Shading::All(ShadingMethod::Gouraud), Shading::All(ShadingMethod::Flat)]
+    {
         let (method, mut options) = match shading {
             Shading::All(m) => (format!("{m:?}"), RenderOptions { shading: Shading::All(m), ..base.clone() }),
             _ => ("Auto".to_string(), base.clone()),
@@ -54,7 +56,17 @@ pub fn run(ctx: &Context, segments: u32, (width, height): (u32, u32), repeats: u
         }
         times.sort_by(f64::total_cmp);
         let stats = compare(&last.expect("at least one frame").pixels, &truth, scene.background);
-        rows.push(AutoRow { method, segments, width, height, frame_ms: times[times.len() / 2], p99_255: stats.p99 * 255.0, rmse_255: stats.rmse * 255.0, within_2_255: stats.within_2_255, plan });
+        rows.push(AutoRow {
+            method,
+            segments,
+            width,
+            height,
+            frame_ms: times[times.len() / 2],
+            p99_255: stats.p99 * 255.0,
+            rmse_255: stats.rmse * 255.0,
+            within_2_255: stats.within_2_255,
+            plan,
+        });
     }
     Ok(rows)
 }

@@ -29,7 +29,12 @@ impl PositionDecoder {
     fn new(layout: GBufferLayout, view: &View) -> Self {
         let c = CameraParams::new(view);
         let v = |a: [f32; 4]| Vec3::new(a[0], a[1], a[2]);
-        PositionDecoder { layout, axes: Mat3::from_cols(v(c.right), v(c.up), v(c.back)), projection: c.projection, size: Vec2::new(view.width as f32, view.height as f32) }
+        PositionDecoder {
+            layout,
+            axes: Mat3::from_cols(v(c.right), v(c.up), v(c.back)),
+            projection: c.projection,
+            size: Vec2::new(view.width as f32, view.height as f32),
+        }
     }
 
     fn decode(&self, texel: &[u8], x: u32, y: u32) -> Vec3 {
@@ -69,7 +74,11 @@ pub fn shade_into(scene: &Scene, view: &View, gbuffer: &GBufferReadback, specula
             } else {
                 let m = &materials[(word & 0x7FFF_FFFF) as usize];
                 let p = positions.decode(&encoded.position[i * pb..(i + 1) * pb], x as u32, y as u32);
-                let n = if word & 0x8000_0000 != 0 { Vec3::ZERO } else { Vec3::from(decode_normal(encoded.layout, &encoded.normal[i * nb..(i + 1) * nb])) };
+                let n = if word & 0x8000_0000 != 0 {
+                    Vec3::ZERO
+                } else {
+                    Vec3::from(decode_normal(encoded.layout, &encoded.normal[i * nb..(i + 1) * nb]))
+                };
                 // Camera-relative position: the eye is the origin.
                 eq::shade(&lights, m, ambient, specular, p, n, Vec3::ZERO).extend(1.0).to_array()
             };

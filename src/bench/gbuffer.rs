@@ -51,7 +51,12 @@ pub fn measure(ctx: &Context, width: u32, height: u32) -> Result<Vec<LayoutError
     let precise = GBufferLayout { position: PositionEncoding::F32, normal: NormalEncoding::F32 };
     let mut results: Vec<LayoutError> = all_layouts()
         .into_iter()
-        .map(|l| LayoutError { layout: format!("{:?} positions, {:?} normals", l.position, l.normal), bytes_per_pixel: l.bytes_per_pixel(), max_error: 0.0, worst_scene: String::new() })
+        .map(|l| LayoutError {
+            layout: format!("{:?} positions, {:?} normals", l.position, l.normal),
+            bytes_per_pixel: l.bytes_per_pixel(),
+            max_error: 0.0,
+            worst_scene: String::new(),
+        })
         .collect();
     for (name, scene, view) in &scenes {
         let gpu = GpuScene::new(ctx, scene)?;
@@ -59,7 +64,11 @@ pub fn measure(ctx: &Context, width: u32, height: u32) -> Result<Vec<LayoutError
         let reference = render(precise)?.pixels;
         for (layout, result) in all_layouts().into_iter().zip(results.iter_mut()) {
             let pixels = render(layout)?.pixels;
-            let err = pixels.iter().zip(&reference).map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs() as f64).fold(0.0, f64::max)).fold(0.0, f64::max);
+            let err = pixels
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs() as f64).fold(0.0, f64::max))
+                .fold(0.0, f64::max);
             if err > result.max_error {
                 result.max_error = err;
                 result.worst_scene = name.clone();

@@ -45,7 +45,14 @@ impl Default for PerfConfig {
 impl PerfConfig {
     /// A small sweep for tests and CI.
     pub fn quick() -> Self {
-        PerfConfig { resolutions: vec![(320, 180)], light_counts: vec![1, 8, 64], segments: vec![16, 32], triangle_lights: 8, repeats: 1, ..Default::default() }
+        PerfConfig {
+            resolutions: vec![(320, 180)],
+            light_counts: vec![1, 8, 64],
+            segments: vec![16, 32],
+            triangle_lights: 8,
+            repeats: 1,
+            ..Default::default()
+        }
     }
 }
 
@@ -79,7 +86,8 @@ pub struct PerfRow {
     pub device: String,
 }
 
-pub const VARIANTS: [&str; 5] = ["deferred, culled", "deferred, brute force", "forward", "CPU baseline", "deferred, culled in-pass"];
+pub const VARIANTS: [&str; 5] =
+    ["deferred, culled", "deferred, brute force", "forward", "CPU baseline", "deferred, culled in-pass"];
 
 /// Medians of a variant's frames: (geometry ms, lighting ms, frame ms).
 type FrameMs = (f64, f64, f64);
@@ -108,7 +116,14 @@ impl Bench<'_> {
     /// timed (ms) and the median of the per-frame ratios lighting ms ÷ paired ms too: two
     /// measurements taken in alternation see the same machine (lavapipe and the CPU baseline share
     /// the CPU, whose speed drifts by ±25 % over minutes here).
-    fn time_paired(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions, paired: &mut dyn FnMut() -> Option<f64>) -> Result<(FrameMs, Option<(f64, f64)>)> {
+    fn time_paired(
+        &self,
+        scene: &Scene,
+        gpu: &GpuScene,
+        targets: &FrameTargets,
+        options: &RenderOptions,
+        paired: &mut dyn FnMut() -> Option<f64>,
+    ) -> Result<(FrameMs, Option<(f64, f64)>)> {
         let view = scenes::view(targets.extent.width, targets.extent.height);
         // One frame outside the measurement: lavapipe compiles a pipeline's shaders on first use.
         let key = (options.culling, options.shading.clone());
@@ -120,7 +135,8 @@ impl Bench<'_> {
         for i in 0..self.config.repeats.max(1) {
             let out = self.ctx.render_into(scene, gpu, &view, options, targets)?;
             let pass = |names: &[&str]| out.passes.iter().filter(|p| names.contains(&p.name)).map(|p| p.ms).sum::<f64>();
-            let sample = (pass(&["gbuffer", "raster"]), pass(&["tile culling", "lighting"]), out.passes.iter().map(|p| p.ms).sum::<f64>());
+            let sample =
+                (pass(&["gbuffer", "raster"]), pass(&["tile culling", "lighting"]), out.passes.iter().map(|p| p.ms).sum::<f64>());
             samples.push(sample);
             let other = paired();
             paired_samples.extend(other);
@@ -129,11 +145,22 @@ impl Bench<'_> {
                 break;
             }
         }
-        let gpu = (median(samples.iter().map(|s| s.0).collect()), median(samples.iter().map(|s| s.1).collect()), median(samples.iter().map(|s| s.2).collect()));
+        let gpu = (
+            median(samples.iter().map(|s| s.0).collect()),
+            median(samples.iter().map(|s| s.1).collect()),
+            median(samples.iter().map(|s| s.2).collect()),
+        );
         Ok((gpu, (!paired_samples.is_empty()).then(|| (median(paired_samples), median(ratios)))))
     }
 
-    fn point(&self, experiment: &'static str, lights: usize, segments: u32, (w, h): (u32, u32), rows: &mut Vec<PerfRow>) -> Result<()> {
+    fn point(
+        &self,
+        experiment: &'static str,
+        lights: usize,
+        segments: u32,
+        (w, h): (u32, u32),
+        rows: &mut Vec<PerfRow>,
+    ) -> Result<()> {
         let scene = scenes::light_field(lights, self.config.spheres_per_side, segments)?;
         let gpu = GpuScene::new(self.ctx, &scene)?;
         let layout = GBufferLayout::default();
@@ -141,14 +168,33 @@ impl Bench<'_> {
         let base = RenderOptions { layout, ..Default::default() };
         // Covered pixels (from the G-buffer) for the evaluation rate; also the CPU baseline's input.
         let view = scenes::view(w, h);
-        let gbuffer = self.ctx.render_into(&scene, &gpu, &view, &RenderOptions { read_gbuffer: true, ..base.clone() }, &targets)?.gbuffer.expect("requested");
+        let gbuffer = self
+            .ctx
+            .render_into(&scene, &gpu, &view, &RenderOptions { read_gbuffer: true, ..base.clone() }, &targets)?
+            .gbuffer
+            .expect("requested");
         let covered = gbuffer.material.iter().filter(|&&m| m != u32::MAX).count() as f64;
         let evaluations = covered * lights as f64;
         let heavy = self.config.max_brute_evaluations > 0.0 && evaluations > self.config.max_brute_evaluations;
         let tiles = tile_stats::measure(&scene, view.eye(), w, h, &gbuffer);
         let mut row = |variant, (geometry_ms, lighting_ms, frame_ms): FrameMs, lighting_vs_cpu| {
             let lit_ms = if lighting_ms > 0.0 { lighting_ms } else { geometry_ms };
-            rows.push(PerfRow { experiment, variant, width: w, height: h, lights, triangles: scene.triangle_count(), geometry_ms, lighting_ms, frame_ms, pixel_lights_per_s: evaluations / (lit_ms * 1e-3), tile_list_lights: tiles.per_pixel_list, reaching_lights: tiles.per_pixel_reaching, lighting_vs_cpu, device: self.device.clone() });
+            rows.push(PerfRow {
+                experiment,
+                variant,
+                width: w,
+                height: h,
+                lights,
+                triangles: scene.triangle_count(),
+                geometry_ms,
+                lighting_ms,
+                frame_ms,
+                pixel_lights_per_s: evaluations / (lit_ms * 1e-3),
+                tile_list_lights: tiles.per_pixel_list,
+                reaching_lights: tiles.per_pixel_reaching,
+                lighting_vs_cpu,
+                device: self.device.clone(),
+            });
         };
         // The CPU baseline runs in alternation with the culled frames: "the lighting pass is no slower
         // than the CPU baseline" compares the two, and alternation keeps the machine's drift out of it.
@@ -158,7 +204,16 @@ impl Bench<'_> {
         row(VARIANTS[4], self.time(&scene, &gpu, &targets, &RenderOptions { culling: Culling::InPass, ..base.clone() })?, None);
         if !heavy {
             row(VARIANTS[1], self.time(&scene, &gpu, &targets, &RenderOptions { culling: Culling::Off, ..base.clone() })?, None);
-            row(VARIANTS[2], self.time(&scene, &gpu, &targets, &RenderOptions { shading: Shading::All(ShadingMethod::Forward), ..base.clone() })?, None);
+            row(
+                VARIANTS[2],
+                self.time(
+                    &scene,
+                    &gpu,
+                    &targets,
+                    &RenderOptions { shading: Shading::All(ShadingMethod::Forward), ..base.clone() },
+                )?,
+                None,
+            );
             if let Some((ms, _)) = cpu {
                 row(VARIANTS[3], (0.0, ms, ms), None);
             }

@@ -8,7 +8,8 @@ use plotters::prelude::*;
 use std::path::Path;
 
 const SIZE: (u32, u32) = (1000, 700);
-const COLORS: [RGBColor; 5] = [RGBColor(0, 114, 178), RGBColor(213, 94, 0), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(86, 180, 233)];
+const COLORS: [RGBColor; 5] =
+    [RGBColor(0, 114, 178), RGBColor(213, 94, 0), RGBColor(0, 158, 115), RGBColor(204, 121, 167), RGBColor(86, 180, 233)];
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[PerfRow]) -> std::result::Result<(), String> {
     let e = |x: &dyn std::fmt::Display| x.to_string();
@@ -36,7 +37,11 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[PerfRow]) -> 
     resolutions.dedup();
     for (vi, variant) in VARIANTS.iter().enumerate() {
         for (ri, &(w, h)) in resolutions.iter().enumerate() {
-            let mut pts: Vec<(f64, f64)> = rows.iter().filter(|r| r.variant == *variant && (r.width, r.height) == (w, h)).map(|r| (r.lights as f64, r.frame_ms)).collect();
+            let mut pts: Vec<(f64, f64)> = rows
+                .iter()
+                .filter(|r| r.variant == *variant && (r.width, r.height) == (w, h))
+                .map(|r| (r.lights as f64, r.frame_ms))
+                .collect();
             if pts.is_empty() {
                 continue;
             }

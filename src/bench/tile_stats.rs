@@ -79,7 +79,8 @@ pub fn measure(scene: &Scene, eye: glam::DVec3, width: u32, height: u32, gbuffer
             let mut sums = [0u64; 4];
             for tx in (0..w).step_by(t) {
                 let ys = tile_y * t..(tile_y * t + t).min(h);
-                let pixels: Vec<(usize, usize)> = ys.flat_map(|y| (tx..(tx + t).min(w)).map(move |x| (x, y))).filter(|&(x, y)| covered(x, y)).collect();
+                let pixels: Vec<(usize, usize)> =
+                    ys.flat_map(|y| (tx..(tx + t).min(w)).map(move |x| (x, y))).filter(|&(x, y)| covered(x, y)).collect();
                 if pixels.is_empty() {
                     continue;
                 }
@@ -98,5 +99,8 @@ pub fn measure(scene: &Scene, eye: glam::DVec3, width: u32, height: u32, gbuffer
         })
         .collect();
     let total = rows.iter().fold([0u64; 4], |a, r| [a[0] + r[0], a[1] + r[1], a[2] + r[2], a[3] + r[3]]);
-    TileStats { per_pixel_list: total[0] as f64 / total[1].max(1) as f64, per_pixel_reaching: total[2] as f64 / total[3].max(1) as f64 }
+    TileStats {
+        per_pixel_list: total[0] as f64 / total[1].max(1) as f64,
+        per_pixel_reaching: total[2] as f64 / total[3].max(1) as f64,
+    }
 }

@@ -164,12 +164,29 @@ fn summary(rows: &[PerfRow]) -> String {
     res.dedup();
     let cell = |r: Option<&PerfRow>| r.map_or("—".into(), |r| format!("{:.1} ms", r.frame_ms));
     for (w, h) in res {
-        let columns = ["lights"].iter().chain(&VARIANTS).copied().chain(["culled lighting (tile culling + lighting passes)", "culled lighting ÷ CPU (median of paired frames)", "culled Gpix·light/s (brute-force equiv.)", "lights per pixel: tile list / reaching"]).collect::<Vec<_>>();
-        out += &format!("\n#### {w}×{h}, {device}: frame time (GPU passes; CPU baseline: its lighting loop)\n\n| {} |\n|{}\n", columns.join(" | "), "---|".repeat(columns.len()));
-        let mut counts: Vec<usize> = rows.iter().filter(|r| r.experiment == "lights" && (r.width, r.height) == (w, h)).map(|r| r.lights).collect();
+        let columns = ["lights"]
+            .iter()
+            .chain(&VARIANTS)
+            .copied()
+            .chain([
+                "culled lighting (tile culling + lighting passes)",
+                "culled lighting ÷ CPU (median of paired frames)",
+                "culled Gpix·light/s (brute-force equiv.)",
+                "lights per pixel: tile list / reaching",
+            ])
+            .collect::<Vec<_>>();
+        out += &format!(
+            "\n#### {w}×{h}, {device}: frame time (GPU passes; CPU baseline: its lighting loop)\n\n| {} |\n|{}\n",
+            columns.join(" | "),
+            "---|".repeat(columns.len())
+        );
+        let mut counts: Vec<usize> =
+            rows.iter().filter(|r| r.experiment == "lights" && (r.width, r.height) == (w, h)).map(|r| r.lights).collect();
         counts.dedup();
         for n in counts {
-            let find = |v: &str| rows.iter().find(|r| r.experiment == "lights" && (r.width, r.height) == (w, h) && r.lights == n && r.variant == v);
+            let find = |v: &str| {
+                rows.iter().find(|r| r.experiment == "lights" && (r.width, r.height) == (w, h) && r.lights == n && r.variant == v)
+            };
             let culled = find(VARIANTS[0]);
             out += &format!(
                 "| {n} | {} | {} | {} | {} | {} |\n",
@@ -183,7 +200,10 @@ fn summary(rows: &[PerfRow]) -> String {
     }
     out += "\n#### Triangle scaling (deferred, culled)\n\n| triangles | resolution | lights | G-buffer ms | lighting ms | frame ms |\n|---|---|---|---|---|---|\n";
     for r in rows.iter().filter(|r| r.experiment == "triangles" && r.variant == VARIANTS[0]) {
-        out += &format!("| {} | {}×{} | {} | {:.1} | {:.1} | {:.1} |\n", r.triangles, r.width, r.height, r.lights, r.geometry_ms, r.lighting_ms, r.frame_ms);
+        out += &format!(
+            "| {} | {}×{} | {} | {:.1} | {:.1} | {:.1} |\n",
+            r.triangles, r.width, r.height, r.lights, r.geometry_ms, r.lighting_ms, r.frame_ms
+        );
     }
     out
 }

@@ -91,7 +91,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let mut done = 0;
     let rows = chart::run_sweep(&ctx, &config, &mut |r| {
         done += 1;
-        let layout = if r.position_encoding == "n/a" { String::new() } else { format!(" {}/{}", r.position_encoding, r.normal_encoding) };
+        let layout =
+            if r.position_encoding == "n/a" { String::new() } else { format!(" {}/{}", r.position_encoding, r.normal_encoding) };
         eprintln!(
             "[{done:3}/{total}] {} {} {}{layout} {:4} seg: {:8.3} ms, RMSE {:.5}, max {:.4}, highlight loss {:5.1} %",
             r.scene,
@@ -112,6 +113,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let summary = Summary::new(&rows, config.repeats, wall_s);
     chart::write_summary(dir, &summary)?;
     println!("{}", summary.markdown());
-    eprintln!("illume chart: wrote chart.csv, chart.png, chart.svg, summary.json, summary.md to {} in {wall_s:.0} s", dir.display());
+    eprintln!(
+        "illume chart: wrote chart.csv, chart.png, chart.svg, summary.json, summary.md to {} in {wall_s:.0} s",
+        dir.display()
+    );
     Ok(())
 }

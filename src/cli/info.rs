@@ -25,9 +25,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for d in &devices {
         println!("[{}] {} ({}), Vulkan {}, driver {}", d.index, d.name, d.device_type, d.api_version, d.driver);
         println!("    usable: {}", d.unusable.as_deref().map(|w| format!("no, {w}")).unwrap_or("yes".into()));
-        println!("    dynamic rendering {}, synchronization2 {}, pipeline statistics {}, geometry shader (flat shading) {}", d.dynamic_rendering, d.synchronization2, d.pipeline_statistics_query, d.geometry_shader);
-        println!("    storage images: extended formats {}, read without format {}", d.storage_image_extended_formats, d.storage_image_read_without_format);
-        println!("    timestamps: period {} ns, {} valid bits; subgroup size {}", d.timestamp_period_ns, d.timestamp_valid_bits, d.subgroup_size);
+        println!(
+            "    dynamic rendering {}, synchronization2 {}, pipeline statistics {}, geometry shader (flat shading) {}",
+            d.dynamic_rendering, d.synchronization2, d.pipeline_statistics_query, d.geometry_shader
+        );
+        println!(
+            "    storage images: extended formats {}, read without format {}",
+            d.storage_image_extended_formats, d.storage_image_read_without_format
+        );
+        println!(
+            "    timestamps: period {} ns, {} valid bits; subgroup size {}",
+            d.timestamp_period_ns, d.timestamp_valid_bits, d.subgroup_size
+        );
         println!(
             "    max image 2D {}, compute workgroup invocations {}, shared memory {} B, storage buffer range {} B, push constants {} B",
             d.max_image_dimension_2d, d.max_compute_workgroup_invocations, d.max_compute_shared_memory, d.max_storage_buffer_range, d.max_push_constants_size

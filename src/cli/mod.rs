@@ -3,11 +3,11 @@
 pub mod bench;
 pub mod chart;
 pub mod info;
+mod named;
 pub mod profile;
 pub mod render;
-pub mod stability;
-mod named;
 mod scene_args;
+pub mod stability;
 
 pub use named::{named, ShadingArg};
 pub use scene_args::SceneArgs;

@@ -7,7 +7,8 @@ use illume::options::{Named, Shading, ShadingMethod};
 
 /// Parses `T` by its [`Named::name`].
 pub fn named<T: Named + Send + Sync>() -> impl TypedValueParser<Value = T> {
-    PossibleValuesParser::new(T::ALL.iter().map(|v| PossibleValue::new(v.name()).help(v.help()))).map(|s| T::from_name(&s).expect("clap accepted one of the possible values"))
+    PossibleValuesParser::new(T::ALL.iter().map(|v| PossibleValue::new(v.name()).help(v.help())))
+        .map(|s| T::from_name(&s).expect("clap accepted one of the possible values"))
 }
 
 /// `--shading`: one of the methods for every mesh, or `auto` (per mesh).
@@ -29,5 +30,6 @@ impl ShadingArg {
 pub fn shading() -> impl TypedValueParser<Value = ShadingArg> {
     let methods = ShadingMethod::ALL.iter().map(|m| PossibleValue::new(m.name()).help(m.help()));
     let auto = PossibleValue::new("auto").help("per mesh, the cheapest method whose estimated error is under --tolerance");
-    PossibleValuesParser::new(methods.chain([auto])).map(|s| ShadingMethod::from_name(&s).map_or(ShadingArg::Auto, ShadingArg::All))
+    PossibleValuesParser::new(methods.chain([auto]))
+        .map(|s| ShadingMethod::from_name(&s).map_or(ShadingArg::Auto, ShadingArg::All))
 }

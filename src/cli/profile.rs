@@ -50,14 +50,21 @@ struct Report {
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
 }
 
 /// lavapipe's rasteriser/compute thread count: LP_NUM_THREADS, else one per CPU (Mesa's default).
 pub fn lavapipe_threads() -> String {
     match std::env::var("LP_NUM_THREADS") {
         Ok(v) => format!("{v} (LP_NUM_THREADS)"),
-        Err(_) => format!("{} (default: one per CPU; set LP_NUM_THREADS to change)", std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)),
+        Err(_) => format!(
+            "{} (default: one per CPU; set LP_NUM_THREADS to change)",
+            std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+        ),
     }
 }
 
@@ -102,7 +109,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         height: view.height,
         triangles: scene.triangle_count(),
         lights: scene.lights.len(),
-        options: format!("{:?}, {:?}, G-buffer {}, culling {:?}, {:?}", a.scene.shading, options.specular, options.layout.shader_suffix(), options.culling, options.specialization),
+        options: format!(
+            "{:?}, {:?}, G-buffer {}, culling {:?}, {:?}",
+            a.scene.shading,
+            options.specular,
+            options.layout.shader_suffix(),
+            options.culling,
+            options.specialization
+        ),
         frames: a.repeat,
         frame_median_ms: frame_median,
         passes,
@@ -117,13 +131,27 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 
 fn print_table(r: &Report) {
     println!("{} — {}×{}, {} triangles, {} lights, {}", r.scene, r.width, r.height, r.triangles, r.lights, r.options);
-    println!("device: {}{}", r.device, r.lavapipe_threads.as_ref().map(|t| format!(", lavapipe threads: {t}")).unwrap_or_default());
+    println!(
+        "device: {}{}",
+        r.device,
+        r.lavapipe_threads.as_ref().map(|t| format!(", lavapipe threads: {t}")).unwrap_or_default()
+    );
     let count = |c: Option<u64>| c.map_or("-".to_string(), |c| c.to_string());
-    println!("{:<18} {:>10} {:>10} {:>10} {:>7} {:>12} {:>12} {:>12}", "pass", "median ms", "min ms", "max ms", "share", "vertex inv.", "frag. inv.", "compute inv.");
+    println!(
+        "{:<18} {:>10} {:>10} {:>10} {:>7} {:>12} {:>12} {:>12}",
+        "pass", "median ms", "min ms", "max ms", "share", "vertex inv.", "frag. inv.", "compute inv."
+    );
     for p in &r.passes {
         println!(
             "{:<18} {:>10.3} {:>10.3} {:>10.3} {:>6.1}% {:>12} {:>12} {:>12}",
-            p.pass, p.median_ms, p.min_ms, p.max_ms, 100.0 * p.share, count(p.vertex_invocations), count(p.fragment_invocations), count(p.compute_invocations)
+            p.pass,
+            p.median_ms,
+            p.min_ms,
+            p.max_ms,
+            100.0 * p.share,
+            count(p.vertex_invocations),
+            count(p.fragment_invocations),
+            count(p.compute_invocations)
         );
     }
     println!("{:<18} {:>10.3}   (median of {} frames, GPU time of all passes)", "frame", r.frame_median_ms, r.frames);

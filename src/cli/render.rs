@@ -1,8 +1,8 @@
 //! `illume render`: one scene, one image.
 
 use super::{named, DeviceArgs, SceneArgs};
-use illume::output::{self, Transfer};
 use illume::options::{Named, Shading};
+use illume::output::{self, Transfer};
 use illume::GpuScene;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -41,7 +41,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }
             options.shading = Shading::Plan(choices.into_iter().map(|c| c.method).collect());
         }
-        Shading::All(method) if a.explain => println!("every mesh: {method:?} (chosen with --shading; --shading auto decides per mesh)"),
+        Shading::All(method) if a.explain => {
+            println!("every mesh: {method:?} (chosen with --shading; --shading auto decides per mesh)")
+        }
         _ => {}
     }
     let image = ctx.render(&scene, &gpu, &view, &options)?;

@@ -1,8 +1,8 @@
 //! Arguments shared by every subcommand that renders a scene: what to render and how.
 
+use super::{named, named::shading, ShadingArg};
 use illume::camera::View;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
-use super::{named, named::shading, ShadingArg};
 use illume::options::{Culling, Named, Shading, Specialization};
 use illume::{RenderOptions, Scene, SpecularModel};
 use std::path::PathBuf;
@@ -59,7 +59,11 @@ impl SceneArgs {
             specialization: if self.no_specialize { Specialization::NONE } else { Specialization::ALL },
             read_gbuffer: false,
         };
-        anyhow::ensure!(self.tolerance.is_finite() && self.tolerance >= 0.0, "--tolerance {} must be a finite number >= 0", self.tolerance);
+        anyhow::ensure!(
+            self.tolerance.is_finite() && self.tolerance >= 0.0,
+            "--tolerance {} must be a finite number >= 0",
+            self.tolerance
+        );
         // Checked before any file or device is touched, so bad arguments fail fast.
         illume::options::check_size(self.width, self.height, illume::options::MAX_SIDE)?;
         Ok(options)

@@ -36,7 +36,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         for m in ctx.take_validation_messages() {
             validation.push(format!("case {}: {m}", case.id));
         }
-        eprintln!("illume: case {:2} {} — {} in {:.1} s", case.id, case.name, if r.ok() { "ok" } else { "FAILED" }, t.elapsed().as_secs_f64());
+        eprintln!(
+            "illume: case {:2} {} — {} in {:.1} s",
+            case.id,
+            case.name,
+            if r.ok() { "ok" } else { "FAILED" },
+            t.elapsed().as_secs_f64()
+        );
         reports.push(r);
     }
     std::fs::create_dir_all(&a.out_dir).with_context(|| format!("creating {}", a.out_dir.display()))?;
@@ -53,11 +59,25 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }
         }
     }
-    eprintln!("illume: {} on {} in {:.1} s; wrote {} and {}", report::summary(&reports), ctx.device.info.name, start.elapsed().as_secs_f64(), csv.display(), json.display());
+    eprintln!(
+        "illume: {} on {} in {:.1} s; wrote {} and {}",
+        report::summary(&reports),
+        ctx.device.info.name,
+        start.elapsed().as_secs_f64(),
+        csv.display(),
+        json.display()
+    );
     if !validation.is_empty() {
         anyhow::bail!("{} validation messages, first: {}", validation.len(), validation[0]);
     }
-    let failed: Vec<String> = reports.iter().flat_map(|r| r.failures().into_iter().map(move |m| format!("case {} {} '{}' = {} (bound {})", r.id, m.method, m.quantity, report::number(m.value), m.bound))).collect();
+    let failed: Vec<String> = reports
+        .iter()
+        .flat_map(|r| {
+            r.failures().into_iter().map(move |m| {
+                format!("case {} {} '{}' = {} (bound {})", r.id, m.method, m.quantity, report::number(m.value), m.bound)
+            })
+        })
+        .collect();
     if !failed.is_empty() {
         anyhow::bail!("{} measurements outside their bounds, first: {}", failed.len(), failed[0]);
     }

@@ -21,7 +21,11 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout) -> Result<Pi
         .vertex_binding_descriptions(&bindings)
         .vertex_attribute_descriptions(&attributes);
     let set = [binding(0, vk::DescriptorType::STORAGE_BUFFER, vk::ShaderStageFlags::FRAGMENT)];
-    let push = vk::PushConstantRange { stage_flags: vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT, offset: 0, size: std::mem::size_of::<GBufferParams>() as u32 };
+    let push = vk::PushConstantRange {
+        stage_flags: vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+        offset: 0,
+        size: std::mem::size_of::<GBufferParams>() as u32,
+    };
     Pipeline::graphics(
         device,
         &vs,
@@ -46,7 +50,14 @@ pub fn vertex_input(with_normal: bool) -> ([vk::VertexInputBindingDescription; 1
         attributes.push(attribute(1, vk::Format::R32G32B32_SFLOAT, 12));
     }
     attributes.push(attribute(2, vk::Format::R32_UINT, 24));
-    ([vk::VertexInputBindingDescription { binding: 0, stride: std::mem::size_of::<Vertex>() as u32, input_rate: vk::VertexInputRate::VERTEX }], attributes)
+    (
+        [vk::VertexInputBindingDescription {
+            binding: 0,
+            stride: std::mem::size_of::<Vertex>() as u32,
+            input_rate: vk::VertexInputRate::VERTEX,
+        }],
+        attributes,
+    )
 }
 
 /// Reversed-Z depth: cleared to 0 (infinitely far); the pipelines keep fragments with GREATER depth.
@@ -72,7 +83,8 @@ pub fn draw_ranges(device: &Device, cmd: vk::CommandBuffer, ranges: &[&MeshRange
 /// Sets viewport and scissor to the whole image and binds the scene's vertex and index buffers.
 pub fn bind_scene(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D, scene: &GpuScene) {
     let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
-    let viewport = vk::Viewport { x: 0.0, y: 0.0, width: extent.width as f32, height: extent.height as f32, min_depth: 0.0, max_depth: 1.0 };
+    let viewport =
+        vk::Viewport { x: 0.0, y: 0.0, width: extent.width as f32, height: extent.height as f32, min_depth: 0.0, max_depth: 1.0 };
     // SAFETY: `cmd` is recording; the buffers live until the frame's fence signals.
     unsafe {
         device.raw.cmd_set_viewport(cmd, 0, &[viewport]);
@@ -85,7 +97,17 @@ pub fn bind_scene(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D,
 /// Records the pass over `ranges`. The targets must be in COLOR_ATTACHMENT_OPTIMAL /
 /// DEPTH_ATTACHMENT_OPTIMAL. `keep_depth`: store depth for a raster pass that follows.
 #[allow(clippy::too_many_arguments)]
-pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set: vk::DescriptorSet, targets: &FrameTargets, scene: &GpuScene, ranges: &[&MeshRange], keep_depth: bool, params: &GBufferParams) {
+pub fn record(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    pipeline: &Pipeline,
+    set: vk::DescriptorSet,
+    targets: &FrameTargets,
+    scene: &GpuScene,
+    ranges: &[&MeshRange],
+    keep_depth: bool,
+    params: &GBufferParams,
+) {
     let color = |view: vk::ImageView, clear: vk::ClearColorValue| {
         vk::RenderingAttachmentInfo::default()
             .image_view(view)
@@ -97,16 +119,24 @@ pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set:
     let zero = vk::ClearColorValue { float32: [0.0; 4] };
     // All ones in the material word marks "no geometry": the lighting pass writes the background there.
     let no_geometry = vk::ClearColorValue { uint32: [u32::MAX; 4] };
-    let colors = [color(targets.position.view, zero), color(targets.normal.view, zero), color(targets.material.view, no_geometry)];
+    let colors =
+        [color(targets.position.view, zero), color(targets.normal.view, zero), color(targets.material.view, no_geometry)];
     let depth = depth_attachment(targets, false, keep_depth);
     let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: targets.extent };
-    let rendering = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&colors).depth_attachment(&depth);
+    let rendering =
+        vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&colors).depth_attachment(&depth);
     // SAFETY: `cmd` is recording; every handle is live until the frame's fence signals.
     unsafe {
         device.raw.cmd_begin_rendering(cmd, &rendering);
         device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
         device.raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[set], &[]);
-        device.raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT, 0, bytemuck::bytes_of(params));
+        device.raw.cmd_push_constants(
+            cmd,
+            pipeline.layout,
+            vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT,
+            0,
+            bytemuck::bytes_of(params),
+        );
     }
     bind_scene(device, cmd, targets.extent, scene);
     draw_ranges(device, cmd, ranges);

@@ -23,7 +23,8 @@ pub const UNIFORM_MATERIALS: u32 = 256;
 
 /// The bytes of that uniform buffer's view of the materials (FewMaterials): UNIFORM_MATERIALS
 /// 48-byte materials, 12 KiB, under the 16 KiB maxUniformBufferRange every Vulkan device offers.
-pub const UNIFORM_MATERIAL_BYTES: vk::DeviceSize = UNIFORM_MATERIALS as vk::DeviceSize * std::mem::size_of::<crate::gpu_types::GpuMaterial>() as vk::DeviceSize;
+pub const UNIFORM_MATERIAL_BYTES: vk::DeviceSize =
+    UNIFORM_MATERIALS as vk::DeviceSize * std::mem::size_of::<crate::gpu_types::GpuMaterial>() as vk::DeviceSize;
 
 /// Where the lighting pass reads each pixel's material: specialisation constant 15 (MATERIALS_UNIFORM).
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
@@ -98,7 +99,8 @@ impl LightLoop {
         if matches!(self, LightLoop::Tiled | LightLoop::TiledShared) {
             return (TILE, TILE);
         }
-        let fits = device.max_compute_workgroup_invocations >= WIDE_STRIP * STRIP_ROWS && device.max_compute_workgroup_size_x >= WIDE_STRIP;
+        let fits = device.max_compute_workgroup_invocations >= WIDE_STRIP * STRIP_ROWS
+            && device.max_compute_workgroup_size_x >= WIDE_STRIP;
         let waste = rect_width.div_ceil(WIDE_STRIP) * WIDE_STRIP - rect_width;
         if fits && waste * 8 <= rect_width {
             (WIDE_STRIP, STRIP_ROWS)
@@ -121,7 +123,15 @@ impl LightLoop {
 }
 
 /// `workgroup` from [`LightLoop::workgroup`].
-pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: SpecularModel, features: SceneFeatures, lights: LightLoop, materials: MaterialFetch, workgroup: (u32, u32)) -> Result<Pipeline> {
+pub fn create_pipeline(
+    device: &Arc<Device>,
+    layout: GBufferLayout,
+    specular: SpecularModel,
+    features: SceneFeatures,
+    lights: LightLoop,
+    materials: MaterialFetch,
+    workgroup: (u32, u32),
+) -> Result<Pipeline> {
     let name = format!("lighting.comp.{}", layout.shader_suffix());
     let module = ShaderModule::new(device, spirv(&name)?, &name)?;
     use vk::DescriptorType as D;
@@ -144,13 +154,33 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, specular: Sp
     let shared = crate::gpu_types::spec_constants(specular, features);
     let fetch = (15, (materials == MaterialFetch::Uniform) as u32);
     let spec: Vec<(u32, u32)> = shared.iter().chain(lights.spec_constants(workgroup).iter()).chain([&fetch]).copied().collect();
-    Pipeline::compute(device, &module, &set, push, &spec, &format!("lighting pipeline {} {specular:?} {features:?} {lights:?} {materials:?} {}x{}", layout.shader_suffix(), workgroup.0, workgroup.1))
+    Pipeline::compute(
+        device,
+        &module,
+        &set,
+        push,
+        &spec,
+        &format!(
+            "lighting pipeline {} {specular:?} {features:?} {lights:?} {materials:?} {}x{}",
+            layout.shader_suffix(),
+            workgroup.0,
+            workgroup.1
+        ),
+    )
 }
 
 /// Records the pass over the pixels [x0, x1) × [y0, y1) of `rect` (x0, y0 multiples of the tile);
 /// `params.size[3]` must hold x0 | y0 << 16 (see [`rect_origin`]).
 /// `workgroup` is the pipeline's.
-pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, (wx, wy): (u32, u32), set: vk::DescriptorSet, params: &LightingParams, rect: [u32; 4]) {
+pub fn record(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    pipeline: &Pipeline,
+    (wx, wy): (u32, u32),
+    set: vk::DescriptorSet,
+    params: &LightingParams,
+    rect: [u32; 4],
+) {
     let (w, h) = (rect[2].saturating_sub(rect[0]), rect[3].saturating_sub(rect[1]));
     // SAFETY: `cmd` is recording outside a render pass; handles live until the fence signals.
     unsafe {

@@ -5,8 +5,8 @@
 use super::gbuffer::vertex_input;
 use crate::error::Result;
 use crate::gbuffer_layout::DEPTH_FORMAT;
-use crate::gpu_types::{spec_constants, SceneFeatures};
 use crate::gpu_types::RasterParams;
+use crate::gpu_types::{spec_constants, SceneFeatures};
 use crate::options::{ShadingMethod, SpecularModel};
 use crate::renderer::{FrameTargets, GpuScene};
 use crate::scene::MeshRange;
@@ -16,19 +16,37 @@ use crate::vulkan::Device;
 use ash::vk;
 use std::sync::Arc;
 
-pub fn create_pipeline(device: &Arc<Device>, method: ShadingMethod, specular: SpecularModel, features: SceneFeatures) -> Result<Pipeline> {
+pub fn create_pipeline(
+    device: &Arc<Device>,
+    method: ShadingMethod,
+    specular: SpecularModel,
+    features: SceneFeatures,
+) -> Result<Pipeline> {
     let variant = crate::passes::method_variant(method);
     let vs = ShaderModule::new(device, spirv(&format!("raster_color.vert.{variant}"))?, "raster_color.vert")?;
     let fs = ShaderModule::new(device, spirv(&format!("raster_color.frag.{variant}"))?, "raster_color.frag")?;
     let (bindings, attributes) = vertex_input(method == ShadingMethod::Forward);
-    let input = vk::PipelineVertexInputStateCreateInfo::default().vertex_binding_descriptions(&bindings).vertex_attribute_descriptions(&attributes);
+    let input = vk::PipelineVertexInputStateCreateInfo::default()
+        .vertex_binding_descriptions(&bindings)
+        .vertex_attribute_descriptions(&attributes);
     let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     let sb = vk::DescriptorType::STORAGE_BUFFER;
     // colours, materials, lights (as in the shaders).
     let set = [binding(0, sb, both), binding(1, sb, both), binding(2, sb, both)];
     let push = vk::PushConstantRange { stage_flags: both, offset: 0, size: std::mem::size_of::<RasterParams>() as u32 };
     let formats = [crate::renderer::OUTPUT_FORMAT];
-    Pipeline::graphics(device, &vs, &fs, &input, &formats, DEPTH_FORMAT, &set, push, &spec_constants(specular, features), &format!("raster colour {method:?} {specular:?}"))
+    Pipeline::graphics(
+        device,
+        &vs,
+        &fs,
+        &input,
+        &formats,
+        DEPTH_FORMAT,
+        &set,
+        push,
+        &spec_constants(specular, features),
+        &format!("raster colour {method:?} {specular:?}"),
+    )
 }
 
 /// Records the pass into the output image (COLOR_ATTACHMENT_OPTIMAL) and depth: each
@@ -53,7 +71,8 @@ pub fn record(
         .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: background } })];
     let depth = super::gbuffer::depth_attachment(targets, over_deferred, false);
     let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: targets.extent };
-    let rendering = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&color).depth_attachment(&depth);
+    let rendering =
+        vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&color).depth_attachment(&depth);
     let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
     // SAFETY: `cmd` is recording outside a rendering instance.
     unsafe { device.raw.cmd_begin_rendering(cmd, &rendering) };

@@ -2,8 +2,8 @@
 //! per triangle (flat), before rasterisation. Writes two colours per element (front, back side).
 
 use crate::error::Result;
-use crate::gpu_types::{spec_constants, SceneFeatures};
 use crate::gpu_types::SurfaceParams;
+use crate::gpu_types::{spec_constants, SceneFeatures};
 use crate::options::{ShadingMethod, SpecularModel};
 use crate::shaders::spirv;
 use crate::vulkan::pipeline::{binding, Pipeline, ShaderModule};
@@ -13,7 +13,12 @@ use std::sync::Arc;
 
 pub const WORKGROUP: u32 = 64;
 
-pub fn create_pipeline(device: &Arc<Device>, method: ShadingMethod, specular: SpecularModel, features: SceneFeatures) -> Result<Pipeline> {
+pub fn create_pipeline(
+    device: &Arc<Device>,
+    method: ShadingMethod,
+    specular: SpecularModel,
+    features: SceneFeatures,
+) -> Result<Pipeline> {
     let name = format!("surface_lighting.comp.{}", crate::passes::method_variant(method));
     let module = ShaderModule::new(device, spirv(&name)?, &name)?;
     let c = vk::ShaderStageFlags::COMPUTE;
@@ -21,7 +26,14 @@ pub fn create_pipeline(device: &Arc<Device>, method: ShadingMethod, specular: Sp
     // vertices, indices, materials, lights, colours (as in the shader).
     let set: Vec<_> = (0..5).map(|i| binding(i, sb, c)).collect();
     let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<SurfaceParams>() as u32 };
-    Pipeline::compute(device, &module, &set, push, &spec_constants(specular, features), &format!("surface lighting {method:?} {specular:?}"))
+    Pipeline::compute(
+        device,
+        &module,
+        &set,
+        push,
+        &spec_constants(specular, features),
+        &format!("surface lighting {method:?} {specular:?}"),
+    )
 }
 
 pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set: vk::DescriptorSet, params: &SurfaceParams) {

@@ -46,14 +46,33 @@ pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, features: Sc
     use vk::DescriptorType as D;
     let c = vk::ShaderStageFlags::COMPUTE;
     // Bindings as declared in tile_culling.comp: position, material word, lights, tile lists.
-    let set = [binding(0, D::STORAGE_IMAGE, c), binding(1, D::STORAGE_IMAGE, c), binding(2, D::STORAGE_BUFFER, c), binding(3, D::STORAGE_BUFFER, c)];
+    let set = [
+        binding(0, D::STORAGE_IMAGE, c),
+        binding(1, D::STORAGE_IMAGE, c),
+        binding(2, D::STORAGE_BUFFER, c),
+        binding(3, D::STORAGE_BUFFER, c),
+    ];
     let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<LightingParams>() as u32 };
     // Only SCENE_HAS_SPOT matters here; the specular model is irrelevant.
-    Pipeline::compute(device, &module, &set, push, &spec_constants(SpecularModel::BlinnPhong, features), &format!("tile culling {} {features:?}", layout.shader_suffix()))
+    Pipeline::compute(
+        device,
+        &module,
+        &set,
+        push,
+        &spec_constants(SpecularModel::BlinnPhong, features),
+        &format!("tile culling {} {features:?}", layout.shader_suffix()),
+    )
 }
 
 /// Records the pass over the tiles of `rect`; `params` as for the lighting pass.
-pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set: vk::DescriptorSet, params: &LightingParams, rect: [u32; 4]) {
+pub fn record(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    pipeline: &Pipeline,
+    set: vk::DescriptorSet,
+    params: &LightingParams,
+    rect: [u32; 4],
+) {
     let (tx, ty) = tiles(rect);
     // SAFETY: `cmd` is recording outside a render pass; handles live until the fence signals.
     unsafe {

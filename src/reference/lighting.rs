@@ -29,7 +29,11 @@ macro_rules! lighting_equation {
         pub enum Kind {
             Point,
             /// cos(outer), cos(inner), exponent (None = KHR smooth falloff).
-            Spot { cos_outer: $real, cos_inner: $real, exponent: Option<$real> },
+            Spot {
+                cos_outer: $real,
+                cos_inner: $real,
+                exponent: Option<$real>,
+            },
             Directional,
         }
 
@@ -66,9 +70,17 @@ macro_rules! lighting_equation {
                 };
                 let attenuation = match l.attenuation {
                     scene::Attenuation::Khr { range } => Attenuation::Khr { range: range.map(|r| r as $real) },
-                    scene::Attenuation::Polynomial { kc, kl, kq } => Attenuation::Polynomial { kc: kc as $real, kl: kl as $real, kq: kq as $real },
+                    scene::Attenuation::Polynomial { kc, kl, kq } => {
+                        Attenuation::Polynomial { kc: kc as $real, kl: kl as $real, kq: kq as $real }
+                    }
                 };
-                Light { kind, position: v(l.position - origin), direction: v(l.direction), intensity: v(l.intensity), attenuation }
+                Light {
+                    kind,
+                    position: v(l.position - origin),
+                    direction: v(l.direction),
+                    intensity: v(l.intensity),
+                    attenuation,
+                }
             }
         }
 
@@ -237,7 +249,14 @@ use glam::DVec3;
 pub use self::f64::specular_base;
 
 pub fn distance_attenuation(attenuation: &Attenuation, d: f64) -> f64 {
-    let light = Light { name: None, kind: crate::scene::LightKind::Point, position: DVec3::ZERO, direction: DVec3::NEG_Z, intensity: DVec3::ONE, attenuation: *attenuation };
+    let light = Light {
+        name: None,
+        kind: crate::scene::LightKind::Point,
+        position: DVec3::ZERO,
+        direction: DVec3::NEG_Z,
+        intensity: DVec3::ONE,
+        attenuation: *attenuation,
+    };
     self::f64::distance_attenuation(&self::f64::Light::camera_relative(&light, DVec3::ZERO).attenuation, d)
 }
 

@@ -13,8 +13,17 @@ use rayon::prelude::*;
 #[derive(Clone, Copy, Debug)]
 pub enum Surface {
     /// The parallelogram origin + u·a + v·b, u, v ∈ [0, 1], front face towards a × b.
-    Quad { origin: DVec3, a: DVec3, b: DVec3, material: u32 },
-    Sphere { center: DVec3, radius: f64, material: u32 },
+    Quad {
+        origin: DVec3,
+        a: DVec3,
+        b: DVec3,
+        material: u32,
+    },
+    Sphere {
+        center: DVec3,
+        radius: f64,
+        material: u32,
+    },
 }
 
 impl Surface {

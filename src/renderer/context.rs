@@ -23,7 +23,14 @@ pub(crate) enum PipelineKey {
     GBuffer(GBufferLayout),
     /// Layout, specular model, scene features, how the lights are looped over, where materials are
     /// read, the workgroup size.
-    Lighting(GBufferLayout, SpecularModel, SceneFeatures, passes::lighting::LightLoop, passes::lighting::MaterialFetch, (u32, u32)),
+    Lighting(
+        GBufferLayout,
+        SpecularModel,
+        SceneFeatures,
+        passes::lighting::LightLoop,
+        passes::lighting::MaterialFetch,
+        (u32, u32),
+    ),
     TileCulling(GBufferLayout, SceneFeatures),
     SurfaceLighting(ShadingMethod, SpecularModel, SceneFeatures),
     RasterColor(ShadingMethod, SpecularModel, SceneFeatures),
@@ -58,10 +65,16 @@ impl Context {
         }
         let pipeline = Arc::new(match key {
             PipelineKey::GBuffer(layout) => passes::gbuffer::create_pipeline(&self.device, layout)?,
-            PipelineKey::Lighting(layout, spec, features, lights, materials, workgroup) => passes::lighting::create_pipeline(&self.device, layout, spec, features, lights, materials, workgroup)?,
+            PipelineKey::Lighting(layout, spec, features, lights, materials, workgroup) => {
+                passes::lighting::create_pipeline(&self.device, layout, spec, features, lights, materials, workgroup)?
+            }
             PipelineKey::TileCulling(layout, features) => passes::tile_culling::create_pipeline(&self.device, layout, features)?,
-            PipelineKey::SurfaceLighting(method, spec, features) => passes::surface_lighting::create_pipeline(&self.device, method, spec, features)?,
-            PipelineKey::RasterColor(method, spec, features) => passes::raster_color::create_pipeline(&self.device, method, spec, features)?,
+            PipelineKey::SurfaceLighting(method, spec, features) => {
+                passes::surface_lighting::create_pipeline(&self.device, method, spec, features)?
+            }
+            PipelineKey::RasterColor(method, spec, features) => {
+                passes::raster_color::create_pipeline(&self.device, method, spec, features)?
+            }
         });
         cache.insert(key, pipeline.clone());
         Ok(pipeline)

@@ -75,7 +75,14 @@ impl Context {
     }
 
     /// As [`render`](Self::render), into targets the caller keeps between frames of one size.
-    pub fn render_into(&self, scene: &Scene, gpu: &GpuScene, view: &View, options: &RenderOptions, targets: &FrameTargets) -> Result<RenderOutput> {
+    pub fn render_into(
+        &self,
+        scene: &Scene,
+        gpu: &GpuScene,
+        view: &View,
+        options: &RenderOptions,
+        targets: &FrameTargets,
+    ) -> Result<RenderOutput> {
         if (targets.extent.width, targets.extent.height) != (view.width, view.height) || targets.layout != options.layout {
             return Err(Error::Options("frame targets do not match the render options".into()));
         }
@@ -87,7 +94,13 @@ impl Context {
         // lighting pass's uniform-buffer view of the first lights always has its declared size.
         lights.resize(lights.len().max(UNROLLED_MAX_LIGHTS as usize), bytemuck::Zeroable::zeroed());
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_BUFFER;
-        let light_buffer = Buffer::new(&self.device, std::mem::size_of_val(lights.as_slice()) as u64, usage, MemoryLocation::CpuToGpu, "frame lights")?;
+        let light_buffer = Buffer::new(
+            &self.device,
+            std::mem::size_of_val(lights.as_slice()) as u64,
+            usage,
+            MemoryLocation::CpuToGpu,
+            "frame lights",
+        )?;
         light_buffer.write(&lights)?;
         // The view matrix without translation: the shaders subtract the eye themselves.
         let mut rotation = view.world_to_camera();
@@ -110,7 +123,10 @@ impl Context {
 
         let plan = match &options.shading {
             Shading::Plan(plan) => plan.clone(),
-            Shading::Auto { tolerance } => crate::auto::choose(scene, &gpu.meshes, view, options.specular, *tolerance).into_iter().map(|c| c.method).collect(),
+            Shading::Auto { tolerance } => crate::auto::choose(scene, &gpu.meshes, view, options.specular, *tolerance)
+                .into_iter()
+                .map(|c| c.method)
+                .collect(),
             Shading::All(method) => vec![*method; gpu.meshes.len()],
         };
         let mut timestamps = TimestampPool::new(&self.device, 8)?;
@@ -148,7 +164,11 @@ pub(crate) fn record_readback(
 ) {
     let device = &ctx.device;
     // Shader or attachment writes → transfer reads, in the layout copies read from.
-    barrier::images(device, cmd, &[ImageTransition { image: &targets.output, from, to: (S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL) }]);
+    barrier::images(
+        device,
+        cmd,
+        &[ImageTransition { image: &targets.output, from, to: (S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL) }],
+    );
     timestamps.begin(cmd, "readback");
     passes::readback::record(device, cmd, &targets.output, &targets.readback);
     for (image, buffer) in extra {

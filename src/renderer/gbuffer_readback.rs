@@ -2,8 +2,8 @@
 //! to f32 on the host.
 
 use super::Context;
-use crate::error::Result;
 use crate::camera::View;
+use crate::error::Result;
 use crate::gbuffer_layout::{decode_normal, decode_position, texel_bytes, GBufferLayout, PositionEncoding};
 use crate::renderer::{EncodedGBuffer, FrameTargets, GBufferReadback};
 use crate::vulkan::{Buffer, MemoryLocation};
@@ -18,9 +18,15 @@ pub(crate) struct GBufferBuffers {
 impl GBufferBuffers {
     pub(crate) fn new(ctx: &Context, t: &FrameTargets) -> Result<Self> {
         let px = t.extent.width as u64 * t.extent.height as u64;
-        let buf = |bpp: u64, name: &str| Buffer::new(&ctx.device, px * bpp, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu, name);
+        let buf = |bpp: u64, name: &str| {
+            Buffer::new(&ctx.device, px * bpp, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu, name)
+        };
         let (pb, nb) = texel_bytes(t.layout);
-        Ok(GBufferBuffers { position: buf(pb, "gbuffer position readback")?, normal: buf(nb, "gbuffer normal readback")?, material: buf(4, "gbuffer material readback")? })
+        Ok(GBufferBuffers {
+            position: buf(pb, "gbuffer position readback")?,
+            normal: buf(nb, "gbuffer normal readback")?,
+            material: buf(4, "gbuffer material readback")?,
+        })
     }
 
     /// Decodes to f32; depth-only positions are rebuilt on the pixel-centre rays of `view` in f64.

@@ -31,9 +31,24 @@ impl GpuScene {
         let mut materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
         let material_count = materials.len();
         materials.resize(material_count.max(UNIFORM_MATERIALS as usize), bytemuck::Zeroable::zeroed());
-        let vertices = upload(ctx, bytemuck::cast_slice(&scene.vertices), vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER, "scene vertices")?;
-        let indices = upload(ctx, bytemuck::cast_slice(&scene.indices), vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER, "scene indices")?;
-        let materials = upload(ctx, bytemuck::cast_slice(&materials), vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_BUFFER, "scene materials")?;
+        let vertices = upload(
+            ctx,
+            bytemuck::cast_slice(&scene.vertices),
+            vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+            "scene vertices",
+        )?;
+        let indices = upload(
+            ctx,
+            bytemuck::cast_slice(&scene.indices),
+            vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+            "scene indices",
+        )?;
+        let materials = upload(
+            ctx,
+            bytemuck::cast_slice(&materials),
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_BUFFER,
+            "scene materials",
+        )?;
         let vertex_count = scene.vertices.len() as u32;
         let meshes = if scene.meshes.is_empty() && index_count > 0 {
             vec![crate::scene::MeshRange { name: "scene".into(), first_index: 0, index_count, first_vertex: 0, vertex_count }]
@@ -43,7 +58,8 @@ impl GpuScene {
         let bounds = meshes
             .iter()
             .map(|m| {
-                let range = m.first_vertex as usize..(m.first_vertex as usize + m.vertex_count as usize).min(scene.vertices.len());
+                let range =
+                    m.first_vertex as usize..(m.first_vertex as usize + m.vertex_count as usize).min(scene.vertices.len());
                 super::screen_rect::bounds(scene.vertices.get(range).unwrap_or(&[]).iter().map(|v| v.position))
             })
             .collect();
@@ -56,12 +72,14 @@ impl GpuScene {
 pub(crate) fn upload(ctx: &Context, bytes: &[u8], usage: vk::BufferUsageFlags, name: &str) -> Result<Buffer> {
     let device = &ctx.device;
     let size = bytes.len() as u64;
-    let staging = Buffer::new(device, size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu, &format!("{name} staging"))?;
+    let staging =
+        Buffer::new(device, size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu, &format!("{name} staging"))?;
     staging.write(bytes)?;
     let buffer = Buffer::new(device, size, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly, name)?;
     if size > 0 {
         // The submit waits for completion, which also makes the copy visible to later submissions.
-        ctx.commands.run(&format!("upload {name}"), |cmd| crate::vulkan::commands::copy_buffer(device, cmd, &staging, &buffer, size))?;
+        ctx.commands
+            .run(&format!("upload {name}"), |cmd| crate::vulkan::commands::copy_buffer(device, cmd, &staging, &buffer, size))?;
     }
     Ok(buffer)
 }

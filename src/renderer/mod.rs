@@ -5,9 +5,9 @@
 mod context;
 mod frame;
 mod gbuffer_readback;
+mod gpu_scene;
 mod record;
 mod screen_rect;
-mod gpu_scene;
 mod targets;
 
 pub use context::{Context, ContextOptions};

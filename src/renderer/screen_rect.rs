@@ -12,7 +12,9 @@ pub type Bounds = (DVec3, DVec3);
 
 /// The bounding box of `positions` (None when there are none).
 pub fn bounds(positions: impl Iterator<Item = [f32; 3]>) -> Option<Bounds> {
-    positions.map(|p| DVec3::from(p.map(f64::from))).fold(None, |acc, p| Some(acc.map_or((p, p), |(lo, hi): Bounds| (lo.min(p), hi.max(p)))))
+    positions
+        .map(|p| DVec3::from(p.map(f64::from)))
+        .fold(None, |acc, p| Some(acc.map_or((p, p), |(lo, hi): Bounds| (lo.min(p), hi.max(p)))))
 }
 
 /// Pixels [x0, x1) × [y0, y1) that contain every pixel the boxes can cover through `view`, widened by
@@ -24,7 +26,11 @@ pub fn covered_rect(boxes: &[Bounds], view: &View, align: u32) -> [u32; 4] {
     let (mut lo, mut hi) = (glam::DVec2::splat(f64::INFINITY), glam::DVec2::splat(f64::NEG_INFINITY));
     for (a, b) in boxes {
         for i in 0..8 {
-            let corner = DVec3::new(if i & 1 == 0 { a.x } else { b.x }, if i & 2 == 0 { a.y } else { b.y }, if i & 4 == 0 { a.z } else { b.z });
+            let corner = DVec3::new(
+                if i & 1 == 0 { a.x } else { b.x },
+                if i & 2 == 0 { a.y } else { b.y },
+                if i & 4 == 0 { a.z } else { b.z },
+            );
             let c: DVec4 = clip * corner.extend(1.0);
             // At or behind the eye plane the projection is unbounded: light everything (NaN too).
             if c.w.is_nan() || c.w <= 1e-9 {
@@ -52,7 +58,11 @@ mod tests {
     use glam::DMat4;
 
     fn view() -> View {
-        let camera = Camera { name: None, camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, DVec3::Y).inverse(), projection: Projection::Perspective { yfov: 1.0, znear: 0.1, zfar: None } };
+        let camera = Camera {
+            name: None,
+            camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, DVec3::Y).inverse(),
+            projection: Projection::Perspective { yfov: 1.0, znear: 0.1, zfar: None },
+        };
         View::new(&camera, 200, 100)
     }
 

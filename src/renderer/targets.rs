@@ -36,8 +36,20 @@ impl FrameTargets {
             material: Image::new_2d(d, extent, MATERIAL_FORMAT, gbuf, "gbuffer material")?,
             depth: Image::new_2d(d, extent, DEPTH_FORMAT, U::DEPTH_STENCIL_ATTACHMENT, "gbuffer depth")?,
             // TRANSFER_DST: pixels outside the lighting pass's rectangle are cleared to the background.
-            output: Image::new_2d(d, extent, OUTPUT_FORMAT, U::STORAGE | U::COLOR_ATTACHMENT | U::TRANSFER_SRC | U::TRANSFER_DST, "lit image")?,
-            readback: Buffer::new(d, width as u64 * height as u64 * 16, vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuToCpu, "readback")?,
+            output: Image::new_2d(
+                d,
+                extent,
+                OUTPUT_FORMAT,
+                U::STORAGE | U::COLOR_ATTACHMENT | U::TRANSFER_SRC | U::TRANSFER_DST,
+                "lit image",
+            )?,
+            readback: Buffer::new(
+                d,
+                width as u64 * height as u64 * 16,
+                vk::BufferUsageFlags::TRANSFER_DST,
+                MemoryLocation::GpuToCpu,
+                "readback",
+            )?,
         })
     }
 }

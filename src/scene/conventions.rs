@@ -28,14 +28,7 @@ pub fn shininess_from_roughness(roughness: f64) -> f64 {
 
 /// The PBR-derived material: kd = base colour, ks = f0, n from roughness, ka = kd, one-sided.
 pub fn material_from_pbr(base_color: DVec3, roughness: f64, f0: DVec3, name: Option<String>) -> Material {
-    Material {
-        name,
-        ka: base_color,
-        kd: base_color,
-        ks: f0,
-        shininess: shininess_from_roughness(roughness),
-        two_sided: false,
-    }
+    Material { name, ka: base_color, kd: base_color, ks: f0, shininess: shininess_from_roughness(roughness), two_sided: false }
 }
 
 /// Converts glTF material `index`: PBR-derived values first, then each `extras` key
@@ -198,8 +191,7 @@ mod tests {
         assert_eq!(m.ks, DVec3::splat(0.04), "ks still PBR-derived");
         assert_eq!(m.shininess, 7.0);
 
-        let m = first_material(r#"{"asset":{"version":"2.0"},"materials":[{"extras":{"ka":[0,0,0],"ks":[1,1,1]}}]}"#)
-            .unwrap();
+        let m = first_material(r#"{"asset":{"version":"2.0"},"materials":[{"extras":{"ka":[0,0,0],"ks":[1,1,1]}}]}"#).unwrap();
         assert_eq!((m.ka, m.kd, m.ks, m.shininess), (DVec3::ZERO, DVec3::ONE, DVec3::ONE, 0.0));
     }
 

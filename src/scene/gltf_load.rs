@@ -33,10 +33,7 @@ fn load_inner(path: &Path) -> Result<Scene, String> {
         return Err(format!("glTF version {} is not supported (only 2.x is)", document.as_json().asset.version));
     }
     let buffers = load_buffers(&document, path.parent().unwrap_or(Path::new(".")), blob)?;
-    let gltf_scene = document
-        .default_scene()
-        .or_else(|| document.scenes().next())
-        .ok_or("the file defines no scene")?;
+    let gltf_scene = document.default_scene().or_else(|| document.scenes().next()).ok_or("the file defines no scene")?;
 
     let mut materials = document.materials().map(|m| material_from_gltf(&m)).collect::<Result<Vec<_>, _>>()?;
     let (ambient, background) = scene_lighting(&gltf_scene)?;
@@ -50,7 +47,12 @@ fn load_inner(path: &Path) -> Result<Scene, String> {
             materials.len() as u32 - 1
         }),
     };
-    let mut target = Target { vertices: &mut scene.vertices, indices: &mut scene.indices, meshes: &mut scene.meshes, material_index: &mut material_index };
+    let mut target = Target {
+        vertices: &mut scene.vertices,
+        indices: &mut scene.indices,
+        meshes: &mut scene.meshes,
+        material_index: &mut material_index,
+    };
     flatten(&document, &gltf_scene, &buffers, &mut target, &mut scene.lights, &mut scene.cameras)?;
     if materials.is_empty() {
         materials.push(Material::default());
@@ -117,11 +119,12 @@ fn load_buffers(document: &gltf::Document, base: &Path, mut blob: Option<Vec<u8>
         let owner = label("buffer", buffer.index(), buffer.name());
         let data = match buffer.source() {
             Source::Bin => blob.take().ok_or_else(|| format!("{owner} refers to the GLB binary chunk, which is missing"))?,
-            Source::Uri(uri) if uri.starts_with("data:") => gltf::buffer::Data::from_source(Source::Uri(uri), None)
-                .map_err(|e| format!("{owner}: bad data URI: {e}"))?
-                .0,
+            Source::Uri(uri) if uri.starts_with("data:") => {
+                gltf::buffer::Data::from_source(Source::Uri(uri), None).map_err(|e| format!("{owner}: bad data URI: {e}"))?.0
+            }
             Source::Uri(uri) => {
-                let relative = percent_decode(uri).ok_or_else(|| format!("{owner}: URI '{uri}' is not valid percent-encoded UTF-8"))?;
+                let relative =
+                    percent_decode(uri).ok_or_else(|| format!("{owner}: URI '{uri}' is not valid percent-encoded UTF-8"))?;
                 let file = match relative.strip_prefix("file://").or(relative.strip_prefix("file:")) {
                     Some(absolute) => absolute.into(),
                     None if relative.contains(':') => return Err(format!("{owner}: URI '{uri}' has an unsupported scheme")),
@@ -176,7 +179,8 @@ fn flatten(
         if std::mem::replace(&mut visited[node.index()], true) {
             return Err(format!("{owner} is reached twice: node hierarchies must be trees"));
         }
-        let world = parent * local_matrix(&node.transform()).ok_or_else(|| format!("{owner}: rotation quaternion has zero length"))?;
+        let world =
+            parent * local_matrix(&node.transform()).ok_or_else(|| format!("{owner}: rotation quaternion has zero length"))?;
         if !world.is_finite() {
             return Err(format!("{owner}: world transform is not finite"));
         }

@@ -12,7 +12,11 @@ const ANGLE_SLACK: f64 = 1e-6;
 
 /// Converts the light attached to a node whose world matrix is `world`. Only the node's translation
 /// and rotation matter: scale changes neither range, intensity nor cone angles.
-pub(crate) fn convert(light: &gltf::khr_lights_punctual::Light<'_>, node: &gltf::Node<'_>, world: &DMat4) -> Result<Light, String> {
+pub(crate) fn convert(
+    light: &gltf::khr_lights_punctual::Light<'_>,
+    node: &gltf::Node<'_>,
+    world: &DMat4,
+) -> Result<Light, String> {
     let name = light.name().or(node.name());
     let owner = label("light", light.index(), name);
     let color = DVec3::from(light.color().map(f64::from));

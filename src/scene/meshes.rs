@@ -87,12 +87,18 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u
 
 /// Reads the primitive's indices (or 0..vertex_count when it has none) and converts its mode to a
 /// triangle list.
-fn triangles(primitive: &gltf::Primitive<'_>, vertex_count: usize, buffers: &[Vec<u8>], owner: &str) -> Result<Vec<[u32; 3]>, String> {
+fn triangles(
+    primitive: &gltf::Primitive<'_>,
+    vertex_count: usize,
+    buffers: &[Vec<u8>],
+    owner: &str,
+) -> Result<Vec<[u32; 3]>, String> {
     let indices = match primitive.indices() {
         Some(accessor) => read_indices(&accessor, buffers, &format!("indices of {owner}"))?,
         None => (0..u32::try_from(vertex_count).map_err(|_| format!("{owner}: too many vertices"))?).collect(),
     };
-    to_triangle_list(primitive.mode(), &indices).ok_or_else(|| format!("{owner}: {} indices do not form whole triangles", indices.len()))
+    to_triangle_list(primitive.mode(), &indices)
+        .ok_or_else(|| format!("{owner}: {} indices do not form whole triangles", indices.len()))
 }
 
 /// glTF 2.0 §3.7.2.1: strip triangle i = (v_i, v_{i+1+i%2}, v_{i+2−i%2}); fan triangle i =

@@ -70,7 +70,11 @@ pub enum SpotFalloff {
 pub enum LightKind {
     Point,
     /// Cone angles in radians, 0 ≤ inner ≤ outer ≤ π/2.
-    Spot { inner_cone: f64, outer_cone: f64, falloff: SpotFalloff },
+    Spot {
+        inner_cone: f64,
+        outer_cone: f64,
+        falloff: SpotFalloff,
+    },
     Directional,
 }
 

@@ -31,7 +31,11 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
             return Err(format!("vertex {i}: position or normal is not finite"));
         }
         if v.material as usize >= scene.materials.len() {
-            return Err(format!("vertex {i}: material {} out of range: scene has {} materials", v.material, scene.materials.len()));
+            return Err(format!(
+                "vertex {i}: material {} out of range: scene has {} materials",
+                v.material,
+                scene.materials.len()
+            ));
         }
     }
     if let Some(&bad) = scene.indices.iter().find(|&&i| i as usize >= scene.vertices.len()) {

@@ -15,7 +15,8 @@ use crate::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, 
 use glam::{DMat4, DVec3};
 
 /// The four methods, in the order of the report.
-pub const METHODS: [ShadingMethod; 4] = [ShadingMethod::Flat, ShadingMethod::Gouraud, ShadingMethod::Phong, ShadingMethod::Forward];
+pub const METHODS: [ShadingMethod; 4] =
+    [ShadingMethod::Flat, ShadingMethod::Gouraud, ShadingMethod::Phong, ShadingMethod::Forward];
 /// The per-pixel methods, which evaluate the equation at every pixel (exact wherever it is defined).
 pub const PER_PIXEL: [ShadingMethod; 2] = [ShadingMethod::Phong, ShadingMethod::Forward];
 
@@ -40,11 +41,22 @@ pub struct Run<'a> {
 
 impl<'a> Run<'a> {
     pub fn new(ctx: &'a Context, id: u32, name: &str) -> Self {
-        Run { ctx, report: CaseReport { id, name: name.into(), measurements: Vec::new(), notes: Vec::new() }, non_finite: Vec::new() }
+        Run {
+            ctx,
+            report: CaseReport { id, name: name.into(), measurements: Vec::new(), notes: Vec::new() },
+            non_finite: Vec::new(),
+        }
     }
 
     /// Renders with `method` (the other options from `base`) and counts non-finite pixels.
-    pub fn render(&mut self, scene: &Scene, gpu: &GpuScene, view: &View, method: ShadingMethod, base: &RenderOptions) -> Result<RenderOutput> {
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        gpu: &GpuScene,
+        view: &View,
+        method: ShadingMethod,
+        base: &RenderOptions,
+    ) -> Result<RenderOutput> {
         let options = RenderOptions { shading: Shading::All(method), ..base.clone() };
         let out = self.ctx.render(scene, gpu, view, &options)?;
         let bad = out.pixels.iter().filter(|p| p.iter().any(|c| !c.is_finite())).count();
@@ -97,19 +109,37 @@ pub fn material(ka: f64, kd: DVec3, ks: f64, shininess: f64) -> Material {
 }
 
 pub fn point(position: DVec3, intensity: f64, attenuation: Attenuation) -> Light {
-    Light { name: None, kind: LightKind::Point, position, direction: DVec3::NEG_Z, intensity: DVec3::splat(intensity), attenuation }
+    Light {
+        name: None,
+        kind: LightKind::Point,
+        position,
+        direction: DVec3::NEG_Z,
+        intensity: DVec3::splat(intensity),
+        attenuation,
+    }
 }
 
 /// Constant attenuation (kc = 1): the light's distance does not change its brightness.
 pub const NO_FALLOFF: Attenuation = Attenuation::Polynomial { kc: 1.0, kl: 0.0, kq: 0.0 };
 
 pub fn directional(travel: DVec3, intensity: f64) -> Light {
-    Light { name: None, kind: LightKind::Directional, position: DVec3::ZERO, direction: travel.normalize(), intensity: DVec3::splat(intensity), attenuation: Attenuation::Khr { range: None } }
+    Light {
+        name: None,
+        kind: LightKind::Directional,
+        position: DVec3::ZERO,
+        direction: travel.normalize(),
+        intensity: DVec3::splat(intensity),
+        attenuation: Attenuation::Khr { range: None },
+    }
 }
 
 /// A perspective camera at `eye` looking at `target`.
 pub fn look(eye: DVec3, target: DVec3, up: DVec3, yfov: f64, znear: f64) -> Camera {
-    Camera { name: None, camera_to_world: DMat4::look_at_rh(eye, target, up).inverse(), projection: Projection::Perspective { yfov, znear, zfar: None } }
+    Camera {
+        name: None,
+        camera_to_world: DMat4::look_at_rh(eye, target, up).inverse(),
+        projection: Projection::Perspective { yfov, znear, zfar: None },
+    }
 }
 
 pub fn view(camera: &Camera, side: u32) -> View {
@@ -162,7 +192,11 @@ pub fn max_neighbour_jump(pixels: &[[f32; 4]], width: u32, height: u32, mask: &[
 
 /// Largest per-pixel difference (max channel) between two images of the same size.
 pub fn max_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> f64 {
-    a.iter().zip(b).map(|(p, q)| (rgb(p) - rgb(q)).abs().max_element()).map(|e| if e.is_nan() { f64::INFINITY } else { e }).fold(0.0, f64::max)
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| (rgb(p) - rgb(q)).abs().max_element())
+        .map(|e| if e.is_nan() { f64::INFINITY } else { e })
+        .fold(0.0, f64::max)
 }
 
 /// Error of `gpu` against `truth` at pixels where `keep` holds (covered pixels only): (max, count).
@@ -261,7 +295,15 @@ pub fn covered(pixels: &[[f32; 4]], background: DVec3) -> Vec<bool> {
 
 /// A flat quad `origin + u·a + v·b` of n × n cells (as shapes::grid_quad) whose vertex normals are
 /// `normal(position)` instead of the plane's: for cases about normals that disagree with the geometry.
-pub fn grid_with_normals(b: &mut crate::scene::SceneBuilder, origin: DVec3, a: DVec3, bv: DVec3, n: u32, material: u32, mut normal: impl FnMut(DVec3) -> DVec3) {
+pub fn grid_with_normals(
+    b: &mut crate::scene::SceneBuilder,
+    origin: DVec3,
+    a: DVec3,
+    bv: DVec3,
+    n: u32,
+    material: u32,
+    mut normal: impl FnMut(DVec3) -> DVec3,
+) {
     let (positions, indices) = crate::shapes::grid(origin, a, bv, n);
     let normals: Vec<DVec3> = positions.iter().map(|&p| normal(p)).collect();
     b.mesh(&positions, &normals, &indices, material);

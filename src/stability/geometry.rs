@@ -38,22 +38,38 @@ pub fn normals_and_degenerate(ctx: &Context) -> Result<CaseReport> {
         let mut k = 0usize;
         grid_with_normals(&mut b, ORIGIN, A, B, 4, m, |_| {
             k += 1;
-            if (k - 1).is_multiple_of(every) { DVec3::ZERO } else { DVec3::Z }
+            if (k - 1).is_multiple_of(every) {
+                DVec3::ZERO
+            } else {
+                DVec3::Z
+            }
         });
         let scene = b.build()?;
         let gpu = GpuScene::new(ctx, &scene)?;
         let truth = mesh_truth(&scene, &view, SpecularModel::BlinnPhong, true);
         // Where the interpolated normal is nonzero but shorter than 1e-3 (next to an edge between two
         // zero normals), whether f32 interpolation gives exactly zero is rounding: left out, counted.
-        let short: Vec<bool> = (0..truth.pixels.len()).map(|i| mesh_hit(&scene, &view, i).is_some_and(|h| h.interpolated != DVec3::ZERO && h.interpolated.length() < 1e-3)).collect();
-        run.report("reference", format!("pixels with 0 < |interpolated normal| < 1e-3, {what}"), short.iter().filter(|&&s| s).count() as f64);
+        let short: Vec<bool> = (0..truth.pixels.len())
+            .map(|i| mesh_hit(&scene, &view, i).is_some_and(|h| h.interpolated != DVec3::ZERO && h.interpolated.length() < 1e-3))
+            .collect();
+        run.report(
+            "reference",
+            format!("pixels with 0 < |interpolated normal| < 1e-3, {what}"),
+            short.iter().filter(|&&s| s).count() as f64,
+        );
         for method in METHODS {
             let out = run.render(&scene, &gpu, &view, method, &options())?;
             let (max, _) = max_error_where(&out.pixels, &truth, |i| !short[i]);
             let quantity = format!("max error vs rule, {what}");
             // Flat uses the face normal, which exists; Gouraud, with some vertices unlit, is only
             // measured when every vertex is (un)lit alike.
-            run.at_most_if(is_per_pixel(method) || (method == ShadingMethod::Gouraud && every == 1), &name(method), quantity, max, 2.0 * STEP);
+            run.at_most_if(
+                is_per_pixel(method) || (method == ShadingMethod::Gouraud && every == 1),
+                &name(method),
+                quantity,
+                max,
+                2.0 * STEP,
+            );
         }
     }
 
@@ -66,10 +82,12 @@ pub fn normals_and_degenerate(ctx: &Context) -> Result<CaseReport> {
     scene.lights = lit.lights;
     scene.ambient = lit.ambient;
     scene.background = lit.background;
-    let worst_normal = scene.vertices.iter().map(|v| (DVec3::from(v.normal.map(f64::from)) - DVec3::Z).length()).fold(0.0, f64::max);
+    let worst_normal =
+        scene.vertices.iter().map(|v| (DVec3::from(v.normal.map(f64::from)) - DVec3::Z).length()).fold(0.0, f64::max);
     run.at_most("reference", "loader's normals vs face normal, missing NORMAL", worst_normal, 1e-7);
     let gpu = GpuScene::new(ctx, &scene)?;
-    let truth = render_truth(&scene, &[Surface::Quad { origin: ORIGIN, a: A, b: B, material: 0 }], &view, SpecularModel::BlinnPhong);
+    let truth =
+        render_truth(&scene, &[Surface::Quad { origin: ORIGIN, a: A, b: B, material: 0 }], &view, SpecularModel::BlinnPhong);
     for method in METHODS {
         let out = run.render(&scene, &gpu, &view, method, &options())?;
         let s = stats(&out, &truth, scene.background);
@@ -137,7 +155,8 @@ fn placed(offset: DVec3, scale: f64) -> Result<(Scene, (DVec3, DVec3), Surface, 
     let w = |p: DVec3| offset + scale * (turn * p);
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05)).background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(1.0, DVec3::new(0.5, 0.45, 0.4), 0.5, 20.0));
-    let (origin, a, bv) = (w(DVec3::new(-1.0, -1.0, 0.0)), turn * DVec3::new(2.0, 0.0, 0.0) * scale, turn * DVec3::new(0.0, 2.0, 0.0) * scale);
+    let (origin, a, bv) =
+        (w(DVec3::new(-1.0, -1.0, 0.0)), turn * DVec3::new(2.0, 0.0, 0.0) * scale, turn * DVec3::new(0.0, 2.0, 0.0) * scale);
     let surface = grid_quad(&mut b, origin, a, bv, 4, m);
     b.light(point(w(DVec3::new(0.3, 0.4, 1.5)), 1.0, NO_FALLOFF));
     let camera = look(w(DVec3::new(0.0, -1.2, 2.5)), w(DVec3::ZERO), turn * DVec3::Z, 0.9, 0.1 * scale);
@@ -151,7 +170,13 @@ pub fn position_precision(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 9, PRECISION);
     // Offsets with fractional parts, so that neither the vertices nor the eye are exact in f32.
     let far = |d: f64| DVec3::new(1.0, 0.7, 0.3) * d + DVec3::new(0.123, 0.456, 0.789);
-    let configs = [("at the origin", DVec3::ZERO, 1.0), ("1e4 away", far(1e4), 1.0), ("1e5 away", far(1e5), 1.0), ("1e6 away", far(1e6), 1.0), ("scaled by 1e-4", DVec3::ZERO, 1e-4)];
+    let configs = [
+        ("at the origin", DVec3::ZERO, 1.0),
+        ("1e4 away", far(1e4), 1.0),
+        ("1e5 away", far(1e5), 1.0),
+        ("1e6 away", far(1e6), 1.0),
+        ("scaled by 1e-4", DVec3::ZERO, 1e-4),
+    ];
     for (what, offset, scale) in configs {
         let (scene, (plane_point, normal), surface, camera) = placed(offset, scale)?;
         let view = view(&camera, 96);
@@ -169,7 +194,11 @@ pub fn position_precision(ctx: &Context) -> Result<CaseReport> {
             })
             .collect();
         for method in METHODS {
-            let layouts: &[PositionEncoding] = if method == ShadingMethod::Phong { &[PositionEncoding::F32, PositionEncoding::F16, PositionEncoding::Depth] } else { &[PositionEncoding::F32] };
+            let layouts: &[PositionEncoding] = if method == ShadingMethod::Phong {
+                &[PositionEncoding::F32, PositionEncoding::F16, PositionEncoding::Depth]
+            } else {
+                &[PositionEncoding::F32]
+            };
             for &encoding in layouts {
                 let layout = GBufferLayout { position: encoding, ..GBufferLayout::default() };
                 let out = run.render(&scene, &gpu, &view, method, &RenderOptions { layout, read_gbuffer: true, ..options() })?;
@@ -177,7 +206,8 @@ pub fn position_precision(ctx: &Context) -> Result<CaseReport> {
                 // truth and the other on the GPU are counted, and left out of both errors below.
                 let shown = covered(&out.pixels, scene.background);
                 let (colour, _) = max_error_where(&out.pixels, &truth, |i| shown[i]);
-                let label = if method == ShadingMethod::Phong { format!("{what}, positions {encoding:?}") } else { what.to_string() };
+                let label =
+                    if method == ShadingMethod::Phong { format!("{what}, positions {encoding:?}") } else { what.to_string() };
                 if method == ShadingMethod::Phong {
                     // No G-buffer read back is a failure: NaN is never within a bound.
                     let (mut abs, mut dist) = if out.gbuffer.is_some() { (0.0f64, 0.0f64) } else { (f64::NAN, 1.0) };
@@ -193,16 +223,31 @@ pub fn position_precision(ctx: &Context) -> Result<CaseReport> {
                     // this camera's ≥ 30° incidence) plus the storage format's relative precision.
                     // (Depth: f32 view depth, the position rebuilt on the pixel ray: as F32.)
                     let storage = if encoding == PositionEncoding::F16 { 2f64.powi(-11) } else { 2f64.powi(-22) };
-                    run.at_most("Phong", format!("G-buffer position error / distance, {label}"), abs / dist, (4.0 * quantum) / dist + 2.0 * storage);
+                    run.at_most(
+                        "Phong",
+                        format!("G-buffer position error / distance, {label}"),
+                        abs / dist,
+                        (4.0 * quantum) / dist + 2.0 * storage,
+                    );
                     run.report("Phong", format!("G-buffer position error (world units), {label}"), abs);
                 }
                 if encoding == PositionEncoding::F32 {
                     let differing = truth.pixels.iter().zip(&shown).filter(|(t, c)| t.is_some() != **c).count();
-                    run.report(&name(method), format!("edge pixels covered by only one of truth and GPU, {what}"), differing as f64);
+                    run.report(
+                        &name(method),
+                        format!("edge pixels covered by only one of truth and GPU, {what}"),
+                        differing as f64,
+                    );
                 }
                 let quantity = format!("max colour error, {label}");
                 let exact_geometry = quantum <= 1e-3 * scale;
-                run.at_most_if(is_per_pixel(method) && exact_geometry && encoding != PositionEncoding::F16, &name(method), quantity, colour, 2.0 * STEP);
+                run.at_most_if(
+                    is_per_pixel(method) && exact_geometry && encoding != PositionEncoding::F16,
+                    &name(method),
+                    quantity,
+                    colour,
+                    2.0 * STEP,
+                );
             }
         }
     }

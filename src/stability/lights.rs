@@ -80,10 +80,17 @@ pub fn spotlights(ctx: &Context) -> Result<CaseReport> {
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
         let cos_outer = outer_cone.cos();
         let on_step: Vec<bool> = (0..truth.pixels.len())
-            .map(|i| step && mesh_hit(&scene, &view, i).is_some_and(|h| (light.direction.dot((h.point - light.position).normalize()) - cos_outer).abs() < 1e-5))
+            .map(|i| {
+                step && mesh_hit(&scene, &view, i)
+                    .is_some_and(|h| (light.direction.dot((h.point - light.position).normalize()) - cos_outer).abs() < 1e-5)
+            })
             .collect();
         if step {
-            run.report("reference", format!("pixels within 1e-5 of the cutoff, {what}"), on_step.iter().filter(|&&s| s).count() as f64);
+            run.report(
+                "reference",
+                format!("pixels within 1e-5 of the cutoff, {what}"),
+                on_step.iter().filter(|&&s| s).count() as f64,
+            );
         }
         let exponent = if let SpotFalloff::Exponent(e) = falloff { e } else { 0.0 };
         for method in METHODS {
@@ -100,8 +107,18 @@ pub fn spotlights(ctx: &Context) -> Result<CaseReport> {
     let (outer, e) = (0.5f64, 2.0);
     let c = outer.cos();
     let l = DVec3::new((1.0 - c * c).sqrt(), 0.0, c);
-    run.at_least("reference", "exponent falloff at cos theta = cos outer exactly (= cos^e)", spot_attenuation(DVec3::NEG_Z, 0.0, outer, ex(e), l), c.powf(e));
-    run.at_most("reference", "smooth falloff at cos theta = cos outer exactly", spot_attenuation(DVec3::NEG_Z, 0.3, outer, SpotFalloff::Smooth, l), 0.0);
+    run.at_least(
+        "reference",
+        "exponent falloff at cos theta = cos outer exactly (= cos^e)",
+        spot_attenuation(DVec3::NEG_Z, 0.0, outer, ex(e), l),
+        c.powf(e),
+    );
+    run.at_most(
+        "reference",
+        "smooth falloff at cos theta = cos outer exactly",
+        spot_attenuation(DVec3::NEG_Z, 0.3, outer, SpotFalloff::Smooth, l),
+        0.0,
+    );
     run.note("Rules: exponent falloff is 0 where cos theta < cos(outer) and cos theta^e inside (the rim itself is inside; e = 0 means no falloff inside, so pow(0, 0) never happens); smooth falloff is a^2 with a = clamp((cos theta - cos outer) / max(1e-3, cos inner - cos outer), 0, 1), 0 at the rim. Outer cone 0: the cone is the axis alone. A zero spot direction is rejected by validation; one that reaches the renderer makes the spot contribute nothing.");
     run.note("Plane 4 x 4 of 16 x 16 cells, eye (0, -1, 3); spot at (0, 0, 2) pointing down at the point seen at the centre of pixel (52, 45), or at (0, 0, 0.5) pointing along +x for the pi/2 cones; intensity 2, no distance falloff. Gouraud and flat sample the cone at vertices/centroids: a narrow cone is lost or smeared (reported).");
     Ok(run.finish())
@@ -134,7 +151,11 @@ pub fn many_and_bright(ctx: &Context) -> Result<CaseReport> {
     let gpu = GpuScene::new(ctx, &scene)?;
     scene.lights = light_grid(dim);
     let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
-    let scaled = |k: f64| TruthImage { width: truth.width, height: truth.height, pixels: truth.pixels.iter().map(|p| p.map(|c| (c * k).min(DVec3::splat(f32::MAX as f64)))).collect() };
+    let scaled = |k: f64| TruthImage {
+        width: truth.width,
+        height: truth.height,
+        pixels: truth.pixels.iter().map(|p| p.map(|c| (c * k).min(DVec3::splat(f32::MAX as f64)))).collect(),
+    };
     for (what, intensity) in [("dim, sum ~0.8", dim), ("1e30 each, sum ~2e32", 1e30), ("1e37 each, sum overflows f32", 1e37)] {
         scene.lights = light_grid(intensity);
         crate::scene::validate::validate(&scene).map_err(crate::error::Error::InvalidScene)?;
@@ -143,7 +164,11 @@ pub fn many_and_bright(ctx: &Context) -> Result<CaseReport> {
         variants.insert(3, (ShadingMethod::Phong, Culling::Off));
         for (method, culling) in variants {
             let out = run.render(&scene, &gpu, &view, method, &RenderOptions { culling, ..options() })?;
-            let label = if culling != Culling::Off || method != ShadingMethod::Phong { name(method) } else { "Phong (no culling)".to_string() };
+            let label = if culling != Culling::Off || method != ShadingMethod::Phong {
+                name(method)
+            } else {
+                "Phong (no culling)".to_string()
+            };
             let rel = max_relative_error(&out.pixels, &truth);
             let quantity = format!("max relative error, {what}");
             // 4225 f32 additions: relative error ≤ 4225·2^-24 ≈ 2.5e-4, well inside 2/255.

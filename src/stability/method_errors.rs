@@ -51,7 +51,12 @@ pub fn gouraud_highlight(ctx: &Context) -> Result<CaseReport> {
         // Measurably wrong: the two-triangle plane loses at least half of the peak …
         run.at_least(&name(method), format!("peak lost, {coarse}x{coarse} cells (must be wrong)"), lost(method, coarse), 0.5);
         // … and refining the mesh recovers most of it.
-        run.at_most(&name(method), format!("peak lost {fine}x{fine} / peak lost {coarse}x{coarse}"), lost(method, fine) / lost(method, coarse), 0.5);
+        run.at_most(
+            &name(method),
+            format!("peak lost {fine}x{fine} / peak lost {coarse}x{coarse}"),
+            lost(method, fine) / lost(method, coarse),
+            0.5,
+        );
     }
     run.note("Plane z = 0, 4 x 4, n x n cells; point light at (0.3, 0.5, 2), eye at (0, -1, 3); kd 0.2, ks 0.8, shininess 100. Peak lost = 1 - (GPU's brightest pixel / truth's brightest pixel).");
     run.note("Gouraud and flat evaluate the equation only at vertices or centroids, so a highlight between them is lost; Phong and forward evaluate it at every pixel and keep it.");
@@ -79,7 +84,8 @@ pub fn flat_edges(ctx: &Context) -> Result<CaseReport> {
             sphere_normal(o, d, DVec3::ZERO, 1.0).is_some_and(|n| n.dot(-d) >= 0.5)
         })
         .collect();
-    let truth_pixels: Vec<[f32; 4]> = truth.pixels.iter().map(|p| p.map_or([0.0; 4], |c| [c.x as f32, c.y as f32, c.z as f32, 1.0])).collect();
+    let truth_pixels: Vec<[f32; 4]> =
+        truth.pixels.iter().map(|p| p.map_or([0.0; 4], |c| [c.x as f32, c.y as f32, c.z as f32, 1.0])).collect();
     let truth_jump = max_neighbour_jump(&truth_pixels, view.width, view.height, &facing);
     run.report("reference", "largest neighbour jump, facing disc (truth)", truth_jump);
     for method in METHODS {
@@ -121,7 +127,8 @@ pub fn renormalisation(ctx: &Context) -> Result<CaseReport> {
     let view = view(&camera, 128);
     let mut b = SceneBuilder::new().background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(0.0, DVec3::new(0.8, 0.7, 0.6), 0.0, 1.0));
-    let corners = [DVec3::new(-1.0, -1.0, 0.0), DVec3::new(1.0, -1.0, 0.0), DVec3::new(1.0, 1.0, 0.0), DVec3::new(-1.0, 1.0, 0.0)];
+    let corners =
+        [DVec3::new(-1.0, -1.0, 0.0), DVec3::new(1.0, -1.0, 0.0), DVec3::new(1.0, 1.0, 0.0), DVec3::new(-1.0, 1.0, 0.0)];
     let normals: Vec<DVec3> = corners.iter().map(|c| DVec3::new(c.x, c.y, 1.0).normalize()).collect();
     b.mesh(&corners, &normals, &[0, 1, 2, 0, 2, 3], m);
     b.light(directional(DVec3::NEG_Z, 1.0));
@@ -153,10 +160,16 @@ pub fn renormalisation(ctx: &Context) -> Result<CaseReport> {
     // The stored normal itself, in an encoding that keeps xyz as written (RGBA16F; the octahedral
     // default normalises whatever it is given): its length shows that the G-buffer pass renormalised.
     let layout = GBufferLayout { normal: NormalEncoding::F16, ..GBufferLayout::default() };
-    let out = run.render(&scene, &gpu, &view, ShadingMethod::Phong, &RenderOptions { layout, read_gbuffer: true, ..options() })?;
+    let out =
+        run.render(&scene, &gpu, &view, ShadingMethod::Phong, &RenderOptions { layout, read_gbuffer: true, ..options() })?;
     // (No G-buffer read back is a failure: NaN is never within a bound.)
     let worst = out.gbuffer.as_ref().map_or(f64::NAN, |g| {
-        g.normal.iter().zip(&g.material).filter(|(_, w)| **w != u32::MAX).map(|(n, _)| (DVec3::from(n.map(f64::from)).length() - 1.0).abs()).fold(0.0, f64::max)
+        g.normal
+            .iter()
+            .zip(&g.material)
+            .filter(|(_, w)| **w != u32::MAX)
+            .map(|(n, _)| (DVec3::from(n.map(f64::from)).length() - 1.0).abs())
+            .fold(0.0, f64::max)
     });
     // RGBA16F components are within 2^-11 relative, so the length within ~1e-3.
     run.at_most("Phong", "max | |N| - 1 | in the G-buffer (F16 xyz normals)", worst, 2e-3);

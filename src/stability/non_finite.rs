@@ -63,7 +63,11 @@ pub fn non_finite_parameters(ctx: &Context) -> Result<CaseReport> {
         run.at_least("reference", format!("validation rejects it (1 = yes), {what}"), rejected as u8 as f64, 1.0);
         let gpu = GpuScene::new(ctx, &scene)?;
         // Broken normals need the mesh's own interpolation; everything else is the analytic plane.
-        let truth = if what.starts_with("vertex normal") { mesh_truth(&scene, &view, SpecularModel::BlinnPhong, true) } else { render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong) };
+        let truth = if what.starts_with("vertex normal") {
+            mesh_truth(&scene, &view, SpecularModel::BlinnPhong, true)
+        } else {
+            render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong)
+        };
         for method in METHODS {
             let out = run.render(&scene, &gpu, &view, method, &options())?;
             let rel = max_relative_error(&out.pixels, &truth);

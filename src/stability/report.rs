@@ -8,7 +8,11 @@ pub fn number(x: f64) -> String {
     if x.is_nan() {
         "NaN".into()
     } else if x.is_infinite() {
-        if x > 0.0 { "inf".into() } else { "-inf".into() }
+        if x > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
     } else if x == x.trunc() && x.abs() < 1e9 {
         format!("{x:.0}")
     } else if x.abs() >= 1e-3 && x.abs() < 1e5 {
@@ -23,7 +27,14 @@ pub fn rows(reports: &[CaseReport]) -> Vec<[String; 6]> {
     let mut rows = Vec::new();
     for r in reports {
         for m in &r.measurements {
-            rows.push([r.id.to_string(), m.method.clone(), m.quantity.clone(), number(m.value), m.bound.to_string(), if m.ok { "ok".into() } else { "FAIL".into() }]);
+            rows.push([
+                r.id.to_string(),
+                m.method.clone(),
+                m.quantity.clone(),
+                number(m.value),
+                m.bound.to_string(),
+                if m.ok { "ok".into() } else { "FAIL".into() },
+            ]);
         }
     }
     rows
@@ -82,7 +93,15 @@ pub fn csv(reports: &[CaseReport]) -> String {
     let mut out = String::from("case_id,case,method,quantity,value,bound,ok\n");
     for r in reports {
         for m in &r.measurements {
-            let fields = [r.id.to_string(), r.name.clone(), m.method.clone(), m.quantity.clone(), format!("{:e}", m.value), m.bound.to_string(), m.ok.to_string()];
+            let fields = [
+                r.id.to_string(),
+                r.name.clone(),
+                m.method.clone(),
+                m.quantity.clone(),
+                format!("{:e}", m.value),
+                m.bound.to_string(),
+                m.ok.to_string(),
+            ];
             out.push_str(&fields.iter().map(|f| csv_field(f)).collect::<Vec<_>>().join(","));
             out.push('\n');
         }

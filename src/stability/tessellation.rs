@@ -40,7 +40,11 @@ pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
                 let missed = truth.pixels.iter().zip(&shown).filter(|(t, c)| t.is_some() && !**c).count();
                 run.report("reference", format!("sphere pixels outside the mesh silhouette, {segments} segments"), missed as f64);
             }
-            let inside = TruthImage { width: truth.width, height: truth.height, pixels: truth.pixels.iter().zip(&shown).map(|(t, c)| t.filter(|_| *c)).collect() };
+            let inside = TruthImage {
+                width: truth.width,
+                height: truth.height,
+                pixels: truth.pixels.iter().zip(&shown).map(|(t, c)| t.filter(|_| *c)).collect(),
+            };
             let s = stats(&out, &inside, scene.background);
             run.report(&name(method), format!("RMSE, {segments} segments"), s.rmse);
             run.report(&name(method), format!("p99 error, {segments} segments"), s.p99);
@@ -67,8 +71,18 @@ pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
     for &n in &SEGMENTS[2..] {
         // From 12 segments on, interpolating normals is never worse than interpolating colours, and
         // interpolating colours never worse than one colour per triangle.
-        run.at_most("Phong", format!("RMSE / Gouraud's, {n} segments"), at(ShadingMethod::Phong, n) / at(ShadingMethod::Gouraud, n), 1.0);
-        run.at_most("Gouraud", format!("RMSE / Flat's, {n} segments"), at(ShadingMethod::Gouraud, n) / at(ShadingMethod::Flat, n), 1.0);
+        run.at_most(
+            "Phong",
+            format!("RMSE / Gouraud's, {n} segments"),
+            at(ShadingMethod::Phong, n) / at(ShadingMethod::Gouraud, n),
+            1.0,
+        );
+        run.at_most(
+            "Gouraud",
+            format!("RMSE / Flat's, {n} segments"),
+            at(ShadingMethod::Gouraud, n) / at(ShadingMethod::Flat, n),
+            1.0,
+        );
     }
     // The wrong ones are measurably wrong at a typical coarse tessellation.
     run.at_least("Flat", "RMSE, 16 segments (must be wrong)", at(ShadingMethod::Flat, 16), 0.02);

@@ -63,7 +63,15 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
         for n in [0.0, 1.0] {
             let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05)).background(DVec3::new(0.0, 0.0, 1.0));
             let mi = b.material(material(1.0, DVec3::splat(0.3), 0.6, n));
-            grid_with_normals(&mut b, DVec3::new(-2.0, -2.0, 0.0), DVec3::new(4.0, 0.0, 0.0), DVec3::new(0.0, 4.0, 0.0), 8, mi, |_| DVec3::X);
+            grid_with_normals(
+                &mut b,
+                DVec3::new(-2.0, -2.0, 0.0),
+                DVec3::new(4.0, 0.0, 0.0),
+                DVec3::new(0.0, 4.0, 0.0),
+                8,
+                mi,
+                |_| DVec3::X,
+            );
             b.light(directional(-l, 1.0));
             let scene = b.build()?;
             let gpu = GpuScene::new(ctx, &scene)?;
@@ -71,7 +79,11 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
             // f64 base per pixel: where it is within 1e-4 of 0 the f32 and f64 signs may differ, and
             // at n = 0 the term jumps from ks to 0 there, by definition.
             let base: Vec<Option<f64>> = (0..truth.pixels.len())
-                .map(|i| mesh_hit(&scene, &view, i).map(|h| crate::reference::lighting::specular_base(model, DVec3::X, l, (view.eye() - h.point).normalize())))
+                .map(|i| {
+                    mesh_hit(&scene, &view, i).map(|h| {
+                        crate::reference::lighting::specular_base(model, DVec3::X, l, (view.eye() - h.point).normalize())
+                    })
+                })
                 .collect();
             let negative = base.iter().flatten().filter(|&&b| b < 0.0).count();
             run.at_least("reference", format!("pixels with base < 0, n = {n}, {model_name}"), negative as f64, 100.0);
@@ -109,14 +121,25 @@ pub fn light_at_surface(ctx: &Context) -> Result<CaseReport> {
     let view = view(&eye_camera(), 96);
     let at = DVec3::new(0.5, 0.5, 0.0);
     for (height, what) in [(0.0, "in the plane, at a vertex"), (1e-3, "1e-3 above a vertex")] {
-        let (scene, surface) = plane(material(1.0, DVec3::splat(0.5), 0.5, 20.0), point(at + DVec3::Z * height, 1.0, Attenuation::Khr { range: None }), 0.1)?;
+        let (scene, surface) = plane(
+            material(1.0, DVec3::splat(0.5), 0.5, 20.0),
+            point(at + DVec3::Z * height, 1.0, Attenuation::Khr { range: None }),
+            0.1,
+        )?;
         let gpu = GpuScene::new(ctx, &scene)?;
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
-        let near: Vec<bool> = (0..truth.pixels.len()).map(|i| mesh_hit(&scene, &view, i).is_some_and(|h| (h.point - at).length() < 0.05)).collect();
+        let near: Vec<bool> =
+            (0..truth.pixels.len()).map(|i| mesh_hit(&scene, &view, i).is_some_and(|h| (h.point - at).length() < 0.05)).collect();
         for method in METHODS {
             let out = run.render(&scene, &gpu, &view, method, &options())?;
             let (far, _) = max_error_where(&out.pixels, &truth, |i| !near[i]);
-            let peak = out.pixels.iter().zip(&truth.pixels).filter(|(_, t)| t.is_some()).map(|(p, _)| rgb(p).max_element()).fold(0.0, f64::max);
+            let peak = out
+                .pixels
+                .iter()
+                .zip(&truth.pixels)
+                .filter(|(_, t)| t.is_some())
+                .map(|(p, _)| rgb(p).max_element())
+                .fold(0.0, f64::max);
             if height == 0.0 {
                 // N·L = 0: ambient only, for every method, away from the light (within 0.05 of it the
                 // rounding of camera-relative f32 positions decides the sign of N·L).
@@ -162,7 +185,9 @@ pub fn half_vector_and_facing(ctx: &Context) -> Result<CaseReport> {
         for (model, model_name) in MODELS {
             let truth = mesh_truth(&scene, &front, model, true);
             // |L + V| per pixel: within 1e-3 of 0 the half vector's direction is set by rounding.
-            let lv: Vec<f64> = (0..truth.pixels.len()).map(|i| mesh_hit(&scene, &front, i).map_or(1.0, |h| (DVec3::NEG_Z + (eye - h.point).normalize()).length())).collect();
+            let lv: Vec<f64> = (0..truth.pixels.len())
+                .map(|i| mesh_hit(&scene, &front, i).map_or(1.0, |h| (DVec3::NEG_Z + (eye - h.point).normalize()).length()))
+                .collect();
             let undefined = lv.iter().filter(|&&x| x < 1e-3).count();
             let what = if flipped { "normals away from the viewer (N.L > 0)" } else { "geometric normals (N.L < 0)" };
             if flipped && model == SpecularModel::BlinnPhong {
@@ -184,7 +209,11 @@ pub fn half_vector_and_facing(ctx: &Context) -> Result<CaseReport> {
 
     // (c)–(e): seen from behind (eye below the plane, which faces +z).
     let behind = view(&look(DVec3::new(0.0, 0.5, -3.0), DVec3::ZERO, DVec3::Y, 1.0, 0.1), 96);
-    for (two_sided, light_side, what) in [(false, -1.0, "single-sided, seen from behind"), (true, -1.0, "two-sided, lit from the viewer's side"), (true, 1.0, "two-sided, lit from the far side")] {
+    for (two_sided, light_side, what) in [
+        (false, -1.0, "single-sided, seen from behind"),
+        (true, -1.0, "two-sided, lit from the viewer's side"),
+        (true, 1.0, "two-sided, lit from the far side"),
+    ] {
         let mut b = SceneBuilder::new().ambient(DVec3::splat(0.1)).background(DVec3::new(0.0, 0.0, 1.0));
         let mut mat = material(1.0, DVec3::new(0.7, 0.5, 0.3), 0.0, 1.0);
         mat.two_sided = two_sided;

@@ -41,11 +41,8 @@ pub fn memory(
     from: (vk::PipelineStageFlags2, vk::AccessFlags2),
     to: (vk::PipelineStageFlags2, vk::AccessFlags2),
 ) {
-    let barrier = [vk::MemoryBarrier2::default()
-        .src_stage_mask(from.0)
-        .src_access_mask(from.1)
-        .dst_stage_mask(to.0)
-        .dst_access_mask(to.1)];
+    let barrier =
+        [vk::MemoryBarrier2::default().src_stage_mask(from.0).src_access_mask(from.1).dst_stage_mask(to.0).dst_access_mask(to.1)];
     let dep = vk::DependencyInfo::default().memory_barriers(&barrier);
     // SAFETY: `cmd` is recording.
     unsafe { device.raw.cmd_pipeline_barrier2(cmd, &dep) };

@@ -53,7 +53,8 @@ unsafe extern "system" fn callback(
         let text = if data.p_message.is_null() { "".into() } else { CStr::from_ptr(data.p_message).to_string_lossy() };
         format!("[{types:?}] {text}")
     };
-    let important = severity.intersects(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR | vk::DebugUtilsMessageSeverityFlagsEXT::WARNING);
+    let important =
+        severity.intersects(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR | vk::DebugUtilsMessageSeverityFlagsEXT::WARNING);
     if important {
         log::warn!("vulkan {severity:?}: {message}");
         // SAFETY: see above; the Arc's strong count is held by the Instance.

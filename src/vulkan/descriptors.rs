@@ -46,7 +46,9 @@ impl DescriptorPool {
         let image_infos: Vec<[vk::DescriptorImageInfo; 1]> = resources
             .iter()
             .map(|r| match r {
-                Resource::StorageImage(img) => [vk::DescriptorImageInfo::default().image_view(img.view).image_layout(vk::ImageLayout::GENERAL)],
+                Resource::StorageImage(img) => {
+                    [vk::DescriptorImageInfo::default().image_view(img.view).image_layout(vk::ImageLayout::GENERAL)]
+                }
                 Resource::StorageBuffer(_) | Resource::UniformBuffer(..) => [vk::DescriptorImageInfo::default()],
             })
             .collect();
@@ -65,8 +67,12 @@ impl DescriptorPool {
                 let w = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(i as u32);
                 match r {
                     Resource::StorageImage(_) => w.descriptor_type(vk::DescriptorType::STORAGE_IMAGE).image_info(&image_infos[i]),
-                    Resource::StorageBuffer(_) => w.descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(&buffer_infos[i]),
-                    Resource::UniformBuffer(..) => w.descriptor_type(vk::DescriptorType::UNIFORM_BUFFER).buffer_info(&buffer_infos[i]),
+                    Resource::StorageBuffer(_) => {
+                        w.descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(&buffer_infos[i])
+                    }
+                    Resource::UniformBuffer(..) => {
+                        w.descriptor_type(vk::DescriptorType::UNIFORM_BUFFER).buffer_info(&buffer_infos[i])
+                    }
                 }
             })
             .collect();

@@ -110,7 +110,9 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice, index: usize) -> Device
         Some("needs Vulkan 1.3".to_string())
     } else if f13.dynamic_rendering == 0 || f13.synchronization2 == 0 {
         Some("lacks dynamic rendering or synchronization2".to_string())
-    } else if !(subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT) && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE)) {
+    } else if !(subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT)
+        && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE))
+    {
         Some("lacks subgroup arithmetic or ballot in compute shaders".to_string())
     } else if graphics_compute_family(instance, pd).is_none() {
         Some("has no graphics+compute queue family".to_string())
@@ -136,7 +138,10 @@ fn describe(instance: &Instance, pd: vk::PhysicalDevice, index: usize) -> Device
         max_storage_buffer_range: p.limits.max_storage_buffer_range,
         max_push_constants_size: p.limits.max_push_constants_size,
         subgroup_size: subgroup.subgroup_size,
-        subgroup_arithmetic_and_ballot: subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT) && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE),
+        subgroup_arithmetic_and_ballot: subgroup
+            .supported_operations
+            .contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT)
+            && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE),
         dynamic_rendering: f13.dynamic_rendering != 0,
         synchronization2: f13.synchronization2 != 0,
         pipeline_statistics_query: f.pipeline_statistics_query != 0,
@@ -151,9 +156,7 @@ impl Device {
     pub fn new(instance: Arc<Instance>, selector: &DeviceSelector) -> Result<Arc<Self>> {
         let all = enumerate(&instance)?;
         if all.is_empty() {
-            return Err(Error::Vulkan(
-                "no Vulkan device found; install mesa-vulkan-drivers for lavapipe (CPU Vulkan)".into(),
-            ));
+            return Err(Error::Vulkan("no Vulkan device found; install mesa-vulkan-drivers for lavapipe (CPU Vulkan)".into()));
         }
         let usable = || all.iter().filter(|(_, i)| i.unusable.is_none());
         let chosen = match selector {
@@ -175,15 +178,14 @@ impl Device {
         let priorities = [1.0];
         let queue_info = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
         // maintenance4 (required by Vulkan 1.3) lets SPIR-V 1.6 shaders use LocalSizeId, which glslang emits.
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true).maintenance4(true);
+        let mut f13 =
+            vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true).maintenance4(true);
         let features = vk::PhysicalDeviceFeatures::default()
             .pipeline_statistics_query(info.pipeline_statistics_query)
             .geometry_shader(info.geometry_shader)
             .shader_storage_image_extended_formats(info.storage_image_extended_formats);
-        let create = vk::DeviceCreateInfo::default()
-            .queue_create_infos(&queue_info)
-            .enabled_features(&features)
-            .push_next(&mut f13);
+        let create =
+            vk::DeviceCreateInfo::default().queue_create_infos(&queue_info).enabled_features(&features).push_next(&mut f13);
         // SAFETY: `pd` belongs to `instance`; the create-info chain points at locals alive for the call.
         let raw = unsafe { instance.raw.create_device(pd, &create, None) }?;
         // SAFETY: family and index 0 were requested above.

@@ -19,8 +19,11 @@ pub struct Instance {
 impl Instance {
     pub fn new(validation: bool) -> Result<Self> {
         // SAFETY: loading the Vulkan loader library; failure is reported, not assumed away.
-        let entry = unsafe { ash::Entry::load() }
-            .map_err(|e| Error::Vulkan(format!("cannot load the Vulkan loader (libvulkan.so.1): {e}; install libvulkan1 and mesa-vulkan-drivers")))?;
+        let entry = unsafe { ash::Entry::load() }.map_err(|e| {
+            Error::Vulkan(format!(
+                "cannot load the Vulkan loader (libvulkan.so.1): {e}; install libvulkan1 and mesa-vulkan-drivers"
+            ))
+        })?;
 
         // SAFETY: plain queries on a loaded entry.
         let api = unsafe { entry.try_enumerate_instance_version() }?.unwrap_or(vk::API_VERSION_1_0);
@@ -32,24 +35,25 @@ impl Instance {
             )));
         }
         // SAFETY: plain queries on a loaded entry.
-        let (layers, extensions) = unsafe { (entry.enumerate_instance_layer_properties()?, entry.enumerate_instance_extension_properties(None)?) };
+        let (layers, extensions) =
+            unsafe { (entry.enumerate_instance_layer_properties()?, entry.enumerate_instance_extension_properties(None)?) };
         let has_layer = layers.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
-        let has_debug_utils =
-            extensions.iter().any(|e| e.extension_name_as_c_str() == Ok(ash::ext::debug_utils::NAME));
+        let has_debug_utils = extensions.iter().any(|e| e.extension_name_as_c_str() == Ok(ash::ext::debug_utils::NAME));
         if validation && !has_layer {
             return Err(Error::Vulkan(
-                "validation requested but VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers)".into(),
+                "validation requested but VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers)"
+                    .into(),
             ));
         }
         // Without debug_utils there is no messenger, and validation messages would go unseen.
         if validation && !has_debug_utils {
-            return Err(Error::Vulkan("validation requested but the Vulkan loader offers no VK_EXT_debug_utils to report messages through".into()));
+            return Err(Error::Vulkan(
+                "validation requested but the Vulkan loader offers no VK_EXT_debug_utils to report messages through".into(),
+            ));
         }
 
-        let app = vk::ApplicationInfo::default()
-            .application_name(c"illume")
-            .engine_name(c"illume")
-            .api_version(vk::API_VERSION_1_3);
+        let app =
+            vk::ApplicationInfo::default().application_name(c"illume").engine_name(c"illume").api_version(vk::API_VERSION_1_3);
         let layer_names = if validation { vec![VALIDATION_LAYER.as_ptr()] } else { vec![] };
         // debug_utils is requested whenever present: object names help RenderDoc even without validation.
         let ext_names = if has_debug_utils { vec![ash::ext::debug_utils::NAME.as_ptr()] } else { vec![] };

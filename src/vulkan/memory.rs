@@ -33,9 +33,11 @@ fn find_memory_type(device: &Device, type_bits: u32, location: MemoryLocation) -
 }
 
 fn allocate(device: &Device, req: vk::MemoryRequirements, location: MemoryLocation, name: &str) -> Result<vk::DeviceMemory> {
-    let info = vk::MemoryAllocateInfo::default()
-        .allocation_size(req.size)
-        .memory_type_index(find_memory_type(device, req.memory_type_bits, location)?);
+    let info = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(find_memory_type(
+        device,
+        req.memory_type_bits,
+        location,
+    )?);
     // SAFETY: a valid allocate-info for this device.
     let memory = unsafe { device.raw.allocate_memory(&info, None) }
         .map_err(|e| Error::Vulkan(format!("allocating {} bytes for {name}: {e:?}", req.size)))?;
@@ -53,7 +55,13 @@ pub struct Buffer {
 }
 
 impl Buffer {
-    pub fn new(device: &Arc<Device>, size: u64, usage: vk::BufferUsageFlags, location: MemoryLocation, name: &str) -> Result<Self> {
+    pub fn new(
+        device: &Arc<Device>,
+        size: u64,
+        usage: vk::BufferUsageFlags,
+        location: MemoryLocation,
+        name: &str,
+    ) -> Result<Self> {
         // Vulkan forbids zero-sized buffers; an empty light list still gets a (never read) buffer.
         let size = size.max(16);
         let info = vk::BufferCreateInfo::default().size(size).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
@@ -120,7 +128,13 @@ pub struct Image {
 
 impl Image {
     /// A 2D, single-mip, optimally tiled image in device-local memory, with a view of the whole image.
-    pub fn new_2d(device: &Arc<Device>, extent: vk::Extent2D, format: vk::Format, usage: vk::ImageUsageFlags, name: &str) -> Result<Self> {
+    pub fn new_2d(
+        device: &Arc<Device>,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        name: &str,
+    ) -> Result<Self> {
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)

@@ -43,7 +43,10 @@ impl TimestampPool {
         let pool = unsafe { device.raw.create_query_pool(&info, None) }?;
         device.name(pool, "pass timestamps");
         let statistics = if device.info.pipeline_statistics_query {
-            let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::PIPELINE_STATISTICS).query_count(passes).pipeline_statistics(STATISTICS);
+            let info = vk::QueryPoolCreateInfo::default()
+                .query_type(vk::QueryType::PIPELINE_STATISTICS)
+                .query_count(passes)
+                .pipeline_statistics(STATISTICS);
             // SAFETY: the feature was enabled at device creation; destroyed in Drop.
             let stats = unsafe { device.raw.create_query_pool(&info, None) }?;
             device.name(stats, "pass pipeline statistics");
@@ -102,12 +105,24 @@ impl TimestampPool {
         let mut ticks = vec![0u64; 2 * passes];
         // SAFETY: all queries were written by a completed submission; WAIT makes it explicit.
         unsafe {
-            self.device.raw.get_query_pool_results(self.pool, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+            self.device.raw.get_query_pool_results(
+                self.pool,
+                0,
+                &mut ticks,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
         }?;
         let mut counts = vec![[0u64; 3]; passes];
         if let Some(stats) = self.statistics {
             // SAFETY: as above; each query returns three u64 (the three statistics flags).
-            unsafe { self.device.raw.get_query_pool_results(stats, 0, &mut counts, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) }?;
+            unsafe {
+                self.device.raw.get_query_pool_results(
+                    stats,
+                    0,
+                    &mut counts,
+                    vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+                )
+            }?;
         }
         let bits = self.device.info.timestamp_valid_bits;
         let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };

@@ -86,7 +86,10 @@ impl GltfWriter {
             _ => data.iter().flat_map(|&i| i.to_le_bytes()).collect(),
         };
         let view = self.view(&bytes, None);
-        self.push("accessors", json!({"bufferView": view, "componentType": component_type, "count": data.len(), "type": "SCALAR"}))
+        self.push(
+            "accessors",
+            json!({"bufferView": view, "componentType": component_type, "count": data.len(), "type": "SCALAR"}),
+        )
     }
 
     /// A primitive JSON object: POSITION, optional NORMAL, optional u32 indices. Add "mode" or
@@ -138,7 +141,9 @@ impl GltfWriter {
         if !self.bin.is_empty() && json.get("buffers").is_none() {
             let mut buffer = json!({"byteLength": self.bin.len()});
             match container {
-                Container::Embedded => buffer["uri"] = json!(format!("data:application/octet-stream;base64,{}", base64(&self.bin))),
+                Container::Embedded => {
+                    buffer["uri"] = json!(format!("data:application/octet-stream;base64,{}", base64(&self.bin)))
+                }
                 Container::External => buffer["uri"] = json!(bin_name),
                 Container::Glb => {}
             }

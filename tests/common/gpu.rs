@@ -6,7 +6,8 @@ use illume::{Context, ContextOptions};
 
 /// A validation-enabled context on lavapipe (ILLUME_TEST_DEVICE overrides the device choice).
 pub fn context() -> Context {
-    let device = std::env::var("ILLUME_TEST_DEVICE").map(|s| DeviceSelector::parse(&s)).unwrap_or(DeviceSelector::Name("llvmpipe".into()));
+    let device =
+        std::env::var("ILLUME_TEST_DEVICE").map(|s| DeviceSelector::parse(&s)).unwrap_or(DeviceSelector::Name("llvmpipe".into()));
     match Context::new(&ContextOptions { validation: true, device }) {
         Ok(ctx) => ctx,
         Err(e) => panic!(

@@ -92,14 +92,18 @@ fn index_out_of_range() {
 
 #[test]
 fn nan_or_infinity_in_positions_and_normals() {
-    let w = triangle([[0.0, 0.0, 0.0], [f32::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]], None, |w| w.json["meshes"][0]["name"] = json!("Sphere"));
+    let w = triangle([[0.0, 0.0, 0.0], [f32::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]], None, |w| {
+        w.json["meshes"][0]["name"] = json!("Sphere")
+    });
     check(&w, Container::Embedded, &["NaN in POSITION of mesh 0 'Sphere' primitive 0"]);
     let w = triangle(TRI, Some([[0.0, 0.0, 1.0], [0.0, f32::NAN, 1.0], [0.0, 0.0, 1.0]]), |_| {});
     check(&w, Container::Embedded, &["NaN in NORMAL of mesh 0 primitive 0"]);
     let w = triangle(TRI, Some([[0.0, 0.0, f32::INFINITY]; 3]), |_| {});
     check(&w, Container::Embedded, &["infinity in NORMAL"]);
     // Finite in the file, but not after the node transform in f32.
-    let w = triangle([[0.0, 0.0, 0.0], [1e30, 0.0, 0.0], [0.0, 1.0, 0.0]], None, |w| w.json["nodes"][0]["scale"] = json!([1e20, 1, 1]));
+    let w = triangle([[0.0, 0.0, 0.0], [1e30, 0.0, 0.0], [0.0, 1.0, 0.0]], None, |w| {
+        w.json["nodes"][0]["scale"] = json!([1e20, 1, 1])
+    });
     check(&w, Container::Embedded, &["POSITION of mesh 0 primitive 0 is not finite after the node transform"]);
 }
 
@@ -112,12 +116,24 @@ fn non_finite_light_parameters() {
             w.root(json!({"extensions": {"KHR_lights_punctual": {"light": i}}}));
         })
     };
-    check(&light(json!({"type": "point", "name": "Key", "intensity": 1e39})), Container::Embedded, &["light 0 'Key': intensity is not finite"]);
+    check(
+        &light(json!({"type": "point", "name": "Key", "intensity": 1e39})),
+        Container::Embedded,
+        &["light 0 'Key': intensity is not finite"],
+    );
     check(&light(json!({"type": "point", "color": [1, 1e39, 1]})), Container::Embedded, &["light 0: color"]);
     check(&light(json!({"type": "point", "range": 0})), Container::Embedded, &["light 0: range"]);
-    check(&light(json!({"type": "point", "extras": {"attenuation": [0, 0, 0]}})), Container::Embedded, &["extras.attenuation", "all zero"]);
+    check(
+        &light(json!({"type": "point", "extras": {"attenuation": [0, 0, 0]}})),
+        Container::Embedded,
+        &["extras.attenuation", "all zero"],
+    );
     check(&light(json!({"type": "point", "extras": {"attenuation": [1, -1, 0]}})), Container::Embedded, &["extras.attenuation"]);
-    check(&light(json!({"type": "spot", "spot": {}, "extras": {"spotExponent": "sharp"}})), Container::Embedded, &["extras.spotExponent"]);
+    check(
+        &light(json!({"type": "spot", "spot": {}, "extras": {"spotExponent": "sharp"}})),
+        Container::Embedded,
+        &["extras.spotExponent"],
+    );
     let cones = json!({"type": "spot", "spot": {"innerConeAngle": 0.5, "outerConeAngle": 0.2}});
     check(&light(cones), Container::Embedded, &["light 0", "cone angles"]);
 }
@@ -135,9 +151,21 @@ fn invalid_materials_and_cameras() {
             w.root(json!({"camera": 0}));
         })
     };
-    check(&camera(json!({"type": "perspective", "perspective": {"yfov": 4, "znear": 0.1}})), Container::Embedded, &["camera 0", "yfov"]);
-    check(&camera(json!({"type": "perspective", "perspective": {"yfov": 1, "znear": 1, "zfar": 0.5}})), Container::Embedded, &["zfar"]);
-    check(&camera(json!({"type": "orthographic", "orthographic": {"xmag": 1, "ymag": 0, "znear": 0, "zfar": 1}})), Container::Embedded, &["ymag"]);
+    check(
+        &camera(json!({"type": "perspective", "perspective": {"yfov": 4, "znear": 0.1}})),
+        Container::Embedded,
+        &["camera 0", "yfov"],
+    );
+    check(
+        &camera(json!({"type": "perspective", "perspective": {"yfov": 1, "znear": 1, "zfar": 0.5}})),
+        Container::Embedded,
+        &["zfar"],
+    );
+    check(
+        &camera(json!({"type": "orthographic", "orthographic": {"xmag": 1, "ymag": 0, "znear": 0, "zfar": 1}})),
+        Container::Embedded,
+        &["ymag"],
+    );
 }
 
 #[test]
@@ -153,7 +181,11 @@ fn missing_external_bin() {
 fn lines_and_points_are_rejected() {
     for (mode, name) in [(0, "Points"), (1, "Lines"), (3, "LineStrip")] {
         let w = triangle(TRI, None, |w| w.json["meshes"][0]["primitives"][0]["mode"] = json!(mode));
-        check(&w, Container::Embedded, &[&format!("mesh 0 primitive 0: mode {name} is not supported (triangles, strips and fans are)")]);
+        check(
+            &w,
+            Container::Embedded,
+            &[&format!("mesh 0 primitive 0: mode {name} is not supported (triangles, strips and fans are)")],
+        );
     }
 }
 

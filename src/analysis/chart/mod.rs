@@ -66,12 +66,21 @@ impl Default for SweepConfig {
 impl SweepConfig {
     /// A small sweep for tests and CI: 3 tessellations, one layout, one specular model, 160×120.
     pub fn quick() -> Self {
-        SweepConfig { segments: vec![8, 32, 128], speculars: vec![SpecularModel::BlinnPhong], layouts: vec![GBufferLayout::default()], width: 160, height: 120, repeats: 1, ..Default::default() }
+        SweepConfig {
+            segments: vec![8, 32, 128],
+            speculars: vec![SpecularModel::BlinnPhong],
+            layouts: vec![GBufferLayout::default()],
+            width: 160,
+            height: 120,
+            repeats: 1,
+            ..Default::default()
+        }
     }
 
     /// Number of points the sweep renders.
     pub fn point_count(&self) -> usize {
-        let per_method: usize = self.methods.iter().map(|&m| if m == ShadingMethod::Phong { self.layouts.len() } else { 1 }).sum();
+        let per_method: usize =
+            self.methods.iter().map(|&m| if m == ShadingMethod::Phong { self.layouts.len() } else { 1 }).sum();
         self.scenes.len() * self.segments.len() * self.speculars.len() * per_method
     }
 }
@@ -219,16 +228,37 @@ pub fn run_sweep(ctx: &Context, config: &SweepConfig, progress: &mut dyn FnMut(&
             let gpu = GpuScene::new(ctx, &built.scene)?;
             let view = View::new(&built.camera, width, height);
             for &specular in &config.speculars {
-                let truth = truths.entry(specular).or_insert_with(|| render_truth(&built.scene, &built.surfaces, &view, specular));
+                let truth =
+                    truths.entry(specular).or_insert_with(|| render_truth(&built.scene, &built.surfaces, &view, specular));
                 for &shading in &config.methods {
-                    let layouts: Vec<Option<GBufferLayout>> = if shading == ShadingMethod::Phong { config.layouts.iter().copied().map(Some).collect() } else { vec![None] };
+                    let layouts: Vec<Option<GBufferLayout>> = if shading == ShadingMethod::Phong {
+                        config.layouts.iter().copied().map(Some).collect()
+                    } else {
+                        vec![None]
+                    };
                     for layout in layouts {
-                        let options = RenderOptions { specular, shading: Shading::All(shading), layout: layout.unwrap_or_default(), ..Default::default() };
+                        let options = RenderOptions {
+                            specular,
+                            shading: Shading::All(shading),
+                            layout: layout.unwrap_or_default(),
+                            ..Default::default()
+                        };
                         let target = match targets.entry(options.layout) {
                             std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-                            std::collections::hash_map::Entry::Vacant(e) => e.insert(FrameTargets::new(ctx, width, height, options.layout)?),
+                            std::collections::hash_map::Entry::Vacant(e) => {
+                                e.insert(FrameTargets::new(ctx, width, height, options.layout)?)
+                            }
                         };
-                        let point = Point { chart_scene, segments, built: &built, gpu: &gpu, view: &view, method: shading, options, layout };
+                        let point = Point {
+                            chart_scene,
+                            segments,
+                            built: &built,
+                            gpu: &gpu,
+                            view: &view,
+                            method: shading,
+                            options,
+                            layout,
+                        };
                         let row = measure(ctx, &point, target, truth, repeats)?;
                         progress(&row);
                         rows.push(row);

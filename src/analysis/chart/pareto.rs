@@ -42,7 +42,13 @@ pub fn cheapest_within(rows: &[Row], target: f64) -> Vec<Headline> {
         let h = match pos {
             Some(p) => &mut out[p],
             None => {
-                out.push(Headline { scene: r.scene.clone(), specular: r.specular.clone(), method: r.method.clone(), cheapest: None, most_accurate: i });
+                out.push(Headline {
+                    scene: r.scene.clone(),
+                    specular: r.specular.clone(),
+                    method: r.method.clone(),
+                    cheapest: None,
+                    most_accurate: i,
+                });
                 out.last_mut().expect("just pushed")
             }
         };

@@ -37,7 +37,9 @@ pub fn write_svg(path: &Path, rows: &[Row]) -> Result<()> {
     crate::analysis::font::register();
     let (_, _, size) = layout(rows);
     let root = SVGBackend::new(path, size).into_drawing_area();
-    draw(&root, rows).and_then(|_| root.present().map_err(|e| e.to_string())).map_err(|m| Error::Output { path: path.to_path_buf(), message: m })
+    draw(&root, rows)
+        .and_then(|_| root.present().map_err(|e| e.to_string()))
+        .map_err(|m| Error::Output { path: path.to_path_buf(), message: m })
 }
 
 pub fn write_png(path: &Path, rows: &[Row]) -> Result<()> {
@@ -46,9 +48,12 @@ pub fn write_png(path: &Path, rows: &[Row]) -> Result<()> {
     let mut buffer = vec![0u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
-        draw(&root, rows).and_then(|_| root.present().map_err(|e| e.to_string())).map_err(|m| Error::Output { path: path.to_path_buf(), message: m })?;
+        draw(&root, rows)
+            .and_then(|_| root.present().map_err(|e| e.to_string()))
+            .map_err(|m| Error::Output { path: path.to_path_buf(), message: m })?;
     }
-    let image = image::RgbImage::from_raw(w, h, buffer).ok_or_else(|| Error::Output { path: path.to_path_buf(), message: "chart buffer has the wrong size".into() })?;
+    let image = image::RgbImage::from_raw(w, h, buffer)
+        .ok_or_else(|| Error::Output { path: path.to_path_buf(), message: "chart buffer has the wrong size".into() })?;
     image.save(path).map_err(|e| Error::Output { path: path.to_path_buf(), message: e.to_string() })
 }
 
@@ -63,12 +68,21 @@ fn color(method: &str, layout_index: usize) -> RGBColor {
 }
 
 /// Flat: square, Gouraud: triangle, Phong (and forward): circle — so the series read in grey too.
-fn draw_markers<DB: DrawingBackend>(chart: &mut ChartContext<'_, DB, Chart2d>, method: &str, xy: &[(f64, f64)], c: RGBColor) -> std::result::Result<(), String> {
+fn draw_markers<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Chart2d>,
+    method: &str,
+    xy: &[(f64, f64)],
+    c: RGBColor,
+) -> std::result::Result<(), String> {
     let style = c.filled();
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     match method {
-        "flat" => chart.draw_series(xy.iter().map(|&p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], style))).map_err(err)?,
-        "gouraud" => chart.draw_series(xy.iter().map(|&p| EmptyElement::at(p) + TriangleMarker::new((0, 0), 6, style))).map_err(err)?,
+        "flat" => {
+            chart.draw_series(xy.iter().map(|&p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], style))).map_err(err)?
+        }
+        "gouraud" => {
+            chart.draw_series(xy.iter().map(|&p| EmptyElement::at(p) + TriangleMarker::new((0, 0), 6, style))).map_err(err)?
+        }
         _ => chart.draw_series(xy.iter().map(|&p| EmptyElement::at(p) + Circle::new((0, 0), 4, style))).map_err(err)?,
     };
     Ok(())
@@ -96,8 +110,15 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> std:
     let (header, body) = root.split_vertically(TITLE_HEIGHT);
     let centre = |size: i32| TextStyle::from(("sans-serif", size).into_font()).pos(Pos::new(HPos::Center, VPos::Top));
     let mid = (header.dim_in_pixel().0 / 2) as i32;
-    header.draw(&Text::new("illume chart: GPU frame time vs error against the f64 truth (lower left is better)", (mid, 6), centre(22))).map_err(err)?;
-    let subtitle = format!("{}, {}×{} pixels, median of {} timed frames per point", first.device, first.width, first.height, first.repeats);
+    header
+        .draw(&Text::new(
+            "illume chart: GPU frame time vs error against the f64 truth (lower left is better)",
+            (mid, 6),
+            centre(22),
+        ))
+        .map_err(err)?;
+    let subtitle =
+        format!("{}, {}×{} pixels, median of {} timed frames per point", first.device, first.width, first.height, first.repeats);
     header.draw(&Text::new(subtitle, (mid, 36), centre(16))).map_err(err)?;
     // Shared axes over all panels, so panels compare at a glance.
     let finite = |v: f64| v.is_finite() && v > 0.0;
@@ -154,10 +175,19 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> std:
             for (method, layout) in &series {
                 let layout_index = series.iter().filter(|(m, _)| m == method).position(|(_, l)| l == layout).unwrap_or(0);
                 let c = color(method, layout_index);
-                let mut pts: Vec<&Row> = points.iter().copied().filter(|r| &r.method == method && format!("{}/{}", r.position_encoding, r.normal_encoding) == *layout).collect();
+                let mut pts: Vec<&Row> = points
+                    .iter()
+                    .copied()
+                    .filter(|r| &r.method == method && format!("{}/{}", r.position_encoding, r.normal_encoding) == *layout)
+                    .collect();
                 pts.sort_by_key(|r| r.segments);
-                let xy: Vec<(f64, f64)> = pts.iter().map(|r| (r.frame_ms, r.rmse)).filter(|p| finite(p.0) && finite(p.1)).collect();
-                let label = if layout == "n/a/n/a" { display_method(method) } else { format!("{} (G-buffer {layout})", display_method(method)) };
+                let xy: Vec<(f64, f64)> =
+                    pts.iter().map(|r| (r.frame_ms, r.rmse)).filter(|p| finite(p.0) && finite(p.1)).collect();
+                let label = if layout == "n/a/n/a" {
+                    display_method(method)
+                } else {
+                    format!("{} (G-buffer {layout})", display_method(method))
+                };
                 let anno = chart.draw_series(LineSeries::new(xy.clone(), c.stroke_width(1))).map_err(err)?;
                 legend_marker(anno.label(label), method, c);
                 draw_markers(&mut chart, method, &xy, c)?;
@@ -165,7 +195,9 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> std:
                 if layout_index == 0 {
                     let style = TextStyle::from(("sans-serif", 12).into_font()).color(&c);
                     chart
-                        .draw_series(pts.iter().filter(|r| finite(r.frame_ms) && finite(r.rmse)).map(|r| EmptyElement::at((r.frame_ms, r.rmse)) + Text::new(r.segments.to_string(), (5, 3), style.clone())))
+                        .draw_series(pts.iter().filter(|r| finite(r.frame_ms) && finite(r.rmse)).map(|r| {
+                            EmptyElement::at((r.frame_ms, r.rmse)) + Text::new(r.segments.to_string(), (5, 3), style.clone())
+                        }))
                         .map_err(err)?;
                 }
             }

@@ -46,7 +46,16 @@ pub struct PointRef {
 
 impl PointRef {
     fn of(r: &Row) -> Self {
-        PointRef { segments: r.segments, triangles: r.triangles, position_encoding: r.position_encoding.clone(), normal_encoding: r.normal_encoding.clone(), frame_ms: r.frame_ms, host_frame_ms: r.host_frame_ms, rmse: r.rmse, highlight_loss: r.highlight_loss }
+        PointRef {
+            segments: r.segments,
+            triangles: r.triangles,
+            position_encoding: r.position_encoding.clone(),
+            normal_encoding: r.normal_encoding.clone(),
+            frame_ms: r.frame_ms,
+            host_frame_ms: r.host_frame_ms,
+            rmse: r.rmse,
+            highlight_loss: r.highlight_loss,
+        }
     }
 
     fn layout(&self) -> String {
@@ -106,14 +115,31 @@ impl Summary {
         let threads = self.lp_num_threads.as_deref().unwrap_or("unset");
         let _ = writeln!(s, "# illume chart summary\n");
         let _ = writeln!(s, "Device: {}, {}×{}, median of {} timed frames per point, {} points, sweep wall time {:.0} s (LP_NUM_THREADS {threads}).\n", self.device, self.width, self.height, self.repeats, self.points, self.wall_s);
-        let _ = writeln!(s, "Per method: the cheapest tessellation with RMSE ≤ 2/255 (≈ {:.5}); where none reaches it, the best RMSE it got.\n", self.rmse_target);
+        let _ = writeln!(
+            s,
+            "Per method: the cheapest tessellation with RMSE ≤ 2/255 (≈ {:.5}); where none reaches it, the best RMSE it got.\n",
+            self.rmse_target
+        );
         let _ = writeln!(s, "| scene | specular | method | cheapest ≤ 2/255: segments (triangles) | layout | GPU frame ms | host frame ms | RMSE | highlight loss | best RMSE reached (segments) |");
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
         for h in &self.headlines {
             let best = format!("{:.5} ({})", h.most_accurate.rmse, h.most_accurate.segments);
             match &h.within_target {
                 Some(p) => {
-                    let _ = writeln!(s, "| {} | {} | {} | {} ({}) | {} | {:.2} | {:.2} | {:.5} | {:.1} % | {best} |", h.scene, h.specular, h.method, p.segments, p.triangles, p.layout(), p.frame_ms, p.host_frame_ms, p.rmse, 100.0 * p.highlight_loss);
+                    let _ = writeln!(
+                        s,
+                        "| {} | {} | {} | {} ({}) | {} | {:.2} | {:.2} | {:.5} | {:.1} % | {best} |",
+                        h.scene,
+                        h.specular,
+                        h.method,
+                        p.segments,
+                        p.triangles,
+                        p.layout(),
+                        p.frame_ms,
+                        p.host_frame_ms,
+                        p.rmse,
+                        100.0 * p.highlight_loss
+                    );
                 }
                 None => {
                     let _ = writeln!(s, "| {} | {} | {} | none | – | – | – | – | – | {best} |", h.scene, h.specular, h.method);

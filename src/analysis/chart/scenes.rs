@@ -67,11 +67,25 @@ fn look_at(eye: DVec3, target: DVec3, yfov: f64) -> Camera {
 
 fn glossy_sphere(segments: u32) -> crate::Result<BuiltScene> {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05)).background(DVec3::new(0.02, 0.02, 0.05));
-    let m = b.material(Material { name: Some("glossy red".into()), ka: DVec3::new(0.6, 0.3, 0.2), kd: DVec3::new(0.55, 0.25, 0.15), ks: DVec3::splat(0.4), shininess: 150.0, two_sided: false });
+    let m = b.material(Material {
+        name: Some("glossy red".into()),
+        ka: DVec3::new(0.6, 0.3, 0.2),
+        kd: DVec3::new(0.55, 0.25, 0.15),
+        ks: DVec3::splat(0.4),
+        shininess: 150.0,
+        two_sided: false,
+    });
     let sphere = uv_sphere(&mut b, DVec3::ZERO, 1.0, segments, m);
     // Up, right and in front of the sphere: the highlight sits inside the disc, off-centre, so it
     // falls between vertices at most tessellations rather than on a pole or seam.
-    b.light(Light { name: Some("key".into()), kind: LightKind::Point, position: DVec3::new(2.0, 2.0, 3.0), direction: DVec3::NEG_Z, intensity: DVec3::splat(9.0), attenuation: Attenuation::Khr { range: None } });
+    b.light(Light {
+        name: Some("key".into()),
+        kind: LightKind::Point,
+        position: DVec3::new(2.0, 2.0, 3.0),
+        direction: DVec3::NEG_Z,
+        intensity: DVec3::splat(9.0),
+        attenuation: Attenuation::Khr { range: None },
+    });
     let camera = look_at(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, 0.7);
     b.camera(camera.clone());
     Ok(BuiltScene { scene: b.build()?, surfaces: vec![sphere], camera })
@@ -79,11 +93,32 @@ fn glossy_sphere(segments: u32) -> crate::Result<BuiltScene> {
 
 fn sphere_on_ground(segments: u32) -> crate::Result<BuiltScene> {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.08)).background(DVec3::new(0.02, 0.02, 0.05));
-    let ball = b.material(Material { name: Some("blue plastic".into()), ka: DVec3::new(0.2, 0.3, 0.6), kd: DVec3::new(0.2, 0.3, 0.6), ks: DVec3::splat(0.5), shininess: 120.0, two_sided: false });
-    let floor = b.material(Material { name: Some("grey floor".into()), ka: DVec3::splat(0.5), kd: DVec3::splat(0.5), ks: DVec3::splat(0.25), shininess: 30.0, two_sided: false });
+    let ball = b.material(Material {
+        name: Some("blue plastic".into()),
+        ka: DVec3::new(0.2, 0.3, 0.6),
+        kd: DVec3::new(0.2, 0.3, 0.6),
+        ks: DVec3::splat(0.5),
+        shininess: 120.0,
+        two_sided: false,
+    });
+    let floor = b.material(Material {
+        name: Some("grey floor".into()),
+        ka: DVec3::splat(0.5),
+        kd: DVec3::splat(0.5),
+        ks: DVec3::splat(0.25),
+        shininess: 30.0,
+        two_sided: false,
+    });
     let sphere = uv_sphere(&mut b, DVec3::new(0.0, 1.0, 0.0), 1.0, segments, ball);
     // 8 × 8 at y = 0, facing +Y (a × b = +Y).
-    let ground = grid_quad(&mut b, DVec3::new(-4.0, 0.0, 4.0), DVec3::new(8.0, 0.0, 0.0), DVec3::new(0.0, 0.0, -8.0), (segments / 4).max(1), floor);
+    let ground = grid_quad(
+        &mut b,
+        DVec3::new(-4.0, 0.0, 4.0),
+        DVec3::new(8.0, 0.0, 0.0),
+        DVec3::new(0.0, 0.0, -8.0),
+        (segments / 4).max(1),
+        floor,
+    );
     let light_at = DVec3::new(1.5, 4.5, 2.5);
     let aim = DVec3::new(-0.3, 0.0, 0.0);
     b.light(Light {
@@ -95,7 +130,14 @@ fn sphere_on_ground(segments: u32) -> crate::Result<BuiltScene> {
         attenuation: Attenuation::Khr { range: None },
     });
     // A dim fill so the sphere's unlit side and the floor outside the cone are not black.
-    b.light(Light { name: Some("fill".into()), kind: LightKind::Directional, position: DVec3::ZERO, direction: DVec3::new(0.5, -1.0, -0.3).normalize(), intensity: DVec3::splat(0.15), attenuation: Attenuation::Khr { range: None } });
+    b.light(Light {
+        name: Some("fill".into()),
+        kind: LightKind::Directional,
+        position: DVec3::ZERO,
+        direction: DVec3::new(0.5, -1.0, -0.3).normalize(),
+        intensity: DVec3::splat(0.15),
+        attenuation: Attenuation::Khr { range: None },
+    });
     let camera = look_at(DVec3::new(0.0, 3.0, 6.5), DVec3::new(0.0, 0.6, 0.0), 0.8);
     b.camera(camera.clone());
     Ok(BuiltScene { scene: b.build()?, surfaces: vec![sphere, ground], camera })
