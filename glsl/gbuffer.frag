@@ -22,10 +22,6 @@ layout(location = 0) out vec4 out_position;
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out uint out_material;
 
-// Bit 31 of the material word: the surface has no usable normal (zero-length or missing), so the
-// lighting pass gives it the ambient term only. 0xFFFFFFFF (the clear value) means "no geometry".
-const uint NO_NORMAL_BIT = 0x80000000u;
-
 void main() {
     // Interpolation shortens normals between differing vertex normals: renormalise (Phong 1975).
     float len2 = dot(v_normal, v_normal);
@@ -38,5 +34,7 @@ void main() {
     }
     out_position = encode_position(v_position, frame.forward.xyz);
     out_normal = encode_normal(n);
+    // NO_NORMAL_BIT: no usable normal (zero-length or missing), so the lighting pass gives the surface
+    // the ambient term only. The clear value NO_GEOMETRY marks pixels without geometry.
     out_material = v_material | (len2 > 0.0 ? 0u : NO_NORMAL_BIT);
 }

@@ -11,9 +11,10 @@
 #include "lighting.glsl"
 #include "gbuffer_encoding.glsl"
 
-// 0: no culling, every light for every pixel. 1: the tile's lists from the tile culling pass
-// (tile_culling.comp, the default). 2: the lists built here, in shared memory (tile_lists_shared.glsl).
-layout(constant_id = 4) const uint CULLING = 1u;
+// CULLING_NONE: every light for every pixel. CULLING_TILE_PASS: the tile's lists from the tile
+// culling pass (tile_culling.comp, the default). CULLING_IN_PASS: the lists built here, in shared
+// memory (tile_lists_shared.glsl).
+layout(constant_id = 4) const uint CULLING = CULLING_TILE_PASS;
 // 0: the light count comes from the push constants and the loop reads the storage buffer. 1 to
 // UNROLLED_MAX_LIGHTS: exactly that many lights, the loop unrolled and reading `few_lights`. Why: a
 // loop counter is not a compile-time uniform, so lavapipe (Mesa 22.3's gallivm) loads each light's 24
@@ -26,7 +27,6 @@ layout(constant_id = 5) const uint UNROLLED_LIGHTS = 0u;
 layout(constant_id = 8) const uint UNROLLED_DIRECTIONAL = 0u;
 layout(constant_id = 9) const uint UNROLLED_POINT = 0u;
 layout(constant_id = 10) const uint UNROLLED_SMOOTH_SPOT = 0u;
-#define UNROLLED_MAX_LIGHTS 8
 
 // The workgroup is a 16×16 tile with culling (TILE), so that every subgroup lies in one tile and
 // the tile's list entries are subgroup-uniform; else a strip of 4 rows, 256 or 64 pixels wide
@@ -49,7 +49,6 @@ layout(std430, set = 0, binding = 5) readonly buffer Materials { Material materi
 // mask and one on the buffer's bounds; a uniform-buffer element at a per-pixel index is a
 // branch-free gather per word. Measured in docs/performance.md ("Materials from a uniform buffer").
 layout(constant_id = 15) const bool MATERIALS_UNIFORM = false;
-#define UNIFORM_MATERIALS 256
 layout(std140, set = 0, binding = 8) uniform FewMaterials { Material few_materials[UNIFORM_MATERIALS]; };
 // The first UNROLLED_MAX_LIGHTS lights of binding 4 again (the host pads the buffer to that many).
 layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNROLLED_MAX_LIGHTS]; };
@@ -72,9 +71,6 @@ Material material_at(uint i) {
     return materials[i];
 }
 
-const uint NO_GEOMETRY = 0xFFFFFFFFu;
-const uint NO_NORMAL_BIT = 0x80000000u;
-
 void main() {
     // The dispatch covers only the rectangle the deferred meshes can reach (src/renderer/screen_rect.rs).
     ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
@@ -86,13 +82,13 @@ void main() {
     uint first_local = params.counts.x;
     uint first_spot = first_local + params.counts.y;
     // This workgroup's tile and its lists' counts (tiles numbered row by row over the rectangle).
-    uint base = CULLING == 1u ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * params.size.z) : 0u;
+    uint base = CULLING == CULLING_TILE_PASS ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * params.size.z) : 0u;
     uint tile_points = 0u, tile_spots = 0u, capacity = 0u;
-    if (CULLING == 1u) {
+    if (CULLING == CULLING_TILE_PASS) {
         tile_points = tile_word(base);
         tile_spots = tile_word(base + 1u);
         capacity = params.counts.w;
-    } else if (CULLING == 2u) {
+    } else if (CULLING == CULLING_IN_PASS) {
         build_shared_tile_lists(geometry, P, first_local, first_spot);
         tile_points = shared_points;
         tile_spots = shared_spots;
@@ -121,7 +117,7 @@ void main() {
                 // of their kind without culling or when the tile's lists are full (slower, never wrong).
                 // do-while, not for: lavapipe tests a loop's exit after the body, so a for loop runs
                 // one more body with every lane masked off (a whole wasted light evaluation).
-                bool every = CULLING == 0u || tile_points + tile_spots > capacity;
+                bool every = CULLING == CULLING_NONE || tile_points + tile_spots > capacity;
                 uint points = every ? params.counts.y : tile_points;
                 uint spots = every ? light_count() - first_spot : tile_spots;
                 if (SCENE_HAS_DIRECTIONAL) {
@@ -131,14 +127,14 @@ void main() {
                 if (SCENE_HAS_POINT) {
                     uint k = 0u;
                     if (points > 0u) do {
-                        uint i = every ? first_local + k : CULLING == 2u ? shared_lights[k] : tile_word(base + 2u + k);
+                        uint i = every ? first_local + k : CULLING == CULLING_IN_PASS ? shared_lights[k] : tile_word(base + TILE_LIST_HEADER_WORDS + k);
                         color += light_contribution_of_kind(light_at(i), LIGHT_POINT, 0u, m, P, N, V);
                     } while (++k < points);
                 }
                 if (SCENE_HAS_SPOT) {
                     uint k = 0u;
                     if (spots > 0u) do {
-                        uint i = every ? first_spot + k : CULLING == 2u ? shared_lights[capacity - 1u - k] : tile_word(base + 2u + capacity - 1u - k);
+                        uint i = every ? first_spot + k : CULLING == CULLING_IN_PASS ? shared_lights[capacity - 1u - k] : tile_word(base + TILE_LIST_HEADER_WORDS + capacity - 1u - k);
                         Light light = light_at(i);
                         color += light_contribution_of_kind(light, LIGHT_SPOT, light.kind.z, m, P, N, V);
                     } while (++k < spots);

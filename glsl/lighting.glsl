@@ -19,34 +19,30 @@
 #ifndef ILLUME_LIGHTING_GLSL
 #define ILLUME_LIGHTING_GLSL
 
-const uint LIGHT_POINT = 0u;
-const uint LIGHT_SPOT = 1u;
-const uint LIGHT_DIRECTIONAL = 2u;
-const uint ATTENUATION_KHR = 0u;
-const uint ATTENUATION_POLYNOMIAL = 1u;
-const uint FALLOFF_SMOOTH = 0u;
-const uint FALLOFF_EXPONENT = 1u;
+// LIGHT_*, ATTENUATION_*, FALLOFF_*, SPECULAR_*: the codes, defined in src/gpu/interface.rs.
+#include "interface.glsl"
 
-// std430, 96 bytes; mirrored by GpuLight in src/gpu_types.rs.
+// std430, 96 bytes; mirrored by GpuLight in src/gpu/types.rs (checked member by member against this
+// shader's reflection by tests/shader_interface.rs).
 struct Light {
     vec4 position;   // xyz: camera-relative position (point, spot)
     vec4 direction;  // xyz: unit direction the light travels (spot, directional); w: range, 0 = none
     vec4 intensity;  // rgb: I_l = colour × intensity
     vec4 spot;       // x: cos(outer cone), y: cos(inner cone), z: spot exponent
-    vec4 atten;      // xyz: kc, kl, kq; w: cull radius (0 = unbounded), see src/gpu_types.rs
+    vec4 atten;      // xyz: kc, kl, kq; w: cull radius (0 = unbounded), see src/gpu/lights.rs
     uvec4 kind;      // x: LIGHT_*, y: ATTENUATION_*, z: FALLOFF_*
 };
 
-// std430, 48 bytes; mirrored by GpuMaterial in src/gpu_types.rs.
+// std430, 48 bytes; mirrored by GpuMaterial in src/gpu/types.rs (checked likewise).
 struct Material {
     vec4 ka;         // rgb: ka; w: 1 = two-sided
     vec4 kd;         // rgb: kd
     vec4 ks;         // rgb: ks; w: shininess n
 };
 
-// 0 = Blinn-Phong (N·H)^n, 1 = Phong (V·R)^n. A specialisation constant: one pipeline per model,
-// no per-pixel branch on a choice the frame has already made.
-layout(constant_id = 0) const uint SPECULAR_MODEL = 0u;
+// SPECULAR_BLINN_PHONG (N·H)^n or SPECULAR_PHONG (V·R)^n. A specialisation constant: one pipeline per
+// model, no per-pixel branch on a choice the frame has already made.
+layout(constant_id = 0) const uint SPECULAR_MODEL = SPECULAR_BLINN_PHONG;
 
 // What the scene contains, as specialisation constants: code for features a scene lacks is removed
 // when the pipeline is compiled, so no pixel branches on them ("model no more than a scene needs").
@@ -127,7 +123,7 @@ float spot_attenuation(Light light, uint falloff, vec3 L) {
 }
 
 float specular_base(vec3 N, vec3 L, vec3 V) {
-    if (SPECULAR_MODEL == 1u) {
+    if (SPECULAR_MODEL == SPECULAR_PHONG) {
         vec3 R = 2.0 * dot(L, N) * N - L;
         return dot(V, R);
     }

@@ -8,29 +8,32 @@
 
 #extension GL_KHR_shader_subgroup_ballot : require
 
+// The camera's axes (camera-to-world rotation columns) and projection: x, y = tan(half fov) × aspect,
+// tan(half fov) — or xmag, ymag when z = 1 (orthographic). CameraParams in src/gpu/types.rs.
+struct Camera {
+    vec4 right;
+    vec4 up;
+    vec4 back;
+    vec4 projection;
+};
+
 layout(push_constant) uniform Params {
     vec4 ambient;      // rgb: I_a
     vec4 background;   // rgb: colour of pixels with no geometry
     uvec4 size;        // x, y: image size; z: tiles per row of the dispatched rectangle; w: its origin, x | y << 16
     uvec4 counts;      // x: directional, y: point, z: spot lights (the buffer's order); w: tile list capacity
-    // For POSITION_ENCODING 2 (depth only): the camera's axes (camera-to-world rotation columns)
-    // and its projection: x, y = tan(half fov) × aspect, tan(half fov) — or xmag, ymag when z = 1
-    // (orthographic).
-    vec4 right;
-    vec4 up;
-    vec4 back;
-    vec4 projection;
+    // For POSITION_DEPTH: the camera, to rebuild positions from view depth.
+    Camera camera;
 } params;
 
 // Tiled culling works on TILE × TILE pixel tiles, numbered row by row over the dispatched rectangle
 // (size.z per row).
-#define TILE 16
 // Each tile's list in the tile-list buffer: [point count, spot count, capacity entries]; point
 // lights fill the entries from the front, spot lights from the back, so that the lighting pass can
 // loop over each kind with only its code. Counts over the capacity mean "full": the lighting pass
 // then loops over every light of each kind (slower, never wrong).
 uint tile_list_base(uint tile) {
-    return tile * (2u + params.counts.w);
+    return tile * (TILE_LIST_HEADER_WORDS + params.counts.w);
 }
 
 uint light_count() {
@@ -43,12 +46,12 @@ ivec2 rect_origin() {
 
 // The camera-relative position of pixel `px` from its G-buffer position texel.
 vec3 decode_position(vec4 e, ivec2 px) {
-#if POSITION_ENCODING == 2
+#if POSITION_ENCODING == POSITION_DEPTH
     // The pixel centre's ray, as camera.rs defines it (View::pixel_ray), at view depth e.x.
     vec2 ndc = (vec2(px) + 0.5) / vec2(params.size.xy) * 2.0 - 1.0;
     float z = e.x;
-    vec2 xy = params.projection.z > 0.5 ? ndc * params.projection.xy : ndc * params.projection.xy * z;
-    return mat3(params.right.xyz, params.up.xyz, params.back.xyz) * vec3(xy.x, -xy.y, -z);
+    vec2 xy = params.camera.projection.z > 0.5 ? ndc * params.camera.projection.xy : ndc * params.camera.projection.xy * z;
+    return mat3(params.camera.right.xyz, params.camera.up.xyz, params.camera.back.xyz) * vec3(xy.x, -xy.y, -z);
 #else
     return e.xyz;
 #endif

@@ -1,7 +1,7 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// The colour raster pass's fragment stage: METHOD 0 flat (the triangle's colour by gl_PrimitiveID),
-// 1 Gouraud (interpolated vertex colours), 2 forward (lighting.glsl per fragment, all lights).
+// The colour raster pass's fragment stage: METHOD_FLAT (the triangle's colour by gl_PrimitiveID),
+// METHOD_GOURAUD (interpolated vertex colours), METHOD_FORWARD (lighting.glsl per fragment, all lights).
 
 #include "lighting.glsl"
 
@@ -16,10 +16,10 @@ layout(std430, set = 0, binding = 0) readonly buffer Colors { vec4 colors[]; };
 layout(std430, set = 0, binding = 1) readonly buffer Materials { Material materials[]; };
 layout(std430, set = 0, binding = 2) readonly buffer Lights { Light lights[]; };
 
-#if METHOD == 1
+#if METHOD == METHOD_GOURAUD
 layout(location = 0) in vec3 v_front;
 layout(location = 1) in vec3 v_back;
-#elif METHOD == 2
+#elif METHOD == METHOD_FORWARD
 layout(location = 0) in vec3 v_position;
 layout(location = 1) in vec3 v_normal;
 #endif
@@ -32,11 +32,11 @@ void main() {
     bool two_sided = m.ka.w > 0.5;
     // glTF: single-sided materials are back-face culled.
     if (!gl_FrontFacing && !two_sided) discard;
-#if METHOD == 0
+#if METHOD == METHOD_FLAT
     // gl_PrimitiveID counts from 0 in each draw: the draw's first triangle comes as a push constant.
     uint triangle = frame.counts.z + uint(gl_PrimitiveID);
-    vec3 color = colors[2u * triangle + (gl_FrontFacing ? 0u : 1u)].rgb;
-#elif METHOD == 1
+    vec3 color = colors[COLORS_PER_ELEMENT * triangle + (gl_FrontFacing ? 0u : 1u)].rgb;
+#elif METHOD == METHOD_GOURAUD
     vec3 color = gl_FrontFacing ? v_front : v_back;
 #else
     float len2 = dot(v_normal, v_normal);

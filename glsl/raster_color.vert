@@ -1,10 +1,12 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
-// The colour raster pass's vertex stage, shared by three methods (METHOD): 0 flat, 1 Gouraud,
-// 2 forward (per-fragment lighting in one pass, the baseline the deferred path is compared with).
+// The colour raster pass's vertex stage, shared by three methods (METHOD): METHOD_FLAT, METHOD_GOURAUD,
+// METHOD_FORWARD (per-fragment lighting in one pass, the baseline the deferred path is compared with).
+
+#include "interface.glsl"
 
 layout(location = 0) in vec3 in_position;
-#if METHOD == 2
+#if METHOD == METHOD_FORWARD
 layout(location = 1) in vec3 in_normal;
 #endif
 layout(location = 2) in uint in_material;
@@ -16,11 +18,11 @@ layout(push_constant) uniform Frame {
     uvec4 counts;     // y: light count; z: first triangle of the draw (flat)
 } frame;
 
-#if METHOD == 1
+#if METHOD == METHOD_GOURAUD
 layout(std430, set = 0, binding = 0) readonly buffer Colors { vec4 colors[]; };
 layout(location = 0) out vec3 v_front;
 layout(location = 1) out vec3 v_back;
-#elif METHOD == 2
+#elif METHOD == METHOD_FORWARD
 layout(location = 0) out vec3 v_position;
 layout(location = 1) out vec3 v_normal;
 #endif
@@ -28,10 +30,10 @@ layout(location = 2) flat out uint v_material;
 
 void main() {
     vec3 p = in_position - frame.eye.xyz;
-#if METHOD == 1
-    v_front = colors[2 * gl_VertexIndex].rgb;
-    v_back = colors[2 * gl_VertexIndex + 1].rgb;
-#elif METHOD == 2
+#if METHOD == METHOD_GOURAUD
+    v_front = colors[COLORS_PER_ELEMENT * gl_VertexIndex].rgb;
+    v_back = colors[COLORS_PER_ELEMENT * gl_VertexIndex + 1].rgb;
+#elif METHOD == METHOD_FORWARD
     v_position = p;
     v_normal = in_normal;
 #endif

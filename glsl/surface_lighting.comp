@@ -1,9 +1,9 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // Lighting at mesh elements instead of pixels, for the two methods that light before rasterising:
-//   GOURAUD (METHOD 1): one invocation per vertex, at the vertex position with the vertex normal
-//                       (Gouraud 1971); the rasteriser interpolates the result.
-//   FLAT    (METHOD 0): one invocation per triangle, at its centroid with its face normal
+//   METHOD_GOURAUD: one invocation per vertex, at the vertex position with the vertex normal
+//                   (Gouraud 1971); the rasteriser interpolates the result.
+//   METHOD_FLAT:    one invocation per triangle, at its centroid with its face normal
 //                       (normalize((b − a) × (c − a)), counter-clockwise front as in glTF).
 // Each element gets two colours: for its front side and, for two-sided materials, its back side
 // (normal flipped). The equation itself is lighting.glsl's, shared with the per-pixel pass.
@@ -16,7 +16,8 @@ layout(std430, set = 0, binding = 0) readonly buffer Vertices { float vertex_dat
 layout(std430, set = 0, binding = 1) readonly buffer Indices { uint indices[]; };
 layout(std430, set = 0, binding = 2) readonly buffer Materials { Material materials[]; };
 layout(std430, set = 0, binding = 3) readonly buffer Lights { Light lights[]; };
-layout(std430, set = 0, binding = 4) writeonly buffer Colors { vec4 colors[]; };  // [2i]: front, [2i+1]: back
+// COLORS_PER_ELEMENT per element: [2i] front, [2i + 1] back.
+layout(std430, set = 0, binding = 4) writeonly buffer Colors { vec4 colors[]; };
 
 layout(push_constant) uniform Params {
     vec4 eye;        // world-space camera position: positions are made camera-relative first
@@ -40,7 +41,7 @@ vec3 shade(vec3 P, vec3 N, Material m) {
 void main() {
     if (gl_GlobalInvocationID.x >= params.counts.x) return;
     uint e = params.counts.z + gl_GlobalInvocationID.x;
-#if METHOD == 1
+#if METHOD == METHOD_GOURAUD
     vec3 P = vertex_position(e) - params.eye.xyz;
     vec3 N = vertex_normal(e);
     float len2 = dot(N, N);
@@ -59,6 +60,6 @@ void main() {
     uint material = vertex_material(i0);
 #endif
     Material m = materials[material];
-    colors[2u * e] = vec4(sanitize(shade(P, N, m)), 1.0);
-    colors[2u * e + 1u] = m.ka.w > 0.5 ? vec4(sanitize(shade(P, -N, m)), 1.0) : vec4(0.0);
+    colors[COLORS_PER_ELEMENT * e] = vec4(sanitize(shade(P, N, m)), 1.0);
+    colors[COLORS_PER_ELEMENT * e + 1u] = m.ka.w > 0.5 ? vec4(sanitize(shade(P, -N, m)), 1.0) : vec4(0.0);
 }

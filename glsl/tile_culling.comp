@@ -23,8 +23,6 @@ layout(std430, set = 0, binding = 3) writeonly buffer TileLists { uint tile_word
 #include "lighting_params.glsl"
 #include "light_culling.glsl"
 
-const uint NO_GEOMETRY = 0xFFFFFFFFu;
-
 void main() {
     // The rectangle's tiles, row by row; the buffer holds exactly their lists, and the dispatch is
     // rounded up to whole workgroups.
@@ -65,10 +63,10 @@ void main() {
         if (local_light_reaches_box(light_at(i), spot, lo, hi)) {
             // Past the capacity the counts go on (the list is then "full"), the entries stop.
             if (spot) {
-                if (spots < capacity) tile_words[base + 2u + capacity - 1u - spots] = i;
+                if (spots < capacity) tile_words[base + TILE_LIST_HEADER_WORDS + capacity - 1u - spots] = i;
                 ++spots;
             } else {
-                if (points < capacity) tile_words[base + 2u + points] = i;
+                if (points < capacity) tile_words[base + TILE_LIST_HEADER_WORDS + points] = i;
                 ++points;
             }
         }

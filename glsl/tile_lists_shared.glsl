@@ -21,7 +21,6 @@ float unordered(uint u) {
 }
 
 // As the tile pass's lists: point lights from the array's start, spot lights from its end.
-#define SHARED_TILE_LIGHTS 1024
 shared uint tile_lo[3];
 shared uint tile_hi[3];
 shared uint shared_points;

@@ -95,19 +95,21 @@ impl GBufferLayout {
         }
     }
 
-    /// The suffix build.rs gives the shader variants compiled for this layout ("p0n0", ...).
-    pub fn shader_suffix(&self) -> String {
+    /// The name of `file`'s shader variant for this layout (`lighting.comp.p2n2`): the macro values
+    /// build.rs compiles it with (src/gpu/interface.rs).
+    pub fn variant_name(&self, file: &str) -> String {
+        use crate::gpu::interface::{normal_encoding, position_encoding, variant_name};
         let p = match self.position {
-            PositionEncoding::F32 => 0,
-            PositionEncoding::F16 => 1,
-            PositionEncoding::Depth => 2,
+            PositionEncoding::F32 => position_encoding::F32,
+            PositionEncoding::F16 => position_encoding::F16,
+            PositionEncoding::Depth => position_encoding::DEPTH,
         };
         let n = match self.normal {
-            NormalEncoding::F16 => 0,
-            NormalEncoding::F32 => 1,
-            NormalEncoding::Oct16 => 2,
+            NormalEncoding::F16 => normal_encoding::F16,
+            NormalEncoding::F32 => normal_encoding::F32,
+            NormalEncoding::Oct16 => normal_encoding::OCT16,
         };
-        format!("p{p}n{n}")
+        variant_name(file, &[('p', p), ('n', n)])
     }
 
     /// Bytes per pixel of the whole G-buffer, material word and depth included.

@@ -13,21 +13,22 @@ pub mod bench;
 pub mod camera;
 pub mod error;
 pub mod gbuffer_layout;
-pub mod gpu_types;
+pub mod gpu;
 pub mod options;
 pub mod output;
 pub mod passes;
 pub mod reference;
 pub mod renderer;
+pub mod resources;
 pub mod scene;
-pub mod shaders;
 pub mod shapes;
 pub mod stability;
 pub mod vulkan;
 
 pub use error::{Error, Result};
 pub use options::{RenderOptions, SpecularModel};
-pub use renderer::{Context, ContextOptions, GpuScene, RenderOutput};
+pub use renderer::{Context, ContextOptions, RenderOutput};
+pub use resources::{FrameTargets, GpuScene};
 pub use scene::Scene;
 
 /// The camera a render uses: `key` (index or name) if given, else the scene's first camera, else one

@@ -164,7 +164,7 @@ fn planes_match_the_exact_answer_for_every_light_camera_and_specular_model() {
                 let s = compare(&image.pixels, &truth.pixels, scene.background);
                 report.push(format!(
                     "{light_name:40} {camera_name:24} {specular:?} {}: max {:.2e}, p99.9 {:.2e}, within 2/255 {:.4} %",
-                    layout.shader_suffix(),
+                    format!("{:?}/{:?}", layout.position, layout.normal),
                     s.max,
                     s.p999,
                     100.0 * s.within

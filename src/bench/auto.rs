@@ -7,7 +7,8 @@ use crate::analysis::metrics::compare;
 use crate::error::Result;
 use crate::options::{RenderOptions, Shading, ShadingMethod, SpecularModel};
 use crate::reference::render_truth;
-use crate::renderer::{Context, FrameTargets, GpuScene};
+use crate::renderer::Context;
+use crate::resources::{FrameTargets, GpuScene};
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AutoRow {

@@ -7,10 +7,10 @@
 
 use crate::camera::View;
 use crate::gbuffer_layout::{decode_normal, decode_position, GBufferLayout, PositionEncoding};
-use crate::gpu_types::CameraParams;
+use crate::gpu::CameraParams;
 use crate::options::SpecularModel;
+use crate::passes::readback::GBufferReadback;
 use crate::reference::lighting::f32 as eq;
-use crate::renderer::GBufferReadback;
 use crate::scene::Scene;
 use glam::{Mat3, Vec2, Vec3};
 use rayon::prelude::*;

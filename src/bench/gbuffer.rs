@@ -8,7 +8,8 @@ use crate::camera::View;
 use crate::error::Result;
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::options::RenderOptions;
-use crate::renderer::{Context, GpuScene};
+use crate::renderer::Context;
+use crate::resources::GpuScene;
 use crate::scene::Scene;
 
 /// The accuracy a layout must keep to be the default: half an 8-bit quantisation step (linear).

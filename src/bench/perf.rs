@@ -8,7 +8,8 @@ use super::{cpu_baseline, scenes, tile_stats};
 use crate::error::Result;
 use crate::gbuffer_layout::GBufferLayout;
 use crate::options::{Culling, RenderOptions, Shading, ShadingMethod};
-use crate::renderer::{Context, FrameTargets, GpuScene};
+use crate::renderer::Context;
+use crate::resources::{FrameTargets, GpuScene};
 use crate::scene::Scene;
 
 #[derive(Clone, Debug)]

@@ -4,9 +4,10 @@
 //! light's cull radius and, for spots, its outer cone). Their ratio is the work culling leaves that a
 //! per-pixel test would not: the lighting pass evaluates every light of its tile's list at every pixel.
 
-use crate::gpu_types::{lights_for_view, GpuLight};
-use crate::passes::lighting::TILE;
-use crate::renderer::GBufferReadback;
+use crate::gpu::interface::TILE;
+use crate::gpu::lights::lights_for_view;
+use crate::gpu::GpuLight;
+use crate::passes::readback::GBufferReadback;
 use crate::scene::Scene;
 use glam::Vec3;
 use rayon::prelude::*;

@@ -31,6 +31,7 @@ impl DeviceArgs {
         Ok(illume::Context::new(&ContextOptions {
             validation: self.validation,
             device: self.device.as_deref().map(DeviceSelector::parse).unwrap_or_default(),
+            ..Default::default()
         })?)
     }
 }

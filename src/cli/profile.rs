@@ -2,7 +2,8 @@
 
 use super::{DeviceArgs, SceneArgs};
 use anyhow::Context as _;
-use illume::renderer::FrameTargets;
+use illume::options::Named;
+use illume::FrameTargets;
 use illume::GpuScene;
 use std::path::PathBuf;
 
@@ -110,10 +111,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         triangles: scene.triangle_count(),
         lights: scene.lights.len(),
         options: format!(
-            "{:?}, {:?}, G-buffer {}, culling {:?}, {:?}",
+            "{:?}, {:?}, G-buffer {} positions + {} normals, culling {:?}, {:?}",
             a.scene.shading,
             options.specular,
-            options.layout.shader_suffix(),
+            options.layout.position.name(),
+            options.layout.normal.name(),
             options.culling,
             options.specialization
         ),

@@ -1,32 +1,28 @@
-//! Lighting pass (glsl/lighting.comp): one compute invocation per pixel; with culling one 16×16
-//! workgroup per tile that culls the light list first; reads the G-buffer, writes the linear HDR image.
+//! Lighting pass (glsl/lighting.comp): the lighting equation per pixel over the G-buffer, into the
+//! linear HDR lit image. One compute invocation per pixel of the lit rectangle, in strips — or, with
+//! tiled culling, one 16×16 workgroup per tile, each looping over its tile's lights only.
+//!
+//! [`LightingPlan`] makes the choices the frame's other passes depend on (the light loop, the lit
+//! rectangle, the tile lists' size); [`LightingPass`] records the dispatch.
 
+use super::plan::{FrameConstants, FrameInputs, MeshPlan};
+use super::tile_culling;
+use super::Pass;
+use crate::camera::View;
 use crate::error::Result;
-use crate::gbuffer_layout::GBufferLayout;
-use crate::gpu_types::{LightingParams, SceneFeatures};
-use crate::options::{Culling, SpecularModel};
-use crate::shaders::spirv;
-use crate::vulkan::pipeline::{binding, Pipeline, ShaderModule};
-use crate::vulkan::{Device, DeviceInfo};
+use crate::gpu::features::lighting_constants;
+use crate::gpu::interface::{culling, TILE, UNIFORM_MATERIALS, UNROLLED_MAX_LIGHTS};
+use crate::gpu::reflection::{lighting_comp as b, spec, variant, SpecId};
+use crate::gpu::LightingParams;
+use crate::options::{Culling, RenderOptions, ShadingMethod};
+use crate::renderer::screen_rect;
+use crate::resources::GpuScene;
+use crate::vulkan::pipeline::Pipeline;
+use crate::vulkan::{Access, Device, DeviceInfo, Use};
 use ash::vk;
 use std::sync::Arc;
 
-/// The tile size of lighting.comp (TILE): with culling, one workgroup per 16×16 tile.
-pub const TILE: u32 = 16;
-
-/// UNROLLED_MAX_LIGHTS of lighting.comp: the most lights the unrolled loop takes.
-pub const UNROLLED_MAX_LIGHTS: u32 = 8;
-
-/// UNIFORM_MATERIALS of lighting.comp: a scene with at most this many materials has the lighting
-/// pass read them from a uniform buffer ([`MaterialFetch::Uniform`]).
-pub const UNIFORM_MATERIALS: u32 = 256;
-
-/// The bytes of that uniform buffer's view of the materials (FewMaterials): UNIFORM_MATERIALS
-/// 48-byte materials, 12 KiB, under the 16 KiB maxUniformBufferRange every Vulkan device offers.
-pub const UNIFORM_MATERIAL_BYTES: vk::DeviceSize =
-    UNIFORM_MATERIALS as vk::DeviceSize * std::mem::size_of::<crate::gpu_types::GpuMaterial>() as vk::DeviceSize;
-
-/// Where the lighting pass reads each pixel's material: specialisation constant 15 (MATERIALS_UNIFORM).
+/// Where the lighting pass reads each pixel's material: the MATERIALS_UNIFORM constant.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub enum MaterialFetch {
     /// From the uniform buffer view of the first [`UNIFORM_MATERIALS`] materials: on lavapipe a
@@ -37,8 +33,7 @@ pub enum MaterialFetch {
 }
 
 impl MaterialFetch {
-    /// Uniform when the scene's materials fit and the pipeline may be specialised to the scene
-    /// (`--no-specialize` keeps one general pipeline).
+    /// Uniform when the scene's materials fit and the pipeline may be specialised to it.
     pub fn choose(material_count: usize, uniform_allowed: bool) -> Self {
         if uniform_allowed && material_count <= UNIFORM_MATERIALS as usize {
             MaterialFetch::Uniform
@@ -58,7 +53,7 @@ pub const STRIP_ROWS: u32 = 4;
 /// `illume bench perf --lights 4,8,16`: culled and brute force cross near 8).
 pub const CULL_MIN_LIGHTS: u32 = 8;
 
-/// How the lighting pass loops over the lights: a specialisation constant of its pipeline.
+/// How the lighting pass loops over the lights: specialisation constants of its pipeline.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
 pub enum LightLoop {
     /// Exactly this many directional, point, smooth-spot and exponent-spot lights, in that order (1
@@ -109,89 +104,169 @@ impl LightLoop {
         }
     }
 
-    /// Specialisation constants 4 (CULLING: 0 none, 1 tile pass, 2 shared memory), 5 (UNROLLED_LIGHTS), 6 and 7 (workgroup size), 8 to 10
-    /// (UNROLLED_DIRECTIONAL, UNROLLED_POINT, UNROLLED_SMOOTH_SPOT).
-    fn spec_constants(self, (x, y): (u32, u32)) -> [(u32, u32); 7] {
+    /// Its specialisation constants, with the workgroup size.
+    fn spec_constants(self, (x, y): (u32, u32)) -> [(SpecId, u32); 7] {
         let [d, p, s, e] = if let LightLoop::Unrolled(k) = self { k } else { [0; 4] };
         let culling = match self {
-            LightLoop::Tiled => 1,
-            LightLoop::TiledShared => 2,
-            _ => 0,
+            LightLoop::Tiled => culling::TILE_PASS,
+            LightLoop::TiledShared => culling::IN_PASS,
+            LightLoop::Unrolled(_) | LightLoop::All => culling::NONE,
         };
-        [(4, culling), (5, d + p + s + e), (6, x), (7, y), (8, d), (9, p), (10, s)]
+        [
+            (spec::CULLING, culling),
+            (spec::UNROLLED_LIGHTS, d + p + s + e),
+            (spec::WORKGROUP_SIZE_X, x),
+            (spec::WORKGROUP_SIZE_Y, y),
+            (spec::UNROLLED_DIRECTIONAL, d),
+            (spec::UNROLLED_POINT, p),
+            (spec::UNROLLED_SMOOTH_SPOT, s),
+        ]
     }
 }
 
-/// `workgroup` from [`LightLoop::workgroup`].
-pub fn create_pipeline(
-    device: &Arc<Device>,
-    layout: GBufferLayout,
-    specular: SpecularModel,
-    features: SceneFeatures,
-    lights: LightLoop,
-    materials: MaterialFetch,
-    workgroup: (u32, u32),
-) -> Result<Pipeline> {
-    let name = format!("lighting.comp.{}", layout.shader_suffix());
-    let module = ShaderModule::new(device, spirv(&name)?, &name)?;
-    use vk::DescriptorType as D;
-    let c = vk::ShaderStageFlags::COMPUTE;
-    // Bindings as declared in lighting.comp: position, normal, material word, output, lights,
-    // materials, the first lights again as a uniform buffer (for the unrolled loop), the tile lists,
-    // the first materials again as a uniform buffer (MaterialFetch::Uniform).
-    let set = [
-        binding(0, D::STORAGE_IMAGE, c),
-        binding(1, D::STORAGE_IMAGE, c),
-        binding(2, D::STORAGE_IMAGE, c),
-        binding(3, D::STORAGE_IMAGE, c),
-        binding(4, D::STORAGE_BUFFER, c),
-        binding(5, D::STORAGE_BUFFER, c),
-        binding(6, D::UNIFORM_BUFFER, c),
-        binding(7, D::STORAGE_BUFFER, c),
-        binding(8, D::UNIFORM_BUFFER, c),
-    ];
-    let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<LightingParams>() as u32 };
-    let shared = crate::gpu_types::spec_constants(specular, features);
-    let fetch = (15, (materials == MaterialFetch::Uniform) as u32);
-    let spec: Vec<(u32, u32)> = shared.iter().chain(lights.spec_constants(workgroup).iter()).chain([&fetch]).copied().collect();
-    Pipeline::compute(
-        device,
-        &module,
-        &set,
-        push,
-        &spec,
-        &format!(
-            "lighting pipeline {} {specular:?} {features:?} {lights:?} {materials:?} {}x{}",
-            layout.shader_suffix(),
-            workgroup.0,
-            workgroup.1
-        ),
-    )
+/// The deferred half's choices for one frame.
+#[derive(Clone, Debug)]
+pub struct LightingPlan {
+    pub light_loop: LightLoop,
+    pub fetch: MaterialFetch,
+    /// The pixels [x0, x1) × [y0, y1) the pass runs over (x0, y0 multiples of the tile).
+    pub rect: [u32; 4],
+    pub workgroup: (u32, u32),
+    /// Tiles per row and column of the rectangle.
+    pub tiles: (u32, u32),
+    /// Entries per tile list (0 without the tile culling pass).
+    pub capacity: u32,
+    pub params: LightingParams,
 }
 
-/// Records the pass over the pixels [x0, x1) × [y0, y1) of `rect` (x0, y0 multiples of the tile);
-/// `params.size[3]` must hold x0 | y0 << 16 (see [`rect_origin`]).
-/// `workgroup` is the pipeline's.
-pub fn record(
-    device: &Device,
-    cmd: vk::CommandBuffer,
-    pipeline: &Pipeline,
-    (wx, wy): (u32, u32),
-    set: vk::DescriptorSet,
-    params: &LightingParams,
-    rect: [u32; 4],
-) {
-    let (w, h) = (rect[2].saturating_sub(rect[0]), rect[3].saturating_sub(rect[1]));
-    // SAFETY: `cmd` is recording outside a render pass; handles live until the fence signals.
-    unsafe {
-        device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
-        device.raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.layout, 0, &[set], &[]);
-        device.raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(params));
-        device.raw.cmd_dispatch(cmd, w.div_ceil(wx), h.div_ceil(wy), 1);
+impl LightingPlan {
+    /// None when the frame has no deferred half.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        device: &DeviceInfo,
+        scene: &GpuScene,
+        view: &View,
+        options: &RenderOptions,
+        meshes: &MeshPlan,
+        light_kinds: [u32; 4],
+        constants: &FrameConstants,
+    ) -> Option<Self> {
+        if !meshes.deferred() {
+            return None;
+        }
+        let light_loop = LightLoop::choose(light_kinds, options.culling, options.specialization.unrolled_lights);
+        // Only the pixels the Phong meshes can cover need the pass (screen_rect.rs).
+        let rect = if options.specialization.lit_rect {
+            let boxes: Vec<_> = scene
+                .bounds
+                .iter()
+                .zip(&meshes.methods)
+                .filter(|(_, m)| **m == ShadingMethod::Phong)
+                .filter_map(|(b, _)| *b)
+                .collect();
+            screen_rect::covered_rect(&boxes, view, TILE)
+        } else {
+            [0, 0, view.width, view.height]
+        };
+        let tiled = light_loop == LightLoop::Tiled;
+        let tiles = tile_culling::tiles(rect);
+        let [d, p, s, e] = light_kinds;
+        let capacity = if tiled { tile_culling::list_capacity(p + s + e, tiles.0 * tiles.1) } else { 0 };
+        let params = LightingParams {
+            ambient: constants.ambient,
+            background: constants.background,
+            size: [view.width, view.height, tiles.0, rect_origin(rect)],
+            counts: [d, p, s + e, capacity],
+            camera: constants.camera,
+        };
+        Some(LightingPlan {
+            light_loop,
+            fetch: MaterialFetch::choose(scene.material_count, options.specialization.uniform_materials),
+            rect,
+            workgroup: light_loop.workgroup(rect[2] - rect[0], device),
+            tiles,
+            capacity,
+            params,
+        })
+    }
+
+    /// Bytes of the tile lists (one word is bound when the frame has no tile culling pass: the
+    /// pipeline declares the binding either way).
+    pub fn tile_list_bytes(&self) -> u64 {
+        if self.light_loop == LightLoop::Tiled {
+            tile_culling::list_bytes(self.tiles.0 * self.tiles.1, self.capacity)
+        } else {
+            4
+        }
     }
 }
 
 /// The push-constant word holding the rectangle's origin (x0 | y0 << 16; images are ≤ 16384 wide).
 pub fn rect_origin(rect: [u32; 4]) -> u32 {
     rect[0] | rect[1] << 16
+}
+
+pub struct LightingPass<'f> {
+    f: &'f FrameInputs<'f>,
+    plan: &'f LightingPlan,
+    pipeline: Arc<Pipeline>,
+    set: vk::DescriptorSet,
+}
+
+impl<'f> LightingPass<'f> {
+    pub fn new(f: &'f FrameInputs<'f>) -> Result<Option<Self>> {
+        let Some(plan) = f.lighting else { return Ok(None) };
+        let (specular, layout) = (f.options.specular, f.options.layout);
+        let shader = variant(&layout.variant_name("lighting.comp"))?;
+        let mut constants = lighting_constants(specular, f.features);
+        constants.extend(plan.light_loop.spec_constants(plan.workgroup));
+        constants.push((spec::MATERIALS_UNIFORM, (plan.fetch == MaterialFetch::Uniform) as u32));
+        let (wx, wy) = plan.workgroup;
+        let name = format!("lighting {layout:?} {specular:?} {:?} {:?} {:?} {wx}x{wy}", f.features, plan.light_loop, plan.fetch);
+        let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
+        let (t, lights, materials) = (f.targets, f.buffers.lights(), &f.scene.materials);
+        let set = f
+            .descriptors
+            .set(&pipeline)
+            .storage_image(b::G_POSITION, &t.position)
+            .storage_image(b::G_NORMAL, &t.normal)
+            .storage_image(b::G_MATERIAL, &t.material)
+            .storage_image(b::OUT_COLOR, &t.output)
+            .storage_buffer(b::LIGHTS, lights)
+            .uniform_buffer(b::FEW_LIGHTS, lights)
+            .storage_buffer(b::MATERIALS, materials)
+            .uniform_buffer(b::FEW_MATERIALS, materials)
+            .storage_buffer(b::TILE_LISTS, f.buffers.tile_lists())
+            .write("lighting set")?;
+        Ok(Some(LightingPass { f, plan, pipeline, set }))
+    }
+}
+
+impl Pass for LightingPass<'_> {
+    fn timestamp(&self) -> Option<&'static str> {
+        Some("lighting")
+    }
+
+    fn uses(&self) -> Vec<Use<'_>> {
+        let t = self.f.targets;
+        vec![
+            // The G-buffer pass's attachment writes must have landed; storage images are read in GENERAL.
+            Use::image(&t.position, Access::ComputeShaderRead),
+            Use::image(&t.normal, Access::ComputeShaderRead),
+            Use::image(&t.material, Access::ComputeShaderRead),
+            // Written as a storage image; outside the rectangle the background clear came first.
+            Use::image(&t.output, Access::ComputeShaderWrite),
+            // Written by the tile culling pass (if the frame has it): its writes must be visible.
+            Use::buffer(self.f.buffers.tile_lists().buffer, Access::ComputeShaderRead),
+            Use::buffer(self.f.buffers.lights(), Access::ComputeShaderRead),
+            Use::buffer(&self.f.scene.materials, Access::ComputeShaderRead),
+        ]
+    }
+
+    fn record(&self, _device: &Device, cmd: vk::CommandBuffer) {
+        let r = self.plan.rect;
+        self.pipeline.bind(cmd, self.set);
+        self.pipeline.push(cmd, &self.plan.params);
+        self.pipeline.dispatch(cmd, [r[2].saturating_sub(r[0]), r[3].saturating_sub(r[1])]);
+    }
 }

@@ -1,19 +1,62 @@
-//! One file per pass, named like its GLSL: each creates its pipeline and records its commands.
+//! The passes of a frame, one file each, named like its GLSL. Each pass is one struct that holds
+//! everything about it — its pipeline (chosen and created in `new`), its descriptor set (bound by
+//! the shader's binding names), its parameters — and implements [`Pass`]: the images and buffers it
+//! uses and how ([`Pass::uses`], from which the [`Recorder`] derives every barrier), and its
+//! commands ([`Pass::record`]). A frame is a list of passes (src/renderer/frame.rs).
 
+pub mod background;
 pub mod gbuffer;
 pub mod lighting;
+pub mod plan;
+pub mod raster;
 pub mod raster_color;
 pub mod readback;
+mod recorder;
 pub mod surface_lighting;
 pub mod tile_culling;
 
-/// The METHOD macro value of the raster_color / surface_lighting shader variants.
-pub(crate) fn method_variant(method: crate::options::ShadingMethod) -> &'static str {
+pub use plan::{FrameConstants, FrameInputs, MeshPlan};
+pub use recorder::Recorder;
+
+use crate::vulkan::{Device, Use};
+use ash::vk;
+
+pub trait Pass {
+    /// The name its timestamps carry (`illume profile` prints it); None: not timed on its own.
+    fn timestamp(&self) -> Option<&'static str>;
+    /// Every image and buffer the pass reads or writes, with how. Each use's comment says why it
+    /// needs what it needs: the recorder turns the change from each resource's previous use into
+    /// the barrier before the pass.
+    fn uses(&self) -> Vec<Use<'_>>;
+    /// Its commands. Every barrier it needs has been recorded before.
+    fn record(&self, device: &Device, cmd: vk::CommandBuffer);
+}
+
+/// A pass the frame may not have: None records nothing.
+impl<P: Pass> Pass for Option<P> {
+    fn timestamp(&self) -> Option<&'static str> {
+        self.as_ref().and_then(P::timestamp)
+    }
+
+    fn uses(&self) -> Vec<Use<'_>> {
+        self.as_ref().map_or(Vec::new(), P::uses)
+    }
+
+    fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
+        if let Some(pass) = self {
+            pass.record(device, cmd);
+        }
+    }
+}
+
+/// The METHOD macro value of a method's surface lighting and colour raster shader variants.
+fn method_code(method: crate::options::ShadingMethod) -> u32 {
+    use crate::gpu::interface::method;
     use crate::options::ShadingMethod;
     match method {
-        ShadingMethod::Flat => "m0",
-        ShadingMethod::Gouraud => "m1",
-        ShadingMethod::Forward => "m2",
-        ShadingMethod::Phong => "deferred",
+        ShadingMethod::Flat => method::FLAT,
+        ShadingMethod::Gouraud => method::GOURAUD,
+        ShadingMethod::Forward => method::FORWARD,
+        ShadingMethod::Phong => unreachable!("Phong meshes are drawn by the G-buffer pass"),
     }
 }

@@ -1,97 +1,132 @@
-//! Colour raster pass (glsl/raster_color.vert/.frag): draws the scene straight into the lit image —
-//! flat (per-triangle colours), Gouraud (interpolated vertex colours) or forward (per-fragment
-//! lighting). Same vertex input and depth convention as the G-buffer pass.
+//! Colour raster pass (glsl/raster_color.vert/.frag): draws the flat, Gouraud and forward meshes
+//! straight into the lit image — flat with per-triangle colours, Gouraud with interpolated vertex
+//! colours, forward with per-fragment lighting — depth-tested against the G-buffer pass's depth, so
+//! that both halves of a mixed plan composite correctly. One rendering instance, one pipeline per
+//! method.
 
-use super::gbuffer::vertex_input;
-use crate::error::Result;
+use super::plan::FrameInputs;
+use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
+use super::{method_code, Pass};
+use crate::error::{Error, Result};
 use crate::gbuffer_layout::DEPTH_FORMAT;
-use crate::gpu_types::RasterParams;
-use crate::gpu_types::{spec_constants, SceneFeatures};
-use crate::options::{ShadingMethod, SpecularModel};
-use crate::renderer::{FrameTargets, GpuScene};
+use crate::gpu::features::lighting_constants;
+use crate::gpu::interface::variant_name;
+use crate::gpu::reflection::{raster_color_frag as b, variant};
+use crate::gpu::RasterParams;
+use crate::options::ShadingMethod;
+use crate::resources::OUTPUT_FORMAT;
 use crate::scene::MeshRange;
-use crate::shaders::spirv;
-use crate::vulkan::pipeline::{binding, Pipeline, ShaderModule};
-use crate::vulkan::Device;
+use crate::vulkan::pipeline::{GraphicsTargets, Pipeline};
+use crate::vulkan::{Access, BufferRange, Device, Use};
 use ash::vk;
 use std::sync::Arc;
 
-pub fn create_pipeline(
-    device: &Arc<Device>,
+/// One method's draws.
+struct Draws<'f> {
     method: ShadingMethod,
-    specular: SpecularModel,
-    features: SceneFeatures,
-) -> Result<Pipeline> {
-    let variant = crate::passes::method_variant(method);
-    let vs = ShaderModule::new(device, spirv(&format!("raster_color.vert.{variant}"))?, "raster_color.vert")?;
-    let fs = ShaderModule::new(device, spirv(&format!("raster_color.frag.{variant}"))?, "raster_color.frag")?;
-    let (bindings, attributes) = vertex_input(method == ShadingMethod::Forward);
-    let input = vk::PipelineVertexInputStateCreateInfo::default()
-        .vertex_binding_descriptions(&bindings)
-        .vertex_attribute_descriptions(&attributes);
-    let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-    let sb = vk::DescriptorType::STORAGE_BUFFER;
-    // colours, materials, lights (as in the shaders).
-    let set = [binding(0, sb, both), binding(1, sb, both), binding(2, sb, both)];
-    let push = vk::PushConstantRange { stage_flags: both, offset: 0, size: std::mem::size_of::<RasterParams>() as u32 };
-    let formats = [crate::renderer::OUTPUT_FORMAT];
-    Pipeline::graphics(
-        device,
-        &vs,
-        &fs,
-        &input,
-        &formats,
-        DEPTH_FORMAT,
-        &set,
-        push,
-        &spec_constants(specular, features),
-        &format!("raster colour {method:?} {specular:?}"),
-    )
+    meshes: &'f [MeshRange],
+    /// Flat: the triangle colours; Gouraud: the vertex colours; forward: none (the lights buffer
+    /// fills the binding, which its shaders do not read).
+    colors: BufferRange<'f>,
+    pipeline: Arc<Pipeline>,
+    set: vk::DescriptorSet,
 }
 
-/// Records the pass into the output image (COLOR_ATTACHMENT_OPTIMAL) and depth: each
-/// (method, ranges, pipeline, set) in turn within one rendering instance. `over_deferred`: the image
-/// and depth already hold the deferred half of the frame (load them) instead of being cleared.
-#[allow(clippy::too_many_arguments)]
-pub fn record(
-    device: &Device,
-    cmd: vk::CommandBuffer,
-    targets: &FrameTargets,
-    scene: &GpuScene,
-    draws: &[(ShadingMethod, &[&MeshRange], &Pipeline, vk::DescriptorSet)],
-    params: &RasterParams,
-    background: [f32; 4],
+pub struct RasterColorPass<'f> {
+    f: &'f FrameInputs<'f>,
+    draws: Vec<Draws<'f>>,
+    /// The deferred half has drawn first: load the lit image and depth instead of clearing them.
     over_deferred: bool,
-) {
-    let color = [vk::RenderingAttachmentInfo::default()
-        .image_view(targets.output.view)
-        .image_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-        .load_op(if over_deferred { vk::AttachmentLoadOp::LOAD } else { vk::AttachmentLoadOp::CLEAR })
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .clear_value(vk::ClearValue { color: vk::ClearColorValue { float32: background } })];
-    let depth = super::gbuffer::depth_attachment(targets, over_deferred, false);
-    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent: targets.extent };
-    let rendering =
-        vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&color).depth_attachment(&depth);
-    let both = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
-    // SAFETY: `cmd` is recording outside a rendering instance.
-    unsafe { device.raw.cmd_begin_rendering(cmd, &rendering) };
-    super::gbuffer::bind_scene(device, cmd, targets.extent, scene);
-    for (method, ranges, pipeline, set) in draws {
-        // SAFETY: inside the rendering instance; pipeline and set are live.
-        unsafe {
-            device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.raw);
-            device.raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline.layout, 0, &[*set], &[]);
+}
+
+impl<'f> RasterColorPass<'f> {
+    /// None when no mesh is flat, Gouraud or forward.
+    pub fn new(f: &'f FrameInputs<'f>) -> Result<Option<Self>> {
+        if !f.meshes.rastered() {
+            return Ok(None);
         }
-        for r in ranges.iter() {
-            // Flat reads its triangle's colour at (draw's first triangle + gl_PrimitiveID).
-            let mut p = *params;
-            p.counts[2] = if *method == ShadingMethod::Flat { r.first_index / 3 } else { 0 };
-            // SAFETY: as above; the push range covers RasterParams.
-            unsafe { device.raw.cmd_push_constants(cmd, pipeline.layout, both, 0, bytemuck::bytes_of(&p)) };
-            super::gbuffer::draw_ranges(device, cmd, &[r]);
+        let mut draws = Vec::new();
+        let methods = [
+            (ShadingMethod::Flat, f.buffers.triangle_colors()),
+            (ShadingMethod::Gouraud, f.buffers.vertex_colors()),
+            (ShadingMethod::Forward, f.buffers.lights().into()),
+        ];
+        for (method, colors) in methods {
+            let meshes = f.meshes.ranges(method);
+            if meshes.is_empty() {
+                continue;
+            }
+            if method == ShadingMethod::Flat && !f.device.info.geometry_shader {
+                let device = &f.device.info.name;
+                return Err(Error::Vulkan(format!(
+                    "flat shading reads gl_PrimitiveID, which needs the geometryShader feature; {device} lacks it"
+                )));
+            }
+            let code = method_code(method);
+            let (vs, fs) = (
+                variant(&variant_name("raster_color.vert", &[('m', code)]))?,
+                variant(&variant_name("raster_color.frag", &[('m', code)]))?,
+            );
+            let targets = GraphicsTargets { color_formats: &[OUTPUT_FORMAT], depth_format: DEPTH_FORMAT };
+            let constants = lighting_constants(f.options.specular, f.features);
+            let name = format!("raster colour {method:?} {:?} {:?}", f.options.specular, f.features);
+            let pipeline = f.pipelines.get(name, |cache, name| {
+                Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &constants, name)
+            })?;
+            let set = f
+                .descriptors
+                .set(&pipeline)
+                .storage_buffer(b::COLORS, colors)
+                .storage_buffer(b::MATERIALS, &f.scene.materials)
+                .storage_buffer(b::LIGHTS, f.buffers.lights())
+                .write("raster colour set")?;
+            draws.push(Draws { method, meshes, colors, pipeline, set });
         }
+        Ok(Some(RasterColorPass { f, draws, over_deferred: f.lighting.is_some() }))
     }
-    // SAFETY: the rendering instance begun above.
-    unsafe { device.raw.cmd_end_rendering(cmd) };
+}
+
+impl Pass for RasterColorPass<'_> {
+    fn timestamp(&self) -> Option<&'static str> {
+        Some("raster")
+    }
+
+    fn uses(&self) -> Vec<Use<'_>> {
+        let t = self.f.targets;
+        // Over the deferred half, the lit image is loaded (a read of what the lighting pass wrote)
+        // and the depth test reads the G-buffer pass's depth.
+        let output = if self.over_deferred { Access::ColorAttachmentReadWrite } else { Access::ColorAttachmentWrite };
+        let mut uses = vec![Use::image(&t.output, output), Use::image(&t.depth, Access::DepthAttachmentReadWrite)];
+        // The surface lighting pass's colours must be visible to the vertex (Gouraud) and fragment
+        // (flat) shaders; materials and lights are read by both stages.
+        uses.extend(self.draws.iter().map(|d| Use::buffer(d.colors.buffer, Access::GraphicsShaderReadStorage)));
+        uses.push(Use::buffer(&self.f.scene.materials, Access::GraphicsShaderReadStorage));
+        uses.push(Use::buffer(self.f.buffers.lights(), Access::GraphicsShaderReadStorage));
+        uses
+    }
+
+    fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
+        let (t, c) = (self.f.targets, self.f.constants);
+        let (color_load, depth_load) = if self.over_deferred {
+            (Load::Keep, Load::Keep)
+        } else {
+            (Load::Clear(vk::ClearValue { color: vk::ClearColorValue { float32: c.background } }), DEPTH_CLEAR)
+        };
+        let color = [raster::attachment(&t.output, Access::ColorAttachmentWrite.info().layout, color_load, Store::Keep)];
+        let depth = raster::attachment(&t.depth, Access::DepthAttachmentReadWrite.info().layout, depth_load, Store::Discard);
+        raster::begin_rendering(device, cmd, t.extent, &color, &depth);
+        raster::bind_scene(device, cmd, t.extent, self.f.scene);
+        let params =
+            RasterParams { view_proj: c.view_proj, eye: c.eye, ambient: c.ambient, counts: [0, self.f.light_count(), 0, 0] };
+        for d in &self.draws {
+            d.pipeline.bind(cmd, d.set);
+            for r in d.meshes {
+                // Flat reads its triangle's colour at (the draw's first triangle + gl_PrimitiveID).
+                let first_triangle = if d.method == ShadingMethod::Flat { r.first_index / 3 } else { 0 };
+                d.pipeline.push(cmd, &RasterParams { counts: [0, params.counts[1], first_triangle, 0], ..params });
+                raster::draw(device, cmd, r);
+            }
+        }
+        raster::end_rendering(device, cmd);
+    }
 }

@@ -1,18 +1,108 @@
-//! Readback: copies an image (in TRANSFER_SRC_OPTIMAL) into a host-visible buffer.
+//! Readback: copies the lit image — and the G-buffer, when the caller asks — into host-visible
+//! buffers, and after the frame's fence decodes them on the host.
 
-use crate::vulkan::{Buffer, Device, Image};
+use super::plan::FrameInputs;
+use super::Pass;
+use crate::camera::View;
+use crate::error::Result;
+use crate::gbuffer_layout::{decode_normal, decode_position, texel_bytes, GBufferLayout, PositionEncoding};
+use crate::vulkan::commands::copy_image_to_buffer;
+use crate::vulkan::{Access, Buffer, Device, Image, Use};
 use ash::vk;
 
-pub fn record(device: &Device, cmd: vk::CommandBuffer, image: &Image, buffer: &Buffer) {
-    // Tightly packed rows (buffer_row_length 0 = image width).
-    let region = vk::BufferImageCopy::default()
-        .image_subresource(vk::ImageSubresourceLayers {
-            aspect_mask: image.aspect(),
-            mip_level: 0,
-            base_array_layer: 0,
-            layer_count: 1,
-        })
-        .image_extent(vk::Extent3D { width: image.extent.width, height: image.extent.height, depth: 1 });
-    // SAFETY: `cmd` is recording; the buffer holds width × height texels of the image's format.
-    unsafe { device.raw.cmd_copy_image_to_buffer(cmd, image.raw, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, buffer.raw, &[region]) };
+/// The G-buffer as the lighting pass saw it, decoded to f32 on the host.
+pub struct GBufferReadback {
+    /// Camera-relative positions.
+    pub position: Vec<[f32; 3]>,
+    pub normal: Vec<[f32; 3]>,
+    /// Material words (see `gpu::interface::material_word`).
+    pub material: Vec<u32>,
+    /// The position and normal images as the GPU stored them (texels of `layout`, row-major).
+    pub encoded: EncodedGBuffer,
+}
+
+/// The G-buffer's position and normal images, undecoded: what the lighting pass reads.
+pub struct EncodedGBuffer {
+    pub layout: GBufferLayout,
+    pub position: Vec<u8>,
+    pub normal: Vec<u8>,
+}
+
+pub struct ReadbackPass<'f> {
+    f: &'f FrameInputs<'f>,
+    /// (image, buffer) pairs: the lit image first, then the G-buffer's position, normal, material.
+    copies: Vec<(&'f Image, &'f Buffer)>,
+}
+
+impl<'f> ReadbackPass<'f> {
+    pub fn new(f: &'f FrameInputs<'f>) -> Self {
+        let t = f.targets;
+        let mut copies = vec![(&t.output, &t.readback)];
+        if f.options.read_gbuffer && f.lighting.is_some() {
+            let [p, n, m] = f.buffers.gbuffer_readback();
+            copies.extend([(&t.position, p), (&t.normal, n), (&t.material, m)]);
+        }
+        ReadbackPass { f, copies }
+    }
+
+    /// What the host reads after the fence: the barrier that makes the copies visible to it.
+    pub fn host_reads(&self) -> Vec<Use<'f>> {
+        self.copies.iter().map(|(_, buffer)| Use::buffer(buffer, Access::HostRead)).collect()
+    }
+
+    /// The lit image (linear RGBA, row-major, top row first) and the G-buffer if it was copied;
+    /// after the frame's fence has signalled.
+    pub fn read(&self) -> Result<(Vec<[f32; 4]>, Option<GBufferReadback>)> {
+        let view = self.f.view;
+        let n = (view.width * view.height) as usize;
+        let pixels = self.copies[0].1.read(n)?;
+        let gbuffer = match self.copies.as_slice() {
+            [_, (_, p), (_, nb), (_, m)] => Some(decode(self.f.options.layout, view, p, nb, m)?),
+            _ => None,
+        };
+        Ok((pixels, gbuffer))
+    }
+}
+
+impl Pass for ReadbackPass<'_> {
+    fn timestamp(&self) -> Option<&'static str> {
+        Some("readback")
+    }
+
+    fn uses(&self) -> Vec<Use<'_>> {
+        // Whatever wrote the images last (compute, or the raster pass's attachments) must finish
+        // before the copies read them, in the layout copies read from.
+        let images = self.copies.iter().map(|(image, _)| Use::image(image, Access::TransferRead));
+        images.chain(self.copies.iter().map(|(_, buffer)| Use::buffer(buffer, Access::TransferWrite))).collect()
+    }
+
+    fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
+        for (image, buffer) in &self.copies {
+            copy_image_to_buffer(device, cmd, image, buffer);
+        }
+    }
+}
+
+/// Decodes to f32; depth-only positions are rebuilt on the pixel-centre rays of `view` in f64.
+fn decode(layout: GBufferLayout, view: &View, position: &Buffer, normal: &Buffer, material: &Buffer) -> Result<GBufferReadback> {
+    let n = (view.width * view.height) as usize;
+    let (pb, nb) = texel_bytes(layout);
+    let pos: Vec<u8> = position.read(n * pb as usize)?;
+    let nor: Vec<u8> = normal.read(n * nb as usize)?;
+    Ok(GBufferReadback {
+        position: pos
+            .chunks_exact(pb as usize)
+            .enumerate()
+            .map(|(i, t)| {
+                let p = decode_position(layout, t);
+                if layout.position != PositionEncoding::Depth {
+                    return p;
+                }
+                view.position_at_depth(i as u32 % view.width, i as u32 / view.width, p[0] as f64).as_vec3().to_array()
+            })
+            .collect(),
+        normal: nor.chunks_exact(nb as usize).map(|t| decode_normal(layout, t)).collect(),
+        material: material.read(n)?,
+        encoded: EncodedGBuffer { layout, position: pos, normal: nor },
+    })
 }

@@ -1,47 +1,94 @@
 //! Surface lighting pass (glsl/surface_lighting.comp): the lighting equation per vertex (Gouraud) or
-//! per triangle (flat), before rasterisation. Writes two colours per element (front, back side).
+//! per triangle (flat), before rasterisation; one dispatch per mesh. Writes
+//! [`COLORS_PER_ELEMENT`] colours per element (front, back side) for the colour raster pass.
 
+use super::plan::FrameInputs;
+use super::{method_code, Pass};
 use crate::error::Result;
-use crate::gpu_types::SurfaceParams;
-use crate::gpu_types::{spec_constants, SceneFeatures};
-use crate::options::{ShadingMethod, SpecularModel};
-use crate::shaders::spirv;
-use crate::vulkan::pipeline::{binding, Pipeline, ShaderModule};
-use crate::vulkan::Device;
+use crate::gpu::features::lighting_constants;
+use crate::gpu::interface::{variant_name, COLORS_PER_ELEMENT};
+use crate::gpu::reflection::{surface_lighting_comp as b, variant};
+use crate::gpu::SurfaceParams;
+use crate::options::ShadingMethod;
+use crate::scene::MeshRange;
+use crate::vulkan::pipeline::Pipeline;
+use crate::vulkan::{Access, BufferRange, Device, Use};
 use ash::vk;
 use std::sync::Arc;
 
-pub const WORKGROUP: u32 = 64;
-
-pub fn create_pipeline(
-    device: &Arc<Device>,
-    method: ShadingMethod,
-    specular: SpecularModel,
-    features: SceneFeatures,
-) -> Result<Pipeline> {
-    let name = format!("surface_lighting.comp.{}", crate::passes::method_variant(method));
-    let module = ShaderModule::new(device, spirv(&name)?, &name)?;
-    let c = vk::ShaderStageFlags::COMPUTE;
-    let sb = vk::DescriptorType::STORAGE_BUFFER;
-    // vertices, indices, materials, lights, colours (as in the shader).
-    let set: Vec<_> = (0..5).map(|i| binding(i, sb, c)).collect();
-    let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<SurfaceParams>() as u32 };
-    Pipeline::compute(
-        device,
-        &module,
-        &set,
-        push,
-        &spec_constants(specular, features),
-        &format!("surface lighting {method:?} {specular:?}"),
-    )
+/// Bytes of the colours of `elements` vertices or triangles (one RGBA32F colour per side).
+pub fn color_bytes(elements: u64) -> u64 {
+    elements * COLORS_PER_ELEMENT as u64 * std::mem::size_of::<[f32; 4]>() as u64
 }
 
-pub fn record(device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, set: vk::DescriptorSet, params: &SurfaceParams) {
-    // SAFETY: `cmd` is recording outside a render pass; handles live until the fence signals.
-    unsafe {
-        device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
-        device.raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.layout, 0, &[set], &[]);
-        device.raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(params));
-        device.raw.cmd_dispatch(cmd, params.counts[0].div_ceil(WORKGROUP).max(1), 1, 1);
+pub struct SurfaceLightingPass<'f> {
+    f: &'f FrameInputs<'f>,
+    /// Gouraud (per vertex) or flat (per triangle).
+    method: ShadingMethod,
+    meshes: &'f [MeshRange],
+    colors: BufferRange<'f>,
+    pipeline: Arc<Pipeline>,
+    set: vk::DescriptorSet,
+}
+
+impl<'f> SurfaceLightingPass<'f> {
+    /// The pass for `method` (Gouraud or flat); None when no mesh uses it.
+    pub fn new(f: &'f FrameInputs<'f>, method: ShadingMethod) -> Result<Option<Self>> {
+        let meshes = f.meshes.ranges(method);
+        let colors = match method {
+            ShadingMethod::Gouraud => f.buffers.vertex_colors(),
+            ShadingMethod::Flat => f.buffers.triangle_colors(),
+            ShadingMethod::Phong | ShadingMethod::Forward => return Ok(None),
+        };
+        if meshes.is_empty() {
+            return Ok(None);
+        }
+        let shader = variant(&variant_name("surface_lighting.comp", &[('m', method_code(method))]))?;
+        let constants = lighting_constants(f.options.specular, f.features);
+        let name = format!("surface lighting {method:?} {:?} {:?}", f.options.specular, f.features);
+        let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
+        let set = f
+            .descriptors
+            .set(&pipeline)
+            .storage_buffer(b::VERTICES, &f.scene.vertices)
+            .storage_buffer(b::INDICES, &f.scene.indices)
+            .storage_buffer(b::MATERIALS, &f.scene.materials)
+            .storage_buffer(b::LIGHTS, f.buffers.lights())
+            .storage_buffer(b::COLORS, colors)
+            .write("surface lighting set")?;
+        Ok(Some(SurfaceLightingPass { f, method, meshes, colors, pipeline, set }))
+    }
+}
+
+impl Pass for SurfaceLightingPass<'_> {
+    fn timestamp(&self) -> Option<&'static str> {
+        Some(if self.method == ShadingMethod::Gouraud { "vertex lighting" } else { "triangle lighting" })
+    }
+
+    fn uses(&self) -> Vec<Use<'_>> {
+        let s = self.f.scene;
+        vec![
+            // The scene's buffers were uploaded by an earlier, completed submission; the lights
+            // were written by the host before this one: reads that need no barrier.
+            Use::buffer(&s.vertices, Access::ComputeShaderRead),
+            Use::buffer(&s.indices, Access::ComputeShaderRead),
+            Use::buffer(&s.materials, Access::ComputeShaderRead),
+            Use::buffer(self.f.buffers.lights(), Access::ComputeShaderRead),
+            Use::buffer(self.colors.buffer, Access::ComputeShaderWrite),
+        ]
+    }
+
+    fn record(&self, _device: &Device, cmd: vk::CommandBuffer) {
+        let c = self.f.constants;
+        self.pipeline.bind(cmd, self.set);
+        for r in self.meshes {
+            let (first, count) = match self.method {
+                ShadingMethod::Gouraud => (r.first_vertex, r.vertex_count),
+                _ => (r.first_index / 3, r.index_count / 3),
+            };
+            self.pipeline
+                .push(cmd, &SurfaceParams { eye: c.eye, ambient: c.ambient, counts: [count, self.f.light_count(), first, 0] });
+            self.pipeline.dispatch(cmd, [count, 1]);
+        }
     }
 }

@@ -2,19 +2,18 @@
 //! rectangle bounds the tile's G-buffer positions and lists the point and spot lights that can reach
 //! them, for the lighting pass (glsl/lighting.comp) to loop over.
 
+use super::lighting::{LightLoop, LightingPlan};
+use super::plan::FrameInputs;
+use super::Pass;
 use crate::error::Result;
-use crate::gbuffer_layout::GBufferLayout;
-use crate::gpu_types::{spec_constants, LightingParams, SceneFeatures};
+use crate::gpu::features::lighting_constants;
+use crate::gpu::interface::{TILE, TILE_LIST_HEADER_WORDS};
+use crate::gpu::reflection::{tile_culling_comp as b, variant};
 use crate::options::SpecularModel;
-use crate::passes::lighting::TILE;
-use crate::shaders::spirv;
-use crate::vulkan::pipeline::{binding, Pipeline, ShaderModule};
-use crate::vulkan::Device;
+use crate::vulkan::pipeline::Pipeline;
+use crate::vulkan::{Access, Device, Use};
 use ash::vk;
 use std::sync::Arc;
-
-/// Invocations (tiles) per workgroup, as in the shader.
-pub const WORKGROUP: u32 = 64;
 
 /// The most entries a tile's list holds; a tile reached by more lights loops over all of them.
 pub const MAX_TILE_LIGHTS: u32 = 1024;
@@ -31,55 +30,65 @@ pub fn tiles(rect: [u32; 4]) -> (u32, u32) {
 /// Entries per tile list for `local_lights` point and spot lights over `tile_count` tiles: room for
 /// every light up to [`MAX_TILE_LIGHTS`], less where the buffer would pass [`MAX_LIST_WORDS`].
 pub fn list_capacity(local_lights: u32, tile_count: u32) -> u32 {
-    let by_memory = (MAX_LIST_WORDS / tile_count.max(1) as u64).saturating_sub(2).min(u32::MAX as u64) as u32;
+    let by_memory =
+        (MAX_LIST_WORDS / tile_count.max(1) as u64).saturating_sub(TILE_LIST_HEADER_WORDS as u64).min(u32::MAX as u64) as u32;
     local_lights.min(MAX_TILE_LIGHTS).min(by_memory)
 }
 
-/// Bytes of the tile-list buffer: per tile a point count, a spot count and `capacity` entries.
+/// Bytes of the tile-list buffer: per tile its header (point and spot counts) and `capacity` entries.
 pub fn list_bytes(tile_count: u32, capacity: u32) -> u64 {
-    tile_count as u64 * (2 + capacity as u64) * 4
+    tile_count as u64 * (TILE_LIST_HEADER_WORDS as u64 + capacity as u64) * 4
 }
 
-pub fn create_pipeline(device: &Arc<Device>, layout: GBufferLayout, features: SceneFeatures) -> Result<Pipeline> {
-    let name = format!("tile_culling.comp.{}", layout.shader_suffix());
-    let module = ShaderModule::new(device, spirv(&name)?, &name)?;
-    use vk::DescriptorType as D;
-    let c = vk::ShaderStageFlags::COMPUTE;
-    // Bindings as declared in tile_culling.comp: position, material word, lights, tile lists.
-    let set = [
-        binding(0, D::STORAGE_IMAGE, c),
-        binding(1, D::STORAGE_IMAGE, c),
-        binding(2, D::STORAGE_BUFFER, c),
-        binding(3, D::STORAGE_BUFFER, c),
-    ];
-    let push = vk::PushConstantRange { stage_flags: c, offset: 0, size: std::mem::size_of::<LightingParams>() as u32 };
-    // Only SCENE_HAS_SPOT matters here; the specular model is irrelevant.
-    Pipeline::compute(
-        device,
-        &module,
-        &set,
-        push,
-        &spec_constants(SpecularModel::BlinnPhong, features),
-        &format!("tile culling {} {features:?}", layout.shader_suffix()),
-    )
-}
-
-/// Records the pass over the tiles of `rect`; `params` as for the lighting pass.
-pub fn record(
-    device: &Device,
-    cmd: vk::CommandBuffer,
-    pipeline: &Pipeline,
+pub struct TileCullingPass<'f> {
+    f: &'f FrameInputs<'f>,
+    plan: &'f LightingPlan,
+    pipeline: Arc<Pipeline>,
     set: vk::DescriptorSet,
-    params: &LightingParams,
-    rect: [u32; 4],
-) {
-    let (tx, ty) = tiles(rect);
-    // SAFETY: `cmd` is recording outside a render pass; handles live until the fence signals.
-    unsafe {
-        device.raw.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.raw);
-        device.raw.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, pipeline.layout, 0, &[set], &[]);
-        device.raw.cmd_push_constants(cmd, pipeline.layout, vk::ShaderStageFlags::COMPUTE, 0, bytemuck::bytes_of(params));
-        device.raw.cmd_dispatch(cmd, (tx * ty).div_ceil(WORKGROUP).max(1), 1, 1);
+}
+
+impl<'f> TileCullingPass<'f> {
+    /// None unless the lighting pass loops over tile lists made by this pass.
+    pub fn new(f: &'f FrameInputs<'f>) -> Result<Option<Self>> {
+        let Some(plan) = f.lighting.filter(|p| p.light_loop == LightLoop::Tiled) else { return Ok(None) };
+        let layout = f.options.layout;
+        let shader = variant(&layout.variant_name("tile_culling.comp"))?;
+        // Only the spot feature matters to culling; the specular model is irrelevant.
+        let constants = lighting_constants(SpecularModel::BlinnPhong, f.features);
+        let name = format!("tile culling {layout:?} {:?}", f.features);
+        let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
+        let set = f
+            .descriptors
+            .set(&pipeline)
+            .storage_image(b::G_POSITION, &f.targets.position)
+            .storage_image(b::G_MATERIAL, &f.targets.material)
+            .storage_buffer(b::LIGHTS, f.buffers.lights())
+            .storage_buffer(b::TILE_LISTS, f.buffers.tile_lists())
+            .write("tile culling set")?;
+        Ok(Some(TileCullingPass { f, plan, pipeline, set }))
+    }
+}
+
+impl Pass for TileCullingPass<'_> {
+    fn timestamp(&self) -> Option<&'static str> {
+        Some("tile culling")
+    }
+
+    fn uses(&self) -> Vec<Use<'_>> {
+        vec![
+            // The G-buffer pass's attachment writes must have landed before the tiles are bounded.
+            Use::image(&self.f.targets.position, Access::ComputeShaderRead),
+            Use::image(&self.f.targets.material, Access::ComputeShaderRead),
+            Use::buffer(self.f.buffers.lights(), Access::ComputeShaderRead),
+            Use::buffer(self.f.buffers.tile_lists().buffer, Access::ComputeShaderWrite),
+        ]
+    }
+
+    fn record(&self, _device: &Device, cmd: vk::CommandBuffer) {
+        let (tx, ty) = self.plan.tiles;
+        self.pipeline.bind(cmd, self.set);
+        self.pipeline.push(cmd, &self.plan.params);
+        self.pipeline.dispatch(cmd, [tx * ty, 1]);
     }
 }
 

@@ -1,45 +1,30 @@
-//! The long-lived part: instance, device, command pool and a cache of pipelines by variant.
+//! The long-lived part: instance, device, the pipelines made so far (and the VkPipelineCache they
+//! are made through), and one frame's worth of reusable resources.
 
+use super::frame_resources::FrameResources;
 use crate::error::Result;
-use crate::gbuffer_layout::GBufferLayout;
-use crate::gpu_types::SceneFeatures;
-use crate::options::{ShadingMethod, SpecularModel};
-use crate::passes;
-use crate::vulkan::pipeline::Pipeline;
-use crate::vulkan::{CommandPool, Device, DeviceSelector, Instance};
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
+use crate::vulkan::{CacheLocation, Device, DeviceSelector, Instance, PipelineCache, Pipelines};
+use ash::vk;
+use std::sync::{Arc, Mutex, MutexGuard};
 
 #[derive(Clone, Debug, Default)]
 pub struct ContextOptions {
-    /// Enable the Khronos validation layer; warnings and errors are collected (see
-    /// [`Context::take_validation_messages`]). Also enabled by the env var ILLUME_VALIDATION=1.
+    /// Enable the Khronos validation layer, with synchronization validation; warnings and errors
+    /// are collected (see [`Context::take_validation_messages`]). Also enabled by the env var
+    /// ILLUME_VALIDATION=1.
     pub validation: bool,
     pub device: DeviceSelector,
+    /// Where the pipeline cache lives on disk (default: the XDG cache directory).
+    pub pipeline_cache: CacheLocation,
 }
 
-#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
-pub(crate) enum PipelineKey {
-    GBuffer(GBufferLayout),
-    /// Layout, specular model, scene features, how the lights are looped over, where materials are
-    /// read, the workgroup size.
-    Lighting(
-        GBufferLayout,
-        SpecularModel,
-        SceneFeatures,
-        passes::lighting::LightLoop,
-        passes::lighting::MaterialFetch,
-        (u32, u32),
-    ),
-    TileCulling(GBufferLayout, SceneFeatures),
-    SurfaceLighting(ShadingMethod, SpecularModel, SceneFeatures),
-    RasterColor(ShadingMethod, SpecularModel, SceneFeatures),
-}
-
+/// One device and what lives as long as it. `Context` is `Sync`: the pipelines are behind a mutex,
+/// and so is everything one frame records with (command buffer, fence, descriptor pool, queries,
+/// per-frame buffers) — frames from several threads take turns.
 pub struct Context {
-    // Field order is drop order: pipelines and the pool go before the device they belong to.
-    pipelines: Mutex<HashMap<PipelineKey, Arc<Pipeline>>>,
-    pub(crate) commands: CommandPool,
+    // Field order is drop order: the frame's resources and the pipelines go before the device.
+    frame: Mutex<FrameResources>,
+    pub pipelines: Pipelines,
     pub device: Arc<Device>,
 }
 
@@ -48,8 +33,10 @@ impl Context {
         let validation = options.validation || std::env::var("ILLUME_VALIDATION").is_ok_and(|v| v == "1");
         let instance = Arc::new(Instance::new(validation)?);
         let device = Device::new(instance, &options.device)?;
-        let commands = CommandPool::new(&device)?;
-        Ok(Context { pipelines: Mutex::new(HashMap::new()), commands, device })
+        let cache = PipelineCache::open(&device, &options.pipeline_cache)?;
+        log::debug!("{cache}");
+        let frame = FrameResources::new(&device)?;
+        Ok(Context { frame: Mutex::new(frame), pipelines: Pipelines::new(cache), device })
     }
 
     /// Validation warnings and errors since the last call (always empty without validation).
@@ -57,26 +44,13 @@ impl Context {
         self.device.instance.validation.take()
     }
 
-    /// The pipeline for `key`, created on first use and kept for the Context's lifetime.
-    pub(crate) fn pipeline(&self, key: PipelineKey) -> Result<Arc<Pipeline>> {
-        let mut cache = self.pipelines.lock().unwrap_or_else(|e| e.into_inner());
-        if let Some(p) = cache.get(&key) {
-            return Ok(p.clone());
-        }
-        let pipeline = Arc::new(match key {
-            PipelineKey::GBuffer(layout) => passes::gbuffer::create_pipeline(&self.device, layout)?,
-            PipelineKey::Lighting(layout, spec, features, lights, materials, workgroup) => {
-                passes::lighting::create_pipeline(&self.device, layout, spec, features, lights, materials, workgroup)?
-            }
-            PipelineKey::TileCulling(layout, features) => passes::tile_culling::create_pipeline(&self.device, layout, features)?,
-            PipelineKey::SurfaceLighting(method, spec, features) => {
-                passes::surface_lighting::create_pipeline(&self.device, method, spec, features)?
-            }
-            PipelineKey::RasterColor(method, spec, features) => {
-                passes::raster_color::create_pipeline(&self.device, method, spec, features)?
-            }
-        });
-        cache.insert(key, pipeline.clone());
-        Ok(pipeline)
+    /// The frame resources, for one frame at a time.
+    pub(crate) fn frame(&self) -> MutexGuard<'_, FrameResources> {
+        self.frame.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Records commands with `record`, submits them and waits (uploads).
+    pub(crate) fn submit<R>(&self, name: &str, record: impl FnOnce(vk::CommandBuffer) -> R) -> Result<R> {
+        self.frame().commands.run(name, record)
     }
 }

@@ -1,16 +1,11 @@
-//! The renderer's front door. What lives long sits in [`Context`] (instance, device, command pool,
-//! pipelines); what belongs to one scene sits in [`GpuScene`]; what belongs to one image size sits in
-//! [`FrameTargets`]. One process renders many scenes and frames on one Context.
+//! The renderer's front door. What lives long sits in [`Context`] (instance, device, pipelines,
+//! the reusable frame resources); a frame is recorded by [`Context::render_into`] (frame.rs) from
+//! the passes in src/passes/. One process renders many scenes and frames on one Context.
 
 mod context;
 mod frame;
-mod gbuffer_readback;
-mod gpu_scene;
-mod record;
-mod screen_rect;
-mod targets;
+mod frame_resources;
+pub mod screen_rect;
 
 pub use context::{Context, ContextOptions};
-pub use frame::{EncodedGBuffer, GBufferReadback, RenderOutput};
-pub use gpu_scene::GpuScene;
-pub use targets::{FrameTargets, OUTPUT_FORMAT};
+pub use frame::RenderOutput;

@@ -10,7 +10,8 @@ use crate::error::Result;
 use crate::options::{RenderOptions, Shading, ShadingMethod, SpecularModel};
 use crate::reference::lighting::f64 as eq;
 use crate::reference::TruthImage;
-use crate::renderer::{Context, GpuScene, RenderOutput};
+use crate::renderer::{Context, RenderOutput};
+use crate::resources::GpuScene;
 use crate::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, Scene};
 use glam::{DMat4, DVec3};
 

@@ -66,8 +66,12 @@ impl Instance {
             .application_info(&app)
             .enabled_layer_names(&layer_names)
             .enabled_extension_names(&ext_names);
+        // Synchronization validation checks every barrier against the accesses around it (read-
+        // after-write and write-after-write hazards), which core validation does not.
+        let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
         if validation && has_debug_utils {
-            info = info.push_next(&mut instance_messenger);
+            info = info.push_next(&mut instance_messenger).push_next(&mut features);
         }
         // SAFETY: every pointer in `info` refers to locals that outlive this call.
         let raw = unsafe { entry.create_instance(&info, None) }?;

@@ -52,6 +52,8 @@ pub struct Buffer {
     pub size: vk::DeviceSize,
     /// Persistently mapped pointer for host-visible buffers.
     mapped: Option<*mut u8>,
+    /// The debug name, also used in error and log messages.
+    pub name: String,
 }
 
 impl Buffer {
@@ -78,7 +80,7 @@ impl Buffer {
             // SAFETY: host-visible memory, mapped once for the buffer's lifetime and unmapped by vkFreeMemory.
             _ => Some(unsafe { device.raw.map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()) }? as *mut u8),
         };
-        Ok(Buffer { device: device.clone(), raw, memory, size, mapped })
+        Ok(Buffer { device: device.clone(), raw, memory, size, mapped, name: name.to_string() })
     }
 
     /// Copies `data` to the start of a host-visible buffer (coherent memory: no flush needed).
@@ -107,6 +109,25 @@ impl Buffer {
     }
 }
 
+/// A buffer's first `bytes` bytes (vk::WHOLE_SIZE: all of it), as a descriptor binds them.
+#[derive(Clone, Copy)]
+pub struct BufferRange<'a> {
+    pub buffer: &'a Buffer,
+    pub bytes: vk::DeviceSize,
+}
+
+impl<'a> From<&'a Buffer> for BufferRange<'a> {
+    fn from(buffer: &'a Buffer) -> Self {
+        BufferRange { buffer, bytes: vk::WHOLE_SIZE }
+    }
+}
+
+impl Buffer {
+    pub fn range(&self, bytes: vk::DeviceSize) -> BufferRange<'_> {
+        BufferRange { buffer: self, bytes }
+    }
+}
+
 impl Drop for Buffer {
     fn drop(&mut self) {
         // SAFETY: the owner guarantees the GPU no longer uses the buffer (frames wait on their fence).
@@ -124,6 +145,8 @@ pub struct Image {
     memory: vk::DeviceMemory,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
+    /// The debug name, also used in error and log messages.
+    pub name: String,
 }
 
 impl Image {
@@ -164,7 +187,7 @@ impl Image {
         // SAFETY: the image is live and bound to memory.
         let view = unsafe { device.raw.create_image_view(&view_info, None) }?;
         device.name(view, &format!("{name} view"));
-        Ok(Image { device: device.clone(), raw, view, memory, format, extent })
+        Ok(Image { device: device.clone(), raw, view, memory, format, extent, name: name.to_string() })
     }
 
     pub fn aspect(&self) -> vk::ImageAspectFlags {

@@ -1,10 +1,21 @@
-//! Shader modules, pipeline layouts and pipelines. Pipelines are created once per Context and reused
-//! for every scene and frame; specialisation constants select variants without new SPIR-V.
+//! Shader modules and pipelines, built from what the shaders declare.
+//!
+//! A pipeline's descriptor-set layout, push-constant range and vertex input come from the
+//! reflection of its shader variants (src/gpu/reflection.rs), never from a hand-written list: a
+//! binding the GLSL declares is in the layout, with the stages that declare it. Specialisation values
+//! are checked against the constants the shaders declare, and a compute pipeline records its
+//! workgroup size, so a dispatch is sized from the pipeline it runs.
+//!
+//! [`Pipelines`] keeps every pipeline made so far, by name, for the life of the context, and creates
+//! them through one VkPipelineCache (src/vulkan/pipeline_cache.rs).
 
 use super::device::Device;
+use super::pipeline_cache::PipelineCache;
 use crate::error::{Error, Result};
+use crate::gpu::reflection::{BindingInfo, ShaderVariant, SpecId, WorkgroupDim};
 use ash::vk;
-use std::sync::Arc;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
 
 pub struct ShaderModule {
     device: Arc<Device>,
@@ -30,57 +41,173 @@ impl Drop for ShaderModule {
     }
 }
 
-/// A pipeline with its own layout (one descriptor set layout + push-constant range).
+/// How the scene's vertex buffer is laid out: the stride and, by name, each attribute's offset and
+/// format. A vertex shader's input `in_NAME` reads the attribute `NAME`.
+pub struct VertexLayout {
+    pub stride: u32,
+    pub attributes: &'static [(&'static str, u32, vk::Format)],
+}
+
+/// The fixed-function state of illume's graphics pipelines, which differ only in their targets.
+pub struct GraphicsTargets<'a> {
+    pub color_formats: &'a [vk::Format],
+    pub depth_format: vk::Format,
+}
+
+/// A pipeline with its own layout (one descriptor-set layout and one push-constant range).
 pub struct Pipeline {
     device: Arc<Device>,
     pub raw: vk::Pipeline,
     pub layout: vk::PipelineLayout,
     pub set_layout: vk::DescriptorSetLayout,
     pub bind_point: vk::PipelineBindPoint,
+    pub name: String,
+    /// Every binding its shaders declare, with the stages that declare it.
+    pub bindings: Vec<(BindingInfo, vk::ShaderStageFlags)>,
+    /// The push-constant block's size and the stages that declare it (0 bytes: none).
+    push_constants: (u32, vk::ShaderStageFlags),
+    /// A compute pipeline's workgroup size: the shader's literal sizes or the specialisation values
+    /// given for them.
+    pub workgroup: [u32; 3],
 }
 
-/// Creates the descriptor-set layout and pipeline layout shared by `compute` and `graphics` below.
+/// The bindings and push constants of `stages`, merged: one entry per binding, its stages or-ed.
+fn interface(
+    stages: &[&ShaderVariant],
+    name: &str,
+) -> Result<(Vec<(BindingInfo, vk::ShaderStageFlags)>, (u32, vk::ShaderStageFlags))> {
+    let mut bindings: Vec<(BindingInfo, vk::ShaderStageFlags)> = Vec::new();
+    let mut push = (0u32, vk::ShaderStageFlags::empty());
+    for s in stages {
+        for b in s.bindings {
+            match bindings.iter_mut().find(|(known, _)| known.binding == b.binding) {
+                Some((known, flags)) if known.kind == b.kind && known.image_format == b.image_format => *flags |= s.stage,
+                Some((known, _)) => {
+                    return Err(Error::Vulkan(format!(
+                        "{name}: binding {} is {:?} `{}` in one stage and {:?} `{}` in {}",
+                        b.binding, known.kind, known.name, b.kind, b.name, s.name
+                    )))
+                }
+                None => bindings.push((*b, s.stage)),
+            }
+        }
+        if let Some(block) = s.push_constants {
+            push = (push.0.max(block.bytes as u32), push.1 | s.stage);
+        }
+    }
+    bindings.sort_by_key(|(b, _)| b.binding);
+    Ok((bindings, push))
+}
+
+/// Checks that every specialisation value set is a constant the shaders declare.
+fn check_spec(stages: &[&ShaderVariant], spec: &[(SpecId, u32)], name: &str) -> Result<()> {
+    for (id, _) in spec {
+        let declared = stages.iter().any(|s| {
+            s.spec_constants.iter().any(|(i, _)| *i == id.0)
+                || s.workgroup.iter().flatten().any(|d| matches!(d, WorkgroupDim::Spec { id: i, .. } if *i == id.0))
+        });
+        if !declared {
+            return Err(Error::Vulkan(format!("{name}: specialisation constant {} is not declared by its shaders", id.0)));
+        }
+    }
+    Ok(())
+}
+
+/// Creates the descriptor-set layout and pipeline layout.
 fn layouts(
     device: &Arc<Device>,
-    bindings: &[vk::DescriptorSetLayoutBinding],
-    push: vk::PushConstantRange,
+    bindings: &[(BindingInfo, vk::ShaderStageFlags)],
+    push: (u32, vk::ShaderStageFlags),
     name: &str,
 ) -> Result<(vk::DescriptorSetLayout, vk::PipelineLayout)> {
-    let set_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(bindings);
-    // SAFETY: valid create-infos; both layouts are destroyed with the Pipeline.
+    let set_bindings: Vec<vk::DescriptorSetLayoutBinding> = bindings
+        .iter()
+        .map(|(b, stages)| {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(b.binding)
+                .descriptor_type(b.kind.vk())
+                .descriptor_count(1)
+                .stage_flags(*stages)
+        })
+        .collect();
+    let set_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&set_bindings);
+    let ranges = [vk::PushConstantRange { stage_flags: push.1, offset: 0, size: push.0 }];
+    // SAFETY: valid create-infos; both layouts are destroyed with the Pipeline (or below, on failure).
     unsafe {
         let set_layout = device.raw.create_descriptor_set_layout(&set_info, None)?;
         device.name(set_layout, &format!("{name} set layout"));
         let set_layouts = [set_layout];
-        let ranges = [push];
-        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts).push_constant_ranges(&ranges);
-        let layout = device.raw.create_pipeline_layout(&info, None)?;
-        device.name(layout, &format!("{name} layout"));
-        Ok((set_layout, layout))
+        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts).push_constant_ranges(if push.0 > 0 {
+            &ranges
+        } else {
+            &[]
+        });
+        match device.raw.create_pipeline_layout(&info, None) {
+            Ok(layout) => {
+                device.name(layout, &format!("{name} layout"));
+                Ok((set_layout, layout))
+            }
+            Err(e) => {
+                device.raw.destroy_descriptor_set_layout(set_layout, None);
+                Err(e.into())
+            }
+        }
     }
 }
 
-/// Specialisation constants as (constant_id, u32 value) pairs.
-fn specialization(values: &[(u32, u32)]) -> (Vec<vk::SpecializationMapEntry>, Vec<u8>) {
+/// Specialisation constants as map entries and data.
+fn specialization(values: &[(SpecId, u32)]) -> (Vec<vk::SpecializationMapEntry>, Vec<u8>) {
     let entries = values
         .iter()
         .enumerate()
-        .map(|(i, &(id, _))| vk::SpecializationMapEntry { constant_id: id, offset: 4 * i as u32, size: 4 })
+        .map(|(i, &(id, _))| vk::SpecializationMapEntry { constant_id: id.0, offset: 4 * i as u32, size: 4 })
         .collect();
     let data = values.iter().flat_map(|&(_, v)| v.to_ne_bytes()).collect();
     (entries, data)
 }
 
 impl Pipeline {
+    /// Layouts made first, pipeline second: on failure the layouts are destroyed with the half-made
+    /// `Pipeline` (its `raw` still null, which vkDestroyPipeline accepts).
+    fn with_layouts(
+        device: &Arc<Device>,
+        stages: &[&ShaderVariant],
+        spec: &[(SpecId, u32)],
+        name: &str,
+        bind_point: vk::PipelineBindPoint,
+    ) -> Result<Self> {
+        check_spec(stages, spec, name)?;
+        let (bindings, push_constants) = interface(stages, name)?;
+        let (set_layout, layout) = layouts(device, &bindings, push_constants, name)?;
+        let workgroup = match stages.first().and_then(|s| s.workgroup) {
+            Some(dims) => dims.map(|d| match d {
+                WorkgroupDim::Fixed(n) => n,
+                WorkgroupDim::Spec { id, default } => spec.iter().find(|(i, _)| i.0 == id).map_or(default, |&(_, v)| v),
+            }),
+            None => [1, 1, 1],
+        };
+        Ok(Pipeline {
+            device: device.clone(),
+            raw: vk::Pipeline::null(),
+            layout,
+            set_layout,
+            bind_point,
+            name: name.to_string(),
+            bindings,
+            push_constants,
+            workgroup,
+        })
+    }
+
     pub fn compute(
         device: &Arc<Device>,
-        module: &ShaderModule,
-        bindings: &[vk::DescriptorSetLayoutBinding],
-        push: vk::PushConstantRange,
-        spec: &[(u32, u32)],
+        cache: vk::PipelineCache,
+        shader: &ShaderVariant,
+        spec: &[(SpecId, u32)],
         name: &str,
     ) -> Result<Self> {
-        let (set_layout, layout) = layouts(device, bindings, push, name)?;
+        let mut pipeline = Pipeline::with_layouts(device, &[shader], spec, name, vk::PipelineBindPoint::COMPUTE)?;
+        let module = ShaderModule::new(device, shader.spirv, shader.name)?;
         let (entries, data) = specialization(spec);
         let spec_info = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
         let stage = vk::PipelineShaderStageCreateInfo::default()
@@ -88,42 +215,68 @@ impl Pipeline {
             .module(module.raw)
             .name(c"main")
             .specialization_info(&spec_info);
-        let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
-        // SAFETY: module and layout are live; the create-info points at locals.
-        let raw = unsafe { device.raw.create_compute_pipelines(vk::PipelineCache::null(), &info, None) }
+        let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(pipeline.layout)];
+        // SAFETY: module and layout are live; the create-info points at locals; the cache may be used
+        // by several threads at once (it is internally synchronised).
+        pipeline.raw = unsafe { device.raw.create_compute_pipelines(cache, &info, None) }
             .map_err(|(_, e)| Error::Vulkan(format!("creating compute pipeline {name}: {e:?}")))?[0];
-        device.name(raw, name);
-        Ok(Pipeline { device: device.clone(), raw, layout, set_layout, bind_point: vk::PipelineBindPoint::COMPUTE })
+        device.name(pipeline.raw, name);
+        Ok(pipeline)
     }
 
     /// A graphics pipeline for dynamic rendering (no VkRenderPass): triangle lists, no culling in
     /// fixed function (the fragment shader culls single-sided back faces, per material), reversed-Z
-    /// depth test GREATER, viewport and scissor dynamic.
+    /// depth test GREATER with depth writes, viewport and scissor dynamic. The vertex input is the
+    /// vertex shader's declared inputs, looked up in `vertices` by name.
     #[allow(clippy::too_many_arguments)]
     pub fn graphics(
         device: &Arc<Device>,
-        vertex: &ShaderModule,
-        fragment: &ShaderModule,
-        vertex_input: &vk::PipelineVertexInputStateCreateInfo,
-        color_formats: &[vk::Format],
-        depth_format: vk::Format,
-        bindings: &[vk::DescriptorSetLayoutBinding],
-        push: vk::PushConstantRange,
-        spec: &[(u32, u32)],
+        cache: vk::PipelineCache,
+        vertex: &ShaderVariant,
+        fragment: &ShaderVariant,
+        vertices: &VertexLayout,
+        targets: &GraphicsTargets,
+        spec: &[(SpecId, u32)],
         name: &str,
     ) -> Result<Self> {
-        let (set_layout, layout) = layouts(device, bindings, push, name)?;
+        let mut attributes = Vec::new();
+        for &(location, input, format) in vertex.vertex_inputs {
+            let attribute = input.strip_prefix("in_").and_then(|n| vertices.attributes.iter().find(|(a, _, _)| *a == n));
+            match attribute {
+                Some(&(_, offset, f)) if f == format => {
+                    attributes.push(vk::VertexInputAttributeDescription { location, binding: 0, format, offset })
+                }
+                Some(&(a, _, f)) => {
+                    return Err(Error::Vulkan(format!(
+                        "{name}: {} reads {input} as {format:?}, the vertex's {a} is {f:?}",
+                        vertex.name
+                    )))
+                }
+                None => {
+                    return Err(Error::Vulkan(format!("{name}: {} reads {input}, which the vertex layout lacks", vertex.name)))
+                }
+            }
+        }
+        let vertex_bindings =
+            [vk::VertexInputBindingDescription { binding: 0, stride: vertices.stride, input_rate: vk::VertexInputRate::VERTEX }];
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&vertex_bindings)
+            .vertex_attribute_descriptions(&attributes);
+
+        let mut pipeline = Pipeline::with_layouts(device, &[vertex, fragment], spec, name, vk::PipelineBindPoint::GRAPHICS)?;
+        let vs = ShaderModule::new(device, vertex.spirv, vertex.name)?;
+        let fs = ShaderModule::new(device, fragment.spirv, fragment.name)?;
         let (entries, data) = specialization(spec);
         let spec_info = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
         let stages = [
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::VERTEX)
-                .module(vertex.raw)
+                .module(vs.raw)
                 .name(c"main")
                 .specialization_info(&spec_info),
             vk::PipelineShaderStageCreateInfo::default()
                 .stage(vk::ShaderStageFlags::FRAGMENT)
-                .module(fragment.raw)
+                .module(fs.raw)
                 .name(c"main")
                 .specialization_info(&spec_info),
         ];
@@ -139,7 +292,8 @@ impl Pipeline {
             .depth_test_enable(true)
             .depth_write_enable(true)
             .depth_compare_op(vk::CompareOp::GREATER);
-        let blend_attachments: Vec<_> = color_formats
+        let blend_attachments: Vec<_> = targets
+            .color_formats
             .iter()
             .map(|_| vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA))
             .collect();
@@ -148,11 +302,11 @@ impl Pipeline {
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
         // Dynamic rendering: the attachment formats are declared here instead of in a VkRenderPass.
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
-            .color_attachment_formats(color_formats)
-            .depth_attachment_format(depth_format);
+            .color_attachment_formats(targets.color_formats)
+            .depth_attachment_format(targets.depth_format);
         let info = [vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)
-            .vertex_input_state(vertex_input)
+            .vertex_input_state(&vertex_input)
             .input_assembly_state(&assembly)
             .viewport_state(&viewport)
             .rasterization_state(&raster)
@@ -160,19 +314,46 @@ impl Pipeline {
             .depth_stencil_state(&depth)
             .color_blend_state(&blend)
             .dynamic_state(&dynamic)
-            .layout(layout)
+            .layout(pipeline.layout)
             .push_next(&mut rendering)];
         // SAFETY: all referenced objects are live and the create-info points at locals.
-        let raw = unsafe { device.raw.create_graphics_pipelines(vk::PipelineCache::null(), &info, None) }
+        pipeline.raw = unsafe { device.raw.create_graphics_pipelines(cache, &info, None) }
             .map_err(|(_, e)| Error::Vulkan(format!("creating graphics pipeline {name}: {e:?}")))?[0];
-        device.name(raw, name);
-        Ok(Pipeline { device: device.clone(), raw, layout, set_layout, bind_point: vk::PipelineBindPoint::GRAPHICS })
+        device.name(pipeline.raw, name);
+        Ok(pipeline)
+    }
+
+    /// Binds the pipeline and its descriptor set.
+    pub fn bind(&self, cmd: vk::CommandBuffer, set: vk::DescriptorSet) {
+        // SAFETY: `cmd` is recording; the pipeline and the set (allocated for its layout) live until
+        // the frame's fence signals.
+        unsafe {
+            self.device.raw.cmd_bind_pipeline(cmd, self.bind_point, self.raw);
+            self.device.raw.cmd_bind_descriptor_sets(cmd, self.bind_point, self.layout, 0, &[set], &[]);
+        }
+    }
+
+    /// Pushes `value` as the push-constant block. A block of another size than the shaders declare is
+    /// a bug: the layout tests (tests/shader_interface.rs) compare every push struct with its block.
+    pub fn push<T: bytemuck::Pod>(&self, cmd: vk::CommandBuffer, value: &T) {
+        assert_eq!(std::mem::size_of::<T>() as u32, self.push_constants.0, "{}: push-constant size", self.name);
+        // SAFETY: `cmd` is recording with this pipeline bound; the range is the layout's.
+        unsafe { self.device.raw.cmd_push_constants(cmd, self.layout, self.push_constants.1, 0, bytemuck::bytes_of(value)) };
+    }
+
+    /// Dispatches enough workgroups of this compute pipeline to cover `invocations` (x, y).
+    pub fn dispatch(&self, cmd: vk::CommandBuffer, invocations: [u32; 2]) {
+        let [wx, wy, _] = self.workgroup;
+        let groups = [invocations[0].div_ceil(wx), invocations[1].div_ceil(wy)];
+        // SAFETY: `cmd` is recording outside a rendering instance with this pipeline bound.
+        unsafe { self.device.raw.cmd_dispatch(cmd, groups[0], groups[1], 1) };
     }
 }
 
 impl Drop for Pipeline {
     fn drop(&mut self) {
-        // SAFETY: no command buffer using the pipeline is pending (every submit waits on its fence).
+        // SAFETY: no command buffer using the pipeline is pending (every submit waits on its fence);
+        // a null pipeline (creation failed after the layouts) is ignored by vkDestroyPipeline.
         unsafe {
             self.device.raw.destroy_pipeline(self.raw, None);
             self.device.raw.destroy_pipeline_layout(self.layout, None);
@@ -181,7 +362,37 @@ impl Drop for Pipeline {
     }
 }
 
-/// Shorthand for a descriptor-set layout binding of one descriptor.
-pub fn binding(index: u32, kind: vk::DescriptorType, stages: vk::ShaderStageFlags) -> vk::DescriptorSetLayoutBinding<'static> {
-    vk::DescriptorSetLayoutBinding::default().binding(index).descriptor_type(kind).descriptor_count(1).stage_flags(stages)
+/// Every pipeline made so far, by name, and the VkPipelineCache they are made through. A pipeline's
+/// name says everything it was made from (shader variant, specialisation values, workgroup), so the
+/// name is the key: one string, also what the validation layer and RenderDoc show.
+pub struct Pipelines {
+    // Field order is drop order: the pipelines go before the cache (which saves itself on drop).
+    map: Mutex<HashMap<String, Arc<Pipeline>>>,
+    pub cache: PipelineCache,
+}
+
+impl Pipelines {
+    pub fn new(cache: PipelineCache) -> Self {
+        Pipelines { map: Mutex::new(HashMap::new()), cache }
+    }
+
+    /// The pipeline named `name`, made by `create` (given the VkPipelineCache) on first use.
+    pub fn get(&self, name: String, create: impl FnOnce(vk::PipelineCache, &str) -> Result<Pipeline>) -> Result<Arc<Pipeline>> {
+        let mut map = self.map.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(p) = map.get(&name) {
+            return Ok(p.clone());
+        }
+        let pipeline = Arc::new(create(self.cache.raw, &name)?);
+        map.insert(name, pipeline.clone());
+        Ok(pipeline)
+    }
+
+    /// How many pipelines have been made.
+    pub fn len(&self) -> usize {
+        self.map.lock().unwrap_or_else(|e| e.into_inner()).len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
 }

@@ -1,14 +1,15 @@
 //! Shared set-up for tests that need Vulkan: a context on lavapipe with validation on, and a check that
 //! fails the test on any validation warning or error. A missing device fails the test, loudly.
 
-use illume::vulkan::DeviceSelector;
+use illume::vulkan::{CacheLocation, DeviceSelector};
 use illume::{Context, ContextOptions};
 
 /// A validation-enabled context on lavapipe (ILLUME_TEST_DEVICE overrides the device choice).
 pub fn context() -> Context {
     let device =
         std::env::var("ILLUME_TEST_DEVICE").map(|s| DeviceSelector::parse(&s)).unwrap_or(DeviceSelector::Name("llvmpipe".into()));
-    match Context::new(&ContextOptions { validation: true, device }) {
+    // No pipeline cache on disk: a test run leaves nothing in the user's cache directory.
+    match Context::new(&ContextOptions { validation: true, device, pipeline_cache: CacheLocation::Disabled }) {
         Ok(ctx) => ctx,
         Err(e) => panic!(
             "this test needs Vulkan with lavapipe and the validation layer, and found none: {e}\n\

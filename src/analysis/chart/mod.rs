@@ -23,7 +23,8 @@ use crate::camera::View;
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::options::{Named, RenderOptions, Shading, ShadingMethod, SpecularModel};
 use crate::reference::{render_truth, TruthImage};
-use crate::renderer::{Context, FrameTargets, GpuScene};
+use crate::renderer::Context;
+use crate::resources::{FrameTargets, GpuScene};
 use std::collections::HashMap;
 
 /// The RMSE the headline asks for: two 8-bit steps.

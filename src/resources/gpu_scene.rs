@@ -1,10 +1,11 @@
 //! A scene's GPU resources: vertex, index and material buffers in device-local memory, uploaded once
 //! through a staging buffer. Lights are per frame (they are made camera-relative for each view).
 
-use super::Context;
 use crate::error::{Error, Result};
-use crate::gpu_types::GpuMaterial;
-use crate::passes::lighting::UNIFORM_MATERIALS;
+use crate::gpu::interface::UNIFORM_MATERIALS;
+use crate::gpu::GpuMaterial;
+use crate::renderer::screen_rect::{self, Bounds};
+use crate::renderer::Context;
 use crate::scene::Scene;
 use crate::vulkan::{Buffer, MemoryLocation};
 use ash::vk;
@@ -22,7 +23,7 @@ pub struct GpuScene {
     /// The scene's mesh ranges (one covering everything for a scene built without them).
     pub meshes: Vec<crate::scene::MeshRange>,
     /// Each mesh's world-space bounding box (None for a mesh without vertices).
-    pub bounds: Vec<Option<super::screen_rect::Bounds>>,
+    pub bounds: Vec<Option<Bounds>>,
 }
 
 impl GpuScene {
@@ -60,7 +61,7 @@ impl GpuScene {
             .map(|m| {
                 let range =
                     m.first_vertex as usize..(m.first_vertex as usize + m.vertex_count as usize).min(scene.vertices.len());
-                super::screen_rect::bounds(scene.vertices.get(range).unwrap_or(&[]).iter().map(|v| v.position))
+                screen_rect::bounds(scene.vertices.get(range).unwrap_or(&[]).iter().map(|v| v.position))
             })
             .collect();
         Ok(GpuScene { vertices, indices, materials, material_count, index_count, vertex_count, meshes, bounds })
@@ -69,7 +70,7 @@ impl GpuScene {
 
 /// Creates a device-local buffer holding `bytes`: written into a host-visible staging buffer, then
 /// copied by the GPU, because device-local memory need not be host-visible (on discrete GPUs it is not).
-pub(crate) fn upload(ctx: &Context, bytes: &[u8], usage: vk::BufferUsageFlags, name: &str) -> Result<Buffer> {
+fn upload(ctx: &Context, bytes: &[u8], usage: vk::BufferUsageFlags, name: &str) -> Result<Buffer> {
     let device = &ctx.device;
     let size = bytes.len() as u64;
     let staging =
@@ -78,8 +79,7 @@ pub(crate) fn upload(ctx: &Context, bytes: &[u8], usage: vk::BufferUsageFlags, n
     let buffer = Buffer::new(device, size, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly, name)?;
     if size > 0 {
         // The submit waits for completion, which also makes the copy visible to later submissions.
-        ctx.commands
-            .run(&format!("upload {name}"), |cmd| crate::vulkan::commands::copy_buffer(device, cmd, &staging, &buffer, size))?;
+        ctx.submit(&format!("upload {name}"), |cmd| crate::vulkan::commands::copy_buffer(device, cmd, &staging, &buffer, size))?;
     }
     Ok(buffer)
 }

@@ -1,9 +1,9 @@
 //! The images of one frame size: G-buffer (position, normal, material word, depth), the lit HDR
 //! image, and the host-visible readback buffer.
 
-use super::Context;
 use crate::error::Result;
 use crate::gbuffer_layout::{GBufferLayout, DEPTH_FORMAT, MATERIAL_FORMAT};
+use crate::renderer::Context;
 use crate::vulkan::{Buffer, Image, MemoryLocation};
 use ash::vk;
 

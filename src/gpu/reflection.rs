@@ -1,0 +1,112 @@
+//! What each compiled shader declares, as build.rs reflected it from the SPIR-V: its descriptor
+//! bindings, push-constant block, specialisation constants, vertex inputs, workgroup size and the
+//! layouts of the structs the host writes.
+//!
+//! The GLSL is the one place these are written down. Rust reads them from here:
+//! - typed binding constants per shader file (`lighting_comp::G_POSITION: StorageImage`), so a
+//!   descriptor is bound by its GLSL name and a renamed or retyped binding fails to compile;
+//! - [`spec`]: specialisation ids by name;
+//! - [`ShaderVariant`]: the data pipeline creation builds set layouts, push ranges and vertex input
+//!   from, and checks every descriptor write and specialisation value against;
+//! - tests/shader_interface.rs compares the Rust mirrors of push-constant blocks and buffer structs
+//!   with [`ShaderVariant::structs`] member by member.
+
+use ash::vk;
+
+/// One compiled variant of one GLSL file (e.g. `lighting.comp.p2n2`).
+#[derive(Debug)]
+pub struct ShaderVariant {
+    pub name: &'static str,
+    pub stage: vk::ShaderStageFlags,
+    pub spirv: &'static [u8],
+    pub bindings: &'static [BindingInfo],
+    pub push_constants: Option<BlockInfo>,
+    /// (constant_id, name)
+    pub spec_constants: &'static [(u32, &'static str)],
+    /// (location, name, format) of a vertex shader's inputs.
+    pub vertex_inputs: &'static [(u32, &'static str, vk::Format)],
+    pub workgroup: Option<[WorkgroupDim; 3]>,
+    /// Every named struct in its blocks: push constants, buffer blocks, their element structs.
+    pub structs: &'static [BlockInfo],
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DescriptorKind {
+    StorageImage,
+    StorageBuffer,
+    UniformBuffer,
+}
+
+impl DescriptorKind {
+    pub fn vk(self) -> vk::DescriptorType {
+        match self {
+            DescriptorKind::StorageImage => vk::DescriptorType::STORAGE_IMAGE,
+            DescriptorKind::StorageBuffer => vk::DescriptorType::STORAGE_BUFFER,
+            DescriptorKind::UniformBuffer => vk::DescriptorType::UNIFORM_BUFFER,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct BindingInfo {
+    pub binding: u32,
+    pub kind: DescriptorKind,
+    /// The variable's name, or the block's for an unnamed block (`Lights`).
+    pub name: &'static str,
+    /// The format a storage image is declared with.
+    pub image_format: Option<vk::Format>,
+    /// A uniform block's size in bytes.
+    pub uniform_bytes: Option<usize>,
+}
+
+/// A struct or block: its size and members as (name, offset, bytes); a runtime array has 0 bytes.
+#[derive(Clone, Copy, Debug)]
+pub struct BlockInfo {
+    pub name: &'static str,
+    pub bytes: usize,
+    pub members: &'static [(&'static str, usize, usize)],
+}
+
+/// One dimension of a compute shader's workgroup size.
+#[derive(Clone, Copy, Debug)]
+pub enum WorkgroupDim {
+    Fixed(u32),
+    /// `local_size_x_id = id`: set by the specialisation constant `id`, else `default`.
+    Spec {
+        id: u32,
+        default: u32,
+    },
+}
+
+/// A specialisation constant's id.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SpecId(pub u32);
+
+/// A storage image binding of some shader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StorageImage {
+    pub binding: u32,
+}
+
+/// A storage buffer binding of some shader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StorageBuffer {
+    pub binding: u32,
+}
+
+/// A uniform buffer binding of some shader, with its block's size (the range to bind).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct UniformBuffer {
+    pub binding: u32,
+    pub bytes: usize,
+}
+
+include!(concat!(env!("OUT_DIR"), "/shader_interface.rs"));
+
+/// The variant named `name` (e.g. `lighting.comp.p2n2`).
+pub fn variant(name: &str) -> crate::error::Result<&'static ShaderVariant> {
+    VARIANTS
+        .iter()
+        .find(|v| v.name == name)
+        .ok_or_else(|| crate::error::Error::Vulkan(format!("no embedded shader named {name}")))
+}

@@ -1,0 +1,122 @@
+//! Host mirrors of the structs the shaders read: the std430 `Light` and `Material` of
+//! glsl/lighting.glsl and every pass's push constants. Every struct is made of vec4-sized fields so
+//! std430 and `#[repr(C)]` agree with no hidden padding; tests/shader_interface.rs checks each one
+//! member by member (name, offset, size) against the shaders' reflection.
+
+use crate::scene::Material;
+use glam::DVec3;
+
+/// `struct Light` in lighting.glsl: 96 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuLight {
+    pub position: [f32; 4],
+    pub direction: [f32; 4],
+    pub intensity: [f32; 4],
+    pub spot: [f32; 4],
+    pub atten: [f32; 4],
+    pub kind: [u32; 4],
+}
+
+/// `struct Material` in lighting.glsl: 48 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuMaterial {
+    pub ka: [f32; 4],
+    pub kd: [f32; 4],
+    pub ks: [f32; 4],
+}
+
+/// A DVec3 as a std430 vec4 with `w`.
+pub(crate) fn v4(v: DVec3, w: f32) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w]
+}
+
+impl GpuMaterial {
+    pub fn new(m: &Material) -> Self {
+        GpuMaterial { ka: v4(m.ka, if m.two_sided { 1.0 } else { 0.0 }), kd: v4(m.kd, 0.0), ks: v4(m.ks, m.shininess as f32) }
+    }
+}
+
+/// Push constants of the lighting pass (`Params` in lighting.comp): 128 bytes, the most every
+/// Vulkan device must allow.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct LightingParams {
+    pub ambient: [f32; 4],
+    pub background: [f32; 4],
+    /// Image width and height, tiles per row of the lit rectangle, the rectangle's origin x | y << 16.
+    pub size: [u32; 4],
+    /// Directional, point and spot light counts (the light buffer's order), and the tile lists'
+    /// capacity (entries per tile; see passes::tile_culling).
+    pub counts: [u32; 4],
+    /// The camera for depth-only positions: rotation columns and projection (see lighting.comp).
+    pub camera: CameraParams,
+}
+
+/// The camera's axes and projection scale, for rebuilding positions from view depth: 64 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct CameraParams {
+    pub right: [f32; 4],
+    pub up: [f32; 4],
+    pub back: [f32; 4],
+    /// x, y: tan(½ fov)·aspect, tan(½ fov) — or xmag, ymag when z = 1 (orthographic).
+    pub projection: [f32; 4],
+}
+
+impl CameraParams {
+    pub fn new(view: &crate::camera::View) -> Self {
+        let m = view.camera_to_world;
+        let col = |v: glam::DVec4| [v.x as f32, v.y as f32, v.z as f32, 0.0];
+        let projection = match view.projection {
+            crate::scene::Projection::Perspective { yfov, .. } => {
+                let t = (yfov / 2.0).tan();
+                [(t * view.aspect()) as f32, t as f32, 0.0, 0.0]
+            }
+            crate::scene::Projection::Orthographic { ymag, .. } => [(ymag * view.aspect()) as f32, ymag as f32, 1.0, 0.0],
+        };
+        CameraParams { right: col(m.x_axis), up: col(m.y_axis), back: col(m.z_axis), projection }
+    }
+}
+
+/// Push constants of the G-buffer pass (`Frame` in gbuffer.vert/.frag): 96 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GBufferParams {
+    pub view_proj: [f32; 16],
+    pub eye: [f32; 4],
+    /// The camera's unit viewing direction (depth-only position encoding).
+    pub forward: [f32; 4],
+}
+
+/// Push constants of the colour raster pass (`Frame` in raster_color.*): 112 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct RasterParams {
+    pub view_proj: [f32; 16],
+    pub eye: [f32; 4],
+    pub ambient: [f32; 4],
+    /// y: light count.
+    pub counts: [u32; 4],
+}
+
+/// Push constants of the surface lighting pass (`Params` in surface_lighting.comp): 48 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SurfaceParams {
+    pub eye: [f32; 4],
+    pub ambient: [f32; 4],
+    /// x: elements (vertices or triangles), y: light count.
+    pub counts: [u32; 4],
+}
+
+/// A struct's fields as (name, offset, bytes), for comparing with the shaders' reflection.
+#[macro_export]
+macro_rules! fields {
+    ($t:ty { $($f:ident),* $(,)? }) => {{
+        let probe = <$t as bytemuck::Zeroable>::zeroed();
+        let _ = &probe;
+        vec![$((stringify!($f), std::mem::offset_of!($t, $f), std::mem::size_of_val(&probe.$f))),*]
+    }};
+}

@@ -1,0 +1,97 @@
+//! What the two raster passes (G-buffer, colour raster) share: the scene's vertex layout, the depth
+//! attachment's convention, attachment load/store choices, and binding and drawing the scene.
+
+use crate::resources::GpuScene;
+use crate::scene::{MeshRange, Vertex};
+use crate::vulkan::pipeline::VertexLayout;
+use crate::vulkan::{Device, Image};
+use ash::vk;
+use std::mem::{offset_of, size_of};
+
+/// `Vertex` as the vertex input reads it: one interleaved binding. A shader's input `in_NAME`
+/// reads the attribute `NAME`; a pass whose shader lights before rasterising declares no
+/// `in_normal`, so the normal is not fetched (an unread attribute also draws a validation warning).
+pub const VERTEX_LAYOUT: VertexLayout = VertexLayout {
+    stride: size_of::<Vertex>() as u32,
+    attributes: &[
+        ("position", offset_of!(Vertex, position) as u32, vk::Format::R32G32B32_SFLOAT),
+        ("normal", offset_of!(Vertex, normal) as u32, vk::Format::R32G32B32_SFLOAT),
+        ("material", offset_of!(Vertex, material) as u32, vk::Format::R32_UINT),
+    ],
+};
+
+/// What an attachment holds when a rendering instance begins.
+#[derive(Clone, Copy)]
+pub enum Load {
+    /// Cleared to this value.
+    Clear(vk::ClearValue),
+    /// What an earlier pass wrote (LOAD_OP_LOAD: a read of the attachment).
+    Keep,
+}
+
+/// Whether an attachment's contents matter after the rendering instance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Store {
+    /// A later pass reads them.
+    Keep,
+    /// Nothing reads them again.
+    Discard,
+}
+
+/// An attachment of a rendering instance, in `layout`.
+pub fn attachment(image: &Image, layout: vk::ImageLayout, load: Load, store: Store) -> vk::RenderingAttachmentInfo<'static> {
+    let info = vk::RenderingAttachmentInfo::default().image_view(image.view).image_layout(layout).store_op(match store {
+        Store::Keep => vk::AttachmentStoreOp::STORE,
+        Store::Discard => vk::AttachmentStoreOp::DONT_CARE,
+    });
+    match load {
+        Load::Clear(value) => info.load_op(vk::AttachmentLoadOp::CLEAR).clear_value(value),
+        Load::Keep => info.load_op(vk::AttachmentLoadOp::LOAD),
+    }
+}
+
+/// Reversed-Z depth is cleared to 0 (infinitely far); the pipelines keep fragments with GREATER depth.
+pub const DEPTH_CLEAR: Load =
+    Load::Clear(vk::ClearValue { depth_stencil: vk::ClearDepthStencilValue { depth: 0.0, stencil: 0 } });
+
+/// Begins a rendering instance over the whole of `extent`.
+pub fn begin_rendering(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    extent: vk::Extent2D,
+    colors: &[vk::RenderingAttachmentInfo],
+    depth: &vk::RenderingAttachmentInfo,
+) {
+    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    let rendering =
+        vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(colors).depth_attachment(depth);
+    // SAFETY: `cmd` is recording outside a rendering instance; the attachments' images are in the
+    // layouts named in their infos (the recorder's barriers put them there).
+    unsafe { device.raw.cmd_begin_rendering(cmd, &rendering) };
+}
+
+pub fn end_rendering(device: &Device, cmd: vk::CommandBuffer) {
+    // SAFETY: closes the rendering instance begun by `begin_rendering`.
+    unsafe { device.raw.cmd_end_rendering(cmd) };
+}
+
+/// Sets viewport and scissor to the whole image and binds the scene's vertex and index buffers.
+pub fn bind_scene(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D, scene: &GpuScene) {
+    let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
+    let viewport =
+        vk::Viewport { x: 0.0, y: 0.0, width: extent.width as f32, height: extent.height as f32, min_depth: 0.0, max_depth: 1.0 };
+    // SAFETY: `cmd` is recording; the buffers live until the frame's fence signals.
+    unsafe {
+        device.raw.cmd_set_viewport(cmd, 0, &[viewport]);
+        device.raw.cmd_set_scissor(cmd, 0, &[area]);
+        device.raw.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[0]);
+        device.raw.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
+    }
+}
+
+/// One indexed draw of a mesh range.
+pub fn draw(device: &Device, cmd: vk::CommandBuffer, range: &MeshRange) {
+    // SAFETY: `cmd` is recording inside a rendering instance with a pipeline and the scene's buffers
+    // bound; the range was validated against the index buffer.
+    unsafe { device.raw.cmd_draw_indexed(cmd, range.index_count, 1, range.first_index, 0, 0) };
+}

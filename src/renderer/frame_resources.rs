@@ -1,0 +1,32 @@
+//! What every frame records with, made once per context and reused: the command buffer and its
+//! fence, the descriptor pool (reset each frame), the timestamp and statistics queries, and the
+//! per-frame buffers (grown when a frame needs more).
+
+use crate::error::Result;
+use crate::resources::FrameBuffers;
+use crate::vulkan::query::TimestampPool;
+use crate::vulkan::{Commands, DescriptorPool, Device};
+use std::sync::Arc;
+
+/// The most passes a frame times (vertex and triangle lighting, G-buffer, tile culling, lighting,
+/// raster, readback) and the most descriptor sets it allocates (one per pass and raster method).
+const MAX_PASSES: u32 = 8;
+const MAX_SETS: u32 = 12;
+
+pub(crate) struct FrameResources {
+    pub commands: Commands,
+    pub descriptors: DescriptorPool,
+    pub timestamps: TimestampPool,
+    pub buffers: FrameBuffers,
+}
+
+impl FrameResources {
+    pub fn new(device: &Arc<Device>) -> Result<Self> {
+        Ok(FrameResources {
+            commands: Commands::new(device)?,
+            descriptors: DescriptorPool::new(device, MAX_SETS, "frame descriptors")?,
+            timestamps: TimestampPool::new(device, MAX_PASSES)?,
+            buffers: FrameBuffers::default(),
+        })
+    }
+}

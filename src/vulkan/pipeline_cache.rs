@@ -1,0 +1,449 @@
+//! A VkPipelineCache kept on disk between runs, so a driver that stores compiled pipelines in it can
+//! skip recompiling them on the next start.
+//!
+//! The file holds exactly what vkGetPipelineCacheData returned. It is handed back to the driver only
+//! when it is a regular file under a size cap whose header names this device and driver build
+//! (vendorID, deviceID, pipelineCacheUUID): drivers are meant to reject foreign data themselves, but
+//! not every driver does so gracefully. Nothing about the file is ever an error — missing,
+//! unreadable, unwritable or corrupt only means an empty cache, logged — because the cache is purely
+//! an optimisation.
+//!
+//! Threads: pipelines may be created through `raw` from several threads at once (the cache is made
+//! without EXTERNALLY_SYNCHRONIZED, so the driver synchronises it), and `save` may run meanwhile
+//! (vkGetPipelineCacheData has no externally synchronised parameter; a mutex keeps two saves from
+//! writing the file at once). Only destruction needs exclusive access, which `Drop` has.
+
+use super::device::Device;
+use crate::error::{Error, Result};
+use ash::vk;
+use std::ffi::OsString;
+use std::fmt;
+use std::fs;
+use std::hash::{Hash, Hasher};
+use std::io::{ErrorKind, Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// Names the cache directory, or disables the cache with `0` or `off`.
+pub const ENV_VAR: &str = "ILLUME_PIPELINE_CACHE";
+
+/// Larger files are neither read nor written: no real pipeline cache comes near this, so such a
+/// file is not one of ours.
+const MAX_FILE_BYTES: u64 = 512 << 20;
+
+/// VkPipelineCacheHeaderVersionOne: four u32 and a 16-byte UUID, little-endian on every host.
+const HEADER_BYTES: usize = 32;
+
+/// Where the cache file lives.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum CacheLocation {
+    /// `$ILLUME_PIPELINE_CACHE` (`0` or `off` disables the cache), else `$XDG_CACHE_HOME/illume`,
+    /// else `$HOME/.cache/illume`, else disabled. The file in that directory is named after the
+    /// device and driver build, so two drivers never share one.
+    #[default]
+    Default,
+    /// No file is read or written: the cache lasts as long as this process.
+    Disabled,
+    /// Exactly this file, whatever the device (the header check keeps another driver's data out).
+    File(PathBuf),
+}
+
+impl CacheLocation {
+    fn file(&self, identity: &Identity) -> Option<PathBuf> {
+        match self {
+            CacheLocation::Default => default_dir(|key| std::env::var_os(key)).map(|dir| dir.join(identity.file_name())),
+            CacheLocation::Disabled => None,
+            CacheLocation::File(path) => Some(path.clone()),
+        }
+    }
+}
+
+/// The directory [`CacheLocation::Default`] stands for, given an environment lookup such as
+/// `std::env::var_os`; None when the cache is disabled or there is nowhere to put it.
+fn default_dir(env: impl Fn(&str) -> Option<OsString>) -> Option<PathBuf> {
+    let set = |key: &str| env(key).filter(|value| !value.is_empty());
+    if let Some(value) = set(ENV_VAR) {
+        let off = value.to_str().is_some_and(|s| s == "0" || s.eq_ignore_ascii_case("off"));
+        return (!off).then(|| PathBuf::from(value));
+    }
+    // The XDG base-directory spec says a relative XDG_CACHE_HOME is invalid and to be ignored.
+    if let Some(xdg) = set("XDG_CACHE_HOME").map(PathBuf::from).filter(|p| p.is_absolute()) {
+        return Some(xdg.join("illume"));
+    }
+    set("HOME").map(|home| PathBuf::from(home).join(".cache").join("illume"))
+}
+
+/// Who a cache blob belongs to: the identity fields of its header.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Identity {
+    vendor_id: u32,
+    device_id: u32,
+    uuid: [u8; vk::UUID_SIZE],
+}
+
+impl Identity {
+    fn of(device: &Device) -> Self {
+        // SAFETY: `physical` was enumerated from this instance, which the device keeps alive.
+        let p = unsafe { device.instance.raw.get_physical_device_properties(device.physical) };
+        Identity { vendor_id: p.vendor_id, device_id: p.device_id, uuid: p.pipeline_cache_uuid }
+    }
+
+    fn file_name(&self) -> String {
+        let uuid: String = self.uuid.iter().map(|b| format!("{b:02x}")).collect();
+        format!("pipelines-{:04x}-{:04x}-{uuid}.bin", self.vendor_id, self.device_id)
+    }
+}
+
+/// Why a blob is not handed to the driver.
+#[derive(Debug, PartialEq, Eq)]
+enum Rejected {
+    /// Not a pipeline cache at all: surprising, so it is warned about.
+    Malformed(String),
+    /// A well-formed cache of another device or driver build: expected after a driver update.
+    Foreign(String),
+}
+
+fn check_header(data: &[u8], this: &Identity) -> std::result::Result<(), Rejected> {
+    if data.len() < HEADER_BYTES {
+        return Err(Rejected::Malformed(format!("{} bytes, shorter than the {HEADER_BYTES}-byte header", data.len())));
+    }
+    let word = |i: usize| u32::from_le_bytes([data[4 * i], data[4 * i + 1], data[4 * i + 2], data[4 * i + 3]]);
+    let (size, version) = (word(0), word(1));
+    if (size as usize) < HEADER_BYTES || size as usize > data.len() {
+        return Err(Rejected::Malformed(format!("header size {size} is invalid for {} bytes", data.len())));
+    }
+    let one = vk::PipelineCacheHeaderVersion::ONE.as_raw() as u32;
+    if version != one {
+        return Err(Rejected::Malformed(format!("header version {version}, expected {one}")));
+    }
+    let mut uuid = [0; vk::UUID_SIZE];
+    uuid.copy_from_slice(&data[16..HEADER_BYTES]);
+    let found = Identity { vendor_id: word(2), device_id: word(3), uuid };
+    if (found.vendor_id, found.device_id) != (this.vendor_id, this.device_id) {
+        return Err(Rejected::Foreign(format!(
+            "written for vendor {:#x} device {:#x}, this is vendor {:#x} device {:#x}",
+            found.vendor_id, found.device_id, this.vendor_id, this.device_id
+        )));
+    }
+    if found.uuid != this.uuid {
+        return Err(Rejected::Foreign("written by another driver build (pipelineCacheUUID differs)".into()));
+    }
+    Ok(())
+}
+
+/// The file's bytes when it is a regular file under the cap with a header for this device; None,
+/// logged, otherwise.
+fn read_seed(path: &Path, this: &Identity) -> Option<Vec<u8>> {
+    let shown = path.display();
+    // metadata() follows a symlink to what it names. Checking the kind before opening keeps a FIFO
+    // or device file from blocking the open (short of one being swapped in between the two calls).
+    let meta = match fs::metadata(path) {
+        Ok(meta) => meta,
+        Err(e) if e.kind() == ErrorKind::NotFound => {
+            log::debug!("pipeline cache {shown}: no file yet, starting empty");
+            return None;
+        }
+        Err(e) => {
+            log::debug!("pipeline cache {shown}: {e}; starting empty");
+            return None;
+        }
+    };
+    if !meta.is_file() {
+        log::warn!("pipeline cache {shown}: not a regular file; ignored");
+        return None;
+    }
+    if meta.len() > MAX_FILE_BYTES {
+        log::warn!("pipeline cache {shown}: {} is over the {} cap; ignored", size(meta.len()), size(MAX_FILE_BYTES));
+        return None;
+    }
+    let mut data = Vec::new();
+    // One byte past the cap, in case the file grew after the check.
+    if let Err(e) = fs::File::open(path).and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_end(&mut data)) {
+        log::debug!("pipeline cache {shown}: cannot read: {e}; starting empty");
+        return None;
+    }
+    if data.len() as u64 > MAX_FILE_BYTES {
+        log::warn!("pipeline cache {shown}: grew past the {} cap while read; ignored", size(MAX_FILE_BYTES));
+        return None;
+    }
+    match check_header(&data, this) {
+        Ok(()) => Some(data),
+        Err(Rejected::Malformed(why)) => {
+            log::warn!("pipeline cache {shown}: corrupt ({why}); starting empty");
+            None
+        }
+        Err(Rejected::Foreign(why)) => {
+            log::debug!("pipeline cache {shown}: {why}; starting empty");
+            None
+        }
+    }
+}
+
+/// Writes through a temporary file in the same directory and a rename, so the file is always either
+/// the old contents or the new.
+fn write_atomically(path: &Path, data: &[u8]) -> std::result::Result<(), String> {
+    // Through a symlink to the file it names, so a cache linked onto another disk stays there.
+    let target = fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+    // Renaming over a FIFO or device file would replace it: leave those alone.
+    if fs::metadata(&target).is_ok_and(|meta| !meta.is_file()) {
+        return Err("not a regular file; left alone".into());
+    }
+    let dir = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".pipelines-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .map_err(|e| format!("cannot create a file in {}: {e}", dir.display()))?;
+    // Synced before the rename, so a crash cannot leave a short file under the real name.
+    tmp.write_all(data).and_then(|()| tmp.as_file().sync_all()).map_err(|e| format!("write failed: {e}"))?;
+    tmp.persist(&target).map_err(|e| format!("cannot move the file into place: {}", e.error))?;
+    Ok(())
+}
+
+/// Length and hash of a blob: enough to tell whether the file already holds it.
+type Fingerprint = (usize, u64);
+
+fn fingerprint(data: &[u8]) -> Fingerprint {
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    data.hash(&mut hasher);
+    (data.len(), hasher.finish())
+}
+
+fn size(bytes: u64) -> String {
+    match bytes {
+        0..1024 => format!("{bytes} B"),
+        1024..0x10_0000 => format!("{} KiB", bytes / 1024),
+        _ => format!("{:.1} MiB", bytes as f64 / f64::from(1 << 20)),
+    }
+}
+
+/// A VkPipelineCache seeded from, and saved to, a file. Pass `raw` to vkCreate*Pipelines.
+///
+/// Send and Sync: pipeline creation through `raw` and `save` may run on any threads at once (see the
+/// module notes). The owner must make sure no pipeline creation using `raw` is still running when
+/// this is dropped; pipelines made through the cache do not need it afterwards.
+pub struct PipelineCache {
+    device: Arc<Device>,
+    pub raw: vk::PipelineCache,
+    path: Option<PathBuf>,
+    loaded: usize,
+    /// What the file holds now (the loaded or last saved data), so `save` skips an unchanged
+    /// rewrite; None while the file holds nothing of ours. The lock also serialises saves.
+    on_disk: Mutex<Option<Fingerprint>>,
+}
+
+fn create(device: &Device, seed: Option<&[u8]>) -> std::result::Result<vk::PipelineCache, vk::Result> {
+    let info = match seed {
+        Some(data) => vk::PipelineCacheCreateInfo::default().initial_data(data),
+        None => vk::PipelineCacheCreateInfo::default(),
+    };
+    // SAFETY: the seed passed the header check for this device and outlives the call; no flags, so
+    // the driver synchronises concurrent pipeline creation. The cache is destroyed in Drop.
+    unsafe { device.raw.create_pipeline_cache(&info, None) }
+}
+
+impl PipelineCache {
+    /// Creates the cache, seeded from `location`'s file when that holds a cache for this device and
+    /// driver build, else empty. Fails only when vkCreatePipelineCache does.
+    pub fn open(device: &Arc<Device>, location: &CacheLocation) -> Result<Self> {
+        let identity = Identity::of(device);
+        let path = location.file(&identity);
+        let seed = path.as_deref().and_then(|p| read_seed(p, &identity));
+        let (raw, seeded) = match create(device, seed.as_deref()) {
+            Ok(raw) => (raw, seed),
+            // The header fits yet the driver refused the data: one more try without it.
+            Err(e) if seed.is_some() => {
+                log::warn!("pipeline cache: the driver refused the saved data ({e:?}); starting empty");
+                (create(device, None).map_err(|e| Error::Vulkan(format!("creating the pipeline cache: {e:?}")))?, None)
+            }
+            Err(e) => return Err(Error::Vulkan(format!("creating the pipeline cache: {e:?}"))),
+        };
+        device.name(raw, "illume pipeline cache");
+        let cache = PipelineCache {
+            device: device.clone(),
+            raw,
+            path,
+            loaded: seeded.as_ref().map_or(0, Vec::len),
+            on_disk: Mutex::new(seeded.as_deref().map(fingerprint)),
+        };
+        log::debug!("{cache}");
+        Ok(cache)
+    }
+
+    /// Writes the cache's current contents to its file, unless the file already holds them. Drop
+    /// calls this; the owner may call it earlier too, e.g. once every pipeline is made, so a later
+    /// crash does not lose them. Problems are logged, never returned: the cache is an optimisation.
+    pub fn save(&self) {
+        let Some(path) = &self.path else { return };
+        // SAFETY: `raw` is live until Drop, which cannot run during this `&self` call; the call needs
+        // no external synchronisation, so pipeline creation on other threads may go on.
+        let data = match unsafe { self.device.raw.get_pipeline_cache_data(self.raw) } {
+            Ok(data) => data,
+            Err(e) => {
+                log::warn!("pipeline cache: vkGetPipelineCacheData failed ({e:?}); not saved");
+                return;
+            }
+        };
+        if data.len() as u64 > MAX_FILE_BYTES {
+            log::warn!("pipeline cache: {} is over the {} cap; not saved", size(data.len() as u64), size(MAX_FILE_BYTES));
+            return;
+        }
+        let print = fingerprint(&data);
+        let mut on_disk = self.on_disk.lock().unwrap_or_else(|e| e.into_inner());
+        if *on_disk == Some(print) {
+            log::debug!("pipeline cache {}: unchanged, not rewritten", path.display());
+            return;
+        }
+        match write_atomically(path, &data) {
+            Ok(()) => {
+                *on_disk = Some(print);
+                log::debug!("pipeline cache: saved {} to {}", size(data.len() as u64), path.display());
+            }
+            Err(why) => log::debug!("pipeline cache {}: not saved: {why}", path.display()),
+        }
+    }
+
+    /// The file the cache is read from and saved to; None when disabled.
+    pub fn path(&self) -> Option<&Path> {
+        self.path.as_deref()
+    }
+
+    /// How many bytes of saved data seeded the cache (0: it started empty).
+    pub fn loaded_bytes(&self) -> usize {
+        self.loaded
+    }
+}
+
+/// A report line: "pipeline cache: 12 KiB loaded from PATH", "... empty, saving to PATH", "... disabled".
+impl fmt::Display for PipelineCache {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (&self.path, self.loaded) {
+            (None, _) => write!(f, "pipeline cache: disabled"),
+            (Some(path), 0) => write!(f, "pipeline cache: empty, saving to {}", path.display()),
+            (Some(path), n) => write!(f, "pipeline cache: {} loaded from {}", size(n as u64), path.display()),
+        }
+    }
+}
+
+impl Drop for PipelineCache {
+    fn drop(&mut self) {
+        self.save();
+        // SAFETY: the owner guarantees no pipeline creation using `raw` is in flight, and `&mut self`
+        // rules out a concurrent `save`. The device outlives the cache: `self.device` drops after this.
+        unsafe { self.device.raw.destroy_pipeline_cache(self.raw, None) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+
+    const THIS: Identity = Identity { vendor_id: 0x10005, device_id: 0, uuid: [7; vk::UUID_SIZE] };
+
+    fn header(size: u32, version: u32, id: &Identity) -> Vec<u8> {
+        let mut h: Vec<u8> = [size, version, id.vendor_id, id.device_id].iter().flat_map(|w| w.to_le_bytes()).collect();
+        h.extend_from_slice(&id.uuid);
+        h
+    }
+
+    fn malformed(data: &[u8]) -> bool {
+        matches!(check_header(data, &THIS), Err(Rejected::Malformed(_)))
+    }
+
+    fn foreign(data: &[u8]) -> bool {
+        matches!(check_header(data, &THIS), Err(Rejected::Foreign(_)))
+    }
+
+    #[test]
+    fn a_header_for_this_device_is_accepted_with_or_without_a_payload() {
+        assert_eq!(check_header(&header(32, 1, &THIS), &THIS), Ok(()));
+        let mut data = header(32, 1, &THIS);
+        data.extend_from_slice(&[0xab; 100]);
+        assert_eq!(check_header(&data, &THIS), Ok(()));
+        // A longer header (a later header version may add fields) is fine as long as it fits.
+        let mut data = header(40, 1, &THIS);
+        data.extend_from_slice(&[0; 8]);
+        assert_eq!(check_header(&data, &THIS), Ok(()));
+    }
+
+    #[test]
+    fn another_driver_build_or_device_is_foreign() {
+        let other_build = Identity { uuid: [8; vk::UUID_SIZE], ..THIS };
+        assert!(foreign(&header(32, 1, &other_build)));
+        assert!(foreign(&header(32, 1, &Identity { vendor_id: 0x10de, ..THIS })));
+        assert!(foreign(&header(32, 1, &Identity { device_id: 1, ..THIS })));
+    }
+
+    #[test]
+    fn short_garbage_and_wrong_versions_are_malformed() {
+        assert!(malformed(&[]));
+        assert!(malformed(&header(32, 1, &THIS)[..31]));
+        assert!(malformed(b"not a pipeline cache, just some text....."));
+        assert!(malformed(&[0xff; 64]));
+        assert!(malformed(&header(16, 1, &THIS)), "header size under 32");
+        assert!(malformed(&header(64, 1, &THIS)), "header size past the data");
+        assert!(malformed(&header(32, 0, &THIS)), "version 0");
+        assert!(malformed(&header(32, 2, &THIS)), "version 2");
+        // Big-endian fields are not a valid header either.
+        let mut swapped: Vec<u8> = [32u32, 1, THIS.vendor_id, THIS.device_id].iter().flat_map(|w| w.to_be_bytes()).collect();
+        swapped.extend_from_slice(&THIS.uuid);
+        assert!(malformed(&swapped));
+    }
+
+    fn env<'a>(vars: &'a [(&str, &str)]) -> impl Fn(&str) -> Option<OsString> + 'a {
+        let map: HashMap<&str, &str> = vars.iter().copied().collect();
+        move |key| map.get(key).map(OsString::from)
+    }
+
+    #[test]
+    fn the_default_directory_follows_the_variable_then_xdg_then_home() {
+        let all = [(ENV_VAR, "/srv/cache"), ("XDG_CACHE_HOME", "/xdg"), ("HOME", "/home/u")];
+        assert_eq!(default_dir(env(&all)), Some(PathBuf::from("/srv/cache")));
+        assert_eq!(default_dir(env(&all[1..])), Some(PathBuf::from("/xdg/illume")));
+        assert_eq!(default_dir(env(&all[2..])), Some(PathBuf::from("/home/u/.cache/illume")));
+        assert_eq!(default_dir(env(&[])), None);
+        // A relative directory given on purpose is used as it is.
+        assert_eq!(default_dir(env(&[(ENV_VAR, "cache")])), Some(PathBuf::from("cache")));
+    }
+
+    #[test]
+    fn zero_or_off_disables_even_with_a_home() {
+        for off in ["0", "off", "OFF", "Off"] {
+            assert_eq!(default_dir(env(&[(ENV_VAR, off), ("HOME", "/home/u")])), None, "{off}");
+        }
+    }
+
+    #[test]
+    fn empty_and_relative_values_fall_through() {
+        let vars = [(ENV_VAR, ""), ("XDG_CACHE_HOME", "relative/xdg"), ("HOME", "/home/u")];
+        assert_eq!(default_dir(env(&vars)), Some(PathBuf::from("/home/u/.cache/illume")));
+        assert_eq!(default_dir(env(&[("XDG_CACHE_HOME", ""), ("HOME", "")])), None);
+    }
+
+    #[test]
+    fn file_names_are_keyed_by_the_driver() {
+        let name = THIS.file_name();
+        assert_eq!(name, format!("pipelines-10005-0000-{}.bin", "07".repeat(16)));
+        assert_ne!(name, Identity { uuid: [8; vk::UUID_SIZE], ..THIS }.file_name());
+        assert_eq!(CacheLocation::File("/x/y.bin".into()).file(&THIS), Some(PathBuf::from("/x/y.bin")));
+        assert_eq!(CacheLocation::Disabled.file(&THIS), None);
+    }
+
+    #[test]
+    fn sizes_read_naturally() {
+        assert_eq!(size(32), "32 B");
+        assert_eq!(size(123 * 1024 + 5), "123 KiB");
+        assert_eq!(size(3 << 20), "3.0 MiB");
+    }
+
+    #[test]
+    fn the_cache_can_be_shared_between_threads() {
+        fn send_sync<T: Send + Sync>() {}
+        send_sync::<PipelineCache>();
+    }
+}
