@@ -111,12 +111,16 @@ pub struct SurfaceParams {
     pub counts: [u32; 4],
 }
 
-/// A struct's fields as (name, offset, bytes), for comparing with the shaders' reflection.
+/// A struct's fields as (name, offset, bytes), for comparing with the shaders' reflection
+/// (tests/shader_interface.rs).
 #[macro_export]
 macro_rules! fields {
-    ($t:ty { $($f:ident),* $(,)? }) => {{
-        let probe = <$t as bytemuck::Zeroable>::zeroed();
-        let _ = &probe;
-        vec![$((stringify!($f), std::mem::offset_of!($t, $f), std::mem::size_of_val(&probe.$f))),*]
-    }};
+    ($t:ty { $($f:ident),* $(,)? }) => {
+        vec![$((stringify!($f), std::mem::offset_of!($t, $f), $crate::gpu::types::field_size(|s: &$t| &s.$f))),*]
+    };
+}
+
+/// The size of the field `field` picks (for [`fields!`]).
+pub fn field_size<T, F>(_field: fn(&T) -> &F) -> usize {
+    std::mem::size_of::<F>()
 }

@@ -36,6 +36,15 @@ pub struct Vertex {
     pub material: u32,
 }
 
+// The surface lighting pass reads vertices as words at the offsets src/gpu/interface.rs defines.
+const _: () = {
+    use crate::gpu::interface::vertex;
+    assert!(std::mem::size_of::<Vertex>() == 4 * vertex::WORDS as usize);
+    assert!(std::mem::offset_of!(Vertex, position) == 4 * vertex::POSITION as usize);
+    assert!(std::mem::offset_of!(Vertex, normal) == 4 * vertex::NORMAL as usize);
+    assert!(std::mem::offset_of!(Vertex, material) == 4 * vertex::MATERIAL as usize);
+};
+
 /// Classic Phong/Blinn-Phong material parameters (linear RGB).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {

@@ -1,0 +1,113 @@
+//! The Rust side of the host↔shader interface against what the shaders declare (build.rs reflects
+//! every compiled variant): every struct the host writes for a shader — the std430 lights and
+//! materials, every push-constant block — matches member by member (name, offset, size) in every
+//! variant that declares it; the vertex layout gives every vertex shader its inputs in the formats
+//! it declares; and the G-buffer layouts' image formats are the formats the shaders declare.
+//! No device is needed: this is about the data build.rs embedded.
+
+use illume::fields;
+use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding, MATERIAL_FORMAT};
+use illume::gpu::reflection::{BlockInfo, VARIANTS};
+use illume::gpu::{CameraParams, GBufferParams, GpuLight, GpuMaterial, LightingParams, RasterParams, SurfaceParams};
+use illume::options::Named;
+use illume::passes::raster::VERTEX_LAYOUT;
+use illume::resources::OUTPUT_FORMAT;
+use illume::scene::Vertex;
+
+type Fields = Vec<(&'static str, usize, usize)>;
+
+/// `block` has exactly `fields`, in order, at the same offsets and sizes, and the Rust struct has no
+/// bytes the block lacks.
+fn check(what: &str, block: &BlockInfo, fields: &Fields, rust_size: usize) {
+    let shader: Fields = block.members.to_vec();
+    assert_eq!(&shader, fields, "{what}: the GLSL block `{}` and its Rust mirror differ (name, offset, bytes)", block.name);
+    assert_eq!(block.bytes, rust_size, "{what}: `{}` is {} bytes in GLSL, {rust_size} in Rust", block.name, block.bytes);
+    assert_eq!(fields.iter().map(|f| f.2).sum::<usize>(), rust_size, "{what}: the Rust struct has padding or fields the check does not list");
+}
+
+/// Compares a named struct in every variant that declares it; returns how many did.
+fn check_struct(name: &str, fields: &Fields, rust_size: usize) -> usize {
+    let mut seen = 0;
+    for v in VARIANTS {
+        for s in v.structs.iter().filter(|s| s.name == name) {
+            check(v.name, s, fields, rust_size);
+            seen += 1;
+        }
+    }
+    seen
+}
+
+/// Compares the push-constant block of every variant of `file`; returns how many had one.
+fn check_push(file: &str, fields: &Fields, rust_size: usize) -> usize {
+    let variants = VARIANTS.iter().filter(|v| v.name == file || v.name.starts_with(&format!("{file}.")));
+    let mut seen = 0;
+    for v in variants {
+        let block = v.push_constants.unwrap_or_else(|| panic!("{} declares no push constants", v.name));
+        check(v.name, &block, fields, rust_size);
+        seen += 1;
+    }
+    seen
+}
+
+#[test]
+fn buffer_structs_match_every_shader_that_declares_them() {
+    let light = fields!(GpuLight { position, direction, intensity, spot, atten, kind });
+    let material = fields!(GpuMaterial { ka, kd, ks });
+    let camera = fields!(CameraParams { right, up, back, projection });
+    // Lights: the lighting, tile culling, surface lighting and forward shaders (std430 and, for the
+    // unrolled loop, std140 — the same layout for vec4 members).
+    assert!(check_struct("Light", &light, size_of::<GpuLight>()) >= 9 + 9 + 2 + 1);
+    assert!(check_struct("Material", &material, size_of::<GpuMaterial>()) >= 9 + 9 + 2 + 3);
+    assert!(check_struct("Camera", &camera, size_of::<CameraParams>()) >= 9 + 9);
+}
+
+#[test]
+fn push_constant_blocks_match_their_rust_structs() {
+    let lighting = fields!(LightingParams { ambient, background, size, counts, camera });
+    assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 9);
+    assert_eq!(check_push("tile_culling.comp", &lighting, size_of::<LightingParams>()), 9);
+    let gbuffer = fields!(GBufferParams { view_proj, eye, forward });
+    assert_eq!(check_push("gbuffer.vert", &gbuffer, size_of::<GBufferParams>()), 1);
+    assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 9);
+    let raster = fields!(RasterParams { view_proj, eye, ambient, counts });
+    assert_eq!(check_push("raster_color.vert", &raster, size_of::<RasterParams>()), 3);
+    assert_eq!(check_push("raster_color.frag", &raster, size_of::<RasterParams>()), 3);
+    let surface = fields!(SurfaceParams { eye, ambient, counts });
+    assert_eq!(check_push("surface_lighting.comp", &surface, size_of::<SurfaceParams>()), 2);
+}
+
+#[test]
+fn the_vertex_layout_gives_every_vertex_shader_its_inputs() {
+    let vertex_shaders: Vec<_> = VARIANTS.iter().filter(|v| v.stage == ash::vk::ShaderStageFlags::VERTEX).collect();
+    assert_eq!(vertex_shaders.len(), 4, "gbuffer.vert and three raster_color.vert variants");
+    for v in vertex_shaders {
+        for &(location, input, format) in v.vertex_inputs {
+            let name = input.strip_prefix("in_").unwrap_or_else(|| panic!("{}: input {input} is not named in_*", v.name));
+            let attribute = VERTEX_LAYOUT.attributes.iter().find(|a| a.0 == name);
+            let (_, offset, f) = attribute.unwrap_or_else(|| panic!("{}: no vertex attribute {name}", v.name));
+            assert_eq!(*f, format, "{}: {input} at location {location}", v.name);
+            assert!(*offset as usize + 4 <= size_of::<Vertex>(), "{}: {name} lies outside the vertex", v.name);
+        }
+    }
+    assert_eq!(VERTEX_LAYOUT.stride as usize, size_of::<Vertex>());
+}
+
+#[test]
+fn gbuffer_formats_are_the_formats_the_shaders_declare() {
+    let image_format = |variant: &str, binding: &str| {
+        let v = VARIANTS.iter().find(|v| v.name == variant).unwrap_or_else(|| panic!("no variant {variant}"));
+        v.bindings.iter().find(|b| b.name == binding).and_then(|b| b.image_format)
+    };
+    for &position in PositionEncoding::ALL {
+        for &normal in NormalEncoding::ALL {
+            let layout = GBufferLayout { position, normal };
+            let lighting = layout.variant_name("lighting.comp");
+            assert_eq!(image_format(&lighting, "g_position"), Some(layout.position_format()), "{lighting}");
+            assert_eq!(image_format(&lighting, "g_normal"), Some(layout.normal_format()), "{lighting}");
+            assert_eq!(image_format(&lighting, "g_material"), Some(MATERIAL_FORMAT), "{lighting}");
+            assert_eq!(image_format(&lighting, "out_color"), Some(OUTPUT_FORMAT), "{lighting}");
+            let culling = layout.variant_name("tile_culling.comp");
+            assert_eq!(image_format(&culling, "g_position"), Some(layout.position_format()), "{culling}");
+        }
+    }
+}
