@@ -42,19 +42,27 @@ const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[
     ("raster_color.frag", shaderc::ShaderKind::Fragment, RASTER_METHOD),
 ];
 
-/// Every combination of the axes' values: (the letters with their values, macro definitions).
-fn variants(axes: &[Axis]) -> Vec<(Vec<(char, u32)>, Vec<(&'static str, String)>)> {
-    let mut out = vec![(Vec::new(), Vec::new())];
+/// One combination of the axes' values.
+#[derive(Clone, Default)]
+struct Combination {
+    /// Each axis's letter and value (the variant's name).
+    letters: Vec<(char, u32)>,
+    /// The macro definitions it is compiled with.
+    defines: Vec<(&'static str, String)>,
+}
+
+/// Every combination of the axes' values.
+fn variants(axes: &[Axis]) -> Vec<Combination> {
+    let mut out = vec![Combination::default()];
     for &(name, letter, values) in axes {
         out = out
             .into_iter()
-            .flat_map(|(letters, defs): (Vec<(char, u32)>, Vec<(&str, String)>)| {
+            .flat_map(|c| {
                 values.iter().map(move |&v| {
-                    let mut letters = letters.clone();
-                    letters.push((letter, v));
-                    let mut defs = defs.clone();
-                    defs.push((name, v.to_string()));
-                    (letters, defs)
+                    let mut c = c.clone();
+                    c.letters.push((letter, v));
+                    c.defines.push((name, v.to_string()));
+                    c
                 })
             })
             .collect();
@@ -74,7 +82,7 @@ fn main() {
     let mut failed = false;
     for &(file, kind, axes) in SHADERS {
         let source = std::fs::read_to_string(glsl.join(file)).unwrap_or_else(|e| fail(file, &e.to_string()));
-        for (letters, defines) in variants(axes) {
+        for Combination { letters, defines } in variants(axes) {
             let name = interface::variant_name(file, &letters);
             let compiled = compile(&compiler, &glsl, &header, file, &source, kind, &defines, true)
                 .and_then(|optimised| Ok((optimised, compile(&compiler, &glsl, &header, file, &source, kind, &defines, false)?)));
@@ -153,10 +161,20 @@ struct Variant {
     reflection: Reflection,
 }
 
+#[derive(Clone)]
+struct Binding {
+    binding: u32,
+    /// The `DescriptorKind` variant.
+    kind: &'static str,
+    name: String,
+    /// A storage image's format (a vk::Format name).
+    format: Option<String>,
+    uniform_bytes: Option<usize>,
+}
+
 #[derive(Default)]
 struct Reflection {
-    /// (binding, kind, name, storage-image format or uniform-block bytes)
-    bindings: Vec<(u32, &'static str, String, Option<String>, Option<usize>)>,
+    bindings: Vec<Binding>,
     push: Option<Block>,
     spec: Vec<(u32, String)>,
     /// (location, name, vk format)
@@ -226,7 +244,7 @@ fn reflect(variant: &str, spirv: &[u8]) -> Result<Reflection, String> {
                     }
                     other => return Err(format!("{name}: descriptor type {other:?} is not used by illume")),
                 };
-                r.bindings.push((desc_bind.bind(), kind, name, format, bytes));
+                r.bindings.push(Binding { binding: desc_bind.bind(), kind, name, format, uniform_bytes: bytes });
                 collect_structs(ty, &mut r.structs);
             }
             Variable::PushConstant { ty, .. } => {
@@ -258,7 +276,7 @@ fn reflect(variant: &str, spirv: &[u8]) -> Result<Reflection, String> {
             r.workgroup = Some(dims.try_into().map_err(|_| "a workgroup size without three dimensions".to_string())?);
         }
     }
-    r.bindings.sort();
+    r.bindings.sort_by_key(|b| b.binding);
     r.spec.sort();
     r.inputs.sort();
     let _ = variant;
@@ -369,9 +387,9 @@ fn generate(variants: &[Variant]) -> Result<String, String> {
         );
         let _ = writeln!(code, "        spirv: include_bytes!({:?}),", v.spv.display().to_string());
         code.push_str("        bindings: &[\n");
-        for (binding, kind, name, format, bytes) in &r.bindings {
+        for Binding { binding, kind, name, format, uniform_bytes } in &r.bindings {
             let format = format.as_ref().map_or("None".to_string(), |f| format!("Some(vk::Format::{f})"));
-            let bytes = bytes.map_or("None".to_string(), |b| format!("Some({b})"));
+            let bytes = uniform_bytes.map_or("None".to_string(), |b| format!("Some({b})"));
             let _ = writeln!(code, "            BindingInfo {{ binding: {binding}, kind: DescriptorKind::{kind}, name: {name:?}, image_format: {format}, uniform_bytes: {bytes} }},");
         }
         code.push_str("        ],\n");
@@ -401,19 +419,20 @@ fn generate(variants: &[Variant]) -> Result<String, String> {
     code.push_str("];\n\n");
 
     // Binding constants per shader file: one name, one binding number and kind in every variant.
-    let mut files: BTreeMap<&str, BTreeMap<String, (u32, &str, Option<usize>)>> = BTreeMap::new();
+    let mut files: BTreeMap<&str, BTreeMap<String, Binding>> = BTreeMap::new();
     for v in variants {
         let names = files.entry(v.file).or_default();
-        for (binding, kind, name, _, bytes) in &v.reflection.bindings {
-            match names.get(name) {
-                Some(&(b, k, _)) if (b, k) != (*binding, *kind) => {
+        for b in &v.reflection.bindings {
+            match names.get(&b.name) {
+                Some(k) if (k.binding, k.kind) != (b.binding, b.kind) => {
+                    let (name, kind, binding) = (&b.name, b.kind, b.binding);
                     return Err(format!(
-                        "{}: binding {name} is {k} {b} in one variant and {kind} {binding} in {}",
-                        v.file, v.name
-                    ))
+                        "{}: binding {name} is {} {} in one variant and {kind} {binding} in {}",
+                        v.file, k.kind, k.binding, v.name
+                    ));
                 }
                 _ => {
-                    names.insert(name.clone(), (*binding, kind, *bytes));
+                    names.insert(b.name.clone(), b.clone());
                 }
             }
         }
@@ -424,8 +443,8 @@ fn generate(variants: &[Variant]) -> Result<String, String> {
             code,
             "/// The descriptor bindings `glsl/{file}` declares, by their GLSL names.\npub mod {module} {{\n    use super::*;"
         );
-        for (name, (binding, kind, bytes)) in names {
-            let value = match (*kind, bytes) {
+        for (name, Binding { binding, kind, uniform_bytes, .. }) in names {
+            let value = match (*kind, uniform_bytes) {
                 ("UniformBuffer", Some(b)) => format!("UniformBuffer {{ binding: {binding}, bytes: {b} }}"),
                 _ => format!("{kind} {{ binding: {binding} }}"),
             };

@@ -163,8 +163,9 @@ fn planes_match_the_exact_answer_for_every_light_camera_and_specular_model() {
                 assert!(covered > (W * H) as usize / 4, "{light_name} / {camera_name}: the plane covers only {covered} pixels");
                 let s = compare(&image.pixels, &truth.pixels, scene.background);
                 report.push(format!(
-                    "{light_name:40} {camera_name:24} {specular:?} {}: max {:.2e}, p99.9 {:.2e}, within 2/255 {:.4} %",
-                    format!("{:?}/{:?}", layout.position, layout.normal),
+                    "{light_name:40} {camera_name:24} {specular:?} {:?}/{:?}: max {:.2e}, p99.9 {:.2e}, within 2/255 {:.4} %",
+                    layout.position,
+                    layout.normal,
                     s.max,
                     s.p999,
                     100.0 * s.within

@@ -22,7 +22,11 @@ fn check(what: &str, block: &BlockInfo, fields: &Fields, rust_size: usize) {
     let shader: Fields = block.members.to_vec();
     assert_eq!(&shader, fields, "{what}: the GLSL block `{}` and its Rust mirror differ (name, offset, bytes)", block.name);
     assert_eq!(block.bytes, rust_size, "{what}: `{}` is {} bytes in GLSL, {rust_size} in Rust", block.name, block.bytes);
-    assert_eq!(fields.iter().map(|f| f.2).sum::<usize>(), rust_size, "{what}: the Rust struct has padding or fields the check does not list");
+    assert_eq!(
+        fields.iter().map(|f| f.2).sum::<usize>(),
+        rust_size,
+        "{what}: the Rust struct has padding or fields the check does not list"
+    );
 }
 
 /// Compares a named struct in every variant that declares it; returns how many did.
@@ -56,8 +60,12 @@ fn buffer_structs_match_every_shader_that_declares_them() {
     let camera = fields!(CameraParams { right, up, back, projection });
     // Lights: the lighting, tile culling, surface lighting and forward shaders (std430 and, for the
     // unrolled loop, std140 — the same layout for vec4 members).
-    assert!(check_struct("Light", &light, size_of::<GpuLight>()) >= 9 + 9 + 2 + 1);
-    assert!(check_struct("Material", &material, size_of::<GpuMaterial>()) >= 9 + 9 + 2 + 3);
+    // Variants that declare each: 9 lighting and 9 tile culling layouts, 2 surface lighting methods,
+    // the forward raster fragment shader; materials also in the 9 G-buffer fragment shaders and
+    // every raster fragment shader.
+    let (lights, materials) = (9 + 9 + 2 + 1, 9 + 9 + 2 + 3);
+    assert!(check_struct("Light", &light, size_of::<GpuLight>()) >= lights);
+    assert!(check_struct("Material", &material, size_of::<GpuMaterial>()) >= materials);
     assert!(check_struct("Camera", &camera, size_of::<CameraParams>()) >= 9 + 9);
 }
 

@@ -19,7 +19,7 @@ pub const CULL_THRESHOLD: f64 = 0.5 / 255.0;
 /// the smallest positive f32 for a light too weak to ever reach the threshold.
 pub fn cull_radius(light: &crate::scene::Light, max_brdf: f64, threshold: f64) -> f32 {
     let reach = light.intensity.max_element() * max_brdf / threshold;
-    if !(reach > 0.0) {
+    if reach.is_nan() || reach <= 0.0 {
         return f32::MIN_POSITIVE;
     }
     let r = match light.attenuation {

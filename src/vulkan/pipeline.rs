@@ -63,19 +63,21 @@ pub struct Pipeline {
     pub bind_point: vk::PipelineBindPoint,
     pub name: String,
     /// Every binding its shaders declare, with the stages that declare it.
-    pub bindings: Vec<(BindingInfo, vk::ShaderStageFlags)>,
-    /// The push-constant block's size and the stages that declare it (0 bytes: none).
-    push_constants: (u32, vk::ShaderStageFlags),
+    pub bindings: Bindings,
+    /// The push-constant block's size and the stages that declare it.
+    push_constants: PushRange,
     /// A compute pipeline's workgroup size: the shader's literal sizes or the specialisation values
     /// given for them.
     pub workgroup: [u32; 3],
 }
 
+/// A pipeline's bindings, each with the stages that declare it.
+type Bindings = Vec<(BindingInfo, vk::ShaderStageFlags)>;
+/// A push-constant range: its bytes (0: none) and stages.
+type PushRange = (u32, vk::ShaderStageFlags);
+
 /// The bindings and push constants of `stages`, merged: one entry per binding, its stages or-ed.
-fn interface(
-    stages: &[&ShaderVariant],
-    name: &str,
-) -> Result<(Vec<(BindingInfo, vk::ShaderStageFlags)>, (u32, vk::ShaderStageFlags))> {
+fn interface(stages: &[&ShaderVariant], name: &str) -> Result<(Bindings, PushRange)> {
     let mut bindings: Vec<(BindingInfo, vk::ShaderStageFlags)> = Vec::new();
     let mut push = (0u32, vk::ShaderStageFlags::empty());
     for s in stages {
@@ -116,8 +118,8 @@ fn check_spec(stages: &[&ShaderVariant], spec: &[(SpecId, u32)], name: &str) -> 
 /// Creates the descriptor-set layout and pipeline layout.
 fn layouts(
     device: &Arc<Device>,
-    bindings: &[(BindingInfo, vk::ShaderStageFlags)],
-    push: (u32, vk::ShaderStageFlags),
+    bindings: &Bindings,
+    push: PushRange,
     name: &str,
 ) -> Result<(vk::DescriptorSetLayout, vk::PipelineLayout)> {
     let set_bindings: Vec<vk::DescriptorSetLayoutBinding> = bindings
