@@ -102,10 +102,25 @@ pub fn framing_camera(scene: &Scene) -> Camera {
     // Distance at which a sphere of `radius` fits the vertical field of view, plus a margin.
     let distance = radius / (yfov / 2.0).sin() * 1.05;
     let eye = center + DVec3::new(0.55, 0.45, 0.7).normalize() * distance;
-    let world_to_camera = DMat4::look_at_rh(eye, center, DVec3::Y);
     Camera {
         name: Some("framing camera".into()),
-        camera_to_world: world_to_camera.inverse(),
+        camera_to_world: camera_to_world(eye, center, DVec3::Y),
         projection: Projection::Perspective { yfov, znear: (distance - radius).max(distance * 1e-3), zfar: None },
+    }
+}
+
+/// The camera-to-world transform of a camera at `eye` looking at `target`, with `up` as near its +Y
+/// as the view direction allows (right-handed, looking down the camera's −Z).
+pub fn camera_to_world(eye: DVec3, target: DVec3, up: DVec3) -> DMat4 {
+    DMat4::look_at_rh(eye, target, up).inverse()
+}
+
+/// A perspective camera at `eye` looking at `target` (vertical field of view `yfov` in radians, near
+/// plane `znear`, no far plane), unnamed.
+pub fn look_at(eye: DVec3, target: DVec3, up: DVec3, yfov: f64, znear: f64) -> Camera {
+    Camera {
+        name: None,
+        camera_to_world: camera_to_world(eye, target, up),
+        projection: Projection::Perspective { yfov, znear, zfar: None },
     }
 }

@@ -11,6 +11,7 @@ pub mod analysis;
 pub mod auto;
 pub mod bench;
 pub mod camera;
+pub mod compare;
 pub mod error;
 pub mod gbuffer_layout;
 pub mod gpu_types;
@@ -21,7 +22,6 @@ pub mod reference;
 pub mod renderer;
 pub mod scene;
 pub mod shaders;
-pub mod shapes;
 pub mod stability;
 pub mod vulkan;
 

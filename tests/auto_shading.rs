@@ -3,15 +3,17 @@
 
 mod common;
 
-use illume::analysis::metrics::compare;
+use illume::compare::compare;
 use illume::options::{Shading, ShadingMethod};
 use illume::reference::render_truth;
+use illume::scene::builtin::Builtin;
 use illume::{GpuScene, RenderOptions, SpecularModel};
 
 #[test]
 fn auto_picks_cheap_methods_where_they_suffice_and_stays_within_tolerance() {
     let ctx = common::gpu::context();
-    let (scene, surfaces, view) = illume::bench::scenes::auto_scene(128).unwrap();
+    let built = Builtin::Auto { segments: 128 }.build().unwrap();
+    let (view, scene, surfaces) = (built.view(480, 320), built.scene, built.surfaces);
     let gpu = GpuScene::new(&ctx, &scene).unwrap();
     let options = RenderOptions { shading: Shading::Auto { tolerance: 2.0 }, ..Default::default() };
     let choices = illume::auto::choose(&scene, &gpu.meshes, &view, options.specular, 2.0);

@@ -4,6 +4,8 @@
 mod common;
 
 use illume::bench::perf::{self, PerfConfig, VARIANTS};
+use illume::compare::max_abs_diff;
+use illume::scene::builtin::Builtin;
 
 #[test]
 fn perf_sweep_produces_a_row_per_variant_and_point() {
@@ -47,13 +49,13 @@ fn perf_sweep_produces_a_row_per_variant_and_point() {
 fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
     // Same equation over the same G-buffer: the f32 CPU image equals the GPU's to f32 rounding.
     let ctx = common::gpu::context();
-    let scene = illume::bench::scenes::light_field(32, 2, 16).unwrap();
-    let view = illume::bench::scenes::view(160, 90);
+    let built = Builtin::LightField { lights: 32, spheres_per_side: 2, segments: 16 }.build().unwrap();
+    let (view, scene) = (built.view(160, 90), built.scene);
     let gpu = illume::GpuScene::new(&ctx, &scene).unwrap();
     let out = ctx.render(&scene, &gpu, &view, &illume::RenderOptions { read_gbuffer: true, ..Default::default() }).unwrap();
     common::gpu::assert_clean(&ctx, "CPU baseline");
     let cpu = illume::bench::cpu_baseline::shade(&scene, &view, out.gbuffer.as_ref().unwrap(), illume::SpecularModel::BlinnPhong);
-    let max = common::image::max_abs_diff(&out.pixels, &cpu, 3);
+    let max = max_abs_diff(&out.pixels, &cpu, 3);
     // Culling drops < 0.5/255 per light the GPU skips; the CPU baseline is brute force.
     assert!(max < 2.0 / 255.0, "CPU baseline and GPU differ by {max}");
 }

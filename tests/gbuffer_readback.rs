@@ -3,10 +3,10 @@
 
 mod common;
 
-use glam::{DMat4, DVec3};
-use illume::camera::View;
+use glam::DVec3;
+use illume::camera::{look_at, View};
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
-use illume::scene::{Camera, Material, Projection, SceneBuilder};
+use illume::scene::{Material, SceneBuilder};
 use illume::{GpuScene, RenderOptions};
 
 #[test]
@@ -24,11 +24,7 @@ fn gbuffer_normals_are_unit_and_positions_match_the_geometry() {
     let normal = a.cross(b).normalize();
     let gpu = GpuScene::new(&ctx, &scene).unwrap();
     let eye = DVec3::new(0.3, -1.0, 4.0);
-    let camera = Camera {
-        name: None,
-        camera_to_world: DMat4::look_at_rh(eye, DVec3::ZERO, DVec3::Y).inverse(),
-        projection: Projection::Perspective { yfov: 0.8, znear: 0.1, zfar: None },
-    };
+    let camera = look_at(eye, DVec3::ZERO, DVec3::Y, 0.8, 0.1);
     let (w, h) = (96, 64);
     let view = View::new(&camera, w, h);
     for position in [PositionEncoding::F32, PositionEncoding::F16, PositionEncoding::Depth] {

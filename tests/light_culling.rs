@@ -5,11 +5,13 @@
 
 mod common;
 
-use glam::{DMat4, DVec3};
-use illume::camera::View;
+use glam::DVec3;
+use illume::camera::{look_at, View};
+use illume::compare::{compare, max_abs_diff};
 use illume::options::{Culling, Specialization};
 use illume::reference::{render_truth, Surface};
-use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder, SpotFalloff};
+use illume::scene::builtin::sine_hash;
+use illume::scene::{Attenuation, Light, LightKind, Material, SceneBuilder, SpotFalloff};
 use illume::{GpuScene, RenderOptions, SpecularModel};
 
 fn scene(lights: usize, with_range: bool) -> (illume::Scene, Surface) {
@@ -28,7 +30,7 @@ fn scene(lights: usize, with_range: bool) -> (illume::Scene, Surface) {
     let side = (lights as f64).sqrt().ceil() as usize;
     for i in 0..lights {
         let (gx, gy) = ((i % side) as f64, (i / side) as f64);
-        let h = |k: f64| ((i as f64 * 12.9898 + k * 78.233).sin() * 43758.5453).fract().abs();
+        let h = |k: f64| sine_hash(i as f64, k).fract().abs();
         let p =
             DVec3::new(-9.5 + 19.0 * (gx + h(1.0)) / side as f64, -9.5 + 19.0 * (gy + h(2.0)) / side as f64, 0.3 + 0.5 * h(3.0));
         let attenuation = match (with_range, i % 2) {
@@ -56,12 +58,7 @@ fn scene(lights: usize, with_range: bool) -> (illume::Scene, Surface) {
 
 /// Looking down at the plane from one side, over most of the lights.
 fn view(w: u32, h: u32) -> View {
-    let camera = Camera {
-        name: None,
-        camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -9.0, 7.0), DVec3::new(0.0, -1.0, 0.0), DVec3::Z).inverse(),
-        projection: Projection::Perspective { yfov: 1.0, znear: 0.1, zfar: None },
-    };
-    View::new(&camera, w, h)
+    View::new(&look_at(DVec3::new(0.0, -9.0, 7.0), DVec3::new(0.0, -1.0, 0.0), DVec3::Z, 1.0, 0.1), w, h)
 }
 
 #[test]
@@ -83,9 +80,9 @@ fn culling_matches_brute_force_and_the_truth() {
         };
         let (culled, brute) = (render(true), render(false));
         common::gpu::assert_clean(&ctx, "culling");
-        let max_diff = common::image::max_abs_diff(&culled.pixels, &brute.pixels, 3);
+        let max_diff = max_abs_diff(&culled.pixels, &brute.pixels, 3);
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
-        let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
+        let stats = compare(&culled.pixels, &truth, scene.background);
         println!("{lights} lights, range {with_range}: culled vs brute max {max_diff:.2e}; culled vs truth max {:.4}, within 2/255 {:.3} %; lighting ms culled {:?} brute {:?}", stats.max, 100.0 * stats.within_2_255, culled.passes.iter().map(|p| (p.name, p.ms)).collect::<Vec<_>>(), brute.passes.iter().map(|p| (p.name, p.ms)).collect::<Vec<_>>());
         if with_range {
             assert!(max_diff < 1e-5, "range-limited lights must cull exactly, differ by {max_diff}");
@@ -122,9 +119,9 @@ fn the_unrolled_loop_for_few_lights_matches_the_general_loop_and_the_truth() {
         };
         let (unrolled, general) = (render(true), render(false));
         common::gpu::assert_clean(&ctx, "unrolled light loop");
-        let max_diff = common::image::max_abs_diff(&unrolled.pixels, &general.pixels, 3);
+        let max_diff = max_abs_diff(&unrolled.pixels, &general.pixels, 3);
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
-        let stats = illume::analysis::metrics::compare(&unrolled.pixels, &truth, scene.background);
+        let stats = compare(&unrolled.pixels, &truth, scene.background);
         println!("{lights} lights: unrolled vs general max {max_diff:.2e}; vs truth max {:.2e}", stats.max);
         assert!(max_diff < 1e-5, "{lights} lights: the unrolled loop differs from the general one by {max_diff}");
         assert!(stats.within_2_255 >= 0.999, "{lights} lights vs truth: {:.3} % within 2/255", 100.0 * stats.within_2_255);
@@ -188,7 +185,7 @@ fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
         let culled = render(Culling::TilePass, Specialization::ALL);
         common::gpu::assert_clean(&ctx, "per-kind light loops");
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
-        let stats = illume::analysis::metrics::compare(&culled.pixels, &truth, scene.background);
+        let stats = compare(&culled.pixels, &truth, scene.background);
         // Brute force evaluates every light; culling drops less than 0.5/255 per pixel in all
         // (gpu_types::lights_for_view). The unspecialised pipeline culls the same lists.
         // The lists built in shared memory hold the same lights (in another order within a kind).
@@ -197,7 +194,7 @@ fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
             ("culled, unspecialised", render(Culling::TilePass, Specialization::NONE), 1e-6),
             ("culled in-pass", render(Culling::InPass, Specialization::ALL), 1e-6),
         ] {
-            let max_diff = common::image::max_abs_diff(&culled.pixels, &other.pixels, 3);
+            let max_diff = max_abs_diff(&culled.pixels, &other.pixels, 3);
             println!("{lights} lights: culled vs {name} max {max_diff:.2e}; vs truth max {:.2e}", stats.max);
             assert!(max_diff < bound, "{lights} lights: culled differs from {name} by {max_diff}");
         }

@@ -8,13 +8,14 @@
 
 mod common;
 
-use glam::{DMat4, DVec3};
-use illume::analysis::metrics::ErrorStats;
-use illume::camera::View;
+use glam::DVec3;
+use illume::camera::{look_at, View};
+use illume::compare::{compare, max_abs_diff, ErrorStats};
 use illume::options::{Culling, Specialization};
 use illume::passes::lighting::{LightLoop, MaterialFetch, UNIFORM_MATERIALS};
 use illume::reference::{render_truth, Surface, TruthImage};
-use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder};
+use illume::scene::builtin::sine_hash;
+use illume::scene::{Attenuation, Light, LightKind, Material, SceneBuilder};
 use illume::{Context, GpuScene, RenderOptions, Scene, SpecularModel};
 
 /// A `side` × `side` grid of quads over [-e, e]², each with its own material, and `lights` point
@@ -22,7 +23,7 @@ use illume::{Context, GpuScene, RenderOptions, Scene, SpecularModel};
 /// e = 40 covers the whole image.
 fn grid(side: usize, lights: usize, e: f64) -> (illume::Scene, Vec<Surface>) {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05));
-    let h = |i: usize, k: f64| ((i as f64 * 12.9898 + k * 78.233).sin() * 43758.5453).fract().abs();
+    let h = |i: usize, k: f64| sine_hash(i as f64, k).fract().abs();
     let cell = 2.0 * e / side as f64;
     let mut surfaces = Vec::new();
     for i in 0..side * side {
@@ -56,12 +57,7 @@ fn grid(side: usize, lights: usize, e: f64) -> (illume::Scene, Vec<Surface>) {
 
 /// Looking down at the grid from above: all of it in view, the background around it.
 fn view(w: u32, h: u32) -> View {
-    let camera = Camera {
-        name: None,
-        camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -1.0, 12.0), DVec3::ZERO, DVec3::Y).inverse(),
-        projection: Projection::Perspective { yfov: 0.9, znear: 0.1, zfar: None },
-    };
-    View::new(&camera, w, h)
+    View::new(&look_at(DVec3::new(0.0, -1.0, 12.0), DVec3::ZERO, DVec3::Y, 0.9, 0.1), w, h)
 }
 
 /// Renders `scene` with `a` and with `b` (validation checked): their largest difference, `a`'s
@@ -78,9 +74,9 @@ fn render_pair(
     let gpu = GpuScene::new(ctx, scene).unwrap();
     let (first, second) = (ctx.render(scene, &gpu, view, &a).unwrap(), ctx.render(scene, &gpu, view, &b).unwrap());
     common::gpu::assert_clean(ctx, what);
-    let diff = common::image::max_abs_diff(&first.pixels, &second.pixels, 4);
+    let diff = max_abs_diff(&first.pixels, &second.pixels, 4);
     let truth = render_truth(scene, surfaces, view, SpecularModel::BlinnPhong);
-    let stats = illume::analysis::metrics::compare(&first.pixels, &truth, scene.background);
+    let stats = compare(&first.pixels, &truth, scene.background);
     (diff, stats, truth)
 }
 

@@ -7,13 +7,16 @@ mod common;
 
 use glam::DVec3;
 use illume::options::{Shading, ShadingMethod, Specialization};
+use illume::compare::max_abs_diff;
+use illume::scene::builtin::Builtin;
 use illume::scene::{Attenuation, Light, LightKind};
 use illume::{GpuScene, RenderOptions};
 
 #[test]
 fn lighting_only_the_phong_meshes_rectangle_leaves_the_image_unchanged() {
     let ctx = common::gpu::context();
-    let (few, _, view) = illume::bench::scenes::auto_scene(32).unwrap();
+    let built = Builtin::Auto { segments: 32 }.build().unwrap();
+    let (view, few) = (built.view(480, 320), built.scene);
     // The scene's own few lights take the unrolled pipeline; with 12 more point lights around it
     // the frame takes tiled culling, whose tile lists are numbered over the rectangle.
     let mut many = few.clone();
@@ -50,7 +53,7 @@ fn lighting_only_the_phong_meshes_rectangle_leaves_the_image_unchanged() {
             };
             let (rect, full) = (render(Specialization::ALL), render(Specialization::NONE));
             common::gpu::assert_clean(&ctx, "lit rectangle");
-            let max_diff = common::image::max_abs_diff(&rect.pixels, &full.pixels, 4);
+            let max_diff = max_abs_diff(&rect.pixels, &full.pixels, 4);
             let invocations =
                 |out: &illume::RenderOutput| out.passes.iter().find(|p| p.name == "lighting").map(|p| p.compute_invocations);
             println!(

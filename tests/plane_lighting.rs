@@ -5,8 +5,8 @@
 
 mod common;
 
-use glam::{DMat4, DVec3};
-use illume::camera::View;
+use glam::DVec3;
+use illume::camera::{camera_to_world, look_at, View};
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::reference::{render_truth, Surface};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder, SpotFalloff};
@@ -79,16 +79,9 @@ fn light_cases() -> Vec<(&'static str, Light)> {
 }
 
 fn cameras() -> Vec<(&'static str, Camera)> {
-    let look = |eye: DVec3| DMat4::look_at_rh(eye, DVec3::new(0.0, 0.0, 0.0), DVec3::Z).inverse();
+    let look = |eye: DVec3| camera_to_world(eye, DVec3::ZERO, DVec3::Z);
     vec![
-        (
-            "perspective",
-            Camera {
-                name: None,
-                camera_to_world: look(DVec3::new(0.0, -3.0, 2.5)),
-                projection: Projection::Perspective { yfov: 0.9, znear: 0.1, zfar: None },
-            },
-        ),
+        ("perspective", look_at(DVec3::new(0.0, -3.0, 2.5), DVec3::ZERO, DVec3::Z, 0.9, 0.1)),
         (
             "perspective, finite far",
             Camera {

@@ -5,11 +5,11 @@
 
 mod common;
 
-use glam::{DMat4, DVec3};
-use illume::camera::View;
+use glam::DVec3;
+use illume::camera::{look_at, View};
 use illume::options::{Shading, ShadingMethod};
 use illume::reference::{render_truth, Surface};
-use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder};
+use illume::scene::{Attenuation, Camera, Light, LightKind, Material, SceneBuilder};
 use illume::{GpuScene, RenderOptions, SpecularModel};
 
 const W: u32 = 160;
@@ -17,11 +17,7 @@ const H: u32 = 120;
 const METHODS: [ShadingMethod; 4] = [ShadingMethod::Flat, ShadingMethod::Gouraud, ShadingMethod::Phong, ShadingMethod::Forward];
 
 fn camera() -> Camera {
-    Camera {
-        name: None,
-        camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, -2.5, 3.0), DVec3::ZERO, DVec3::Z).inverse(),
-        projection: Projection::Perspective { yfov: 0.9, znear: 0.1, zfar: None },
-    }
+    look_at(DVec3::new(0.0, -2.5, 3.0), DVec3::ZERO, DVec3::Z, 0.9, 0.1)
 }
 
 /// Fraction of pixels within 2/255 and the max error, against the truth (background where no hit).
@@ -119,15 +115,7 @@ fn only_per_pixel_methods_keep_a_highlight_inside_a_large_triangle() {
 #[test]
 fn phong_on_a_sphere_converges_to_the_analytic_truth() {
     let ctx = common::gpu::context();
-    let view = View::new(
-        &Camera {
-            name: None,
-            camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y).inverse(),
-            projection: Projection::Perspective { yfov: 0.7, znear: 0.1, zfar: None },
-        },
-        200,
-        200,
-    );
+    let view = View::new(&look_at(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y, 0.7, 0.1), 200, 200);
     let mut fractions = Vec::new();
     for segments in [8, 16, 32, 64, 128, 256] {
         let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05));
@@ -139,7 +127,7 @@ fn phong_on_a_sphere_converges_to_the_analytic_truth() {
             shininess: 60.0,
             two_sided: false,
         });
-        let surface = illume::shapes::uv_sphere(&mut b, DVec3::ZERO, 1.0, segments, m);
+        let surface = illume::scene::builtin::uv_sphere(&mut b, DVec3::ZERO, 1.0, segments, m);
         b.light(Light {
             name: None,
             kind: LightKind::Point,

@@ -1,6 +1,4 @@
-//! Measuring images: error metrics against the f64 truth, shared by the chart, the stability suite
-//! and the tests.
+//! The speed-vs-accuracy chart and its font.
 
 pub mod chart;
 pub mod font;
-pub mod metrics;

@@ -2,12 +2,12 @@
 //! auto scene — GPU frame time (median) and error against the f64 truth — to back the claim that auto
 //! stays within its tolerance while being no slower than Phong everywhere.
 
-use super::scenes::auto_scene;
-use crate::analysis::metrics::compare;
+use crate::compare::compare;
 use crate::error::Result;
 use crate::options::{RenderOptions, Shading, ShadingMethod, SpecularModel};
 use crate::reference::render_truth;
 use crate::renderer::{Context, FrameTargets, GpuScene};
+use crate::scene::builtin::Builtin;
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AutoRow {
@@ -23,11 +23,11 @@ pub struct AutoRow {
 }
 
 pub fn run(ctx: &Context, segments: u32, (width, height): (u32, u32), repeats: usize, tolerance: f64) -> Result<Vec<AutoRow>> {
-    let (scene, surfaces, mut view) = auto_scene(segments)?;
-    view.width = width;
-    view.height = height;
+    let built = Builtin::Auto { segments }.build()?;
+    let view = built.view(width, height);
+    let scene = built.scene;
     let gpu = GpuScene::new(ctx, &scene)?;
-    let truth = render_truth(&scene, &surfaces, &view, SpecularModel::BlinnPhong);
+    let truth = render_truth(&scene, &built.surfaces, &view, SpecularModel::BlinnPhong);
     let base = RenderOptions::default();
     let targets = FrameTargets::new(ctx, width, height, base.layout)?;
     let mut rows = Vec::new();

@@ -3,12 +3,13 @@
 //! own rounding is measured. The default layout is the smallest whose error stays below
 //! [`DEFAULT_BOUND`] on all of them (checked by tests/gbuffer_layouts.rs).
 
-use super::scenes;
 use crate::camera::View;
+use crate::compare::max_abs_diff;
 use crate::error::Result;
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::options::RenderOptions;
 use crate::renderer::{Context, GpuScene};
+use crate::scene::builtin::Builtin;
 use crate::scene::Scene;
 
 /// The accuracy a layout must keep to be the default: half an 8-bit quantisation step (linear).
@@ -37,13 +38,18 @@ pub struct LayoutError {
 
 /// The built-in scenes with their views at `width`×`height`.
 pub fn builtin_scenes(width: u32, height: u32) -> Result<Vec<(String, Scene, View)>> {
-    let (auto, _, mut auto_view) = scenes::auto_scene(128)?;
-    auto_view.width = width;
-    auto_view.height = height;
-    Ok(vec![
-        ("auto scene (glossy n = 400)".into(), auto, auto_view),
-        ("light field, 64 lights".into(), scenes::light_field(64, 4, 64)?, scenes::view(width, height)),
-    ])
+    let scenes = [
+        ("auto scene (glossy n = 400)", Builtin::Auto { segments: 128 }),
+        ("light field, 64 lights", Builtin::LightField { lights: 64, spheres_per_side: 4, segments: 64 }),
+    ];
+    scenes
+        .into_iter()
+        .map(|(name, builtin)| {
+            let built = builtin.build()?;
+            let view = built.view(width, height);
+            Ok((name.to_string(), built.scene, view))
+        })
+        .collect()
 }
 
 pub fn measure(ctx: &Context, width: u32, height: u32) -> Result<Vec<LayoutError>> {
@@ -64,11 +70,7 @@ pub fn measure(ctx: &Context, width: u32, height: u32) -> Result<Vec<LayoutError
         let reference = render(precise)?.pixels;
         for (layout, result) in all_layouts().into_iter().zip(results.iter_mut()) {
             let pixels = render(layout)?.pixels;
-            let err = pixels
-                .iter()
-                .zip(&reference)
-                .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs() as f64).fold(0.0, f64::max))
-                .fold(0.0, f64::max);
+            let err = f64::from(max_abs_diff(&pixels, &reference, 3));
             if err > result.max_error {
                 result.max_error = err;
                 result.worst_scene = name.clone();

@@ -7,5 +7,4 @@ pub mod cpu_baseline;
 pub mod gbuffer;
 pub mod perf;
 pub mod plot;
-pub mod scenes;
 pub mod tile_stats;

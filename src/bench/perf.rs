@@ -4,11 +4,13 @@
 //! shader, one pass, all lights) and the CPU baseline (same equation over the same G-buffer, f32,
 //! rayon + glam); then triangle-count scaling at a fixed light count.
 
-use super::{cpu_baseline, scenes, tile_stats};
+use super::{cpu_baseline, tile_stats};
+use crate::camera::View;
 use crate::error::Result;
 use crate::gbuffer_layout::GBufferLayout;
 use crate::options::{Culling, RenderOptions, Shading, ShadingMethod};
 use crate::renderer::{Context, FrameTargets, GpuScene};
+use crate::scene::builtin::Builtin;
 use crate::scene::Scene;
 
 #[derive(Clone, Debug)]
@@ -108,8 +110,8 @@ struct Bench<'a> {
 
 impl Bench<'_> {
     /// Median (geometry ms, lighting ms, frame ms) of the GPU passes over the configured repeats.
-    fn time(&self, scene: &Scene, gpu: &GpuScene, targets: &FrameTargets, options: &RenderOptions) -> Result<FrameMs> {
-        self.time_paired(scene, gpu, targets, options, &mut || None).map(|(gpu, _)| gpu)
+    fn time(&self, scene: &Scene, gpu: &GpuScene, view: &View, targets: &FrameTargets, options: &RenderOptions) -> Result<FrameMs> {
+        self.time_paired(scene, gpu, view, targets, options, &mut || None).map(|(gpu, _)| gpu)
     }
 
     /// As [`Self::time`], running `paired` after each frame and returning the median of what it
@@ -120,20 +122,20 @@ impl Bench<'_> {
         &self,
         scene: &Scene,
         gpu: &GpuScene,
+        view: &View,
         targets: &FrameTargets,
         options: &RenderOptions,
         paired: &mut dyn FnMut() -> Option<f64>,
     ) -> Result<(FrameMs, Option<(f64, f64)>)> {
-        let view = scenes::view(targets.extent.width, targets.extent.height);
         // One frame outside the measurement: lavapipe compiles a pipeline's shaders on first use.
         let key = (options.culling, options.shading.clone());
         if !self.warmed.borrow().contains(&key) {
-            self.ctx.render_into(scene, gpu, &view, options, targets)?;
+            self.ctx.render_into(scene, gpu, view, options, targets)?;
             self.warmed.borrow_mut().push(key);
         }
         let (mut samples, mut paired_samples, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
         for i in 0..self.config.repeats.max(1) {
-            let out = self.ctx.render_into(scene, gpu, &view, options, targets)?;
+            let out = self.ctx.render_into(scene, gpu, view, options, targets)?;
             let pass = |names: &[&str]| out.passes.iter().filter(|p| names.contains(&p.name)).map(|p| p.ms).sum::<f64>();
             let sample =
                 (pass(&["gbuffer", "raster"]), pass(&["tile culling", "lighting"]), out.passes.iter().map(|p| p.ms).sum::<f64>());
@@ -161,13 +163,14 @@ impl Bench<'_> {
         (w, h): (u32, u32),
         rows: &mut Vec<PerfRow>,
     ) -> Result<()> {
-        let scene = scenes::light_field(lights, self.config.spheres_per_side, segments)?;
+        let built = Builtin::LightField { lights, spheres_per_side: self.config.spheres_per_side, segments }.build()?;
+        let view = built.view(w, h);
+        let scene = built.scene;
         let gpu = GpuScene::new(self.ctx, &scene)?;
         let layout = GBufferLayout::default();
         let targets = FrameTargets::new(self.ctx, w, h, layout)?;
         let base = RenderOptions { layout, ..Default::default() };
         // Covered pixels (from the G-buffer) for the evaluation rate; also the CPU baseline's input.
-        let view = scenes::view(w, h);
         let gbuffer = self
             .ctx
             .render_into(&scene, &gpu, &view, &RenderOptions { read_gbuffer: true, ..base.clone() }, &targets)?
@@ -199,16 +202,17 @@ impl Bench<'_> {
         // The CPU baseline runs in alternation with the culled frames: "the lighting pass is no slower
         // than the CPU baseline" compares the two, and alternation keeps the machine's drift out of it.
         let mut cpu = (self.config.cpu_baseline && !heavy).then(|| cpu_baseline::Timer::new(&scene, &view, &gbuffer));
-        let (culled, cpu) = self.time_paired(&scene, &gpu, &targets, &base, &mut || cpu.as_mut().map(|t| t.run_ms()))?;
+        let (culled, cpu) = self.time_paired(&scene, &gpu, &view, &targets, &base, &mut || cpu.as_mut().map(|t| t.run_ms()))?;
         row(VARIANTS[0], culled, cpu.map(|(_, ratio)| ratio));
-        row(VARIANTS[4], self.time(&scene, &gpu, &targets, &RenderOptions { culling: Culling::InPass, ..base.clone() })?, None);
+        row(VARIANTS[4], self.time(&scene, &gpu, &view, &targets, &RenderOptions { culling: Culling::InPass, ..base.clone() })?, None);
         if !heavy {
-            row(VARIANTS[1], self.time(&scene, &gpu, &targets, &RenderOptions { culling: Culling::Off, ..base.clone() })?, None);
+            row(VARIANTS[1], self.time(&scene, &gpu, &view, &targets, &RenderOptions { culling: Culling::Off, ..base.clone() })?, None);
             row(
                 VARIANTS[2],
                 self.time(
                     &scene,
                     &gpu,
+                    &view,
                     &targets,
                     &RenderOptions { shading: Shading::All(ShadingMethod::Forward), ..base.clone() },
                 )?,

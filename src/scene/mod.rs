@@ -2,13 +2,14 @@
 //!
 //! A [`Scene`] is flattened: every glTF mesh primitive instance has been transformed to world space
 //! (positions by the node's world matrix, normals by its inverse-transpose, in f64) and appended to one
-//! vertex and one index array, so the GPU draws the whole scene with one indexed draw and every lighting
-//! method (flat, Gouraud, Phong) sees the same world-space data.
+//! vertex and one index array (each mesh a range of it), so every lighting method (flat, Gouraud,
+//! Phong) reads the same world-space data from the same two buffers.
 //!
 //! Conventions for glTF extras are documented in `docs/scene-conventions.md` and implemented in
 //! [`conventions`].
 
 pub mod builder;
+pub mod builtin;
 pub mod conventions;
 pub mod gltf_load;
 pub mod validate;

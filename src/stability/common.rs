@@ -4,15 +4,15 @@
 //! analytic surface's).
 
 use super::{Bound, CaseReport, Measurement};
-use crate::analysis::metrics;
 use crate::camera::View;
+use crate::compare;
 use crate::error::Result;
 use crate::options::{RenderOptions, Shading, ShadingMethod, SpecularModel};
 use crate::reference::lighting::f64 as eq;
 use crate::reference::TruthImage;
 use crate::renderer::{Context, GpuScene, RenderOutput};
-use crate::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, Scene};
-use glam::{DMat4, DVec3};
+use crate::scene::{Attenuation, Camera, Light, LightKind, Material, Scene};
+use glam::DVec3;
 
 /// The four methods, in the order of the report.
 pub const METHODS: [ShadingMethod; 4] =
@@ -133,15 +133,6 @@ pub fn directional(travel: DVec3, intensity: f64) -> Light {
     }
 }
 
-/// A perspective camera at `eye` looking at `target`.
-pub fn look(eye: DVec3, target: DVec3, up: DVec3, yfov: f64, znear: f64) -> Camera {
-    Camera {
-        name: None,
-        camera_to_world: DMat4::look_at_rh(eye, target, up).inverse(),
-        projection: Projection::Perspective { yfov, znear, zfar: None },
-    }
-}
-
 pub fn view(camera: &Camera, side: u32) -> View {
     View::new(camera, side, side)
 }
@@ -154,9 +145,9 @@ pub fn rgb(p: &[f32; 4]) -> DVec3 {
     DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)
 }
 
-/// Error of `gpu` against `truth` over the truth's covered pixels (metrics::compare).
-pub fn stats(gpu: &RenderOutput, truth: &TruthImage, background: DVec3) -> metrics::ErrorStats {
-    metrics::compare(&gpu.pixels, truth, background)
+/// Error of `gpu` against `truth` over the truth's covered pixels (compare::compare).
+pub fn stats(gpu: &RenderOutput, truth: &TruthImage, background: DVec3) -> compare::ErrorStats {
+    compare::compare(&gpu.pixels, truth, background)
 }
 
 /// Largest per-pixel error relative to the truth's magnitude, |g − t| / max(1, |t|) (max channel),
@@ -188,15 +179,6 @@ pub fn max_neighbour_jump(pixels: &[[f32; 4]], width: u32, height: u32, mask: &[
         }
     }
     worst
-}
-
-/// Largest per-pixel difference (max channel) between two images of the same size.
-pub fn max_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(p, q)| (rgb(p) - rgb(q)).abs().max_element())
-        .map(|e| if e.is_nan() { f64::INFINITY } else { e })
-        .fold(0.0, f64::max)
 }
 
 /// Error of `gpu` against `truth` at pixels where `keep` holds (covered pixels only): (max, count).
@@ -293,7 +275,7 @@ pub fn covered(pixels: &[[f32; 4]], background: DVec3) -> Vec<bool> {
     pixels.iter().map(|p| !(p[0] == bg.x && p[1] == bg.y && p[2] == bg.z)).collect()
 }
 
-/// A flat quad `origin + u·a + v·b` of n × n cells (as shapes::grid_quad) whose vertex normals are
+/// A flat quad `origin + u·a + v·b` of n × n cells (as builtin::grid_quad) whose vertex normals are
 /// `normal(position)` instead of the plane's: for cases about normals that disagree with the geometry.
 pub fn grid_with_normals(
     b: &mut crate::scene::SceneBuilder,
@@ -304,7 +286,7 @@ pub fn grid_with_normals(
     material: u32,
     mut normal: impl FnMut(DVec3) -> DVec3,
 ) {
-    let (positions, indices) = crate::shapes::grid(origin, a, bv, n);
+    let (positions, indices) = crate::scene::builtin::grid(origin, a, bv, n);
     let normals: Vec<DVec3> = positions.iter().map(|&p| normal(p)).collect();
     b.mesh(&positions, &normals, &indices, material);
 }

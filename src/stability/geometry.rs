@@ -2,6 +2,8 @@
 //! triangles) and geometry where f32 runs out (scenes far from the origin, tiny scenes).
 
 use super::common::*;
+use crate::compare::max_abs_diff;
+use crate::camera::look_at;
 use super::CaseReport;
 use crate::error::{Error, Result};
 use crate::gbuffer_layout::{GBufferLayout, PositionEncoding};
@@ -9,7 +11,7 @@ use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
 use crate::reference::{render_truth, Surface};
 use crate::renderer::{Context, GpuScene};
 use crate::scene::{Scene, SceneBuilder};
-use crate::shapes::grid_quad;
+use crate::scene::builtin::grid_quad;
 use glam::DVec3;
 use std::path::{Path, PathBuf};
 
@@ -32,7 +34,7 @@ const B: DVec3 = DVec3::new(0.0, 4.0, 0.0);
 /// triangles (a repeated index, three collinear vertices, three coincident vertices) drawn first.
 pub fn normals_and_degenerate(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 7, DEGENERATE);
-    let view = view(&look(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1), 96);
+    let view = view(&look_at(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1), 96);
     for (every, what) in [(1usize, "all vertex normals zero"), (2, "every other vertex normal zero")] {
         let (mut b, m) = lit_plane_builder();
         let mut k = 0usize;
@@ -109,7 +111,7 @@ pub fn normals_and_degenerate(ctx: &Context) -> Result<CaseReport> {
     for method in METHODS {
         let a = run.render(&clean, &gpu_clean, &view, method, &options())?;
         let b = run.render(&broken, &gpu_broken, &view, method, &options())?;
-        run.at_most(&name(method), "max difference made by 4 zero-area triangles", max_difference(&a.pixels, &b.pixels), 0.0);
+        run.at_most(&name(method), "max difference made by 4 zero-area triangles", f64::from(max_abs_diff(&a.pixels, &b.pixels, 3)), 0.0);
     }
     run.note("Rule: a zero vertex normal means 'no usable normal'. Phong and forward give a pixel whose interpolated normal is zero the ambient term only; where it is merely short they renormalise it. Gouraud gives such a vertex the ambient term. Flat shading uses the face normal from the positions, so vertex normals never matter to it.");
     run.note("Rule: a primitive without NORMAL gets per-triangle face normals from the loader (src/scene/meshes.rs). A zero-area triangle covers no pixel; flat shading gives it the ambient term (its face normal is zero) and it changes nothing in the image.");
@@ -159,7 +161,7 @@ fn placed(offset: DVec3, scale: f64) -> Result<(Scene, (DVec3, DVec3), Surface, 
         (w(DVec3::new(-1.0, -1.0, 0.0)), turn * DVec3::new(2.0, 0.0, 0.0) * scale, turn * DVec3::new(0.0, 2.0, 0.0) * scale);
     let surface = grid_quad(&mut b, origin, a, bv, 4, m);
     b.light(point(w(DVec3::new(0.3, 0.4, 1.5)), 1.0, NO_FALLOFF));
-    let camera = look(w(DVec3::new(0.0, -1.2, 2.5)), w(DVec3::ZERO), turn * DVec3::Z, 0.9, 0.1 * scale);
+    let camera = look_at(w(DVec3::new(0.0, -1.2, 2.5)), w(DVec3::ZERO), turn * DVec3::Z, 0.9, 0.1 * scale);
     Ok((b.build()?, (w(DVec3::ZERO), turn * DVec3::Z), surface, camera))
 }
 

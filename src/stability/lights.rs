@@ -2,6 +2,7 @@
 //! lights (accumulation overflow).
 
 use super::common::*;
+use crate::camera::look_at;
 use super::CaseReport;
 use crate::error::Result;
 use crate::options::{Culling, RenderOptions, ShadingMethod, SpecularModel};
@@ -9,7 +10,7 @@ use crate::reference::lighting::spot_attenuation;
 use crate::reference::{render_truth, Surface, TruthImage};
 use crate::renderer::{Context, GpuScene};
 use crate::scene::{Attenuation, Light, LightKind, Scene, SceneBuilder, SpotFalloff};
-use crate::shapes::grid_quad;
+use crate::scene::builtin::grid_quad;
 use glam::DVec3;
 use std::f64::consts::FRAC_PI_2;
 
@@ -47,7 +48,7 @@ fn spot_plane(light: Light, validated: bool) -> Result<(Scene, Surface)> {
 /// there (the f32 and f64 sides of a step may differ); their number is reported.
 pub fn spotlights(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 8, SPOT);
-    let view = view(&look(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1), 96);
+    let view = view(&look_at(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1), 96);
     // The axis through a pixel centre's point, so that a beam narrower than a pixel (exponent 1e6)
     // is sampled on its axis.
     let top = DVec3::new(0.0, 0.0, 2.0);
@@ -142,7 +143,7 @@ fn light_grid(intensity: f64) -> Vec<Light> {
 /// in the intensities), clamped to the largest f32 as illume's rule says.
 pub fn many_and_bright(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 10, MANY);
-    let view = view(&look(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1), 80);
+    let view = view(&look_at(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1), 80);
     let dim = 0.004;
     let mut b = SceneBuilder::new().background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(0.0, DVec3::new(0.5, 0.45, 0.4), 0.1, 10.0));

@@ -2,6 +2,7 @@
 //! shading's edges), and the mistake illume must not make (interpolated normals left unnormalised).
 
 use super::common::*;
+use crate::camera::look_at;
 use super::CaseReport;
 use crate::error::Result;
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding};
@@ -9,7 +10,7 @@ use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
 use crate::reference::render_truth;
 use crate::renderer::{Context, GpuScene};
 use crate::scene::SceneBuilder;
-use crate::shapes::{grid_quad, uv_sphere};
+use crate::scene::builtin::{grid_quad, uv_sphere};
 use glam::DVec3;
 
 pub const HIGHLIGHT: &str = "Gouraud loses a highlight inside a large triangle";
@@ -24,7 +25,7 @@ const GRIDS: [u32; 7] = [1, 2, 4, 8, 16, 32, 64];
 /// the analytic plane. Measured: the fraction of the truth's peak each method loses.
 pub fn gouraud_highlight(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 1, HIGHLIGHT);
-    let camera = look(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1);
+    let camera = look_at(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1);
     let view = view(&camera, 128);
     let mut losses: Vec<(ShadingMethod, u32, f64)> = Vec::new();
     for n in GRIDS {
@@ -68,7 +69,7 @@ pub fn gouraud_highlight(ctx: &Context) -> Result<CaseReport> {
 /// (the limb, where the true image itself changes fast and the mesh silhouette differs, is left out).
 pub fn flat_edges(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 2, EDGES);
-    let camera = look(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y, 0.7, 0.1);
+    let camera = look_at(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y, 0.7, 0.1);
     let view = view(&camera, 128);
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05)).background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(1.0, DVec3::new(0.8, 0.7, 0.6), 0.0, 1.0));
@@ -123,7 +124,7 @@ pub fn sphere_normal(o: DVec3, d: DVec3, center: DVec3, radius: f64) -> Option<D
 /// The truth is the f64 ray cast of the same two triangles with the renormalised interpolated normal.
 pub fn renormalisation(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 3, RENORMALISE);
-    let camera = look(DVec3::new(0.0, -0.6, 3.0), DVec3::ZERO, DVec3::Z, 0.8, 0.1);
+    let camera = look_at(DVec3::new(0.0, -0.6, 3.0), DVec3::ZERO, DVec3::Z, 0.8, 0.1);
     let view = view(&camera, 128);
     let mut b = SceneBuilder::new().background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(0.0, DVec3::new(0.8, 0.7, 0.6), 0.0, 1.0));

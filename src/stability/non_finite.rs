@@ -3,13 +3,14 @@
 //! per-pixel methods are measured against it; every method must produce finite pixels.
 
 use super::common::*;
+use crate::camera::look_at;
 use super::CaseReport;
 use crate::error::Result;
 use crate::options::SpecularModel;
 use crate::reference::{render_truth, Surface};
 use crate::renderer::{Context, GpuScene};
 use crate::scene::{Attenuation, LightKind, Scene, SceneBuilder, SpotFalloff};
-use crate::shapes::grid_quad;
+use crate::scene::builtin::grid_quad;
 use glam::DVec3;
 
 pub const NAME: &str = "NaN/Inf in material and light parameters past loading";
@@ -55,7 +56,7 @@ fn base() -> Result<(Scene, Surface)> {
 
 pub fn non_finite_parameters(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 11, NAME);
-    let view = view(&look(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1), 64);
+    let view = view(&look_at(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1), 64);
     for (what, break_it) in BREAKS {
         let (mut scene, surface) = base()?;
         break_it(&mut scene);

@@ -2,13 +2,14 @@
 //! from very coarse to fine, every method measured against the analytic sphere.
 
 use super::common::*;
+use crate::camera::look_at;
 use super::CaseReport;
 use crate::error::Result;
 use crate::options::{ShadingMethod, SpecularModel};
 use crate::reference::{render_truth, TruthImage};
 use crate::renderer::{Context, GpuScene};
 use crate::scene::{Attenuation, SceneBuilder};
-use crate::shapes::uv_sphere;
+use crate::scene::builtin::uv_sphere;
 use glam::DVec3;
 
 pub const NAME: &str = "Coarse vs fine tessellation of one smooth surface";
@@ -20,7 +21,7 @@ const SEGMENTS: [u32; 8] = [6, 8, 12, 16, 24, 32, 64, 128];
 /// the pixels both cover.
 pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 12, NAME);
-    let camera = look(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y, 0.7, 0.1);
+    let camera = look_at(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y, 0.7, 0.1);
     let view = view(&camera, 128);
     let mut rmse: Vec<(ShadingMethod, u32, f64)> = Vec::new();
     for segments in SEGMENTS {

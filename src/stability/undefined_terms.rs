@@ -2,6 +2,7 @@
 //! at or in the shaded surface, the half vector of opposite L and V, and which side of a surface is lit.
 
 use super::common::*;
+use crate::camera::look_at;
 use super::CaseReport;
 use crate::error::Result;
 use crate::options::{RenderOptions, SpecularModel};
@@ -9,7 +10,7 @@ use crate::reference::lighting::light_contribution;
 use crate::reference::{render_truth, Surface};
 use crate::renderer::{Context, GpuScene};
 use crate::scene::{Attenuation, Scene, SceneBuilder};
-use crate::shapes::grid_quad;
+use crate::scene::builtin::grid_quad;
 use glam::DVec3;
 
 pub const SHININESS: &str = "Shininess 0, 1, 1e4, 1e6; N.H = 0 and negative";
@@ -19,7 +20,7 @@ pub const HALF_VECTOR: &str = "L = -V; back faces and two-sided materials";
 const MODELS: [(SpecularModel, &str); 2] = [(SpecularModel::BlinnPhong, "Blinn-Phong"), (SpecularModel::Phong, "Phong (V.R)")];
 
 fn eye_camera() -> crate::scene::Camera {
-    look(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1)
+    look_at(DVec3::new(0.0, -1.0, 3.0), DVec3::ZERO, DVec3::Z, 1.0, 0.1)
 }
 
 /// A 4 × 4 plane at z = 0 of 8 × 8 cells with one material and one light; the analytic quad.
@@ -170,7 +171,7 @@ pub fn half_vector_and_facing(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 6, HALF_VECTOR);
     let eye = DVec3::new(0.0, 0.0, 3.0);
     // An odd size: the centre pixel's ray is the view axis exactly, so L + V rounds to ~0 there.
-    let front = view(&look(eye, DVec3::ZERO, DVec3::Y, 1.0, 0.1), 95);
+    let front = view(&look_at(eye, DVec3::ZERO, DVec3::Y, 1.0, 0.1), 95);
     let origin = DVec3::new(-2.0, -2.0, 0.0);
     let (a, bv) = (DVec3::new(4.0, 0.0, 0.0), DVec3::new(0.0, 4.0, 0.0));
     let backlight = directional(DVec3::Z, 1.0); // travels towards the eye: L = −z = −V at the centre
@@ -208,7 +209,7 @@ pub fn half_vector_and_facing(ctx: &Context) -> Result<CaseReport> {
     }
 
     // (c)–(e): seen from behind (eye below the plane, which faces +z).
-    let behind = view(&look(DVec3::new(0.0, 0.5, -3.0), DVec3::ZERO, DVec3::Y, 1.0, 0.1), 96);
+    let behind = view(&look_at(DVec3::new(0.0, 0.5, -3.0), DVec3::ZERO, DVec3::Y, 1.0, 0.1), 96);
     for (two_sided, light_side, what) in [
         (false, -1.0, "single-sided, seen from behind"),
         (true, -1.0, "two-sided, lit from the viewer's side"),

@@ -11,23 +11,56 @@
 mod pareto;
 mod plot;
 mod report;
-mod scenes;
 
 pub use pareto::{cheapest_within, pareto_front, Headline};
 pub use plot::{write_png, write_svg};
 pub use report::{write_csv, write_summary, Summary};
-pub use scenes::{BuiltScene, ChartScene};
 
-use crate::analysis::metrics::compare;
 use crate::camera::View;
+use crate::compare::compare;
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::options::{Named, RenderOptions, Shading, ShadingMethod, SpecularModel};
 use crate::reference::{render_truth, TruthImage};
 use crate::renderer::{Context, FrameTargets, GpuScene};
+use crate::scene::builtin::{BuiltScene, Builtin};
 use std::collections::HashMap;
 
 /// The RMSE the headline asks for: two 8-bit steps.
 pub const RMSE_TARGET: f64 = 2.0 / 255.0;
+
+/// The built-in scenes the chart sweeps (src/scene/builtin), each at every tessellation of the sweep.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum ChartScene {
+    GlossySphere,
+    SphereOnGround,
+}
+
+/// The kebab-case names are used on the command line, in the CSV and in the chart.
+impl crate::options::Named for ChartScene {
+    const ALL: &'static [Self] = &[ChartScene::GlossySphere, ChartScene::SphereOnGround];
+    fn name(self) -> &'static str {
+        match self {
+            ChartScene::GlossySphere => "glossy-sphere",
+            ChartScene::SphereOnGround => "sphere-on-ground",
+        }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            ChartScene::GlossySphere => "one glossy sphere under a point light",
+            ChartScene::SphereOnGround => "a sphere on a ground quad under a spot light",
+        }
+    }
+}
+
+impl ChartScene {
+    /// The built-in scene with its spheres at `segments` segments.
+    pub fn builtin(self, segments: u32) -> Builtin {
+        match self {
+            ChartScene::GlossySphere => Builtin::GlossySphere { segments },
+            ChartScene::SphereOnGround => Builtin::SphereOnGround { segments },
+        }
+    }
+}
 
 /// What to sweep. Layouts apply to Phong only (the one method that goes through the G-buffer).
 #[derive(Clone, Debug)]
@@ -224,7 +257,7 @@ pub fn run_sweep(ctx: &Context, config: &SweepConfig, progress: &mut dyn FnMut(&
         // The truth depends on the scene and the specular model only, not on the mesh.
         let mut truths: HashMap<SpecularModel, TruthImage> = HashMap::new();
         for &segments in &config.segments {
-            let built = chart_scene.build(segments)?;
+            let built = chart_scene.builtin(segments).build()?;
             let gpu = GpuScene::new(ctx, &built.scene)?;
             let view = View::new(&built.camera, width, height);
             for &specular in &config.speculars {

@@ -1,6 +1,6 @@
-//! Built-in test shapes, each both as an analytic surface (for the f64 truth) and as a mesh at any
-//! tessellation (for the GPU), so the error a method plus a tessellation makes against the real smooth
-//! surface can be measured.
+//! The shapes built-in scenes are made of, each both as an analytic surface (for the f64 truth) and
+//! as a mesh at any tessellation (for the GPU), so the error a method plus a tessellation makes
+//! against the real smooth surface can be measured.
 
 use crate::reference::Surface;
 use crate::scene::SceneBuilder;
