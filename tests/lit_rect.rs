@@ -6,8 +6,8 @@
 mod common;
 
 use glam::DVec3;
-use illume::options::{Shading, ShadingMethod, Specialization};
 use illume::compare::max_abs_diff;
+use illume::options::{Shading, ShadingMethod, Specialization};
 use illume::scene::builtin::Builtin;
 use illume::scene::{Attenuation, Light, LightKind};
 use illume::{GpuScene, RenderOptions};

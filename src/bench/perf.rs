@@ -110,7 +110,14 @@ struct Bench<'a> {
 
 impl Bench<'_> {
     /// Median (geometry ms, lighting ms, frame ms) of the GPU passes over the configured repeats.
-    fn time(&self, scene: &Scene, gpu: &GpuScene, view: &View, targets: &FrameTargets, options: &RenderOptions) -> Result<FrameMs> {
+    fn time(
+        &self,
+        scene: &Scene,
+        gpu: &GpuScene,
+        view: &View,
+        targets: &FrameTargets,
+        options: &RenderOptions,
+    ) -> Result<FrameMs> {
         self.time_paired(scene, gpu, view, targets, options, &mut || None).map(|(gpu, _)| gpu)
     }
 
@@ -204,9 +211,17 @@ impl Bench<'_> {
         let mut cpu = (self.config.cpu_baseline && !heavy).then(|| cpu_baseline::Timer::new(&scene, &view, &gbuffer));
         let (culled, cpu) = self.time_paired(&scene, &gpu, &view, &targets, &base, &mut || cpu.as_mut().map(|t| t.run_ms()))?;
         row(VARIANTS[0], culled, cpu.map(|(_, ratio)| ratio));
-        row(VARIANTS[4], self.time(&scene, &gpu, &view, &targets, &RenderOptions { culling: Culling::InPass, ..base.clone() })?, None);
+        row(
+            VARIANTS[4],
+            self.time(&scene, &gpu, &view, &targets, &RenderOptions { culling: Culling::InPass, ..base.clone() })?,
+            None,
+        );
         if !heavy {
-            row(VARIANTS[1], self.time(&scene, &gpu, &view, &targets, &RenderOptions { culling: Culling::Off, ..base.clone() })?, None);
+            row(
+                VARIANTS[1],
+                self.time(&scene, &gpu, &view, &targets, &RenderOptions { culling: Culling::Off, ..base.clone() })?,
+                None,
+            );
             row(
                 VARIANTS[2],
                 self.time(

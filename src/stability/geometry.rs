@@ -2,16 +2,16 @@
 //! triangles) and geometry where f32 runs out (scenes far from the origin, tiny scenes).
 
 use super::common::*;
-use crate::compare::max_abs_diff;
-use crate::camera::look_at;
 use super::CaseReport;
+use crate::camera::look_at;
+use crate::compare::max_abs_diff;
 use crate::error::{Error, Result};
 use crate::gbuffer_layout::{GBufferLayout, PositionEncoding};
 use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
 use crate::reference::{render_truth, Surface};
 use crate::renderer::{Context, GpuScene};
-use crate::scene::{Scene, SceneBuilder};
 use crate::scene::builtin::grid_quad;
+use crate::scene::{Scene, SceneBuilder};
 use glam::DVec3;
 use std::path::{Path, PathBuf};
 
@@ -111,7 +111,12 @@ pub fn normals_and_degenerate(ctx: &Context) -> Result<CaseReport> {
     for method in METHODS {
         let a = run.render(&clean, &gpu_clean, &view, method, &options())?;
         let b = run.render(&broken, &gpu_broken, &view, method, &options())?;
-        run.at_most(&name(method), "max difference made by 4 zero-area triangles", f64::from(max_abs_diff(&a.pixels, &b.pixels, 3)), 0.0);
+        run.at_most(
+            &name(method),
+            "max difference made by 4 zero-area triangles",
+            f64::from(max_abs_diff(&a.pixels, &b.pixels, 3)),
+            0.0,
+        );
     }
     run.note("Rule: a zero vertex normal means 'no usable normal'. Phong and forward give a pixel whose interpolated normal is zero the ambient term only; where it is merely short they renormalise it. Gouraud gives such a vertex the ambient term. Flat shading uses the face normal from the positions, so vertex normals never matter to it.");
     run.note("Rule: a primitive without NORMAL gets per-triangle face normals from the loader (src/scene/meshes.rs). A zero-area triangle covers no pixel; flat shading gives it the ambient term (its face normal is zero) and it changes nothing in the image.");

@@ -2,15 +2,15 @@
 //! lights (accumulation overflow).
 
 use super::common::*;
-use crate::camera::look_at;
 use super::CaseReport;
+use crate::camera::look_at;
 use crate::error::Result;
 use crate::options::{Culling, RenderOptions, ShadingMethod, SpecularModel};
 use crate::reference::lighting::spot_attenuation;
 use crate::reference::{render_truth, Surface, TruthImage};
 use crate::renderer::{Context, GpuScene};
-use crate::scene::{Attenuation, Light, LightKind, Scene, SceneBuilder, SpotFalloff};
 use crate::scene::builtin::grid_quad;
+use crate::scene::{Attenuation, Light, LightKind, Scene, SceneBuilder, SpotFalloff};
 use glam::DVec3;
 use std::f64::consts::FRAC_PI_2;
 

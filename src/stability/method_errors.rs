@@ -2,15 +2,15 @@
 //! shading's edges), and the mistake illume must not make (interpolated normals left unnormalised).
 
 use super::common::*;
-use crate::camera::look_at;
 use super::CaseReport;
+use crate::camera::look_at;
 use crate::error::Result;
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding};
 use crate::options::{RenderOptions, ShadingMethod, SpecularModel};
 use crate::reference::render_truth;
 use crate::renderer::{Context, GpuScene};
-use crate::scene::SceneBuilder;
 use crate::scene::builtin::{grid_quad, uv_sphere};
+use crate::scene::SceneBuilder;
 use glam::DVec3;
 
 pub const HIGHLIGHT: &str = "Gouraud loses a highlight inside a large triangle";

@@ -3,14 +3,14 @@
 //! per-pixel methods are measured against it; every method must produce finite pixels.
 
 use super::common::*;
-use crate::camera::look_at;
 use super::CaseReport;
+use crate::camera::look_at;
 use crate::error::Result;
 use crate::options::SpecularModel;
 use crate::reference::{render_truth, Surface};
 use crate::renderer::{Context, GpuScene};
-use crate::scene::{Attenuation, LightKind, Scene, SceneBuilder, SpotFalloff};
 use crate::scene::builtin::grid_quad;
+use crate::scene::{Attenuation, LightKind, Scene, SceneBuilder, SpotFalloff};
 use glam::DVec3;
 
 pub const NAME: &str = "NaN/Inf in material and light parameters past loading";

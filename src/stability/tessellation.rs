@@ -2,14 +2,14 @@
 //! from very coarse to fine, every method measured against the analytic sphere.
 
 use super::common::*;
-use crate::camera::look_at;
 use super::CaseReport;
+use crate::camera::look_at;
 use crate::error::Result;
 use crate::options::{ShadingMethod, SpecularModel};
 use crate::reference::{render_truth, TruthImage};
 use crate::renderer::{Context, GpuScene};
-use crate::scene::{Attenuation, SceneBuilder};
 use crate::scene::builtin::uv_sphere;
+use crate::scene::{Attenuation, SceneBuilder};
 use glam::DVec3;
 
 pub const NAME: &str = "Coarse vs fine tessellation of one smooth surface";

@@ -2,15 +2,15 @@
 //! at or in the shaded surface, the half vector of opposite L and V, and which side of a surface is lit.
 
 use super::common::*;
-use crate::camera::look_at;
 use super::CaseReport;
+use crate::camera::look_at;
 use crate::error::Result;
 use crate::options::{RenderOptions, SpecularModel};
 use crate::reference::lighting::light_contribution;
 use crate::reference::{render_truth, Surface};
 use crate::renderer::{Context, GpuScene};
-use crate::scene::{Attenuation, Scene, SceneBuilder};
 use crate::scene::builtin::grid_quad;
+use crate::scene::{Attenuation, Scene, SceneBuilder};
 use glam::DVec3;
 
 pub const SHININESS: &str = "Shininess 0, 1, 1e4, 1e6; N.H = 0 and negative";

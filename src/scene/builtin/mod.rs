@@ -135,8 +135,7 @@ fn light_field(lights: usize, spheres_per_side: u32, segments: u32) -> Result<Bu
         b.light(Light { name: None, kind, position, direction, intensity, attenuation: Attenuation::Khr { range: Some(range) } });
     }
     let eye = DVec3::new(0.0, -1.25 * GROUND, 0.75 * GROUND);
-    let camera =
-        Camera { name: Some("bench".into()), ..look_at(eye, DVec3::new(0.0, -0.1 * GROUND, 0.0), DVec3::Z, 0.9, 0.1) };
+    let camera = Camera { name: Some("bench".into()), ..look_at(eye, DVec3::new(0.0, -0.1 * GROUND, 0.0), DVec3::Z, 0.9, 0.1) };
     Ok(BuiltScene { scene: b.build()?, surfaces, camera })
 }
 
