@@ -4,12 +4,12 @@
 //! glTF → [`scene::Scene`] (validated, world space) → [`renderer::GpuScene`] → G-buffer pass
 //! (graphics) → lighting pass (compute, multi-light Blinn-Phong) → readback → PNG / EXR.
 //!
-//! The f64 reference in [`reference`] evaluates the same equation on the CPU; tests measure the GPU
-//! against it.
+//! The f64 reference in [`reference`] evaluates the same equation on the CPU; [`compare`] measures
+//! GPU images against it, on the analytic scenes of [`scene::builtin`]. The programs that measure
+//! the engine (chart, benchmarks, stability suite) are the `illume-lab` crate; the command line is
+//! `illume-cli`.
 
-pub mod analysis;
 pub mod auto;
-pub mod bench;
 pub mod camera;
 pub mod compare;
 pub mod error;
@@ -22,7 +22,6 @@ pub mod reference;
 pub mod renderer;
 pub mod scene;
 pub mod shaders;
-pub mod stability;
 pub mod vulkan;
 
 pub use error::{Error, Result};

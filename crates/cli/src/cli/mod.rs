@@ -1,0 +1,41 @@
+//! Subcommands. Shared argument groups live here.
+
+pub mod bench;
+pub mod chart;
+pub mod info;
+mod named;
+pub mod profile;
+pub mod render;
+mod scene_args;
+pub mod stability;
+
+pub use named::{named, ShadingArg};
+pub use scene_args::SceneArgs;
+
+use illume::vulkan::DeviceSelector;
+use illume::ContextOptions;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Clone, Debug)]
+pub struct DeviceArgs {
+    /// Vulkan device: index or name substring (default: a hardware GPU if present, else lavapipe)
+    #[arg(long)]
+    pub device: Option<String>,
+    /// Enable the Khronos validation layer (also ILLUME_VALIDATION=1)
+    #[arg(long)]
+    pub validation: bool,
+}
+
+impl DeviceArgs {
+    pub fn context(&self) -> anyhow::Result<illume::Context> {
+        Ok(illume::Context::new(&ContextOptions {
+            validation: self.validation,
+            device: self.device.as_deref().map(DeviceSelector::parse).unwrap_or_default(),
+        })?)
+    }
+}
+
+/// The default scene shipped in the repository's assets/.
+pub fn default_scene() -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/default.gltf"))
+}

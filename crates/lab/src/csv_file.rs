@@ -1,0 +1,49 @@
+//! The one way the lab writes CSV: the `csv` crate, one serde-serialised row per record, the header
+//! from the row type's field names. Fields are quoted only where they must be (a comma, a quote or a
+//! line break); `Option::None` is an empty field.
+
+use illume::{Error, Result};
+use serde::Serialize;
+use std::path::Path;
+
+fn output_error(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Output { path: path.to_path_buf(), message: e.to_string() }
+}
+
+/// Writes `rows` to `path`.
+pub fn write<T: Serialize>(path: &Path, rows: impl IntoIterator<Item = T>) -> Result<()> {
+    let mut w = csv::Writer::from_path(path).map_err(|e| output_error(path, e))?;
+    for r in rows {
+        w.serialize(r).map_err(|e| output_error(path, e))?;
+    }
+    w.flush().map_err(|e| output_error(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Serialize)]
+    struct Row<'a> {
+        name: &'a str,
+        value: f64,
+        note: Option<f64>,
+        ok: bool,
+    }
+
+    #[test]
+    fn header_quoting_and_empty_options() {
+        let rows = [
+            Row { name: "plain", value: 1.5, note: None, ok: true },
+            Row { name: "a, \"quoted\" one", value: -2.0, note: Some(0.25), ok: false },
+        ];
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("rows.csv");
+        write(&path, &rows).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "name,value,note,ok\nplain,1.5,,true\n\"a, \"\"quoted\"\" one\",-2.0,0.25,false\n"
+        );
+        assert!(write(&dir.path().join("no/such/dir.csv"), &rows).is_err());
+    }
+}

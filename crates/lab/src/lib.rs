@@ -1,0 +1,12 @@
+//! illume's measuring programs, on top of the engine: the speed-vs-accuracy chart ([`chart`]), the
+//! benchmarks ([`bench`]) and the stability suite ([`stability`]). The `illume` command line
+//! (crates/cli) drives them; the tests in crates/lab/tests run them at small sizes.
+//!
+//! Errors are the engine's [`illume::Error`]: what fails here is the engine, or writing a report
+//! ([`illume::Error::Output`]).
+
+pub mod bench;
+pub mod chart;
+pub mod csv_file;
+pub mod plot;
+pub mod stability;

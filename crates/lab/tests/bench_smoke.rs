@@ -1,0 +1,62 @@
+//! The benchmarks and the profiler run end to end on a tiny configuration (they are measured by hand
+//! with `illume bench perf`; here only their plumbing and sanity are checked, never their speed).
+
+#[path = "../../../tests/common/mod.rs"]
+mod common;
+
+use illume_lab::bench::perf::{self, PerfConfig, VARIANTS};
+use illume::compare::max_abs_diff;
+use illume::scene::builtin::Builtin;
+
+#[test]
+fn perf_sweep_produces_a_row_per_variant_and_point() {
+    let ctx = common::gpu::context();
+    let config = PerfConfig {
+        resolutions: vec![(160, 90)],
+        light_counts: vec![1, 16],
+        segments: vec![8],
+        triangle_lights: 4,
+        repeats: 1,
+        ..PerfConfig::default()
+    };
+    let rows = perf::run(&ctx, &config, |_, _| {}).unwrap();
+    common::gpu::assert_clean(&ctx, "perf sweep");
+    // 2 light counts × 5 variants + 1 triangle point × 5 variants.
+    assert_eq!(rows.len(), 15, "{rows:#?}");
+    for v in VARIANTS {
+        assert_eq!(rows.iter().filter(|r| r.variant == v).count(), 3, "variant {v}");
+    }
+    for r in &rows {
+        assert!(r.frame_ms.is_finite() && r.frame_ms > 0.0, "{r:?}");
+        assert!(r.pixel_lights_per_s.is_finite() && r.pixel_lights_per_s > 0.0, "{r:?}");
+        assert!(r.triangles > 0 && r.device.contains("llvmpipe"));
+        // Culling is conservative: a pixel's tile list holds every light that reaches the pixel.
+        assert!(
+            r.reaching_lights > 0.0 && r.tile_list_lights >= r.reaching_lights && r.tile_list_lights <= r.lights as f64,
+            "{r:?}"
+        );
+        // The culled rows carry the paired lighting ÷ CPU ratio (the CPU baseline runs beside them).
+        assert_eq!(r.lighting_vs_cpu.is_some(), r.variant == VARIANTS[0], "{r:?}");
+        assert!(r.lighting_vs_cpu.is_none_or(|x| x.is_finite() && x > 0.0), "{r:?}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    illume_lab::bench::plot::write_png(&dir.path().join("perf.png"), &rows).unwrap();
+    illume_lab::bench::plot::write_svg(&dir.path().join("perf.svg"), &rows).unwrap();
+    assert!(std::fs::metadata(dir.path().join("perf.png")).unwrap().len() > 10_000);
+    assert!(std::fs::read_to_string(dir.path().join("perf.svg")).unwrap().contains("Frame time vs light count"));
+}
+
+#[test]
+fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
+    // Same equation over the same G-buffer: the f32 CPU image equals the GPU's to f32 rounding.
+    let ctx = common::gpu::context();
+    let built = Builtin::LightField { lights: 32, spheres_per_side: 2, segments: 16 }.build().unwrap();
+    let (view, scene) = (built.view(160, 90), built.scene);
+    let gpu = illume::GpuScene::new(&ctx, &scene).unwrap();
+    let out = ctx.render(&scene, &gpu, &view, &illume::RenderOptions { read_gbuffer: true, ..Default::default() }).unwrap();
+    common::gpu::assert_clean(&ctx, "CPU baseline");
+    let cpu = illume_lab::bench::cpu_baseline::shade(&scene, &view, out.gbuffer.as_ref().unwrap(), illume::SpecularModel::BlinnPhong);
+    let max = max_abs_diff(&out.pixels, &cpu, 3);
+    // Culling drops < 0.5/255 per light the GPU skips; the CPU baseline is brute force.
+    assert!(max < 2.0 / 255.0, "CPU baseline and GPU differ by {max}");
+}
