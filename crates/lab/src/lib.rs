@@ -10,3 +10,4 @@ pub mod chart;
 pub mod csv_file;
 pub mod plot;
 pub mod stability;
+pub mod stats;

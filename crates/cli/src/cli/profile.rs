@@ -4,6 +4,7 @@ use super::{DeviceArgs, SceneArgs};
 use anyhow::Context as _;
 use illume::renderer::FrameTargets;
 use illume::GpuScene;
+use illume_lab::stats::median;
 use std::path::PathBuf;
 
 #[derive(clap::Args)]
@@ -47,16 +48,6 @@ struct Report {
     passes: Vec<PassRow>,
 }
 
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// lavapipe's rasteriser/compute thread count: LP_NUM_THREADS, else one per CPU (Mesa's default).
 pub fn lavapipe_threads() -> String {
     match std::env::var("LP_NUM_THREADS") {
@@ -81,19 +72,18 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     for _ in 0..a.repeat {
         frames.push(ctx.render_into(&scene, &gpu, &view, &options, &targets)?.passes);
     }
-    let mut frame_ms: Vec<f64> = frames.iter().map(|f| f.iter().map(|p| p.ms).sum()).collect();
-    let frame_median = median(&mut frame_ms);
+    let frame_median = median(frames.iter().map(|f| f.iter().map(|p| p.ms).sum()));
     let passes = frames[0]
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let mut ms: Vec<f64> = frames.iter().map(|f| f[i].ms).collect();
-            let med = median(&mut ms);
+            let ms: Vec<f64> = frames.iter().map(|f| f[i].ms).collect();
+            let med = median(ms.iter().copied());
             PassRow {
                 pass: p.name.to_string(),
                 median_ms: med,
-                min_ms: ms[0],
-                max_ms: ms[ms.len() - 1],
+                min_ms: ms.iter().copied().fold(f64::INFINITY, f64::min),
+                max_ms: ms.iter().copied().fold(f64::NEG_INFINITY, f64::max),
                 share: if frame_median > 0.0 { med / frame_median } else { 0.0 },
                 vertex_invocations: p.vertex_invocations,
                 fragment_invocations: p.fragment_invocations,

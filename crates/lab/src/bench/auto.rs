@@ -2,12 +2,13 @@
 //! auto scene — GPU frame time (median) and error against the f64 truth — to back the claim that auto
 //! stays within its tolerance while being no slower than Phong everywhere.
 
+use crate::stats::median;
 use illume::compare::compare;
-use illume::Result;
 use illume::options::{RenderOptions, Shading, ShadingMethod, SpecularModel};
 use illume::reference::render_truth;
 use illume::renderer::{Context, FrameTargets, GpuScene};
 use illume::scene::builtin::Builtin;
+use illume::Result;
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct AutoRow {
@@ -54,14 +55,13 @@ pub fn run(ctx: &Context, segments: u32, (width, height): (u32, u32), repeats: u
             times.push(out.passes.iter().map(|p| p.ms).sum::<f64>());
             last = Some(out);
         }
-        times.sort_by(f64::total_cmp);
         let stats = compare(&last.expect("at least one frame").pixels, &truth, scene.background);
         rows.push(AutoRow {
             method,
             segments,
             width,
             height,
-            frame_ms: times[times.len() / 2],
+            frame_ms: median(times),
             p99_255: stats.p99 * 255.0,
             rmse_255: stats.rmse * 255.0,
             within_2_255: stats.within_2_255,

@@ -5,13 +5,14 @@
 //! rayon + glam); then triangle-count scaling at a fixed light count.
 
 use super::{cpu_baseline, tile_stats};
+use crate::stats::median;
 use illume::camera::View;
-use illume::Result;
 use illume::gbuffer_layout::GBufferLayout;
 use illume::options::{Culling, RenderOptions, Shading, ShadingMethod};
 use illume::renderer::{Context, FrameTargets, GpuScene};
 use illume::scene::builtin::Builtin;
 use illume::scene::Scene;
+use illume::Result;
 
 #[derive(Clone, Debug)]
 pub struct PerfConfig {
@@ -94,11 +95,6 @@ pub const VARIANTS: [&str; 5] =
 /// Medians of a variant's frames: (geometry ms, lighting ms, frame ms).
 type FrameMs = (f64, f64, f64);
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 struct Bench<'a> {
     ctx: &'a Context,
     config: &'a PerfConfig,
@@ -154,11 +150,7 @@ impl Bench<'_> {
                 break;
             }
         }
-        let gpu = (
-            median(samples.iter().map(|s| s.0).collect()),
-            median(samples.iter().map(|s| s.1).collect()),
-            median(samples.iter().map(|s| s.2).collect()),
-        );
+        let gpu = (median(samples.iter().map(|s| s.0)), median(samples.iter().map(|s| s.1)), median(samples.iter().map(|s| s.2)));
         Ok((gpu, (!paired_samples.is_empty()).then(|| (median(paired_samples), median(ratios)))))
     }
 

@@ -16,6 +16,7 @@ pub use pareto::{cheapest_within, pareto_front, Headline};
 pub use plot::{write_png, write_svg};
 pub use report::{write_csv, write_summary, Summary};
 
+use crate::stats::median;
 use illume::camera::View;
 use illume::compare::compare;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
@@ -167,19 +168,6 @@ pub fn value_name<T: illume::options::Named>(v: T) -> String {
     v.name().to_string()
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    if v.is_empty() {
-        return f64::NAN;
-    }
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
-
 /// One point to measure: a scene at one tessellation, uploaded, and the options to render it with.
 struct Point<'a> {
     chart_scene: ChartScene,
@@ -208,7 +196,7 @@ fn measure(ctx: &Context, p: &Point, target: &FrameTargets, truth: &TruthImage, 
         }
         frames.push(out.passes.iter().map(|p| p.ms).sum::<f64>());
     }
-    let pass = |name: &str| passes.get(name).map(|v| median(v.clone()));
+    let pass = |name: &str| passes.get(name).map(|v| median(v.iter().copied()));
     let encoding = |f: fn(GBufferLayout) -> String| p.layout.map(f).unwrap_or_else(|| "n/a".into());
     Ok(Row {
         scene: p.chart_scene.name().into(),
@@ -227,7 +215,7 @@ fn measure(ctx: &Context, p: &Point, target: &FrameTargets, truth: &TruthImage, 
         lighting_ms: pass("lighting"),
         raster_ms: pass("raster"),
         readback_ms: pass("readback"),
-        frame_ms: median(frames.clone()),
+        frame_ms: median(frames.iter().copied()),
         frame_ms_min: frames.iter().copied().fold(f64::INFINITY, f64::min),
         frame_ms_max: frames.iter().copied().fold(0.0, f64::max),
         host_frame_ms: median(host),
@@ -311,7 +299,5 @@ mod tests {
         let c = SweepConfig::default();
         // 2 scenes × 7 tessellations × 2 specular × (flat + Gouraud + 4 Phong layouts).
         assert_eq!(c.point_count(), 2 * 7 * 2 * 6);
-        assert_eq!(median(vec![3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(vec![4.0, 1.0, 2.0, 3.0]), 2.5);
     }
 }
