@@ -7,7 +7,8 @@
 
 use super::pareto::pareto_front;
 use super::{Row, RMSE_TARGET};
-use illume::{Error, Result};
+use crate::plot::{draw_error as err, Figure};
+use illume::Result;
 use plotters::chart::SeriesAnno;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -33,28 +34,25 @@ fn layout(rows: &[Row]) -> (Vec<String>, Vec<String>, (u32, u32)) {
     (scenes, speculars, size)
 }
 
+/// The chart of a sweep's rows.
+struct Chart<'a>(&'a [Row]);
+
+impl Figure for Chart<'_> {
+    fn size(&self) -> (u32, u32) {
+        layout(self.0).2
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> std::result::Result<(), String> {
+        draw(root, self.0)
+    }
+}
+
 pub fn write_svg(path: &Path, rows: &[Row]) -> Result<()> {
-    crate::plot::register();
-    let (_, _, size) = layout(rows);
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    draw(&root, rows)
-        .and_then(|_| root.present().map_err(|e| e.to_string()))
-        .map_err(|m| Error::Output { path: path.to_path_buf(), message: m })
+    crate::plot::write_svg(path, &Chart(rows))
 }
 
 pub fn write_png(path: &Path, rows: &[Row]) -> Result<()> {
-    crate::plot::register();
-    let (_, _, (w, h)) = layout(rows);
-    let mut buffer = vec![0u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
-        draw(&root, rows)
-            .and_then(|_| root.present().map_err(|e| e.to_string()))
-            .map_err(|m| Error::Output { path: path.to_path_buf(), message: m })?;
-    }
-    let image = image::RgbImage::from_raw(w, h, buffer)
-        .ok_or_else(|| Error::Output { path: path.to_path_buf(), message: "chart buffer has the wrong size".into() })?;
-    image.save(path).map_err(|e| Error::Output { path: path.to_path_buf(), message: e.to_string() })
+    crate::plot::write_png(path, &Chart(rows))
 }
 
 /// Colour of a series: one hue per method; Phong's layouts are shades of blue.
@@ -75,7 +73,6 @@ fn draw_markers<DB: DrawingBackend>(
     c: RGBColor,
 ) -> std::result::Result<(), String> {
     let style = c.filled();
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     match method {
         "flat" => {
             chart.draw_series(xy.iter().map(|&p| EmptyElement::at(p) + Rectangle::new([(-4, -4), (4, 4)], style))).map_err(err)?
@@ -102,7 +99,6 @@ fn legend_marker<DB: DrawingBackend>(anno: &mut SeriesAnno<'_, DB>, method: &str
 type Chart2d = Cartesian2d<LogCoord<f64>, LogCoord<f64>>;
 
 fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, rows: &[Row]) -> std::result::Result<(), String> {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
     let (scenes, speculars, _) = layout(rows);
     let Some(first) = rows.first() else { return Err("no points to chart".into()) };
