@@ -4,9 +4,9 @@
 #[path = "../../../tests/common/mod.rs"]
 mod common;
 
-use illume_lab::bench::perf::{self, PerfConfig, VARIANTS};
 use illume::compare::max_abs_diff;
 use illume::scene::builtin::Builtin;
+use illume_lab::bench::perf::{self, PerfConfig, VARIANTS};
 
 #[test]
 fn perf_sweep_produces_a_row_per_variant_and_point() {
@@ -55,7 +55,8 @@ fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
     let gpu = illume::GpuScene::new(&ctx, &scene).unwrap();
     let out = ctx.render(&scene, &gpu, &view, &illume::RenderOptions { read_gbuffer: true, ..Default::default() }).unwrap();
     common::gpu::assert_clean(&ctx, "CPU baseline");
-    let cpu = illume_lab::bench::cpu_baseline::shade(&scene, &view, out.gbuffer.as_ref().unwrap(), illume::SpecularModel::BlinnPhong);
+    let cpu =
+        illume_lab::bench::cpu_baseline::shade(&scene, &view, out.gbuffer.as_ref().unwrap(), illume::SpecularModel::BlinnPhong);
     let max = max_abs_diff(&out.pixels, &cpu, 3);
     // Culling drops < 0.5/255 per light the GPU skips; the CPU baseline is brute force.
     assert!(max < 2.0 / 255.0, "CPU baseline and GPU differ by {max}");

@@ -5,8 +5,8 @@
 #[path = "../../../tests/common/mod.rs"]
 mod common;
 
-use illume_lab::bench::gbuffer::{all_layouts, measure, DEFAULT_BOUND};
 use illume::gbuffer_layout::GBufferLayout;
+use illume_lab::bench::gbuffer::{all_layouts, measure, DEFAULT_BOUND};
 
 #[test]
 fn the_default_layout_is_the_smallest_within_half_a_step() {

@@ -3,9 +3,9 @@
 
 use super::{named, DeviceArgs};
 use anyhow::{bail, Context as _};
-use illume_lab::chart::{self, ChartScene, Summary, SweepConfig};
 use illume::options::ShadingMethod;
 use illume::SpecularModel;
+use illume_lab::chart::{self, ChartScene, Summary, SweepConfig};
 use std::path::PathBuf;
 use std::time::Instant;
 

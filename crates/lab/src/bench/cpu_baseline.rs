@@ -5,6 +5,7 @@
 //! f32 exactly as glsl/lighting.comp does, and writes RGBA f32 texels into an image it keeps between
 //! frames, like the GPU's output image.
 
+use glam::{Mat3, Vec2, Vec3};
 use illume::camera::View;
 use illume::gbuffer_layout::{decode_normal, decode_position, GBufferLayout, PositionEncoding};
 use illume::gpu_types::CameraParams;
@@ -12,7 +13,6 @@ use illume::options::SpecularModel;
 use illume::reference::lighting::f32 as eq;
 use illume::renderer::GBufferReadback;
 use illume::scene::Scene;
-use glam::{Mat3, Vec2, Vec3};
 use rayon::prelude::*;
 use std::time::Instant;
 

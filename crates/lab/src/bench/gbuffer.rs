@@ -5,12 +5,12 @@
 
 use illume::camera::View;
 use illume::compare::max_abs_diff;
-use illume::Result;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::options::RenderOptions;
 use illume::renderer::{Context, GpuScene};
 use illume::scene::builtin::Builtin;
 use illume::scene::Scene;
+use illume::Result;
 
 /// The accuracy a layout must keep to be the default: half an 8-bit quantisation step (linear).
 pub const DEFAULT_BOUND: f64 = 0.5 / 255.0;

@@ -4,11 +4,11 @@
 //! light's cull radius and, for spots, its outer cone). Their ratio is the work culling leaves that a
 //! per-pixel test would not: the lighting pass evaluates every light of its tile's list at every pixel.
 
+use glam::Vec3;
 use illume::gpu_types::{lights_for_view, GpuLight};
 use illume::passes::lighting::TILE;
 use illume::renderer::GBufferReadback;
 use illume::scene::Scene;
-use glam::Vec3;
 use rayon::prelude::*;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

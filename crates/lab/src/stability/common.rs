@@ -4,15 +4,15 @@
 //! analytic surface's).
 
 use super::{Bound, CaseReport, Measurement};
+use glam::DVec3;
 use illume::camera::View;
 use illume::compare;
-use illume::Result;
 use illume::options::{RenderOptions, Shading, ShadingMethod, SpecularModel};
 use illume::reference::lighting::f64 as eq;
 use illume::reference::TruthImage;
 use illume::renderer::{Context, GpuScene, RenderOutput};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Scene};
-use glam::DVec3;
+use illume::Result;
 
 /// The four methods, in the order of the report.
 pub const METHODS: [ShadingMethod; 4] =

@@ -3,16 +3,16 @@
 
 use super::common::*;
 use super::CaseReport;
+use glam::DVec3;
 use illume::camera::look_at;
 use illume::compare::max_abs_diff;
-use illume::{Error, Result};
 use illume::gbuffer_layout::{GBufferLayout, PositionEncoding};
 use illume::options::{RenderOptions, ShadingMethod, SpecularModel};
 use illume::reference::{render_truth, Surface};
 use illume::renderer::{Context, GpuScene};
 use illume::scene::builtin::grid_quad;
 use illume::scene::{Scene, SceneBuilder};
-use glam::DVec3;
+use illume::{Error, Result};
 use std::path::{Path, PathBuf};
 
 pub const DEGENERATE: &str = "Zero-length and missing normals; zero-area triangles";

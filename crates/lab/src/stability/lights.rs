@@ -3,15 +3,15 @@
 
 use super::common::*;
 use super::CaseReport;
+use glam::DVec3;
 use illume::camera::look_at;
-use illume::Result;
 use illume::options::{Culling, RenderOptions, ShadingMethod, SpecularModel};
 use illume::reference::lighting::spot_attenuation;
 use illume::reference::{render_truth, Surface, TruthImage};
 use illume::renderer::{Context, GpuScene};
 use illume::scene::builtin::grid_quad;
 use illume::scene::{Attenuation, Light, LightKind, Scene, SceneBuilder, SpotFalloff};
-use glam::DVec3;
+use illume::Result;
 use std::f64::consts::FRAC_PI_2;
 
 pub const SPOT: &str = "Spotlights: cutoff, cones 0 and pi/2, exponents 0 and huge, zero direction";

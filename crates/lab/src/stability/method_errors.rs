@@ -3,15 +3,15 @@
 
 use super::common::*;
 use super::CaseReport;
+use glam::DVec3;
 use illume::camera::look_at;
-use illume::Result;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding};
 use illume::options::{RenderOptions, ShadingMethod, SpecularModel};
 use illume::reference::render_truth;
 use illume::renderer::{Context, GpuScene};
 use illume::scene::builtin::{grid_quad, uv_sphere};
 use illume::scene::SceneBuilder;
-use glam::DVec3;
+use illume::Result;
 
 pub const HIGHLIGHT: &str = "Gouraud loses a highlight inside a large triangle";
 pub const EDGES: &str = "Flat shading is discontinuous across edges";

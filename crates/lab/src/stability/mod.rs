@@ -16,8 +16,8 @@ pub mod report;
 mod tessellation;
 mod undefined_terms;
 
-use illume::Result;
 use illume::renderer::Context;
+use illume::Result;
 
 /// What a measurement is required to satisfy.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -4,14 +4,14 @@
 
 use super::common::*;
 use super::CaseReport;
+use glam::DVec3;
 use illume::camera::look_at;
-use illume::Result;
 use illume::options::SpecularModel;
 use illume::reference::{render_truth, Surface};
 use illume::renderer::{Context, GpuScene};
 use illume::scene::builtin::grid_quad;
 use illume::scene::{Attenuation, LightKind, Scene, SceneBuilder, SpotFalloff};
-use glam::DVec3;
+use illume::Result;
 
 pub const NAME: &str = "NaN/Inf in material and light parameters past loading";
 

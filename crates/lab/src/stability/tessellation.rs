@@ -3,14 +3,14 @@
 
 use super::common::*;
 use super::CaseReport;
+use glam::DVec3;
 use illume::camera::look_at;
-use illume::Result;
 use illume::options::{ShadingMethod, SpecularModel};
 use illume::reference::{render_truth, TruthImage};
 use illume::renderer::{Context, GpuScene};
 use illume::scene::builtin::uv_sphere;
 use illume::scene::{Attenuation, SceneBuilder};
-use glam::DVec3;
+use illume::Result;
 
 pub const NAME: &str = "Coarse vs fine tessellation of one smooth surface";
 

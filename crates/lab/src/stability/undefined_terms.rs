@@ -3,15 +3,15 @@
 
 use super::common::*;
 use super::CaseReport;
+use glam::DVec3;
 use illume::camera::look_at;
-use illume::Result;
 use illume::options::{RenderOptions, SpecularModel};
 use illume::reference::lighting::light_contribution;
 use illume::reference::{render_truth, Surface};
 use illume::renderer::{Context, GpuScene};
 use illume::scene::builtin::grid_quad;
 use illume::scene::{Attenuation, Scene, SceneBuilder};
-use glam::DVec3;
+use illume::Result;
 
 pub const SHININESS: &str = "Shininess 0, 1, 1e4, 1e6; N.H = 0 and negative";
 pub const LIGHT_AT_SURFACE: &str = "A light at a shaded point and in the surface plane";
