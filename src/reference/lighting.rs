@@ -243,22 +243,10 @@ pub mod f32 {
 // Wrappers over the f64 reference that take the scene's own types, converting on every call: for
 // tests and single evaluations, not for loops over pixels (convert once with f64::Light instead).
 use crate::options::SpecularModel;
-use crate::scene::{Attenuation, Light, Material, SpotFalloff};
+use crate::scene::{Light, Material, SpotFalloff};
 use glam::DVec3;
 
 pub use self::f64::specular_base;
-
-pub fn distance_attenuation(attenuation: &Attenuation, d: f64) -> f64 {
-    let light = Light {
-        name: None,
-        kind: crate::scene::LightKind::Point,
-        position: DVec3::ZERO,
-        direction: DVec3::NEG_Z,
-        intensity: DVec3::ONE,
-        attenuation: *attenuation,
-    };
-    self::f64::distance_attenuation(&self::f64::Light::camera_relative(&light, DVec3::ZERO).attenuation, d)
-}
 
 pub fn spot_attenuation(direction: DVec3, inner: f64, outer: f64, falloff: SpotFalloff, l: DVec3) -> f64 {
     let exponent = match falloff {
@@ -270,9 +258,4 @@ pub fn spot_attenuation(direction: DVec3, inner: f64, outer: f64, falloff: SpotF
 
 pub fn light_contribution(light: &Light, m: &Material, model: SpecularModel, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
     self::f64::light_contribution(&self::f64::Light::camera_relative(light, DVec3::ZERO), &m.into(), model, p, n, v)
-}
-
-pub fn shade(lights: &[Light], m: &Material, ambient: DVec3, model: SpecularModel, p: DVec3, n: DVec3, eye: DVec3) -> DVec3 {
-    let lights: Vec<self::f64::Light> = lights.iter().map(|l| self::f64::Light::camera_relative(l, DVec3::ZERO)).collect();
-    self::f64::shade(&lights, &m.into(), ambient, model, p, n, eye)
 }

@@ -4,7 +4,7 @@
 //! so a built scene and a loaded scene are interchangeable.
 
 use super::{Camera, Light, Material, Scene, Vertex};
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 
 #[derive(Default)]
 pub struct SceneBuilder {
@@ -101,9 +101,4 @@ impl SceneBuilder {
         super::validate::validate(&scene).map_err(crate::error::Error::InvalidScene)?;
         Ok(scene)
     }
-}
-
-/// f32 → f64 helper for vertex data read back in tests and the reference.
-pub fn to_dvec3(v: [f32; 3]) -> DVec3 {
-    Vec3::from(v).as_dvec3()
 }

@@ -203,13 +203,6 @@ impl Device {
         super::debug::set_name(self.debug_utils.as_ref(), handle, name);
     }
 
-    /// Waits until the device has finished all submitted work.
-    pub fn wait_idle(&self) -> Result<()> {
-        // SAFETY: the device is live; waiting has no other precondition.
-        unsafe { self.raw.device_wait_idle() }?;
-        Ok(())
-    }
-
     pub fn is_lavapipe(&self) -> bool {
         self.info.name.contains("llvmpipe") || self.info.driver.to_lowercase().contains("llvmpipe")
     }

@@ -36,7 +36,6 @@ pub struct Pipeline {
     pub raw: vk::Pipeline,
     pub layout: vk::PipelineLayout,
     pub set_layout: vk::DescriptorSetLayout,
-    pub bind_point: vk::PipelineBindPoint,
 }
 
 /// Creates the descriptor-set layout and pipeline layout shared by `compute` and `graphics` below.
@@ -93,7 +92,7 @@ impl Pipeline {
         let raw = unsafe { device.raw.create_compute_pipelines(vk::PipelineCache::null(), &info, None) }
             .map_err(|(_, e)| Error::Vulkan(format!("creating compute pipeline {name}: {e:?}")))?[0];
         device.name(raw, name);
-        Ok(Pipeline { device: device.clone(), raw, layout, set_layout, bind_point: vk::PipelineBindPoint::COMPUTE })
+        Ok(Pipeline { device: device.clone(), raw, layout, set_layout })
     }
 
     /// A graphics pipeline for dynamic rendering (no VkRenderPass): triangle lists, no culling in
@@ -166,7 +165,7 @@ impl Pipeline {
         let raw = unsafe { device.raw.create_graphics_pipelines(vk::PipelineCache::null(), &info, None) }
             .map_err(|(_, e)| Error::Vulkan(format!("creating graphics pipeline {name}: {e:?}")))?[0];
         device.name(raw, name);
-        Ok(Pipeline { device: device.clone(), raw, layout, set_layout, bind_point: vk::PipelineBindPoint::GRAPHICS })
+        Ok(Pipeline { device: device.clone(), raw, layout, set_layout })
     }
 }
 

@@ -84,11 +84,6 @@ impl CaseReport {
     pub fn failures(&self) -> Vec<&Measurement> {
         self.measurements.iter().filter(|m| !m.ok).collect()
     }
-
-    /// The measurement with this method and quantity (for tests that check one number).
-    pub fn find(&self, method: &str, quantity: &str) -> Option<&Measurement> {
-        self.measurements.iter().find(|m| m.method == method && m.quantity == quantity)
-    }
 }
 
 /// A case of the suite: its number, title and the function that runs it.
