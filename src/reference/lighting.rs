@@ -98,7 +98,7 @@ macro_rules! lighting_equation {
             }
         }
 
-        // Robustness guards, as in glsl/lighting.glsl (each measured by a case of src/stability/).
+        // Robustness guards, as in glsl/lighting.glsl (each measured by a case of crates/lab/src/stability/).
 
         /// The largest finite f32: the pixel's sum is clamped to it (overflow, infinite parameters).
         pub const COLOR_MAX: $real = f32::MAX as $real;

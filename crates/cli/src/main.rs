@@ -1,4 +1,4 @@
-//! The `illume` command line. Each subcommand lives in src/cli/<name>.rs; this file only parses.
+//! The `illume` command line. Each subcommand lives in src/cli/<name>.rs (of crates/cli); this file only parses.
 
 mod cli;
 

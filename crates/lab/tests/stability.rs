@@ -1,4 +1,4 @@
-//! The stability suite (issue 3): one test per case of src/stability/. Each runs the library case —
+//! The stability suite: one test per case of crates/lab/src/stability/. Each runs the library case —
 //! every method it applies to, measured against the f64 truth or an analytic expectation — and
 //! asserts every measurement's documented bound (docs/stability.md), which includes zero NaN/Inf
 //! pixels per method, and a clean validation layer.

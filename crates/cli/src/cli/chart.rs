@@ -1,4 +1,4 @@
-//! `illume chart`: the speed-vs-accuracy sweep (src/analysis/chart/) and its files: chart.csv,
+//! `illume chart`: the speed-vs-accuracy sweep (crates/lab/src/chart/) and its files: chart.csv,
 //! chart.png, chart.svg, summary.json and summary.md in --out-dir.
 
 use super::{named, DeviceArgs};

@@ -1,4 +1,4 @@
-//! `illume stability`: runs the stability suite (src/stability/), prints the table, writes
+//! `illume stability`: runs the stability suite (crates/lab/src/stability/), prints the table, writes
 //! stability.csv and stability.json, and exits non-zero if any measurement is outside its bound.
 
 use super::DeviceArgs;

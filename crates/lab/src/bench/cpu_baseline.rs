@@ -16,8 +16,8 @@ use illume::scene::Scene;
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// Decodes one pixel's position texel to a camera-relative position, as load_position in
-/// glsl/lighting.comp does (depth-only: rebuilt on the pixel centre's ray in f32).
+/// Decodes one pixel's position texel to a camera-relative position, as decode_position in
+/// glsl/lighting_params.glsl does (view depth: rebuilt on the pixel centre's ray in f32).
 struct PositionDecoder {
     layout: GBufferLayout,
     axes: Mat3,

@@ -1,7 +1,7 @@
 //! What each G-buffer layout costs in accuracy: every layout against the most precise one
 //! (RGBA32F positions and normals), Phong shading on the built-in scenes, so only the G-buffer's
 //! own rounding is measured. The default layout is the smallest whose error stays below
-//! [`DEFAULT_BOUND`] on all of them (checked by tests/gbuffer_layouts.rs).
+//! [`DEFAULT_BOUND`] on all of them (checked by crates/lab/tests/gbuffer_layouts.rs).
 
 use illume::camera::View;
 use illume::compare::max_abs_diff;

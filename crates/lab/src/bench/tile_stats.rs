@@ -1,8 +1,9 @@
 //! How well tiled culling fits a frame: the mean length of the 16×16 tiles' light lists (as
-//! glsl/lighting.comp and light_culling.glsl build them, recomputed here on the CPU from the read-back
-//! G-buffer) against the mean number of lights that actually reach a covered pixel (inside the
-//! light's cull radius and, for spots, its outer cone). Their ratio is the work culling leaves that a
-//! per-pixel test would not: the lighting pass evaluates every light of its tile's list at every pixel.
+//! glsl/tile_culling.comp builds them with light_culling.glsl's tests, recomputed here on the CPU
+//! from the read-back G-buffer) against the mean number of lights that actually reach a covered
+//! pixel (inside the light's cull radius and, for spots, its outer cone). Their ratio is the work
+//! culling leaves that a per-pixel test would not: the lighting pass evaluates every light of its
+//! tile's list at every pixel.
 
 use glam::Vec3;
 use illume::gpu_types::{lights_for_view, GpuLight};

@@ -1,6 +1,6 @@
 //! The speed-vs-accuracy chart: every shading method × tessellation × specular model × G-buffer
 //! layout on built-in scenes with analytic truth, timed with GPU timestamps and measured against the
-//! f64 reference. `illume chart` (src/cli/chart.rs) drives it; this module holds everything but the
+//! f64 reference. `illume chart` (crates/cli/src/cli/chart.rs) drives it; this module holds everything but the
 //! argument parsing so tests can run a sweep through the library.
 //!
 //! Per point: one unmeasured warm-up frame (its image is the one compared with the truth — the

@@ -1,7 +1,7 @@
 //! The stability suite: twelve cases where a shading method, or the lighting equation itself, is
 //! wrong, undefined or numerically fragile. Each case renders small images with every method it
 //! applies to, measures what each method does (against the f64 truth or an analytic expectation) and
-//! states the bound that `tests/stability.rs` asserts and `illume stability` reports. Where a method
+//! states the bound that `crates/lab/tests/stability.rs` asserts and `illume stability` reports. Where a method
 //! is expected to be wrong (Gouraud's lost highlight, flat shading's edges, coarse tessellation) the
 //! case measures how wrong, and asserts only that the methods that must be right are right and that
 //! the wrong one is measurably wrong. Every render of every case also counts NaN/Inf pixels; the
@@ -93,7 +93,7 @@ pub struct Case {
     pub run: fn(&Context) -> Result<CaseReport>,
 }
 
-/// Every case, in the order of the requirement (issue 3).
+/// Every case, numbered as in docs/stability.md.
 pub const CASES: [Case; 12] = [
     Case { id: 1, name: method_errors::HIGHLIGHT, run: method_errors::gouraud_highlight },
     Case { id: 2, name: method_errors::EDGES, run: method_errors::flat_edges },
