@@ -87,7 +87,7 @@ impl View {
     /// Whether a camera-space distance along −Z lies inside the near/far range.
     pub fn in_depth_range(&self, d: f64) -> bool {
         match self.projection {
-            Projection::Perspective { znear, zfar, .. } => d >= znear && zfar.map_or(true, |f| d <= f),
+            Projection::Perspective { znear, zfar, .. } => d >= znear && zfar.is_none_or(|f| d <= f),
             Projection::Orthographic { znear, zfar, .. } => d >= znear && d <= zfar,
         }
     }
