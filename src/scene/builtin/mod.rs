@@ -1,11 +1,12 @@
 //! The built-in scenes: made in code from analytic shapes ([`shapes`]), so each exists twice — as a
 //! mesh at any tessellation for the GPU, and as exact surfaces for the f64 truth — and the truth
 //! measures what a method *and* a tessellation cost against the real smooth surface, not against a
-//! finer mesh. The benchmarks, the chart and the tests all take their scenes from [`Builtin`].
+//! finer mesh. The benchmarks, the chart and the tests all take their scenes from [`Builtin`]; the
+//! stability suite builds its many small scenes from the same shapes and the constructors here.
 
 mod shapes;
 
-pub use shapes::{grid, grid_quad, uv_sphere};
+pub use shapes::{grid, grid_quad, grid_with_normals, uv_sphere};
 
 use crate::camera::{look_at, View};
 use crate::error::Result;
@@ -62,6 +63,38 @@ impl Builtin {
         }
     }
 }
+
+/// A single-sided material with grey ambient and specular reflectances `ka` and `ks`.
+pub fn material(ka: f64, kd: DVec3, ks: f64, shininess: f64) -> Material {
+    Material { name: None, ka: DVec3::splat(ka), kd, ks: DVec3::splat(ks), shininess, two_sided: false }
+}
+
+/// A point light of grey `intensity`.
+pub fn point_light(position: DVec3, intensity: f64, attenuation: Attenuation) -> Light {
+    Light {
+        name: None,
+        kind: LightKind::Point,
+        position,
+        direction: DVec3::NEG_Z,
+        intensity: DVec3::splat(intensity),
+        attenuation,
+    }
+}
+
+/// A directional light of grey `intensity` travelling along `travel` (normalised here).
+pub fn directional_light(travel: DVec3, intensity: f64) -> Light {
+    Light {
+        name: None,
+        kind: LightKind::Directional,
+        position: DVec3::ZERO,
+        direction: travel.normalize(),
+        intensity: DVec3::splat(intensity),
+        attenuation: Attenuation::Khr { range: None },
+    }
+}
+
+/// Constant attenuation (kc = 1): the light's distance does not change its brightness.
+pub const NO_FALLOFF: Attenuation = Attenuation::Polynomial { kc: 1.0, kl: 0.0, kq: 0.0 };
 
 /// The classic shader hash `sin(x·12.9898 + k·78.233)·43758.5453`, before its fractional part is
 /// taken: deterministic pseudo-random numbers without an RNG dependency, the same on every machine.

@@ -61,6 +61,22 @@ pub fn grid(origin: DVec3, a: DVec3, b: DVec3, n: u32) -> (Vec<DVec3>, Vec<u32>)
     (positions, indices)
 }
 
+/// The grid of [`grid`] as a mesh whose vertex normals are `normal(position)` instead of the
+/// plane's: for scenes about normals that disagree with the geometry.
+pub fn grid_with_normals(
+    builder: &mut SceneBuilder,
+    origin: DVec3,
+    a: DVec3,
+    b: DVec3,
+    n: u32,
+    material: u32,
+    mut normal: impl FnMut(DVec3) -> DVec3,
+) {
+    let (positions, indices) = grid(origin, a, b, n);
+    let normals: Vec<DVec3> = positions.iter().map(|&p| normal(p)).collect();
+    builder.mesh(&positions, &normals, &indices, material);
+}
+
 /// A flat quad `origin + u·a + v·b` split into `n × n` cells (2n² triangles), normal a × b.
 pub fn grid_quad(builder: &mut SceneBuilder, origin: DVec3, a: DVec3, b: DVec3, n: u32, material: u32) -> Surface {
     let (positions, indices) = grid(origin, a, b, n);

@@ -1,5 +1,5 @@
 //! What every case shares: the run harness (renders, counts NaN/Inf pixels, collects measurements),
-//! small scene constructors, image measurements, and an f64 ray caster over a scene's own triangles
+//! the scene parts every case uses (from the engine's scene::builtin), image measurements, and an f64 ray caster over a scene's own triangles
 //! (the exact answer of Phong interpolation on that mesh, for cases whose normals are not a smooth
 //! analytic surface's).
 
@@ -11,7 +11,9 @@ use illume::options::{RenderOptions, Shading, ShadingMethod, SpecularModel};
 use illume::reference::lighting::f64 as eq;
 use illume::reference::TruthImage;
 use illume::renderer::{Context, GpuScene, RenderOutput};
-use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Scene};
+use illume::scene::{Camera, Scene};
+
+pub use illume::scene::builtin::{directional_light, grid_with_normals, material, point_light, NO_FALLOFF};
 use illume::Result;
 
 /// The four methods, in the order of the report.
@@ -101,35 +103,6 @@ impl<'a> Run<'a> {
             self.at_most(&method, "NaN/Inf pixels, all renders", n as f64, 0.0);
         }
         self.report
-    }
-}
-
-pub fn material(ka: f64, kd: DVec3, ks: f64, shininess: f64) -> Material {
-    Material { name: None, ka: DVec3::splat(ka), kd, ks: DVec3::splat(ks), shininess, two_sided: false }
-}
-
-pub fn point(position: DVec3, intensity: f64, attenuation: Attenuation) -> Light {
-    Light {
-        name: None,
-        kind: LightKind::Point,
-        position,
-        direction: DVec3::NEG_Z,
-        intensity: DVec3::splat(intensity),
-        attenuation,
-    }
-}
-
-/// Constant attenuation (kc = 1): the light's distance does not change its brightness.
-pub const NO_FALLOFF: Attenuation = Attenuation::Polynomial { kc: 1.0, kl: 0.0, kq: 0.0 };
-
-pub fn directional(travel: DVec3, intensity: f64) -> Light {
-    Light {
-        name: None,
-        kind: LightKind::Directional,
-        position: DVec3::ZERO,
-        direction: travel.normalize(),
-        intensity: DVec3::splat(intensity),
-        attenuation: Attenuation::Khr { range: None },
     }
 }
 
@@ -273,22 +246,6 @@ pub fn mesh_truth(scene: &Scene, view: &View, model: SpecularModel, renormalise:
 pub fn covered(pixels: &[[f32; 4]], background: DVec3) -> Vec<bool> {
     let bg = background.as_vec3();
     pixels.iter().map(|p| !(p[0] == bg.x && p[1] == bg.y && p[2] == bg.z)).collect()
-}
-
-/// A flat quad `origin + u·a + v·b` of n × n cells (as builtin::grid_quad) whose vertex normals are
-/// `normal(position)` instead of the plane's: for cases about normals that disagree with the geometry.
-pub fn grid_with_normals(
-    b: &mut illume::scene::SceneBuilder,
-    origin: DVec3,
-    a: DVec3,
-    bv: DVec3,
-    n: u32,
-    material: u32,
-    mut normal: impl FnMut(DVec3) -> DVec3,
-) {
-    let (positions, indices) = illume::scene::builtin::grid(origin, a, bv, n);
-    let normals: Vec<DVec3> = positions.iter().map(|&p| normal(p)).collect();
-    b.mesh(&positions, &normals, &indices, material);
 }
 
 /// Where the ray through pixel (x, y) meets the plane z = 0.

@@ -21,7 +21,7 @@ pub const PRECISION: &str = "Far (1e4-1e6) and tiny (1e-4) scenes: position prec
 fn lit_plane_builder() -> (SceneBuilder, u32) {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.1)).background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(1.0, DVec3::new(0.6, 0.5, 0.4), 0.4, 20.0));
-    b.light(point(DVec3::new(0.3, 0.5, 1.5), 1.0, NO_FALLOFF));
+    b.light(point_light(DVec3::new(0.3, 0.5, 1.5), 1.0, NO_FALLOFF));
     (b, m)
 }
 
@@ -165,7 +165,7 @@ fn placed(offset: DVec3, scale: f64) -> Result<(Scene, (DVec3, DVec3), Surface, 
     let (origin, a, bv) =
         (w(DVec3::new(-1.0, -1.0, 0.0)), turn * DVec3::new(2.0, 0.0, 0.0) * scale, turn * DVec3::new(0.0, 2.0, 0.0) * scale);
     let surface = grid_quad(&mut b, origin, a, bv, 4, m);
-    b.light(point(w(DVec3::new(0.3, 0.4, 1.5)), 1.0, NO_FALLOFF));
+    b.light(point_light(w(DVec3::new(0.3, 0.4, 1.5)), 1.0, NO_FALLOFF));
     let camera = look_at(w(DVec3::new(0.0, -1.2, 2.5)), w(DVec3::ZERO), turn * DVec3::Z, 0.9, 0.1 * scale);
     Ok((b.build()?, (w(DVec3::ZERO), turn * DVec3::Z), surface, camera))
 }

@@ -131,7 +131,7 @@ fn light_grid(intensity: f64) -> Vec<Light> {
     for j in 0..65 {
         for i in 0..65 {
             let p = DVec3::new(-4.0 + 0.125 * i as f64, -4.0 + 0.125 * j as f64, 1.0);
-            lights.push(point(p, intensity, Attenuation::Khr { range: None }));
+            lights.push(point_light(p, intensity, Attenuation::Khr { range: None }));
         }
     }
     lights

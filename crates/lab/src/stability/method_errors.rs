@@ -32,7 +32,7 @@ pub fn gouraud_highlight(ctx: &Context) -> Result<CaseReport> {
         let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05)).background(DVec3::new(0.0, 0.0, 1.0));
         let m = b.material(material(1.0, DVec3::splat(0.2), 0.8, 100.0));
         let surface = grid_quad(&mut b, DVec3::new(-2.0, -2.0, 0.0), DVec3::new(4.0, 0.0, 0.0), DVec3::new(0.0, 4.0, 0.0), n, m);
-        b.light(point(DVec3::new(0.3, 0.5, 2.0), 1.0, NO_FALLOFF));
+        b.light(point_light(DVec3::new(0.3, 0.5, 2.0), 1.0, NO_FALLOFF));
         let scene = b.build()?;
         let gpu = GpuScene::new(ctx, &scene)?;
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
@@ -74,7 +74,7 @@ pub fn flat_edges(ctx: &Context) -> Result<CaseReport> {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05)).background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(1.0, DVec3::new(0.8, 0.7, 0.6), 0.0, 1.0));
     let surface = uv_sphere(&mut b, DVec3::ZERO, 1.0, 24, m);
-    b.light(directional(DVec3::new(-0.5, -0.4, -1.0), 1.0));
+    b.light(directional_light(DVec3::new(-0.5, -0.4, -1.0), 1.0));
     let scene = b.build()?;
     let gpu = GpuScene::new(ctx, &scene)?;
     let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
@@ -132,7 +132,7 @@ pub fn renormalisation(ctx: &Context) -> Result<CaseReport> {
         [DVec3::new(-1.0, -1.0, 0.0), DVec3::new(1.0, -1.0, 0.0), DVec3::new(1.0, 1.0, 0.0), DVec3::new(-1.0, 1.0, 0.0)];
     let normals: Vec<DVec3> = corners.iter().map(|c| DVec3::new(c.x, c.y, 1.0).normalize()).collect();
     b.mesh(&corners, &normals, &[0, 1, 2, 0, 2, 3], m);
-    b.light(directional(DVec3::NEG_Z, 1.0));
+    b.light(directional_light(DVec3::NEG_Z, 1.0));
     let scene = b.build()?;
     let gpu = GpuScene::new(ctx, &scene)?;
     let truth = mesh_truth(&scene, &view, SpecularModel::BlinnPhong, true);

@@ -49,8 +49,8 @@ fn base() -> Result<(Scene, Surface)> {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.1)).background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(1.0, DVec3::new(0.6, 0.5, 0.4), 0.4, 20.0));
     let s = grid_quad(&mut b, DVec3::new(-2.0, -2.0, 0.0), DVec3::new(4.0, 0.0, 0.0), DVec3::new(0.0, 4.0, 0.0), 4, m);
-    b.light(point(DVec3::new(0.3, 0.5, 1.5), 0.8, NO_FALLOFF));
-    b.light(directional(DVec3::new(-0.3, 0.2, -1.0), 0.4));
+    b.light(point_light(DVec3::new(0.3, 0.5, 1.5), 0.8, NO_FALLOFF));
+    b.light(directional_light(DVec3::new(-0.3, 0.2, -1.0), 0.4));
     Ok((b.build()?, s))
 }
 

@@ -28,7 +28,7 @@ pub fn tessellation_matrix(ctx: &Context) -> Result<CaseReport> {
         let mut b = SceneBuilder::new().ambient(DVec3::splat(0.05)).background(DVec3::new(0.0, 0.0, 1.0));
         let m = b.material(material(1.0, DVec3::new(0.6, 0.4, 0.3), 0.5, 60.0));
         let surface = uv_sphere(&mut b, DVec3::ZERO, 1.0, segments, m);
-        b.light(point(DVec3::new(2.0, 2.0, 3.0), 12.0, Attenuation::Khr { range: None }));
+        b.light(point_light(DVec3::new(2.0, 2.0, 3.0), 12.0, Attenuation::Khr { range: None }));
         let scene = b.build()?;
         let gpu = GpuScene::new(ctx, &scene)?;
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);

@@ -43,7 +43,7 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
     let light = light_for_peak_at(&view, 52, 45, 2.0);
     for (model, model_name) in MODELS {
         for n in [0.0, 1.0, 1e4, 1e6] {
-            let (scene, surface) = plane(material(1.0, DVec3::splat(0.3), 0.6, n), point(light, 1.0, NO_FALLOFF), 0.05)?;
+            let (scene, surface) = plane(material(1.0, DVec3::splat(0.3), 0.6, n), point_light(light, 1.0, NO_FALLOFF), 0.05)?;
             let gpu = GpuScene::new(ctx, &scene)?;
             let truth = render_truth(&scene, &[surface], &view, model);
             for method in METHODS {
@@ -73,7 +73,7 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
                 mi,
                 |_| DVec3::X,
             );
-            b.light(directional(-l, 1.0));
+            b.light(directional_light(-l, 1.0));
             let scene = b.build()?;
             let gpu = GpuScene::new(ctx, &scene)?;
             let truth = mesh_truth(&scene, &view, model, true);
@@ -101,7 +101,7 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
 
     // (c) N·H exactly 0 and exactly negative, in f64: L = (0.6, 0.8, 0), V = (∓0.6, 0.8, 0), N = x.
     let m = material(0.0, DVec3::splat(0.3), 0.6, 0.0);
-    let light = directional(DVec3::new(-0.6, -0.8, 0.0), 1.0);
+    let light = directional_light(DVec3::new(-0.6, -0.8, 0.0), 1.0);
     for (v, what) in [(DVec3::new(-0.6, 0.8, 0.0), "N.H = 0"), (DVec3::new(-0.8, 0.6, 0.0), "N.H < 0")] {
         for (model, model_name) in MODELS {
             let c = light_contribution(&light, &m, model, DVec3::ZERO, DVec3::X, v);
@@ -124,7 +124,7 @@ pub fn light_at_surface(ctx: &Context) -> Result<CaseReport> {
     for (height, what) in [(0.0, "in the plane, at a vertex"), (1e-3, "1e-3 above a vertex")] {
         let (scene, surface) = plane(
             material(1.0, DVec3::splat(0.5), 0.5, 20.0),
-            point(at + DVec3::Z * height, 1.0, Attenuation::Khr { range: None }),
+            point_light(at + DVec3::Z * height, 1.0, Attenuation::Khr { range: None }),
             0.1,
         )?;
         let gpu = GpuScene::new(ctx, &scene)?;
@@ -154,7 +154,7 @@ pub fn light_at_surface(ctx: &Context) -> Result<CaseReport> {
         }
     }
     let m = material(0.0, DVec3::splat(0.5), 0.5, 20.0);
-    let light = point(at, 1.0, Attenuation::Khr { range: None });
+    let light = point_light(at, 1.0, Attenuation::Khr { range: None });
     let c = light_contribution(&light, &m, SpecularModel::BlinnPhong, at, DVec3::Z, DVec3::new(0.0, -0.6, 0.8));
     run.at_most("reference", "contribution of a light at the shaded point (d = 0)", c.max_element(), 0.0);
     run.note("Rule: a point or spot light exactly at the shaded point (d = 0) has no direction and contributes nothing; a light in the surface plane has N.L = 0 and contributes nothing (both bracket terms need N.L > 0).");
@@ -174,7 +174,7 @@ pub fn half_vector_and_facing(ctx: &Context) -> Result<CaseReport> {
     let front = view(&look_at(eye, DVec3::ZERO, DVec3::Y, 1.0, 0.1), 95);
     let origin = DVec3::new(-2.0, -2.0, 0.0);
     let (a, bv) = (DVec3::new(4.0, 0.0, 0.0), DVec3::new(0.0, 4.0, 0.0));
-    let backlight = directional(DVec3::Z, 1.0); // travels towards the eye: L = −z = −V at the centre
+    let backlight = directional_light(DVec3::Z, 1.0); // travels towards the eye: L = −z = −V at the centre
 
     for flipped in [false, true] {
         let mut b = SceneBuilder::new().ambient(DVec3::splat(0.1)).background(DVec3::new(0.0, 0.0, 1.0));
@@ -221,7 +221,7 @@ pub fn half_vector_and_facing(ctx: &Context) -> Result<CaseReport> {
         let mi = b.material(mat);
         let surface = grid_quad(&mut b, origin, a, bv, 4, mi);
         // light_side −1: the light is below the plane (the viewer's side), travelling up.
-        b.light(directional(DVec3::new(0.3, 0.2, -light_side), 1.0));
+        b.light(directional_light(DVec3::new(0.3, 0.2, -light_side), 1.0));
         let scene = b.build()?;
         let gpu = GpuScene::new(ctx, &scene)?;
         let truth = render_truth(&scene, &[surface], &behind, SpecularModel::BlinnPhong);
