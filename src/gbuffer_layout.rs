@@ -13,7 +13,8 @@ pub enum PositionEncoding {
     /// RGBA16F, 8 bytes per pixel (≈ 3 significant decimal digits).
     F16,
     /// R32F view depth, 4 bytes per pixel; the lighting pass rebuilds the position from the pixel ray.
-    /// The default: as precise as RGBA32F positions at a quarter of the bytes (crates/lab/tests/gbuffer_layouts.rs).
+    /// The default: as precise as RGBA32F positions at a quarter of the bytes (measured by
+    /// crates/lab/tests/gbuffer_layouts.rs).
     #[default]
     Depth,
 }

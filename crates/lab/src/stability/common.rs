@@ -123,13 +123,22 @@ pub fn stats(gpu: &RenderOutput, truth: &TruthImage, background: DVec3) -> compa
     compare::compare(&gpu.pixels, truth, background)
 }
 
+/// The largest channel of a per-pixel difference `d` (already |·|), +Inf when any channel is NaN or
+/// infinite: `max_element` alone would drop a NaN channel and pass the pixel.
+fn max_channel(d: DVec3) -> f64 {
+    if d.is_finite() {
+        d.max_element()
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Largest per-pixel error relative to the truth's magnitude, |g − t| / max(1, |t|) (max channel),
 /// over covered pixels: for images whose values go far beyond 1 (bright lights, overflow).
 pub fn max_relative_error(gpu: &[[f32; 4]], truth: &TruthImage) -> f64 {
     gpu.iter()
         .zip(&truth.pixels)
-        .filter_map(|(g, t)| t.map(|t| ((rgb(g) - t).abs() / t.abs().max(DVec3::ONE)).max_element()))
-        .map(|e| if e.is_nan() { f64::INFINITY } else { e })
+        .filter_map(|(g, t)| t.map(|t| max_channel((rgb(g) - t).abs() / t.abs().max(DVec3::ONE))))
         .fold(0.0, f64::max)
 }
 
@@ -146,7 +155,7 @@ pub fn max_neighbour_jump(pixels: &[[f32; 4]], width: u32, height: u32, mask: &[
             }
             for j in [(x + 1 < w).then_some(i + 1), (y + 1 < h).then_some(i + w)].into_iter().flatten() {
                 if mask[j] {
-                    worst = worst.max((rgb(&pixels[i]) - rgb(&pixels[j])).abs().max_element());
+                    worst = worst.max(max_channel((rgb(&pixels[i]) - rgb(&pixels[j])).abs()));
                 }
             }
         }
@@ -160,8 +169,7 @@ pub fn max_error_where(gpu: &[[f32; 4]], truth: &TruthImage, keep: impl Fn(usize
     let mut n = 0;
     for (i, (g, t)) in gpu.iter().zip(&truth.pixels).enumerate() {
         if let (Some(t), true) = (t, keep(i)) {
-            let e = (rgb(g) - *t).abs().max_element();
-            worst = worst.max(if e.is_nan() { f64::INFINITY } else { e });
+            worst = worst.max(max_channel((rgb(g) - *t).abs()));
             n += 1;
         }
     }
