@@ -4,7 +4,7 @@
 //! glTF → [`scene::Scene`] (validated, world space) → [`renderer::GpuScene`] → G-buffer pass
 //! (graphics) → lighting pass (compute, multi-light Blinn-Phong) → readback → PNG / EXR.
 //!
-//! The f64 reference in [`reference`] evaluates the same equation on the CPU; [`compare`] measures
+//! The f64 reference in [`reference`](mod@reference) evaluates the same equation on the CPU; [`compare`] measures
 //! GPU images against it, on the analytic scenes of [`scene::builtin`]. The programs that measure
 //! the engine (chart, benchmarks, stability suite) are the `illume-lab` crate; the command line is
 //! `illume-cli`.

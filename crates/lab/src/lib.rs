@@ -1,5 +1,5 @@
 //! illume's measuring programs, on top of the engine: the speed-vs-accuracy chart ([`chart`]), the
-//! benchmarks ([`bench`]) and the stability suite ([`stability`]). The `illume` command line
+//! benchmarks ([`bench`](mod@bench)) and the stability suite ([`stability`]). The `illume` command line
 //! (crates/cli) drives them; the tests in crates/lab/tests run them at small sizes.
 //!
 //! Errors are the engine's [`illume::Error`]: what fails here is the engine, or writing a report

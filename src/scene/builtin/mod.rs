@@ -1,7 +1,7 @@
-//! The built-in scenes: made in code from analytic shapes ([`shapes`]), so each exists twice — as a
-//! mesh at any tessellation for the GPU, and as exact surfaces for the f64 truth — and the truth
-//! measures what a method *and* a tessellation cost against the real smooth surface, not against a
-//! finer mesh. The benchmarks, the chart and the tests all take their scenes from [`Builtin`]; the
+//! The built-in scenes: made in code from analytic shapes ([`uv_sphere`], [`grid_quad`]), so each
+//! exists twice — as a mesh at any tessellation for the GPU, and as exact surfaces for the f64 truth
+//! — and the truth measures what a method *and* a tessellation cost against the real smooth surface,
+//! not against a finer mesh. The benchmarks, the chart and the tests all take their scenes from [`Builtin`]; the
 //! stability suite builds its many small scenes from the same shapes and the constructors here.
 
 mod shapes;
