@@ -4,7 +4,7 @@
 //! - `interface.glsl`, which the shaders include, is written from src/gpu/interface.rs (the numbers
 //!   both sides share, defined once there).
 //! - Shaders with variants (G-buffer layout, shading method) are compiled once per combination of
-//!   macro values; `src/gpu/shaders.rs` looks the SPIR-V up by name.
+//!   macro values; `gpu::reflection::variant` finds the SPIR-V by name.
 //! - Each variant is compiled a second time without optimisation, which keeps every declaration and
 //!   its name, and reflected with spirq: descriptor bindings, push-constant block, specialisation
 //!   constants, vertex inputs, workgroup size and the layouts of the structs the host writes. The

@@ -57,7 +57,7 @@ layout(constant_id = 12) const bool SCENE_HAS_POINT = true;
 layout(constant_id = 13) const bool SCENE_HAS_SMOOTH_SPOT = true;
 layout(constant_id = 14) const bool SCENE_HAS_EXPONENT_SPOT = true;
 
-// ---- Robustness guards. Each is measured by a case of the stability suite (src/stability/,
+// ---- Robustness guards. Each is measured by a case of the stability suite (crates/lab/src/stability/,
 // docs/stability.md) and mirrored in src/reference/lighting.rs. NaN is tested on the bits, not with
 // isnan() or x != x, which a compiler that assumes NaN-free float maths may fold away.
 

@@ -1,5 +1,5 @@
 // lighting_params.glsl — what the tile culling pass (tile_culling.comp) and the lighting pass
-// (lighting.comp) share: their push constants (LightingParams in src/gpu_types.rs), the layout of
+// (lighting.comp) share: their push constants (LightingParams in src/gpu/types.rs), the layout of
 // the tiles' light lists, the G-buffer position decode, and uniform light loads. Include after
 // lighting.glsl and gbuffer_encoding.glsl, with `g_position` and `lights` declared.
 

@@ -84,18 +84,6 @@ impl View {
         (m.transform_point3(origin), m.transform_vector3(dir).normalize())
     }
 
-    /// The camera-relative point of pixel (x, y)'s centre ray at view depth `depth` (distance along
-    /// the viewing direction): how depth-only G-buffer positions are rebuilt on the host (the GPU's
-    /// f32 version is decode_position in glsl/lighting_params.glsl).
-    pub fn position_at_depth(&self, x: u32, y: u32, depth: f64) -> DVec3 {
-        let (o, d) = self.pixel_ray(x, y);
-        let forward = self.camera_to_world.transform_vector3(DVec3::NEG_Z).normalize();
-        // o + t·d has view depth `depth`: solve along the ray, relative to the eye.
-        let rel = o - self.eye();
-        let t = (depth - rel.dot(forward)) / d.dot(forward);
-        rel + t * d
-    }
-
     /// Whether a camera-space distance along −Z lies inside the near/far range.
     pub fn in_depth_range(&self, d: f64) -> bool {
         match self.projection {

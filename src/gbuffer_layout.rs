@@ -1,8 +1,10 @@
 //! The G-buffer layout: which image formats hold positions and normals. A choice, not a constant:
 //! the shaders are compiled once per layout (build.rs) and the chart measures what each one costs.
 
+use crate::gpu::CameraParams;
 use crate::options::Named;
 use ash::vk;
+use glam::{Mat3, Vec2, Vec3};
 
 /// How positions are stored. Always camera-relative: the eye is the origin, so precision does not
 /// depend on where the scene sits in the world.
@@ -153,6 +155,17 @@ pub fn decode_position(layout: GBufferLayout, texel: &[u8]) -> [f32; 3] {
         PositionEncoding::Depth => [f32::from_le_bytes([texel[0], texel[1], texel[2], texel[3]]), 0.0, 0.0],
         _ => xyz(texel, layout.position == PositionEncoding::F16),
     }
+}
+
+/// The camera-relative position of pixel (x, y) of an image `size` from its view depth, computed
+/// as decode_position in glsl/lighting_params.glsl computes it (f32, the same operations), so the
+/// host sees the positions the lighting pass sees.
+pub fn position_from_depth(camera: &CameraParams, size: [u32; 2], x: u32, y: u32, depth: f32) -> [f32; 3] {
+    let v = |a: [f32; 4]| Vec3::new(a[0], a[1], a[2]);
+    let ndc = (Vec2::new(x as f32, y as f32) + 0.5) / Vec2::new(size[0] as f32, size[1] as f32) * 2.0 - 1.0;
+    let projection = Vec2::new(camera.projection[0], camera.projection[1]);
+    let xy = if camera.projection[2] > 0.5 { ndc * projection } else { ndc * projection * depth };
+    (Mat3::from_cols(v(camera.right), v(camera.up), v(camera.back)) * Vec3::new(xy.x, -xy.y, -depth)).to_array()
 }
 
 /// Host decode of one normal texel; mirrors decode_normal in glsl/gbuffer_encoding.glsl.

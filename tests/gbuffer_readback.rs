@@ -6,6 +6,7 @@ mod common;
 use glam::DVec3;
 use illume::camera::{look_at, View};
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
+use illume::gpu::interface::material_word;
 use illume::scene::{Material, SceneBuilder};
 use illume::{GpuScene, RenderOptions};
 
@@ -38,7 +39,7 @@ fn gbuffer_normals_are_unit_and_positions_match_the_geometry() {
             for y in 0..h {
                 for x in 0..w {
                     let i = (y * w + x) as usize;
-                    if g.material[i] == u32::MAX {
+                    if !material_word::is_geometry(g.material[i]) {
                         continue;
                     }
                     covered += 1;

@@ -187,7 +187,7 @@ fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
         let stats = compare(&culled.pixels, &truth, scene.background);
         // Brute force evaluates every light; culling drops less than 0.5/255 per pixel in all
-        // (gpu_types::lights_for_view). The unspecialised pipeline culls the same lists.
+        // (gpu::lights::lights_for_view). The unspecialised pipeline culls the same lists.
         // The lists built in shared memory hold the same lights (in another order within a kind).
         for (name, other, bound) in [
             ("brute force", render(Culling::Off, Specialization::ALL), 0.5 / 255.0),

@@ -5,7 +5,8 @@ use super::plan::FrameInputs;
 use super::Pass;
 use crate::camera::View;
 use crate::error::Result;
-use crate::gbuffer_layout::{decode_normal, decode_position, texel_bytes, GBufferLayout, PositionEncoding};
+use crate::gbuffer_layout::{decode_normal, decode_position, position_from_depth, texel_bytes, GBufferLayout, PositionEncoding};
+use crate::gpu::CameraParams;
 use crate::vulkan::commands::copy_image_to_buffer;
 use crate::vulkan::{Access, Buffer, Device, Image, Use};
 use ash::vk;
@@ -83,10 +84,11 @@ impl Pass for ReadbackPass<'_> {
     }
 }
 
-/// Decodes to f32; depth-only positions are rebuilt on the pixel-centre rays of `view` in f64.
+/// Decodes to f32, as the lighting pass decodes (depth-only positions rebuilt on the pixel rays).
 fn decode(layout: GBufferLayout, view: &View, position: &Buffer, normal: &Buffer, material: &Buffer) -> Result<GBufferReadback> {
     let n = (view.width * view.height) as usize;
     let (pb, nb) = texel_bytes(layout);
+    let camera = CameraParams::new(view);
     let pos: Vec<u8> = position.read(n * pb as usize)?;
     let nor: Vec<u8> = normal.read(n * nb as usize)?;
     Ok(GBufferReadback {
@@ -98,7 +100,7 @@ fn decode(layout: GBufferLayout, view: &View, position: &Buffer, normal: &Buffer
                 if layout.position != PositionEncoding::Depth {
                     return p;
                 }
-                view.position_at_depth(i as u32 % view.width, i as u32 / view.width, p[0] as f64).as_vec3().to_array()
+                position_from_depth(&camera, [view.width, view.height], i as u32 % view.width, i as u32 / view.width, p[0])
             })
             .collect(),
         normal: nor.chunks_exact(nb as usize).map(|t| decode_normal(layout, t)).collect(),

@@ -5,9 +5,10 @@
 //! f32 exactly as glsl/lighting.comp does, and writes RGBA f32 texels into an image it keeps between
 //! frames, like the GPU's output image.
 
-use glam::{Mat3, Vec2, Vec3};
+use glam::Vec3;
 use illume::camera::View;
-use illume::gbuffer_layout::{decode_normal, decode_position, GBufferLayout, PositionEncoding};
+use illume::gbuffer_layout::{decode_normal, decode_position, position_from_depth, GBufferLayout, PositionEncoding};
+use illume::gpu::interface::material_word;
 use illume::gpu::CameraParams;
 use illume::options::SpecularModel;
 use illume::passes::readback::GBufferReadback;
@@ -16,38 +17,23 @@ use illume::scene::Scene;
 use rayon::prelude::*;
 use std::time::Instant;
 
-/// Decodes one pixel's position texel to a camera-relative position, as decode_position in
-/// glsl/lighting_params.glsl does (view depth: rebuilt on the pixel centre's ray in f32).
+/// Decodes one pixel's position texel to a camera-relative position, as the lighting pass does.
 struct PositionDecoder {
     layout: GBufferLayout,
-    axes: Mat3,
-    projection: [f32; 4],
-    size: Vec2,
+    camera: CameraParams,
+    size: [u32; 2],
 }
 
 impl PositionDecoder {
     fn new(layout: GBufferLayout, view: &View) -> Self {
-        let c = CameraParams::new(view);
-        let v = |a: [f32; 4]| Vec3::new(a[0], a[1], a[2]);
-        PositionDecoder {
-            layout,
-            axes: Mat3::from_cols(v(c.right), v(c.up), v(c.back)),
-            projection: c.projection,
-            size: Vec2::new(view.width as f32, view.height as f32),
-        }
+        PositionDecoder { layout, camera: CameraParams::new(view), size: [view.width, view.height] }
     }
 
     fn decode(&self, texel: &[u8], x: u32, y: u32) -> Vec3 {
         let stored = decode_position(self.layout, texel);
         match self.layout.position {
             PositionEncoding::F32 | PositionEncoding::F16 => Vec3::from(stored),
-            PositionEncoding::Depth => {
-                let z = stored[0];
-                let ndc = (Vec2::new(x as f32, y as f32) + 0.5) / self.size * 2.0 - 1.0;
-                let proj = Vec2::new(self.projection[0], self.projection[1]);
-                let xy = if self.projection[2] > 0.5 { ndc * proj } else { ndc * proj * z };
-                self.axes * Vec3::new(xy.x, -xy.y, -z)
-            }
+            PositionEncoding::Depth => Vec3::from(position_from_depth(&self.camera, self.size, x, y, stored[0])),
         }
     }
 }
@@ -69,12 +55,12 @@ pub fn shade_into(scene: &Scene, view: &View, gbuffer: &GBufferReadback, specula
         for (x, px) in row.iter_mut().enumerate() {
             let i = y * width + x;
             let word = gbuffer.material[i];
-            *px = if word == u32::MAX {
+            *px = if !material_word::is_geometry(word) {
                 background
             } else {
-                let m = &materials[(word & 0x7FFF_FFFF) as usize];
+                let m = &materials[material_word::material(word) as usize];
                 let p = positions.decode(&encoded.position[i * pb..(i + 1) * pb], x as u32, y as u32);
-                let n = if word & 0x8000_0000 != 0 {
+                let n = if !material_word::has_normal(word) {
                     Vec3::ZERO
                 } else {
                     Vec3::from(decode_normal(encoded.layout, &encoded.normal[i * nb..(i + 1) * nb]))

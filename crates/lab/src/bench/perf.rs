@@ -8,6 +8,7 @@ use super::{cpu_baseline, tile_stats};
 use crate::stats::median;
 use illume::camera::View;
 use illume::gbuffer_layout::GBufferLayout;
+use illume::gpu::interface::material_word;
 use illume::options::{Culling, RenderOptions, Shading, ShadingMethod};
 use illume::renderer::Context;
 use illume::scene::builtin::Builtin;
@@ -176,7 +177,7 @@ impl Bench<'_> {
             .render_into(&scene, &gpu, &view, &RenderOptions { read_gbuffer: true, ..base.clone() }, &targets)?
             .gbuffer
             .expect("requested");
-        let covered = gbuffer.material.iter().filter(|&&m| m != u32::MAX).count() as f64;
+        let covered = gbuffer.material.iter().filter(|&&m| material_word::is_geometry(m)).count() as f64;
         let evaluations = covered * lights as f64;
         let heavy = self.config.max_brute_evaluations > 0.0 && evaluations > self.config.max_brute_evaluations;
         let tiles = tile_stats::measure(&scene, view.eye(), w, h, &gbuffer);

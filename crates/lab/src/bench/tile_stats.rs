@@ -7,6 +7,7 @@
 
 use glam::Vec3;
 use illume::gpu::interface::light_kind::{DIRECTIONAL as LIGHT_DIRECTIONAL, SPOT as LIGHT_SPOT};
+use illume::gpu::interface::material_word;
 use illume::gpu::interface::TILE;
 use illume::gpu::lights::lights_for_view;
 use illume::gpu::GpuLight;
@@ -69,9 +70,9 @@ pub fn measure(scene: &Scene, eye: glam::DVec3, width: u32, height: u32, gbuffer
     let lights = lights_for_view(scene, eye);
     let (w, h) = (width as usize, height as usize);
     let t = TILE as usize;
-    let covered_pixels = gbuffer.material.iter().filter(|&&m| m != u32::MAX).count().max(1);
+    let covered_pixels = gbuffer.material.iter().filter(|&&m| material_word::is_geometry(m)).count().max(1);
     let stride = ((covered_pixels as f64 * lights.len() as f64 / MAX_POINT_TESTS).sqrt().ceil() as usize).max(1);
-    let covered = |x: usize, y: usize| gbuffer.material[y * w + x] != u32::MAX;
+    let covered = |x: usize, y: usize| material_word::is_geometry(gbuffer.material[y * w + x]);
     // Per tile row: (Σ list length × covered pixels, covered pixels, Σ reaching lights, sampled pixels).
     let rows: Vec<[u64; 4]> = (0..h.div_ceil(t))
         .into_par_iter()

@@ -7,6 +7,7 @@ use glam::DVec3;
 use illume::camera::look_at;
 use illume::compare::max_abs_diff;
 use illume::gbuffer_layout::{GBufferLayout, PositionEncoding};
+use illume::gpu::interface::material_word;
 use illume::options::{RenderOptions, ShadingMethod, SpecularModel};
 use illume::reference::{render_truth, Surface};
 use illume::renderer::Context;
@@ -221,7 +222,7 @@ pub fn position_precision(ctx: &Context) -> Result<CaseReport> {
                     let (mut abs, mut dist) = if out.gbuffer.is_some() { (0.0f64, 0.0f64) } else { (f64::NAN, 1.0) };
                     if let Some(g) = &out.gbuffer {
                         for ((p, e), w) in g.position.iter().zip(&exact).zip(&g.material) {
-                            if let (Some(e), true) = (e, *w != u32::MAX) {
+                            if let (Some(e), true) = (e, material_word::is_geometry(*w)) {
                                 abs = abs.max((DVec3::from(p.map(f64::from)) - *e).length());
                                 dist = dist.max(e.length());
                             }

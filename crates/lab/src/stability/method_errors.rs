@@ -6,6 +6,7 @@ use super::CaseReport;
 use glam::DVec3;
 use illume::camera::look_at;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding};
+use illume::gpu::interface::material_word;
 use illume::options::{RenderOptions, ShadingMethod, SpecularModel};
 use illume::reference::render_truth;
 use illume::renderer::Context;
@@ -169,7 +170,7 @@ pub fn renormalisation(ctx: &Context) -> Result<CaseReport> {
         g.normal
             .iter()
             .zip(&g.material)
-            .filter(|(_, w)| **w != u32::MAX)
+            .filter(|(_, w)| material_word::is_geometry(**w))
             .map(|(n, _)| (DVec3::from(n.map(f64::from)).length() - 1.0).abs())
             .fold(0.0, f64::max)
     });
