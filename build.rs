@@ -1,6 +1,8 @@
 //! Compiles every GLSL shader under glsl/ to SPIR-V with shaderc (glslang) at build time, embeds it,
 //! and reflects each shader's interface for the Rust side.
 //!
+//! - `#include` paths are relative to glsl/ whatever folder the including shader is in, so the
+//!   examples' shaders (glsl/examples/) include the engine's `lighting.glsl` as every shader does.
 //! - `interface.glsl`, which the shaders include, is written from src/gpu/interface.rs (the numbers
 //!   both sides share, defined once there).
 //! - Shaders with variants (G-buffer layout, shading method) are compiled once per combination of
@@ -40,6 +42,10 @@ const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[
     ("surface_lighting.comp", shaderc::ShaderKind::Compute, SURFACE_METHOD),
     ("raster_color.vert", shaderc::ShaderKind::Vertex, RASTER_METHOD),
     ("raster_color.frag", shaderc::ShaderKind::Fragment, RASTER_METHOD),
+    // examples/minimal_deferred.rs
+    ("examples/minimal.vert", shaderc::ShaderKind::Vertex, &[]),
+    ("examples/minimal.frag", shaderc::ShaderKind::Fragment, &[]),
+    ("examples/minimal.comp", shaderc::ShaderKind::Compute, &[]),
 ];
 
 /// One combination of the axes' values.
@@ -88,7 +94,7 @@ fn main() {
                 .and_then(|optimised| Ok((optimised, compile(&compiler, &glsl, &header, file, &source, kind, &defines, false)?)));
             match compiled.and_then(|(optimised, declared)| Ok((optimised, reflect(&name, &declared)?))) {
                 Ok((words, reflection)) => {
-                    let spv = out.join(format!("{name}.spv"));
+                    let spv = out.join(format!("{}.spv", name.replace('/', "_")));
                     std::fs::write(&spv, words).expect("write SPIR-V to OUT_DIR");
                     reflected.push(Variant { file, name, kind, spv, reflection });
                 }
@@ -437,8 +443,13 @@ fn generate(variants: &[Variant]) -> Result<String, String> {
             }
         }
     }
+    // `examples/minimal.comp` → `examples_minimal_comp`.
+    let mut modules: BTreeMap<String, &str> = BTreeMap::new();
     for (file, names) in files.iter().filter(|(_, names)| !names.is_empty()) {
-        let module = file.replace('.', "_");
+        let module = file.replace(['.', '/'], "_");
+        if let Some(other) = modules.insert(module.clone(), file) {
+            return Err(format!("{other} and {file} would both be the binding module {module}"));
+        }
         let _ = writeln!(
             code,
             "/// The descriptor bindings `glsl/{file}` declares, by their GLSL names.\npub mod {module} {{\n    use super::*;"

@@ -86,7 +86,9 @@ fn push_constant_blocks_match_their_rust_structs() {
 
 #[test]
 fn the_vertex_layout_gives_every_vertex_shader_its_inputs() {
-    let vertex_shaders: Vec<_> = VARIANTS.iter().filter(|v| v.stage == ash::vk::ShaderStageFlags::VERTEX).collect();
+    // The examples' shaders (glsl/examples/) read vertex layouts of their own.
+    let engine = VARIANTS.iter().filter(|v| !v.name.starts_with("examples/"));
+    let vertex_shaders: Vec<_> = engine.filter(|v| v.stage == ash::vk::ShaderStageFlags::VERTEX).collect();
     assert_eq!(vertex_shaders.len(), 4, "gbuffer.vert and three raster_color.vert variants");
     for v in vertex_shaders {
         for &(location, input, format) in v.vertex_inputs {

@@ -23,6 +23,8 @@ use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
 pub enum Access {
     /// Not yet used in this frame: an image's contents are undefined (and may be discarded).
     Nothing,
+    /// Read by vertex input as vertex attributes and indices (a vertex and index buffer).
+    VertexInput,
     /// Read as a storage buffer by the vertex shader (Gouraud's vertex colours).
     VertexShaderReadStorage,
     /// Read as a storage buffer by the fragment shader (flat's triangle colours, materials, lights).
@@ -67,6 +69,11 @@ impl Access {
     pub const fn info(self) -> AccessInfo {
         let (stages, access, layout) = match self {
             Access::Nothing => (S::NONE, A::NONE, L::UNDEFINED),
+            Access::VertexInput => (
+                S::from_raw(S::VERTEX_ATTRIBUTE_INPUT.as_raw() | S::INDEX_INPUT.as_raw()),
+                A::from_raw(A::VERTEX_ATTRIBUTE_READ.as_raw() | A::INDEX_READ.as_raw()),
+                L::GENERAL,
+            ),
             Access::VertexShaderReadStorage => (S::VERTEX_SHADER, A::SHADER_STORAGE_READ, L::GENERAL),
             Access::FragmentShaderReadStorage => (S::FRAGMENT_SHADER, A::SHADER_STORAGE_READ, L::GENERAL),
             Access::GraphicsShaderReadStorage => {
@@ -222,6 +229,10 @@ mod tests {
         // Write after read: an execution dependency, no memory to make available.
         let (src, _) = dependency(Access::ComputeShaderRead, Access::ComputeShaderWrite, false).unwrap();
         assert_eq!((src.stages, src.access), (S::COMPUTE_SHADER, A::NONE));
+        // A mesh copied in, then drawn: vertex input waits for the copy and sees its writes.
+        let (src, dst) = dependency(Access::TransferWrite, Access::VertexInput, false).unwrap();
+        assert_eq!((src.stages, src.access), (S::COPY, A::TRANSFER_WRITE));
+        assert!(dst.access.contains(A::VERTEX_ATTRIBUTE_READ | A::INDEX_READ));
     }
 
     #[test]
