@@ -12,7 +12,7 @@
 //! - the validation layer, with synchronization validation, reported nothing (a missing or wrong
 //!   barrier is a synchronization hazard);
 //! - the centre pixel is within 2/255 in every channel of the equation evaluated in f64 on the CPU
-//!   (`illume::reference::lighting::shade`). The image is 255 pixels square, so the centre pixel's
+//!   (`illume::reference::lighting::f64::shade`). The image is 255 pixels square, so the centre pixel's
 //!   ray is the optical axis; it meets the sphere at (0, 0, 1), a vertex of the mesh facing the
 //!   camera, where the G-buffer's position and normal are exact.
 
@@ -50,7 +50,10 @@ struct Vertex {
 /// How vertex input reads [`Vertex`]: the pipeline matches each `in_NAME` of minimal.vert to `NAME`.
 const VERTEX_LAYOUT: VertexLayout = VertexLayout {
     stride: size_of::<Vertex>() as u32,
-    attributes: &[("position", 0, vk::Format::R32G32B32_SFLOAT), ("normal", 12, vk::Format::R32G32B32_SFLOAT)],
+    attributes: &[
+        ("position", std::mem::offset_of!(Vertex, position) as u32, vk::Format::R32G32B32_SFLOAT),
+        ("normal", std::mem::offset_of!(Vertex, normal) as u32, vk::Format::R32G32B32_SFLOAT),
+    ],
 };
 
 /// `ViewParams` in minimal.vert.
