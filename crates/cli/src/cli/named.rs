@@ -27,6 +27,16 @@ impl ShadingArg {
     }
 }
 
+/// As the method prints (`Phong`, `Auto`).
+impl std::fmt::Display for ShadingArg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ShadingArg::All(m) => write!(f, "{m:?}"),
+            ShadingArg::Auto => f.write_str("Auto"),
+        }
+    }
+}
+
 pub fn shading() -> impl TypedValueParser<Value = ShadingArg> {
     let methods = ShadingMethod::ALL.iter().map(|m| PossibleValue::new(m.name()).help(m.help()));
     let auto = PossibleValue::new("auto").help("per mesh, the cheapest method whose estimated error is under --tolerance");

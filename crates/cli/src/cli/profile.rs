@@ -101,7 +101,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         triangles: scene.triangle_count(),
         lights: scene.lights.len(),
         options: format!(
-            "{:?}, {:?}, G-buffer {} positions + {} normals, culling {:?}, {:?}",
+            "{}, {:?}, G-buffer {} positions + {} normals, culling {:?}, {:?}",
             a.scene.shading,
             options.specular,
             options.layout.position.name(),

@@ -50,7 +50,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     output::write(&a.output, image.width, image.height, &image.pixels, a.transfer)?;
     let passes: Vec<String> = image.passes.iter().map(|p| format!("{} {:.2} ms", p.name, p.ms)).collect();
     eprintln!(
-        "illume: wrote {} ({}×{}, {} triangles, {} lights, {:?}) on {} in {:.0} ms [GPU: {}]",
+        "illume: wrote {} ({}×{}, {} triangles, {} lights, {}) on {} in {:.0} ms [GPU: {}]",
         a.output.display(),
         image.width,
         image.height,
