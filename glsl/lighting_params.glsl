@@ -8,22 +8,17 @@
 
 #extension GL_KHR_shader_subgroup_ballot : require
 
-// The camera's axes (camera-to-world rotation columns) and projection: x, y = tan(half fov) × aspect,
-// tan(half fov) — or xmag, ymag when z = 1 (orthographic). CameraParams in src/gpu/types.rs.
-struct Camera {
-    vec4 right;
-    vec4 up;
-    vec4 back;
-    vec4 projection;
-};
-
 layout(push_constant) uniform Params {
     vec4 ambient;      // rgb: I_a
     vec4 background;   // rgb: colour of pixels with no geometry
     uvec4 size;        // x, y: image size; z: tiles per row of the dispatched rectangle; w: its origin, x | y << 16
     uvec4 counts;      // x: directional, y: point, z: spot lights (the buffer's order); w: tile list capacity
-    // For POSITION_DEPTH: the camera, to rebuild positions from view depth.
-    Camera camera;
+    // For POSITION_DEPTH: the camera's axes (camera-to-world rotation columns) and its projection:
+    // x, y = tan(half fov) × aspect, tan(half fov) — or xmag, ymag when z = 1 (orthographic).
+    vec4 right;
+    vec4 up;
+    vec4 back;
+    vec4 projection;
 } params;
 
 // Tiled culling works on TILE × TILE pixel tiles, numbered row by row over the dispatched rectangle
@@ -50,8 +45,8 @@ vec3 decode_position(vec4 e, ivec2 px) {
     // The pixel centre's ray, as camera.rs defines it (View::pixel_ray), at view depth e.x.
     vec2 ndc = (vec2(px) + 0.5) / vec2(params.size.xy) * 2.0 - 1.0;
     float z = e.x;
-    vec2 xy = params.camera.projection.z > 0.5 ? ndc * params.camera.projection.xy : ndc * params.camera.projection.xy * z;
-    return mat3(params.camera.right.xyz, params.camera.up.xyz, params.camera.back.xyz) * vec3(xy.x, -xy.y, -z);
+    vec2 xy = params.projection.z > 0.5 ? ndc * params.projection.xy : ndc * params.projection.xy * z;
+    return mat3(params.right.xyz, params.up.xyz, params.back.xyz) * vec3(xy.x, -xy.y, -z);
 #else
     return e.xyz;
 #endif

@@ -8,7 +8,7 @@
 use illume::fields;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding, MATERIAL_FORMAT};
 use illume::gpu::reflection::{BlockInfo, VARIANTS};
-use illume::gpu::{CameraParams, GBufferParams, GpuLight, GpuMaterial, LightingParams, RasterParams, SurfaceParams};
+use illume::gpu::{GBufferParams, GpuLight, GpuMaterial, LightingParams, RasterParams, SurfaceParams};
 use illume::options::Named;
 use illume::passes::raster::VERTEX_LAYOUT;
 use illume::resources::OUTPUT_FORMAT;
@@ -57,7 +57,6 @@ fn check_push(file: &str, fields: &Fields, rust_size: usize) -> usize {
 fn buffer_structs_match_every_shader_that_declares_them() {
     let light = fields!(GpuLight { position, direction, intensity, spot, atten, kind });
     let material = fields!(GpuMaterial { ka, kd, ks });
-    let camera = fields!(CameraParams { right, up, back, projection });
     // Lights: the lighting, tile culling, surface lighting and forward shaders (std430 and, for the
     // unrolled loop, std140 — the same layout for vec4 members).
     // Variants that declare each: 9 lighting and 9 tile culling layouts, 2 surface lighting methods,
@@ -66,12 +65,11 @@ fn buffer_structs_match_every_shader_that_declares_them() {
     let (lights, materials) = (9 + 9 + 2 + 1, 9 + 9 + 2 + 3);
     assert!(check_struct("Light", &light, size_of::<GpuLight>()) >= lights);
     assert!(check_struct("Material", &material, size_of::<GpuMaterial>()) >= materials);
-    assert!(check_struct("Camera", &camera, size_of::<CameraParams>()) >= 9 + 9);
 }
 
 #[test]
 fn push_constant_blocks_match_their_rust_structs() {
-    let lighting = fields!(LightingParams { ambient, background, size, counts, camera });
+    let lighting = fields!(LightingParams { ambient, background, size, counts, right, up, back, projection });
     assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 9);
     assert_eq!(check_push("tile_culling.comp", &lighting, size_of::<LightingParams>()), 9);
     let gbuffer = fields!(GBufferParams { view_proj, eye, forward });

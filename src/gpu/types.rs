@@ -50,11 +50,15 @@ pub struct LightingParams {
     /// Directional, point and spot light counts (the light buffer's order), and the tile lists'
     /// capacity (entries per tile; see passes::tile_culling).
     pub counts: [u32; 4],
-    /// The camera for depth-only positions: rotation columns and projection (see lighting.comp).
-    pub camera: CameraParams,
+    /// The camera, for depth-only positions: [`CameraParams`]' four vectors.
+    pub right: [f32; 4],
+    pub up: [f32; 4],
+    pub back: [f32; 4],
+    pub projection: [f32; 4],
 }
 
-/// The camera's axes and projection scale, for rebuilding positions from view depth: 64 bytes.
+/// The camera's axes and projection scale, for rebuilding positions from view depth (the last four
+/// vectors of `Params` in glsl/lighting_params.glsl).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct CameraParams {

@@ -177,7 +177,10 @@ impl LightingPlan {
             background: constants.background,
             size: [view.width, view.height, tiles.0, rect_origin(rect)],
             counts: [d, p, s + e, capacity],
-            camera: constants.camera,
+            right: constants.camera.right,
+            up: constants.camera.up,
+            back: constants.camera.back,
+            projection: constants.camera.projection,
         };
         Some(LightingPlan {
             light_loop,
