@@ -62,13 +62,14 @@ layout(constant_id = 14) const bool SCENE_HAS_EXPONENT_SPOT = true;
 // isnan() or x != x, which a compiler that assumes NaN-free float maths may fold away.
 
 // The largest finite f32. The pixel's sum is clamped to it, so a sum that overflows (4225 lights of
-// 1e37) saturates instead of becoming +Inf (case 10), as does an infinite parameter (case 11).
+// 1e37) saturates instead of becoming +Inf (stability: very many and bright lights), as does an infinite
+// parameter (stability: NaN/Inf parameters).
 const float COLOR_MAX = 3.40282347e38;
 
 // The specular term, unlike the diffuse one, has no N·L factor: at the horizon it would jump from
 // its full value to 0. It needs N·L > 1e-4 (0.006° above the horizon), so that the f32 rounding of
 // an N·L that is 0 in exact arithmetic (a light in the surface plane: ±1e-7/d) cannot switch
-// highlights on and off from pixel to pixel (case 5). The diffuse term, continuous there, keeps N·L > 0.
+// highlights on and off from pixel to pixel (stability: a light in the surface plane). The diffuse term, continuous there, keeps N·L > 0.
 const float SPECULAR_HORIZON = 1e-4;
 
 bool is_nan(float x) {
@@ -76,7 +77,7 @@ bool is_nan(float x) {
 }
 
 // NaN → 0, then clamp to [0, COLOR_MAX] (+Inf → COLOR_MAX). Applied to every colour a shader writes
-// (cases 10, 11).
+// (stability: very many and bright lights; NaN/Inf parameters).
 vec3 sanitize(vec3 c) {
     bvec3 nan = greaterThan(floatBitsToUint(c) & uvec3(0x7FFFFFFFu), uvec3(0x7F800000u));
     return mix(clamp(c, vec3(0.0), vec3(COLOR_MAX)), vec3(0.0), nan);
@@ -85,7 +86,7 @@ vec3 sanitize(vec3 c) {
 // pow for the equation's cosines (N·H, V·R, the spot's cos θ; callers pass a base ≥ 0): the base is
 // clamped to ≤ 1, since rounding can leave a cosine an ulp above 1 (1.0000001^1e6 = 1.1), and a base
 // of 1 gives 1 for every exponent, since pow(1, +Inf) is exp2(Inf · 0) = NaN on GPUs (an exponent
-// beyond f32, e.g. a spot exponent of 1e39, arrives as +Inf) (cases 4, 8).
+// beyond f32, e.g. a spot exponent of 1e39, arrives as +Inf) (stability: shininess; spotlights).
 float cos_pow(float c, float e) {
     float x = min(c, 1.0);
     return x >= 1.0 ? 1.0 : pow(x, e);
@@ -118,7 +119,7 @@ float spot_attenuation(Light light, uint falloff, vec3 L) {
         a = s * s;
     }
     // A zero spot direction (rejected by validation) has no cone: the spot contributes nothing
-    // (without this, a pi/2 cone with exponent 0 would light everything, as cos θ = 0 ≥ cos(pi/2)) (case 8).
+    // (without this, a pi/2 cone with exponent 0 would light everything, as cos θ = 0 ≥ cos(pi/2)) (stability: spotlights).
     return dot(light.direction.xyz, light.direction.xyz) == 0.0 ? 0.0 : a;
 }
 
@@ -160,7 +161,7 @@ vec3 light_contribution_of_kind(Light light, uint kind, uint falloff, Material m
     }
     vec3 c = att * light.intensity.rgb * bracket;
     // A contribution that is NaN in any channel (a NaN or Inf·0 parameter that skipped validation)
-    // is dropped: the light contributes nothing at this point, the other lights still do (case 11).
+    // is dropped: the light contributes nothing at this point, the other lights still do (stability: NaN/Inf parameters).
     return is_nan(c.r + c.g + c.b) ? vec3(0.0) : c;
 }
 
@@ -170,7 +171,7 @@ vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
 
 vec3 ambient_term(Material m, vec3 ambient) {
     vec3 a = m.ka.rgb * ambient;
-    // A NaN ambient term is 0, so it cannot hide the lights (case 11).
+    // A NaN ambient term is 0, so it cannot hide the lights (stability: NaN/Inf parameters).
     return is_nan(a.r + a.g + a.b) ? vec3(0.0) : a;
 }
 

@@ -11,7 +11,7 @@
 layout(push_constant) uniform Params {
     vec4 ambient;      // rgb: I_a
     vec4 background;   // rgb: colour of pixels with no geometry
-    uvec4 size;        // x, y: image size; z: tiles per row of the dispatched rectangle; w: its origin, x | y << 16
+    uvec4 size;        // x, y: image size; z: tiles per row of the dispatched rectangle; w: its origin, x | y << RECT_ORIGIN_SHIFT
     uvec4 counts;      // x: directional, y: point, z: spot lights (the buffer's order); w: tile list capacity
     // For POSITION_DEPTH: the camera's axes (camera-to-world rotation columns) and its projection:
     // x, y = tan(half fov) × aspect, tan(half fov) — or xmag, ymag when z = 1 (orthographic).
@@ -36,7 +36,7 @@ uint light_count() {
 }
 
 ivec2 rect_origin() {
-    return ivec2(params.size.w & 0xFFFFu, params.size.w >> 16);
+    return ivec2(params.size.w & ((1u << RECT_ORIGIN_SHIFT) - 1u), params.size.w >> RECT_ORIGIN_SHIFT);
 }
 
 // The camera-relative position of pixel `px` from its G-buffer position texel.

@@ -1,5 +1,5 @@
 //! The lighting pass runs only over the pixel rectangle the Phong meshes' bounding boxes can cover
-//! (src/renderer/screen_rect.rs); the rest of the image is cleared to the background. The image must
+//! (src/passes/lit_rect.rs); the rest of the image is cleared to the background. The image must
 //! not change: checked against `--no-specialize`, which lights the whole image, with the scene's few
 //! lights (unrolled loop) and with enough for tiled culling (tile lists numbered over the rectangle).
 

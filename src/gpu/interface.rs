@@ -22,6 +22,10 @@ pub const SHARED_TILE_LIGHTS: u32 = 1024;
 /// Words before a tile's entries in the tile-list buffer: its point count and its spot count.
 pub const TILE_LIST_HEADER_WORDS: u32 = 2;
 
+/// The lit rectangle's origin is pushed as one word: x | y << RECT_ORIGIN_SHIFT (images are at most
+/// 2^16 wide).
+pub const RECT_ORIGIN_SHIFT: u32 = 16;
+
 /// Colours the surface lighting pass writes per vertex or triangle: front side, back side.
 pub const COLORS_PER_ELEMENT: u32 = 2;
 
@@ -142,6 +146,7 @@ pub fn glsl_header() -> String {
         ("SHARED_TILE_LIGHTS", SHARED_TILE_LIGHTS),
         ("TILE_LIST_HEADER_WORDS", TILE_LIST_HEADER_WORDS),
         ("COLORS_PER_ELEMENT", COLORS_PER_ELEMENT),
+        ("RECT_ORIGIN_SHIFT", RECT_ORIGIN_SHIFT),
         ("POSITION_F32", position_encoding::F32),
         ("POSITION_F16", position_encoding::F16),
         ("POSITION_DEPTH", position_encoding::DEPTH),

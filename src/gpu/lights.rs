@@ -55,7 +55,7 @@ pub fn max_brdf(scene: &Scene) -> f64 {
 /// Point and spot lights are culled beyond the radius where they add less than CULL_THRESHOLD / n,
 /// n = the number of point and spot lights: then even if all n were dropped at one pixel, the sum
 /// dropped stays under CULL_THRESHOLD (4225 dim lights, each under 0.5/255, would otherwise drop half
-/// the image; stability case 10). A light with a KHR range is culled at its range where that is
+/// the image; the stability suite's "very many and very bright lights" case). A light with a KHR range is culled at its range where that is
 /// nearer (exactly: it adds 0 beyond it).
 pub fn lights_for_view(scene: &Scene, eye: DVec3) -> Vec<GpuLight> {
     let brdf = max_brdf(scene);

@@ -6,16 +6,15 @@
 //! rectangle, the tile lists' size); [`LightingPass`] records the dispatch.
 
 use super::plan::{FrameConstants, FrameInputs, MeshPlan};
-use super::tile_culling;
 use super::Pass;
+use super::{lit_rect, tile_culling};
 use crate::camera::View;
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
-use crate::gpu::interface::{culling, TILE, UNIFORM_MATERIALS, UNROLLED_MAX_LIGHTS};
+use crate::gpu::interface::{culling, RECT_ORIGIN_SHIFT, TILE, UNIFORM_MATERIALS, UNROLLED_MAX_LIGHTS};
 use crate::gpu::reflection::{lighting_comp as b, spec, variant, SpecId};
 use crate::gpu::LightingParams;
 use crate::options::{Culling, RenderOptions, ShadingMethod};
-use crate::renderer::screen_rect;
 use crate::resources::GpuScene;
 use crate::vulkan::pipeline::Pipeline;
 use crate::vulkan::{Access, Device, DeviceInfo, Use};
@@ -155,7 +154,7 @@ impl LightingPlan {
             return None;
         }
         let light_loop = LightLoop::choose(light_kinds, options.culling, options.specialization.unrolled_lights);
-        // Only the pixels the Phong meshes can cover need the pass (screen_rect.rs).
+        // Only the pixels the Phong meshes can cover need the pass (lit_rect.rs).
         let rect = if options.specialization.lit_rect {
             let boxes: Vec<_> = scene
                 .bounds
@@ -164,7 +163,7 @@ impl LightingPlan {
                 .filter(|(_, m)| **m == ShadingMethod::Phong)
                 .filter_map(|(b, _)| *b)
                 .collect();
-            screen_rect::covered_rect(&boxes, view, TILE)
+            lit_rect::covered_rect(&boxes, view, TILE)
         } else {
             [0, 0, view.width, view.height]
         };
@@ -204,9 +203,9 @@ impl LightingPlan {
     }
 }
 
-/// The push-constant word holding the rectangle's origin (x0 | y0 << 16; images are ≤ 16384 wide).
+/// The push-constant word holding the rectangle's origin.
 pub fn rect_origin(rect: [u32; 4]) -> u32 {
-    rect[0] | rect[1] << 16
+    rect[0] | rect[1] << RECT_ORIGIN_SHIFT
 }
 
 pub struct LightingPass<'f> {

@@ -7,6 +7,7 @@
 pub mod background;
 pub mod gbuffer;
 pub mod lighting;
+pub mod lit_rect;
 pub mod plan;
 pub mod raster;
 pub mod raster_color;

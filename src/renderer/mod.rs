@@ -5,7 +5,6 @@
 mod context;
 mod frame;
 mod frame_resources;
-pub mod screen_rect;
 
 pub use context::{Context, ContextOptions};
 pub use frame::RenderOutput;

@@ -4,7 +4,6 @@
 use crate::error::{Error, Result};
 use crate::gpu::interface::UNIFORM_MATERIALS;
 use crate::gpu::GpuMaterial;
-use crate::renderer::screen_rect::{self, Bounds};
 use crate::renderer::Context;
 use crate::scene::Scene;
 use crate::vulkan::{Buffer, MemoryLocation};
@@ -23,7 +22,7 @@ pub struct GpuScene {
     /// The scene's mesh ranges (one covering everything for a scene built without them).
     pub meshes: Vec<crate::scene::MeshRange>,
     /// Each mesh's world-space bounding box (None for a mesh without vertices).
-    pub bounds: Vec<Option<Bounds>>,
+    pub bounds: Vec<Option<crate::scene::Bounds>>,
 }
 
 impl GpuScene {
@@ -61,7 +60,7 @@ impl GpuScene {
             .map(|m| {
                 let range =
                     m.first_vertex as usize..(m.first_vertex as usize + m.vertex_count as usize).min(scene.vertices.len());
-                screen_rect::bounds(scene.vertices.get(range).unwrap_or(&[]).iter().map(|v| v.position))
+                crate::scene::bounds(scene.vertices.get(range).unwrap_or(&[]).iter().map(|v| v.position))
             })
             .collect();
         Ok(GpuScene { vertices, indices, materials, material_count, index_count, vertex_count, meshes, bounds })

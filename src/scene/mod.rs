@@ -127,6 +127,16 @@ pub struct Camera {
     pub projection: Projection,
 }
 
+/// A world-space axis-aligned box: (min, max).
+pub type Bounds = (DVec3, DVec3);
+
+/// The bounding box of `positions` (None when there are none).
+pub fn bounds(positions: impl Iterator<Item = [f32; 3]>) -> Option<Bounds> {
+    positions
+        .map(|p| DVec3::from(p.map(f64::from)))
+        .fold(None, |acc, p| Some(acc.map_or((p, p), |(lo, hi): Bounds| (lo.min(p), hi.max(p)))))
+}
+
 /// One mesh primitive instance's slice of the flattened arrays (what `--shading auto` decides for).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MeshRange {
@@ -160,10 +170,8 @@ impl Scene {
     }
 
     /// Axis-aligned bounds of all vertex positions (None for an empty scene).
-    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
-        let mut it = self.vertices.iter().map(|v| DVec3::from(v.position.map(f64::from)));
-        let first = it.next()?;
-        Some(it.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
+    pub fn bounds(&self) -> Option<Bounds> {
+        bounds(self.vertices.iter().map(|v| v.position))
     }
 
     /// Finds a camera by index ("0") or by name.

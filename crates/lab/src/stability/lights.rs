@@ -99,7 +99,7 @@ pub fn spotlights(ctx: &Context) -> Result<CaseReport> {
             let out = run.render(&scene, &gpu, &view, method, &options())?;
             let (max, _) = max_error_where(&out.pixels, &truth, |i| !on_step[i]);
             let quantity = format!("max error, {what}");
-            // f32 cos θ near 1 is good to a few ulps: relative error of cos^e is e·δ (as case 4).
+            // f32 cos θ near 1 is good to a few ulps: relative error of cos^e is e·δ (as in the shininess case).
             // An exponent beyond f32 (1e39) is +Inf on the GPU: cos^∞ = 0 for cos < 1 on both sides.
             let sensitivity = if exponent > f32::MAX as f64 { 0.0 } else { (exponent * 2.0 * f64::from(f32::EPSILON)).min(1.0) };
             run.at_most_if(is_per_pixel(method), &name(method), quantity, max, 2.0 * STEP + 2.0 * 0.9 * sensitivity);

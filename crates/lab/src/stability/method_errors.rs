@@ -19,7 +19,7 @@ pub const HIGHLIGHT: &str = "Gouraud loses a highlight inside a large triangle";
 pub const EDGES: &str = "Flat shading is discontinuous across edges";
 pub const RENORMALISE: &str = "Interpolated normals must be renormalised";
 
-/// Tessellations of case 1: cells per side of the quad.
+/// Tessellations of the Gouraud-highlight case: cells per side of the quad.
 const GRIDS: [u32; 7] = [1, 2, 4, 8, 16, 32, 64];
 
 /// Case 1. A 4 × 4 plane, split into n × n cells, with a sharp Blinn-Phong highlight (n = 100) whose

@@ -111,7 +111,7 @@ pub fn shininess(ctx: &Context) -> Result<CaseReport> {
         }
     }
     run.note("Rule: the specular term counts only where its base (N.H or V.R) is > 0, so pow never sees a base <= 0 (pow(0, 0) and pow(negative, n) are undefined in GLSL); at n = 0 it is ks wherever the base is > 0. The base is clamped to <= 1 and a base of 1 gives 1 for any n (pow(1, inf) is NaN on GPUs).");
-    run.note("Plane 4 x 4 at z = 0, 8 x 8 cells; eye (0, -1, 3); point light 2 from the plane, placed so that the highlight's peak is the centre of pixel (52, 45) of 96 x 96; no falloff; kd 0.3, ks 0.6. Flat and Gouraud are not exact for a highlight (cases 1 and 12): their errors are reported.");
+    run.note("Plane 4 x 4 at z = 0, 8 x 8 cells; eye (0, -1, 3); point light 2 from the plane, placed so that the highlight's peak is the centre of pixel (52, 45) of 96 x 96; no falloff; kd 0.3, ks 0.6. Flat and Gouraud are not exact for a highlight (see the Gouraud-highlight and tessellation cases): their errors are reported.");
     Ok(run.finish())
 }
 

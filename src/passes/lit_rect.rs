@@ -7,15 +7,7 @@
 use crate::camera::View;
 use glam::{DVec3, DVec4};
 
-/// A world-space axis-aligned box: (min, max).
-pub type Bounds = (DVec3, DVec3);
-
-/// The bounding box of `positions` (None when there are none).
-pub fn bounds(positions: impl Iterator<Item = [f32; 3]>) -> Option<Bounds> {
-    positions
-        .map(|p| DVec3::from(p.map(f64::from)))
-        .fold(None, |acc, p| Some(acc.map_or((p, p), |(lo, hi): Bounds| (lo.min(p), hi.max(p)))))
-}
+use crate::scene::Bounds;
 
 /// Pixels [x0, x1) × [y0, y1) that contain every pixel the boxes can cover through `view`, widened by
 /// a pixel and aligned to `align` (a workgroup edge). The whole image when a box reaches behind the
@@ -54,16 +46,10 @@ pub fn covered_rect(boxes: &[Bounds], view: &View, align: u32) -> [u32; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Camera, Projection};
-    use glam::DMat4;
+    use crate::camera::look_at;
 
     fn view() -> View {
-        let camera = Camera {
-            name: None,
-            camera_to_world: DMat4::look_at_rh(DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, DVec3::Y).inverse(),
-            projection: Projection::Perspective { yfov: 1.0, znear: 0.1, zfar: None },
-        };
-        View::new(&camera, 200, 100)
+        View::new(&look_at(DVec3::new(0.0, 0.0, 10.0), DVec3::ZERO, DVec3::Y, 1.0, 0.1), 200, 100)
     }
 
     #[test]
