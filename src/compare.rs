@@ -1,5 +1,6 @@
 //! Comparing images: a GPU image against the f64 truth over the pixels the analytic surfaces cover
-//! ([`compare`]), and two GPU images pixel by pixel ([`max_abs_diff`]).
+//! ([`compare`]) or over every pixel ([`compare_whole`]), and two GPU images pixel by pixel
+//! ([`max_abs_diff`]).
 //!
 //! Per pixel the error is the largest absolute channel difference in linear values (so "2/255" means
 //! what it means for an 8-bit linear image). Pixels the truth does not cover are left out (the
@@ -56,9 +57,7 @@ pub fn compare(gpu: &[[f32; 4]], truth: &TruthImage, background: DVec3) -> Error
         if g3 == background.as_vec3().as_dvec3() {
             s.missed += 1;
         }
-        // Tested before max_element, which would drop a NaN channel.
-        let d = g3 - *t;
-        errors.push(if d.is_finite() { d.abs().max_element() } else { f64::INFINITY });
+        errors.push(pixel_error(g3, *t));
         if max_channel(*t) > s.truth_peak {
             s.truth_peak = max_channel(*t);
             peak_index = Some(i);
@@ -70,6 +69,42 @@ pub fn compare(gpu: &[[f32; 4]], truth: &TruthImage, background: DVec3) -> Error
         let g = gpu[i];
         s.gpu_at_truth_peak = (g[0].max(g[1]).max(g[2])) as f64;
     }
+    summarise(errors, s)
+}
+
+/// Compares `gpu` with `truth` over every pixel: where the truth has no surface, against
+/// `background`. For scenes whose surfaces the rasteriser and the ray caster agree on, such as
+/// planes filling the view: silhouettes count, but no pixel is left out.
+pub fn compare_whole(gpu: &[[f32; 4]], truth: &TruthImage, background: DVec3) -> ErrorStats {
+    let errors = gpu
+        .iter()
+        .zip(&truth.pixels)
+        .map(|(g, t)| pixel_error(DVec3::new(g[0] as f64, g[1] as f64, g[2] as f64), t.unwrap_or(background)))
+        .collect();
+    summarise(errors, ErrorStats { covered: truth.pixels.len(), ..Default::default() })
+}
+
+/// The error of every pixel the truth covers, in order.
+pub fn covered_errors(gpu: &[[f32; 4]], truth: &TruthImage) -> Vec<f64> {
+    gpu.iter()
+        .zip(&truth.pixels)
+        .filter_map(|(g, t)| t.map(|t| pixel_error(DVec3::new(g[0] as f64, g[1] as f64, g[2] as f64), t)))
+        .collect()
+}
+
+/// A pixel's error: the largest channel difference; +Inf if any channel is not finite (tested before
+/// max_element, which would drop a NaN channel).
+pub fn pixel_error(gpu: DVec3, truth: DVec3) -> f64 {
+    let d = gpu - truth;
+    if d.is_finite() {
+        d.abs().max_element()
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Fills in the statistics of `errors`.
+fn summarise(mut errors: Vec<f64>, mut s: ErrorStats) -> ErrorStats {
     if errors.is_empty() {
         return s;
     }

@@ -7,6 +7,7 @@ mod common;
 
 use glam::DVec3;
 use illume::camera::{camera_to_world, look_at, View};
+use illume::compare::compare_whole;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::reference::{render_truth, Surface};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, Projection, SceneBuilder, SpotFalloff};
@@ -101,27 +102,6 @@ fn cameras() -> Vec<(&'static str, Camera)> {
     ]
 }
 
-struct Stats {
-    max: f64,
-    p999: f64,
-    within: f64,
-}
-
-fn compare(gpu: &[[f32; 4]], truth: &[Option<DVec3>], background: DVec3) -> Stats {
-    let mut errors: Vec<f64> = gpu
-        .iter()
-        .zip(truth)
-        .map(|(g, t)| {
-            let t = t.unwrap_or(background);
-            (0..3).map(|c| (g[c] as f64 - t[c]).abs()).fold(0.0, f64::max)
-        })
-        .collect();
-    errors.sort_by(f64::total_cmp);
-    let n = errors.len();
-    let within = errors.iter().filter(|&&e| e <= 2.0 / 255.0).count() as f64 / n as f64;
-    Stats { max: errors[n - 1], p999: errors[((n as f64 * 0.999) as usize).min(n - 1)], within }
-}
-
 #[test]
 fn planes_match_the_exact_answer_for_every_light_camera_and_specular_model() {
     let ctx = common::gpu::context();
@@ -154,17 +134,17 @@ fn planes_match_the_exact_answer_for_every_light_camera_and_specular_model() {
                 let truth = render_truth(&scene, &surfaces, &view, specular);
                 let covered = truth.pixels.iter().filter(|p| p.is_some()).count();
                 assert!(covered > (W * H) as usize / 4, "{light_name} / {camera_name}: the plane covers only {covered} pixels");
-                let s = compare(&image.pixels, &truth.pixels, scene.background);
+                let s = compare_whole(&image.pixels, &truth, scene.background);
                 report.push(format!(
                     "{light_name:40} {camera_name:24} {specular:?} {:?}/{:?}: max {:.2e}, p99.9 {:.2e}, within 2/255 {:.4} %",
                     layout.position,
                     layout.normal,
                     s.max,
                     s.p999,
-                    100.0 * s.within
+                    100.0 * s.within_2_255
                 ));
                 worst = (worst.0.max(s.max), worst.1.max(s.p999));
-                assert!(s.within >= 0.999, "{light_name} / {camera_name} / {specular:?} / {layout:?}: only {:.3} % of pixels within 2/255 (max error {:.4})", 100.0 * s.within, s.max);
+                assert!(s.within_2_255 >= 0.999, "{light_name} / {camera_name} / {specular:?} / {layout:?}: only {:.3} % of pixels within 2/255 (max error {:.4})", 100.0 * s.within_2_255, s.max);
             }
         }
     }

@@ -7,6 +7,7 @@ mod common;
 
 use glam::DVec3;
 use illume::camera::{look_at, View};
+use illume::compare::{compare_whole, covered_errors};
 use illume::options::{Shading, ShadingMethod};
 use illume::reference::{render_truth, Surface};
 use illume::scene::{Attenuation, Camera, Light, LightKind, Material, SceneBuilder};
@@ -18,20 +19,6 @@ const METHODS: [ShadingMethod; 4] = [ShadingMethod::Flat, ShadingMethod::Gouraud
 
 fn camera() -> Camera {
     look_at(DVec3::new(0.0, -2.5, 3.0), DVec3::ZERO, DVec3::Z, 0.9, 0.1)
-}
-
-/// Fraction of pixels within 2/255 and the max error, against the truth (background where no hit).
-fn error(pixels: &[[f32; 4]], truth: &[Option<DVec3>], background: DVec3) -> (f64, f64) {
-    let errs: Vec<f64> = pixels
-        .iter()
-        .zip(truth)
-        .map(|(g, t)| {
-            let t = t.unwrap_or(background);
-            (0..3).map(|c| (g[c] as f64 - t[c]).abs()).fold(0.0, f64::max)
-        })
-        .collect();
-    let within = errs.iter().filter(|&&e| e <= 2.0 / 255.0).count() as f64 / errs.len() as f64;
-    (within, errs.iter().copied().fold(0.0, f64::max))
 }
 
 fn plane_scene(light: Light, ks: f64) -> (illume::Scene, Surface) {
@@ -71,7 +58,8 @@ fn every_method_is_exact_for_a_diffuse_plane_under_a_directional_light() {
                 .render(&scene, &gpu, &view, &RenderOptions { specular, shading: Shading::All(shading), ..Default::default() })
                 .unwrap();
             common::gpu::assert_clean(&ctx, "shading methods");
-            let (within, max) = error(&out.pixels, &truth.pixels, scene.background);
+            let s = compare_whole(&out.pixels, &truth, scene.background);
+            let (within, max) = (s.within_2_255, s.max);
             println!("{shading:?} {specular:?}: within 2/255 {:.3} %, max {max:.4}", 100.0 * within);
             assert!(within >= 0.999, "{shading:?}/{specular:?}: {:.3} % within 2/255", 100.0 * within);
         }
@@ -98,7 +86,8 @@ fn only_per_pixel_methods_keep_a_highlight_inside_a_large_triangle() {
         let out =
             ctx.render(&scene, &gpu, &view, &RenderOptions { shading: Shading::All(shading), ..Default::default() }).unwrap();
         common::gpu::assert_clean(&ctx, "highlight");
-        let (within, max) = error(&out.pixels, &truth.pixels, scene.background);
+        let s = compare_whole(&out.pixels, &truth, scene.background);
+        let (within, max) = (s.within_2_255, s.max);
         let gpu_peak = out.pixels.iter().map(|p| p[0] as f64).fold(0.0, f64::max);
         println!("{shading:?}: within 2/255 {:.2} %, max error {max:.4}, peak {gpu_peak:.4} of {peak:.4}", 100.0 * within);
         match shading {
@@ -141,12 +130,7 @@ fn phong_on_a_sphere_converges_to_the_analytic_truth() {
         let out = ctx.render(&scene, &gpu, &view, &RenderOptions::default()).unwrap();
         common::gpu::assert_clean(&ctx, "sphere convergence");
         let truth = render_truth(&scene, &[surface], &view, SpecularModel::BlinnPhong);
-        let errs: Vec<f64> = out
-            .pixels
-            .iter()
-            .zip(&truth.pixels)
-            .filter_map(|(g, t)| t.map(|t| (0..3).map(|c| (g[c] as f64 - t[c]).abs()).fold(0.0, f64::max)))
-            .collect();
+        let errs = covered_errors(&out.pixels, &truth);
         let within = errs.iter().filter(|&&e| e < 1.0 / 255.0).count() as f64 / errs.len() as f64;
         let rmse = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
         println!("{segments:4} segments: RMSE {rmse:.5}, within 1/255 {:.2} % of {} covered pixels", 100.0 * within, errs.len());
