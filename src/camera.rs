@@ -93,12 +93,15 @@ impl View {
     }
 }
 
+/// The vertical field of view of [`framing_camera`] (and of a batch job's camera pose by default).
+pub const FRAMING_YFOV: f64 = 0.8;
+
 /// A perspective camera that frames the scene's bounds: used when the scene has no camera.
 pub fn framing_camera(scene: &Scene) -> Camera {
     let (lo, hi) = scene.bounds().unwrap_or((DVec3::splat(-1.0), DVec3::splat(1.0)));
     let center = (lo + hi) / 2.0;
     let radius = ((hi - lo).length() / 2.0).max(1e-6);
-    let yfov: f64 = 0.8;
+    let yfov = FRAMING_YFOV;
     // Distance at which a sphere of `radius` fits the vertical field of view, plus a margin.
     let distance = radius / (yfov / 2.0).sin() * 1.05;
     let eye = center + DVec3::new(0.55, 0.45, 0.7).normalize() * distance;

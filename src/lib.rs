@@ -10,6 +10,7 @@
 //! `illume-cli`.
 
 pub mod auto;
+pub mod batch;
 pub mod camera;
 pub mod compare;
 pub mod error;

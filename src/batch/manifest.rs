@@ -1,0 +1,297 @@
+//! The job manifest: JSON Lines, one job object per line, every key optional except where a job
+//! needs it (`scene`, `output`). The command line's flags are the defaults of every job; a job's
+//! keys override them. Keys are the `illume render` flags' names (`gbuffer-position`, or with
+//! underscores), with the same values and defaults.
+//!
+//! Every line is parsed and checked before anything renders: a malformed line is an error that
+//! names its line and key.
+
+use crate::error::{Error, Result};
+use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
+use crate::options::{Culling, Named, RenderOptions, Shading, ShadingMethod, Specialization, SpecularModel};
+use crate::output::Transfer;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// One job as written: every field optional, so that a line and the command line's defaults can be
+/// merged key by key.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields, rename_all = "kebab-case")]
+pub struct JobSpec {
+    pub scene: Option<PathBuf>,
+    /// An output path, or a template with `{scene}`, `{camera}`, `{frame}`, `{index}`.
+    pub output: Option<String>,
+    pub camera: Option<CameraSpec>,
+    pub orbit: Option<Orbit>,
+    pub width: Option<u32>,
+    pub height: Option<u32>,
+    pub shading: Option<String>,
+    pub tolerance: Option<f64>,
+    pub specular: Option<String>,
+    #[serde(alias = "gbuffer_position")]
+    pub gbuffer_position: Option<String>,
+    #[serde(alias = "gbuffer_normal")]
+    pub gbuffer_normal: Option<String>,
+    pub culling: Option<String>,
+    pub specialize: Option<bool>,
+    pub transfer: Option<String>,
+}
+
+/// `camera`: an index, a name, `"all"`, or a camera given by its pose.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum CameraSpec {
+    Index(usize),
+    /// A camera's name, or `"all"`: every camera of the scene.
+    Name(String),
+    Pose {
+        eye: [f64; 3],
+        target: [f64; 3],
+        #[serde(default = "default_up")]
+        up: [f64; 3],
+        /// Vertical field of view in radians.
+        #[serde(default = "default_yfov")]
+        yfov: f64,
+    },
+}
+
+fn default_up() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+fn default_yfov() -> f64 {
+    crate::camera::FRAMING_YFOV
+}
+
+/// `orbit`: `count` cameras on a circle around the scene's bounds, `elevation` radians above the
+/// horizontal plane through their centre.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Orbit {
+    pub count: u32,
+    #[serde(default)]
+    pub elevation: f64,
+}
+
+/// Which cameras a job renders through.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Cameras {
+    /// The scene's first camera, else one framing the scene.
+    Default,
+    Index(usize),
+    Name(String),
+    /// Every camera of the scene.
+    All,
+    Pose {
+        eye: [f64; 3],
+        target: [f64; 3],
+        up: [f64; 3],
+        yfov: f64,
+    },
+    Orbit(Orbit),
+}
+
+/// A job with its keys checked and its paths resolved.
+#[derive(Clone, Debug)]
+pub struct Job {
+    /// The manifest line it came from (1-based); `{index}` in output templates.
+    pub line: usize,
+    pub scene: PathBuf,
+    /// The output template, resolved against the manifest's folder.
+    pub output: PathBuf,
+    pub cameras: Cameras,
+    pub width: u32,
+    pub height: u32,
+    pub options: RenderOptions,
+    pub transfer: Transfer,
+}
+
+impl JobSpec {
+    /// `self`'s keys, and `defaults`' where `self` has none.
+    pub fn or(self, defaults: &JobSpec) -> JobSpec {
+        let d = defaults.clone();
+        JobSpec {
+            scene: self.scene.or(d.scene),
+            output: self.output.or(d.output),
+            camera: self.camera.or(d.camera),
+            orbit: self.orbit.or(d.orbit),
+            width: self.width.or(d.width),
+            height: self.height.or(d.height),
+            shading: self.shading.or(d.shading),
+            tolerance: self.tolerance.or(d.tolerance),
+            specular: self.specular.or(d.specular),
+            gbuffer_position: self.gbuffer_position.or(d.gbuffer_position),
+            gbuffer_normal: self.gbuffer_normal.or(d.gbuffer_normal),
+            culling: self.culling.or(d.culling),
+            specialize: self.specialize.or(d.specialize),
+            transfer: self.transfer.or(d.transfer),
+        }
+    }
+
+    /// Checks every key and resolves relative paths against `base` (the manifest's folder).
+    pub fn resolve(self, line: usize, base: &Path) -> std::result::Result<Job, KeyError> {
+        let err = |key: &str, message: String| KeyError { key: key.to_string(), message };
+        /// The value named `name` (of the key `key`), or a KeyError listing the possible names.
+        fn parse<T: Named>(key: &str, name: &str) -> std::result::Result<T, KeyError> {
+            T::from_name(name).ok_or_else(|| KeyError {
+                key: key.to_string(),
+                message: format!("'{name}' is not one of {}", T::ALL.iter().map(|v| v.name()).collect::<Vec<_>>().join(", ")),
+            })
+        }
+        /// A named key's value, else the default's name.
+        fn or_default<T: Named + Default>(key: &str, value: &Option<String>) -> std::result::Result<T, KeyError> {
+            value.as_deref().map_or(Ok(T::default()), |name| parse(key, name))
+        }
+        let scene = self.scene.ok_or_else(|| err("scene", "is missing".into()))?;
+        let output = self.output.ok_or_else(|| err("output", "is missing".into()))?;
+        let (width, height) = (self.width.unwrap_or(1280), self.height.unwrap_or(720));
+        for (key, side) in [("width", width), ("height", height)] {
+            crate::options::check_size(side, 1, crate::options::MAX_SIDE)
+                .map_err(|_| err(key, format!("{side} is not between 1 and {}", crate::options::MAX_SIDE)))?;
+        }
+        let tolerance = self.tolerance.unwrap_or(Shading::DEFAULT_TOLERANCE);
+        if !(tolerance.is_finite() && tolerance >= 0.0) {
+            return Err(err("tolerance", format!("{tolerance} must be a finite number ≥ 0")));
+        }
+        let shading = match self.shading.as_deref() {
+            Some("auto") => Shading::Auto { tolerance },
+            name => Shading::All(
+                or_default::<ShadingMethod>("shading", &name.map(str::to_string))
+                    .map_err(|e| KeyError { message: format!("{}, auto", e.message), ..e })?,
+            ),
+        };
+        let options = RenderOptions {
+            specular: or_default::<SpecularModel>("specular", &self.specular)?,
+            shading,
+            layout: GBufferLayout {
+                position: or_default::<PositionEncoding>("gbuffer-position", &self.gbuffer_position)?,
+                normal: or_default::<NormalEncoding>("gbuffer-normal", &self.gbuffer_normal)?,
+            },
+            culling: or_default::<Culling>("culling", &self.culling)?,
+            specialization: if self.specialize.unwrap_or(true) { Specialization::ALL } else { Specialization::NONE },
+            read_gbuffer: false,
+        };
+        let transfer = or_default::<Transfer>("transfer", &self.transfer)?;
+        let cameras = match (self.camera, self.orbit) {
+            (Some(_), Some(_)) => return Err(err("orbit", "a job has either `camera` or `orbit`".into())),
+            (None, Some(o)) if o.count == 0 => return Err(err("orbit", "count must be at least 1".into())),
+            (None, Some(o)) if !o.elevation.is_finite() => {
+                return Err(err("orbit", format!("elevation {} is not finite", o.elevation)))
+            }
+            (None, Some(o)) => Cameras::Orbit(o),
+            (None, None) => Cameras::Default,
+            (Some(CameraSpec::Index(i)), None) => Cameras::Index(i),
+            (Some(CameraSpec::Name(n)), None) if n == "all" => Cameras::All,
+            (Some(CameraSpec::Name(n)), None) => Cameras::Name(n),
+            (Some(CameraSpec::Pose { eye, target, up, yfov }), None) => {
+                if eye.iter().chain(&target).chain(&up).any(|c| !c.is_finite()) || eye == target {
+                    return Err(err("camera", "eye, target and up must be finite and eye ≠ target".into()));
+                }
+                if !(yfov > 0.0 && yfov < std::f64::consts::PI) {
+                    return Err(err("camera", format!("yfov {yfov} must be between 0 and π radians")));
+                }
+                Cameras::Pose { eye, target, up, yfov }
+            }
+        };
+        Ok(Job { line, scene: base.join(scene), output: base.join(output), cameras, width, height, options, transfer })
+    }
+}
+
+/// What is wrong with one key of a job.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyError {
+    pub key: String,
+    pub message: String,
+}
+
+/// Parses a manifest's text: one job per non-blank line, merged over `defaults`, paths resolved
+/// against `base`. The first malformed line is an error naming its line and key.
+pub fn parse(text: &str, defaults: &JobSpec, base: &Path, name: &str) -> Result<Vec<Job>> {
+    let mut jobs = Vec::new();
+    for (i, raw) in text.lines().enumerate() {
+        let line = i + 1;
+        let raw = raw.trim_start_matches('\u{feff}').trim();
+        if raw.is_empty() {
+            continue;
+        }
+        let fail = |key: &str, message: &str| Error::Options(format!("{name} line {line}: `{key}` {message}"));
+        let mut deserializer = serde_json::Deserializer::from_str(raw);
+        let spec: JobSpec = serde_path_to_error::deserialize(&mut deserializer).map_err(|e| {
+            let key = e.path().to_string();
+            // serde_json counts lines of the one-line document: keep only the column.
+            let message = e.into_inner().to_string();
+            let message = match message.rsplit_once(" at line 1 column ") {
+                Some((m, column)) => format!("{m} (column {column})"),
+                None => message,
+            };
+            if key == "." {
+                Error::Options(format!("{name} line {line}: {message}"))
+            } else {
+                fail(&key, &message)
+            }
+        })?;
+        let job = spec.or(defaults).resolve(line, base).map_err(|e| fail(&e.key, &e.message))?;
+        jobs.push(job);
+    }
+    Ok(jobs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn jobs(text: &str) -> Result<Vec<Job>> {
+        parse(text, &JobSpec::default(), Path::new("/jobs"), "jobs.jsonl")
+    }
+
+    #[test]
+    fn a_line_with_defaults_resolves_to_the_render_flags_defaults() {
+        let j = &jobs("{\"scene\": \"a.gltf\", \"output\": \"out/{scene}.png\"}\n\n").unwrap()[0];
+        assert_eq!(
+            (j.line, j.scene.as_path(), j.output.as_path()),
+            (1, Path::new("/jobs/a.gltf"), Path::new("/jobs/out/{scene}.png"))
+        );
+        assert_eq!((j.width, j.height, j.cameras.clone()), (1280, 720, Cameras::Default));
+        assert_eq!(j.options.shading, Shading::All(ShadingMethod::Phong));
+        assert_eq!(j.options.culling, Culling::TilePass);
+    }
+
+    #[test]
+    fn defaults_from_the_command_line_and_overrides_from_the_line() {
+        let defaults = JobSpec { width: Some(320), height: Some(240), shading: Some("auto".into()), ..Default::default() };
+        let text = "{\"scene\": \"/abs/a.glb\", \"output\": \"x.png\", \"height\": 100, \"camera\": \"all\"}";
+        let j = &parse(text, &defaults, Path::new("/jobs"), "jobs.jsonl").unwrap()[0];
+        assert_eq!((j.width, j.height, j.scene.as_path()), (320, 100, Path::new("/abs/a.glb")));
+        assert_eq!(j.cameras, Cameras::All);
+        assert_eq!(j.options.shading, Shading::Auto { tolerance: Shading::DEFAULT_TOLERANCE });
+    }
+
+    #[test]
+    fn a_malformed_line_names_its_line_and_key() {
+        let ok = "{\"scene\": \"a.gltf\", \"output\": \"a.png\"}\n";
+        let cases = [
+            ("{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"width\": \"wide\"}", "line 2: `width`"),
+            ("{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"colour\": 1}", "line 2: `colour` unknown field `colour`"),
+            ("{\"scene\": \"a.gltf\"}", "line 2: `output` is missing"),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"shading\": \"smooth\"}",
+                "line 2: `shading` 'smooth' is not one of flat, gouraud, phong, forward, auto",
+            ),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"orbit\": {\"count\": 0}}",
+                "line 2: `orbit` count must be at least 1",
+            ),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"camera\": {\"eye\": [0,0,1], \"target\": [0,0,1]}}",
+                "line 2: `camera`",
+            ),
+            ("{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"width\": 0}", "line 2: `width`"),
+            ("{\"scene\": ", "line 2:"),
+        ];
+        for (line, expected) in cases {
+            let e = jobs(&format!("{ok}{line}")).unwrap_err().to_string();
+            assert!(e.contains(expected), "{line}: {e}");
+            assert!(!e.contains('\n'), "{e}");
+        }
+    }
+}

@@ -1,0 +1,8 @@
+//! Batch rendering: many images from a manifest of jobs on one device.
+//!
+//! - [`manifest`]: JSON Lines jobs, merged over the command line's defaults, checked before anything
+//!   renders.
+//! - [`shard`]: which images this process renders when a scheduler (Slurm, Kubernetes) runs many.
+
+pub mod manifest;
+pub mod shard;
