@@ -2,7 +2,9 @@
 //!
 //! - [`manifest`]: JSON Lines jobs, merged over the command line's defaults, checked before anything
 //!   renders.
+//! - [`expand`]: jobs into images (camera "all", orbits), output templates filled in.
 //! - [`shard`]: which images this process renders when a scheduler (Slurm, Kubernetes) runs many.
 
+pub mod expand;
 pub mod manifest;
 pub mod shard;

@@ -1,0 +1,166 @@
+//! From jobs to images: a job whose camera is `"all"` or an orbit is one line in, many images out.
+//! Each image gets its output path from the job's template and a global index (its place in the
+//! expanded list), which is what shards split.
+
+use super::manifest::{Cameras, Job};
+use crate::error::{Error, Result};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// The camera one image is rendered through.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CameraPick {
+    /// The scene's first camera, else one framing the scene.
+    Default,
+    Index(usize),
+    Name(String),
+    Pose {
+        eye: [f64; 3],
+        target: [f64; 3],
+        up: [f64; 3],
+        yfov: f64,
+    },
+    /// Camera `k` of `count` on an orbit around the scene's bounds.
+    Orbit {
+        k: u32,
+        count: u32,
+        elevation: f64,
+    },
+}
+
+/// One image to render.
+#[derive(Clone, Debug)]
+pub struct Image {
+    /// Its place in the expanded list of the whole manifest (what `--shard` splits).
+    pub index: usize,
+    /// The job it comes from (an index into the jobs).
+    pub job: usize,
+    pub camera: CameraPick,
+    /// What `{camera}` became in the output path.
+    pub camera_label: String,
+    pub output: PathBuf,
+}
+
+/// Expands `jobs` into images. `camera_count` gives a scene's number of cameras (for `"all"`; it
+/// is asked once per scene).
+pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>) -> Result<Vec<Image>> {
+    let mut counts: HashMap<PathBuf, usize> = HashMap::new();
+    let mut images = Vec::new();
+    let mut seen: HashMap<PathBuf, usize> = HashMap::new();
+    for (j, job) in jobs.iter().enumerate() {
+        let picks: Vec<(CameraPick, String)> = match &job.cameras {
+            Cameras::Default => vec![(CameraPick::Default, "default".into())],
+            Cameras::Index(i) => vec![(CameraPick::Index(*i), i.to_string())],
+            Cameras::Name(n) => vec![(CameraPick::Name(n.clone()), file_safe(n))],
+            Cameras::Pose { eye, target, up, yfov } => {
+                vec![(CameraPick::Pose { eye: *eye, target: *target, up: *up, yfov: *yfov }, "pose".into())]
+            }
+            Cameras::All => {
+                let n = match counts.get(&job.scene) {
+                    Some(&n) => n,
+                    None => {
+                        let n = camera_count(&job.scene)?;
+                        counts.insert(job.scene.clone(), n);
+                        n
+                    }
+                };
+                if n == 0 {
+                    return Err(Error::Options(format!(
+                        "line {}: `camera` \"all\": {} has no cameras",
+                        job.line,
+                        job.scene.display()
+                    )));
+                }
+                (0..n).map(|i| (CameraPick::Index(i), i.to_string())).collect()
+            }
+            Cameras::Orbit(o) => {
+                let digits = o.count.to_string().len();
+                (0..o.count)
+                    .map(|k| (CameraPick::Orbit { k, count: o.count, elevation: o.elevation }, format!("{k:0digits$}")))
+                    .collect()
+            }
+        };
+        let many = picks.len() > 1;
+        let template = job.output.to_string_lossy().into_owned();
+        if many && !template.contains("{camera}") {
+            return Err(Error::Options(format!(
+                "line {}: `output` {template} names one file for {} images: put {{camera}} in it",
+                job.line,
+                picks.len()
+            )));
+        }
+        for (camera, label) in picks {
+            let output = PathBuf::from(fill(&template, &job.scene, &label, job.line)?);
+            if let Some(other) = seen.insert(output.clone(), job.line) {
+                return Err(Error::Options(format!("line {}: output {} is also line {other}'s", job.line, output.display())));
+            }
+            images.push(Image { index: images.len(), job: j, camera, camera_label: label, output });
+        }
+    }
+    Ok(images)
+}
+
+/// `template` with `{scene}` (the scene's file stem), `{camera}`, `{index}` (the job's line) filled in.
+fn fill(template: &str, scene: &Path, camera: &str, line: usize) -> Result<String> {
+    let stem = scene.file_stem().map(|s| file_safe(&s.to_string_lossy())).unwrap_or_else(|| "scene".into());
+    let out = template.replace("{scene}", &stem).replace("{camera}", camera).replace("{index}", &line.to_string());
+    if let Some(open) = out.find('{').filter(|&i| out[i..].contains('}')) {
+        let name: String = out[open..].chars().take_while(|&c| c != '}').chain(['}']).collect();
+        return Err(Error::Options(format!(
+            "line {line}: `output` has an unknown placeholder {name} (use {{scene}}, {{camera}}, {{index}})"
+        )));
+    }
+    Ok(out)
+}
+
+/// A name from a scene file as part of a file name: path separators and control characters become
+/// `_`, so that a camera named `../x` cannot leave the output folder.
+fn file_safe(name: &str) -> String {
+    let s: String = name.chars().map(|c| if c == '/' || c == '\\' || c.is_control() { '_' } else { c }).collect();
+    if s.is_empty() || s == "." || s == ".." {
+        "_".into()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::batch::manifest::{parse, JobSpec};
+
+    fn jobs(text: &str) -> Vec<Job> {
+        parse(text, &JobSpec::default(), Path::new("/j"), "jobs").unwrap()
+    }
+
+    #[test]
+    fn cameras_all_and_orbits_expand_and_fill_their_templates() {
+        let j = jobs(concat!(
+            "{\"scene\": \"a.gltf\", \"output\": \"out/{scene}-{camera}.png\", \"camera\": \"all\"}\n",
+            "{\"scene\": \"b.glb\", \"output\": \"out/{scene}-{camera}-{index}.png\", \"orbit\": {\"count\": 12, \"elevation\": 0.3}}\n",
+            "{\"scene\": \"c.gltf\", \"output\": \"out/{scene}.png\", \"camera\": \"../../etc\"}\n",
+        ));
+        let mut asked = Vec::new();
+        let images = expand(&j, |p| {
+            asked.push(p.to_path_buf());
+            Ok(3)
+        })
+        .unwrap();
+        assert_eq!(asked, [PathBuf::from("/j/a.gltf")]);
+        assert_eq!(images.len(), 3 + 12 + 1);
+        assert_eq!(images[1].output, PathBuf::from("/j/out/a-1.png"));
+        assert_eq!(images[3].output, PathBuf::from("/j/out/b-00-2.png"));
+        assert_eq!(images[14].camera, CameraPick::Orbit { k: 11, count: 12, elevation: 0.3 });
+        assert_eq!(images[15].camera_label, ".._.._etc");
+        assert!(images.iter().enumerate().all(|(i, im)| im.index == i));
+    }
+
+    #[test]
+    fn outputs_that_collide_are_errors_before_rendering() {
+        let e = |text: &str| expand(&jobs(text), |_| Ok(2)).unwrap_err().to_string();
+        assert!(e("{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"camera\": \"all\"}").contains("put {camera} in it"));
+        assert!(e("{\"scene\": \"a.gltf\", \"output\": \"x.png\"}\n{\"scene\": \"b.gltf\", \"output\": \"x.png\"}")
+            .contains("line 2: output /j/x.png is also line 1's"));
+        assert!(e("{\"scene\": \"a.gltf\", \"output\": \"{frame}.png\"}").contains("unknown placeholder {frame}"));
+    }
+}
