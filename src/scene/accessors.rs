@@ -5,6 +5,7 @@
 //! the loader reads accessors itself: every range is checked with overflow-safe arithmetic first, and
 //! a file that lies about its sizes gets a one-line error naming the accessor and the view.
 
+use super::files::Buffers;
 use gltf::accessor::{DataType, Dimensions};
 use gltf::Accessor;
 
@@ -25,7 +26,7 @@ impl<'b> Elements<'b> {
 
 /// Checks that `accessor` lies inside its buffer view and the view inside its buffer.
 /// `what` says what the accessor is for, e.g. "POSITION of mesh 0 primitive 1".
-fn locate<'b>(accessor: &Accessor<'_>, buffers: &'b [Vec<u8>], what: &str) -> Result<Elements<'b>, String> {
+fn locate<'b>(accessor: &Accessor<'_>, buffers: &'b Buffers, what: &str) -> Result<Elements<'b>, String> {
     let a = accessor.index();
     if accessor.sparse().is_some() {
         return Err(format!("accessor {a} ({what}) is sparse; sparse accessors are not supported"));
@@ -37,7 +38,8 @@ fn locate<'b>(accessor: &Accessor<'_>, buffers: &'b [Vec<u8>], what: &str) -> Re
     if stride < size {
         return Err(format!("buffer view {v}: byteStride {stride} is smaller than the {size}-byte elements of accessor {a}"));
     }
-    let buffer = buffers.get(view.buffer().index()).map(Vec::as_slice).unwrap_or_default();
+    // Read here, on first use: a buffer no accessor needs is never read.
+    let buffer = buffers.get(view.buffer().index())?;
     let view_end = view.offset().checked_add(view.length());
     let view_bytes = view_end
         .and_then(|end| buffer.get(view.offset()..end))
@@ -55,7 +57,7 @@ fn locate<'b>(accessor: &Accessor<'_>, buffers: &'b [Vec<u8>], what: &str) -> Re
 }
 
 /// Reads a float VEC3 accessor (POSITION, NORMAL), rejecting NaN and infinity.
-pub(crate) fn read_vec3(accessor: &Accessor<'_>, buffers: &[Vec<u8>], what: &str) -> Result<Vec<[f32; 3]>, String> {
+pub(crate) fn read_vec3(accessor: &Accessor<'_>, buffers: &Buffers, what: &str) -> Result<Vec<[f32; 3]>, String> {
     if accessor.data_type() != DataType::F32 || accessor.dimensions() != Dimensions::Vec3 {
         return Err(format!(
             "accessor {} ({what}) must be float VEC3, not {:?} {:?}",
@@ -79,7 +81,7 @@ pub(crate) fn read_vec3(accessor: &Accessor<'_>, buffers: &[Vec<u8>], what: &str
 }
 
 /// Reads an index accessor (SCALAR of u8, u16 or u32) widened to u32.
-pub(crate) fn read_indices(accessor: &Accessor<'_>, buffers: &[Vec<u8>], what: &str) -> Result<Vec<u32>, String> {
+pub(crate) fn read_indices(accessor: &Accessor<'_>, buffers: &Buffers, what: &str) -> Result<Vec<u32>, String> {
     let ty = accessor.data_type();
     if accessor.dimensions() != Dimensions::Scalar || !matches!(ty, DataType::U8 | DataType::U16 | DataType::U32) {
         return Err(format!(

@@ -72,10 +72,11 @@ pub fn scene_lighting(scene: &gltf::Scene<'_>) -> Result<(DVec3, DVec3), String>
     Ok((ambient, background))
 }
 
-/// "material 2 'Gold'" or "material 2": how error messages name a glTF object.
+/// "material 2 'Gold'" or "material 2": how error messages (and `--explain`) name a glTF object,
+/// its name made [`printable`](super::printable).
 pub(crate) fn label(kind: &str, index: usize, name: Option<&str>) -> String {
     match name {
-        Some(name) => format!("{kind} {index} '{name}'"),
+        Some(name) => format!("{kind} {index} '{}'", super::printable(name)),
         None => format!("{kind} {index}"),
     }
 }
@@ -91,18 +92,19 @@ pub(crate) fn extras_object(extras: &gltf::json::Extras, owner: &str) -> Result<
     }
 }
 
-/// `extras[key]` as an array of `N` finite numbers ≥ 0; absent key = None, anything else = error.
+/// `extras[key]` as an array of `N` numbers ≥ 0 that are finite in f32 (what the GPU sees);
+/// absent key = None, anything else = error.
 pub(crate) fn non_negative_array<const N: usize>(
     extras: Option<&Map<String, Value>>,
     key: &str,
     owner: &str,
 ) -> Result<Option<[f64; N]>, String> {
     let Some(value) = extras.and_then(|m| m.get(key)) else { return Ok(None) };
-    let bad = || format!("{owner}: extras.{key} must be an array of {N} finite numbers >= 0, not {value}");
+    let bad = || format!("{owner}: extras.{key} must be an array of {N} numbers >= 0 and finite in f32, not {value}");
     let items = value.as_array().filter(|a| a.len() == N).ok_or_else(bad)?;
     let mut out = [0.0; N];
     for (slot, item) in out.iter_mut().zip(items) {
-        *slot = item.as_f64().filter(|x| x.is_finite() && *x >= 0.0).ok_or_else(bad)?;
+        *slot = item.as_f64().filter(|x| (*x as f32).is_finite() && *x >= 0.0).ok_or_else(bad)?;
     }
     Ok(Some(out))
 }
@@ -201,6 +203,8 @@ mod tests {
             (r#"{"ks":"red"}"#, "extras.ks"),
             (r#"{"kd":[1,2]}"#, "extras.kd"),
             (r#"{"ka":[1,-1,0]}"#, "extras.ka"),
+            // Finite in f64, +Inf in f32: named as kd (ka, derived from it, is not in the file).
+            (r#"{"kd":[1e39,0,0]}"#, "extras.kd"),
             (r#"{"shininess":-1}"#, "extras.shininess"),
             (r#"{"shininess":"shiny"}"#, "extras.shininess"),
         ] {

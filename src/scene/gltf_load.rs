@@ -11,28 +11,55 @@
 //! every problem becomes one line naming the object at fault.
 
 use super::conventions::{label, material_from_gltf, scene_lighting};
+use super::files::{read_capped, Buffers, LoadOptions};
 use super::meshes::{append_mesh, Target};
 use super::{cameras, lights, validate, Material, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DQuat, DVec3};
-use gltf::buffer::Source;
 use gltf::json::mesh::Semantic;
 use gltf::json::validation::{Checked, Validate};
 use std::path::Path;
 
-/// Loads and flattens the default scene of a glTF file (scene 0 when the file names no default).
+/// Loads and flattens the default scene of a glTF file (scene 0 when the file names no default),
+/// with the default [`LoadOptions`] (external files only inside the scene's folder, 2 GiB cap).
 pub fn load(path: &Path) -> Result<Scene> {
-    load_inner(path).map_err(|message| Error::scene(path, message))
+    load_with(path, &LoadOptions::default())
 }
 
-fn load_inner(path: &Path) -> Result<Scene, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read file: {e}"))?;
-    let gltf::Gltf { document, blob } = parse(&bytes)?;
+/// [`load`] with explicit options (path policy, size cap).
+pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
+    let bytes = read_capped(path, options.max_file_size).map_err(|e| Error::scene(path, format!("cannot read file: {e}")))?;
+    let folder = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    load_inner(&bytes, folder, options, &mut 0).map_err(|message| Error::scene(path, message))
+}
+
+/// Loads a scene from the bytes of a `.gltf` or `.glb` file whose external files are resolved in
+/// `folder` (what the fuzz target drives: every input is an `Err` or a valid scene, never a panic).
+pub fn load_from_slice(bytes: &[u8], folder: &Path, options: &LoadOptions) -> Result<Scene> {
+    load_inner(bytes, folder, options, &mut 0).map_err(|message| Error::scene(folder, message))
+}
+
+/// The loader; `reads` receives how many external files were read.
+fn load_inner(bytes: &[u8], folder: &Path, options: &LoadOptions, reads: &mut usize) -> Result<Scene, String> {
+    let gltf::Gltf { document, blob } = parse(bytes)?;
     let major = document.as_json().asset.version.split('.').next().unwrap_or_default().to_owned();
     if major != "2" {
-        return Err(format!("glTF version {} is not supported (only 2.x is)", document.as_json().asset.version));
+        return Err(format!(
+            "glTF version {} is not supported (only 2.x is)",
+            super::printable(&document.as_json().asset.version)
+        ));
     }
-    let buffers = load_buffers(&document, path.parent().unwrap_or(Path::new(".")), blob)?;
+    let buffers = Buffers::new(&document, folder, blob, options)?;
+    let result = build(&document, &buffers);
+    *reads = buffers.reads.get();
+    result
+}
+
+/// The flattened, validated scene of a parsed document.
+fn build(document: &gltf::Document, buffers: &Buffers) -> Result<Scene, String> {
     let gltf_scene = document.default_scene().or_else(|| document.scenes().next()).ok_or("the file defines no scene")?;
 
     let mut materials = document.materials().map(|m| material_from_gltf(&m)).collect::<Result<Vec<_>, _>>()?;
@@ -53,7 +80,7 @@ fn load_inner(path: &Path) -> Result<Scene, String> {
         meshes: &mut scene.meshes,
         material_index: &mut material_index,
     };
-    flatten(&document, &gltf_scene, &buffers, &mut target, &mut scene.lights, &mut scene.cameras)?;
+    flatten(document, &gltf_scene, buffers, &mut target, &mut scene.lights, &mut scene.cameras)?;
     if materials.is_empty() {
         materials.push(Material::default());
     }
@@ -72,11 +99,12 @@ fn parse(bytes: &[u8]) -> Result<gltf::Gltf, String> {
         if length.is_none_or(|n| n < 20) {
             return Err("malformed GLB: header is truncated or declares a length below 20 bytes".into());
         }
-    } else {
-        let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
-        if text.iter().find(|b| !b.is_ascii_whitespace()) != Some(&b'{') {
-            return Err("not a glTF file (neither a JSON object nor binary glTF)".into());
-        }
+    }
+    // A UTF-8 byte order mark is not JSON, but editors write one; glTF-Validator accepts it with a
+    // warning. Skipped, as it would be by a JSON reader that decodes text.
+    let bytes = if is_glb { bytes } else { bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes) };
+    if !is_glb && bytes.iter().find(|b| !b.is_ascii_whitespace()) != Some(&b'{') {
+        return Err("not a glTF file (neither a JSON object nor binary glTF)".into());
     }
     let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| match e {
         gltf::Error::Deserialize(e) if is_glb => format!("malformed JSON in GLB: {e}"),
@@ -102,7 +130,7 @@ fn parse(bytes: &[u8]) -> Result<gltf::Gltf, String> {
     root.validate(root, gltf::json::Path::new, &mut |path: &dyn Fn() -> gltf::json::Path, error| {
         let path = path();
         if !(path.as_str().ends_with(".min") || path.as_str().ends_with(".max")) {
-            problems.push(format!("{path}: {error}"));
+            problems.push(format!("{}: {error}", json_path(path.as_str())));
         }
     });
     match problems.len() {
@@ -112,51 +140,25 @@ fn parse(bytes: &[u8]) -> Result<gltf::Gltf, String> {
     }
 }
 
-/// Reads every buffer: the GLB binary chunk, a base64 `data:` URI, or a file relative to the glTF.
-fn load_buffers(document: &gltf::Document, base: &Path, mut blob: Option<Vec<u8>>) -> Result<Vec<Vec<u8>>, String> {
-    let mut out = Vec::new();
-    for buffer in document.buffers() {
-        let owner = label("buffer", buffer.index(), buffer.name());
-        let data = match buffer.source() {
-            Source::Bin => blob.take().ok_or_else(|| format!("{owner} refers to the GLB binary chunk, which is missing"))?,
-            Source::Uri(uri) if uri.starts_with("data:") => {
-                gltf::buffer::Data::from_source(Source::Uri(uri), None).map_err(|e| format!("{owner}: bad data URI: {e}"))?.0
+/// A JSON path as the file spells it: gltf-json names extension objects after its Rust fields
+/// (`khrLightsPunctual`); the file says `KHR_lights_punctual`.
+fn json_path(path: &str) -> String {
+    path.split('.')
+        .map(|segment| {
+            let (name, rest) = segment.split_at(segment.find('[').unwrap_or(segment.len()));
+            let prefix = ["khr", "ext"].into_iter().find(|p| name.strip_prefix(p).is_some_and(|r| r.starts_with(char::is_uppercase)));
+            let Some(prefix) = prefix else { return segment.to_owned() };
+            let mut out = prefix.to_ascii_uppercase();
+            for c in name[prefix.len()..].chars() {
+                if c.is_uppercase() {
+                    out.push('_');
+                }
+                out.extend(c.to_lowercase());
             }
-            Source::Uri(uri) => {
-                let relative =
-                    percent_decode(uri).ok_or_else(|| format!("{owner}: URI '{uri}' is not valid percent-encoded UTF-8"))?;
-                let file = match relative.strip_prefix("file://").or(relative.strip_prefix("file:")) {
-                    Some(absolute) => absolute.into(),
-                    None if relative.contains(':') => return Err(format!("{owner}: URI '{uri}' has an unsupported scheme")),
-                    None => base.join(&relative),
-                };
-                std::fs::read(&file).map_err(|e| format!("{owner}: cannot read external buffer '{}': {e}", file.display()))?
-            }
-        };
-        if data.len() < buffer.length() {
-            return Err(format!("{owner} holds {} bytes but declares byteLength {}", data.len(), buffer.length()));
-        }
-        out.push(data);
-    }
-    Ok(out)
-}
-
-/// RFC 3986 percent-decoding; None if an escape is malformed or the result is not UTF-8.
-fn percent_decode(uri: &str) -> Option<String> {
-    let bytes = uri.as_bytes();
-    let mut out = Vec::with_capacity(bytes.len());
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
-            i += 3;
-        } else {
-            out.push(bytes[i]);
-            i += 1;
-        }
-    }
-    String::from_utf8(out).ok()
+            out + rest
+        })
+        .collect::<Vec<_>>()
+        .join(".")
 }
 
 /// Walks the scene's node trees depth-first (parents before children, children in file order),
@@ -165,7 +167,7 @@ fn percent_decode(uri: &str) -> Option<String> {
 fn flatten(
     document: &gltf::Document,
     scene: &gltf::Scene<'_>,
-    buffers: &[Vec<u8>],
+    buffers: &Buffers,
     target: &mut Target<'_>,
     lights_out: &mut Vec<super::Light>,
     cameras_out: &mut Vec<super::Camera>,
@@ -223,12 +225,77 @@ mod tests {
     use super::*;
 
     #[test]
-    fn percent_decoding() {
-        assert_eq!(percent_decode("a%20b.bin").as_deref(), Some("a b.bin"));
-        assert_eq!(percent_decode("plain.bin").as_deref(), Some("plain.bin"));
-        assert_eq!(percent_decode("bad%2"), None);
-        assert_eq!(percent_decode("bad%zz"), None);
-        assert_eq!(percent_decode("%FF"), None, "not UTF-8");
+    fn json_paths_name_extensions_as_the_file_does() {
+        assert_eq!(
+            json_path("extensions.khrLightsPunctual.lights[0].spot"),
+            "extensions.KHR_lights_punctual.lights[0].spot"
+        );
+        assert_eq!(json_path("materials[2].extensions.khrMaterialsSpecular"), "materials[2].extensions.KHR_materials_specular");
+        assert_eq!(json_path("meshes[0].primitives[1].khr"), "meshes[0].primitives[1].khr");
+        assert_eq!(json_path("accessors[3].extras"), "accessors[3].extras");
+    }
+
+    /// A one-triangle file whose buffer 0 is `file`, plus `extra` buffers naming the same file
+    /// (and one unused buffer naming `unused`), each with byteLength `length`.
+    fn shared_buffer_json(file: &str, extra: usize, unused: &str, length: usize) -> String {
+        let mut buffers: Vec<String> = (0..=extra).map(|_| format!(r#"{{"uri":"{file}","byteLength":{length}}}"#)).collect();
+        buffers.push(format!(r#"{{"uri":"{unused}","byteLength":{length}}}"#));
+        // Views 1..=extra use the extra buffers, so every buffer naming `file` is used.
+        let views: Vec<String> = (0..=extra).map(|b| format!(r#"{{"buffer":{b},"byteLength":36}}"#)).collect();
+        let accessors: Vec<String> =
+            (0..=extra).map(|v| format!(r#"{{"bufferView":{v},"componentType":5126,"count":3,"type":"VEC3"}}"#)).collect();
+        let primitives: Vec<String> = (0..=extra).map(|a| format!(r#"{{"attributes":{{"POSITION":{a}}}}}"#)).collect();
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+            "meshes":[{{"primitives":[{}]}}],"accessors":[{}],"bufferViews":[{}],"buffers":[{}]}}"#,
+            primitives.join(","),
+            accessors.join(","),
+            views.join(","),
+            buffers.join(",")
+        )
+    }
+
+    #[test]
+    fn each_file_is_read_once_and_unused_buffers_not_at_all() {
+        let dir = tempfile::tempdir().unwrap();
+        let triangle: Vec<u8> = [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0].iter().flat_map(|x| x.to_le_bytes()).collect();
+        std::fs::write(dir.path().join("mesh.bin"), &triangle).unwrap();
+        // Shorter than its byteLength: reading it would be an error.
+        std::fs::write(dir.path().join("unused.bin"), b"").unwrap();
+        let json = shared_buffer_json("mesh.bin", 99, "unused.bin", 36);
+        let mut reads = 0;
+        let scene = load_inner(json.as_bytes(), dir.path(), &LoadOptions::default(), &mut reads).unwrap();
+        assert_eq!(scene.triangle_count(), 100);
+        assert_eq!(reads, 1, "100 buffers naming one file: one read");
+        // Read when used: the short file is then an error naming the buffer, not its size.
+        let json = shared_buffer_json("unused.bin", 0, "mesh.bin", 36);
+        let err = load_inner(json.as_bytes(), dir.path(), &LoadOptions::default(), &mut reads).unwrap_err();
+        assert!(err.starts_with("buffer 0: external buffer 'unused.bin' is shorter than the byteLength"), "{err}");
+    }
+
+    #[test]
+    fn a_view_past_the_declared_byte_length_is_an_error_even_if_the_file_is_longer() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("mesh.bin"), vec![0u8; 4096]).unwrap();
+        // byteLength 24 < the view's 36 bytes, although the file holds 4096.
+        let json = shared_buffer_json("mesh.bin", 0, "mesh.bin", 24);
+        let err = load_inner(json.as_bytes(), dir.path(), &LoadOptions::default(), &mut 0).unwrap_err();
+        assert!(err.contains("buffer view 0 reaches past the end of buffer 0"), "{err}");
+        assert!(!err.contains("4096"), "{err}");
+    }
+
+    #[test]
+    fn declared_sizes_over_the_cap_are_refused_before_reading() {
+        let dir = tempfile::tempdir().unwrap();
+        let json = shared_buffer_json("absent.bin", 0, "absent.bin", 3 << 30);
+        let err = load_inner(json.as_bytes(), dir.path(), &LoadOptions::default(), &mut 0).unwrap_err();
+        assert!(err.contains("above the 2147483648-byte limit (--max-file-size)"), "{err}");
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let json = br#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[]}]}"#;
+        assert!(parse(&[b"\xEF\xBB\xBF".as_slice(), json].concat()).is_ok());
     }
 
     #[test]

@@ -2,6 +2,7 @@
 
 use super::accessors::{read_indices, read_vec3};
 use super::conventions::label;
+use super::files::Buffers;
 use super::validate::{MAX_INDICES, MAX_VERTICES};
 use super::Vertex;
 use glam::{DMat3, DMat4, DVec3};
@@ -16,7 +17,7 @@ pub(crate) struct Target<'s> {
 }
 
 /// Appends every primitive of `mesh`, transformed by the node's `world` matrix.
-pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u8>], out: &mut Target<'_>) -> Result<(), String> {
+pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &Buffers, out: &mut Target<'_>) -> Result<(), String> {
     let linear = DMat3::from_mat4(*world);
     // Normals transform by the inverse-transpose so they stay perpendicular under non-uniform scale.
     let normal_matrix = Some(linear.inverse().transpose()).filter(|m| linear.determinant() != 0.0 && m.is_finite());
@@ -43,8 +44,13 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u
         if mirrored {
             triangles.iter_mut().for_each(|t| t.swap(1, 2));
         }
-        if let Some(&bad) = triangles.iter().flatten().find(|&&i| i as usize >= positions.len()) {
-            return Err(format!("{owner}: index {bad} out of range: primitive has {} vertices", positions.len()));
+        // The message names where the bad index is, not its value: the value is bytes of a file.
+        if let Some(at) = triangles.iter().flatten().position(|&i| i as usize >= positions.len()) {
+            return Err(format!(
+                "{owner}: triangle {} has an index out of range (the primitive has {} vertices)",
+                at / 3,
+                positions.len()
+            ));
         }
         let normals = match primitive.get(&Semantic::Normals) {
             Some(accessor) => Some(read_vec3(&accessor, buffers, &format!("NORMAL of {owner}"))?),
@@ -90,7 +96,7 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &[Vec<u
 fn triangles(
     primitive: &gltf::Primitive<'_>,
     vertex_count: usize,
-    buffers: &[Vec<u8>],
+    buffers: &Buffers,
     owner: &str,
 ) -> Result<Vec<[u32; 3]>, String> {
     let indices = match primitive.indices() {

@@ -11,7 +11,9 @@
 pub mod builder;
 pub mod builtin;
 pub mod conventions;
+pub mod files;
 pub mod gltf_load;
+pub mod images;
 pub mod validate;
 
 // Parts of the glTF loader, split by topic; `gltf_load` is the entry point.
@@ -23,7 +25,19 @@ mod meshes;
 use glam::{DMat4, DVec3};
 
 pub use builder::SceneBuilder;
-pub use gltf_load::load;
+pub use files::{LoadOptions, PathPolicy};
+pub use gltf_load::{load, load_from_slice, load_with};
+
+/// `text` (a name or URI from a file) safe to print on a terminal: control characters (ESC, CR,
+/// BEL, ...) and the bidirectional overrides that reorder what follows them are shown as `\u{1b}`,
+/// so a file cannot clear the screen, move the cursor or disguise a message.
+pub fn printable(text: &str) -> std::borrow::Cow<'_, str> {
+    let hidden = |c: char| c.is_control() || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}');
+    if !text.chars().any(hidden) {
+        return text.into();
+    }
+    text.chars().map(|c| if hidden(c) { format!("\\u{{{:x}}}", c as u32) } else { c.to_string() }).collect::<String>().into()
+}
 
 /// One vertex as the GPU reads it (std430 / vertex-input layout: 28 bytes, tightly packed).
 #[repr(C)]

@@ -12,6 +12,17 @@ pub const MAX_VERTICES: usize = 1 << 31;
 /// Most indices a scene may have (also keeps index byte sizes far from u32/usize overflow).
 pub const MAX_INDICES: usize = 1 << 31;
 
+/// Largest magnitude of a position coordinate (vertices, lights, cameras): 2^62 ≈ 4.6e18. The
+/// shaders square camera-relative distances in f32; differences of coordinates within ±2^62 are at
+/// most 2^63 per axis, so |d|² ≤ 3·2^126 stays below f32's largest value (3.4e38). Beyond it,
+/// squared distances overflow and geometry and lights vanish from the image.
+pub const MAX_COORDINATE: f64 = 4_611_686_018_427_387_904.0;
+
+/// Whether every coordinate of `p` is within ±[`MAX_COORDINATE`] (false for NaN).
+pub fn in_range(p: DVec3) -> bool {
+    p.abs().max_element() <= MAX_COORDINATE
+}
+
 /// How far a light direction may be from unit length (f64 rounding of a normalised vector is ~1e-16).
 const UNIT_TOLERANCE: f64 = 1e-9;
 
@@ -30,6 +41,9 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
         if !v.position.iter().chain(&v.normal).all(|x| x.is_finite()) {
             return Err(format!("vertex {i}: position or normal is not finite"));
         }
+        if !in_range(DVec3::from(v.position.map(f64::from))) {
+            return Err(format!("vertex {i}: a position coordinate is beyond ±2^62 (4.6e18), where f32 squared distances overflow"));
+        }
         if v.material as usize >= scene.materials.len() {
             return Err(format!(
                 "vertex {i}: material {} out of range: scene has {} materials",
@@ -38,8 +52,8 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
             ));
         }
     }
-    if let Some(&bad) = scene.indices.iter().find(|&&i| i as usize >= scene.vertices.len()) {
-        return Err(format!("index {bad} out of range: scene has {} vertices", scene.vertices.len()));
+    if let Some(at) = scene.indices.iter().position(|&i| i as usize >= scene.vertices.len()) {
+        return Err(format!("indices[{at}] is out of range: scene has {} vertices", scene.vertices.len()));
     }
     for m in &scene.meshes {
         let indices_end = m.first_index as u64 + m.index_count as u64;
@@ -49,7 +63,8 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
         }
     }
     for (i, m) in scene.materials.iter().enumerate() {
-        let colours = [("ka", m.ka), ("kd", m.kd), ("ks", m.ks)];
+        // kd before ka: ka defaults to kd, so a bad kd is reported as kd.
+        let colours = [("kd", m.kd), ("ka", m.ka), ("ks", m.ks)];
         if let Some((key, _)) = colours.iter().find(|(_, c)| !non_negative(*c)) {
             return Err(format!("material {i}: {key} must be finite and >= 0"));
         }
@@ -75,6 +90,9 @@ fn light(l: &super::Light) -> Result<(), String> {
     }
     if !l.position.is_finite() {
         return Err("position is not finite".into());
+    }
+    if !in_range(l.position) {
+        return Err(format!("position {} is beyond ±2^62 (4.6e18), where f32 squared distances overflow", l.position));
     }
     if l.kind != LightKind::Point && (!l.direction.is_finite() || (l.direction.length() - 1.0).abs() > UNIT_TOLERANCE) {
         return Err("direction is not a unit vector".into());
@@ -102,6 +120,19 @@ fn camera(c: &super::Camera) -> Result<(), String> {
     if !c.camera_to_world.is_finite() {
         return Err("camera_to_world is not finite".into());
     }
+    let eye = c.camera_to_world.w_axis.truncate();
+    if !in_range(eye) {
+        return Err(format!("position {eye} is beyond ±2^62 (4.6e18), where f32 squared distances overflow"));
+    }
+    let znear = match c.projection {
+        Projection::Perspective { znear, .. } => znear,
+        Projection::Orthographic { .. } => f64::MAX,
+    };
+    // The projection puts znear in f32: below the smallest normal f32 it is flushed to 0 on GPUs
+    // (depth = znear / distance = 0, the far plane), and every pixel is background.
+    if znear > 0.0 && znear < f64::from(f32::MIN_POSITIVE) {
+        return Err(format!("znear {znear:e} is below the smallest normal f32 (1.2e-38)"));
+    }
     let ok = match c.projection {
         Projection::Perspective { yfov, znear, zfar } => {
             yfov > 0.0 && yfov < PI && znear > 0.0 && znear.is_finite() && zfar.is_none_or(|f| f > znear && f.is_finite())
@@ -110,10 +141,15 @@ fn camera(c: &super::Camera) -> Result<(), String> {
             ymag > 0.0 && ymag.is_finite() && znear >= 0.0 && zfar > znear && zfar.is_finite()
         }
     };
-    if ok {
-        Ok(())
-    } else {
-        Err(format!("invalid projection {:?}", c.projection))
+    match (ok, c.projection) {
+        (true, _) => Ok(()),
+        (false, Projection::Perspective { yfov, znear, zfar }) => Err(format!(
+            "invalid perspective projection (yfov {yfov}, znear {znear}, zfar {}): needs 0 < yfov < pi, 0 < znear, znear < zfar, all finite",
+            zfar.map_or("none".into(), |f| f.to_string())
+        )),
+        (false, Projection::Orthographic { ymag, znear, zfar }) => Err(format!(
+            "invalid orthographic projection (ymag {ymag}, znear {znear}, zfar {zfar}): needs 0 < ymag, 0 <= znear < zfar, all finite"
+        )),
     }
 }
 
@@ -152,8 +188,11 @@ mod tests {
     fn accepts_a_good_scene_and_names_each_broken_invariant() {
         assert_eq!(validate(&scene()), Ok(()));
         type Breaker = fn(&mut Scene);
-        let cases: [(Breaker, &str); 7] = [
-            (|s| s.indices[2] = 3, "index 3 out of range"),
+        let cases: [(Breaker, &str); 10] = [
+            (|s| s.vertices[2].position[1] = -3e38, "vertex 2: a position coordinate is beyond ±2^62"),
+            (|s| s.lights[0].position.x = 1e19, "light 0: position"),
+            (|s| s.materials[0].kd.y = 1e39, "material 0: kd"),
+            (|s| s.indices[2] = 3, "indices[2] is out of range"),
             (|s| s.vertices[1].material = 1, "vertex 1: material 1 out of range"),
             (|s| s.vertices[0].normal[2] = f32::NAN, "vertex 0: position or normal is not finite"),
             (|s| s.materials.clear(), "no materials"),

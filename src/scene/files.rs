@@ -1,0 +1,353 @@
+//! Reading the files a scene names, as untrusted input: the path policy, regular files only, a
+//! size cap checked before reading, each file read once, and only the buffers a mesh uses.
+//!
+//! The policy (docs/robustness.md): a buffer URI is a relative path resolved inside the scene's
+//! folder. Absolute paths, `file:` URIs, `..` that leaves the folder (also percent-encoded) and
+//! symbolic links whose target lies outside it are refused unless [`PathPolicy::Anywhere`]. Devices,
+//! FIFOs, sockets and directories are refused from their metadata, before any open; the open itself
+//! is non-blocking, and the opened descriptor is checked again, so a file swapped for a FIFO in
+//! between cannot block the read. Error messages name the file and the rule, never bytes read.
+
+use super::conventions::label;
+use super::printable;
+use gltf::buffer::Source;
+use std::cell::OnceCell;
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::Read;
+use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
+use std::path::{Component, Path, PathBuf};
+
+/// Where the external files a scene names may be.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PathPolicy {
+    /// Only inside the scene file's folder (its subfolders included). The default.
+    #[default]
+    SceneFolder,
+    /// Anywhere the process may read: absolute paths, `file:` URIs, `..`, links out of the folder.
+    Anywhere,
+}
+
+/// How a scene and the files it names are read.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LoadOptions {
+    pub paths: PathPolicy,
+    /// The largest scene file, and the largest buffer (its declared `byteLength`), in bytes.
+    pub max_file_size: u64,
+}
+
+impl LoadOptions {
+    /// 2 GiB: above any buffer a GPU scene of [`super::validate::MAX_VERTICES`]-sized meshes needs
+    /// in practice, far below what would exhaust a batch machine's memory.
+    pub const DEFAULT_MAX_FILE_SIZE: u64 = 2 << 30;
+}
+
+impl Default for LoadOptions {
+    fn default() -> Self {
+        LoadOptions { paths: PathPolicy::default(), max_file_size: Self::DEFAULT_MAX_FILE_SIZE }
+    }
+}
+
+/// What kind of file `t` is, for "is not a regular file (a FIFO)".
+fn kind(t: std::fs::FileType) -> &'static str {
+    if t.is_dir() {
+        "a directory"
+    } else if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_char_device() {
+        "a character device"
+    } else if t.is_block_device() {
+        "a block device"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "not a plain file"
+    }
+}
+
+/// Opens `path` for reading if it is a regular file: metadata first (no open of a device or
+/// FIFO at all), then a non-blocking open, then the descriptor's own metadata. Returns the file and
+/// its length.
+fn open_regular(path: &Path) -> Result<(File, u64), String> {
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err(format!("is not a regular file ({})", kind(meta.file_type())));
+    }
+    // O_NONBLOCK: should the path have become a FIFO since the check, the open does not wait for a
+    // writer; on a regular file it changes nothing. O_NOCTTY: a terminal never becomes ours.
+    let file = std::fs::OpenOptions::new()
+        .read(true)
+        .custom_flags((rustix::fs::OFlags::NONBLOCK | rustix::fs::OFlags::NOCTTY).bits() as i32)
+        .open(path)
+        .map_err(|e| e.to_string())?;
+    let meta = file.metadata().map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err(format!("is not a regular file ({})", kind(meta.file_type())));
+    }
+    Ok((file, meta.len()))
+}
+
+/// Reads a whole regular file of at most `limit` bytes (the scene file itself).
+pub(crate) fn read_capped(path: &Path, limit: u64) -> Result<Vec<u8>, String> {
+    let (file, len) = open_regular(path)?;
+    if len > limit {
+        return Err(format!("is larger than the {limit}-byte limit (--max-file-size)"));
+    }
+    let mut bytes = Vec::with_capacity(len as usize);
+    // take(limit + 1): a file that grows while it is read is still bounded, and detected.
+    file.take(limit.saturating_add(1)).read_to_end(&mut bytes).map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > limit {
+        return Err(format!("is larger than the {limit}-byte limit (--max-file-size)"));
+    }
+    Ok(bytes)
+}
+
+/// Reads the first `length` bytes of a regular file; an error if it is shorter.
+fn read_prefix(path: &Path, length: u64) -> Result<Vec<u8>, String> {
+    let (file, len) = open_regular(path)?;
+    if len < length {
+        return Err("is shorter than the byteLength it is declared with".into());
+    }
+    let mut bytes = Vec::with_capacity(length as usize);
+    file.take(length).read_to_end(&mut bytes).map_err(|e| e.to_string())?;
+    if (bytes.len() as u64) < length {
+        return Err("is shorter than the byteLength it is declared with".into());
+    }
+    Ok(bytes)
+}
+
+/// RFC 3986 percent-decoding; None if an escape is malformed or the result is not UTF-8.
+pub(crate) fn percent_decode(uri: &str) -> Option<String> {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
+            out.push(u8::from_str_radix(hex, 16).ok()?);
+            i += 3;
+        } else {
+            out.push(bytes[i]);
+            i += 1;
+        }
+    }
+    String::from_utf8(out).ok()
+}
+
+/// The file a (non-`data:`) buffer URI names, under `policy`. `folder` is the scene's folder.
+fn resolve(uri: &str, folder: &Path, policy: PathPolicy) -> Result<PathBuf, String> {
+    let shown = printable(uri);
+    let decoded = percent_decode(uri).ok_or_else(|| format!("URI '{shown}' is not valid percent-encoded UTF-8"))?;
+    let outside = |why: &str| format!("URI '{shown}' {why}, outside the scene's folder (allowed by --allow-outside-paths)");
+    let file = match decoded.strip_prefix("file://").or(decoded.strip_prefix("file:")) {
+        Some(_) if policy == PathPolicy::SceneFolder => return Err(outside("is a file: URI")),
+        Some(absolute) => PathBuf::from(absolute),
+        None if decoded.contains(':') => return Err(format!("URI '{shown}' has an unsupported scheme")),
+        None => {
+            let relative = Path::new(&decoded);
+            if policy == PathPolicy::SceneFolder {
+                if relative.has_root() {
+                    return Err(outside("is an absolute path"));
+                }
+                // Lexically first, so the message does not depend on what exists out there.
+                let mut depth = 0i64;
+                for c in relative.components() {
+                    depth += match c {
+                        Component::Normal(_) => 1,
+                        Component::ParentDir => -1,
+                        _ => 0,
+                    };
+                    if depth < 0 {
+                        return Err(outside("leaves the folder with '..'"));
+                    }
+                }
+            }
+            folder.join(relative)
+        }
+    };
+    let canonical = file.canonicalize().map_err(|e| format!("cannot read external buffer '{shown}': {e}"))?;
+    if policy == PathPolicy::SceneFolder {
+        let base = folder.canonicalize().map_err(|e| format!("cannot resolve the scene's folder: {e}"))?;
+        if !canonical.starts_with(&base) {
+            return Err(outside("leads through a symbolic link"));
+        }
+    }
+    Ok(canonical)
+}
+
+/// Where one glTF buffer's bytes come from.
+enum Origin {
+    /// The GLB binary chunk.
+    Blob,
+    /// A base64 `data:` URI, decoded when first used.
+    Data { uri: String, bytes: OnceCell<Vec<u8>> },
+    /// An external file: an index into [`Buffers::files`].
+    File(usize),
+}
+
+struct Buffer {
+    owner: String,
+    length: usize,
+    origin: Origin,
+}
+
+/// One external file, read at most once for every buffer that names it: its first
+/// `length` bytes, the largest `byteLength` among those buffers.
+struct ExternalFile {
+    path: PathBuf,
+    shown: String,
+    length: usize,
+    bytes: OnceCell<Vec<u8>>,
+}
+
+/// A scene's buffers, each read only when an accessor first needs it, each at exactly its declared
+/// `byteLength` (so a buffer view past `byteLength` is an error whatever the file's real size).
+pub(crate) struct Buffers {
+    buffers: Vec<Buffer>,
+    files: Vec<ExternalFile>,
+    blob: Option<Vec<u8>>,
+    /// How many external files have been read (each at most once).
+    pub(crate) reads: std::cell::Cell<usize>,
+}
+
+impl Buffers {
+    /// Resolves every buffer's source under `options` (paths and sizes are checked here, before
+    /// anything is read); nothing is read yet.
+    pub(crate) fn new(
+        document: &gltf::Document,
+        folder: &Path,
+        blob: Option<Vec<u8>>,
+        options: &super::LoadOptions,
+    ) -> Result<Self, String> {
+        let mut buffers = Vec::new();
+        let mut files: Vec<ExternalFile> = Vec::new();
+        let mut by_path: HashMap<PathBuf, usize> = HashMap::new();
+        for buffer in document.buffers() {
+            let owner = label("buffer", buffer.index(), buffer.name());
+            let length = buffer.length();
+            if length as u64 > options.max_file_size {
+                return Err(format!(
+                    "{owner} declares byteLength {length}, above the {}-byte limit (--max-file-size)",
+                    options.max_file_size
+                ));
+            }
+            let origin = match buffer.source() {
+                Source::Bin => Origin::Blob,
+                Source::Uri(uri) if uri.starts_with("data:") => Origin::Data { uri: uri.to_owned(), bytes: OnceCell::new() },
+                Source::Uri(uri) => {
+                    let path = resolve(uri, folder, options.paths).map_err(|e| format!("{owner}: {e}"))?;
+                    let f = *by_path.entry(path.clone()).or_insert_with(|| {
+                        files.push(ExternalFile {
+                            path,
+                            shown: printable(uri).into_owned(),
+                            length: 0,
+                            bytes: OnceCell::new(),
+                        });
+                        files.len() - 1
+                    });
+                    files[f].length = files[f].length.max(length);
+                    Origin::File(f)
+                }
+            };
+            buffers.push(Buffer { owner, length, origin });
+        }
+        Ok(Buffers { buffers, files, blob, reads: 0.into() })
+    }
+
+    /// Buffer `index`'s bytes (exactly its `byteLength`), read on first use.
+    pub(crate) fn get(&self, index: usize) -> Result<&[u8], String> {
+        let b = self.buffers.get(index).ok_or_else(|| format!("buffer {index} does not exist"))?;
+        let data: &[u8] = match &b.origin {
+            Origin::Blob => self
+                .blob
+                .as_deref()
+                .ok_or_else(|| format!("{} refers to the GLB binary chunk, which is missing", b.owner))?,
+            Origin::Data { uri, bytes } => match bytes.get() {
+                Some(bytes) => bytes,
+                None => {
+                    let decoded = gltf::buffer::Data::from_source(Source::Uri(uri), None)
+                        .map_err(|e| format!("{}: bad data URI: {e}", b.owner))?
+                        .0;
+                    bytes.get_or_init(|| decoded)
+                }
+            },
+            Origin::File(f) => {
+                let file = &self.files[*f];
+                match file.bytes.get() {
+                    Some(bytes) => bytes,
+                    None => {
+                        let read = read_prefix(&file.path, file.length as u64)
+                            .map_err(|e| format!("{}: external buffer '{}' {e}", b.owner, file.shown))?;
+                        self.reads.set(self.reads.get() + 1);
+                        file.bytes.get_or_init(|| read)
+                    }
+                }
+            }
+        };
+        data.get(..b.length).ok_or_else(|| format!("{} holds fewer bytes than its byteLength {}", b.owner, b.length))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn percent_decoding() {
+        assert_eq!(percent_decode("a%20b.bin").as_deref(), Some("a b.bin"));
+        assert_eq!(percent_decode("plain.bin").as_deref(), Some("plain.bin"));
+        assert_eq!(percent_decode("bad%2"), None);
+        assert_eq!(percent_decode("bad%zz"), None);
+        assert_eq!(percent_decode("%FF"), None, "not UTF-8");
+    }
+
+    #[test]
+    fn resolve_keeps_paths_in_the_folder() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = dir.path().join("scene");
+        std::fs::create_dir_all(folder.join("sub")).unwrap();
+        std::fs::write(folder.join("sub/a.bin"), b"x").unwrap();
+        std::fs::write(dir.path().join("outside.bin"), b"x").unwrap();
+        let inside = PathPolicy::SceneFolder;
+        assert!(resolve("sub/a.bin", &folder, inside).is_ok());
+        assert!(resolve("sub/../sub/./a.bin", &folder, inside).is_ok());
+        for (uri, why) in [
+            ("../outside.bin", "'..'"),
+            ("..%2Foutside.bin", "'..'"),
+            ("sub/../../outside.bin", "'..'"),
+            ("/etc/passwd", "absolute"),
+            ("%2Fetc%2Fpasswd", "absolute"),
+            ("file:///etc/passwd", "file: URI"),
+        ] {
+            let err = resolve(uri, &folder, inside).unwrap_err();
+            assert!(err.contains(why) && err.contains("--allow-outside-paths"), "{uri}: {err}");
+        }
+        std::os::unix::fs::symlink(dir.path().join("outside.bin"), folder.join("link.bin")).unwrap();
+        let err = resolve("link.bin", &folder, inside).unwrap_err();
+        assert!(err.contains("symbolic link"), "{err}");
+        for uri in ["../outside.bin", "link.bin", "file:///etc/hostname"] {
+            assert!(resolve(uri, &folder, PathPolicy::Anywhere).is_ok(), "{uri}");
+        }
+    }
+
+    #[test]
+    fn only_regular_files_are_opened() {
+        let err = read_capped(Path::new("/dev/zero"), 1 << 20).unwrap_err();
+        assert!(err.contains("not a regular file (a character device)"), "{err}");
+        let err = read_capped(Path::new("/"), 1 << 20).unwrap_err();
+        assert!(err.contains("a directory"), "{err}");
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("fifo");
+        use rustix::fs::{mknodat, FileType, Mode, CWD};
+        mknodat(CWD, &fifo, FileType::Fifo, Mode::from_raw_mode(0o600), 0).unwrap();
+        // Would block forever if opened for reading without O_NONBLOCK and with no writer.
+        let err = read_capped(&fifo, 1 << 20).unwrap_err();
+        assert!(err.contains("a FIFO"), "{err}");
+        let file = dir.path().join("big");
+        std::fs::write(&file, vec![0u8; 100]).unwrap();
+        assert!(read_capped(&file, 99).unwrap_err().contains("99-byte limit"));
+        assert_eq!(read_capped(&file, 100).unwrap().len(), 100);
+        assert_eq!(read_prefix(&file, 10).unwrap().len(), 10);
+        assert!(read_prefix(&file, 101).unwrap_err().contains("shorter"));
+    }
+}
