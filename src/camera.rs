@@ -93,6 +93,67 @@ impl View {
     }
 }
 
+/// Largest |x| or |y| in normalised device coordinates (1 = the image's edge) of a vertex in front
+/// of the camera: 2^22. lavapipe's rasteriser drops or cuts triangles whose vertices project
+/// beyond about 1.3e7 (a quad of half-extent 1e8 seen from 2 units loses half the image); its near
+/// plane clipping is exact, so vertices behind the camera do not count.
+pub const MAX_NDC: f64 = 4_194_304.0;
+
+impl View {
+    /// Refuses a view the GPU cannot render as the f64 maths says, with a one-line error naming the
+    /// value: a vertex projecting more than [`MAX_NDC`] image half-widths from the centre, or a
+    /// reversed-Z depth (znear / distance) below the smallest normal f32, which GPUs flush to 0,
+    /// the far plane, so the surface disappears. (Positions beyond ±2^62 and a znear that is not a
+    /// normal f32 are already refused by scene validation.)
+    pub fn check_range(&self, scene: &Scene) -> crate::Result<()> {
+        let to_camera = self.world_to_camera();
+        let m = self.projection_matrix();
+        let (sx, sy) = (m.x_axis.x.abs(), m.y_axis.y.abs());
+        let tiny = f64::from(f32::MIN_POSITIVE);
+        let mesh_of = |i: usize| {
+            scene.meshes.iter().find(|r| (r.first_vertex as usize..(r.first_vertex + r.vertex_count) as usize).contains(&i))
+        };
+        let owner = |i: usize| mesh_of(i).map_or_else(|| format!("vertex {i}"), |r| format!("a vertex of {}", r.name));
+        for (i, v) in scene.vertices.iter().enumerate() {
+            let c = to_camera.transform_point3(DVec3::from(v.position.map(f64::from)));
+            let d = -c.z;
+            let (ndc, depth) = match self.projection {
+                Projection::Perspective { znear, zfar, .. } => {
+                    if !(d >= znear && zfar.is_none_or(|f| d <= f)) {
+                        continue;
+                    }
+                    // depth = (a·z + b) / d; near the far plane a small depth is the far plane's.
+                    let depth = (m.z_axis.z * c.z + m.w_axis.z) / d;
+                    let checked = zfar.is_none_or(|f| d <= 0.5 * f);
+                    ((c.x * sx).abs().max((c.y * sy).abs()) / d, if checked { depth } else { 1.0 })
+                }
+                Projection::Orthographic { znear, zfar, .. } => {
+                    if !(d >= znear && d <= zfar) {
+                        continue;
+                    }
+                    ((c.x * sx).abs().max((c.y * sy).abs()), 1.0)
+                }
+            };
+            if ndc > MAX_NDC {
+                return Err(crate::Error::Options(format!(
+                    "{} projects {ndc:.2e} image half-widths from the centre of the view (it is {d:.2e} in front of the camera), beyond the {MAX_NDC:.1e} the rasteriser handles: move the camera back or split the mesh",
+                    owner(i)
+                )));
+            }
+            if depth < tiny {
+                let Projection::Perspective { znear, .. } = self.projection else { continue };
+                return Err(crate::Error::Options(format!(
+                    "znear {:e} is too small for {}, {d:.2e} away: its depth znear/distance {depth:.2e} is below the smallest normal f32 (1.2e-38), which the GPU flushes to the far plane; use znear >= {:.1e}",
+                    znear as f32,
+                    owner(i),
+                    2.0 * tiny * d
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// A perspective camera that frames the scene's bounds: used when the scene has no camera.
 pub fn framing_camera(scene: &Scene) -> Camera {
     let (lo, hi) = scene.bounds().unwrap_or((DVec3::splat(-1.0), DVec3::splat(1.0)));

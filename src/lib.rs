@@ -39,10 +39,11 @@ pub fn choose_camera(scene: &Scene, key: Option<&str>) -> Result<scene::Camera> 
                 .cameras
                 .iter()
                 .enumerate()
-                .map(|(i, c)| format!("{i}{}", c.name.as_ref().map(|n| format!(" '{n}'")).unwrap_or_default()))
+                .map(|(i, c)| format!("{i}{}", c.name.as_ref().map(|n| format!(" '{}'", scene::printable(n))).unwrap_or_default()))
                 .collect();
             Error::Options(format!(
-                "unknown camera '{k}' (scene cameras: {})",
+                "unknown camera '{}' (scene cameras: {})",
+                scene::printable(k),
                 if names.is_empty() { "none".into() } else { names.join(", ") }
             ))
         }),

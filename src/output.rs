@@ -1,9 +1,20 @@
 //! Image output: 8-bit PNG (sRGB-encoded by default, or linear) and float32 linear EXR. No tone
-//! mapping: PNG values are clamped to [0, 1]. Files are written to a temporary file in the target
-//! directory and renamed into place, so a failed write never leaves a half-written image.
+//! mapping: PNG values are clamped to [0, 1].
+//!
+//! The output policy (docs/robustness.md): the image is encoded into a temporary file beside the
+//! target (`.illume-<pid>-<random>.tmp`) and renamed into place, so a failed write never leaves a
+//! half-written image. What is already at the target is replaced only if it is a regular file the
+//! user could open for writing ([`Replace::Writable`]), or also when it is read-only, someone
+//! else's or a symbolic link with [`Replace::Force`]; never when it is one of the inputs, a
+//! directory, a device or a FIFO. A new file gets the mode the process umask gives; a replaced
+//! file keeps its mode. Temporaries of this process are removed by [`remove_temporaries`] (the
+//! command line calls it on SIGINT/SIGTERM); those a killed process left behind are removed by the
+//! next write into the same folder once their process is gone.
 
 use crate::error::{Error, Result};
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// The transfer function applied before 8-bit quantisation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -71,19 +82,133 @@ pub fn format_of(path: &Path) -> Result<Format> {
     }
 }
 
-/// Writes the image atomically (temporary file in the same directory, then rename).
-pub fn write(path: &Path, width: u32, height: u32, pixels: &[[f32; 4]], transfer: Transfer) -> Result<()> {
-    let format = format_of(path)?;
+/// What may be at the output path already.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Replace {
+    /// Nothing, or a regular file this user could open for writing. The default.
+    #[default]
+    Writable,
+    /// Also a regular file the user could not write (read-only, another user's, in a folder the
+    /// user may write) and a symbolic link (the link itself is replaced, nothing is written
+    /// through it). Never an input, a directory, a device or a FIFO.
+    Force,
+}
+
+/// How [`write_with`] treats what is at the output path.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WriteOptions<'a> {
+    pub replace: Replace,
+    /// Files that are never replaced, whatever `replace` says (the scene that was rendered).
+    pub inputs: &'a [&'a Path],
+}
+
+/// The start of every temporary file's name: `.illume-<pid>-<random>.tmp`.
+pub const TEMP_PREFIX: &str = ".illume-";
+const TEMP_SUFFIX: &str = ".tmp";
+/// A temporary whose process id is alive is still taken as stale when it has not changed for this
+/// long (its id has been reused by another process).
+const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(24 * 3600);
+
+/// The temporaries this process is writing, for [`remove_temporaries`].
+static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Removes the temporary files this process is writing (call it from a signal-handling thread
+/// before the process ends; it is not async-signal-safe). An image already renamed into place stays.
+pub fn remove_temporaries() {
+    let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+    for path in pending.iter() {
+        let _ = std::fs::remove_file(path);
+    }
+}
+
+fn kind(t: std::fs::FileType) -> &'static str {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_dir() {
+        "a directory"
+    } else if t.is_fifo() {
+        "a FIFO"
+    } else if t.is_char_device() || t.is_block_device() {
+        "a device"
+    } else if t.is_socket() {
+        "a socket"
+    } else {
+        "not a plain file"
+    }
+}
+
+/// Checks what is at `path` against the policy (before rendering, so a refused target costs
+/// nothing; [`write_with`] checks again).
+pub fn check_target(path: &Path, options: &WriteOptions<'_>) -> Result<()> {
+    use std::os::unix::fs::MetadataExt;
+    format_of(path)?;
     let err = |message: String| Error::Output { path: path.into(), message };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
+    let meta = match std::fs::symlink_metadata(path) {
+        Ok(meta) => meta,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(err(format!("cannot inspect the output path: {e}"))),
     };
-    let tmp = tempfile::Builder::new()
-        .prefix(".illume-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))?;
+    // Through a link too: never the scene, also not by way of a link to it.
+    let target = std::fs::metadata(path).ok();
+    for input in options.inputs {
+        if let (Some(t), Ok(i)) = (&target, std::fs::metadata(input)) {
+            if (t.dev(), t.ino()) == (i.dev(), i.ino()) {
+                return Err(err(format!("is the input {}; illume never replaces its input", input.display())));
+            }
+        }
+    }
+    if meta.file_type().is_symlink() {
+        if options.replace == Replace::Force {
+            return Ok(());
+        }
+        return Err(err("is a symbolic link; illume does not write through links (--force replaces the link itself)".into()));
+    }
+    if !meta.is_file() {
+        return Err(err(format!("is {}; illume replaces only regular files", kind(meta.file_type()))));
+    }
+    if options.replace == Replace::Writable {
+        // access(2) with the effective ids: what open(O_WRONLY) would decide (mode bits, owner,
+        // ACLs, a read-only mount), not the mode bits alone.
+        use rustix::fs::{accessat, Access, AtFlags, CWD};
+        if accessat(CWD, path, Access::WRITE_OK, AtFlags::EACCESS).is_err() {
+            return Err(err("exists and this user may not write it (--force replaces it)".into()));
+        }
+    }
+    Ok(())
+}
+
+/// Writes the image atomically with the default policy ([`Replace::Writable`], no inputs).
+pub fn write(path: &Path, width: u32, height: u32, pixels: &[[f32; 4]], transfer: Transfer) -> Result<()> {
+    write_with(path, width, height, pixels, transfer, &WriteOptions::default())
+}
+
+/// A writer that keeps the first I/O error, because encoders report a failed write as their own
+/// format error (the EXR encoder says "Format error decoding OpenExr" when the disk is full).
+struct Recording<W> {
+    inner: W,
+    error: Option<std::io::Error>,
+}
+
+impl<W: Write> Write for Recording<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.inner.write(buf).inspect_err(|e| {
+            self.error.get_or_insert_with(|| std::io::Error::new(e.kind(), e.to_string()));
+        })
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush().inspect_err(|e| {
+            self.error.get_or_insert_with(|| std::io::Error::new(e.kind(), e.to_string()));
+        })
+    }
+}
+
+impl<W: Write + std::io::Seek> std::io::Seek for Recording<W> {
+    fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.inner.seek(pos)
+    }
+}
+
+/// Encodes the image into `out`; the error names a failed write as such.
+fn encode(out: impl Write + std::io::Seek, width: u32, height: u32, pixels: &[[f32; 4]], transfer: Transfer, format: Format) -> Result<(), String> {
     let encoded = match format {
         Format::Png => image::RgbImage::from_raw(width, height, to_rgb8(pixels, transfer)).map(image::DynamicImage::ImageRgb8),
         Format::Exr => {
@@ -91,25 +216,101 @@ pub fn write(path: &Path, width: u32, height: u32, pixels: &[[f32; 4]], transfer
             image::Rgb32FImage::from_raw(width, height, data).map(image::DynamicImage::ImageRgb32F)
         }
     }
-    .ok_or_else(|| err("pixel count does not match the image size".into()))?;
+    .ok_or("pixel count does not match the image size")?;
     let image_format = match format {
         Format::Png => image::ImageFormat::Png,
         Format::Exr => image::ImageFormat::OpenExr,
     };
-    {
-        let mut w = std::io::BufWriter::new(tmp.as_file());
-        encoded.write_to(&mut w, image_format).map_err(|e| err(format!("encoding failed: {e}")))?;
-        std::io::Write::flush(&mut w).map_err(|e| err(format!("write failed: {e}")))?;
+    let mut w = Recording { inner: std::io::BufWriter::new(out), error: None };
+    let result = encoded.write_to(&mut w, image_format).map_err(|e| format!("encoding failed: {e}"));
+    let result = result.and_then(|()| w.flush().map_err(|e| format!("write failed: {e}")));
+    match (result, w.error.take()) {
+        (Err(_), Some(io)) => Err(format!("write failed: {io}")),
+        (result, _) => result,
     }
-    // tempfile creates its file readable by the owner only; an image is an ordinary file (rw-r--r--).
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))
-            .map_err(|e| err(format!("cannot set permissions: {e}")))?;
+}
+
+/// Removes `.illume-<pid>-*.tmp` files in `dir` that a killed illume left behind: regular files
+/// owned by this user whose process is gone (or that have not changed for a day, their id reused).
+fn remove_stale(dir: &Path) {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    let me = rustix::process::geteuid().as_raw();
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name.to_str().and_then(temp_owner) else { continue };
+        let Ok(meta) = entry.path().symlink_metadata() else { continue };
+        if !meta.is_file() || meta.uid() != me || pid == std::process::id() {
+            continue;
+        }
+        let gone = rustix::process::Pid::from_raw(pid as i32)
+            .is_none_or(|p| rustix::process::test_kill_process(p) == Err(rustix::io::Errno::SRCH));
+        let old = meta.modified().ok().and_then(|m| m.elapsed().ok()).is_some_and(|age| age > STALE_AFTER);
+        if gone || old {
+            let _ = std::fs::remove_file(entry.path());
+        }
     }
-    tmp.persist(path).map_err(|e| err(format!("cannot move the finished image into place: {}", e.error)))?;
+}
+
+/// The process id in a temporary's name `.illume-<pid>-<random>.tmp`, or None if it is not one.
+fn temp_owner(name: &str) -> Option<u32> {
+    let rest = name.strip_prefix(TEMP_PREFIX)?.strip_suffix(TEMP_SUFFIX)?;
+    let (pid, random) = rest.split_once('-')?;
+    (random.len() == 6 && random.chars().all(|c| c.is_ascii_alphanumeric())).then_some(())?;
+    pid.parse().ok()
+}
+
+/// Deregisters a temporary from [`PENDING`] when the write ends, however it ends.
+struct Registered(PathBuf);
+
+impl Drop for Registered {
+    fn drop(&mut self) {
+        PENDING.lock().unwrap_or_else(|e| e.into_inner()).retain(|p| p != &self.0);
+    }
+}
+
+/// Writes the image atomically (temporary file in the same directory, then rename), under `options`.
+pub fn write_with(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[[f32; 4]],
+    transfer: Transfer,
+    options: &WriteOptions<'_>,
+) -> Result<()> {
+    use std::os::unix::fs::PermissionsExt;
+    check_target(path, options)?;
+    let format = format_of(path)?;
+    let err = |message: String| Error::Output { path: path.into(), message };
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    remove_stale(dir);
+    // The mode a replaced regular file has now; a new file gets 0666 less the umask, as any
+    // program's output does.
+    let existing = std::fs::symlink_metadata(path).ok().filter(|m| m.is_file()).map(|m| m.permissions());
+    let prefix = format!("{TEMP_PREFIX}{}-", std::process::id());
+    let tmp = tempfile::Builder::new()
+        .prefix(&prefix)
+        .suffix(TEMP_SUFFIX)
+        .rand_bytes(6)
+        .permissions(std::fs::Permissions::from_mode(0o666))
+        .tempfile_in(dir)
+        .map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))?;
+    PENDING.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.path().to_owned());
+    let registered = Registered(tmp.path().to_owned());
+    encode(tmp.as_file(), width, height, pixels, transfer, format).map_err(err)?;
+    if let Some(mode) = existing {
+        tmp.as_file().set_permissions(mode).map_err(|e| err(format!("cannot keep the existing file's mode: {e}")))?;
+    }
+    // Renamed under the lock, so a signal-handling thread either removes the temporary before the
+    // rename or finds it gone after: never a removed finished image.
+    let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+    let persisted = tmp.persist(path);
+    drop(pending);
+    drop(registered);
+    persisted.map_err(|e| err(format!("cannot move the finished image into place: {}", e.error)))?;
     Ok(())
 }
 
@@ -123,5 +324,120 @@ mod tests {
         // 0.5 linear is 0.7354 in sRGB (IEC 61966-2-1).
         assert!((srgb_encode(0.5) - 0.735_357).abs() < 1e-5);
         assert_eq!(to_rgb8(&[[2.0, -1.0, f32::NAN, 1.0]], Transfer::Linear), vec![255, 0, 0]);
+    }
+
+    /// A disk that is full after `room` bytes.
+    struct Full {
+        room: usize,
+        at: u64,
+    }
+
+    impl Write for Full {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if buf.len() > self.room {
+                return Err(std::io::Error::from_raw_os_error(28));
+            }
+            self.room -= buf.len();
+            self.at += buf.len() as u64;
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl std::io::Seek for Full {
+        fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
+            if let std::io::SeekFrom::Start(p) = pos {
+                self.at = p;
+            }
+            Ok(self.at)
+        }
+    }
+
+    #[test]
+    fn a_full_disk_is_named_as_such() {
+        // Noise, so that neither encoder compresses it into the room left.
+        let pixels: Vec<[f32; 4]> = (0..256 * 256u32).map(|i| [(i.wrapping_mul(2_654_435_761) >> 8) as f32 / 1.6e7; 4]).collect();
+        for format in [Format::Exr, Format::Png] {
+            let err = encode(Full { room: 4096, at: 0 }, 256, 256, &pixels, Transfer::Srgb, format).unwrap_err();
+            assert!(err.contains("write failed") && err.contains("No space left on device"), "{format:?}: {err}");
+        }
+        assert!(encode(std::io::Cursor::new(Vec::new()), 256, 256, &pixels, Transfer::Srgb, Format::Exr).is_ok());
+    }
+
+    #[test]
+    fn temporaries_are_recognised_by_name() {
+        assert_eq!(temp_owner(".illume-1234-aB3xY9.tmp"), Some(1234));
+        assert_eq!(temp_owner(".illume-1234-aB3xY9.png"), None);
+        assert_eq!(temp_owner(".illume-aB3xY9.tmp"), None, "no pid");
+        assert_eq!(temp_owner("illume-1234-aB3xY9.tmp"), None);
+        assert_eq!(temp_owner(".illume-12x4-aB3xY9.tmp"), None);
+    }
+
+    fn pixels(n: usize) -> Vec<[f32; 4]> {
+        vec![[0.25, 0.5, 0.75, 1.0]; n]
+    }
+
+    #[test]
+    fn refuses_links_inputs_and_special_files_and_keeps_modes() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let out = d.join("out.png");
+        let scene = d.join("scene.png");
+        std::fs::write(&scene, b"{\"asset\":{}}").unwrap();
+        // The input itself, by name or through a link: never, even with Force.
+        let inputs = [scene.as_path()];
+        for replace in [Replace::Writable, Replace::Force] {
+            let options = WriteOptions { replace, inputs: &inputs };
+            let e = write_with(&scene, 2, 2, &pixels(4), Transfer::Srgb, &options).unwrap_err().to_string();
+            assert!(e.contains("never replaces its input"), "{e}");
+        }
+        assert_eq!(std::fs::read(&scene).unwrap(), b"{\"asset\":{}}");
+        // A symbolic link: refused; with Force the link is replaced, its target untouched.
+        let target = d.join("target.png");
+        std::fs::write(&target, b"keep").unwrap();
+        std::os::unix::fs::symlink(&target, &out).unwrap();
+        let e = write(&out, 2, 2, &pixels(4), Transfer::Srgb).unwrap_err().to_string();
+        assert!(e.contains("symbolic link"), "{e}");
+        let force = WriteOptions { replace: Replace::Force, inputs: &[] };
+        write_with(&out, 2, 2, &pixels(4), Transfer::Srgb, &force).unwrap();
+        assert!(!std::fs::symlink_metadata(&out).unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read(&target).unwrap(), b"keep");
+        // A FIFO or a directory: never.
+        let fifo = d.join("fifo.png");
+        rustix::fs::mknodat(rustix::fs::CWD, &fifo, rustix::fs::FileType::Fifo, rustix::fs::Mode::from_raw_mode(0o600), 0).unwrap();
+        std::fs::create_dir(d.join("dir.png")).unwrap();
+        for p in [fifo, d.join("dir.png")] {
+            let e = write_with(&p, 2, 2, &pixels(4), Transfer::Srgb, &force).unwrap_err().to_string();
+            assert!(e.contains("replaces only regular files"), "{e}");
+        }
+        // An existing file keeps its mode (0600 stays 0600, not widened).
+        std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o600)).unwrap();
+        write(&out, 2, 2, &pixels(4), Transfer::Srgb).unwrap();
+        assert_eq!(std::fs::metadata(&out).unwrap().permissions().mode() & 0o777, 0o600);
+        let left: Vec<_> = std::fs::read_dir(d).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert!(!left.iter().any(|n| n.to_string_lossy().starts_with(TEMP_PREFIX)), "{left:?}");
+    }
+
+    #[test]
+    fn stale_temporaries_of_gone_processes_are_removed() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        // A process that has exited: its id is free (until reused, which a moment later it is not).
+        let mut child = std::process::Command::new("true").spawn().unwrap();
+        let dead = child.id();
+        child.wait().unwrap();
+        let stale = d.join(format!(".illume-{dead}-abc123.tmp"));
+        let alive = d.join(format!(".illume-{}-abc123.tmp", std::process::id()));
+        let other = d.join(".illume-notes.tmp");
+        for p in [&stale, &alive, &other] {
+            std::fs::write(p, b"partial").unwrap();
+        }
+        write(&d.join("out.png"), 2, 2, &pixels(4), Transfer::Srgb).unwrap();
+        assert!(!stale.exists(), "a dead process's temporary stays");
+        assert!(alive.exists(), "a live process's temporary was removed");
+        assert!(other.exists(), "a file that is not illume's was removed");
     }
 }

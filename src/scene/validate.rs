@@ -131,7 +131,7 @@ fn camera(c: &super::Camera) -> Result<(), String> {
     // The projection puts znear in f32: below the smallest normal f32 it is flushed to 0 on GPUs
     // (depth = znear / distance = 0, the far plane), and every pixel is background.
     if znear > 0.0 && znear < f64::from(f32::MIN_POSITIVE) {
-        return Err(format!("znear {znear:e} is below the smallest normal f32 (1.2e-38)"));
+        return Err(format!("znear {:e} is below the smallest normal f32 (1.2e-38)", znear as f32));
     }
     let ok = match c.projection {
         Projection::Perspective { yfov, znear, zfar } => {

@@ -16,6 +16,17 @@ pub enum DeviceSelector {
     Name(String),
 }
 
+/// As the user wrote it (`--device` takes an index or a name substring).
+impl std::fmt::Display for DeviceSelector {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DeviceSelector::Auto => f.write_str("the default choice"),
+            DeviceSelector::Index(i) => write!(f, "index {i}"),
+            DeviceSelector::Name(s) => write!(f, "'{s}'"),
+        }
+    }
+}
+
 impl DeviceSelector {
     pub fn parse(s: &str) -> Self {
         s.parse().map(DeviceSelector::Index).unwrap_or_else(|_| DeviceSelector::Name(s.to_string()))
@@ -166,7 +177,7 @@ impl Device {
         };
         let Some((pd, info)) = chosen.cloned() else {
             let names: Vec<String> = all.iter().map(|(_, i)| format!("{}: {}", i.index, i.name)).collect();
-            return Err(Error::Vulkan(format!("no usable device matches {selector:?} (devices: {})", names.join(", "))));
+            return Err(Error::Vulkan(format!("no usable device matches {selector} (devices: {})", names.join(", "))));
         };
         if let Some(why) = &info.unusable {
             return Err(Error::Vulkan(format!("device {} '{}' {why}", info.index, info.name)));

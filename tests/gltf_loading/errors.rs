@@ -1,6 +1,7 @@
 //! Bad input: every failure is an `Err` (never a panic) whose message is one line naming the problem.
 
 use super::gltf_writer::{Container, GltfWriter};
+use illume::scene::{LoadOptions, PathPolicy};
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -77,7 +78,7 @@ fn buffer_shorter_than_declared() {
     let mut w = triangle(TRI, None, |_| {});
     let uri = w.finished_json(Container::Embedded, "")["buffers"][0]["uri"].clone();
     w.json["buffers"] = json!([{"uri": uri, "byteLength": 1000}]);
-    check(&w, Container::Embedded, &["buffer 0", "declares byteLength 1000"]);
+    check(&w, Container::Embedded, &["buffer 0", "fewer bytes than its byteLength 1000"]);
 }
 
 #[test]
@@ -87,7 +88,7 @@ fn index_out_of_range() {
     prim["indices"] = json!(w.indices(&[0, 1, 7], super::gltf_writer::U16));
     let mesh = w.mesh(vec![prim]);
     w.root(json!({"mesh": mesh}));
-    check(&w, Container::Embedded, &["mesh 0 primitive 0", "index 7 out of range: primitive has 3 vertices"]);
+    check(&w, Container::Embedded, &["mesh 0 primitive 0: triangle 0 has an index out of range (the primitive has 3 vertices)"]);
 }
 
 #[test]
@@ -210,4 +211,138 @@ fn dangling_position_reference_is_an_error_not_a_panic() {
     // gltf-json 1.4's own validation would index `accessors` with this and panic.
     let w = triangle(TRI, None, |w| w.json["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(99));
     check(&w, Container::Embedded, &["invalid glTF", "POSITION", "out of range"]);
+}
+
+/// A one-triangle file whose buffer is `uri` (written next to it as `file` unless None), loaded
+/// with `options`.
+fn load_external(uri: &str, options: &LoadOptions, setup: impl FnOnce(&Path)) -> Result<illume::Scene, String> {
+    let mut w = triangle(TRI, None, |_| {});
+    let dir = tempfile::tempdir().expect("temp dir");
+    let folder = dir.path().join("scene");
+    std::fs::create_dir(&folder).expect("scene folder");
+    std::fs::write(dir.path().join("outside.bin"), &w.bin).expect("write outside.bin");
+    std::fs::write(folder.join("inside.bin"), &w.bin).expect("write inside.bin");
+    setup(dir.path());
+    let uri = uri.replace("{dir}", dir.path().to_str().expect("UTF-8 temp path"));
+    w.json["buffers"] = json!([{"uri": uri, "byteLength": w.bin.len()}]);
+    let path = w.write(&folder, "scene", Container::External);
+    let scene = illume::scene::load_with(&path, options).map_err(|e| e.to_string());
+    if let Err(e) = &scene {
+        assert!(!e.contains('\n'), "not one line: {e:?}");
+    }
+    scene
+}
+
+#[test]
+fn buffer_uris_stay_in_the_scene_folder_unless_allowed() {
+    let inside = LoadOptions::default();
+    let anywhere = LoadOptions { paths: PathPolicy::Anywhere, ..LoadOptions::default() };
+    let link = |dir: &Path| std::os::unix::fs::symlink(dir.join("outside.bin"), dir.join("scene/link.bin")).expect("symlink");
+    assert!(load_external("inside.bin", &inside, |_| {}).is_ok());
+    assert!(load_external("./sub/../inside.bin", &inside, |d| std::fs::create_dir(d.join("scene/sub")).unwrap()).is_ok());
+    for (uri, why) in [
+        ("../outside.bin", "leaves the folder with '..'"),
+        ("..%2Foutside.bin", "leaves the folder with '..'"),
+        ("{dir}/outside.bin", "is an absolute path"),
+        ("file://{dir}/outside.bin", "is a file: URI"),
+        ("link.bin", "leads through a symbolic link"),
+    ] {
+        let err = load_external(uri, &inside, link).expect_err(uri);
+        assert!(err.contains(why) && err.contains("--allow-outside-paths"), "{uri}: {err}");
+        assert!(load_external(uri, &anywhere, link).is_ok(), "{uri} with PathPolicy::Anywhere");
+    }
+}
+
+#[test]
+fn special_files_are_refused_without_blocking() {
+    let anywhere = LoadOptions { paths: PathPolicy::Anywhere, ..LoadOptions::default() };
+    let fifo = |d: &Path| {
+        use rustix::fs::{mknodat, FileType, Mode, CWD};
+        mknodat(CWD, &d.join("scene/fifo.bin"), FileType::Fifo, Mode::from_raw_mode(0o600), 0).expect("mkfifo");
+    };
+    for (uri, kind) in [("/dev/zero", "a character device"), ("/dev/urandom", "a character device"), ("fifo.bin", "a FIFO")] {
+        let err = load_external(uri, &anywhere, fifo).expect_err(uri);
+        assert!(err.contains(&format!("is not a regular file ({kind})")), "{uri}: {err}");
+    }
+    // The scene path itself.
+    for path in ["/dev/zero", "/dev/null"] {
+        let err = illume::scene::load(Path::new(path)).expect_err(path).to_string();
+        assert!(err.contains("is not a regular file (a character device)"), "{err}");
+    }
+}
+
+#[test]
+fn the_size_cap_is_checked_before_reading() {
+    let small = LoadOptions { max_file_size: 16, ..LoadOptions::default() };
+    let err = load_external("inside.bin", &small, |_| {}).expect_err("over the cap");
+    assert!(err.contains("the 16-byte limit (--max-file-size)"), "{err}");
+}
+
+#[test]
+fn errors_do_not_show_bytes_read_from_files() {
+    // An index accessor over bytes that spell "root" (as /etc/passwd does): the error names the
+    // accessor's position, not the value 1953460082.
+    let mut w = GltfWriter::new();
+    let mut prim = w.primitive(&TRI, None, None);
+    prim["indices"] = json!(w.indices(&[0, 1, 2], super::gltf_writer::U32));
+    let mesh = w.mesh(vec![prim]);
+    w.root(json!({"mesh": mesh}));
+    let at = w.bin.len() - 12;
+    w.bin[at..at + 4].copy_from_slice(b"root");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let message = illume::scene::load(&w.write(dir.path(), "leak", Container::External)).unwrap_err().to_string();
+    assert!(message.contains("triangle 0 has an index out of range") && !message.contains("1953460082"), "{message}");
+    // A file shorter than its byteLength: its real size is not shown.
+    let mut w = triangle(TRI, None, |_| {});
+    let real = w.bin.len();
+    w.json["buffers"] = json!([{"uri": "short.bin", "byteLength": real + 1000}]);
+    std::fs::write(dir.path().join("short.bin"), &w.bin).expect("write");
+    let path = dir.path().join("short.gltf");
+    std::fs::write(&path, serde_json::to_vec(&w.json).expect("JSON")).expect("write");
+    let message = illume::scene::load(&path).unwrap_err().to_string();
+    assert!(message.contains("is shorter than the byteLength") && !message.contains(&format!("{real} bytes")), "{message}");
+}
+
+#[test]
+fn names_from_the_file_are_escaped_in_messages() {
+    let w = triangle([[0.0, 0.0, 0.0], [f32::NAN, 0.0, 0.0], [0.0, 1.0, 0.0]], None, |w| {
+        w.json["meshes"][0]["name"] = json!("\u{1b}[2J\u{7}evil\u{202e}")
+    });
+    let dir = tempfile::tempdir().expect("temp dir");
+    let message = illume::scene::load(&w.write(dir.path(), "esc", Container::Embedded)).unwrap_err().to_string();
+    assert!(message.contains(r"mesh 0 '\u{1b}[2J\u{7}evil\u{202e}'"), "{message:?}");
+    assert!(!message.chars().any(|c| c.is_control() || c == '\u{202e}'), "{message:?}");
+}
+
+#[test]
+fn byte_order_mark_extension_paths_and_kd_range() {
+    // A UTF-8 BOM before the JSON: accepted (glTF-Validator warns and reads on).
+    let w = triangle(TRI, None, |_| {});
+    let json = serde_json::to_vec(&w.finished_json(Container::Embedded, "")).expect("JSON");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = dir.path().join("bom.gltf");
+    std::fs::write(&path, [b"\xEF\xBB\xBF".as_slice(), &json].concat()).expect("write");
+    assert_eq!(illume::scene::load(&path).expect("BOM").triangle_count(), 1);
+    // Schema errors inside KHR_lights_punctual name the extension as the file spells it.
+    let w = triangle(TRI, None, |w| {
+        w.light(json!({"type": "spot"}));
+    });
+    check(&w, Container::Embedded, &["extensions.KHR_lights_punctual.lights[0]"]);
+    // kd finite in f64 but not in f32: reported as kd (ka is derived from it).
+    let w = triangle(TRI, None, |w| {
+        w.push("materials", json!({"extras": {"kd": [1e39, 0, 0]}}));
+        w.json["meshes"][0]["primitives"][0]["material"] = json!(0);
+    });
+    check(&w, Container::Embedded, &["material 0", "extras.kd"]);
+}
+
+#[test]
+fn positions_and_near_planes_f32_cannot_use_are_errors_naming_the_value() {
+    let w = triangle(TRI, None, |w| w.json["nodes"][0]["translation"] = json!([3e38, 0, 0]));
+    check(&w, Container::Embedded, &["beyond ±2^62"]);
+    let w = triangle(TRI, None, |w| {
+        w.push("cameras", json!({"type": "perspective", "perspective": {"yfov": 0.8, "znear": 1e-38}}));
+        w.root(json!({"camera": 0, "translation": [0, 0, 2]}));
+    });
+    check(&w, Container::Embedded, &["camera 0", "znear 1", "e-38", "smallest normal f32"]);
 }

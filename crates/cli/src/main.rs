@@ -28,8 +28,42 @@ enum Command {
     Stability(cli::stability::Args),
 }
 
+/// clap's error on one line: the problem, what it names on the following lines (the missing
+/// argument, the possible values, a "did you mean" tip), without the usage and help footer.
+fn one_line(clap_message: &str) -> String {
+    let kept: Vec<&str> = clap_message
+        .lines()
+        .take_while(|l| !(l.starts_with("Usage:") || l.starts_with("For more information")))
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    let text = kept.join(" ");
+    let text = text.trim_start_matches("error: ");
+    if text.is_empty() {
+        "invalid arguments".into()
+    } else {
+        text.into()
+    }
+}
+
+/// On SIGINT or SIGTERM: remove the image being written (its temporary file), then end the
+/// process by the same signal with its default action, so the parent sees it (a shell reports 130
+/// or 143). A thread waits for the signal, because removing files is not async-signal-safe.
+fn remove_temporaries_on_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else { return };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            illume::output::remove_temporaries();
+            let _ = signal_hook::low_level::emulate_default_handler(signal);
+            std::process::exit(128 + signal);
+        }
+    });
+}
+
 fn main() {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    remove_temporaries_on_signals();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e)
@@ -43,10 +77,7 @@ fn main() {
             e.exit()
         }
         Err(e) => {
-            // clap's message is several lines (usage, hints); the first names the problem.
-            let text = e.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
-            eprintln!("illume: {first} (see --help)");
+            eprintln!("illume: {} (see --help)", one_line(&e.to_string()));
             std::process::exit(2);
         }
     };

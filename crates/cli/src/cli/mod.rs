@@ -28,11 +28,20 @@ pub struct DeviceArgs {
 
 impl DeviceArgs {
     pub fn context(&self) -> anyhow::Result<illume::Context> {
-        Ok(illume::Context::new(&ContextOptions {
+        illume::Context::new(&ContextOptions {
             validation: self.validation,
             device: self.device.as_deref().map(DeviceSelector::parse).unwrap_or_default(),
             ..Default::default()
-        })?)
+        })
+        .map_err(|e| {
+            // The loader answers "incompatible driver" when it finds no driver at all.
+            let text = e.to_string();
+            if text.contains("ERROR_INCOMPATIBLE_DRIVER") {
+                anyhow::anyhow!("{text}: no Vulkan driver found; install mesa-vulkan-drivers (lavapipe, CPU Vulkan) or your GPU's driver")
+            } else {
+                e.into()
+            }
+        })
     }
 }
 

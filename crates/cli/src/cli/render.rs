@@ -20,13 +20,22 @@ pub struct Args {
     /// Print which shading method each mesh gets and why (--shading auto decides per mesh)
     #[arg(long)]
     explain: bool,
+    /// Replace the output even if it is read-only, another user's or a symbolic link (never the
+    /// input scene, a directory or a device)
+    #[arg(long)]
+    force: bool,
     #[command(flatten)]
     device: DeviceArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
     let start = Instant::now();
-    output::format_of(&a.output)?;
+    let scene_path = a.scene.path();
+    let inputs = [scene_path.as_path()];
+    let write_options =
+        output::WriteOptions { replace: if a.force { output::Replace::Force } else { output::Replace::Writable }, inputs: &inputs };
+    // Before any loading or rendering: a refused output costs nothing.
+    output::check_target(&a.output, &write_options)?;
     let mut options = a.scene.options()?;
     let (scene, view) = a.scene.load()?;
     let ctx = a.device.context()?;
@@ -42,12 +51,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             options.shading = Shading::Plan(choices.into_iter().map(|c| c.method).collect());
         }
         Shading::All(method) if a.explain => {
-            println!("every mesh: {method:?} (chosen with --shading; --shading auto decides per mesh)")
+            println!("every mesh: {} (chosen with --shading; --shading auto decides per mesh)", method.name())
         }
         _ => {}
     }
     let image = ctx.render(&scene, &gpu, &view, &options)?;
-    output::write(&a.output, image.width, image.height, &image.pixels, a.transfer)?;
+    output::write_with(&a.output, image.width, image.height, &image.pixels, a.transfer, &write_options)?;
     let passes: Vec<String> = image.passes.iter().map(|p| format!("{} {:.2} ms", p.name, p.ms)).collect();
     eprintln!(
         "illume: wrote {} ({}×{}, {} triangles, {} lights, {}) on {} in {:.0} ms [GPU: {}]",

@@ -4,6 +4,7 @@ use super::{named, named::shading, ShadingArg};
 use illume::camera::View;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::options::{Culling, Named, Shading, Specialization};
+use illume::scene::{LoadOptions, PathPolicy};
 use illume::{RenderOptions, Scene, SpecularModel};
 use std::path::PathBuf;
 
@@ -42,6 +43,32 @@ pub struct SceneArgs {
     /// Use one general pipeline instead of one specialised to the scene's light features
     #[arg(long)]
     pub no_specialize: bool,
+    /// Let buffer URIs name files outside the scene's folder (absolute paths, file: URIs, '..',
+    /// symbolic links out of it)
+    #[arg(long)]
+    pub allow_outside_paths: bool,
+    /// Largest scene file and buffer read, in bytes (suffixes K, M, G: powers of 1024)
+    #[arg(long, value_parser = byte_size, default_value = "2G")]
+    pub max_file_size: u64,
+}
+
+/// "2G", "512M", "64K" or a plain number of bytes.
+fn byte_size(s: &str) -> Result<u64, String> {
+    let (digits, shift) = match s.strip_suffix(['K', 'k']) {
+        Some(d) => (d, 10),
+        None => match s.strip_suffix('M') {
+            Some(d) => (d, 20),
+            None => match s.strip_suffix('G') {
+                Some(d) => (d, 30),
+                None => (s, 0),
+            },
+        },
+    };
+    digits
+        .parse::<u64>()
+        .ok()
+        .and_then(|n| n.checked_mul(1 << shift))
+        .ok_or_else(|| "expected a number of bytes, optionally with K, M or G".into())
 }
 
 impl SceneArgs {
@@ -69,12 +96,22 @@ impl SceneArgs {
         Ok(options)
     }
 
-    /// Loads the scene and resolves the camera for the image size.
+    /// The scene file (the default scene without one).
+    pub fn path(&self) -> PathBuf {
+        self.scene.clone().unwrap_or_else(super::default_scene)
+    }
+
+    /// Loads the scene under the path policy and size cap, and resolves the camera for the image
+    /// size; a view the GPU cannot render faithfully is an error.
     pub fn load(&self) -> anyhow::Result<(Scene, View)> {
-        let path = self.scene.clone().unwrap_or_else(super::default_scene);
-        let scene = illume::scene::load(&path)?;
+        let options = LoadOptions {
+            paths: if self.allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
+            max_file_size: self.max_file_size,
+        };
+        let scene = illume::scene::load_with(&self.path(), &options)?;
         let camera = illume::choose_camera(&scene, self.camera.as_deref())?;
         let view = View::new(&camera, self.width, self.height);
+        view.check_range(&scene)?;
         Ok((scene, view))
     }
 }
