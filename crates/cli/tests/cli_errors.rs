@@ -90,3 +90,227 @@ fn an_unwritable_output_leaves_nothing() {
     assert!(stderr.contains("no/such/dir") && !stderr.contains("vulkan:"), "expected an output error, got: {stderr}");
     assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
 }
+
+fn default_scene() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/default.gltf")
+}
+
+#[test]
+fn parser_errors_keep_the_name_the_values_and_the_suggestion() {
+    let (code, stderr) = illume(&["render"]);
+    assert_eq!(code, 2);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("not provided") && stderr.contains("--output"), "{stderr}");
+    let (_, stderr) = illume(&["render", "-o", "x.png", "--specular", "glosy"]);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("possible values: blinn-phong, phong"), "{stderr}");
+    let (_, stderr) = illume(&["render", "-o", "x.png", "--shadng", "flat"]);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("'--shadng'") && stderr.contains("--shading"), "{stderr}");
+}
+
+#[test]
+fn device_and_driver_messages_are_plain() {
+    let d = default_scene();
+    expect_failure(Some(&d), &["--device", "nvidia"], "out.png", &["'nvidia'", "llvmpipe"]);
+    let (_, stderr) = illume(&["render", "-o", "/nonexistent/x.png", "--device", "nvidia"]);
+    assert!(!stderr.contains("Name(") && !stderr.contains("(\""), "debug formatting: {stderr}");
+    // No driver at all: the loader says "incompatible driver"; the message says what to install.
+    let out = Command::new(env!("CARGO_BIN_EXE_illume"))
+        .args(["info"])
+        .env("VK_DRIVER_FILES", "/nonexistent/icd.json")
+        .env("VK_ICD_FILENAMES", "/nonexistent/icd.json")
+        .output()
+        .expect("run illume");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_ne!(out.status.code(), Some(0));
+    assert!(stderr.contains("install mesa-vulkan-drivers") && stderr.lines().count() == 1, "{stderr}");
+}
+
+/// A one-quad scene (`scene.gltf` + `quad.bin` in `dir`) whose buffer URI and mesh name are given.
+fn quad_scene(dir: &Path, uri: &str, mesh_name: &str) -> std::path::PathBuf {
+    let positions: [[f32; 3]; 4] = [[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]];
+    let mut bin: Vec<u8> = positions.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+    bin.extend([0u32, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()));
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"name": mesh_name, "primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": 1, "componentType": 5125, "count": 6, "type": "SCALAR"}
+        ],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 24}],
+        "buffers": [{"byteLength": bin.len(), "uri": uri}]
+    });
+    std::fs::write(dir.join("quad.bin"), &bin).unwrap();
+    std::fs::write(dir.parent().unwrap().join("quad.bin"), &bin).unwrap();
+    let path = dir.join("scene.gltf");
+    std::fs::write(&path, json.to_string()).unwrap();
+    path
+}
+
+#[test]
+fn the_path_policy_at_the_command_line() {
+    let top = tempfile::tempdir().unwrap();
+    let dir = top.path().join("scene");
+    std::fs::create_dir(&dir).unwrap();
+    let scene = quad_scene(&dir, "../quad.bin", "Quad");
+    expect_failure(Some(&scene), &[], "out.png", &["buffer 0", "'../quad.bin'", "--allow-outside-paths"]);
+    let out = top.path().join("out.png");
+    let (code, stderr) =
+        illume(&["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "32", "--height", "24", "--allow-outside-paths"]);
+    assert_eq!(code, 0, "{stderr}");
+    expect_failure(Some(&scene), &["--max-file-size", "100"], "out.png", &["100-byte limit"]);
+    // Devices and FIFOs as the scene: refused at once, no read (a FIFO would block forever).
+    expect_failure(Some(Path::new("/dev/zero")), &[], "out.png", &["/dev/zero", "not a regular file"]);
+    let fifo = top.path().join("scene.fifo");
+    assert!(Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+    expect_failure(Some(&fifo), &[], "out.png", &["a FIFO"]);
+}
+
+#[test]
+fn names_are_escaped_in_explain() {
+    let top = tempfile::tempdir().unwrap();
+    let scene = quad_scene(top.path(), "quad.bin", "\u{1b}[2Jwipe");
+    let out = top.path().join("out.png");
+    let run = Command::new(env!("CARGO_BIN_EXE_illume"))
+        .args(["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "32", "--height", "24"])
+        .args(["--shading", "auto", "--explain"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(stdout.contains(r"'\u{1b}[2Jwipe'") && !stdout.contains('\u{1b}'), "{stdout:?}");
+}
+
+#[test]
+fn the_output_policy() {
+    let top = tempfile::tempdir().unwrap();
+    let d = top.path();
+    // The input named like an image: never replaced, even with --force.
+    let scene = d.join("scene.png");
+    std::fs::copy(default_scene(), &scene).unwrap();
+    let before = std::fs::read(&scene).unwrap();
+    for force in [false, true] {
+        let mut args = vec!["render", scene.to_str().unwrap(), "-o", scene.to_str().unwrap(), "--width", "32", "--height", "24"];
+        if force {
+            args.push("--force");
+        }
+        let (code, stderr) = illume(&args);
+        assert_ne!(code, 0);
+        assert!(stderr.contains("never replaces its input") && stderr.lines().count() == 1, "{stderr}");
+    }
+    assert_eq!(std::fs::read(&scene).unwrap(), before);
+    // A symbolic link: refused; --force replaces the link, not its target.
+    let target = d.join("target.png");
+    std::fs::write(&target, b"keep").unwrap();
+    let link = d.join("link.png");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let args = ["render", "-o", link.to_str().unwrap(), "--width", "32", "--height", "24"];
+    let (code, stderr) = illume(&args);
+    assert!(code != 0 && stderr.contains("symbolic link"), "{stderr}");
+    let (code, stderr) = illume(&[&args[..], &["--force"]].concat());
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(std::fs::read(&target).unwrap(), b"keep");
+    assert!(!std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+    // The umask decides a new file's mode.
+    let out = d.join("umask.png");
+    let script = format!("umask 077; exec '{}' render -o '{}' --width 32 --height 24", env!("CARGO_BIN_EXE_illume"), out.display());
+    let status = Command::new("sh").args(["-c", &script]).status().unwrap();
+    assert!(status.success());
+    use std::os::unix::fs::PermissionsExt;
+    assert_eq!(std::fs::metadata(&out).unwrap().permissions().mode() & 0o777, 0o600);
+}
+
+#[test]
+fn a_file_the_user_may_not_write_is_not_replaced() {
+    use std::os::unix::fs::PermissionsExt;
+    use std::os::unix::process::CommandExt;
+    let top = tempfile::tempdir().unwrap();
+    // A folder anyone may write, holding a read-only file: as in a shared output folder.
+    std::fs::set_permissions(top.path(), std::fs::Permissions::from_mode(0o777)).unwrap();
+    let out = top.path().join("theirs.png");
+    std::fs::write(&out, b"not yours").unwrap();
+    std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o444)).unwrap();
+    let run = |force: bool| {
+        let mut c = Command::new(env!("CARGO_BIN_EXE_illume"));
+        c.args(["render", "-o", out.to_str().unwrap(), "--width", "32", "--height", "24"]);
+        if force {
+            c.arg("--force");
+        }
+        // As root every file is writable: run as nobody, for whom the root-owned 0444 file is not.
+        if rustix::process::geteuid().is_root() {
+            c.uid(65534).gid(65534);
+        }
+        c.output().unwrap()
+    };
+    let refused = run(false);
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success() && stderr.contains("may not write it (--force replaces it)"), "{stderr}");
+    assert_eq!(std::fs::read(&out).unwrap(), b"not yours");
+    let _ = run(true);
+}
+
+/// Renders a large EXR, sends `signal` once the temporary file appears (during encoding), and
+/// checks that the process ended by that signal and left nothing behind.
+fn interrupted_while_encoding(signal: &str, number: i32) {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("big.exr");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_illume"))
+        .args(["render", "-o", out.to_str().unwrap(), "--width", "4096", "--height", "4096"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    let tmp = loop {
+        let found = std::fs::read_dir(dir.path()).unwrap().flatten().find(|e| e.file_name().to_string_lossy().starts_with(".illume-"));
+        if let Some(e) = found {
+            break e.path();
+        }
+        assert!(child.try_wait().unwrap().is_none(), "illume ended before writing");
+        assert!(started.elapsed().as_secs() < 120, "no temporary file after 2 minutes");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    };
+    assert!(Command::new("kill").args([signal, &child.id().to_string()]).status().unwrap().success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.signal(), Some(number), "{status:?}");
+    assert!(!tmp.exists(), "{} left behind", tmp.display());
+    let left: Vec<_> = std::fs::read_dir(dir.path()).unwrap().flatten().map(|e| e.file_name()).collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
+
+#[test]
+fn sigterm_during_encoding_removes_the_temporary() {
+    interrupted_while_encoding("-TERM", 15);
+}
+
+#[test]
+fn sigint_during_encoding_removes_the_temporary() {
+    interrupted_while_encoding("-INT", 2);
+}
+
+#[test]
+fn views_the_gpu_cannot_render_are_errors_naming_the_value() {
+    let top = tempfile::tempdir().unwrap();
+    let half = 1e8f32;
+    let positions: [[f32; 3]; 4] = [[-half, -half, 0.0], [half, -half, 0.0], [half, half, 0.0], [-half, half, 0.0]];
+    let mut bin: Vec<u8> = positions.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+    bin.extend([0u32, 1, 2, 0, 2, 3].iter().flat_map(|i| i.to_le_bytes()));
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0, 1]}],
+        "nodes": [{"mesh": 0}, {"camera": 0, "translation": [0, 0, 2]}],
+        "cameras": [{"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}}],
+        "meshes": [{"name": "Huge", "primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": 1, "componentType": 5125, "count": 6, "type": "SCALAR"}
+        ],
+        "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 48}, {"buffer": 0, "byteOffset": 48, "byteLength": 24}],
+        "buffers": [{"byteLength": bin.len(), "uri": "huge.bin"}]
+    });
+    std::fs::write(top.path().join("huge.bin"), &bin).unwrap();
+    let scene = top.path().join("huge.gltf");
+    std::fs::write(&scene, json.to_string()).unwrap();
+    expect_failure(Some(&scene), &[], "out.png", &["mesh 0 'huge' primitive 0", "image half-widths", "move the camera back"]);
+}

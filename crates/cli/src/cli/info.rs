@@ -13,7 +13,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let instance = illume::vulkan::Instance::new(a.validation)?;
+    let instance = illume::vulkan::Instance::new(a.validation).map_err(super::with_driver_hint)?;
     let devices: Vec<_> = illume::vulkan::device::enumerate(&instance)?.into_iter().map(|(_, i)| i).collect();
     if a.json {
         println!("{}", serde_json::to_string_pretty(&devices).context("serialising device info")?);

@@ -33,15 +33,18 @@ impl DeviceArgs {
             device: self.device.as_deref().map(DeviceSelector::parse).unwrap_or_default(),
             ..Default::default()
         })
-        .map_err(|e| {
-            // The loader answers "incompatible driver" when it finds no driver at all.
-            let text = e.to_string();
-            if text.contains("ERROR_INCOMPATIBLE_DRIVER") {
-                anyhow::anyhow!("{text}: no Vulkan driver found; install mesa-vulkan-drivers (lavapipe, CPU Vulkan) or your GPU's driver")
-            } else {
-                e.into()
-            }
-        })
+        .map_err(with_driver_hint)
+    }
+}
+
+/// A Vulkan start-up error, with what to install when the loader found no driver at all (it
+/// answers VK_ERROR_INCOMPATIBLE_DRIVER then).
+pub fn with_driver_hint(e: illume::Error) -> anyhow::Error {
+    let text = e.to_string();
+    if text.contains("ERROR_INCOMPATIBLE_DRIVER") {
+        anyhow::anyhow!("{text}: no Vulkan driver found; install mesa-vulkan-drivers (lavapipe, CPU Vulkan) or your GPU's driver")
+    } else {
+        e.into()
     }
 }
 
