@@ -92,3 +92,8 @@ fn case_11_non_finite_parameters_past_loading() {
 fn case_12_method_by_tessellation_matrix() {
     check(12);
 }
+
+#[test]
+fn case_13_f32_range_extents_and_near_planes() {
+    check(13);
+}

@@ -15,7 +15,7 @@ pub struct Args {
     /// Print the JSON report on stdout instead of the table
     #[arg(long)]
     json: bool,
-    /// Run only these cases (1-12; repeatable or comma-separated)
+    /// Run only these cases (1-13; repeatable or comma-separated)
     #[arg(long, value_delimiter = ',')]
     case: Vec<u32>,
     #[command(flatten)]

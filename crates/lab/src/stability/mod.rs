@@ -1,4 +1,4 @@
-//! The stability suite: twelve cases where a shading method, or the lighting equation itself, is
+//! The stability suite: thirteen cases where a shading method, or the lighting equation itself, is
 //! wrong, undefined or numerically fragile. Each case renders small images with every method it
 //! applies to, measures what each method does (against the f64 truth or an analytic expectation) and
 //! states the bound that `crates/lab/tests/stability.rs` asserts and `illume stability` reports. Where a method
@@ -12,6 +12,7 @@ mod geometry;
 mod lights;
 mod method_errors;
 mod non_finite;
+mod numeric_range;
 pub mod report;
 mod tessellation;
 mod undefined_terms;
@@ -94,7 +95,7 @@ pub struct Case {
 }
 
 /// Every case, numbered as in docs/stability.md.
-pub const CASES: [Case; 12] = [
+pub const CASES: [Case; 13] = [
     Case { id: 1, name: method_errors::HIGHLIGHT, run: method_errors::gouraud_highlight },
     Case { id: 2, name: method_errors::EDGES, run: method_errors::flat_edges },
     Case { id: 3, name: method_errors::RENORMALISE, run: method_errors::renormalisation },
@@ -107,9 +108,10 @@ pub const CASES: [Case; 12] = [
     Case { id: 10, name: lights::MANY, run: lights::many_and_bright },
     Case { id: 11, name: non_finite::NAME, run: non_finite::non_finite_parameters },
     Case { id: 12, name: tessellation::NAME, run: tessellation::tessellation_matrix },
+    Case { id: 13, name: numeric_range::NAME, run: numeric_range::numeric_range },
 ];
 
-/// Case `id` (1–12).
+/// Case `id` (1–13).
 pub fn case(id: u32) -> Option<&'static Case> {
     CASES.iter().find(|c| c.id == id)
 }
