@@ -39,7 +39,9 @@ pub fn choose_camera(scene: &Scene, key: Option<&str>) -> Result<scene::Camera> 
                 .cameras
                 .iter()
                 .enumerate()
-                .map(|(i, c)| format!("{i}{}", c.name.as_ref().map(|n| format!(" '{}'", scene::printable(n))).unwrap_or_default()))
+                .map(|(i, c)| {
+                    format!("{i}{}", c.name.as_ref().map(|n| format!(" '{}'", scene::printable(n))).unwrap_or_default())
+                })
                 .collect();
             Error::Options(format!(
                 "unknown camera '{}' (scene cameras: {})",

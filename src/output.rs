@@ -208,7 +208,14 @@ impl<W: Write + std::io::Seek> std::io::Seek for Recording<W> {
 }
 
 /// Encodes the image into `out`; the error names a failed write as such.
-fn encode(out: impl Write + std::io::Seek, width: u32, height: u32, pixels: &[[f32; 4]], transfer: Transfer, format: Format) -> Result<(), String> {
+fn encode(
+    out: impl Write + std::io::Seek,
+    width: u32,
+    height: u32,
+    pixels: &[[f32; 4]],
+    transfer: Transfer,
+    format: Format,
+) -> Result<(), String> {
     let encoded = match format {
         Format::Png => image::RgbImage::from_raw(width, height, to_rgb8(pixels, transfer)).map(image::DynamicImage::ImageRgb8),
         Format::Exr => {
@@ -407,7 +414,8 @@ mod tests {
         assert_eq!(std::fs::read(&target).unwrap(), b"keep");
         // A FIFO or a directory: never.
         let fifo = d.join("fifo.png");
-        rustix::fs::mknodat(rustix::fs::CWD, &fifo, rustix::fs::FileType::Fifo, rustix::fs::Mode::from_raw_mode(0o600), 0).unwrap();
+        rustix::fs::mknodat(rustix::fs::CWD, &fifo, rustix::fs::FileType::Fifo, rustix::fs::Mode::from_raw_mode(0o600), 0)
+            .unwrap();
         std::fs::create_dir(d.join("dir.png")).unwrap();
         for p in [fifo, d.join("dir.png")] {
             let e = write_with(&p, 2, 2, &pixels(4), Transfer::Srgb, &force).unwrap_err().to_string();

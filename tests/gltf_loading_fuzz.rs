@@ -12,7 +12,11 @@ mod gltf_writer;
 use gltf_writer::{Container, GltfWriter, U16, U8};
 use illume::scene::{load_from_slice, LoadOptions};
 use serde_json::json;
+use std::f64::consts::FRAC_1_SQRT_2 as S;
 use std::path::Path;
+
+/// Named files: (file name, bytes).
+type Files = Vec<(String, Vec<u8>)>;
 
 /// Scenes that reach every part of the loader: meshes with and without normals and indices, every
 /// index type and primitive mode, hierarchies, every light kind and extras convention, cameras,
@@ -46,7 +50,7 @@ fn writers() -> Vec<GltfWriter> {
         "extras": {"ka": [0.1, 0.1, 0.1], "kd": [0.5, 0.5, 0.5], "ks": [0.2, 0.2, 0.2], "shininess": 40}}),
     );
     w.json["extensionsUsed"] = json!(["KHR_materials_specular"]);
-    let child = w.node(json!({"mesh": mesh, "scale": [2, -1, 1], "rotation": [0, 0.7071, 0, 0.7071]}));
+    let child = w.node(json!({"mesh": mesh, "scale": [2, -1, 1], "rotation": [0, S, 0, S]}));
     w.root(json!({"matrix": [1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 1, 2, 3, 1], "children": [child]}));
     out.push(w);
 
@@ -63,7 +67,7 @@ fn writers() -> Vec<GltfWriter> {
     ];
     for l in lights {
         let i = w.light(l);
-        w.root(json!({"translation": [0, 1, 2], "rotation": [-0.7071, 0, 0, 0.7071], "extensions": ext(i)}));
+        w.root(json!({"translation": [0, 1, 2], "rotation": [-S, 0, 0, S], "extensions": ext(i)}));
     }
     w.push("cameras", json!({"type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1, "zfar": 100}}));
     w.push("cameras", json!({"type": "orthographic", "orthographic": {"xmag": 2, "ymag": 2, "znear": 0, "zfar": 50}}));
@@ -76,7 +80,7 @@ fn writers() -> Vec<GltfWriter> {
 
 /// Every seed: (file name, bytes); and the external buffers the `External` seeds name (name, bytes),
 /// which the fuzz folder holds.
-pub fn seeds() -> (Vec<(String, Vec<u8>)>, Vec<(String, Vec<u8>)>) {
+pub fn seeds() -> (Files, Files) {
     let dir = tempfile::tempdir().expect("temp dir");
     let (mut seeds, mut bins) = (Vec::new(), Vec::new());
     for (i, w) in writers().iter().enumerate() {
@@ -160,7 +164,10 @@ fn mutate(input: &[u8], other: &[u8], rng: &mut Rng) -> Vec<u8> {
                 // Replace the digits of a number that starts at or after a random point.
                 let from = rng.below(len + 1);
                 if let Some(start) = out[from..].iter().position(u8::is_ascii_digit).map(|p| p + from) {
-                    let end = out[start..].iter().position(|b| !(b.is_ascii_digit() || b".eE+-".contains(b))).map_or(len, |p| p + start);
+                    let end = out[start..]
+                        .iter()
+                        .position(|b| !(b.is_ascii_digit() || b".eE+-".contains(b)))
+                        .map_or(len, |p| p + start);
                     let value = INTERESTING[rng.below(INTERESTING.len())].as_bytes();
                     out.splice(start..end, value.iter().copied());
                 }

@@ -237,12 +237,7 @@ impl Buffers {
                 Source::Uri(uri) => {
                     let path = resolve(uri, folder, options.paths).map_err(|e| format!("{owner}: {e}"))?;
                     let f = *by_path.entry(path.clone()).or_insert_with(|| {
-                        files.push(ExternalFile {
-                            path,
-                            shown: printable(uri).into_owned(),
-                            length: 0,
-                            bytes: OnceCell::new(),
-                        });
+                        files.push(ExternalFile { path, shown: printable(uri).into_owned(), length: 0, bytes: OnceCell::new() });
                         files.len() - 1
                     });
                     files[f].length = files[f].length.max(length);
@@ -258,10 +253,9 @@ impl Buffers {
     pub(crate) fn get(&self, index: usize) -> Result<&[u8], String> {
         let b = self.buffers.get(index).ok_or_else(|| format!("buffer {index} does not exist"))?;
         let data: &[u8] = match &b.origin {
-            Origin::Blob => self
-                .blob
-                .as_deref()
-                .ok_or_else(|| format!("{} refers to the GLB binary chunk, which is missing", b.owner))?,
+            Origin::Blob => {
+                self.blob.as_deref().ok_or_else(|| format!("{} refers to the GLB binary chunk, which is missing", b.owner))?
+            }
             Origin::Data { uri, bytes } => match bytes.get() {
                 Some(bytes) => bytes,
                 None => {

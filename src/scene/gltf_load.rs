@@ -146,7 +146,8 @@ fn json_path(path: &str) -> String {
     path.split('.')
         .map(|segment| {
             let (name, rest) = segment.split_at(segment.find('[').unwrap_or(segment.len()));
-            let prefix = ["khr", "ext"].into_iter().find(|p| name.strip_prefix(p).is_some_and(|r| r.starts_with(char::is_uppercase)));
+            let prefix =
+                ["khr", "ext"].into_iter().find(|p| name.strip_prefix(p).is_some_and(|r| r.starts_with(char::is_uppercase)));
             let Some(prefix) = prefix else { return segment.to_owned() };
             let mut out = prefix.to_ascii_uppercase();
             for c in name[prefix.len()..].chars() {
@@ -226,10 +227,7 @@ mod tests {
 
     #[test]
     fn json_paths_name_extensions_as_the_file_does() {
-        assert_eq!(
-            json_path("extensions.khrLightsPunctual.lights[0].spot"),
-            "extensions.KHR_lights_punctual.lights[0].spot"
-        );
+        assert_eq!(json_path("extensions.khrLightsPunctual.lights[0].spot"), "extensions.KHR_lights_punctual.lights[0].spot");
         assert_eq!(json_path("materials[2].extensions.khrMaterialsSpecular"), "materials[2].extensions.KHR_materials_specular");
         assert_eq!(json_path("meshes[0].primitives[1].khr"), "meshes[0].primitives[1].khr");
         assert_eq!(json_path("accessors[3].extras"), "accessors[3].extras");

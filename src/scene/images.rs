@@ -35,10 +35,9 @@ pub fn decode(bytes: &[u8], limits: DecodeLimits) -> Result<DynamicImage, String
     l.max_alloc = Some(limits.max_bytes);
     reader.limits(l);
     reader.decode().map_err(|e| match e {
-        image::ImageError::Limits(_) => format!(
-            "the image is larger than allowed ({0} × {0} pixels, {1} bytes decoded)",
-            limits.max_side, limits.max_bytes
-        ),
+        image::ImageError::Limits(_) => {
+            format!("the image is larger than allowed ({0} × {0} pixels, {1} bytes decoded)", limits.max_side, limits.max_bytes)
+        }
         e => format!("cannot decode the image: {e}"),
     })
 }

@@ -32,7 +32,8 @@ pub use gltf_load::{load, load_from_slice, load_with};
 /// BEL, ...) and the bidirectional overrides that reorder what follows them are shown as `\u{1b}`,
 /// so a file cannot clear the screen, move the cursor or disguise a message.
 pub fn printable(text: &str) -> std::borrow::Cow<'_, str> {
-    let hidden = |c: char| c.is_control() || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}');
+    let hidden =
+        |c: char| c.is_control() || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}');
     if !text.chars().any(hidden) {
         return text.into();
     }

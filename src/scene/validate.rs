@@ -42,7 +42,9 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
             return Err(format!("vertex {i}: position or normal is not finite"));
         }
         if !in_range(DVec3::from(v.position.map(f64::from))) {
-            return Err(format!("vertex {i}: a position coordinate is beyond ±2^62 (4.6e18), where f32 squared distances overflow"));
+            return Err(format!(
+                "vertex {i}: a position coordinate is beyond ±2^62 (4.6e18), where f32 squared distances overflow"
+            ));
         }
         if v.material as usize >= scene.materials.len() {
             return Err(format!(

@@ -258,7 +258,7 @@ fn special_files_are_refused_without_blocking() {
     let anywhere = LoadOptions { paths: PathPolicy::Anywhere, ..LoadOptions::default() };
     let fifo = |d: &Path| {
         use rustix::fs::{mknodat, FileType, Mode, CWD};
-        mknodat(CWD, &d.join("scene/fifo.bin"), FileType::Fifo, Mode::from_raw_mode(0o600), 0).expect("mkfifo");
+        mknodat(CWD, d.join("scene/fifo.bin"), FileType::Fifo, Mode::from_raw_mode(0o600), 0).expect("mkfifo");
     };
     for (uri, kind) in [("/dev/zero", "a character device"), ("/dev/urandom", "a character device"), ("fifo.bin", "a FIFO")] {
         let err = load_external(uri, &anywhere, fifo).expect_err(uri);

@@ -157,8 +157,17 @@ fn the_path_policy_at_the_command_line() {
     let scene = quad_scene(&dir, "../quad.bin", "Quad");
     expect_failure(Some(&scene), &[], "out.png", &["buffer 0", "'../quad.bin'", "--allow-outside-paths"]);
     let out = top.path().join("out.png");
-    let (code, stderr) =
-        illume(&["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "32", "--height", "24", "--allow-outside-paths"]);
+    let (code, stderr) = illume(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--allow-outside-paths",
+    ]);
     assert_eq!(code, 0, "{stderr}");
     expect_failure(Some(&scene), &["--max-file-size", "100"], "out.png", &["100-byte limit"]);
     // Devices and FIFOs as the scene: refused at once, no read (a FIFO would block forever).
@@ -215,7 +224,8 @@ fn the_output_policy() {
     assert!(!std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
     // The umask decides a new file's mode.
     let out = d.join("umask.png");
-    let script = format!("umask 077; exec '{}' render -o '{}' --width 32 --height 24", env!("CARGO_BIN_EXE_illume"), out.display());
+    let script =
+        format!("umask 077; exec '{}' render -o '{}' --width 32 --height 24", env!("CARGO_BIN_EXE_illume"), out.display());
     let status = Command::new("sh").args(["-c", &script]).status().unwrap();
     assert!(status.success());
     use std::os::unix::fs::PermissionsExt;
@@ -264,7 +274,8 @@ fn interrupted_while_encoding(signal: &str, number: i32) {
         .unwrap();
     let started = std::time::Instant::now();
     let tmp = loop {
-        let found = std::fs::read_dir(dir.path()).unwrap().flatten().find(|e| e.file_name().to_string_lossy().starts_with(".illume-"));
+        let found =
+            std::fs::read_dir(dir.path()).unwrap().flatten().find(|e| e.file_name().to_string_lossy().starts_with(".illume-"));
         if let Some(e) = found {
             break e.path();
         }

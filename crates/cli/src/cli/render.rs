@@ -32,8 +32,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let start = Instant::now();
     let scene_path = a.scene.path();
     let inputs = [scene_path.as_path()];
-    let write_options =
-        output::WriteOptions { replace: if a.force { output::Replace::Force } else { output::Replace::Writable }, inputs: &inputs };
+    let write_options = output::WriteOptions {
+        replace: if a.force { output::Replace::Force } else { output::Replace::Writable },
+        inputs: &inputs,
+    };
     // Before any loading or rendering: a refused output costs nothing.
     output::check_target(&a.output, &write_options)?;
     let mut options = a.scene.options()?;

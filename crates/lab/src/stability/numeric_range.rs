@@ -24,7 +24,14 @@ pub const NAME: &str = "f32 range: ±1e8 extents, znear 1e-38";
 fn square(half: f64) -> Result<(Scene, Surface)> {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.1)).background(DVec3::new(0.0, 0.0, 1.0));
     let m = b.material(material(1.0, DVec3::new(0.6, 0.5, 0.4), 0.3, 20.0));
-    let s = grid_quad(&mut b, DVec3::new(-half, -half, 0.0), DVec3::new(2.0 * half, 0.0, 0.0), DVec3::new(0.0, 2.0 * half, 0.0), 1, m);
+    let s = grid_quad(
+        &mut b,
+        DVec3::new(-half, -half, 0.0),
+        DVec3::new(2.0 * half, 0.0, 0.0),
+        DVec3::new(0.0, 2.0 * half, 0.0),
+        1,
+        m,
+    );
     b.light(directional_light(DVec3::new(-0.3, 0.2, -1.0), 0.8));
     Ok((b.build()?, s))
 }
@@ -62,11 +69,21 @@ pub fn numeric_range(ctx: &Context) -> Result<CaseReport> {
     measure(&mut run, &scene, surface, &close, "±1e8 seen from 2 (refused; rendered anyway)", false)?;
     // (b) The same square framed whole (from 2.4e8): accepted, and exact.
     let far = view(&above(2.4e8, 1e6), side);
-    run.at_least("reference", "View::check_range accepts ±1e8 seen from 2.4e8 (1 = yes)", far.check_range(&scene).is_ok() as u8 as f64, 1.0);
+    run.at_least(
+        "reference",
+        "View::check_range accepts ±1e8 seen from 2.4e8 (1 = yes)",
+        far.check_range(&scene).is_ok() as u8 as f64,
+        1.0,
+    );
     measure(&mut run, &scene, surface, &far, "±1e8 seen from 2.4e8", true)?;
     // (c) ±1e6 from 2 units: within range (the image is inside the square): accepted, exact.
     let (scene, surface) = square(1e6)?;
-    run.at_least("reference", "View::check_range accepts ±1e6 seen from 2 (1 = yes)", close.check_range(&scene).is_ok() as u8 as f64, 1.0);
+    run.at_least(
+        "reference",
+        "View::check_range accepts ±1e6 seen from 2 (1 = yes)",
+        close.check_range(&scene).is_ok() as u8 as f64,
+        1.0,
+    );
     measure(&mut run, &scene, surface, &close, "±1e6 seen from 2", true)?;
 
     // (d) znear 1e-38 (below the smallest normal f32, 1.18e-38): refused by validation.
