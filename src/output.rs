@@ -51,20 +51,48 @@ pub fn srgb_encode(linear: f32) -> f32 {
     }
 }
 
-/// Quantises linear RGBA to 8-bit RGB (NaN maps to 0).
+/// One channel quantised to 8 bits by the formula (NaN maps to 0): the definition the table in
+/// [`to_rgb8`] reproduces exactly.
+pub fn quantise(v: f32, transfer: Transfer) -> u8 {
+    let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
+    let e = match transfer {
+        Transfer::Srgb => srgb_encode(v),
+        Transfer::Linear => v,
+    };
+    (e * 255.0 + 0.5).floor() as u8
+}
+
+/// For each code k in 1..=255, the smallest f32 in [0, 1] that [`quantise`] maps to k or more:
+/// found by bisection over the bit patterns of non-negative floats, which order as the floats do.
+/// [`quantise`] is non-decreasing, so a value's code is the number of thresholds at or below it.
+fn thresholds(transfer: Transfer) -> [f32; 255] {
+    std::array::from_fn(|i| {
+        let k = i as u8 + 1;
+        let (mut lo, mut hi) = (0u32, 1.0f32.to_bits());
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if quantise(f32::from_bits(mid), transfer) >= k {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        f32::from_bits(lo)
+    })
+}
+
+/// Quantises linear RGBA to 8-bit RGB, exactly as [`quantise`] does, by a binary search in a
+/// 255-entry table of thresholds instead of a `powf` per channel (several times faster, off the
+/// batch's hot path).
 pub fn to_rgb8(pixels: &[[f32; 4]], transfer: Transfer) -> Vec<u8> {
-    pixels
-        .iter()
-        .flat_map(|p| p[..3].iter().copied())
-        .map(|v| {
-            let v = if v.is_nan() { 0.0 } else { v.clamp(0.0, 1.0) };
-            let e = match transfer {
-                Transfer::Srgb => srgb_encode(v),
-                Transfer::Linear => v,
-            };
-            (e * 255.0 + 0.5).floor() as u8
-        })
-        .collect()
+    static SRGB: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    static LINEAR: std::sync::OnceLock<[f32; 255]> = std::sync::OnceLock::new();
+    let table = match transfer {
+        Transfer::Srgb => SRGB.get_or_init(|| thresholds(Transfer::Srgb)),
+        Transfer::Linear => LINEAR.get_or_init(|| thresholds(Transfer::Linear)),
+    };
+    // NaN compares false with every threshold, so it maps to 0, as in `quantise`.
+    pixels.iter().flat_map(|p| p[..3].iter().map(|&v| table.partition_point(|&t| t <= v) as u8)).collect()
 }
 
 /// The output format, from the file extension.
@@ -94,12 +122,43 @@ pub enum Replace {
     Force,
 }
 
-/// How [`write_with`] treats what is at the output path.
+/// How hard the PNG encoder compresses (EXR is written uncompressed either way).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PngCompression {
+    /// Fastest, larger files: the batch default.
+    Fast,
+    /// The PNG encoder's default: the single-render default.
+    #[default]
+    Default,
+    /// Smallest files, slowest.
+    Best,
+}
+
+impl crate::options::Named for PngCompression {
+    const ALL: &'static [Self] = &[PngCompression::Fast, PngCompression::Default, PngCompression::Best];
+    fn name(self) -> &'static str {
+        match self {
+            PngCompression::Fast => "fast",
+            PngCompression::Default => "default",
+            PngCompression::Best => "best",
+        }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            PngCompression::Fast => "fastest encoding, larger files",
+            PngCompression::Default => "the encoder's default",
+            PngCompression::Best => "smallest files, slowest encoding",
+        }
+    }
+}
+
+/// How [`write_with`] writes and what it may replace at the output path.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct WriteOptions<'a> {
     pub replace: Replace,
     /// Files that are never replaced, whatever `replace` says (the scene that was rendered).
     pub inputs: &'a [&'a Path],
+    pub png: PngCompression,
 }
 
 /// The start of every temporary file's name: `.illume-<pid>-<random>.tmp`.
@@ -215,6 +274,7 @@ fn encode(
     pixels: &[[f32; 4]],
     transfer: Transfer,
     format: Format,
+    png: PngCompression,
 ) -> Result<(), String> {
     let encoded = match format {
         Format::Png => image::RgbImage::from_raw(width, height, to_rgb8(pixels, transfer)).map(image::DynamicImage::ImageRgb8),
@@ -229,7 +289,18 @@ fn encode(
         Format::Exr => image::ImageFormat::OpenExr,
     };
     let mut w = Recording { inner: std::io::BufWriter::new(out), error: None };
-    let result = encoded.write_to(&mut w, image_format).map_err(|e| format!("encoding failed: {e}"));
+    let result = match (format, png) {
+        (Format::Png, PngCompression::Fast | PngCompression::Best) => {
+            use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+            let (compression, filter) = match png {
+                PngCompression::Fast => (CompressionType::Fast, FilterType::NoFilter),
+                _ => (CompressionType::Best, FilterType::Adaptive),
+            };
+            encoded.write_with_encoder(PngEncoder::new_with_quality(&mut w, compression, filter))
+        }
+        _ => encoded.write_to(&mut w, image_format),
+    };
+    let result = result.map_err(|e| format!("encoding failed: {e}"));
     let result = result.and_then(|()| w.flush().map_err(|e| format!("write failed: {e}")));
     match (result, w.error.take()) {
         (Err(_), Some(io)) => Err(format!("write failed: {io}")),
@@ -256,6 +327,38 @@ fn remove_stale(dir: &Path) {
         if gone || old {
             let _ = std::fs::remove_file(entry.path());
         }
+    }
+}
+
+/// [`remove_stale`] for each folder once per process: a batch writes thousands of images into one
+/// folder, and a killed run's temporaries are there from the start.
+fn remove_stale_once(dir: &Path) {
+    static CLEANED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    let mut cleaned = CLEANED.lock().unwrap_or_else(|e| e.into_inner());
+    if !cleaned.iter().any(|d| d == dir) {
+        remove_stale(dir);
+        cleaned.push(dir.to_path_buf());
+    }
+}
+
+/// Whether `path` holds a complete image of its format. Images are renamed into place only when
+/// finished, so this is a check that the file is one of ours and intact at both ends: the PNG
+/// signature and the final IEND chunk; the EXR magic number and a header's worth of bytes.
+pub fn is_complete(path: &Path) -> bool {
+    use std::io::{Read, Seek, SeekFrom};
+    let (Ok(format), Ok(meta)) = (format_of(path), std::fs::metadata(path)) else { return false };
+    let Ok(mut f) = std::fs::File::open(path) else { return false };
+    let mut head = [0u8; 8];
+    if !meta.is_file() || f.read_exact(&mut head).is_err() {
+        return false;
+    }
+    match format {
+        Format::Png => {
+            const IEND: [u8; 12] = [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82];
+            let mut tail = [0u8; 12];
+            head == *b"\x89PNG\r\n\x1a\n" && meta.len() >= 8 + 25 + 12 && f.seek(SeekFrom::End(-12)).is_ok() && f.read_exact(&mut tail).is_ok() && tail == IEND
+        }
+        Format::Exr => head[..4] == [0x76, 0x2f, 0x31, 0x01] && meta.len() > 64,
     }
 }
 
@@ -293,7 +396,7 @@ pub fn write_with(
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    remove_stale(dir);
+    remove_stale_once(dir);
     // The mode a replaced regular file has now; a new file gets 0666 less the umask, as any
     // program's output does.
     let existing = std::fs::symlink_metadata(path).ok().filter(|m| m.is_file()).map(|m| m.permissions());
@@ -307,7 +410,7 @@ pub fn write_with(
         .map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))?;
     PENDING.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.path().to_owned());
     let registered = Registered(tmp.path().to_owned());
-    encode(tmp.as_file(), width, height, pixels, transfer, format).map_err(err)?;
+    encode(tmp.as_file(), width, height, pixels, transfer, format, options.png).map_err(err)?;
     if let Some(mode) = existing {
         tmp.as_file().set_permissions(mode).map_err(|e| err(format!("cannot keep the existing file's mode: {e}")))?;
     }
@@ -324,6 +427,51 @@ pub fn write_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_quantisation_table_is_the_formula() {
+        for transfer in [Transfer::Srgb, Transfer::Linear] {
+            let table = thresholds(transfer);
+            // Every threshold and the floats around it, a dense sweep of [0, 1], and the edges.
+            let mut values: Vec<f32> = table.iter().flat_map(|t| (0..9).map(move |d| f32::from_bits((t.to_bits() + d).saturating_sub(4)))).collect();
+            values.extend((0..=200_000).map(|i| i as f32 / 200_000.0));
+            values.extend([-1.0, -0.0, 1.5, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, f32::MIN_POSITIVE, 1e-30]);
+            let pixels: Vec<[f32; 4]> = values.iter().map(|&v| [v, v, v, 1.0]).collect();
+            let fast = to_rgb8(&pixels, transfer);
+            for (i, &v) in values.iter().enumerate() {
+                assert_eq!(fast[3 * i], quantise(v, transfer), "{transfer:?} {v:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_truncated_image_is_not_complete() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.png");
+        write(&path, 4, 2, &[[0.5, 0.2, 0.1, 1.0]; 8], Transfer::Srgb).unwrap();
+        assert!(is_complete(&path));
+        let bytes = std::fs::read(&path).unwrap();
+        std::fs::write(&path, &bytes[..bytes.len() - 5]).unwrap();
+        assert!(!is_complete(&path));
+        assert!(!is_complete(&dir.path().join("missing.png")));
+        let exr = dir.path().join("a.exr");
+        write(&exr, 4, 2, &[[0.5, 0.2, 0.1, 1.0]; 8], Transfer::Linear).unwrap();
+        assert!(is_complete(&exr));
+    }
+
+    #[test]
+    fn every_png_compression_writes_the_same_pixels() {
+        let dir = tempfile::tempdir().unwrap();
+        let pixels: Vec<[f32; 4]> = (0..64).map(|i| [i as f32 / 64.0, 0.5, 1.0 - i as f32 / 64.0, 1.0]).collect();
+        let mut decoded = Vec::new();
+        for png in [PngCompression::Fast, PngCompression::Default, PngCompression::Best] {
+            let path = dir.path().join(format!("{png:?}.png"));
+            write_with(&path, 8, 8, &pixels, Transfer::Srgb, &WriteOptions { png, ..Default::default() }).unwrap();
+            decoded.push(image::open(&path).unwrap().to_rgb8().into_raw());
+        }
+        assert!(decoded.windows(2).all(|w| w[0] == w[1]));
+        assert_eq!(decoded[0], to_rgb8(&pixels, Transfer::Srgb));
+    }
     #[test]
     fn srgb_matches_the_standard_at_known_points() {
         assert_eq!(srgb_encode(0.0), 0.0);
@@ -367,10 +515,10 @@ mod tests {
         // Noise, so that neither encoder compresses it into the room left.
         let pixels: Vec<[f32; 4]> = (0..256 * 256u32).map(|i| [(i.wrapping_mul(2_654_435_761) >> 8) as f32 / 1.6e7; 4]).collect();
         for format in [Format::Exr, Format::Png] {
-            let err = encode(Full { room: 4096, at: 0 }, 256, 256, &pixels, Transfer::Srgb, format).unwrap_err();
+            let err = encode(Full { room: 4096, at: 0 }, 256, 256, &pixels, Transfer::Srgb, format, PngCompression::Default).unwrap_err();
             assert!(err.contains("write failed") && err.contains("No space left on device"), "{format:?}: {err}");
         }
-        assert!(encode(std::io::Cursor::new(Vec::new()), 256, 256, &pixels, Transfer::Srgb, Format::Exr).is_ok());
+        assert!(encode(std::io::Cursor::new(Vec::new()), 256, 256, &pixels, Transfer::Srgb, Format::Exr, PngCompression::Default).is_ok());
     }
 
     #[test]
@@ -397,7 +545,7 @@ mod tests {
         // The input itself, by name or through a link: never, even with Force.
         let inputs = [scene.as_path()];
         for replace in [Replace::Writable, Replace::Force] {
-            let options = WriteOptions { replace, inputs: &inputs };
+            let options = WriteOptions { replace, inputs: &inputs, ..Default::default() };
             let e = write_with(&scene, 2, 2, &pixels(4), Transfer::Srgb, &options).unwrap_err().to_string();
             assert!(e.contains("never replaces its input"), "{e}");
         }
@@ -408,7 +556,7 @@ mod tests {
         std::os::unix::fs::symlink(&target, &out).unwrap();
         let e = write(&out, 2, 2, &pixels(4), Transfer::Srgb).unwrap_err().to_string();
         assert!(e.contains("symbolic link"), "{e}");
-        let force = WriteOptions { replace: Replace::Force, inputs: &[] };
+        let force = WriteOptions { replace: Replace::Force, ..Default::default() };
         write_with(&out, 2, 2, &pixels(4), Transfer::Srgb, &force).unwrap();
         assert!(!std::fs::symlink_metadata(&out).unwrap().file_type().is_symlink());
         assert_eq!(std::fs::read(&target).unwrap(), b"keep");

@@ -24,6 +24,9 @@ pub struct Args {
     /// input scene, a directory or a device)
     #[arg(long)]
     force: bool,
+    /// PNG compression (EXR is uncompressed)
+    #[arg(long, value_parser = named::<output::PngCompression>(), default_value = output::PngCompression::Default.name())]
+    png_compression: output::PngCompression,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -35,6 +38,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let write_options = output::WriteOptions {
         replace: if a.force { output::Replace::Force } else { output::Replace::Writable },
         inputs: &inputs,
+        png: a.png_compression,
     };
     // Before any loading or rendering: a refused output costs nothing.
     output::check_target(&a.output, &write_options)?;
