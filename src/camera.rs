@@ -159,16 +159,32 @@ pub const FRAMING_YFOV: f64 = 0.8;
 
 /// A perspective camera that frames the scene's bounds: used when the scene has no camera.
 pub fn framing_camera(scene: &Scene) -> Camera {
+    framing(scene, DVec3::new(0.55, 0.45, 0.7).normalize(), "framing camera")
+}
+
+/// Camera `k` of `count` on a circle around the scene's bounds, `elevation` radians above the
+/// horizontal plane through their centre (+Y up, as in glTF), looking at the centre from the
+/// framing camera's distance: a batch job's `orbit`.
+pub fn orbit_camera(scene: &Scene, k: u32, count: u32, elevation: f64) -> Camera {
+    let azimuth = std::f64::consts::TAU * k as f64 / count.max(1) as f64;
+    let (sin_e, cos_e) = elevation.sin_cos();
+    framing(scene, DVec3::new(cos_e * azimuth.sin(), sin_e, cos_e * azimuth.cos()), &format!("orbit {k} of {count}"))
+}
+
+/// A camera looking at the centre of the scene's bounds from `direction` (unit), at the distance
+/// where the bounding sphere fits the vertical field of view, plus a margin.
+fn framing(scene: &Scene, direction: DVec3, name: &str) -> Camera {
     let (lo, hi) = scene.bounds().unwrap_or((DVec3::splat(-1.0), DVec3::splat(1.0)));
     let center = (lo + hi) / 2.0;
     let radius = ((hi - lo).length() / 2.0).max(1e-6);
     let yfov = FRAMING_YFOV;
-    // Distance at which a sphere of `radius` fits the vertical field of view, plus a margin.
     let distance = radius / (yfov / 2.0).sin() * 1.05;
-    let eye = center + DVec3::new(0.55, 0.45, 0.7).normalize() * distance;
+    let eye = center + direction * distance;
+    // Straight up or down, +Y cannot be the camera's up: +Z is then.
+    let up = if direction.cross(DVec3::Y).length_squared() < 1e-12 { DVec3::Z } else { DVec3::Y };
     Camera {
-        name: Some("framing camera".into()),
-        camera_to_world: camera_to_world(eye, center, DVec3::Y),
+        name: Some(name.into()),
+        camera_to_world: camera_to_world(eye, center, up),
         projection: Projection::Perspective { yfov, znear: (distance - radius).max(distance * 1e-3), zfar: None },
     }
 }

@@ -330,9 +330,10 @@ fn remove_stale(dir: &Path) {
     }
 }
 
-/// [`remove_stale`] for each folder once per process: a batch writes thousands of images into one
-/// folder, and a killed run's temporaries are there from the start.
-fn remove_stale_once(dir: &Path) {
+/// Removes what killed runs left in `dir` (their `.illume-<pid>-*.tmp` files), once per folder per
+/// process: a batch writes thousands of images into one folder, and calls this for every output
+/// folder before it starts, so that a resumed run cleans up even when it has nothing left to write.
+pub fn remove_stale_once(dir: &Path) {
     static CLEANED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
     let mut cleaned = CLEANED.lock().unwrap_or_else(|e| e.into_inner());
     if !cleaned.iter().any(|d| d == dir) {
@@ -356,7 +357,11 @@ pub fn is_complete(path: &Path) -> bool {
         Format::Png => {
             const IEND: [u8; 12] = [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82];
             let mut tail = [0u8; 12];
-            head == *b"\x89PNG\r\n\x1a\n" && meta.len() >= 8 + 25 + 12 && f.seek(SeekFrom::End(-12)).is_ok() && f.read_exact(&mut tail).is_ok() && tail == IEND
+            head == *b"\x89PNG\r\n\x1a\n"
+                && meta.len() >= 8 + 25 + 12
+                && f.seek(SeekFrom::End(-12)).is_ok()
+                && f.read_exact(&mut tail).is_ok()
+                && tail == IEND
         }
         Format::Exr => head[..4] == [0x76, 0x2f, 0x31, 0x01] && meta.len() > 64,
     }
@@ -379,7 +384,8 @@ impl Drop for Registered {
     }
 }
 
-/// Writes the image atomically (temporary file in the same directory, then rename), under `options`.
+/// Writes the image atomically (temporary file in the same directory, then rename), under `options`,
+/// encoding straight into the temporary file.
 pub fn write_with(
     path: &Path,
     width: u32,
@@ -388,9 +394,41 @@ pub fn write_with(
     transfer: Transfer,
     options: &WriteOptions<'_>,
 ) -> Result<()> {
+    let format = format_of(path)?;
+    write_atomically(path, options, |file| encode(file, width, height, pixels, transfer, format, options.png))
+}
+
+/// Encodes the image for `path`'s format into memory (the batch encodes and writes in two timed steps).
+pub fn encode_for(
+    path: &Path,
+    width: u32,
+    height: u32,
+    pixels: &[[f32; 4]],
+    transfer: Transfer,
+    png: PngCompression,
+) -> Result<Vec<u8>> {
+    let format = format_of(path)?;
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    encode(&mut bytes, width, height, pixels, transfer, format, png)
+        .map_err(|message| Error::Output { path: path.into(), message })?;
+    Ok(bytes.into_inner())
+}
+
+/// Writes encoded bytes atomically under `options` (as [`write_with`] writes).
+pub fn write_encoded(path: &Path, bytes: &[u8], options: &WriteOptions<'_>) -> Result<()> {
+    write_atomically(path, options, |mut file| {
+        file.write_all(bytes).and_then(|()| file.flush()).map_err(|e| format!("write failed: {e}"))
+    })
+}
+
+/// The policy and the temporary-then-rename around `fill`, which writes the image into the file.
+fn write_atomically(
+    path: &Path,
+    options: &WriteOptions<'_>,
+    fill: impl FnOnce(&std::fs::File) -> Result<(), String>,
+) -> Result<()> {
     use std::os::unix::fs::PermissionsExt;
     check_target(path, options)?;
-    let format = format_of(path)?;
     let err = |message: String| Error::Output { path: path.into(), message };
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
@@ -410,7 +448,7 @@ pub fn write_with(
         .map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))?;
     PENDING.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.path().to_owned());
     let registered = Registered(tmp.path().to_owned());
-    encode(tmp.as_file(), width, height, pixels, transfer, format, options.png).map_err(err)?;
+    fill(tmp.as_file()).map_err(err)?;
     if let Some(mode) = existing {
         tmp.as_file().set_permissions(mode).map_err(|e| err(format!("cannot keep the existing file's mode: {e}")))?;
     }
@@ -433,7 +471,8 @@ mod tests {
         for transfer in [Transfer::Srgb, Transfer::Linear] {
             let table = thresholds(transfer);
             // Every threshold and the floats around it, a dense sweep of [0, 1], and the edges.
-            let mut values: Vec<f32> = table.iter().flat_map(|t| (0..9).map(move |d| f32::from_bits((t.to_bits() + d).saturating_sub(4)))).collect();
+            let mut values: Vec<f32> =
+                table.iter().flat_map(|t| (0..9).map(move |d| f32::from_bits((t.to_bits() + d).saturating_sub(4)))).collect();
             values.extend((0..=200_000).map(|i| i as f32 / 200_000.0));
             values.extend([-1.0, -0.0, 1.5, f32::INFINITY, f32::NEG_INFINITY, f32::NAN, f32::MIN_POSITIVE, 1e-30]);
             let pixels: Vec<[f32; 4]> = values.iter().map(|&v| [v, v, v, 1.0]).collect();
@@ -515,10 +554,20 @@ mod tests {
         // Noise, so that neither encoder compresses it into the room left.
         let pixels: Vec<[f32; 4]> = (0..256 * 256u32).map(|i| [(i.wrapping_mul(2_654_435_761) >> 8) as f32 / 1.6e7; 4]).collect();
         for format in [Format::Exr, Format::Png] {
-            let err = encode(Full { room: 4096, at: 0 }, 256, 256, &pixels, Transfer::Srgb, format, PngCompression::Default).unwrap_err();
+            let err = encode(Full { room: 4096, at: 0 }, 256, 256, &pixels, Transfer::Srgb, format, PngCompression::Default)
+                .unwrap_err();
             assert!(err.contains("write failed") && err.contains("No space left on device"), "{format:?}: {err}");
         }
-        assert!(encode(std::io::Cursor::new(Vec::new()), 256, 256, &pixels, Transfer::Srgb, Format::Exr, PngCompression::Default).is_ok());
+        assert!(encode(
+            std::io::Cursor::new(Vec::new()),
+            256,
+            256,
+            &pixels,
+            Transfer::Srgb,
+            Format::Exr,
+            PngCompression::Default
+        )
+        .is_ok());
     }
 
     #[test]

@@ -15,6 +15,8 @@ struct Cli {
 enum Command {
     /// Render a glTF scene to PNG or EXR
     Render(cli::render::Args),
+    /// Render many images on one device: a JSON Lines manifest of jobs, or scenes with an output template
+    Batch(cli::batch::Args),
     /// Per-pass GPU time and shader invocations of a scene (median of --repeat frames)
     Profile(cli::profile::Args),
     /// Benchmarks (`illume bench perf`)
@@ -82,6 +84,8 @@ fn main() {
         }
     };
     let result = match cli.command {
+        // The batch has its own exit statuses (some images failed, the device failed).
+        Command::Batch(args) => std::process::exit(cli::batch::run(args)),
         Command::Render(args) => cli::render::run(args),
         Command::Info(args) => cli::info::run(args),
         Command::Bench(b) => cli::bench::run(b),

@@ -1,5 +1,6 @@
 //! Subcommands. Shared argument groups live here.
 
+pub mod batch;
 pub mod bench;
 pub mod chart;
 pub mod info;
@@ -10,7 +11,7 @@ mod scene_args;
 pub mod stability;
 
 pub use named::{named, ShadingArg};
-pub use scene_args::SceneArgs;
+pub use scene_args::{RenderArgs, SceneArgs};
 
 use illume::vulkan::DeviceSelector;
 use illume::ContextOptions;

@@ -19,6 +19,14 @@ pub enum ShadingArg {
 }
 
 impl ShadingArg {
+    /// The flag's value: a method's name, or `auto`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ShadingArg::All(m) => m.name(),
+            ShadingArg::Auto => "auto",
+        }
+    }
+
     pub fn shading(self, tolerance: f64) -> Shading {
         match self {
             ShadingArg::All(m) => Shading::All(m),

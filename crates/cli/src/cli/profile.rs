@@ -102,7 +102,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         lights: scene.lights.len(),
         options: format!(
             "{}, {:?}, G-buffer {} positions + {} normals, culling {:?}, {:?}",
-            a.scene.shading,
+            a.scene.render.shading,
             options.specular,
             options.layout.position.name(),
             options.layout.normal.name(),

@@ -71,7 +71,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         image.height,
         scene.triangle_count(),
         scene.lights.len(),
-        a.scene.shading,
+        a.scene.render.shading,
         ctx.device.info.name,
         start.elapsed().as_secs_f64() * 1e3,
         passes.join(", ")

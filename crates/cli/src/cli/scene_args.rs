@@ -12,6 +12,14 @@ use std::path::PathBuf;
 pub struct SceneArgs {
     /// glTF 2.0 scene (.gltf or .glb); without it, the default scene in assets/
     pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    pub render: RenderArgs,
+}
+
+/// How to render a scene: the flags `render` and `profile` share, and `batch` takes as every job's
+/// defaults.
+#[derive(clap::Args, Clone, Debug)]
+pub struct RenderArgs {
     #[arg(long, default_value_t = 1280)]
     pub width: u32,
     #[arg(long, default_value_t = 720)]
@@ -71,7 +79,7 @@ fn byte_size(s: &str) -> Result<u64, String> {
         .ok_or_else(|| "expected a number of bytes, optionally with K, M or G".into())
 }
 
-impl SceneArgs {
+impl RenderArgs {
     pub fn options(&self) -> anyhow::Result<RenderOptions> {
         anyhow::ensure!(!(self.no_culling && self.culling_in_pass), "--no-culling and --culling-in-pass contradict each other");
         let options = RenderOptions {
@@ -96,6 +104,20 @@ impl SceneArgs {
         Ok(options)
     }
 
+    /// The path policy and size cap for reading scenes.
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions {
+            paths: if self.allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
+            max_file_size: self.max_file_size,
+        }
+    }
+}
+
+impl SceneArgs {
+    pub fn options(&self) -> anyhow::Result<RenderOptions> {
+        self.render.options()
+    }
+
     /// The scene file (the default scene without one).
     pub fn path(&self) -> PathBuf {
         self.scene.clone().unwrap_or_else(super::default_scene)
@@ -104,13 +126,10 @@ impl SceneArgs {
     /// Loads the scene under the path policy and size cap, and resolves the camera for the image
     /// size; a view the GPU cannot render faithfully is an error.
     pub fn load(&self) -> anyhow::Result<(Scene, View)> {
-        let options = LoadOptions {
-            paths: if self.allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
-            max_file_size: self.max_file_size,
-        };
-        let scene = illume::scene::load_with(&self.path(), &options)?;
-        let camera = illume::choose_camera(&scene, self.camera.as_deref())?;
-        let view = View::new(&camera, self.width, self.height);
+        let r = &self.render;
+        let scene = illume::scene::load_with(&self.path(), &r.load_options())?;
+        let camera = illume::choose_camera(&scene, r.camera.as_deref())?;
+        let view = View::new(&camera, r.width, r.height);
         view.check_range(&scene)?;
         Ok((scene, view))
     }

@@ -1,0 +1,273 @@
+//! `illume batch`: many images on one device, from a JSON Lines manifest (`illume batch jobs.jsonl`,
+//! `-` for standard input) or a list of scenes (`illume batch a.gltf b.glb -o 'out/{scene}.png'`).
+//! The render flags are the defaults of every job. docs/batch.md has the manifest format and the
+//! Slurm and Kubernetes set-ups.
+//!
+//! Exit status: 0 every image done (or skipped), 1 some images failed, 2 a usage or manifest error
+//! (nothing rendered), 3 the device failed (the run stopped; every image written is complete).
+
+use super::{named, DeviceArgs, RenderArgs};
+use illume::batch::expand::expand;
+use illume::batch::manifest::{self, CameraSpec, Job, JobSpec};
+use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
+use illume::batch::shard::Shard;
+use illume::options::{Culling, Named};
+use illume::output::{PngCompression, Replace, Transfer};
+use std::io::{IsTerminal, Read, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+pub const EXIT_SOME_FAILED: i32 = 1;
+pub const EXIT_USAGE: i32 = 2;
+pub const EXIT_DEVICE: i32 = 3;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A job manifest (JSON Lines; - for standard input), or the scenes (.gltf, .glb) to render with -o
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// Output path or template ({scene}: file stem, {camera}, {index}: the job's line): every job's default
+    #[arg(short, long)]
+    output: Option<String>,
+    #[command(flatten)]
+    render: RenderArgs,
+    /// PNG encoding (EXR is always linear)
+    #[arg(long, value_parser = named::<Transfer>(), default_value = Transfer::default().name())]
+    transfer: Transfer,
+    /// PNG compression
+    #[arg(long, value_parser = named::<PngCompression>(), default_value = PngCompression::Fast.name())]
+    png_compression: PngCompression,
+    /// Skip jobs whose output already holds a complete image (resumes a killed run)
+    #[arg(long)]
+    skip_existing: bool,
+    /// Replace outputs this user may not write, and symbolic links (never an input)
+    #[arg(long)]
+    force: bool,
+    /// Render only the images whose index ≡ K (mod N), counted after expansion; without it, a Slurm
+    /// job array's or a Kubernetes Indexed Job's environment gives the shard
+    #[arg(long)]
+    shard: Option<String>,
+    /// A Kubernetes Indexed Job's completion count (also ILLUME_SHARD_COUNT)
+    #[arg(long)]
+    shard_count: Option<u32>,
+    /// Threads that encode and write images while the next renders
+    #[arg(long, default_value_t = 2)]
+    workers: usize,
+    /// Scenes kept loaded and uploaded at once
+    #[arg(long, default_value_t = 2)]
+    resident_scenes: usize,
+    /// One JSON line per image on standard output (and one first line naming the shard)
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+/// The exit status of the run (see the module's documentation).
+pub fn run(a: Args) -> i32 {
+    match prepare(&a) {
+        Ok((jobs, images, shard)) => render(&a, &jobs, &images, shard),
+        Err(e) => {
+            eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+            EXIT_USAGE
+        }
+    }
+}
+
+/// The render flags as every job's defaults.
+fn defaults(a: &Args) -> anyhow::Result<JobSpec> {
+    let r = &a.render;
+    anyhow::ensure!(!(r.no_culling && r.culling_in_pass), "--no-culling and --culling-in-pass contradict each other");
+    let culling = if r.no_culling {
+        Culling::Off
+    } else if r.culling_in_pass {
+        Culling::InPass
+    } else {
+        Culling::TilePass
+    };
+    let camera = r.camera.as_ref().map(|c| c.parse::<usize>().map_or_else(|_| CameraSpec::Name(c.clone()), CameraSpec::Index));
+    Ok(JobSpec {
+        scene: None,
+        output: a.output.clone(),
+        camera,
+        orbit: None,
+        width: Some(r.width),
+        height: Some(r.height),
+        shading: Some(r.shading.name().to_string()),
+        tolerance: Some(r.tolerance),
+        specular: Some(r.specular.name().into()),
+        gbuffer_position: Some(r.gbuffer_position.name().into()),
+        gbuffer_normal: Some(r.gbuffer_normal.name().into()),
+        culling: Some(culling.name().into()),
+        specialize: Some(!r.no_specialize),
+        transfer: Some(a.transfer.name().into()),
+    })
+}
+
+/// Parses the manifest (or the scene list), expands it into images and picks the shard, before
+/// any device is touched: every error here is a usage or manifest error.
+fn prepare(a: &Args) -> anyhow::Result<(Vec<Job>, Vec<illume::batch::expand::Image>, Shard)> {
+    let defaults = defaults(a)?;
+    let is_scene =
+        |p: &Path| matches!(p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(), Some("gltf" | "glb"));
+    let jobs = if a.inputs.iter().all(|p| is_scene(p)) {
+        anyhow::ensure!(
+            a.output.is_some(),
+            "scenes given without -o/--output (a path or a template such as 'out/{{scene}}.png')"
+        );
+        let cwd = Path::new(".");
+        let lines: Vec<String> = a.inputs.iter().map(|p| serde_json::json!({ "scene": p }).to_string()).collect();
+        manifest::parse(&lines.join("\n"), &defaults, cwd, "the command line's scene")?
+    } else {
+        let [path] = a.inputs.as_slice() else {
+            anyhow::bail!("give one manifest (.jsonl, or - for standard input) or only scenes (.gltf, .glb)");
+        };
+        let (text, base, name) = if path == Path::new("-") {
+            let mut text = String::new();
+            std::io::stdin().read_to_string(&mut text)?;
+            (text, PathBuf::from("."), "standard input".to_string())
+        } else {
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| anyhow::anyhow!("{}: cannot read the manifest: {e}", path.display()))?;
+            let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
+            (text, base, path.display().to_string())
+        };
+        manifest::parse(&text, &defaults, &base, &name)?
+    };
+    let load = a.render.load_options();
+    let images = expand(&jobs, |scene| Ok(illume::scene::load_with(scene, &load)?.cameras.len()))?;
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s)?,
+        None => Shard::from_env(|k| std::env::var(k).ok(), a.shard_count)?,
+    };
+    // Output folders are created before rendering, so that an output that cannot be written is
+    // found now rather than after the frame is rendered.
+    for image in images.iter().filter(|i| shard.takes(i.index)) {
+        if let Some(dir) = image.output.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| anyhow::anyhow!("{}: cannot create the output folder: {e}", dir.display()))?;
+            illume::output::remove_stale_once(dir);
+        }
+    }
+    Ok((jobs, images, shard))
+}
+
+fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard: Shard) -> i32 {
+    let total = images.iter().filter(|i| shard.takes(i.index)).count();
+    let first = format!("{}: {total} of {} images", shard.describe(), images.len());
+    let mut stdout = std::io::stdout().lock();
+    if a.json {
+        let _ = writeln!(
+            stdout,
+            "{}",
+            serde_json::json!({ "shard": { "index": shard.index, "count": shard.count, "from": shard.describe() }, "images": total, "all_images": images.len() })
+        );
+    } else {
+        eprintln!("illume batch: {first}");
+    }
+    let ctx = match a.device.context() {
+        Ok(ctx) => ctx,
+        Err(e) => {
+            eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+            return EXIT_DEVICE;
+        }
+    };
+    let options = RunOptions {
+        skip_existing: a.skip_existing,
+        replace: if a.force { Replace::Force } else { Replace::Writable },
+        png: a.png_compression,
+        workers: a.workers.max(1),
+        resident_scenes: a.resident_scenes.max(1),
+        load: a.render.load_options(),
+    };
+    let start = Instant::now();
+    let bar = progress(total, a.json);
+    let mut failures = 0;
+    let mut report = |r: &ImageReport| {
+        if matches!(r.status, Status::Failed { .. }) {
+            failures += 1;
+        }
+        if a.json {
+            let _ = writeln!(stdout, "{}", json_line(r));
+        } else if let Status::Failed { class, message } = &r.status {
+            let line =
+                format!("illume: image {} (line {}, {}): {} error: {message}", r.index, r.line, r.output.display(), class.name());
+            match &bar {
+                Some(bar) => bar.suspend(|| eprintln!("{line}")),
+                None => eprintln!("{line}"),
+            }
+        }
+        if let Some(bar) = &bar {
+            bar.set_message(format!("{failures} failed"));
+            bar.inc(1);
+        }
+    };
+    let summary = run_batch(&ctx, jobs, images, shard, &options, &mut report);
+    if let Some(bar) = &bar {
+        bar.finish_and_clear();
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    let summary = match summary {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+            return EXIT_DEVICE;
+        }
+    };
+    let rate = (summary.ok as f64 / seconds.max(1e-9)) as f32;
+    let line = format!(
+        "{} ok, {} skipped, {} failed{} in {seconds:.1} s ({rate:.1} images/s)",
+        summary.ok,
+        summary.skipped,
+        summary.failed,
+        if summary.device_failed { ", stopped: the device failed" } else { "" }
+    );
+    if a.json {
+        let _ = writeln!(
+            stdout,
+            "{}",
+            serde_json::json!({ "summary": { "ok": summary.ok, "skipped": summary.skipped, "failed": summary.failed, "device_failed": summary.device_failed, "seconds": seconds } })
+        );
+    } else {
+        eprintln!("illume batch: {line}");
+    }
+    if summary.device_failed {
+        EXIT_DEVICE
+    } else if summary.failed > 0 {
+        EXIT_SOME_FAILED
+    } else {
+        0
+    }
+}
+
+/// A progress bar on standard error when it is a terminal (and standard output is not the JSON stream
+/// it would interleave with).
+fn progress(total: usize, json: bool) -> Option<indicatif::ProgressBar> {
+    if !std::io::stderr().is_terminal() || (json && std::io::stdout().is_terminal()) {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(total as u64);
+    let style = indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} images, {per_sec}, ETA {eta}, {msg}").ok()?;
+    bar.set_style(style);
+    Some(bar)
+}
+
+fn json_line(r: &ImageReport) -> serde_json::Value {
+    let (status, error) = match &r.status {
+        Status::Ok => ("ok", serde_json::Value::Null),
+        Status::Skipped => ("skipped", serde_json::Value::Null),
+        Status::Failed { class, message } => ("failed", serde_json::json!({ "class": class.name(), "message": message })),
+    };
+    let m = &r.ms;
+    serde_json::json!({
+        "index": r.index,
+        "line": r.line,
+        "scene": r.scene.display().to_string(),
+        "camera": r.camera,
+        "frame": serde_json::Value::Null,
+        "output": r.output.display().to_string(),
+        "status": status,
+        "error": error,
+        "ms": { "load": m.load, "upload": m.upload, "gpu": m.gpu, "render": m.render, "encode": m.encode, "write": m.write },
+    })
+}

@@ -1,0 +1,190 @@
+//! `illume batch` end to end, in processes as users run it: shards running side by side render every
+//! image exactly once; a run killed with SIGKILL and restarted with `--skip-existing` ends with every
+//! image present and complete and no temporary files; a malformed manifest renders nothing; exit
+//! statuses are the documented ones.
+
+use serde_json::Value;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn illume() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_illume"));
+    // Lavapipe, with validation: a batch that draws validation messages is a failing batch.
+    c.env("ILLUME_VALIDATION", "1").env("ILLUME_PIPELINE_CACHE", "off");
+    c
+}
+
+fn scene() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/default.gltf")
+}
+
+/// A manifest of `jobs` orbits of `views` views each, 64 × 48, into `dir/out/`.
+fn manifest(dir: &Path, jobs: usize, views: u32) -> PathBuf {
+    let lines: Vec<String> = (0..jobs)
+        .map(|j| {
+            serde_json::json!({
+                "scene": scene(),
+                "output": format!("out/{j}-{{camera}}.png"),
+                "orbit": { "count": views, "elevation": 0.2 + 0.1 * j as f64 },
+                "width": 64, "height": 48,
+            })
+            .to_string()
+        })
+        .collect();
+    let path = dir.join("jobs.jsonl");
+    std::fs::write(&path, lines.join("\n")).unwrap();
+    path
+}
+
+/// The JSON lines of a run's standard output that report an image.
+fn image_lines(stdout: &[u8]) -> Vec<Value> {
+    String::from_utf8_lossy(stdout)
+        .lines()
+        .map(|l| serde_json::from_str::<Value>(l).unwrap())
+        .filter(|v| v.get("index").is_some())
+        .collect()
+}
+
+fn outputs(dir: &Path) -> (BTreeSet<String>, Vec<String>) {
+    let mut images = BTreeSet::new();
+    let mut others = Vec::new();
+    for e in std::fs::read_dir(dir.join("out")).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        if name.ends_with(".png") {
+            images.insert(name);
+        } else {
+            others.push(name);
+        }
+    }
+    (images, others)
+}
+
+fn assert_complete(dir: &Path, images: &BTreeSet<String>) {
+    for name in images {
+        let path = dir.join("out").join(name);
+        assert!(illume::output::is_complete(&path), "{name} is not a complete PNG");
+        let decoded = image::open(&path).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!((decoded.width(), decoded.height()), (64, 48), "{name}");
+    }
+}
+
+#[test]
+fn shards_side_by_side_render_every_image_exactly_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let jobs = manifest(dir.path(), 3, 7);
+    let children: Vec<_> = (0..3)
+        .map(|k| {
+            illume()
+                .args(["batch", jobs.to_str().unwrap(), "--json", "--shard", &format!("{k}/3")])
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let mut seen = Vec::new();
+    for (k, child) in children.into_iter().enumerate() {
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(out.status.code(), Some(0), "shard {k}: {}", String::from_utf8_lossy(&out.stderr));
+        let first: Value = serde_json::from_str(String::from_utf8_lossy(&out.stdout).lines().next().unwrap()).unwrap();
+        assert_eq!(first["shard"]["index"], k, "the first line names the shard");
+        for line in image_lines(&out.stdout) {
+            assert_eq!(line["status"], "ok", "{line}");
+            assert_eq!(line["index"].as_u64().unwrap() % 3, k as u64, "shard {k} rendered {line}");
+            seen.push(line["index"].as_u64().unwrap());
+        }
+    }
+    seen.sort();
+    assert_eq!(seen, (0..21).collect::<Vec<u64>>(), "every image once, over the shards");
+    let (images, others) = outputs(dir.path());
+    assert_eq!(images.len(), 21);
+    assert!(others.is_empty(), "{others:?}");
+    assert_complete(dir.path(), &images);
+}
+
+#[test]
+fn a_run_killed_and_resumed_with_skip_existing_ends_complete() {
+    let dir = tempfile::tempdir().unwrap();
+    let jobs = manifest(dir.path(), 2, 40);
+    let mut child =
+        illume().args(["batch", jobs.to_str().unwrap(), "--json"]).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    // Kill it mid-run: once a few images are there, with more to come.
+    let start = std::time::Instant::now();
+    loop {
+        let written = std::fs::read_dir(dir.path().join("out")).map(|d| d.count()).unwrap_or(0);
+        if written >= 5 || start.elapsed().as_secs() > 120 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let (before, _) = outputs(dir.path());
+    assert!(!before.is_empty() && before.len() < 80, "killed after {} images: the test needs a run killed midway", before.len());
+    assert_complete(dir.path(), &before);
+
+    let out = illume().args(["batch", jobs.to_str().unwrap(), "--json", "--skip-existing"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let lines = image_lines(&out.stdout);
+    let skipped = lines.iter().filter(|l| l["status"] == "skipped").count();
+    assert_eq!(skipped, before.len(), "the images written before the kill are skipped");
+    assert_eq!(lines.len(), 80);
+    let (images, others) = outputs(dir.path());
+    assert_eq!(images.len(), 80);
+    assert!(others.is_empty(), "temporary files left beside the images: {others:?}");
+    assert_complete(dir.path(), &images);
+}
+
+#[test]
+fn a_malformed_manifest_renders_nothing_and_failing_jobs_fail_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = serde_json::json!({ "scene": scene(), "output": "out/good.png", "width": 64, "height": 48 }).to_string();
+    std::fs::write(
+        dir.path().join("bad.jsonl"),
+        format!("{good}\n{{\"scene\": \"a.gltf\", \"output\": \"x.png\", \"widht\": 3}}\n"),
+    )
+    .unwrap();
+    let out = illume().args(["batch", dir.path().join("bad.jsonl").to_str().unwrap()]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("line 2") && stderr.contains("widht"), "{stderr}");
+    assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
+    assert!(!dir.path().join("out").exists(), "nothing is written for a malformed manifest");
+
+    let missing = serde_json::json!({ "scene": dir.path().join("missing.gltf"), "output": "out/missing.png" }).to_string();
+    std::fs::write(dir.path().join("mixed.jsonl"), format!("{good}\n{missing}\n")).unwrap();
+    let out = illume().args(["batch", dir.path().join("mixed.jsonl").to_str().unwrap(), "--json"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1), "some jobs failed: {}", String::from_utf8_lossy(&out.stderr));
+    // Reported as they finish, which is not the manifest's order: sorted by index.
+    let mut lines = image_lines(&out.stdout);
+    lines.sort_by_key(|l| l["index"].as_u64());
+    assert_eq!(lines.iter().map(|l| l["status"].as_str().unwrap()).collect::<Vec<_>>(), ["ok", "failed"]);
+    assert_eq!(lines[1]["error"]["class"], "scene");
+    assert!(dir.path().join("out/good.png").exists());
+}
+
+#[test]
+fn the_short_form_renders_each_scene_with_the_template() {
+    let dir = tempfile::tempdir().unwrap();
+    let template = dir.path().join("{scene}.png");
+    let conventions = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/examples/conventions.gltf");
+    let out = illume()
+        .args([
+            "batch",
+            scene().to_str().unwrap(),
+            conventions.to_str().unwrap(),
+            "-o",
+            template.to_str().unwrap(),
+            "--width",
+            "64",
+            "--height",
+            "48",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    for name in ["default.png", "conventions.png"] {
+        assert!(illume::output::is_complete(&dir.path().join(name)), "{name}");
+    }
+}

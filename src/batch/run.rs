@@ -1,0 +1,336 @@
+//! Rendering a batch on one [`Context`]: pipelines are made once, each scene is loaded and uploaded
+//! once while its images render (at most [`RunOptions::resident_scenes`] at a time), and the host
+//! work overlaps the GPU's — while frame i+1 renders on this thread, frame i is quantised, encoded
+//! and written on worker threads, with at most [`RunOptions::workers`] frames waiting for them.
+//!
+//! A failing image fails alone (a scene that does not load, a camera it lacks, an output that cannot
+//! be written) and the run goes on; a device failure stops the run after the workers have finished
+//! the images they hold, so that every image at an output path is complete.
+
+use super::expand::{CameraPick, Image};
+use super::manifest::Job;
+use super::shard::Shard;
+use crate::camera::{look_at, orbit_camera, View};
+use crate::error::{Error, Result};
+use crate::output::{self, PngCompression, Replace, Transfer, WriteOptions};
+use crate::resources::{FrameTargets, GpuScene};
+use crate::scene::{LoadOptions, Scene};
+use crate::Context;
+use glam::DVec3;
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::time::Instant;
+
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Skip images whose output is already a complete image (resuming a killed run).
+    pub skip_existing: bool,
+    pub replace: Replace,
+    pub png: PngCompression,
+    /// Encode-and-write threads; also the most finished frames waiting for one.
+    pub workers: usize,
+    /// Scenes kept loaded and uploaded at once.
+    pub resident_scenes: usize,
+    pub load: LoadOptions,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            skip_existing: false,
+            replace: Replace::Writable,
+            png: PngCompression::Fast,
+            workers: 2,
+            resident_scenes: 2,
+            load: LoadOptions::default(),
+        }
+    }
+}
+
+/// What became of one image.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    Ok,
+    /// `--skip-existing` found a complete image at its output.
+    Skipped,
+    Failed {
+        class: ErrorClass,
+        message: String,
+    },
+}
+
+/// What kind of failure: what a caller needs to decide whether the rest of the run can go on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorClass {
+    /// The scene did not load or is invalid.
+    Scene,
+    /// The job asked for something the scene or the device cannot give (a camera, a size).
+    Options,
+    /// The image could not be written.
+    Output,
+    /// The device failed: the run stops.
+    Device,
+}
+
+impl ErrorClass {
+    pub fn of(e: &Error) -> Self {
+        match e {
+            Error::Scene { .. } | Error::InvalidScene(_) => ErrorClass::Scene,
+            Error::Options(_) => ErrorClass::Options,
+            Error::Output { .. } => ErrorClass::Output,
+            Error::Vulkan(_) => ErrorClass::Device,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ErrorClass::Scene => "scene",
+            ErrorClass::Options => "options",
+            ErrorClass::Output => "output",
+            ErrorClass::Device => "device",
+        }
+    }
+}
+
+/// Milliseconds spent on one image, per phase (0 for a phase it did not need: a scene already
+/// loaded, a skipped image).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Phases {
+    pub load: f64,
+    pub upload: f64,
+    /// The GPU passes (their timestamps).
+    pub gpu: f64,
+    /// `render_into` on the host: recording, submitting, waiting and reading back.
+    pub render: f64,
+    /// Quantisation and image encoding.
+    pub encode: f64,
+    pub write: f64,
+}
+
+/// One image's outcome, as the run reports it.
+#[derive(Clone, Debug)]
+pub struct ImageReport {
+    /// The image's index in the expanded manifest.
+    pub index: usize,
+    /// The manifest line of its job.
+    pub line: usize,
+    pub scene: PathBuf,
+    pub camera: String,
+    pub output: PathBuf,
+    pub status: Status,
+    pub ms: Phases,
+}
+
+/// What the run did, in sum.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Summary {
+    pub ok: usize,
+    pub skipped: usize,
+    pub failed: usize,
+    /// The device failed and the run stopped early.
+    pub device_failed: bool,
+}
+
+/// A loaded and uploaded scene.
+struct Resident {
+    path: PathBuf,
+    /// The scene, or why it failed to load (each of its images reports that, without loading again).
+    loaded: std::result::Result<(Scene, GpuScene), (ErrorClass, String)>,
+}
+
+/// A finished frame on its way to a worker.
+struct Work {
+    report: ImageReport,
+    width: u32,
+    height: u32,
+    pixels: Vec<[f32; 4]>,
+    transfer: Transfer,
+}
+
+/// Renders `images` of `jobs` that `shard` takes, reporting each as it finishes (in the order the
+/// workers finish them).
+pub fn run(
+    ctx: &Context,
+    jobs: &[Job],
+    images: &[Image],
+    shard: Shard,
+    options: &RunOptions,
+    report: &mut dyn FnMut(&ImageReport),
+) -> Result<Summary> {
+    let mut summary = Summary::default();
+    let count = |r: &ImageReport, summary: &mut Summary| match r.status {
+        Status::Ok => summary.ok += 1,
+        Status::Skipped => summary.skipped += 1,
+        Status::Failed { .. } => summary.failed += 1,
+    };
+    let workers = options.workers.max(1);
+    let (work_tx, work_rx) = mpsc::sync_channel::<Work>(workers);
+    let work_rx = std::sync::Mutex::new(work_rx);
+    let (done_tx, done_rx) = mpsc::channel::<ImageReport>();
+    let write_options = WriteOptions { replace: options.replace, inputs: &[], png: options.png };
+    std::thread::scope(|scope| {
+        for _ in 0..workers {
+            let (rx, done) = (&work_rx, done_tx.clone());
+            scope.spawn(move || loop {
+                let next = rx.lock().unwrap_or_else(|e| e.into_inner()).recv();
+                let Ok(work) = next else { break };
+                let _ = done.send(encode_and_write(work, &write_options));
+            });
+        }
+        drop(done_tx);
+        let mut scenes: Vec<Resident> = Vec::new();
+        let mut targets: Vec<FrameTargets> = Vec::new();
+        for image in images.iter().filter(|i| shard.takes(i.index)) {
+            let job = &jobs[image.job];
+            let mut r = ImageReport {
+                index: image.index,
+                line: job.line,
+                scene: job.scene.clone(),
+                camera: image.camera_label.clone(),
+                output: image.output.clone(),
+                status: Status::Ok,
+                ms: Phases::default(),
+            };
+            if options.skip_existing && output::is_complete(&image.output) {
+                r.status = Status::Skipped;
+            } else {
+                match render(ctx, job, image, options, &mut scenes, &mut targets, &mut r.ms) {
+                    Ok(pixels) => {
+                        let work = Work { report: r, width: job.width, height: job.height, pixels, transfer: job.transfer };
+                        // Blocks while every worker is busy and the queue is full: bounded memory.
+                        if work_tx.send(work).is_err() {
+                            break;
+                        }
+                        while let Ok(done) = done_rx.try_recv() {
+                            count(&done, &mut summary);
+                            report(&done);
+                        }
+                        continue;
+                    }
+                    Err(e) => {
+                        let (class, message) = match e {
+                            Failure::New(e) => (ErrorClass::of(&e), e.to_string()),
+                            Failure::Known(known) => known,
+                        };
+                        r.status = Status::Failed { class, message: crate::scene::printable(&message).into_owned() };
+                        if class == ErrorClass::Device {
+                            summary.device_failed = true;
+                        }
+                    }
+                }
+            }
+            count(&r, &mut summary);
+            report(&r);
+            if summary.device_failed {
+                break;
+            }
+        }
+        drop(work_tx);
+        for done in done_rx.iter() {
+            count(&done, &mut summary);
+            report(&done);
+        }
+    });
+    Ok(summary)
+}
+
+/// Why an image failed: an error now, or a scene's load failure met again.
+enum Failure {
+    New(Error),
+    Known((ErrorClass, String)),
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Self {
+        Failure::New(e)
+    }
+}
+
+/// Renders one image: its scene loaded and uploaded if it is not resident, the view made from its
+/// camera, the frame rendered into targets of its size.
+fn render(
+    ctx: &Context,
+    job: &Job,
+    image: &Image,
+    options: &RunOptions,
+    scenes: &mut Vec<Resident>,
+    targets: &mut Vec<FrameTargets>,
+    ms: &mut Phases,
+) -> std::result::Result<Vec<[f32; 4]>, Failure> {
+    output::check_target(&image.output, &WriteOptions { replace: options.replace, inputs: &[&job.scene], png: options.png })?;
+    let resident = match scenes.iter().position(|s| s.path == job.scene) {
+        Some(i) => scenes.remove(i),
+        None => {
+            if scenes.len() >= options.resident_scenes.max(1) {
+                scenes.remove(0);
+            }
+            let loaded = load(ctx, &job.scene, &options.load, ms).map_err(|e| (ErrorClass::of(&e), e.to_string()));
+            Resident { path: job.scene.clone(), loaded }
+        }
+    };
+    // The most recently used scene is last; the least recently used goes first when room is needed.
+    scenes.push(resident);
+    let (scene, gpu) = match &scenes.last().expect("just pushed").loaded {
+        Ok(loaded) => loaded,
+        Err(failure) => return Err(Failure::Known(failure.clone())),
+    };
+    let camera = match &image.camera {
+        CameraPick::Default => crate::choose_camera(scene, None)?,
+        CameraPick::Index(i) => crate::choose_camera(scene, Some(&i.to_string()))?,
+        CameraPick::Name(n) => crate::choose_camera(scene, Some(n))?,
+        CameraPick::Pose { eye, target, up, yfov } => {
+            let (eye, target) = (DVec3::from(*eye), DVec3::from(*target));
+            look_at(eye, target, DVec3::from(*up), *yfov, (eye - target).length() * 1e-3)
+        }
+        CameraPick::Orbit { k, count, elevation } => orbit_camera(scene, *k, *count, *elevation),
+    };
+    let view = View::new(&camera, job.width, job.height);
+    view.check_range(scene)?;
+    crate::options::check_size(view.width, view.height, ctx.device.info.max_image_dimension_2d)?;
+    let size = |t: &FrameTargets| (t.extent.width, t.extent.height, t.layout) == (view.width, view.height, job.options.layout);
+    let t = match targets.iter().position(size) {
+        Some(i) => i,
+        None => {
+            // A batch usually has one or two sizes: keep two sets of targets.
+            if targets.len() >= 2 {
+                targets.remove(0);
+            }
+            targets.push(FrameTargets::new(ctx, view.width, view.height, job.options.layout)?);
+            targets.len() - 1
+        }
+    };
+    let start = Instant::now();
+    let out = ctx.render_into(scene, gpu, &view, &job.options, &targets[t])?;
+    ms.render = start.elapsed().as_secs_f64() * 1e3;
+    ms.gpu = out.passes.iter().map(|p| p.ms).sum();
+    Ok(out.pixels)
+}
+
+fn load(ctx: &Context, path: &Path, options: &LoadOptions, ms: &mut Phases) -> Result<(Scene, GpuScene)> {
+    let start = Instant::now();
+    let scene = crate::scene::load_with(path, options)?;
+    ms.load = start.elapsed().as_secs_f64() * 1e3;
+    let start = Instant::now();
+    let gpu = GpuScene::new(ctx, &scene)?;
+    ms.upload = start.elapsed().as_secs_f64() * 1e3;
+    Ok((scene, gpu))
+}
+
+/// On a worker: quantises and encodes one frame, then writes it (atomically: a temporary, then a
+/// rename), timing each step.
+fn encode_and_write(work: Work, options: &WriteOptions<'_>) -> ImageReport {
+    let mut r = work.report;
+    let start = Instant::now();
+    let written =
+        output::encode_for(&r.output, work.width, work.height, &work.pixels, work.transfer, options.png).and_then(|bytes| {
+            r.ms.encode = start.elapsed().as_secs_f64() * 1e3;
+            let start = Instant::now();
+            let written = output::write_encoded(&r.output, &bytes, options);
+            r.ms.write = start.elapsed().as_secs_f64() * 1e3;
+            written
+        });
+    if let Err(e) = written {
+        r.status = Status::Failed { class: ErrorClass::of(&e), message: crate::scene::printable(&e.to_string()).into_owned() };
+    }
+    r
+}
