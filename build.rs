@@ -22,7 +22,7 @@
 #[path = "src/gpu/interface.rs"]
 mod interface;
 
-use interface::{method, normal_encoding, position_encoding};
+use interface::{mesh_ids, method, normal_encoding, position_encoding};
 use spirq::prelude::*;
 use spirq::ty::{DescriptorType, ScalarType, Type};
 use std::collections::BTreeMap;
@@ -32,11 +32,17 @@ use std::path::{Path, PathBuf};
 /// (macro, letter in the variant name, values).
 type Axis = (&'static str, char, &'static [u32]);
 const LAYOUT: &[Axis] = &[("POSITION_ENCODING", 'p', position_encoding::ALL), ("NORMAL_ENCODING", 'n', normal_encoding::ALL)];
+const GBUFFER_VERTEX: &[Axis] = &[("MESH_IDS", 'i', mesh_ids::ALL)];
+const GBUFFER_FRAGMENT: &[Axis] = &[
+    ("POSITION_ENCODING", 'p', position_encoding::ALL),
+    ("NORMAL_ENCODING", 'n', normal_encoding::ALL),
+    ("MESH_IDS", 'i', mesh_ids::ALL),
+];
 const SURFACE_METHOD: &[Axis] = &[("METHOD", 'm', method::SURFACE)];
 const RASTER_METHOD: &[Axis] = &[("METHOD", 'm', method::RASTER)];
 const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[
-    ("gbuffer.vert", shaderc::ShaderKind::Vertex, &[]),
-    ("gbuffer.frag", shaderc::ShaderKind::Fragment, LAYOUT),
+    ("gbuffer.vert", shaderc::ShaderKind::Vertex, GBUFFER_VERTEX),
+    ("gbuffer.frag", shaderc::ShaderKind::Fragment, GBUFFER_FRAGMENT),
     ("lighting.comp", shaderc::ShaderKind::Compute, LAYOUT),
     ("tile_culling.comp", shaderc::ShaderKind::Compute, LAYOUT),
     ("surface_lighting.comp", shaderc::ShaderKind::Compute, SURFACE_METHOD),

@@ -9,6 +9,9 @@
 layout(location = 0) in vec3 v_position;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) flat in uint v_material;
+#if MESH_IDS == MESH_IDS_ON
+layout(location = 3) flat in uint v_mesh;
+#endif
 
 layout(std430, set = 0, binding = 0) readonly buffer Materials { Material materials[]; };
 
@@ -21,6 +24,10 @@ layout(push_constant) uniform Frame {
 layout(location = 0) out vec4 out_position;
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out uint out_material;
+#if MESH_IDS == MESH_IDS_ON
+// The mesh AOV's attachment (cleared to NO_GEOMETRY like the material word).
+layout(location = 3) out uint out_mesh;
+#endif
 
 void main() {
     // Interpolation shortens normals between differing vertex normals: renormalise (Phong 1975).
@@ -37,4 +44,7 @@ void main() {
     // NO_NORMAL_BIT: no usable normal (zero-length or missing), so the lighting pass gives the surface
     // the ambient term only. The clear value NO_GEOMETRY marks pixels without geometry.
     out_material = v_material | (len2 > 0.0 ? 0u : NO_NORMAL_BIT);
+#if MESH_IDS == MESH_IDS_ON
+    out_mesh = v_mesh;
+#endif
 }

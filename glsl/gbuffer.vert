@@ -1,6 +1,11 @@
 #version 460
+#extension GL_GOOGLE_include_directive : require
 // G-buffer pass, vertex stage: world-space vertices (already flattened by the loader) are made
 // camera-relative here, so every later stage works near the origin where f32 is most precise.
+// Compiled with MESH_IDS (MESH_IDS_OFF or MESH_IDS_ON): whether the draw's first instance, the mesh
+// primitive instance's index, goes on to the fragment stage.
+
+#include "interface.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
@@ -15,11 +20,18 @@ layout(push_constant) uniform Frame {
 layout(location = 0) out vec3 v_position;
 layout(location = 1) out vec3 v_normal;
 layout(location = 2) flat out uint v_material;
+#if MESH_IDS == MESH_IDS_ON
+layout(location = 3) flat out uint v_mesh;
+#endif
 
 void main() {
     vec3 p = in_position - frame.eye.xyz;
     v_position = p;
     v_normal = in_normal;
     v_material = in_material;
+#if MESH_IDS == MESH_IDS_ON
+    // One instance per draw, starting at the mesh's index (GBufferPass::record).
+    v_mesh = uint(gl_InstanceIndex);
+#endif
     gl_Position = frame.view_proj * vec4(p, 1.0);
 }

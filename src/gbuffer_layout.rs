@@ -101,7 +101,12 @@ impl GBufferLayout {
     /// The name of `file`'s shader variant for this layout (`lighting.comp.p2n2`): the macro values
     /// build.rs compiles it with (src/gpu/interface.rs).
     pub fn variant_name(&self, file: &str) -> String {
-        use crate::gpu::interface::{normal_encoding, position_encoding, variant_name};
+        crate::gpu::interface::variant_name(file, &self.axes())
+    }
+
+    /// The layout's macro values with their letters in variant names (src/gpu/interface.rs).
+    pub fn axes(&self) -> [(char, u32); 2] {
+        use crate::gpu::interface::{normal_encoding, position_encoding};
         let p = match self.position {
             PositionEncoding::F32 => position_encoding::F32,
             PositionEncoding::F16 => position_encoding::F16,
@@ -112,7 +117,7 @@ impl GBufferLayout {
             NormalEncoding::F32 => normal_encoding::F32,
             NormalEncoding::Oct16 => normal_encoding::OCT16,
         };
-        variant_name(file, &[('p', p), ('n', n)])
+        [('p', p), ('n', n)]
     }
 
     /// Bytes per pixel of the whole G-buffer, material word and depth included.

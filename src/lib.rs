@@ -9,6 +9,7 @@
 //! the engine (chart, benchmarks, stability suite) are the `illume-lab` crate; the command line is
 //! `illume-cli`.
 
+pub mod aov;
 pub mod auto;
 pub mod batch;
 pub mod camera;

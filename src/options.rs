@@ -169,8 +169,20 @@ pub struct RenderOptions {
     pub layout: GBufferLayout,
     pub culling: Culling,
     pub specialization: Specialization,
-    /// Also read the G-buffer back (tests, debugging).
-    pub read_gbuffer: bool,
+    /// What to read back besides the lit image.
+    pub read_gbuffer: GBufferRead,
+}
+
+/// What the host reads back besides the lit image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GBufferRead {
+    #[default]
+    Nothing,
+    /// Positions, normals and material words (tests, debugging, AOVs).
+    Surfaces,
+    /// Those and each pixel's mesh primitive instance (the mesh AOV): the frame's targets need
+    /// [`FrameTargets::with_mesh_ids`](crate::FrameTargets::with_mesh_ids).
+    SurfacesAndMeshes,
 }
 
 /// Checks an image size against `max_side` (and [`MAX_SIDE`]).

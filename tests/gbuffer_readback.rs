@@ -31,7 +31,7 @@ fn gbuffer_normals_are_unit_and_positions_match_the_geometry() {
     for position in [PositionEncoding::F32, PositionEncoding::F16, PositionEncoding::Depth] {
         for normal_enc in [NormalEncoding::F16, NormalEncoding::F32, NormalEncoding::Oct16] {
             let layout = GBufferLayout { position, normal: normal_enc };
-            let options = RenderOptions { layout, read_gbuffer: true, ..Default::default() };
+            let options = RenderOptions { layout, read_gbuffer: illume::options::GBufferRead::Surfaces, ..Default::default() };
             let out = ctx.render(&scene, &gpu, &view, &options).unwrap();
             common::gpu::assert_clean(&ctx, "G-buffer readback");
             let g = out.gbuffer.expect("G-buffer requested");

@@ -73,8 +73,9 @@ fn push_constant_blocks_match_their_rust_structs() {
     assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 9);
     assert_eq!(check_push("tile_culling.comp", &lighting, size_of::<LightingParams>()), 9);
     let gbuffer = fields!(GBufferParams { view_proj, eye, forward });
-    assert_eq!(check_push("gbuffer.vert", &gbuffer, size_of::<GBufferParams>()), 1);
-    assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 9);
+    // Without and with mesh ids; the fragment shader also per G-buffer layout.
+    assert_eq!(check_push("gbuffer.vert", &gbuffer, size_of::<GBufferParams>()), 2);
+    assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 18);
     let raster = fields!(RasterParams { view_proj, eye, ambient, counts });
     assert_eq!(check_push("raster_color.vert", &raster, size_of::<RasterParams>()), 3);
     assert_eq!(check_push("raster_color.frag", &raster, size_of::<RasterParams>()), 3);
@@ -87,7 +88,7 @@ fn the_vertex_layout_gives_every_vertex_shader_its_inputs() {
     // The examples' shaders (glsl/examples/) read vertex layouts of their own.
     let engine = VARIANTS.iter().filter(|v| !v.name.starts_with("examples/"));
     let vertex_shaders: Vec<_> = engine.filter(|v| v.stage == ash::vk::ShaderStageFlags::VERTEX).collect();
-    assert_eq!(vertex_shaders.len(), 4, "gbuffer.vert and three raster_color.vert variants");
+    assert_eq!(vertex_shaders.len(), 5, "two gbuffer.vert and three raster_color.vert variants");
     for v in vertex_shaders {
         for &(location, input, format) in v.vertex_inputs {
             let name = input.strip_prefix("in_").unwrap_or_else(|| panic!("{}: input {input} is not named in_*", v.name));

@@ -3,7 +3,9 @@
 //! expanded list), which is what shards split.
 
 use super::manifest::{Cameras, Job};
+use crate::aov::Aov;
 use crate::error::{Error, Result};
+use crate::options::Named;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -39,6 +41,30 @@ pub struct Image {
     /// What `{camera}` became in the output path.
     pub camera_label: String,
     pub output: PathBuf,
+    /// The EXR files its AOVs go to (none when the job asks for none).
+    pub aov_files: Vec<AovFile>,
+}
+
+/// One EXR file of AOV layers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AovFile {
+    pub path: PathBuf,
+    pub aovs: Vec<Aov>,
+    /// The file is the image's output: the lit image is its first layer.
+    pub beauty: bool,
+}
+
+impl Image {
+    /// Every file this image writes: its output, and its AOV files.
+    pub fn files(&self) -> impl Iterator<Item = &Path> {
+        std::iter::once(self.output.as_path())
+            .chain(self.aov_files.iter().map(|f| f.path.as_path()).filter(|p| *p != self.output))
+    }
+
+    /// Whether the output itself is written as an EXR of the lit image and AOV layers.
+    pub fn output_has_aovs(&self) -> bool {
+        self.aov_files.iter().any(|f| f.beauty)
+    }
 }
 
 /// Expands `jobs` into images. `camera_count` gives a scene's number of cameras (for `"all"`; it
@@ -91,13 +117,40 @@ pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>
         }
         for (camera, label) in picks {
             let output = PathBuf::from(fill(&template, &job.scene, &label, job.line)?);
-            if let Some(other) = seen.insert(output.clone(), job.line) {
-                return Err(Error::Options(format!("line {}: output {} is also line {other}'s", job.line, output.display())));
+            let aov_files = aov_files(job, &output, &label)?;
+            let image = Image { index: images.len(), job: j, camera, camera_label: label, output, aov_files };
+            for path in image.files() {
+                if let Some(other) = seen.insert(path.to_path_buf(), job.line) {
+                    return Err(Error::Options(format!("line {}: output {} is also line {other}'s", job.line, path.display())));
+                }
             }
-            images.push(Image { index: images.len(), job: j, camera, camera_label: label, output });
+            images.push(image);
         }
     }
     Ok(images)
+}
+
+/// Where an image's AOVs go: the job's `aov-output` template (one file per AOV when it has
+/// `{aov}`), else the output itself when it is an EXR, else the output's path with `.aov.exr`.
+fn aov_files(job: &Job, output: &Path, camera: &str) -> Result<Vec<AovFile>> {
+    if job.aovs.is_empty() {
+        return Ok(Vec::new());
+    }
+    let Some(template) = &job.aov_output else {
+        let beauty = output.extension().is_some_and(|e| e == "exr");
+        let path = if beauty { output.to_path_buf() } else { output.with_extension("aov.exr") };
+        return Ok(vec![AovFile { path, aovs: job.aovs.clone(), beauty }]);
+    };
+    let template = template.to_string_lossy();
+    let file = |t: &str, aovs: Vec<Aov>| -> Result<AovFile> {
+        let path = PathBuf::from(fill(t, &job.scene, camera, job.line)?);
+        Ok(AovFile { beauty: path == output, path, aovs })
+    };
+    if template.contains("{aov}") {
+        job.aovs.iter().map(|a| file(&template.replace("{aov}", a.name()), vec![*a])).collect()
+    } else {
+        Ok(vec![file(&template, job.aovs.clone())?])
+    }
 }
 
 /// `template` with `{scene}` (the scene's file stem), `{camera}`, `{index}` (the job's line) filled in.

@@ -6,6 +6,7 @@
 //! Every line is parsed and checked before anything renders: a malformed line is an error that
 //! names its line and key.
 
+use crate::aov::Aov;
 use crate::error::{Error, Result};
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::options::{Culling, Named, RenderOptions, Shading, ShadingMethod, Specialization, SpecularModel};
@@ -35,6 +36,12 @@ pub struct JobSpec {
     pub culling: Option<String>,
     pub specialize: Option<bool>,
     pub transfer: Option<String>,
+    /// AOV names (`depth`, `normal`, ...): written as EXR layers.
+    pub aov: Option<Vec<String>>,
+    /// Where the AOVs go: an `.exr` path or template (with `{aov}`: one file per AOV). Default: the
+    /// layers of the output itself when it is an EXR, else the output's path with `.aov.exr`.
+    #[serde(alias = "aov_output")]
+    pub aov_output: Option<String>,
 }
 
 /// `camera`: an index, a name, `"all"`, or a camera given by its pose.
@@ -104,6 +111,10 @@ pub struct Job {
     pub height: u32,
     pub options: RenderOptions,
     pub transfer: Transfer,
+    /// AOVs to write, each once, in the order asked.
+    pub aovs: Vec<Aov>,
+    /// The AOV output template, resolved (None: the default place, see [`JobSpec::aov_output`]).
+    pub aov_output: Option<PathBuf>,
 }
 
 impl JobSpec {
@@ -125,6 +136,8 @@ impl JobSpec {
             culling: self.culling.or(d.culling),
             specialize: self.specialize.or(d.specialize),
             transfer: self.transfer.or(d.transfer),
+            aov: self.aov.or(d.aov),
+            aov_output: self.aov_output.or(d.aov_output),
         }
     }
 
@@ -169,9 +182,24 @@ impl JobSpec {
             },
             culling: or_default::<Culling>("culling", &self.culling)?,
             specialization: if self.specialize.unwrap_or(true) { Specialization::ALL } else { Specialization::NONE },
-            read_gbuffer: false,
+            read_gbuffer: Default::default(),
         };
         let transfer = or_default::<Transfer>("transfer", &self.transfer)?;
+        let mut aovs = Vec::new();
+        for name in self.aov.iter().flatten() {
+            let aov = parse::<Aov>("aov", name)?;
+            if !aovs.contains(&aov) {
+                aovs.push(aov);
+            }
+        }
+        if let Some(t) = &self.aov_output {
+            if aovs.is_empty() {
+                return Err(err("aov-output", "is given but `aov` names no AOV".into()));
+            }
+            if !t.ends_with(".exr") {
+                return Err(err("aov-output", format!("{t}: AOVs are written as EXR: end it in .exr")));
+            }
+        }
         let cameras = match (self.camera, self.orbit) {
             (Some(_), Some(_)) => return Err(err("orbit", "a job has either `camera` or `orbit`".into())),
             (None, Some(o)) if o.count == 0 => return Err(err("orbit", "count must be at least 1".into())),
@@ -193,7 +221,18 @@ impl JobSpec {
                 Cameras::Pose { eye, target, up, yfov }
             }
         };
-        Ok(Job { line, scene: base.join(scene), output: base.join(output), cameras, width, height, options, transfer })
+        Ok(Job {
+            line,
+            scene: base.join(scene),
+            output: base.join(output),
+            cameras,
+            width,
+            height,
+            options,
+            transfer,
+            aovs,
+            aov_output: self.aov_output.map(|t| base.join(t)),
+        })
     }
 }
 

@@ -7,15 +7,18 @@
 //! be written) and the run goes on; a device failure stops the run after the workers have finished
 //! the images they hold, so that every image at an output path is complete.
 
-use super::expand::{CameraPick, Image};
+use super::expand::{AovFile, CameraPick, Image};
 use super::manifest::Job;
 use super::shard::Shard;
+use crate::aov::{self, Layer};
 use crate::camera::{look_at, orbit_camera, View};
 use crate::error::{Error, Result};
+use crate::options::{GBufferRead, Named, RenderOptions};
 use crate::output::{self, PngCompression, Replace, Transfer, WriteOptions};
 use crate::resources::{FrameTargets, GpuScene};
 use crate::scene::{LoadOptions, Scene};
 use crate::Context;
+use crate::RenderOutput;
 use glam::DVec3;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc;
@@ -144,6 +147,9 @@ struct Work {
     width: u32,
     height: u32,
     pixels: Vec<[f32; 4]>,
+    /// The AOV layers, and the files they go to.
+    layers: Vec<Layer>,
+    aov_files: Vec<AovFile>,
     transfer: Transfer,
 }
 
@@ -191,12 +197,20 @@ pub fn run(
                 status: Status::Ok,
                 ms: Phases::default(),
             };
-            if options.skip_existing && output::is_complete(&image.output) {
+            if options.skip_existing && image.files().all(output::is_complete) {
                 r.status = Status::Skipped;
             } else {
                 match render(ctx, job, image, options, &mut scenes, &mut targets, &mut r.ms) {
-                    Ok(pixels) => {
-                        let work = Work { report: r, width: job.width, height: job.height, pixels, transfer: job.transfer };
+                    Ok((pixels, layers)) => {
+                        let work = Work {
+                            report: r,
+                            width: job.width,
+                            height: job.height,
+                            pixels,
+                            layers,
+                            aov_files: image.aov_files.clone(),
+                            transfer: job.transfer,
+                        };
                         // Blocks while every worker is busy and the queue is full: bounded memory.
                         if work_tx.send(work).is_err() {
                             break;
@@ -247,7 +261,8 @@ impl From<Error> for Failure {
 }
 
 /// Renders one image: its scene loaded and uploaded if it is not resident, the view made from its
-/// camera, the frame rendered into targets of its size.
+/// camera, the frame rendered into targets of its size — and its AOVs, from the same frame when its
+/// options give them, else from a second frame through the G-buffer.
 fn render(
     ctx: &Context,
     job: &Job,
@@ -256,8 +271,10 @@ fn render(
     scenes: &mut Vec<Resident>,
     targets: &mut Vec<FrameTargets>,
     ms: &mut Phases,
-) -> std::result::Result<Vec<[f32; 4]>, Failure> {
-    output::check_target(&image.output, &WriteOptions { replace: options.replace, inputs: &[&job.scene], png: options.png })?;
+) -> std::result::Result<(Vec<[f32; 4]>, Vec<Layer>), Failure> {
+    for path in image.files() {
+        output::check_target(path, &WriteOptions { replace: options.replace, inputs: &[&job.scene], png: options.png })?;
+    }
     let resident = match scenes.iter().position(|s| s.path == job.scene) {
         Some(i) => scenes.remove(i),
         None => {
@@ -287,23 +304,52 @@ fn render(
     let view = View::new(&camera, job.width, job.height);
     view.check_range(scene)?;
     crate::options::check_size(view.width, view.height, ctx.device.info.max_image_dimension_2d)?;
-    let size = |t: &FrameTargets| (t.extent.width, t.extent.height, t.layout) == (view.width, view.height, job.options.layout);
-    let t = match targets.iter().position(size) {
-        Some(i) => i,
-        None => {
-            // A batch usually has one or two sizes: keep two sets of targets.
-            if targets.len() >= 2 {
-                targets.remove(0);
-            }
-            targets.push(FrameTargets::new(ctx, view.width, view.height, job.options.layout)?);
-            targets.len() - 1
-        }
+    let aovs = &job.aovs;
+    let aov_options = (!aovs.is_empty()).then(|| aov::frame_options(&job.options, aovs));
+    // One frame gives both when the job's own options render through the AOV frame's G-buffer.
+    let (first, second) = match aov_options {
+        Some(a) if aov::frame_gives_aovs(&job.options) => (a, None),
+        a => (job.options.clone(), a),
     };
-    let start = Instant::now();
-    let out = ctx.render_into(scene, gpu, &view, &job.options, &targets[t])?;
-    ms.render = start.elapsed().as_secs_f64() * 1e3;
-    ms.gpu = out.passes.iter().map(|p| p.ms).sum();
-    Ok(out.pixels)
+    let mut frame = |options: &RenderOptions| -> Result<RenderOutput> {
+        let t = frame_targets(ctx, targets, &view, options)?;
+        let start = Instant::now();
+        let out = ctx.render_into(scene, gpu, &view, options, &targets[t])?;
+        ms.render += start.elapsed().as_secs_f64() * 1e3;
+        ms.gpu += out.passes.iter().map(|p| p.ms).sum::<f64>();
+        Ok(out)
+    };
+    let out = frame(&first)?;
+    let gbuffer = match &second {
+        Some(options) => frame(options)?.gbuffer,
+        None => out.gbuffer,
+    };
+    let layers = match gbuffer {
+        Some(g) if !aovs.is_empty() => aov::layers(aovs, &g, &view, scene)?,
+        _ => Vec::new(),
+    };
+    Ok((out.pixels, layers))
+}
+
+/// The index in `targets` of targets for `view` and `options` (made when there are none): a batch
+/// usually has one or two sizes, so two sets are kept.
+fn frame_targets(ctx: &Context, targets: &mut Vec<FrameTargets>, view: &View, options: &RenderOptions) -> Result<usize> {
+    let mesh_ids = options.read_gbuffer == GBufferRead::SurfacesAndMeshes;
+    let fits = |t: &FrameTargets| {
+        (t.extent.width, t.extent.height, t.layout, t.mesh.is_some()) == (view.width, view.height, options.layout, mesh_ids)
+    };
+    if let Some(i) = targets.iter().position(fits) {
+        return Ok(i);
+    }
+    if targets.len() >= 2 {
+        targets.remove(0);
+    }
+    let mut t = FrameTargets::new(ctx, view.width, view.height, options.layout)?;
+    if mesh_ids {
+        t = t.with_mesh_ids(ctx)?;
+    }
+    targets.push(t);
+    Ok(targets.len() - 1)
 }
 
 fn load(ctx: &Context, path: &Path, options: &LoadOptions, ms: &mut Phases) -> Result<(Scene, GpuScene)> {
@@ -320,15 +366,32 @@ fn load(ctx: &Context, path: &Path, options: &LoadOptions, ms: &mut Phases) -> R
 /// rename), timing each step.
 fn encode_and_write(work: Work, options: &WriteOptions<'_>) -> ImageReport {
     let mut r = work.report;
-    let start = Instant::now();
-    let written =
-        output::encode_for(&r.output, work.width, work.height, &work.pixels, work.transfer, options.png).and_then(|bytes| {
-            r.ms.encode = start.elapsed().as_secs_f64() * 1e3;
-            let start = Instant::now();
-            let written = output::write_encoded(&r.output, &bytes, options);
-            r.ms.write = start.elapsed().as_secs_f64() * 1e3;
-            written
-        });
+    let (w, h) = (work.width, work.height);
+    let mut timed = |encode: &dyn Fn() -> Result<Vec<u8>>, path: &std::path::Path| -> Result<()> {
+        let start = Instant::now();
+        let bytes = encode()?;
+        r.ms.encode += start.elapsed().as_secs_f64() * 1e3;
+        let start = Instant::now();
+        let written = output::write_encoded(path, &bytes, options);
+        r.ms.write += start.elapsed().as_secs_f64() * 1e3;
+        written
+    };
+    let output = r.output.clone();
+    let mut written = Ok(());
+    // The output, unless it is one of the AOV files (an EXR whose first layer is the lit image).
+    if !work.aov_files.iter().any(|f| f.beauty) {
+        written = timed(&|| output::encode_for(&output, w, h, &work.pixels, work.transfer, options.png), &output);
+    }
+    for file in &work.aov_files {
+        if written.is_err() {
+            break;
+        }
+        let layers: Vec<&Layer> = work.layers.iter().filter(|l| file.aovs.iter().any(|a| a.name() == l.name)).collect();
+        let beauty = file.beauty.then_some(work.pixels.as_slice());
+        let encode =
+            || aov::encode_exr(w, h, beauty, &layers).map_err(|message| Error::Output { path: file.path.clone(), message });
+        written = timed(&encode, &file.path);
+    }
     if let Err(e) = written {
         r.status = Status::Failed { class: ErrorClass::of(&e), message: crate::scene::printable(&e.to_string()).into_owned() };
     }

@@ -106,6 +106,14 @@ pub mod normal_encoding {
     pub const ALL: &[u32] = &[F16, F32, OCT16];
 }
 
+/// The MESH_IDS macro of the G-buffer pass's variants: whether it also writes each pixel's mesh
+/// primitive instance (the draw's first instance) into a fourth attachment, for the mesh AOV.
+pub mod mesh_ids {
+    pub const OFF: u32 = 0;
+    pub const ON: u32 = 1;
+    pub const ALL: &[u32] = &[OFF, ON];
+}
+
 /// The METHOD macro of the surface lighting and colour raster shader variants.
 pub mod method {
     pub const FLAT: u32 = 0;
@@ -153,6 +161,8 @@ pub fn glsl_header() -> String {
         ("NORMAL_F16", normal_encoding::F16),
         ("NORMAL_F32", normal_encoding::F32),
         ("NORMAL_OCT16", normal_encoding::OCT16),
+        ("MESH_IDS_OFF", mesh_ids::OFF),
+        ("MESH_IDS_ON", mesh_ids::ON),
         ("METHOD_FLAT", method::FLAT),
         ("METHOD_GOURAUD", method::GOURAUD),
         ("METHOD_FORWARD", method::FORWARD),

@@ -1,14 +1,17 @@
 //! G-buffer pass (glsl/gbuffer.vert, glsl/gbuffer.frag): rasterises the Phong meshes, one indexed
-//! draw per mesh range, into camera-relative position, normal, material word and reversed-Z depth.
+//! draw per mesh range, into camera-relative position, normal, material word and reversed-Z depth —
+//! and, in frames that read mesh ids back, each pixel's mesh (the draw's first instance).
 
 use super::plan::FrameInputs;
 use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
 use super::Pass;
 use crate::error::Result;
 use crate::gbuffer_layout::{DEPTH_FORMAT, MATERIAL_FORMAT};
+use crate::gpu::interface;
 use crate::gpu::interface::material_word::NO_GEOMETRY;
 use crate::gpu::reflection::{gbuffer_frag as b, variant};
 use crate::gpu::GBufferParams;
+use crate::options::{GBufferRead, ShadingMethod};
 use crate::vulkan::pipeline::{GraphicsTargets, Pipeline};
 use crate::vulkan::{Access, Device, Use};
 use ash::vk;
@@ -19,6 +22,8 @@ pub struct GBufferPass<'f> {
     pipeline: Arc<Pipeline>,
     set: vk::DescriptorSet,
     params: GBufferParams,
+    /// Writes mesh ids into the targets' mesh image.
+    mesh_ids: bool,
 }
 
 impl<'f> GBufferPass<'f> {
@@ -28,12 +33,14 @@ impl<'f> GBufferPass<'f> {
             return Ok(None);
         }
         let layout = f.options.layout;
-        let (vs, fs) = (variant("gbuffer.vert")?, variant(&layout.variant_name("gbuffer.frag"))?);
-        let targets = GraphicsTargets {
-            color_formats: &[layout.position_format(), layout.normal_format(), MATERIAL_FORMAT],
-            depth_format: DEPTH_FORMAT,
-        };
-        let name = format!("gbuffer {layout:?}");
+        let mesh_ids = f.options.read_gbuffer == GBufferRead::SurfacesAndMeshes;
+        let ids = ('i', if mesh_ids { interface::mesh_ids::ON } else { interface::mesh_ids::OFF });
+        let [p, n] = layout.axes();
+        let vs = variant(&interface::variant_name("gbuffer.vert", &[ids]))?;
+        let fs = variant(&interface::variant_name("gbuffer.frag", &[p, n, ids]))?;
+        let formats = [layout.position_format(), layout.normal_format(), MATERIAL_FORMAT, MATERIAL_FORMAT];
+        let targets = GraphicsTargets { color_formats: &formats[..if mesh_ids { 4 } else { 3 }], depth_format: DEPTH_FORMAT };
+        let name = format!("gbuffer {layout:?}{}", if mesh_ids { " with mesh ids" } else { "" });
         let pipeline = f
             .pipelines
             .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &[], name))?;
@@ -44,6 +51,7 @@ impl<'f> GBufferPass<'f> {
             pipeline,
             set,
             params: GBufferParams { view_proj: c.view_proj, eye: c.eye, forward: c.forward },
+            mesh_ids,
         }))
     }
 }
@@ -55,7 +63,8 @@ impl Pass for GBufferPass<'_> {
 
     fn uses(&self) -> Vec<Use<'_>> {
         let t = self.f.targets;
-        vec![
+        let mesh = t.mesh.as_ref().filter(|_| self.mesh_ids);
+        let mut uses = vec![
             // Cleared, then written: the previous contents do not matter (UNDEFINED is fine).
             Use::image(&t.position, Access::ColorAttachmentWrite),
             Use::image(&t.normal, Access::ColorAttachmentWrite),
@@ -63,7 +72,9 @@ impl Pass for GBufferPass<'_> {
             Use::image(&t.depth, Access::DepthAttachmentReadWrite),
             // The fragment shader reads each fragment's material (two-sidedness).
             Use::buffer(&self.f.scene.materials, Access::FragmentShaderReadStorage),
-        ]
+        ];
+        uses.extend(mesh.map(|image| Use::image(image, Access::ColorAttachmentWrite)));
+        uses
     }
 
     fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
@@ -72,7 +83,10 @@ impl Pass for GBufferPass<'_> {
         // The material word's clear value marks "no geometry": the lighting pass writes the background there.
         let no_geometry = Load::Clear(vk::ClearValue { color: vk::ClearColorValue { uint32: [NO_GEOMETRY; 4] } });
         let color = |image, load| raster::attachment(image, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, load, Store::Keep);
-        let colors = [color(&t.position, zero), color(&t.normal, zero), color(&t.material, no_geometry)];
+        let mut colors = vec![color(&t.position, zero), color(&t.normal, zero), color(&t.material, no_geometry)];
+        if let Some(mesh) = t.mesh.as_ref().filter(|_| self.mesh_ids) {
+            colors.push(color(mesh, no_geometry));
+        }
         // Depth is kept for the colour raster pass when the frame has one (it depth-tests against it).
         let store = if self.f.meshes.rastered() { Store::Keep } else { Store::Discard };
         let depth = raster::attachment(&t.depth, Access::DepthAttachmentReadWrite.info().layout, DEPTH_CLEAR, store);
@@ -80,8 +94,9 @@ impl Pass for GBufferPass<'_> {
         self.pipeline.bind(cmd, self.set);
         self.pipeline.push(cmd, &self.params);
         raster::bind_scene(device, cmd, t.extent, self.f.scene);
-        for range in &self.f.meshes.phong {
-            raster::draw(device, cmd, range);
+        // The first instance is the mesh's index: the mesh-id variant writes it (gl_InstanceIndex).
+        for (range, mesh) in self.f.meshes.phong.iter().zip(self.f.meshes.indices(ShadingMethod::Phong)) {
+            raster::draw(device, cmd, range, mesh);
         }
         raster::end_rendering(device, cmd);
     }

@@ -51,6 +51,12 @@ impl MeshPlan {
         }
     }
 
+    /// The indices in [`Scene::meshes`](crate::Scene::meshes) of the meshes drawn with `method`, in
+    /// the order of [`ranges`](Self::ranges).
+    pub fn indices(&self, method: ShadingMethod) -> impl Iterator<Item = u32> + '_ {
+        self.methods.iter().enumerate().filter(move |(_, m)| **m == method).map(|(i, _)| i as u32)
+    }
+
     /// Whether the colour raster pass draws anything (flat, Gouraud or forward meshes).
     pub fn rastered(&self) -> bool {
         !(self.flat.is_empty() && self.gouraud.is_empty() && self.forward.is_empty())

@@ -89,9 +89,10 @@ pub fn bind_scene(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D,
     }
 }
 
-/// One indexed draw of a mesh range.
-pub fn draw(device: &Device, cmd: vk::CommandBuffer, range: &MeshRange) {
+/// One indexed draw of a mesh range, as instance `first_instance` (the mesh-id G-buffer variant
+/// writes it).
+pub fn draw(device: &Device, cmd: vk::CommandBuffer, range: &MeshRange, first_instance: u32) {
     // SAFETY: `cmd` is recording inside a rendering instance with a pipeline and the scene's buffers
     // bound; the range was validated against the index buffer.
-    unsafe { device.raw.cmd_draw_indexed(cmd, range.index_count, 1, range.first_index, 0, 0) };
+    unsafe { device.raw.cmd_draw_indexed(cmd, range.index_count, 1, range.first_index, 0, first_instance) };
 }

@@ -124,7 +124,7 @@ impl Pass for RasterColorPass<'_> {
                 // Flat reads its triangle's colour at (the draw's first triangle + gl_PrimitiveID).
                 let first_triangle = if d.method == ShadingMethod::Flat { r.first_index / 3 } else { 0 };
                 d.pipeline.push(cmd, &RasterParams { counts: [0, params.counts[1], first_triangle, 0], ..params });
-                raster::draw(device, cmd, r);
+                raster::draw(device, cmd, r, 0);
             }
         }
         raster::end_rendering(device, cmd);

@@ -7,6 +7,7 @@ use crate::camera::View;
 use crate::error::Result;
 use crate::gbuffer_layout::{decode_normal, decode_position, position_from_depth, texel_bytes, GBufferLayout, PositionEncoding};
 use crate::gpu::CameraParams;
+use crate::options::GBufferRead;
 use crate::vulkan::commands::copy_image_to_buffer;
 use crate::vulkan::{Access, Buffer, Device, Image, Use};
 use ash::vk;
@@ -18,6 +19,9 @@ pub struct GBufferReadback {
     pub normal: Vec<[f32; 3]>,
     /// Material words (see `gpu::interface::material_word`).
     pub material: Vec<u32>,
+    /// Mesh primitive instances ([`Scene::meshes`](crate::Scene::meshes) order; `NO_GEOMETRY` where
+    /// nothing is hit), when the frame read them back.
+    pub mesh: Option<Vec<u32>>,
     /// The position and normal images as the GPU stored them (texels of `layout`, row-major).
     pub encoded: EncodedGBuffer,
 }
@@ -31,7 +35,8 @@ pub struct EncodedGBuffer {
 
 pub struct ReadbackPass<'f> {
     f: &'f FrameInputs<'f>,
-    /// (image, buffer) pairs: the lit image first, then the G-buffer's position, normal, material.
+    /// (image, buffer) pairs: the lit image first, then the G-buffer's position, normal, material,
+    /// and mesh ids when the frame reads them back.
     copies: Vec<(&'f Image, &'f Buffer)>,
 }
 
@@ -39,9 +44,12 @@ impl<'f> ReadbackPass<'f> {
     pub fn new(f: &'f FrameInputs<'f>) -> Self {
         let t = f.targets;
         let mut copies = vec![(&t.output, &t.readback)];
-        if f.options.read_gbuffer && f.lighting.is_some() {
+        if f.options.read_gbuffer != GBufferRead::Nothing && f.lighting.is_some() {
             let [p, n, m] = f.buffers.gbuffer_readback();
             copies.extend([(&t.position, p), (&t.normal, n), (&t.material, m)]);
+            if let (GBufferRead::SurfacesAndMeshes, Some(mesh)) = (f.options.read_gbuffer, &t.mesh) {
+                copies.push((mesh, f.buffers.mesh_id_readback()));
+            }
         }
         ReadbackPass { f, copies }
     }
@@ -58,7 +66,13 @@ impl<'f> ReadbackPass<'f> {
         let n = (view.width * view.height) as usize;
         let pixels = self.copies[0].1.read(n)?;
         let gbuffer = match self.copies.as_slice() {
-            [_, (_, p), (_, nb), (_, m)] => Some(decode(self.f.options.layout, view, p, nb, m)?),
+            [_, (_, p), (_, nb), (_, m), ids @ ..] => {
+                let mut g = decode(self.f.options.layout, view, p, nb, m)?;
+                if let [(_, ids)] = ids {
+                    g.mesh = Some(ids.read(n)?);
+                }
+                Some(g)
+            }
             _ => None,
         };
         Ok((pixels, gbuffer))
@@ -105,6 +119,7 @@ fn decode(layout: GBufferLayout, view: &View, position: &Buffer, normal: &Buffer
             .collect(),
         normal: nor.chunks_exact(nb as usize).map(|t| decode_normal(layout, t)).collect(),
         material: material.read(n)?,
+        mesh: None,
         encoded: EncodedGBuffer { layout, position: pos, normal: nor },
     })
 }

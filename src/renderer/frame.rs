@@ -9,7 +9,7 @@ use crate::gbuffer_layout::texel_bytes;
 use crate::gpu::interface::UNROLLED_MAX_LIGHTS;
 use crate::gpu::lights::{kind_counts, lights_for_view};
 use crate::gpu::SceneFeatures;
-use crate::options::{check_size, RenderOptions, Shading, ShadingMethod};
+use crate::options::{check_size, GBufferRead, RenderOptions, Shading, ShadingMethod};
 use crate::passes::background::BackgroundClear;
 use crate::passes::gbuffer::GBufferPass;
 use crate::passes::lighting::{LightingPass, LightingPlan};
@@ -37,7 +37,10 @@ impl Context {
     /// Renders `scene` (uploaded as `gpu`) through `view`.
     pub fn render(&self, scene: &Scene, gpu: &GpuScene, view: &View, options: &RenderOptions) -> Result<RenderOutput> {
         check_size(view.width, view.height, self.device.info.max_image_dimension_2d)?;
-        let targets = FrameTargets::new(self, view.width, view.height, options.layout)?;
+        let mut targets = FrameTargets::new(self, view.width, view.height, options.layout)?;
+        if options.read_gbuffer == GBufferRead::SurfacesAndMeshes {
+            targets = targets.with_mesh_ids(self)?;
+        }
         self.render_into(scene, gpu, view, options, &targets)
     }
 
@@ -52,6 +55,9 @@ impl Context {
     ) -> Result<RenderOutput> {
         if (targets.extent.width, targets.extent.height) != (view.width, view.height) || targets.layout != options.layout {
             return Err(Error::Options("frame targets do not match the view's size and the options' G-buffer layout".into()));
+        }
+        if options.read_gbuffer == GBufferRead::SurfacesAndMeshes && targets.mesh.is_none() {
+            return Err(Error::Options("reading mesh ids back needs frame targets made with_mesh_ids".into()));
         }
         // What to draw how.
         let methods = match &options.shading {
@@ -89,7 +95,11 @@ impl Context {
                 } else {
                     surface_lighting::color_bytes(gpu.index_count as u64 / 3)
                 },
-                gbuffer_readback: options.read_gbuffer.then_some([texels * position, texels * normal, texels * 4]),
+                gbuffer_readback: match options.read_gbuffer {
+                    GBufferRead::Nothing => None,
+                    GBufferRead::Surfaces => Some([texels * position, texels * normal, texels * 4, 0]),
+                    GBufferRead::SurfacesAndMeshes => Some([texels * position, texels * normal, texels * 4, texels * 4]),
+                },
             },
         )?;
         buffers.lights().write(&lights)?;

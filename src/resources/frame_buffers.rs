@@ -48,8 +48,9 @@ pub struct FrameBufferSizes {
     pub tile_lists: vk::DeviceSize,
     pub vertex_colors: vk::DeviceSize,
     pub triangle_colors: vk::DeviceSize,
-    /// The G-buffer read-back: (position, normal, material) bytes, when the frame reads it back.
-    pub gbuffer_readback: Option<[vk::DeviceSize; 3]>,
+    /// The G-buffer read-back: (position, normal, material, mesh id) bytes, when the frame reads it
+    /// back (mesh ids 0 unless it reads them too).
+    pub gbuffer_readback: Option<[vk::DeviceSize; 4]>,
 }
 
 pub struct FrameBuffers {
@@ -63,7 +64,7 @@ pub struct FrameBuffers {
     vertex_colors: Grown,
     triangle_colors: Grown,
     /// The G-buffer's images copied for the host: host-visible, cached where the device offers it.
-    gbuffer_readback: [Grown; 3],
+    gbuffer_readback: [Grown; 4],
 }
 
 impl Default for FrameBuffers {
@@ -81,6 +82,7 @@ impl Default for FrameBuffers {
                 readback("gbuffer position readback"),
                 readback("gbuffer normal readback"),
                 readback("gbuffer material readback"),
+                readback("gbuffer mesh id readback"),
             ],
         }
     }
@@ -94,7 +96,7 @@ impl FrameBuffers {
         self.vertex_colors.ensure(device, sizes.vertex_colors)?;
         self.triangle_colors.ensure(device, sizes.triangle_colors)?;
         if let Some(bytes) = sizes.gbuffer_readback {
-            for (buffer, bytes) in self.gbuffer_readback.iter_mut().zip(bytes) {
+            for (buffer, bytes) in self.gbuffer_readback.iter_mut().zip(bytes).filter(|(_, bytes)| *bytes > 0) {
                 buffer.ensure(device, bytes)?;
             }
         }
@@ -122,6 +124,12 @@ impl FrameBuffers {
     /// The (position, normal, material) read-back buffers; prepared only for frames that read the
     /// G-buffer back.
     pub fn gbuffer_readback(&self) -> [&Buffer; 3] {
-        self.gbuffer_readback.each_ref().map(|g| g.get().buffer)
+        let [p, n, m, _] = &self.gbuffer_readback;
+        [p, n, m].map(|g| g.get().buffer)
+    }
+
+    /// The mesh id read-back buffer; prepared only for frames that read mesh ids back.
+    pub fn mesh_id_readback(&self) -> &Buffer {
+        self.gbuffer_readback[3].get().buffer
     }
 }

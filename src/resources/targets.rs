@@ -1,5 +1,5 @@
-//! The images of one frame size: G-buffer (position, normal, material word, depth), the lit HDR
-//! image, and the host-visible readback buffer.
+//! The images of one frame size: G-buffer (position, normal, material word, depth, and mesh ids
+//! for frames that read them back), the lit HDR image, and the host-visible readback buffer.
 
 use crate::error::Result;
 use crate::gbuffer_layout::{GBufferLayout, DEPTH_FORMAT, MATERIAL_FORMAT};
@@ -16,6 +16,9 @@ pub struct FrameTargets {
     pub normal: Image,
     pub material: Image,
     pub depth: Image,
+    /// Each pixel's mesh primitive instance (the mesh AOV): only in targets made
+    /// [`with_mesh_ids`](Self::with_mesh_ids), so other frames neither allocate nor write it.
+    pub mesh: Option<Image>,
     pub output: Image,
     pub readback: Buffer,
 }
@@ -35,6 +38,7 @@ impl FrameTargets {
             normal: Image::new_2d(d, extent, layout.normal_format(), gbuf, "gbuffer normal")?,
             material: Image::new_2d(d, extent, MATERIAL_FORMAT, gbuf, "gbuffer material")?,
             depth: Image::new_2d(d, extent, DEPTH_FORMAT, U::DEPTH_STENCIL_ATTACHMENT, "gbuffer depth")?,
+            mesh: None,
             // TRANSFER_DST: pixels outside the lighting pass's rectangle are cleared to the background.
             output: Image::new_2d(
                 d,
@@ -51,5 +55,13 @@ impl FrameTargets {
                 "readback",
             )?,
         })
+    }
+
+    /// These targets with the mesh id image that frames reading mesh ids back write.
+    pub fn with_mesh_ids(mut self, ctx: &Context) -> Result<Self> {
+        use vk::ImageUsageFlags as U;
+        let usage = U::COLOR_ATTACHMENT | U::TRANSFER_SRC;
+        self.mesh = Some(Image::new_2d(&ctx.device, self.extent, MATERIAL_FORMAT, usage, "gbuffer mesh ids")?);
+        Ok(self)
     }
 }

@@ -188,3 +188,48 @@ fn the_short_form_renders_each_scene_with_the_template() {
         assert!(illume::output::is_complete(&dir.path().join(name)), "{name}");
     }
 }
+
+#[test]
+fn aovs_go_into_one_multi_layer_exr_or_one_file_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let lines = [
+        serde_json::json!({ "scene": scene(), "output": "out/a.exr", "aov": ["depth", "normal", "mesh", "coverage"],
+                            "width": 48, "height": 32, "shading": "gouraud" }),
+        serde_json::json!({ "scene": scene(), "output": "out/b.png", "aov": ["albedo", "material"],
+                            "aov-output": "out/b-{aov}.exr", "width": 48, "height": 32 }),
+        serde_json::json!({ "scene": scene(), "output": "out/c.png", "aov": ["position"], "width": 48, "height": 32 }),
+    ];
+    let jobs = dir.path().join("jobs.jsonl");
+    std::fs::write(&jobs, lines.map(|l| l.to_string()).join("\n")).unwrap();
+    let out = illume().arg("batch").arg(&jobs).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let (pngs, others) = outputs(dir.path());
+    assert_eq!(pngs, BTreeSet::from(["b.png".to_string(), "c.png".to_string()]));
+    let others: BTreeSet<String> = others.into_iter().collect();
+    let expected = ["a.exr", "b-albedo.exr", "b-material.exr", "c.aov.exr"].map(String::from);
+    assert_eq!(others, BTreeSet::from(expected));
+    let layers = |name: &str| {
+        use exr::prelude::{ReadChannels, ReadLayers};
+        let read = exr::prelude::read().no_deep_data().largest_resolution_level().all_channels().all_layers().all_attributes();
+        let image = read.from_file(dir.path().join("out").join(name)).unwrap();
+        image
+            .layer_data
+            .iter()
+            .map(|l| {
+                let channels: Vec<String> = l.channel_data.list.iter().map(|c| c.name.to_string()).collect();
+                format!("{}:{}", l.attributes.layer_name.as_ref().unwrap(), channels.join(","))
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(layers("a.exr"), ["beauty:B,G,R", "depth:Z", "normal:X,Y,Z", "mesh:id", "coverage:A"]);
+    assert_eq!(layers("b-albedo.exr"), ["albedo:B,G,R"]);
+    assert_eq!(layers("b-material.exr"), ["material:id"]);
+    assert_eq!(layers("c.aov.exr"), ["position:X,Y,Z"]);
+    // A bad AOV name is a manifest error naming its line and key; nothing renders.
+    std::fs::write(&jobs, serde_json::json!({ "scene": scene(), "output": "out/d.exr", "aov": ["depht"] }).to_string()).unwrap();
+    let out = illume().arg("batch").arg(&jobs).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("line 1") && err.contains("aov") && err.contains("depht"), "{err}");
+    assert!(!dir.path().join("out/d.exr").exists());
+}

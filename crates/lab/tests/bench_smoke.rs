@@ -53,7 +53,14 @@ fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
     let built = Builtin::LightField { lights: 32, spheres_per_side: 2, segments: 16 }.build().unwrap();
     let (view, scene) = (built.view(160, 90), built.scene);
     let gpu = illume::GpuScene::new(&ctx, &scene).unwrap();
-    let out = ctx.render(&scene, &gpu, &view, &illume::RenderOptions { read_gbuffer: true, ..Default::default() }).unwrap();
+    let out = ctx
+        .render(
+            &scene,
+            &gpu,
+            &view,
+            &illume::RenderOptions { read_gbuffer: illume::options::GBufferRead::Surfaces, ..Default::default() },
+        )
+        .unwrap();
     common::gpu::assert_clean(&ctx, "CPU baseline");
     let cpu =
         illume_lab::bench::cpu_baseline::shade(&scene, &view, out.gbuffer.as_ref().unwrap(), illume::SpecularModel::BlinnPhong);

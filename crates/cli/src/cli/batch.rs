@@ -7,6 +7,7 @@
 //! (nothing rendered), 3 the device failed (the run stopped; every image written is complete).
 
 use super::{named, DeviceArgs, RenderArgs};
+use illume::aov::Aov;
 use illume::batch::expand::expand;
 use illume::batch::manifest::{self, CameraSpec, Job, JobSpec};
 use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
@@ -37,6 +38,13 @@ pub struct Args {
     /// PNG compression
     #[arg(long, value_parser = named::<PngCompression>(), default_value = PngCompression::Fast.name())]
     png_compression: PngCompression,
+    /// AOVs to write as EXR layers, comma-separated: depth, normal, position, albedo, material, mesh, coverage
+    #[arg(long, value_delimiter = ',', value_parser = named::<Aov>())]
+    aov: Vec<Aov>,
+    /// Where AOVs go: an .exr path or template ({aov}: one file per AOV); default: the output itself
+    /// when it is an .exr, else the output's path with .aov.exr
+    #[arg(long)]
+    aov_output: Option<String>,
     /// Skip jobs whose output already holds a complete image (resumes a killed run)
     #[arg(long)]
     skip_existing: bool,
@@ -101,6 +109,8 @@ fn defaults(a: &Args) -> anyhow::Result<JobSpec> {
         culling: Some(culling.name().into()),
         specialize: Some(!r.no_specialize),
         transfer: Some(a.transfer.name().into()),
+        aov: (!a.aov.is_empty()).then(|| a.aov.iter().map(|v| v.name().to_string()).collect()),
+        aov_output: a.aov_output.clone(),
     })
 }
 

@@ -92,7 +92,7 @@ impl RenderArgs {
                 (false, false) => Culling::TilePass,
             },
             specialization: if self.no_specialize { Specialization::NONE } else { Specialization::ALL },
-            read_gbuffer: false,
+            read_gbuffer: Default::default(),
         };
         anyhow::ensure!(
             self.tolerance.is_finite() && self.tolerance >= 0.0,

@@ -174,7 +174,13 @@ impl Bench<'_> {
         // Covered pixels (from the G-buffer) for the evaluation rate; also the CPU baseline's input.
         let gbuffer = self
             .ctx
-            .render_into(&scene, &gpu, &view, &RenderOptions { read_gbuffer: true, ..base.clone() }, &targets)?
+            .render_into(
+                &scene,
+                &gpu,
+                &view,
+                &RenderOptions { read_gbuffer: illume::options::GBufferRead::Surfaces, ..base.clone() },
+                &targets,
+            )?
             .gbuffer
             .expect("requested");
         let covered = gbuffer.material.iter().filter(|&&m| material_word::is_geometry(m)).count() as f64;

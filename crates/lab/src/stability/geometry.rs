@@ -210,7 +210,13 @@ pub fn position_precision(ctx: &Context) -> Result<CaseReport> {
             };
             for &encoding in layouts {
                 let layout = GBufferLayout { position: encoding, ..GBufferLayout::default() };
-                let out = run.render(&scene, &gpu, &view, method, &RenderOptions { layout, read_gbuffer: true, ..options() })?;
+                let out = run.render(
+                    &scene,
+                    &gpu,
+                    &view,
+                    method,
+                    &RenderOptions { layout, read_gbuffer: illume::options::GBufferRead::Surfaces, ..options() },
+                )?;
                 // Rounded vertices also move the quad's edges: pixels on one side of an edge in the
                 // truth and the other on the GPU are counted, and left out of both errors below.
                 let shown = covered(&out.pixels, scene.background);

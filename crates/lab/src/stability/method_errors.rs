@@ -163,8 +163,13 @@ pub fn renormalisation(ctx: &Context) -> Result<CaseReport> {
     // The stored normal itself, in an encoding that keeps xyz as written (RGBA16F; the octahedral
     // default normalises whatever it is given): its length shows that the G-buffer pass renormalised.
     let layout = GBufferLayout { normal: NormalEncoding::F16, ..GBufferLayout::default() };
-    let out =
-        run.render(&scene, &gpu, &view, ShadingMethod::Phong, &RenderOptions { layout, read_gbuffer: true, ..options() })?;
+    let out = run.render(
+        &scene,
+        &gpu,
+        &view,
+        ShadingMethod::Phong,
+        &RenderOptions { layout, read_gbuffer: illume::options::GBufferRead::Surfaces, ..options() },
+    )?;
     // (No G-buffer read back is a failure: NaN is never within a bound.)
     let worst = out.gbuffer.as_ref().map_or(f64::NAN, |g| {
         g.normal

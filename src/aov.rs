@@ -1,0 +1,196 @@
+//! Arbitrary output variables (AOVs): what the G-buffer knows about each pixel, in the units a
+//! dataset wants — depth along the camera axis in scene units, world-space normals and positions,
+//! the material's diffuse colour, integer ids, coverage.
+//!
+//! They come from a frame that reads its G-buffer back ([`frame_options`]): every mesh through the
+//! G-buffer (whatever method lit the image; the geometry is the same), positions as view depth
+//! rebuilt on the pixel rays in f64 and normals as f32 xyz, so that depth and normals are as precise
+//! as f32 storage allows (checked against the f64 truth in tests/aov.rs).
+
+use crate::camera::View;
+use crate::error::{Error, Result};
+use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
+use crate::gpu::interface::material_word;
+use crate::options::{GBufferRead, Named, RenderOptions, Shading, ShadingMethod};
+use crate::passes::readback::GBufferReadback;
+use crate::scene::Scene;
+use glam::DVec3;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum Aov {
+    /// View-space distance along the camera's axis, scene units; +∞ where nothing is hit.
+    Depth,
+    /// World-space unit normal, as shaded (two-sided surfaces seen from behind: flipped); 0 where
+    /// nothing is hit or the surface has no usable normal.
+    Normal,
+    /// World-space position; 0 where nothing is hit.
+    Position,
+    /// The material's diffuse colour kd (linear RGB); 0 where nothing is hit.
+    Albedo,
+    /// The material index (glTF order; the default material last); `u32::MAX` where nothing is hit.
+    Material,
+    /// The mesh primitive instance ([`Scene::meshes`] order); `u32::MAX` where nothing is hit.
+    Mesh,
+    /// 1 where a surface covers the pixel centre, else 0.
+    Coverage,
+}
+
+impl Named for Aov {
+    const ALL: &'static [Self] = &[Aov::Depth, Aov::Normal, Aov::Position, Aov::Albedo, Aov::Material, Aov::Mesh, Aov::Coverage];
+    fn name(self) -> &'static str {
+        match self {
+            Aov::Depth => "depth",
+            Aov::Normal => "normal",
+            Aov::Position => "position",
+            Aov::Albedo => "albedo",
+            Aov::Material => "material",
+            Aov::Mesh => "mesh",
+            Aov::Coverage => "coverage",
+        }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            Aov::Depth => "distance along the camera axis (scene units, +inf where empty)",
+            Aov::Normal => "world-space unit normal",
+            Aov::Position => "world-space position",
+            Aov::Albedo => "the material's diffuse colour kd, linear",
+            Aov::Material => "material index (u32, 4294967295 where empty)",
+            Aov::Mesh => "mesh primitive instance index (u32, 4294967295 where empty)",
+            Aov::Coverage => "1 where a surface covers the pixel centre, else 0",
+        }
+    }
+}
+
+/// One layer's channels, row-major, top row first.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Samples {
+    F32(Vec<f32>),
+    U32(Vec<u32>),
+}
+
+/// An AOV as named channels: what an EXR layer holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layer {
+    pub name: &'static str,
+    pub channels: Vec<(&'static str, Samples)>,
+}
+
+/// The G-buffer layout of an AOV frame: depth rebuilt in f64 on the pixel rays (as precise as
+/// RGBA32F positions, at a quarter of the bytes), normals as f32 xyz (the octahedral default is
+/// within 0.05°, not the 1e-5 a dataset's normals should hold).
+pub const LAYOUT: GBufferLayout = GBufferLayout { position: PositionEncoding::Depth, normal: NormalEncoding::F32 };
+
+/// The options of the frame the AOVs come from: `options` with every mesh through the G-buffer in
+/// [`LAYOUT`], read back (with mesh ids when `aovs` has [`Aov::Mesh`]).
+pub fn frame_options(options: &RenderOptions, aovs: &[Aov]) -> RenderOptions {
+    let read = if aovs.contains(&Aov::Mesh) { GBufferRead::SurfacesAndMeshes } else { GBufferRead::Surfaces };
+    RenderOptions { shading: Shading::All(ShadingMethod::Phong), layout: LAYOUT, read_gbuffer: read, ..options.clone() }
+}
+
+/// Whether a frame rendered with `options` gives the same lit image as the AOV frame, so that one
+/// frame can give both.
+pub fn frame_gives_aovs(options: &RenderOptions) -> bool {
+    matches!(options.shading, Shading::All(ShadingMethod::Phong)) && options.layout == LAYOUT
+}
+
+/// The layers of `aovs` from a G-buffer read back through `view` of `scene`.
+pub fn layers(aovs: &[Aov], g: &GBufferReadback, view: &View, scene: &Scene) -> Result<Vec<Layer>> {
+    let n = (view.width * view.height) as usize;
+    if g.position.len() != n || g.normal.len() != n || g.material.len() != n {
+        return Err(Error::Options("the G-buffer read back does not match the view's size".into()));
+    }
+    let eye = view.eye();
+    let forward = view.camera_to_world.transform_vector3(DVec3::NEG_Z).normalize();
+    let covered = |i: usize| material_word::is_geometry(g.material[i]);
+    let xyz = |f: &dyn Fn(usize) -> [f32; 3]| -> Vec<(&'static str, Samples)> {
+        let mut c = [Vec::with_capacity(n), Vec::with_capacity(n), Vec::with_capacity(n)];
+        for i in 0..n {
+            let v = if covered(i) { f(i) } else { [0.0; 3] };
+            for (channel, value) in c.iter_mut().zip(v) {
+                channel.push(value);
+            }
+        }
+        let [x, y, z] = c;
+        vec![("X", Samples::F32(x)), ("Y", Samples::F32(y)), ("Z", Samples::F32(z))]
+    };
+    let relative = |i: usize| DVec3::from(g.position[i].map(f64::from));
+    let mut out = Vec::with_capacity(aovs.len());
+    for &aov in aovs {
+        let channels = match aov {
+            Aov::Depth => {
+                let depth = (0..n).map(|i| if covered(i) { relative(i).dot(forward) as f32 } else { f32::INFINITY });
+                vec![("Z", Samples::F32(depth.collect()))]
+            }
+            Aov::Normal => xyz(&|i| if material_word::has_normal(g.material[i]) { g.normal[i] } else { [0.0; 3] }),
+            Aov::Position => xyz(&|i| (relative(i) + eye).as_vec3().to_array()),
+            Aov::Albedo => {
+                let mut channels = xyz(&|i| {
+                    let m = material_word::material(g.material[i]) as usize;
+                    scene.materials.get(m).map_or([0.0; 3], |m| m.kd.as_vec3().to_array())
+                });
+                for ((name, _), rgb) in channels.iter_mut().zip(["R", "G", "B"]) {
+                    *name = rgb;
+                }
+                channels
+            }
+            Aov::Material => {
+                let ids = (0..n).map(|i| if covered(i) { material_word::material(g.material[i]) } else { u32::MAX });
+                vec![("id", Samples::U32(ids.collect()))]
+            }
+            Aov::Mesh => {
+                let Some(mesh) = &g.mesh else {
+                    return Err(Error::Options("the mesh AOV needs a frame that read mesh ids back".into()));
+                };
+                vec![("id", Samples::U32(mesh.clone()))]
+            }
+            Aov::Coverage => vec![("A", Samples::F32((0..n).map(|i| if covered(i) { 1.0 } else { 0.0 }).collect()))],
+        };
+        out.push(Layer { name: aov.name(), channels });
+    }
+    Ok(out)
+}
+
+/// One EXR file of `layers` (and first the lit image as layer `beauty`, channels R, G, B, when
+/// given): each layer its own part, named as the AOV, f32 or u32 samples, lossless (ZIP).
+pub fn encode_exr(
+    width: u32,
+    height: u32,
+    beauty: Option<&[[f32; 4]]>,
+    layers: &[&Layer],
+) -> std::result::Result<Vec<u8>, String> {
+    use exr::prelude::{
+        AnyChannel, AnyChannels, Encoding, FlatSamples, ImageAttributes, IntegerBounds, LayerAttributes, WritableImage,
+    };
+    let size = (width as usize, height as usize);
+    let n = size.0 * size.1;
+    let part = |name: &str, channels: Vec<AnyChannel<FlatSamples>>| {
+        exr::prelude::Layer::new(size, LayerAttributes::named(name), Encoding::FAST_LOSSLESS, AnyChannels::sort(channels.into()))
+    };
+    let mut parts = Vec::with_capacity(layers.len() + 1);
+    if let Some(pixels) = beauty {
+        if pixels.len() != n {
+            return Err("pixel count does not match the image size".into());
+        }
+        let channel = |name: &str, c: usize| AnyChannel::new(name, FlatSamples::F32(pixels.iter().map(|p| p[c]).collect()));
+        parts.push(part("beauty", vec![channel("R", 0), channel("G", 1), channel("B", 2)]));
+    }
+    for layer in layers {
+        let channels = layer
+            .channels
+            .iter()
+            .map(|(name, samples)| {
+                let samples = match samples {
+                    Samples::F32(v) if v.len() == n => FlatSamples::F32(v.clone()),
+                    Samples::U32(v) if v.len() == n => FlatSamples::U32(v.clone()),
+                    _ => return Err(format!("the {} layer's size does not match the image", layer.name)),
+                };
+                Ok(AnyChannel::new(*name, samples))
+            })
+            .collect::<std::result::Result<Vec<_>, String>>()?;
+        parts.push(part(layer.name, channels));
+    }
+    let image = exr::prelude::Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(size)), parts);
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    image.write().to_buffered(&mut bytes).map_err(|e| format!("encoding failed: {e}"))?;
+    Ok(bytes.into_inner())
+}
