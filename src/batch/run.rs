@@ -101,8 +101,10 @@ impl ErrorClass {
 pub struct Phases {
     pub load: f64,
     pub upload: f64,
-    /// The GPU passes (their timestamps).
+    /// The GPU passes (their timestamps), the readback copies apart.
     pub gpu: f64,
+    /// The readback pass's copies (its timestamp).
+    pub readback: f64,
     /// `render_into` on the host: recording, submitting, waiting and reading back.
     pub render: f64,
     /// Quantisation and image encoding.
@@ -316,7 +318,9 @@ fn render(
         let start = Instant::now();
         let out = ctx.render_into(scene, gpu, &view, options, &targets[t])?;
         ms.render += start.elapsed().as_secs_f64() * 1e3;
-        ms.gpu += out.passes.iter().map(|p| p.ms).sum::<f64>();
+        let (copies, passes): (Vec<_>, Vec<_>) = out.passes.iter().partition(|p| p.name == "readback");
+        ms.gpu += passes.iter().map(|p| p.ms).sum::<f64>();
+        ms.readback += copies.iter().map(|p| p.ms).sum::<f64>();
         Ok(out)
     };
     let out = frame(&first)?;

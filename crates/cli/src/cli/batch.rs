@@ -278,6 +278,6 @@ fn json_line(r: &ImageReport) -> serde_json::Value {
         "output": r.output.display().to_string(),
         "status": status,
         "error": error,
-        "ms": { "load": m.load, "upload": m.upload, "gpu": m.gpu, "render": m.render, "encode": m.encode, "write": m.write },
+        "ms": { "load": m.load, "upload": m.upload, "gpu": m.gpu, "readback": m.readback, "render": m.render, "encode": m.encode, "write": m.write },
     })
 }

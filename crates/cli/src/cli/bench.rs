@@ -3,7 +3,7 @@
 use super::DeviceArgs;
 use anyhow::Context as _;
 use illume_lab::bench::perf::{self, PerfConfig, PerfRow, VARIANTS};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(clap::Subcommand)]
 pub enum Bench {
@@ -13,6 +13,98 @@ pub enum Bench {
     Gbuffer(GbufferArgs),
     /// --shading auto vs all-Phong, all-Gouraud, all-flat: frame time and error vs the f64 truth
     Auto(AutoArgs),
+    /// `illume batch` vs a loop of `illume render` processes: images/s, overlap, peak RSS
+    Batch(BatchArgs),
+}
+
+#[derive(clap::Args)]
+pub struct BatchArgs {
+    /// Jobs per run (they cycle through the scenes)
+    #[arg(long, default_value_t = 200)]
+    jobs: usize,
+    /// Image sizes, WIDTHxHEIGHT, comma-separated
+    #[arg(long, value_delimiter = ',', default_value = "320x240,640x480")]
+    sizes: Vec<String>,
+    /// Scenes (default: the scenes in assets/)
+    #[arg(long, value_delimiter = ',')]
+    scenes: Vec<PathBuf>,
+    /// Also a batch run of this many jobs at the first size, for peak RSS against the first run
+    #[arg(long)]
+    rss_jobs: Option<usize>,
+    /// Encode-and-write threads of the batch runs
+    #[arg(long, default_value_t = 2)]
+    workers: usize,
+    /// Also write the rows as JSON here
+    #[arg(long)]
+    json: Option<PathBuf>,
+}
+
+fn run_batch(a: BatchArgs) -> anyhow::Result<()> {
+    use illume_lab::bench::batch::{measure, BatchBenchConfig};
+    anyhow::ensure!((1..=100_000).contains(&a.jobs), "--jobs {} is out of range (1 to 100000)", a.jobs);
+    let sizes = a
+        .sizes
+        .iter()
+        .map(|s| {
+            let (w, h) = s.split_once('x').with_context(|| format!("--sizes: {s} is not WIDTHxHEIGHT"))?;
+            let (w, h) = (w.parse::<u32>()?, h.parse::<u32>()?);
+            illume::options::check_size(w, h, illume::options::MAX_SIDE)?;
+            Ok((w, h))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
+    let scenes =
+        if a.scenes.is_empty() { vec![assets.join("default.gltf"), assets.join("examples/conventions.gltf")] } else { a.scenes };
+    let cfg = BatchBenchConfig {
+        exe: std::env::current_exe().context("the illume binary's path")?,
+        scenes,
+        jobs: a.jobs,
+        sizes,
+        rss_jobs: a.rss_jobs,
+        workers: a.workers,
+    };
+    let threads = std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "lavapipe's default".into());
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    println!("illume bench batch: {} jobs over {} scenes; {cores} CPU cores, LP_NUM_THREADS {threads}", a.jobs, cfg.scenes.len());
+    println!("| size | mode | images | wall s | images/s | steady ms/image | render ms | encode ms | steady / (render + encode) | peak RSS MiB |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    let opt = |v: Option<f64>, digits: usize| v.map_or("–".to_string(), |v| format!("{v:.digits$}"));
+    let rows = measure(&cfg, |r| {
+        let overlap = match (r.steady_ms, r.render_ms, r.encode_ms) {
+            (Some(s), Some(g), Some(e)) => Some(s / (g + e)),
+            _ => None,
+        };
+        println!(
+            "| {}×{} | {} | {} | {:.2} | {:.1} | {} | {} | {} | {} | {} |",
+            r.width,
+            r.height,
+            r.mode,
+            r.images,
+            r.wall_s,
+            r.images_per_s,
+            opt(r.steady_ms, 1),
+            opt(r.render_ms, 1),
+            opt(r.encode_ms, 1),
+            opt(overlap, 2),
+            opt(r.peak_rss_mib, 1)
+        );
+    })
+    .map_err(anyhow::Error::msg)?;
+    for &(w, h) in &cfg.sizes {
+        let rate = |mode: &str| rows.iter().find(|r| (r.width, r.height) == (w, h) && r.mode == mode).map(|r| r.images_per_s);
+        if let (Some(b), Some(l)) = (rate("batch"), rate("render loop")) {
+            println!("{w}×{h}: batch is {:.1}× the render loop", b / l);
+        }
+    }
+    if let (Some(n), Some(first), Some(last)) = (a.rss_jobs, rows.iter().find(|r| r.mode == "batch --json"), rows.last()) {
+        if let (Some(a), Some(b)) = (first.peak_rss_mib, last.peak_rss_mib) {
+            println!("peak RSS: {b:.1} MiB over {n} jobs vs {a:.1} MiB over {}: {:.2}×", first.images, b / a);
+        }
+    }
+    if let Some(path) = &a.json {
+        std::fs::write(path, serde_json::to_string_pretty(&rows)?).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -112,6 +204,7 @@ pub fn run(b: Bench) -> anyhow::Result<()> {
         Bench::Perf(a) => run_perf(a),
         Bench::Auto(a) => run_auto(a),
         Bench::Gbuffer(a) => run_gbuffer(a),
+        Bench::Batch(a) => run_batch(a),
     }
 }
 

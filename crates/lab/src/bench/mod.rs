@@ -3,6 +3,7 @@
 //! CPU baseline. Timings are GPU timestamps (lavapipe: CPU nanoseconds); nothing here asserts a time.
 
 pub mod auto;
+pub mod batch;
 pub mod cpu_baseline;
 pub mod gbuffer;
 pub mod perf;
