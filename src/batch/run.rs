@@ -1,7 +1,9 @@
 //! Rendering a batch on one [`Context`]: pipelines are made once, each scene is loaded and uploaded
 //! once while its images render (at most [`RunOptions::resident_scenes`] at a time), and the host
 //! work overlaps the GPU's — while frame i+1 renders on this thread, frame i is quantised, encoded
-//! and written on worker threads, with at most [`RunOptions::workers`] frames waiting for them.
+//! and written on worker threads, with at most [`RunOptions::workers`] frames waiting for them, and
+//! the next scene the images need is loaded on a thread of its own (uploaded when its turn comes:
+//! the device is this thread's).
 //!
 //! A failing image fails alone (a scene that does not load, a camera it lacks, an output that cannot
 //! be written) and the run goes on; a device failure stops the run after the workers have finished
@@ -99,6 +101,7 @@ impl ErrorClass {
 /// loaded, a skipped image).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Phases {
+    /// Reading and checking the scene (on the look-ahead thread when it was loaded ahead).
     pub load: f64,
     pub upload: f64,
     /// The GPU passes (their timestamps), the readback copies apart.
@@ -188,8 +191,14 @@ pub fn run(
         drop(done_tx);
         let mut scenes: Vec<Resident> = Vec::new();
         let mut targets: Vec<FrameTargets> = Vec::new();
-        for image in images.iter().filter(|i| shard.takes(i.index)) {
+        let mut prefetch: Option<Prefetch> = None;
+        let mine: Vec<&Image> = images.iter().filter(|i| shard.takes(i.index)).collect();
+        for (k, &image) in mine.iter().enumerate() {
             let job = &jobs[image.job];
+            if prefetch.is_none() {
+                prefetch = next_scene(jobs, &mine[k + 1..], &job.scene, &scenes, options)
+                    .map(|path| Prefetch::start(path, &options.load));
+            }
             let mut r = ImageReport {
                 index: image.index,
                 line: job.line,
@@ -202,7 +211,7 @@ pub fn run(
             if options.skip_existing && image.files().all(output::is_complete) {
                 r.status = Status::Skipped;
             } else {
-                match render(ctx, job, image, options, &mut scenes, &mut targets, &mut r.ms) {
+                match render(ctx, job, image, options, &mut scenes, &mut targets, &mut prefetch, &mut r.ms) {
                     Ok((pixels, layers)) => {
                         let work = Work {
                             report: r,
@@ -241,6 +250,10 @@ pub fn run(
                 break;
             }
         }
+        // A scene loaded ahead for images the run did not reach (it stopped early).
+        if let Some(p) = prefetch.take() {
+            let _ = p.finish();
+        }
         drop(work_tx);
         for done in done_rx.iter() {
             count(&done, &mut summary);
@@ -248,6 +261,39 @@ pub fn run(
         }
     });
     Ok(summary)
+}
+
+/// A scene loading on its own thread while the current one renders.
+struct Prefetch {
+    path: PathBuf,
+    thread: std::thread::JoinHandle<(Result<Scene>, f64)>,
+}
+
+impl Prefetch {
+    fn start(path: PathBuf, options: &LoadOptions) -> Self {
+        let (p, options) = (path.clone(), options.clone());
+        let thread = std::thread::spawn(move || {
+            let start = Instant::now();
+            let scene = crate::scene::load_with(&p, &options);
+            (scene, start.elapsed().as_secs_f64() * 1e3)
+        });
+        Prefetch { path, thread }
+    }
+
+    /// The loaded scene and the milliseconds its loading took (on its thread).
+    fn finish(self) -> (Result<Scene>, f64) {
+        self.thread.join().unwrap_or_else(|_| (Err(Error::Options("loading the scene panicked".into())), 0.0))
+    }
+}
+
+/// The scene the next images (a bounded look-ahead) need that is neither `current` nor resident.
+fn next_scene(jobs: &[Job], next: &[&Image], current: &Path, scenes: &[Resident], options: &RunOptions) -> Option<PathBuf> {
+    next.iter()
+        .take(64)
+        .filter(|i| !(options.skip_existing && i.files().all(output::is_complete)))
+        .map(|i| &jobs[i.job].scene)
+        .find(|s| s.as_path() != current && !scenes.iter().any(|r| &r.path == *s))
+        .cloned()
 }
 
 /// Why an image failed: an error now, or a scene's load failure met again.
@@ -272,6 +318,7 @@ fn render(
     options: &RunOptions,
     scenes: &mut Vec<Resident>,
     targets: &mut Vec<FrameTargets>,
+    prefetch: &mut Option<Prefetch>,
     ms: &mut Phases,
 ) -> std::result::Result<(Vec<[f32; 4]>, Vec<Layer>), Failure> {
     for path in image.files() {
@@ -283,7 +330,20 @@ fn render(
             if scenes.len() >= options.resident_scenes.max(1) {
                 scenes.remove(0);
             }
-            let loaded = load(ctx, &job.scene, &options.load, ms).map_err(|e| (ErrorClass::of(&e), e.to_string()));
+            let scene = match prefetch.take_if(|p| p.path == job.scene) {
+                Some(p) => {
+                    let (scene, load_ms) = p.finish();
+                    ms.load = load_ms;
+                    scene
+                }
+                None => {
+                    let start = Instant::now();
+                    let scene = crate::scene::load_with(&job.scene, &options.load);
+                    ms.load = start.elapsed().as_secs_f64() * 1e3;
+                    scene
+                }
+            };
+            let loaded = scene.and_then(|scene| upload(ctx, scene, ms)).map_err(|e| (ErrorClass::of(&e), e.to_string()));
             Resident { path: job.scene.clone(), loaded }
         }
     };
@@ -356,10 +416,7 @@ fn frame_targets(ctx: &Context, targets: &mut Vec<FrameTargets>, view: &View, op
     Ok(targets.len() - 1)
 }
 
-fn load(ctx: &Context, path: &Path, options: &LoadOptions, ms: &mut Phases) -> Result<(Scene, GpuScene)> {
-    let start = Instant::now();
-    let scene = crate::scene::load_with(path, options)?;
-    ms.load = start.elapsed().as_secs_f64() * 1e3;
+fn upload(ctx: &Context, scene: Scene, ms: &mut Phases) -> Result<(Scene, GpuScene)> {
     let start = Instant::now();
     let gpu = GpuScene::new(ctx, &scene)?;
     ms.upload = start.elapsed().as_secs_f64() * 1e3;
