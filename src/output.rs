@@ -100,6 +100,20 @@ pub struct WriteOptions<'a> {
     pub replace: Replace,
     /// Files that are never replaced, whatever `replace` says (the scene that was rendered).
     pub inputs: &'a [&'a Path],
+    /// EV: linear values are multiplied by 2^exposure before encoding, in every format (0, the
+    /// default, leaves them untouched).
+    pub exposure: f64,
+}
+
+/// `pixels` with their colour multiplied by 2^`exposure` (alpha kept); the pixels themselves, not
+/// a copy, at exposure 0. A whole number of stops is a power of two, so it scales exactly (short
+/// of f32 overflow or subnormals).
+pub fn expose(pixels: &[[f32; 4]], exposure: f64) -> std::borrow::Cow<'_, [[f32; 4]]> {
+    if exposure == 0.0 {
+        return pixels.into();
+    }
+    let scale = exposure.exp2() as f32;
+    pixels.iter().map(|&[r, g, b, a]| [r * scale, g * scale, b * scale, a]).collect::<Vec<_>>().into()
 }
 
 /// The start of every temporary file's name: `.illume-<pid>-<random>.tmp`.
@@ -215,7 +229,9 @@ fn encode(
     pixels: &[[f32; 4]],
     transfer: Transfer,
     format: Format,
+    exposure: f64,
 ) -> Result<(), String> {
+    let pixels = &*expose(pixels, exposure);
     let encoded = match format {
         Format::Png => image::RgbImage::from_raw(width, height, to_rgb8(pixels, transfer)).map(image::DynamicImage::ImageRgb8),
         Format::Exr => {
@@ -307,7 +323,7 @@ pub fn write_with(
         .map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))?;
     PENDING.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.path().to_owned());
     let registered = Registered(tmp.path().to_owned());
-    encode(tmp.as_file(), width, height, pixels, transfer, format).map_err(err)?;
+    encode(tmp.as_file(), width, height, pixels, transfer, format, options.exposure).map_err(err)?;
     if let Some(mode) = existing {
         tmp.as_file().set_permissions(mode).map_err(|e| err(format!("cannot keep the existing file's mode: {e}")))?;
     }
@@ -367,10 +383,10 @@ mod tests {
         // Noise, so that neither encoder compresses it into the room left.
         let pixels: Vec<[f32; 4]> = (0..256 * 256u32).map(|i| [(i.wrapping_mul(2_654_435_761) >> 8) as f32 / 1.6e7; 4]).collect();
         for format in [Format::Exr, Format::Png] {
-            let err = encode(Full { room: 4096, at: 0 }, 256, 256, &pixels, Transfer::Srgb, format).unwrap_err();
+            let err = encode(Full { room: 4096, at: 0 }, 256, 256, &pixels, Transfer::Srgb, format, 0.0).unwrap_err();
             assert!(err.contains("write failed") && err.contains("No space left on device"), "{format:?}: {err}");
         }
-        assert!(encode(std::io::Cursor::new(Vec::new()), 256, 256, &pixels, Transfer::Srgb, Format::Exr).is_ok());
+        assert!(encode(std::io::Cursor::new(Vec::new()), 256, 256, &pixels, Transfer::Srgb, Format::Exr, 0.0).is_ok());
     }
 
     #[test]
@@ -397,7 +413,7 @@ mod tests {
         // The input itself, by name or through a link: never, even with Force.
         let inputs = [scene.as_path()];
         for replace in [Replace::Writable, Replace::Force] {
-            let options = WriteOptions { replace, inputs: &inputs };
+            let options = WriteOptions { replace, inputs: &inputs, ..Default::default() };
             let e = write_with(&scene, 2, 2, &pixels(4), Transfer::Srgb, &options).unwrap_err().to_string();
             assert!(e.contains("never replaces its input"), "{e}");
         }
@@ -408,7 +424,7 @@ mod tests {
         std::os::unix::fs::symlink(&target, &out).unwrap();
         let e = write(&out, 2, 2, &pixels(4), Transfer::Srgb).unwrap_err().to_string();
         assert!(e.contains("symbolic link"), "{e}");
-        let force = WriteOptions { replace: Replace::Force, inputs: &[] };
+        let force = WriteOptions { replace: Replace::Force, ..Default::default() };
         write_with(&out, 2, 2, &pixels(4), Transfer::Srgb, &force).unwrap();
         assert!(!std::fs::symlink_metadata(&out).unwrap().file_type().is_symlink());
         assert_eq!(std::fs::read(&target).unwrap(), b"keep");

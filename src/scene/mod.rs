@@ -14,6 +14,7 @@ pub mod conventions;
 pub mod files;
 pub mod gltf_load;
 pub mod images;
+pub mod overrides;
 pub mod validate;
 
 // Parts of the glTF loader, split by topic; `gltf_load` is the entry point.

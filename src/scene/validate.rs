@@ -118,7 +118,7 @@ fn light(l: &super::Light) -> Result<(), String> {
     }
 }
 
-fn camera(c: &super::Camera) -> Result<(), String> {
+pub(crate) fn camera(c: &super::Camera) -> Result<(), String> {
     if !c.camera_to_world.is_finite() {
         return Err("camera_to_world is not finite".into());
     }

@@ -3,12 +3,14 @@
 pub mod bench;
 pub mod chart;
 pub mod info;
+mod lighting_args;
 mod named;
 pub mod profile;
 pub mod render;
 mod scene_args;
 pub mod stability;
 
+pub use lighting_args::LightingArgs;
 pub use named::{named, ShadingArg};
 pub use scene_args::SceneArgs;
 

@@ -1,6 +1,6 @@
 //! `illume profile`: per-pass GPU time and shader invocations of one scene, repeated.
 
-use super::{DeviceArgs, SceneArgs};
+use super::{lighting_args, DeviceArgs, LightingArgs, SceneArgs};
 use anyhow::Context as _;
 use illume::options::Named;
 use illume::FrameTargets;
@@ -12,6 +12,8 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    lighting: LightingArgs,
     /// Frames to render; the table reports the median, min and max of each pass
     #[arg(long, default_value_t = 5)]
     repeat: u32,
@@ -63,7 +65,9 @@ pub fn lavapipe_threads() -> String {
 pub fn run(a: Args) -> anyhow::Result<()> {
     anyhow::ensure!(a.repeat >= 1 && a.repeat <= 10_000, "--repeat {} is out of range (1 to 10000)", a.repeat);
     let options = a.scene.options()?;
+    let overrides = a.lighting.overrides()?;
     let (scene, view) = a.scene.load()?;
+    let (scene, view) = lighting_args::apply(&overrides, scene, view)?;
     let ctx = a.device.context()?;
     let gpu = GpuScene::new(&ctx, &scene)?;
     let targets = FrameTargets::new(&ctx, view.width, view.height, options.layout)?;

@@ -1,6 +1,6 @@
 //! `illume render`: one scene, one image.
 
-use super::{named, DeviceArgs, SceneArgs};
+use super::{lighting_args, named, DeviceArgs, LightingArgs, SceneArgs};
 use illume::options::{Named, Shading};
 use illume::output::{self, Transfer};
 use illume::GpuScene;
@@ -11,6 +11,8 @@ use std::time::Instant;
 pub struct Args {
     #[command(flatten)]
     scene: SceneArgs,
+    #[command(flatten)]
+    lighting: LightingArgs,
     /// Output image (.png: 8-bit, .exr: float32 linear)
     #[arg(short, long)]
     output: PathBuf,
@@ -35,11 +37,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let write_options = output::WriteOptions {
         replace: if a.force { output::Replace::Force } else { output::Replace::Writable },
         inputs: &inputs,
+        exposure: a.lighting.exposure,
     };
     // Before any loading or rendering: a refused output costs nothing.
     output::check_target(&a.output, &write_options)?;
     let mut options = a.scene.options()?;
+    let overrides = a.lighting.overrides()?;
     let (scene, view) = a.scene.load()?;
+    let (scene, view) = lighting_args::apply(&overrides, scene, view)?;
     let ctx = a.device.context()?;
     let gpu = GpuScene::new(&ctx, &scene)?;
     match options.shading {
