@@ -390,6 +390,34 @@ mod tests {
     }
 
     #[test]
+    fn exposure_scales_linear_values_by_a_power_of_two_before_encoding() {
+        let pixels: Vec<[f32; 4]> = (0..64u32).map(|i| [i as f32 / 37.0, 1e-30 * i as f32, 0.3 + i as f32, 0.5]).collect();
+        assert!(matches!(expose(&pixels, 0.0), std::borrow::Cow::Borrowed(_)));
+        let doubled = expose(&pixels, 1.0);
+        for (d, p) in doubled.iter().zip(&pixels) {
+            assert_eq!(d.map(f32::to_bits), [2.0 * p[0], 2.0 * p[1], 2.0 * p[2], p[3]].map(f32::to_bits));
+        }
+        // Through the files: EXR values exactly doubled; a PNG of the doubled pixels at −1 EV is the
+        // PNG of the pixels.
+        let dir = tempfile::tempdir().unwrap();
+        let read_exr = |name: &str, exposure: f64| {
+            let path = dir.path().join(name);
+            write_with(&path, 8, 8, &pixels, Transfer::Srgb, &WriteOptions { exposure, ..Default::default() }).unwrap();
+            image::open(&path).unwrap().into_rgb32f().into_raw()
+        };
+        let (plain, bright) = (read_exr("plain.exr", 0.0), read_exr("bright.exr", 1.0));
+        assert!(plain.iter().zip(&bright).all(|(a, b)| (2.0 * a).to_bits() == b.to_bits()));
+        assert!(plain.iter().any(|&v| v > 1.0) && plain.iter().any(|&v| v > 0.0 && v < 1e-20));
+        let png = |name: &str, pixels: &[[f32; 4]], exposure: f64| {
+            let path = dir.path().join(name);
+            write_with(&path, 8, 8, pixels, Transfer::Srgb, &WriteOptions { exposure, ..Default::default() }).unwrap();
+            image::open(&path).unwrap().into_rgb8().into_raw()
+        };
+        assert_eq!(png("a.png", &pixels, 0.0), png("b.png", &doubled, -1.0));
+        assert_ne!(png("a.png", &pixels, 0.0), png("c.png", &pixels, 1.0));
+    }
+
+    #[test]
     fn temporaries_are_recognised_by_name() {
         assert_eq!(temp_owner(".illume-1234-aB3xY9.tmp"), Some(1234));
         assert_eq!(temp_owner(".illume-1234-aB3xY9.png"), None);

@@ -325,3 +325,29 @@ fn views_the_gpu_cannot_render_are_errors_naming_the_value() {
     std::fs::write(&scene, json.to_string()).unwrap();
     expect_failure(Some(&scene), &[], "out.png", &["mesh 0 'huge' primitive 0", "image half-widths", "move the camera back"]);
 }
+
+#[test]
+fn bad_lighting_and_camera_options_fail_cleanly() {
+    let s = Some(default_scene());
+    let s = s.as_deref();
+    for (flags, words) in [
+        (&["--lights", "all"][..], &["all", "--lights"][..]),
+        (&["--light", "point"], &["--light", "pos=X,Y,Z"]),
+        (&["--light", "directional,dir=0,-1"], &["dir=0,-1", "3 numbers"]),
+        (&["--light", "directional,dir=0,-1,0,intensity=-2"], &["intensity=-2"]),
+        (&["--light", "area,pos=0,0,0"], &["area"]),
+        (&["--light", "spot,pos=0,1,0,dir=0,-1,0,outer=120"], &["outer=120"]),
+        (&["--ambient", "-0.1"], &["--ambient", ">= 0"]),
+        (&["--background", "1,2"], &["--background", "got 2"]),
+        (&["--exposure", "nan"], &["--exposure"]),
+        (&["--exposure", "1e9"], &["--exposure"]),
+        (&["--camera-eye", "0,0"], &["--camera-eye", "got 2"]),
+        (&["--camera-target", "a,b,c"], &["--camera-target", "'a'"]),
+        (&["--yfov", "200"], &["--yfov 200"]),
+        (&["--look-at", "0,1,5"], &["--look-at", "EYE:TARGET"]),
+        (&["--look-at", "0,1,5:0,0,0", "--camera-eye", "1,1,1"], &["--look-at", "--camera-eye"]),
+        (&["--camera-eye", "0,5,0", "--camera-target", "0,0,0"], &["parallel"]),
+    ] {
+        expect_failure(s, flags, "out.png", words);
+    }
+}

@@ -17,10 +17,10 @@ pub struct LightingArgs {
     #[arg(long = "light", value_name = "KIND,KEY=VALUE,...", allow_hyphen_values = true)]
     pub light: Vec<LightSpec>,
     /// Ambient intensity I_a, linear R,G,B or one grey value (replaces the scene's and the rig's)
-    #[arg(long, value_name = "R,G,B", value_parser = rgb)]
+    #[arg(long, value_name = "R,G,B", value_parser = rgb, allow_hyphen_values = true)]
     pub ambient: Option<[f64; 3]>,
     /// Background colour, linear R,G,B or one grey value (replaces the scene's)
-    #[arg(long, value_name = "R,G,B", value_parser = rgb)]
+    #[arg(long, value_name = "R,G,B", value_parser = rgb, allow_hyphen_values = true)]
     pub background: Option<[f64; 3]>,
     /// Scale the image by 2^EV before it is encoded (PNG and EXR alike)
     #[arg(long, value_name = "EV", default_value_t = 0.0, allow_hyphen_values = true)]
