@@ -292,12 +292,10 @@ impl CameraOverride {
         *self == CameraOverride::default()
     }
 
-    /// `base` changed as this override says, for `scene`.
-    pub fn camera(&self, base: &Camera, scene: &Scene) -> Result<Camera> {
+    /// `base` changed as this override says, for `scene` (its values checked by
+    /// [`SceneOverrides::check`]).
+    fn camera(&self, base: &Camera, scene: &Scene) -> Result<Camera> {
         let err = |m: String| Error::Options(m);
-        if self.look_at.is_some() && (self.eye.is_some() || self.target.is_some() || self.up.is_some()) {
-            return Err(err("--look-at and --camera-eye/--camera-target/--camera-up contradict each other".into()));
-        }
         let (eye, target, up) = match self.look_at {
             Some(l) => (Some(l.eye), Some(l.target), l.up),
             None => (self.eye, self.target, self.up),
@@ -338,9 +336,6 @@ impl CameraOverride {
         let radius = ((hi - lo).length() / 2.0).max(1e-6);
         let near_from_bounds = (0.5 * nearest).max(1e-3 * radius);
         if let Some(degrees) = self.yfov {
-            if !(degrees > 0.0 && degrees < 180.0) {
-                return Err(err(format!("--yfov {degrees}: must be between 0 and 180 degrees")));
-            }
             let (znear, zfar) = match base.projection {
                 Projection::Perspective { znear, zfar, .. } if !moved => (znear, zfar),
                 _ => (near_from_bounds, None),
@@ -401,6 +396,16 @@ impl SceneOverrides {
                     return err(format!("--{name} {c}: each channel must be finite and >= 0"));
                 }
             }
+        }
+        if let Some(degrees) = self.camera.yfov {
+            if !(degrees > 0.0 && degrees < 180.0) {
+                return err(format!("--yfov {degrees}: must be between 0 and 180 degrees"));
+            }
+        }
+        if self.camera.look_at.is_some()
+            && (self.camera.eye.is_some() || self.camera.target.is_some() || self.camera.up.is_some())
+        {
+            return err("--look-at and --camera-eye/--camera-target/--camera-up contradict each other".into());
         }
         if !(self.exposure.is_finite() && self.exposure.abs() <= MAX_EXPOSURE) {
             return err(format!("--exposure {}: must be a finite number of stops within ±{MAX_EXPOSURE}", self.exposure));
