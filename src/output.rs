@@ -159,6 +159,20 @@ pub struct WriteOptions<'a> {
     /// Files that are never replaced, whatever `replace` says (the scene that was rendered).
     pub inputs: &'a [&'a Path],
     pub png: PngCompression,
+    /// EV: linear values are multiplied by 2^exposure before encoding, in every format (0, the
+    /// default, leaves them untouched).
+    pub exposure: f64,
+}
+
+/// `pixels` with their colour multiplied by 2^`exposure` (alpha kept); the pixels themselves, not
+/// a copy, at exposure 0. A whole number of stops is a power of two, so it scales exactly (short
+/// of f32 overflow or subnormals).
+pub fn expose(pixels: &[[f32; 4]], exposure: f64) -> std::borrow::Cow<'_, [[f32; 4]]> {
+    if exposure == 0.0 {
+        return pixels.into();
+    }
+    let scale = exposure.exp2() as f32;
+    pixels.iter().map(|&[r, g, b, a]| [r * scale, g * scale, b * scale, a]).collect::<Vec<_>>().into()
 }
 
 /// The start of every temporary file's name: `.illume-<pid>-<random>.tmp`.
@@ -274,8 +288,9 @@ fn encode(
     pixels: &[[f32; 4]],
     transfer: Transfer,
     format: Format,
-    png: PngCompression,
+    options: &WriteOptions<'_>,
 ) -> Result<(), String> {
+    let (png, pixels) = (options.png, &*expose(pixels, options.exposure));
     let encoded = match format {
         Format::Png => image::RgbImage::from_raw(width, height, to_rgb8(pixels, transfer)).map(image::DynamicImage::ImageRgb8),
         Format::Exr => {
@@ -395,7 +410,7 @@ pub fn write_with(
     options: &WriteOptions<'_>,
 ) -> Result<()> {
     let format = format_of(path)?;
-    write_atomically(path, options, |file| encode(file, width, height, pixels, transfer, format, options.png))
+    write_atomically(path, options, |file| encode(file, width, height, pixels, transfer, format, options))
 }
 
 /// Encodes the image for `path`'s format into memory (the batch encodes and writes in two timed steps).
@@ -405,11 +420,11 @@ pub fn encode_for(
     height: u32,
     pixels: &[[f32; 4]],
     transfer: Transfer,
-    png: PngCompression,
+    options: &WriteOptions<'_>,
 ) -> Result<Vec<u8>> {
     let format = format_of(path)?;
     let mut bytes = std::io::Cursor::new(Vec::new());
-    encode(&mut bytes, width, height, pixels, transfer, format, png)
+    encode(&mut bytes, width, height, pixels, transfer, format, options)
         .map_err(|message| Error::Output { path: path.into(), message })?;
     Ok(bytes.into_inner())
 }
@@ -554,7 +569,7 @@ mod tests {
         // Noise, so that neither encoder compresses it into the room left.
         let pixels: Vec<[f32; 4]> = (0..256 * 256u32).map(|i| [(i.wrapping_mul(2_654_435_761) >> 8) as f32 / 1.6e7; 4]).collect();
         for format in [Format::Exr, Format::Png] {
-            let err = encode(Full { room: 4096, at: 0 }, 256, 256, &pixels, Transfer::Srgb, format, PngCompression::Default)
+            let err = encode(Full { room: 4096, at: 0 }, 256, 256, &pixels, Transfer::Srgb, format, &WriteOptions::default())
                 .unwrap_err();
             assert!(err.contains("write failed") && err.contains("No space left on device"), "{format:?}: {err}");
         }
@@ -565,9 +580,37 @@ mod tests {
             &pixels,
             Transfer::Srgb,
             Format::Exr,
-            PngCompression::Default
+            &WriteOptions::default()
         )
         .is_ok());
+    }
+
+    #[test]
+    fn exposure_scales_linear_values_by_a_power_of_two_before_encoding() {
+        let pixels: Vec<[f32; 4]> = (0..64u32).map(|i| [i as f32 / 37.0, 1e-30 * i as f32, 0.3 + i as f32, 0.5]).collect();
+        assert!(matches!(expose(&pixels, 0.0), std::borrow::Cow::Borrowed(_)));
+        let doubled = expose(&pixels, 1.0);
+        for (d, p) in doubled.iter().zip(&pixels) {
+            assert_eq!(d.map(f32::to_bits), [2.0 * p[0], 2.0 * p[1], 2.0 * p[2], p[3]].map(f32::to_bits));
+        }
+        // Through the files: EXR values exactly doubled; a PNG of the doubled pixels at −1 EV is the
+        // PNG of the pixels.
+        let dir = tempfile::tempdir().unwrap();
+        let read_exr = |name: &str, exposure: f64| {
+            let path = dir.path().join(name);
+            write_with(&path, 8, 8, &pixels, Transfer::Srgb, &WriteOptions { exposure, ..Default::default() }).unwrap();
+            image::open(&path).unwrap().into_rgb32f().into_raw()
+        };
+        let (plain, bright) = (read_exr("plain.exr", 0.0), read_exr("bright.exr", 1.0));
+        assert!(plain.iter().zip(&bright).all(|(a, b)| (2.0 * a).to_bits() == b.to_bits()));
+        assert!(plain.iter().any(|&v| v > 1.0) && plain.iter().any(|&v| v > 0.0 && v < 1e-20));
+        let png = |name: &str, pixels: &[[f32; 4]], exposure: f64| {
+            let path = dir.path().join(name);
+            write_with(&path, 8, 8, pixels, Transfer::Srgb, &WriteOptions { exposure, ..Default::default() }).unwrap();
+            image::open(&path).unwrap().into_rgb8().into_raw()
+        };
+        assert_eq!(png("a.png", &pixels, 0.0), png("b.png", &doubled, -1.0));
+        assert_ne!(png("a.png", &pixels, 0.0), png("c.png", &pixels, 1.0));
     }
 
     #[test]

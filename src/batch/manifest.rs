@@ -11,6 +11,7 @@ use crate::error::{Error, Result};
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::options::{Culling, Named, RenderOptions, Shading, ShadingMethod, Specialization, SpecularModel};
 use crate::output::Transfer;
+use crate::scene::overrides::{LightSource, LightSpec, SceneOverrides};
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -36,6 +37,14 @@ pub struct JobSpec {
     pub culling: Option<String>,
     pub specialize: Option<bool>,
     pub transfer: Option<String>,
+    /// Where the lights come from: `scene`, `default` (the rig), `both`, `none`.
+    pub lights: Option<String>,
+    /// Lights added, each as `--light` takes it (`directional,dir=0,-1,-1,intensity=3`).
+    pub light: Option<Vec<String>>,
+    pub ambient: Option<[f64; 3]>,
+    pub background: Option<[f64; 3]>,
+    /// EV: the image's linear values times 2^exposure before encoding.
+    pub exposure: Option<f64>,
     /// AOV names (`depth`, `normal`, ...): written as EXR layers.
     pub aov: Option<Vec<String>>,
     /// Where the AOVs go: an `.exr` path or template (with `{aov}`: one file per AOV). Default: the
@@ -111,6 +120,8 @@ pub struct Job {
     pub height: u32,
     pub options: RenderOptions,
     pub transfer: Transfer,
+    /// Lights, ambient, background and exposure (its camera part unused: `cameras` places the view).
+    pub overrides: SceneOverrides,
     /// AOVs to write, each once, in the order asked.
     pub aovs: Vec<Aov>,
     /// The AOV output template, resolved (None: the default place, see [`JobSpec::aov_output`]).
@@ -136,6 +147,11 @@ impl JobSpec {
             culling: self.culling.or(d.culling),
             specialize: self.specialize.or(d.specialize),
             transfer: self.transfer.or(d.transfer),
+            lights: self.lights.or(d.lights),
+            light: self.light.or(d.light),
+            ambient: self.ambient.or(d.ambient),
+            background: self.background.or(d.background),
+            exposure: self.exposure.or(d.exposure),
             aov: self.aov.or(d.aov),
             aov_output: self.aov_output.or(d.aov_output),
         }
@@ -185,6 +201,22 @@ impl JobSpec {
             read_gbuffer: Default::default(),
         };
         let transfer = or_default::<Transfer>("transfer", &self.transfer)?;
+        let mut overrides = SceneOverrides {
+            lights: self.lights.as_deref().map(|n| parse::<LightSource>("lights", n)).transpose()?,
+            ambient: self.ambient,
+            background: self.background,
+            exposure: self.exposure.unwrap_or(0.0),
+            ..SceneOverrides::default()
+        };
+        for spec in self.light.iter().flatten() {
+            overrides.extra_lights.push(spec.parse::<LightSpec>().map_err(|e| err("light", e))?);
+        }
+        for (key, c) in [("ambient", self.ambient), ("background", self.background)] {
+            if c.is_some_and(|c| !c.iter().all(|v| v.is_finite() && *v >= 0.0)) {
+                return Err(err(key, "each channel must be finite and >= 0".into()));
+            }
+        }
+        overrides.check().map_err(|e| err("exposure", e.to_string()))?;
         let mut aovs = Vec::new();
         for name in self.aov.iter().flatten() {
             let aov = parse::<Aov>("aov", name)?;
@@ -230,6 +262,7 @@ impl JobSpec {
             height,
             options,
             transfer,
+            overrides,
             aovs,
             aov_output: self.aov_output.map(|t| base.join(t)),
         })

@@ -127,6 +127,8 @@ pub struct ImageReport {
     pub output: PathBuf,
     pub status: Status,
     pub ms: Phases,
+    /// What the user should know about this image (the scene had no lights: the default rig).
+    pub notices: Vec<String>,
 }
 
 /// What the run did, in sum.
@@ -156,6 +158,7 @@ struct Work {
     layers: Vec<Layer>,
     aov_files: Vec<AovFile>,
     transfer: Transfer,
+    exposure: f64,
 }
 
 /// Renders `images` of `jobs` that `shard` takes, reporting each as it finishes (in the order the
@@ -178,7 +181,7 @@ pub fn run(
     let (work_tx, work_rx) = mpsc::sync_channel::<Work>(workers);
     let work_rx = std::sync::Mutex::new(work_rx);
     let (done_tx, done_rx) = mpsc::channel::<ImageReport>();
-    let write_options = WriteOptions { replace: options.replace, inputs: &[], png: options.png };
+    let write_options = WriteOptions { replace: options.replace, inputs: &[], png: options.png, exposure: 0.0 };
     std::thread::scope(|scope| {
         for _ in 0..workers {
             let (rx, done) = (&work_rx, done_tx.clone());
@@ -189,14 +192,12 @@ pub fn run(
             });
         }
         drop(done_tx);
-        let mut scenes: Vec<Resident> = Vec::new();
-        let mut targets: Vec<FrameTargets> = Vec::new();
-        let mut prefetch: Option<Prefetch> = None;
+        let mut held = Held { scenes: Vec::new(), targets: Vec::new(), prefetch: None };
         let mine: Vec<&Image> = images.iter().filter(|i| shard.takes(i.index)).collect();
         for (k, &image) in mine.iter().enumerate() {
             let job = &jobs[image.job];
-            if prefetch.is_none() {
-                prefetch = next_scene(jobs, &mine[k + 1..], &job.scene, &scenes, options)
+            if held.prefetch.is_none() {
+                held.prefetch = next_scene(jobs, &mine[k + 1..], &job.scene, &held.scenes, options)
                     .map(|path| Prefetch::start(path, &options.load));
             }
             let mut r = ImageReport {
@@ -207,12 +208,14 @@ pub fn run(
                 output: image.output.clone(),
                 status: Status::Ok,
                 ms: Phases::default(),
+                notices: Vec::new(),
             };
             if options.skip_existing && image.files().all(output::is_complete) {
                 r.status = Status::Skipped;
             } else {
-                match render(ctx, job, image, options, &mut scenes, &mut targets, &mut prefetch, &mut r.ms) {
-                    Ok((pixels, layers)) => {
+                match render(ctx, job, image, options, &mut held, &mut r.ms) {
+                    Ok(Rendered { pixels, layers, notices }) => {
+                        r.notices = notices;
                         let work = Work {
                             report: r,
                             width: job.width,
@@ -221,6 +224,7 @@ pub fn run(
                             layers,
                             aov_files: image.aov_files.clone(),
                             transfer: job.transfer,
+                            exposure: job.overrides.exposure,
                         };
                         // Blocks while every worker is busy and the queue is full: bounded memory.
                         if work_tx.send(work).is_err() {
@@ -251,7 +255,7 @@ pub fn run(
             }
         }
         // A scene loaded ahead for images the run did not reach (it stopped early).
-        if let Some(p) = prefetch.take() {
+        if let Some(p) = held.prefetch.take() {
             let _ = p.finish();
         }
         drop(work_tx);
@@ -261,6 +265,21 @@ pub fn run(
         }
     });
     Ok(summary)
+}
+
+/// What the run keeps between images: resident scenes (least recently used first), frame targets
+/// per size, the scene loading ahead.
+struct Held {
+    scenes: Vec<Resident>,
+    targets: Vec<FrameTargets>,
+    prefetch: Option<Prefetch>,
+}
+
+/// One image's frame: the lit pixels, its AOV layers, the notices for the user.
+struct Rendered {
+    pixels: Vec<[f32; 4]>,
+    layers: Vec<Layer>,
+    notices: Vec<String>,
 }
 
 /// A scene loading on its own thread while the current one renders.
@@ -316,13 +335,12 @@ fn render(
     job: &Job,
     image: &Image,
     options: &RunOptions,
-    scenes: &mut Vec<Resident>,
-    targets: &mut Vec<FrameTargets>,
-    prefetch: &mut Option<Prefetch>,
+    held: &mut Held,
     ms: &mut Phases,
-) -> std::result::Result<(Vec<[f32; 4]>, Vec<Layer>), Failure> {
+) -> std::result::Result<Rendered, Failure> {
+    let Held { scenes, targets, prefetch } = held;
     for path in image.files() {
-        output::check_target(path, &WriteOptions { replace: options.replace, inputs: &[&job.scene], png: options.png })?;
+        output::check_target(path, &WriteOptions { replace: options.replace, inputs: &[&job.scene], ..Default::default() })?;
     }
     let resident = match scenes.iter().position(|s| s.path == job.scene) {
         Some(i) => scenes.remove(i),
@@ -349,8 +367,8 @@ fn render(
     };
     // The most recently used scene is last; the least recently used goes first when room is needed.
     scenes.push(resident);
-    let (scene, gpu) = match &scenes.last().expect("just pushed").loaded {
-        Ok(loaded) => loaded,
+    let (scene, gpu) = match &mut scenes.last_mut().expect("just pushed").loaded {
+        Ok((scene, gpu)) => (scene, &*gpu),
         Err(failure) => return Err(Failure::Known(failure.clone())),
     };
     let camera = match &image.camera {
@@ -366,6 +384,27 @@ fn render(
     let view = View::new(&camera, job.width, job.height);
     view.check_range(scene)?;
     crate::options::check_size(view.width, view.height, ctx.device.info.max_image_dimension_2d)?;
+    // The job's lights, ambient and background, in place for this image and put back after it (the
+    // geometry is not copied).
+    let kept = (scene.lights.clone(), scene.ambient, scene.background);
+    let rendered = job.overrides.apply_in_place(scene, view).and_then(|(view, notices)| {
+        let (pixels, layers) = frames(ctx, scene, gpu, &view, job, targets, ms)?;
+        Ok(Rendered { pixels, layers, notices })
+    });
+    (scene.lights, scene.ambient, scene.background) = kept;
+    Ok(rendered?)
+}
+
+/// The image's frame, and the AOV frame when it needs one of its own.
+fn frames(
+    ctx: &Context,
+    scene: &Scene,
+    gpu: &GpuScene,
+    view: &View,
+    job: &Job,
+    targets: &mut Vec<FrameTargets>,
+    ms: &mut Phases,
+) -> Result<(Vec<[f32; 4]>, Vec<Layer>)> {
     let aovs = &job.aovs;
     let aov_options = (!aovs.is_empty()).then(|| aov::frame_options(&job.options, aovs));
     // One frame gives both when the job's own options render through the AOV frame's G-buffer.
@@ -374,9 +413,9 @@ fn render(
         a => (job.options.clone(), a),
     };
     let mut frame = |options: &RenderOptions| -> Result<RenderOutput> {
-        let t = frame_targets(ctx, targets, &view, options)?;
+        let t = frame_targets(ctx, targets, view, options)?;
         let start = Instant::now();
-        let out = ctx.render_into(scene, gpu, &view, options, &targets[t])?;
+        let out = ctx.render_into(scene, gpu, view, options, &targets[t])?;
         ms.render += start.elapsed().as_secs_f64() * 1e3;
         let (copies, passes): (Vec<_>, Vec<_>) = out.passes.iter().partition(|p| p.name == "readback");
         ms.gpu += passes.iter().map(|p| p.ms).sum::<f64>();
@@ -389,7 +428,7 @@ fn render(
         None => out.gbuffer,
     };
     let layers = match gbuffer {
-        Some(g) if !aovs.is_empty() => aov::layers(aovs, &g, &view, scene)?,
+        Some(g) if !aovs.is_empty() => aov::layers(aovs, &g, view, scene)?,
         _ => Vec::new(),
     };
     Ok((out.pixels, layers))
@@ -426,6 +465,7 @@ fn upload(ctx: &Context, scene: Scene, ms: &mut Phases) -> Result<(Scene, GpuSce
 /// On a worker: quantises and encodes one frame, then writes it (atomically: a temporary, then a
 /// rename), timing each step.
 fn encode_and_write(work: Work, options: &WriteOptions<'_>) -> ImageReport {
+    let options = &WriteOptions { exposure: work.exposure, ..*options };
     let mut r = work.report;
     let (w, h) = (work.width, work.height);
     let mut timed = |encode: &dyn Fn() -> Result<Vec<u8>>, path: &std::path::Path| -> Result<()> {
@@ -441,14 +481,15 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>) -> ImageReport {
     let mut written = Ok(());
     // The output, unless it is one of the AOV files (an EXR whose first layer is the lit image).
     if !work.aov_files.iter().any(|f| f.beauty) {
-        written = timed(&|| output::encode_for(&output, w, h, &work.pixels, work.transfer, options.png), &output);
+        written = timed(&|| output::encode_for(&output, w, h, &work.pixels, work.transfer, options), &output);
     }
     for file in &work.aov_files {
         if written.is_err() {
             break;
         }
         let layers: Vec<&Layer> = work.layers.iter().filter(|l| file.aovs.iter().any(|a| a.name() == l.name)).collect();
-        let beauty = file.beauty.then_some(work.pixels.as_slice());
+        let exposed = output::expose(&work.pixels, work.exposure);
+        let beauty = file.beauty.then_some(&*exposed);
         let encode =
             || aov::encode_exr(w, h, beauty, &layers).map_err(|message| Error::Output { path: file.path.clone(), message });
         written = timed(&encode, &file.path);

@@ -74,11 +74,17 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
             return Err(format!("material {i}: shininess must be finite and >= 0"));
         }
     }
-    for (i, l) in scene.lights.iter().enumerate() {
-        light(l).map_err(|e| format!("light {i}: {e}"))?;
-    }
+    lighting(scene)?;
     for (i, c) in scene.cameras.iter().enumerate() {
         camera(c).map_err(|e| format!("camera {i}: {e}"))?;
+    }
+    Ok(())
+}
+
+/// The part of [`validate`] that overrides can change: lights, ambient and background.
+pub fn lighting(scene: &Scene) -> Result<(), String> {
+    for (i, l) in scene.lights.iter().enumerate() {
+        light(l).map_err(|e| format!("light {i}: {e}"))?;
     }
     if !non_negative(scene.ambient) || !non_negative(scene.background) {
         return Err("ambient and background must be finite and >= 0".into());
@@ -118,7 +124,7 @@ fn light(l: &super::Light) -> Result<(), String> {
     }
 }
 
-fn camera(c: &super::Camera) -> Result<(), String> {
+pub(crate) fn camera(c: &super::Camera) -> Result<(), String> {
     if !c.camera_to_world.is_finite() {
         return Err("camera_to_world is not finite".into());
     }

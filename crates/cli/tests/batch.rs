@@ -233,3 +233,35 @@ fn aovs_go_into_one_multi_layer_exr_or_one_file_each() {
     assert!(err.contains("line 1") && err.contains("aov") && err.contains("depht"), "{err}");
     assert!(!dir.path().join("out/d.exr").exists());
 }
+
+#[test]
+fn lights_ambient_and_exposure_are_per_job_options() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = |output: &str, extra: Value| {
+        let mut j = serde_json::json!({ "scene": scene(), "output": output, "width": 40, "height": 30 });
+        j.as_object_mut().unwrap().extend(extra.as_object().unwrap().clone());
+        j.to_string()
+    };
+    let lines = [
+        job("out/plain.exr", serde_json::json!({})),
+        job("out/bright.exr", serde_json::json!({ "exposure": 1.0 })),
+        job("out/rig.exr", serde_json::json!({ "lights": "default", "ambient": [0.0, 0.0, 0.0] })),
+        job("out/added.exr", serde_json::json!({ "light": ["directional,dir=0,-1,0,intensity=2"] })),
+    ];
+    let jobs = dir.path().join("jobs.jsonl");
+    std::fs::write(&jobs, lines.join("\n")).unwrap();
+    let out = illume().arg("batch").arg(&jobs).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let read = |name: &str| image::open(dir.path().join("out").join(name)).unwrap().into_rgb32f().into_raw();
+    let (plain, bright) = (read("plain.exr"), read("bright.exr"));
+    assert!(plain.iter().any(|&v| v > 0.0));
+    assert!(plain.iter().zip(&bright).all(|(a, b)| (2.0 * a).to_bits() == b.to_bits()), "exposure 1 doubles exactly");
+    assert_ne!(read("rig.exr"), plain, "the default rig lights differently");
+    assert!(read("added.exr").iter().zip(&plain).all(|(a, p)| a >= p) && read("added.exr") != plain, "an added light only adds");
+    // A bad light is a manifest error naming its line and key.
+    std::fs::write(&jobs, job("out/x.png", serde_json::json!({ "light": ["directional,dir=0,-1"] }))).unwrap();
+    let out = illume().arg("batch").arg(&jobs).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("line 1") && err.contains("light"), "{err}");
+}

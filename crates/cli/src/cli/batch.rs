@@ -14,6 +14,7 @@ use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
 use illume::batch::shard::Shard;
 use illume::options::{Culling, Named};
 use illume::output::{PngCompression, Replace, Transfer};
+use illume::scene::overrides::LightSource;
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -38,6 +39,21 @@ pub struct Args {
     /// PNG compression
     #[arg(long, value_parser = named::<PngCompression>(), default_value = PngCompression::Fast.name())]
     png_compression: PngCompression,
+    /// Where the lights come from (default: the scene's, the default rig when it has none)
+    #[arg(long, value_parser = named::<LightSource>())]
+    lights: Option<LightSource>,
+    /// A light added to every job, as `illume render --light` takes it (repeatable)
+    #[arg(long = "light", value_name = "KIND,KEY=VALUE,...", allow_hyphen_values = true)]
+    light: Vec<String>,
+    /// Ambient intensity I_a, replacing the scene's
+    #[arg(long, value_name = "R,G,B", value_parser = super::lighting_args::rgb, allow_hyphen_values = true)]
+    ambient: Option<[f64; 3]>,
+    /// Background colour, replacing the scene's
+    #[arg(long, value_name = "R,G,B", value_parser = super::lighting_args::rgb, allow_hyphen_values = true)]
+    background: Option<[f64; 3]>,
+    /// Multiply the linear result by 2^EV before encoding
+    #[arg(long, value_name = "EV", allow_hyphen_values = true)]
+    exposure: Option<f64>,
     /// AOVs to write as EXR layers, comma-separated: depth, normal, position, albedo, material, mesh, coverage
     #[arg(long, value_delimiter = ',', value_parser = named::<Aov>())]
     aov: Vec<Aov>,
@@ -109,6 +125,11 @@ fn defaults(a: &Args) -> anyhow::Result<JobSpec> {
         culling: Some(culling.name().into()),
         specialize: Some(!r.no_specialize),
         transfer: Some(a.transfer.name().into()),
+        lights: a.lights.map(|l| l.name().to_string()),
+        light: (!a.light.is_empty()).then(|| a.light.clone()),
+        ambient: a.ambient,
+        background: a.background,
+        exposure: a.exposure,
         aov: (!a.aov.is_empty()).then(|| a.aov.iter().map(|v| v.name().to_string()).collect()),
         aov_output: a.aov_output.clone(),
     })
@@ -193,7 +214,18 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
     let start = Instant::now();
     let bar = progress(total, a.json);
     let mut failures = 0;
+    let mut told = std::collections::HashSet::new();
     let mut report = |r: &ImageReport| {
+        // A notice once per scene (a scene without lights lit by the default rig), not per image.
+        for notice in &r.notices {
+            if !a.json && told.insert((r.scene.clone(), notice.clone())) {
+                let line = format!("illume: {}: {notice}", r.scene.display());
+                match &bar {
+                    Some(bar) => bar.suspend(|| eprintln!("{line}")),
+                    None => eprintln!("{line}"),
+                }
+            }
+        }
         if matches!(r.status, Status::Failed { .. }) {
             failures += 1;
         }
@@ -278,6 +310,7 @@ fn json_line(r: &ImageReport) -> serde_json::Value {
         "output": r.output.display().to_string(),
         "status": status,
         "error": error,
+        "notices": r.notices,
         "ms": { "load": m.load, "upload": m.upload, "gpu": m.gpu, "readback": m.readback, "render": m.render, "encode": m.encode, "write": m.write },
     })
 }
