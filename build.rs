@@ -22,7 +22,7 @@
 #[path = "src/gpu/interface.rs"]
 mod interface;
 
-use interface::{method, normal_encoding, position_encoding};
+use interface::{method, normal_encoding, position_encoding, subgroups};
 use spirq::prelude::*;
 use spirq::ty::{DescriptorType, ScalarType, Type};
 use std::collections::BTreeMap;
@@ -32,13 +32,19 @@ use std::path::{Path, PathBuf};
 /// (macro, letter in the variant name, values).
 type Axis = (&'static str, char, &'static [u32]);
 const LAYOUT: &[Axis] = &[("POSITION_ENCODING", 'p', position_encoding::ALL), ("NORMAL_ENCODING", 'n', normal_encoding::ALL)];
+// The compute passes that may use subgroup operations also come without them (src/passes/needs.rs).
+const LAYOUT_SUBGROUPS: &[Axis] = &[
+    ("POSITION_ENCODING", 'p', position_encoding::ALL),
+    ("NORMAL_ENCODING", 'n', normal_encoding::ALL),
+    ("SUBGROUPS", 'g', subgroups::ALL),
+];
 const SURFACE_METHOD: &[Axis] = &[("METHOD", 'm', method::SURFACE)];
 const RASTER_METHOD: &[Axis] = &[("METHOD", 'm', method::RASTER)];
 const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[
     ("gbuffer.vert", shaderc::ShaderKind::Vertex, &[]),
     ("gbuffer.frag", shaderc::ShaderKind::Fragment, LAYOUT),
-    ("lighting.comp", shaderc::ShaderKind::Compute, LAYOUT),
-    ("tile_culling.comp", shaderc::ShaderKind::Compute, LAYOUT),
+    ("lighting.comp", shaderc::ShaderKind::Compute, LAYOUT_SUBGROUPS),
+    ("tile_culling.comp", shaderc::ShaderKind::Compute, LAYOUT_SUBGROUPS),
     ("surface_lighting.comp", shaderc::ShaderKind::Compute, SURFACE_METHOD),
     ("raster_color.vert", shaderc::ShaderKind::Vertex, RASTER_METHOD),
     ("raster_color.frag", shaderc::ShaderKind::Fragment, RASTER_METHOD),
@@ -92,11 +98,15 @@ fn main() {
             let name = interface::variant_name(file, &letters);
             let compiled = compile(&compiler, &glsl, &header, file, &source, kind, &defines, true)
                 .and_then(|optimised| Ok((optimised, compile(&compiler, &glsl, &header, file, &source, kind, &defines, false)?)));
-            match compiled.and_then(|(optimised, declared)| Ok((optimised, reflect(&name, &declared)?))) {
-                Ok((words, reflection)) => {
+            let reflected_variant = compiled.and_then(|(optimised, declared)| {
+                let (capabilities, local_size_id) = declared_capabilities(&optimised)?;
+                Ok((optimised, reflect(&name, &declared)?, capabilities, local_size_id))
+            });
+            match reflected_variant {
+                Ok((words, reflection, capabilities, local_size_id)) => {
                     let spv = out.join(format!("{}.spv", name.replace('/', "_")));
                     std::fs::write(&spv, words).expect("write SPIR-V to OUT_DIR");
-                    reflected.push(Variant { file, name, kind, spv, reflection });
+                    reflected.push(Variant { file, name, kind, spv, reflection, capabilities, local_size_id });
                 }
                 Err(message) => {
                     eprintln!("error: shader {name}: {message}");
@@ -165,6 +175,10 @@ struct Variant {
     kind: shaderc::ShaderKind,
     spv: PathBuf,
     reflection: Reflection,
+    /// The SPIR-V capabilities the embedded (optimised) module declares, as `SpirvCapability` names.
+    capabilities: Vec<&'static str>,
+    /// Whether it sets its workgroup size with OpExecutionModeId (LocalSizeId).
+    local_size_id: bool,
 }
 
 #[derive(Clone)]
@@ -220,6 +234,41 @@ fn without_spec_constant_ops(spirv: &[u8]) -> Vec<u32> {
         i += count;
     }
     out
+}
+
+/// The OpCapability declarations of a module, as `SpirvCapability` variant names (the device
+/// features they need are checked before a pipeline is made: src/gpu/reflection.rs), and whether it
+/// uses OpExecutionModeId (LocalSizeId needs maintenance4). A capability illume has no mapping for
+/// fails the build, so that a new one is mapped before any device meets it.
+fn declared_capabilities(spirv: &[u8]) -> Result<(Vec<&'static str>, bool), String> {
+    const OP_CAPABILITY: u32 = 17;
+    const OP_EXECUTION_MODE_ID: u32 = 331;
+    let words: Vec<u32> = spirv.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
+    let (mut capabilities, mut local_size_id) = (Vec::new(), false);
+    let mut i = 5;
+    while i < words.len() {
+        let (count, opcode) = ((words[i] >> 16) as usize, words[i] & 0xFFFF);
+        if count == 0 || i + count > words.len() {
+            break;
+        }
+        if opcode == OP_CAPABILITY && count == 2 {
+            // Numbers from the SPIR-V specification's Capability table.
+            capabilities.push(match words[i + 1] {
+                0 => "Matrix",
+                1 => "Shader",
+                2 => "Geometry",
+                49 => "StorageImageExtendedFormats",
+                50 => "ImageQuery",
+                61 => "GroupNonUniform",
+                63 => "GroupNonUniformArithmetic",
+                64 => "GroupNonUniformBallot",
+                other => return Err(format!("SPIR-V capability {other} has no mapping in build.rs")),
+            });
+        }
+        local_size_id |= opcode == OP_EXECUTION_MODE_ID;
+        i += count;
+    }
+    Ok((capabilities, local_size_id))
 }
 
 fn reflect(variant: &str, spirv: &[u8]) -> Result<Reflection, String> {
@@ -392,6 +441,9 @@ fn generate(variants: &[Variant]) -> Result<String, String> {
             stage(v.kind)
         );
         let _ = writeln!(code, "        spirv: include_bytes!({:?}),", v.spv.display().to_string());
+        let capabilities: Vec<String> = v.capabilities.iter().map(|c| format!("SpirvCapability::{c}")).collect();
+        let _ = writeln!(code, "        capabilities: &[{}],", capabilities.join(", "));
+        let _ = writeln!(code, "        local_size_id: {},", v.local_size_id);
         code.push_str("        bindings: &[\n");
         for Binding { binding, kind, name, format, uniform_bytes } in &r.bindings {
             let format = format.as_ref().map_or("None".to_string(), |f| format!("Some(vk::Format::{f})"));

@@ -63,7 +63,11 @@ layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words
 // Word `i` of the tile lists, for an `i` that is the same in every invocation of the subgroup
 // (the broadcast lets lavapipe load it once; see light_at).
 uint tile_word(uint i) {
+#if SUBGROUPS == SUBGROUPS_USED
     return tile_words[subgroupBroadcastFirst(i)];
+#else
+    return tile_words[i];
+#endif
 }
 
 Material material_at(uint i) {

@@ -6,7 +6,9 @@
 #ifndef ILLUME_LIGHTING_PARAMS_GLSL
 #define ILLUME_LIGHTING_PARAMS_GLSL
 
+#if SUBGROUPS == SUBGROUPS_USED
 #extension GL_KHR_shader_subgroup_ballot : require
+#endif
 
 layout(push_constant) uniform Params {
     vec4 ambient;      // rgb: I_a
@@ -55,9 +57,14 @@ vec3 decode_position(vec4 e, ivec2 px) {
 // Light `i` of the buffer, for an `i` that is the same in every invocation (a loop counter, an entry
 // of a tile's list). Why the broadcast: lavapipe (Mesa 22.3's gallivm) loads a buffer element whose
 // index it cannot prove uniform lane by lane (24 words × 8 lanes per light); the first lane's index,
-// broadcast, lets LLVM fold those into one load per word. Measured in docs/performance.md.
+// broadcast, lets LLVM fold those into one load per word. Measured in docs/performance.md. The
+// SUBGROUPS_NONE variant (devices without subgroup ballot) loads plainly: the same light.
 Light light_at(uint i) {
+#if SUBGROUPS == SUBGROUPS_USED
     return lights[subgroupBroadcastFirst(i)];
+#else
+    return lights[i];
+#endif
 }
 
 #endif

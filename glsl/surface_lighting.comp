@@ -22,7 +22,10 @@ layout(std430, set = 0, binding = 4) writeonly buffer Colors { vec4 colors[]; };
 layout(push_constant) uniform Params {
     vec4 eye;        // world-space camera position: positions are made camera-relative first
     vec4 ambient;    // rgb: I_a
-    uvec4 counts;    // x: elements (vertices or triangles) of this dispatch, y: lights, z: first element
+    uvec4 counts;    // x: elements (vertices or triangles) of this dispatch, y: lights, z: first element,
+                     // w: first vertex of the bound vertices (index values count from the buffer's
+                     // start; src/passes/windows.rs binds a window of it on devices whose
+                     // maxStorageBufferRange is smaller than the scene)
 } params;
 
 #include "scene_data.glsl"
@@ -48,7 +51,7 @@ void main() {
     N = len2 > 0.0 ? N * inversesqrt(len2) : vec3(0.0);
     uint material = vertex_material(e);
 #else
-    uint i0 = indices[3u * e], i1 = indices[3u * e + 1u], i2 = indices[3u * e + 2u];
+    uint i0 = indices[3u * e] - params.counts.w, i1 = indices[3u * e + 1u] - params.counts.w, i2 = indices[3u * e + 2u] - params.counts.w;
     vec3 a = vertex_position(i0) - params.eye.xyz;
     vec3 b = vertex_position(i1) - params.eye.xyz;
     vec3 c = vertex_position(i2) - params.eye.xyz;

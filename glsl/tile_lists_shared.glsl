@@ -8,6 +8,7 @@
 #ifndef ILLUME_TILE_LISTS_SHARED_GLSL
 #define ILLUME_TILE_LISTS_SHARED_GLSL
 
+#if SUBGROUPS == SUBGROUPS_USED
 #extension GL_KHR_shader_subgroup_arithmetic : require
 
 // A float's bits as a uint whose unsigned order is the float order (negative floats flipped), so
@@ -62,5 +63,15 @@ void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first
     }
     barrier();
 }
+
+#else
+// Without subgroup operations there is no in-pass culling: the host refuses Culling::InPass there
+// (src/passes/needs.rs), so CULLING is never CULLING_IN_PASS and these only keep lighting.comp's
+// one body compiling.
+const uint shared_points = 0u;
+const uint shared_spots = 0u;
+const uint shared_lights[1] = uint[1](0u);
+void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first_spot) {}
+#endif
 
 #endif

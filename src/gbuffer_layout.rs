@@ -3,6 +3,7 @@
 
 use crate::gpu::CameraParams;
 use crate::options::Named;
+use crate::vulkan::capabilities::{format_bytes, Feature, FormatUse, Need};
 use ash::vk;
 use glam::{Mat3, Vec2, Vec3};
 
@@ -78,8 +79,10 @@ pub struct GBufferLayout {
 
 /// The material word: R32_UINT material index (bit 31: no usable normal; all ones: no geometry).
 pub const MATERIAL_FORMAT: vk::Format = vk::Format::R32_UINT;
-/// Reversed-Z depth in D32_SFLOAT.
-pub const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+
+/// How a G-buffer image is used: drawn by the G-buffer pass, read by the compute passes as a storage
+/// image, copied out by tests that read the G-buffer back.
+pub const GBUFFER_IMAGE: &[FormatUse] = &[FormatUse::ColorAttachment, FormatUse::StorageImage, FormatUse::TransferSrc];
 
 impl GBufferLayout {
     pub fn position_format(&self) -> vk::Format {
@@ -98,10 +101,34 @@ impl GBufferLayout {
         }
     }
 
+    /// What a device needs to hold this layout: each image's format as a G-buffer image, and for
+    /// octahedral normals the extended storage formats (the shaders declare `rg16_snorm`).
+    pub fn needs(&self) -> Vec<Need> {
+        let mut needs = vec![
+            Need::Format(self.position_format(), GBUFFER_IMAGE),
+            Need::Format(self.normal_format(), GBUFFER_IMAGE),
+            Need::Format(MATERIAL_FORMAT, GBUFFER_IMAGE),
+        ];
+        if self.normal == NormalEncoding::Oct16 {
+            needs.push(Need::Feature(Feature::ShaderStorageImageExtendedFormats));
+        }
+        needs
+    }
+
+    /// "depth positions, oct16 normals".
+    pub fn describe(&self) -> String {
+        format!("{} positions, {} normals", self.position.name(), self.normal.name())
+    }
+
     /// The name of `file`'s shader variant for this layout (`lighting.comp.p2n2`): the macro values
     /// build.rs compiles it with (src/gpu/interface.rs).
     pub fn variant_name(&self, file: &str) -> String {
-        use crate::gpu::interface::{normal_encoding, position_encoding, variant_name};
+        crate::gpu::interface::variant_name(file, &self.axes())
+    }
+
+    /// This layout's letters and values in a variant name, for shaders with more axes.
+    pub fn axes(&self) -> [(char, u32); 2] {
+        use crate::gpu::interface::{normal_encoding, position_encoding};
         let p = match self.position {
             PositionEncoding::F32 => position_encoding::F32,
             PositionEncoding::F16 => position_encoding::F16,
@@ -112,7 +139,7 @@ impl GBufferLayout {
             NormalEncoding::F32 => normal_encoding::F32,
             NormalEncoding::Oct16 => normal_encoding::OCT16,
         };
-        variant_name(file, &[('p', p), ('n', n)])
+        [('p', p), ('n', n)]
     }
 
     /// Bytes per pixel of the whole G-buffer, material word and depth included.
@@ -124,17 +151,7 @@ impl GBufferLayout {
 
 /// Bytes per texel of the (position, normal) images.
 pub fn texel_bytes(layout: GBufferLayout) -> (u64, u64) {
-    let p = match layout.position {
-        PositionEncoding::F32 => 16,
-        PositionEncoding::F16 => 8,
-        PositionEncoding::Depth => 4,
-    };
-    let n = match layout.normal {
-        NormalEncoding::F16 => 8,
-        NormalEncoding::F32 => 16,
-        NormalEncoding::Oct16 => 4,
-    };
-    (p, n)
+    (format_bytes(layout.position_format()), format_bytes(layout.normal_format()))
 }
 
 /// The first three f16 or f32 channels of a texel (no allocation: the CPU baseline calls this per pixel).

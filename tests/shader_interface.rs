@@ -70,8 +70,9 @@ fn buffer_structs_match_every_shader_that_declares_them() {
 #[test]
 fn push_constant_blocks_match_their_rust_structs() {
     let lighting = fields!(LightingParams { ambient, background, size, counts, right, up, back, projection });
-    assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 9);
-    assert_eq!(check_push("tile_culling.comp", &lighting, size_of::<LightingParams>()), 9);
+    // 9 layouts, each with and without subgroup operations.
+    assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 18);
+    assert_eq!(check_push("tile_culling.comp", &lighting, size_of::<LightingParams>()), 18);
     let gbuffer = fields!(GBufferParams { view_proj, eye, forward });
     assert_eq!(check_push("gbuffer.vert", &gbuffer, size_of::<GBufferParams>()), 1);
     assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 9);
@@ -109,13 +110,33 @@ fn gbuffer_formats_are_the_formats_the_shaders_declare() {
     for &position in PositionEncoding::ALL {
         for &normal in NormalEncoding::ALL {
             let layout = GBufferLayout { position, normal };
-            let lighting = layout.variant_name("lighting.comp");
-            assert_eq!(image_format(&lighting, "g_position"), Some(layout.position_format()), "{lighting}");
-            assert_eq!(image_format(&lighting, "g_normal"), Some(layout.normal_format()), "{lighting}");
-            assert_eq!(image_format(&lighting, "g_material"), Some(MATERIAL_FORMAT), "{lighting}");
-            assert_eq!(image_format(&lighting, "out_color"), Some(OUTPUT_FORMAT), "{lighting}");
-            let culling = layout.variant_name("tile_culling.comp");
-            assert_eq!(image_format(&culling, "g_position"), Some(layout.position_format()), "{culling}");
+            let [p, n] = layout.axes();
+            for &g in illume::gpu::interface::subgroups::ALL {
+                let lighting = illume::gpu::interface::variant_name("lighting.comp", &[p, n, ('g', g)]);
+                assert_eq!(image_format(&lighting, "g_position"), Some(layout.position_format()), "{lighting}");
+                assert_eq!(image_format(&lighting, "g_normal"), Some(layout.normal_format()), "{lighting}");
+                assert_eq!(image_format(&lighting, "g_material"), Some(MATERIAL_FORMAT), "{lighting}");
+                assert_eq!(image_format(&lighting, "out_color"), Some(OUTPUT_FORMAT), "{lighting}");
+                let culling = illume::gpu::interface::variant_name("tile_culling.comp", &[p, n, ('g', g)]);
+                assert_eq!(image_format(&culling, "g_position"), Some(layout.position_format()), "{culling}");
+            }
         }
     }
+}
+
+#[test]
+fn only_the_subgroup_variants_declare_subgroup_operations_and_only_flat_needs_geometry() {
+    use illume::gpu::reflection::SpirvCapability as C;
+    let subgroup = |c: &C| matches!(c, C::GroupNonUniform | C::GroupNonUniformArithmetic | C::GroupNonUniformBallot);
+    let engine: Vec<_> = VARIANTS.iter().filter(|v| !v.name.starts_with("examples/")).collect();
+    for v in &engine {
+        let uses_subgroups = v.name.ends_with("g1");
+        assert_eq!(v.capabilities.iter().any(subgroup), uses_subgroups, "{}: {:?}", v.name, v.capabilities);
+        // In-pass culling's reduction is the lighting pass's alone; the tile culling pass broadcasts only.
+        let arithmetic = v.capabilities.contains(&C::GroupNonUniformArithmetic);
+        assert_eq!(arithmetic, uses_subgroups && v.name.starts_with("lighting.comp"), "{}", v.name);
+        // gl_PrimitiveID: the flat raster fragment shader only (method code 0).
+        assert_eq!(v.capabilities.contains(&C::Geometry), v.name == "raster_color.frag.m0", "{}", v.name);
+    }
+    assert_eq!(engine.iter().filter(|v| v.name.ends_with("g0")).count(), 18);
 }

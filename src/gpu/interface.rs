@@ -116,6 +116,17 @@ pub mod method {
     pub const RASTER: &[u32] = &[FLAT, GOURAUD, FORWARD];
 }
 
+/// The SUBGROUPS macro of the lighting and tile culling shader variants.
+pub mod subgroups {
+    /// No subgroup operations: lights and tile-list words loaded per invocation, in-pass culling
+    /// compiled out (for devices without subgroup ballot in compute shaders).
+    pub const NONE: u32 = 0;
+    /// subgroupBroadcastFirst for subgroup-uniform loads (ballot) and, in the lighting pass,
+    /// in-pass culling's subgroupMin/Max (arithmetic).
+    pub const USED: u32 = 1;
+    pub const ALL: &[u32] = &[NONE, USED];
+}
+
 /// The scene's vertex record (`Vertex` in src/scene/mod.rs, checked at compile time there) as the
 /// surface lighting pass reads it from a float array (std430 would pad a vec3 to 16 bytes): offsets
 /// in 4-byte words.
@@ -153,6 +164,8 @@ pub fn glsl_header() -> String {
         ("NORMAL_F16", normal_encoding::F16),
         ("NORMAL_F32", normal_encoding::F32),
         ("NORMAL_OCT16", normal_encoding::OCT16),
+        ("SUBGROUPS_NONE", subgroups::NONE),
+        ("SUBGROUPS_USED", subgroups::USED),
         ("METHOD_FLAT", method::FLAT),
         ("METHOD_GOURAUD", method::GOURAUD),
         ("METHOD_FORWARD", method::FORWARD),

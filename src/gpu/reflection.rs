@@ -11,6 +11,7 @@
 //! - tests/shader_interface.rs compares the Rust mirrors of push-constant blocks and buffer structs
 //!   with [`ShaderVariant::structs`] member by member.
 
+use crate::vulkan::capabilities::{Feature, Need};
 use ash::vk;
 
 /// One compiled variant of one GLSL file (e.g. `lighting.comp.p2n2`).
@@ -19,6 +20,10 @@ pub struct ShaderVariant {
     pub name: &'static str,
     pub stage: vk::ShaderStageFlags,
     pub spirv: &'static [u8],
+    /// The SPIR-V capabilities its module declares (what a device must support to take it).
+    pub capabilities: &'static [SpirvCapability],
+    /// Whether its workgroup size is set by OpExecutionModeId (LocalSizeId: needs maintenance4).
+    pub local_size_id: bool,
     pub bindings: &'static [BindingInfo],
     pub push_constants: Option<BlockInfo>,
     /// (constant_id, name)
@@ -28,6 +33,46 @@ pub struct ShaderVariant {
     pub workgroup: Option<[WorkgroupDim; 3]>,
     /// Every named struct in its blocks: push constants, buffer blocks, their element structs.
     pub structs: &'static [BlockInfo],
+}
+
+/// A SPIR-V capability an embedded module declares (build.rs maps every one it meets).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpirvCapability {
+    Matrix,
+    Shader,
+    ImageQuery,
+    /// gl_PrimitiveID in a fragment shader: the geometryShader feature.
+    Geometry,
+    /// Storage images of formats outside the basic set (RG16_SNORM): shaderStorageImageExtendedFormats.
+    StorageImageExtendedFormats,
+    /// Subgroup operations: the device's supported subgroup operations in the shader's stage.
+    GroupNonUniform,
+    GroupNonUniformArithmetic,
+    GroupNonUniformBallot,
+}
+
+impl ShaderVariant {
+    /// What a device needs to run the module: its capabilities' features and subgroup operations,
+    /// and maintenance4 for LocalSizeId. Checked before a pipeline is made of it.
+    pub fn needs(&self) -> Vec<Need> {
+        let subgroup = |ops| Some(Need::Subgroup(self.stage, ops));
+        let mut needs: Vec<Need> = self
+            .capabilities
+            .iter()
+            .filter_map(|c| match c {
+                SpirvCapability::Matrix | SpirvCapability::Shader | SpirvCapability::ImageQuery => None,
+                SpirvCapability::Geometry => Some(Need::Feature(Feature::GeometryShader)),
+                SpirvCapability::StorageImageExtendedFormats => Some(Need::Feature(Feature::ShaderStorageImageExtendedFormats)),
+                SpirvCapability::GroupNonUniform => subgroup(vk::SubgroupFeatureFlags::BASIC),
+                SpirvCapability::GroupNonUniformArithmetic => subgroup(vk::SubgroupFeatureFlags::ARITHMETIC),
+                SpirvCapability::GroupNonUniformBallot => subgroup(vk::SubgroupFeatureFlags::BALLOT),
+            })
+            .collect();
+        if self.local_size_id {
+            needs.push(Need::Feature(Feature::Maintenance4));
+        }
+        needs
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,5 +153,5 @@ pub fn variant(name: &str) -> crate::error::Result<&'static ShaderVariant> {
     VARIANTS
         .iter()
         .find(|v| v.name == name)
-        .ok_or_else(|| crate::error::Error::Vulkan(format!("no embedded shader named {name}")))
+        .ok_or_else(|| crate::error::Error::Internal(format!("no embedded shader named {name}")))
 }

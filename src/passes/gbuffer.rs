@@ -5,7 +5,7 @@ use super::plan::FrameInputs;
 use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
 use super::Pass;
 use crate::error::Result;
-use crate::gbuffer_layout::{DEPTH_FORMAT, MATERIAL_FORMAT};
+use crate::gbuffer_layout::MATERIAL_FORMAT;
 use crate::gpu::interface::material_word::NO_GEOMETRY;
 use crate::gpu::reflection::{gbuffer_frag as b, variant};
 use crate::gpu::GBufferParams;
@@ -27,13 +27,13 @@ impl<'f> GBufferPass<'f> {
         if f.lighting.is_none() {
             return Ok(None);
         }
-        let layout = f.options.layout;
+        let layout = f.layout;
         let (vs, fs) = (variant("gbuffer.vert")?, variant(&layout.variant_name("gbuffer.frag"))?);
         let targets = GraphicsTargets {
             color_formats: &[layout.position_format(), layout.normal_format(), MATERIAL_FORMAT],
-            depth_format: DEPTH_FORMAT,
+            depth_format: f.choices.depth_format,
         };
-        let name = format!("gbuffer {layout:?}");
+        let name = format!("gbuffer {layout:?} {:?}", f.choices.depth_format);
         let pipeline = f
             .pipelines
             .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &[], name))?;

@@ -7,11 +7,11 @@
 
 use super::plan::{FrameConstants, FrameInputs, MeshPlan};
 use super::Pass;
-use super::{lit_rect, tile_culling};
+use super::{lit_rect, needs, tile_culling};
 use crate::camera::View;
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
-use crate::gpu::interface::{culling, RECT_ORIGIN_SHIFT, TILE, UNIFORM_MATERIALS, UNROLLED_MAX_LIGHTS};
+use crate::gpu::interface::{culling, variant_name, RECT_ORIGIN_SHIFT, TILE, UNIFORM_MATERIALS, UNROLLED_MAX_LIGHTS};
 use crate::gpu::reflection::{lighting_comp as b, spec, variant, SpecId};
 use crate::gpu::LightingParams;
 use crate::options::{Culling, RenderOptions, ShadingMethod};
@@ -170,7 +170,8 @@ impl LightingPlan {
         let tiled = light_loop == LightLoop::Tiled;
         let tiles = tile_culling::tiles(rect);
         let [d, p, s, e] = light_kinds;
-        let capacity = if tiled { tile_culling::list_capacity(p + s + e, tiles.0 * tiles.1) } else { 0 };
+        let capacity =
+            if tiled { tile_culling::list_capacity(p + s + e, tiles.0 * tiles.1, device.max_storage_buffer_range) } else { 0 };
         let params = LightingParams {
             ambient: constants.ambient,
             background: constants.background,
@@ -218,13 +219,20 @@ pub struct LightingPass<'f> {
 impl<'f> LightingPass<'f> {
     pub fn new(f: &'f FrameInputs<'f>) -> Result<Option<Self>> {
         let Some(plan) = f.lighting else { return Ok(None) };
-        let (specular, layout) = (f.options.specular, f.options.layout);
-        let shader = variant(&layout.variant_name("lighting.comp"))?;
+        let (specular, layout) = (f.options.specular, f.layout);
+        if plan.light_loop == LightLoop::TiledShared {
+            f.device.capabilities.require("in-pass culling", needs::IN_PASS_CULLING)?;
+        }
+        let [p, n] = layout.axes();
+        let shader = variant(&variant_name("lighting.comp", &[p, n, ('g', f.choices.subgroups.code())]))?;
         let mut constants = lighting_constants(specular, f.features);
         constants.extend(plan.light_loop.spec_constants(plan.workgroup));
         constants.push((spec::MATERIALS_UNIFORM, (plan.fetch == MaterialFetch::Uniform) as u32));
         let (wx, wy) = plan.workgroup;
-        let name = format!("lighting {layout:?} {specular:?} {:?} {:?} {:?} {wx}x{wy}", f.features, plan.light_loop, plan.fetch);
+        let name = format!(
+            "lighting {layout:?} {specular:?} {:?} {:?} {:?} {wx}x{wy} {:?}",
+            f.features, plan.light_loop, plan.fetch, f.choices.subgroups
+        );
         let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let (t, lights, materials) = (f.targets, f.buffers.lights(), &f.scene.materials);
         let set = f

@@ -8,6 +8,7 @@ pub mod background;
 pub mod gbuffer;
 pub mod lighting;
 pub mod lit_rect;
+pub mod needs;
 pub mod plan;
 pub mod raster;
 pub mod raster_color;
@@ -15,6 +16,7 @@ pub mod readback;
 mod recorder;
 pub mod surface_lighting;
 pub mod tile_culling;
+pub mod windows;
 
 pub use plan::{FrameConstants, FrameInputs, MeshPlan};
 pub use recorder::Recorder;

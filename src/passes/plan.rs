@@ -2,6 +2,8 @@
 //! constants, and the resources to bind.
 
 use super::lighting::LightingPlan;
+use super::needs::DeviceChoices;
+use crate::gbuffer_layout::GBufferLayout;
 use crate::camera::View;
 use crate::error::{Error, Result};
 use crate::gpu::types::v4;
@@ -49,6 +51,11 @@ impl MeshPlan {
             ShadingMethod::Phong => &self.phong,
             ShadingMethod::Forward => &self.forward,
         }
+    }
+
+    /// The indices (in [`Scene::meshes`] order) of the meshes drawn with `method`.
+    pub fn indices(&self, method: ShadingMethod) -> impl Iterator<Item = usize> + '_ {
+        self.methods.iter().enumerate().filter(move |(_, m)| **m == method).map(|(i, _)| i)
     }
 
     /// Whether the colour raster pass draws anything (flat, Gouraud or forward meshes).
@@ -106,6 +113,11 @@ pub struct FrameInputs<'a> {
     pub descriptors: &'a DescriptorPool,
     pub scene: &'a GpuScene,
     pub targets: &'a FrameTargets,
+    /// The G-buffer layout the frame uses: the options' unless the device made it fall back
+    /// (passes/needs.rs).
+    pub layout: GBufferLayout,
+    /// What the device made the context choose (depth format, shader variants, timing).
+    pub choices: &'a DeviceChoices,
     pub buffers: &'a FrameBuffers,
     pub view: &'a View,
     pub options: &'a RenderOptions,

@@ -89,9 +89,22 @@ pub fn bind_scene(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D,
     }
 }
 
+/// Binds the scene's vertex buffer from vertex `first` (a draw then counts its vertices from there).
+pub fn bind_vertices_from(device: &Device, cmd: vk::CommandBuffer, scene: &GpuScene, first: u32) {
+    let offset = first as u64 * VERTEX_LAYOUT.stride as u64;
+    // SAFETY: `cmd` is recording; the buffer lives until the frame's fence signals and holds the vertex.
+    unsafe { device.raw.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[offset]) };
+}
+
 /// One indexed draw of a mesh range.
 pub fn draw(device: &Device, cmd: vk::CommandBuffer, range: &MeshRange) {
+    draw_indexed(device, cmd, range.first_index, range.index_count, 0);
+}
+
+/// One indexed draw of `count` indices from `first`, each index value plus `vertex_offset`.
+pub fn draw_indexed(device: &Device, cmd: vk::CommandBuffer, first: u32, count: u32, vertex_offset: i32) {
     // SAFETY: `cmd` is recording inside a rendering instance with a pipeline and the scene's buffers
-    // bound; the range was validated against the index buffer.
-    unsafe { device.raw.cmd_draw_indexed(cmd, range.index_count, 1, range.first_index, 0, 0) };
+    // bound; the range was validated against the index buffer, and the offset keeps every vertex
+    // within the bound vertex buffer (raster_color.rs).
+    unsafe { device.raw.cmd_draw_indexed(cmd, count, 1, first, vertex_offset, 0) };
 }

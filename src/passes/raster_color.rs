@@ -7,15 +7,15 @@
 use super::plan::FrameInputs;
 use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
 use super::{method_code, Pass};
-use crate::error::{Error, Result};
-use crate::gbuffer_layout::DEPTH_FORMAT;
+use super::needs;
+use super::windows::{self, Batch, Item, Space};
+use crate::error::Result;
 use crate::gpu::features::lighting_constants;
 use crate::gpu::interface::variant_name;
 use crate::gpu::reflection::{raster_color_frag as b, variant};
 use crate::gpu::RasterParams;
 use crate::options::ShadingMethod;
 use crate::resources::OUTPUT_FORMAT;
-use crate::scene::MeshRange;
 use crate::vulkan::pipeline::{GraphicsTargets, Pipeline};
 use crate::vulkan::{Access, BufferRange, Device, Use};
 use ash::vk;
@@ -24,13 +24,17 @@ use std::sync::Arc;
 /// One method's draws.
 struct Draws<'f> {
     method: ShadingMethod,
-    meshes: &'f [MeshRange],
     /// Flat: the triangle colours; Gouraud: the vertex colours; forward: none (the lights buffer
     /// fills the binding, which its shaders do not read).
     colors: BufferRange<'f>,
     pipeline: Arc<Pipeline>,
-    set: vk::DescriptorSet,
+    /// One set per window of the colours (passes/windows.rs; one set where they fit whole), with
+    /// the draws (index ranges) that read through it.
+    sets: Vec<(vk::DescriptorSet, Batch)>,
 }
+
+/// The colours a draw reads: flat's by triangle, Gouraud's by vertex.
+const COLOR_SPACE: &[Space] = &[Space(&[windows::COLOR_BYTES])];
 
 pub struct RasterColorPass<'f> {
     f: &'f FrameInputs<'f>,
@@ -51,36 +55,50 @@ impl<'f> RasterColorPass<'f> {
             (ShadingMethod::Gouraud, f.buffers.vertex_colors()),
             (ShadingMethod::Forward, f.buffers.lights().into()),
         ];
+        let (caps, s) = (&f.device.capabilities, f.scene);
+        let fits = windows::scene_fits(caps, s.vertex_count as u64, s.index_count as u64 / 3);
         for (method, colors) in methods {
-            let meshes = f.meshes.ranges(method);
+            let meshes: Vec<usize> = f.meshes.indices(method).collect();
             if meshes.is_empty() {
                 continue;
             }
-            if method == ShadingMethod::Flat && !f.device.info.geometry_shader {
-                let device = &f.device.info.name;
-                return Err(Error::Vulkan(format!(
-                    "flat shading reads gl_PrimitiveID, which needs the geometryShader feature; {device} lacks it"
-                )));
+            if method == ShadingMethod::Flat {
+                caps.require("flat shading", needs::FLAT_SHADING)?;
             }
             let code = method_code(method);
             let (vs, fs) = (
                 variant(&variant_name("raster_color.vert", &[('m', code)]))?,
                 variant(&variant_name("raster_color.frag", &[('m', code)]))?,
             );
-            let targets = GraphicsTargets { color_formats: &[OUTPUT_FORMAT], depth_format: DEPTH_FORMAT };
+            let targets = GraphicsTargets { color_formats: &[OUTPUT_FORMAT], depth_format: f.choices.depth_format };
             let constants = lighting_constants(f.options.specular, f.features);
-            let name = format!("raster colour {method:?} {:?} {:?}", f.options.specular, f.features);
+            let name = format!("raster colour {method:?} {:?} {:?} {:?}", f.options.specular, f.features, f.choices.depth_format);
             let pipeline = f.pipelines.get(name, |cache, name| {
                 Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &constants, name)
             })?;
-            let set = f
-                .descriptors
-                .set(&pipeline)
-                .storage_buffer(b::COLORS, colors)
-                .storage_buffer(b::MATERIALS, &f.scene.materials)
-                .storage_buffer(b::LIGHTS, f.buffers.lights())
-                .write("raster colour set")?;
-            draws.push(Draws { method, meshes, colors, pipeline, set });
+            // Each piece's index range, and the colours it reads: its triangles (flat) or the
+            // vertices its indices reference (Gouraud). Forward reads no colours.
+            let items = meshes
+                .iter()
+                .flat_map(|&m| &s.pieces[m])
+                .map(|p| {
+                    let triangles = (p.first_index / 3, (p.first_index + p.index_count) / 3);
+                    let span = if method == ShadingMethod::Gouraud { p.vertices } else { triangles };
+                    Item { first: p.first_index, count: p.index_count, spans: [span, (0, 0)] }
+                })
+                .collect();
+            let mut sets = Vec::new();
+            for batch in windows::batches(items, COLOR_SPACE, caps, fits || method == ShadingMethod::Forward) {
+                let set = f
+                    .descriptors
+                    .set(&pipeline)
+                    .storage_buffer(b::COLORS, batch.bounds[0].range(colors.buffer, windows::COLOR_BYTES, colors))
+                    .storage_buffer(b::MATERIALS, &s.materials)
+                    .storage_buffer(b::LIGHTS, f.buffers.lights())
+                    .write("raster colour set")?;
+                sets.push((set, batch));
+            }
+            draws.push(Draws { method, colors, pipeline, sets });
         }
         Ok(Some(RasterColorPass { f, draws, over_deferred: f.lighting.is_some() }))
     }
@@ -119,12 +137,28 @@ impl Pass for RasterColorPass<'_> {
         let params =
             RasterParams { view_proj: c.view_proj, eye: c.eye, ambient: c.ambient, counts: [0, self.f.light_count(), 0, 0] };
         for d in &self.draws {
-            d.pipeline.bind(cmd, d.set);
-            for r in d.meshes {
-                // Flat reads its triangle's colour at (the draw's first triangle + gl_PrimitiveID).
-                let first_triangle = if d.method == ShadingMethod::Flat { r.first_index / 3 } else { 0 };
-                d.pipeline.push(cmd, &RasterParams { counts: [0, params.counts[1], first_triangle, 0], ..params });
-                raster::draw(device, cmd, r);
+            for (set, batch) in &d.sets {
+                d.pipeline.bind(cmd, *set);
+                let base = batch.bounds[0].base();
+                // Gouraud reads its vertices' colours at gl_VertexIndex: a window from vertex `base`
+                // is read with the vertex buffer bound from `base` too and the draw's vertex offset
+                // −base, so that vertex fetch and colour index both count from the window.
+                let vertex_offset = if d.method == ShadingMethod::Gouraud && base > 0 {
+                    raster::bind_vertices_from(device, cmd, self.f.scene, base);
+                    -(base as i32)
+                } else {
+                    0
+                };
+                for item in &batch.items {
+                    // Flat reads its triangle's colour at (the draw's first triangle + gl_PrimitiveID),
+                    // counted from the window.
+                    let first_triangle = if d.method == ShadingMethod::Flat { item.first / 3 - base } else { 0 };
+                    d.pipeline.push(cmd, &RasterParams { counts: [0, params.counts[1], first_triangle, 0], ..params });
+                    raster::draw_indexed(device, cmd, item.first, item.count, vertex_offset);
+                }
+                if vertex_offset != 0 {
+                    raster::bind_vertices_from(device, cmd, self.f.scene, 0);
+                }
             }
         }
         raster::end_rendering(device, cmd);

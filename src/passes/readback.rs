@@ -58,7 +58,7 @@ impl<'f> ReadbackPass<'f> {
         let n = (view.width * view.height) as usize;
         let pixels = self.copies[0].1.read(n)?;
         let gbuffer = match self.copies.as_slice() {
-            [_, (_, p), (_, nb), (_, m)] => Some(decode(self.f.options.layout, view, p, nb, m)?),
+            [_, (_, p), (_, nb), (_, m)] => Some(decode(self.f.layout, view, p, nb, m)?),
             _ => None,
         };
         Ok((pixels, gbuffer))

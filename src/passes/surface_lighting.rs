@@ -10,7 +10,7 @@ use crate::gpu::interface::{variant_name, COLORS_PER_ELEMENT};
 use crate::gpu::reflection::{surface_lighting_comp as b, variant};
 use crate::gpu::SurfaceParams;
 use crate::options::ShadingMethod;
-use crate::scene::MeshRange;
+use super::windows::{self, Batch, Bound, Item, Space};
 use crate::vulkan::pipeline::Pipeline;
 use crate::vulkan::{Access, BufferRange, Device, Use};
 use ash::vk;
@@ -25,21 +25,27 @@ pub struct SurfaceLightingPass<'f> {
     f: &'f FrameInputs<'f>,
     /// Gouraud (per vertex) or flat (per triangle).
     method: ShadingMethod,
-    meshes: &'f [MeshRange],
     colors: BufferRange<'f>,
     pipeline: Arc<Pipeline>,
-    set: vk::DescriptorSet,
+    /// One set per storage window (one for the whole scene where it fits the device's
+    /// maxStorageBufferRange), with the dispatches that read through it.
+    sets: Vec<(vk::DescriptorSet, Batch)>,
 }
+
+/// The per-vertex pass's windows: vertices and their colours, element by element.
+const GOURAUD_SPACES: &[Space] = &[windows::VERTICES];
+/// The per-triangle pass's: indices and colours by triangle, and the vertices the triangles reference.
+const FLAT_SPACES: &[Space] = &[windows::TRIANGLES, Space(&[windows::VERTEX_BYTES])];
 
 impl<'f> SurfaceLightingPass<'f> {
     /// The pass for `method` (Gouraud or flat); None when no mesh uses it.
     pub fn new(f: &'f FrameInputs<'f>, method: ShadingMethod) -> Result<Option<Self>> {
-        let meshes = f.meshes.ranges(method);
         let colors = match method {
             ShadingMethod::Gouraud => f.buffers.vertex_colors(),
             ShadingMethod::Flat => f.buffers.triangle_colors(),
             ShadingMethod::Phong | ShadingMethod::Forward => return Ok(None),
         };
+        let meshes: Vec<usize> = f.meshes.indices(method).collect();
         if meshes.is_empty() {
             return Ok(None);
         }
@@ -47,16 +53,57 @@ impl<'f> SurfaceLightingPass<'f> {
         let constants = lighting_constants(f.options.specular, f.features);
         let name = format!("surface lighting {method:?} {:?} {:?}", f.options.specular, f.features);
         let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
-        let set = f
-            .descriptors
-            .set(&pipeline)
-            .storage_buffer(b::VERTICES, &f.scene.vertices)
-            .storage_buffer(b::INDICES, &f.scene.indices)
-            .storage_buffer(b::MATERIALS, &f.scene.materials)
-            .storage_buffer(b::LIGHTS, f.buffers.lights())
-            .storage_buffer(b::COLORS, colors)
-            .write("surface lighting set")?;
-        Ok(Some(SurfaceLightingPass { f, method, meshes, colors, pipeline, set }))
+        let (caps, s) = (&f.device.capabilities, f.scene);
+        let fits = windows::scene_fits(caps, s.vertex_count as u64, s.index_count as u64 / 3);
+        let (items, spaces) = if method == ShadingMethod::Gouraud {
+            // Each mesh's vertices, in runs that fit a window where the scene does not fit whole.
+            let run = if fits { u32::MAX } else { windows::VERTICES.max_span(caps).min(u32::MAX as u64) as u32 };
+            let items = meshes
+                .iter()
+                .flat_map(|&m| {
+                    let r = &s.meshes[m];
+                    (0..r.vertex_count.div_ceil(run)).map(move |i| {
+                        let first = r.first_vertex + i * run;
+                        let count = run.min(r.vertex_count - i * run);
+                        Item { first, count, spans: [(first, first + count), (0, 0)] }
+                    })
+                })
+                .collect();
+            (items, GOURAUD_SPACES)
+        } else {
+            let items = meshes
+                .iter()
+                .flat_map(|&m| &s.pieces[m])
+                .map(|p| {
+                    let (first, count) = (p.first_index / 3, p.index_count / 3);
+                    Item { first, count, spans: [(first, first + count), p.vertices] }
+                })
+                .collect();
+            (items, FLAT_SPACES)
+        };
+        let mut sets = Vec::new();
+        for batch in windows::batches(items, spaces, caps, fits) {
+            let [elements, vertices] = batch.bounds;
+            let (vertex_bound, index_bound) = match method {
+                // The per-vertex variant declares the indices but does not read them: bound whole,
+                // or as much of them as one binding holds.
+                ShadingMethod::Gouraud if fits => (elements, Bound::Whole),
+                ShadingMethod::Gouraud => (elements, Bound::Elements { base: 0, count: Space(&[windows::TRIANGLE_INDEX_BYTES]).max_elements(caps).min(u32::MAX as u64) as u32 }),
+                _ => (vertices, elements),
+            };
+            let whole = |b: &'f crate::vulkan::Buffer| BufferRange::from(b);
+            let set = f
+                .descriptors
+                .set(&pipeline)
+                .storage_buffer(b::VERTICES, vertex_bound.range(&s.vertices, windows::VERTEX_BYTES, whole(&s.vertices)))
+                .storage_buffer(b::INDICES, index_bound.range(&s.indices, windows::TRIANGLE_INDEX_BYTES, whole(&s.indices)))
+                .storage_buffer(b::MATERIALS, &s.materials)
+                .storage_buffer(b::LIGHTS, f.buffers.lights())
+                .storage_buffer(b::COLORS, elements.range(colors.buffer, windows::COLOR_BYTES, colors))
+                .write("surface lighting set")?;
+            sets.push((set, batch));
+        }
+        Ok(Some(SurfaceLightingPass { f, method, colors, pipeline, sets }))
     }
 }
 
@@ -80,15 +127,18 @@ impl Pass for SurfaceLightingPass<'_> {
 
     fn record(&self, _device: &Device, cmd: vk::CommandBuffer) {
         let c = self.f.constants;
-        self.pipeline.bind(cmd, self.set);
-        for r in self.meshes {
-            let (first, count) = match self.method {
-                ShadingMethod::Gouraud => (r.first_vertex, r.vertex_count),
-                _ => (r.first_index / 3, r.index_count / 3),
-            };
-            self.pipeline
-                .push(cmd, &SurfaceParams { eye: c.eye, ambient: c.ambient, counts: [count, self.f.light_count(), first, 0] });
-            self.pipeline.dispatch(cmd, [count, 1]);
+        for (set, batch) in &self.sets {
+            self.pipeline.bind(cmd, *set);
+            // Elements count from the window's first; flat's index values from the buffer's start,
+            // so the shader subtracts the vertex window's first vertex (0 when bound whole).
+            let [elements, vertices] = batch.bounds;
+            let first_vertex = if self.method == ShadingMethod::Flat { vertices.base() } else { 0 };
+            for item in &batch.items {
+                let first = item.first - elements.base();
+                let counts = [item.count, self.f.light_count(), first, first_vertex];
+                self.pipeline.push(cmd, &SurfaceParams { eye: c.eye, ambient: c.ambient, counts });
+                self.pipeline.dispatch(cmd, [item.count, 1]);
+            }
         }
     }
 }

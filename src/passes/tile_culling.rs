@@ -7,7 +7,7 @@ use super::plan::FrameInputs;
 use super::Pass;
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
-use crate::gpu::interface::{TILE, TILE_LIST_HEADER_WORDS};
+use crate::gpu::interface::{variant_name, TILE, TILE_LIST_HEADER_WORDS};
 use crate::gpu::reflection::{tile_culling_comp as b, variant};
 use crate::options::SpecularModel;
 use crate::vulkan::pipeline::Pipeline;
@@ -28,10 +28,12 @@ pub fn tiles(rect: [u32; 4]) -> (u32, u32) {
 }
 
 /// Entries per tile list for `local_lights` point and spot lights over `tile_count` tiles: room for
-/// every light up to [`MAX_TILE_LIGHTS`], less where the buffer would pass [`MAX_LIST_WORDS`].
-pub fn list_capacity(local_lights: u32, tile_count: u32) -> u32 {
+/// every light up to [`MAX_TILE_LIGHTS`], less where the buffer would pass [`MAX_LIST_WORDS`] or
+/// the `max_binding` bytes one storage buffer binding may hold (maxStorageBufferRange).
+pub fn list_capacity(local_lights: u32, tile_count: u32, max_binding: u32) -> u32 {
+    let words = MAX_LIST_WORDS.min(max_binding as u64 / 4);
     let by_memory =
-        (MAX_LIST_WORDS / tile_count.max(1) as u64).saturating_sub(TILE_LIST_HEADER_WORDS as u64).min(u32::MAX as u64) as u32;
+        (words / tile_count.max(1) as u64).saturating_sub(TILE_LIST_HEADER_WORDS as u64).min(u32::MAX as u64) as u32;
     local_lights.min(MAX_TILE_LIGHTS).min(by_memory)
 }
 
@@ -51,11 +53,12 @@ impl<'f> TileCullingPass<'f> {
     /// None unless the lighting pass loops over tile lists made by this pass.
     pub fn new(f: &'f FrameInputs<'f>) -> Result<Option<Self>> {
         let Some(plan) = f.lighting.filter(|p| p.light_loop == LightLoop::Tiled) else { return Ok(None) };
-        let layout = f.options.layout;
-        let shader = variant(&layout.variant_name("tile_culling.comp"))?;
+        let layout = f.layout;
+        let [p, n] = layout.axes();
+        let shader = variant(&variant_name("tile_culling.comp", &[p, n, ('g', f.choices.subgroups.code())]))?;
         // Only the spot feature matters to culling; the specular model is irrelevant.
         let constants = lighting_constants(SpecularModel::BlinnPhong, f.features);
-        let name = format!("tile culling {layout:?} {:?}", f.features);
+        let name = format!("tile culling {layout:?} {:?} {:?}", f.features, f.choices.subgroups);
         let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let set = f
             .descriptors
@@ -101,11 +104,12 @@ mod tests {
         // 1080p: 120 × 68 tiles.
         let (tx, ty) = tiles([0, 0, 1920, 1080]);
         assert_eq!((tx, ty), (120, 68));
-        assert_eq!(list_capacity(16, tx * ty), 16);
-        assert_eq!(list_capacity(4096, tx * ty), MAX_TILE_LIGHTS);
-        // 16384²: a million tiles share 64 MiB: 14 entries each.
+        assert_eq!(list_capacity(16, tx * ty, u32::MAX), 16);
+        assert_eq!(list_capacity(4096, tx * ty, u32::MAX), MAX_TILE_LIGHTS);
+        // 16384²: a million tiles share 64 MiB: 14 entries each; 6 in a 32 MiB binding.
         let (tx, ty) = tiles([0, 0, 16384, 16384]);
-        assert_eq!(list_capacity(4096, tx * ty), 14);
+        assert_eq!(list_capacity(4096, tx * ty, u32::MAX), 14);
+        assert_eq!(list_capacity(4096, tx * ty, 32 << 20), 6);
         assert!(list_bytes(tx * ty, 14) <= MAX_LIST_WORDS * 4);
     }
 }

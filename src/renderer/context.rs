@@ -1,13 +1,20 @@
 //! The long-lived part: instance, device, the pipelines made so far (and the VkPipelineCache they
-//! are made through), and one frame's worth of reusable resources.
+//! are made through), the choices the device's capabilities made, and one frame's worth of reusable
+//! resources.
 
 use super::frame_resources::FrameResources;
 use crate::error::Result;
-use crate::vulkan::{CacheLocation, Device, DeviceSelector, Instance, PipelineCache, Pipelines};
+use crate::passes::needs::{self, DeviceChoices, Fallback};
+use crate::vulkan::commands::DEFAULT_FENCE_TIMEOUT;
+use crate::vulkan::{
+    CacheLocation, CapabilityFilter, Device, DeviceRequest, DeviceSelector, FaultPlan, Instance, PipelineCache, Pipelines,
+    ValidationLog,
+};
 use ash::vk;
 use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Duration;
 
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct ContextOptions {
     /// Enable the Khronos validation layer, with synchronization validation; warnings and errors
     /// are collected (see [`Context::take_validation_messages`]). Also enabled by the env var
@@ -16,32 +23,89 @@ pub struct ContextOptions {
     pub device: DeviceSelector,
     /// Where the pipeline cache lives on disk (default: the XDG cache directory).
     pub pipeline_cache: CacheLocation,
+    /// How long one submission may run before the device counts as hung and the context stops
+    /// (default [`DEFAULT_FENCE_TIMEOUT`]).
+    pub fence_timeout: Duration,
+    /// Capabilities to take away from the device before it is made: the engine then runs as on a
+    /// lesser device (its fallbacks and "X needs Y" errors). For tests.
+    pub restrict: Option<CapabilityFilter>,
 }
 
-/// One device and what lives as long as it. `Context` is `Sync`: the pipelines are behind a mutex,
-/// and so is everything one frame records with (command buffer, fence, descriptor pool, queries,
-/// per-frame buffers) — frames from several threads take turns.
+impl Default for ContextOptions {
+    fn default() -> Self {
+        ContextOptions {
+            validation: false,
+            device: DeviceSelector::default(),
+            pipeline_cache: CacheLocation::default(),
+            fence_timeout: DEFAULT_FENCE_TIMEOUT,
+            restrict: None,
+        }
+    }
+}
+
+/// One device and what lives as long as it.
+///
+/// `Context` is `Send + Sync`, and frames from several threads take turns. What needs external
+/// synchronisation is reachable only through a lock: the queue through its mutex in [`Device`];
+/// the command pool and its command buffer ([`Commands`](crate::vulkan::Commands), `&mut` to
+/// use), the descriptor pool (`!Sync`), the queries and the per-frame buffers through the frame
+/// mutex; the pipeline map through its own mutex (a VkPipelineCache is internally synchronised).
+/// Buffers, images and pipelines are plain handles read by many, written by none after creation.
 pub struct Context {
     // Field order is drop order: the frame's resources and the pipelines go before the device.
     frame: Mutex<FrameResources>,
     pub pipelines: Pipelines,
+    /// What the device's capabilities made the context choose, and the fallbacks taken.
+    pub choices: DeviceChoices,
     pub device: Arc<Device>,
 }
+
+/// The compiler checks the claim above.
+const _: fn() = || {
+    fn send_sync<T: Send + Sync>() {}
+    send_sync::<Context>();
+    send_sync::<crate::resources::GpuScene>();
+    send_sync::<crate::resources::FrameTargets>();
+};
 
 impl Context {
     pub fn new(options: &ContextOptions) -> Result<Self> {
         let validation = options.validation || std::env::var("ILLUME_VALIDATION").is_ok_and(|v| v == "1");
         let instance = Arc::new(Instance::new(validation)?);
-        let device = Device::new(instance, &options.device)?;
+        // Exactly the features the passes may use, where the device has them (passes/needs.rs).
+        let request = DeviceRequest { features: needs::FEATURES.to_vec(), filter: options.restrict.clone() };
+        let device = Device::with_request(instance, &options.device, &request)?;
+        let choices = DeviceChoices::new(&device.capabilities)?;
         let cache = PipelineCache::open(&device, &options.pipeline_cache)?;
         log::debug!("{cache}");
-        let frame = FrameResources::new(&device)?;
-        Ok(Context { frame: Mutex::new(frame), pipelines: Pipelines::new(cache), device })
+        let frame = FrameResources::new(&device, options.fence_timeout)?;
+        Ok(Context { frame: Mutex::new(frame), pipelines: Pipelines::new(cache), choices, device })
     }
 
     /// Validation warnings and errors since the last call (always empty without validation).
     pub fn take_validation_messages(&self) -> Vec<String> {
         self.device.instance.validation.take()
+    }
+
+    /// The validation log itself, which outlives the context: what the layer reports when the
+    /// device is destroyed (objects never destroyed) is read from it after the context is gone.
+    pub fn validation_log(&self) -> ValidationLog {
+        self.device.instance.validation.clone()
+    }
+
+    /// The fallbacks this device made the context take (D24 depth, f16 normals, …).
+    pub fn fallbacks(&self) -> &[Fallback] {
+        &self.choices.fallbacks
+    }
+
+    /// Makes the next Vulkan calls of a kind fail (tests of the error paths); None clears it.
+    pub fn inject_faults(&self, plan: Option<FaultPlan>) {
+        self.device.faults.set(plan);
+    }
+
+    /// Injected failures still to come.
+    pub fn faults_pending(&self) -> u32 {
+        self.device.faults.pending()
     }
 
     /// The frame resources, for one frame at a time.

@@ -9,7 +9,8 @@ use crate::gbuffer_layout::texel_bytes;
 use crate::gpu::interface::UNROLLED_MAX_LIGHTS;
 use crate::gpu::lights::{kind_counts, lights_for_view};
 use crate::gpu::SceneFeatures;
-use crate::options::{check_size, RenderOptions, Shading, ShadingMethod};
+use crate::gbuffer_layout::GBufferLayout;
+use crate::options::{RenderOptions, Shading, ShadingMethod};
 use crate::passes::background::BackgroundClear;
 use crate::passes::gbuffer::GBufferPass;
 use crate::passes::lighting::{LightingPass, LightingPlan};
@@ -20,7 +21,8 @@ use crate::passes::tile_culling::TileCullingPass;
 use crate::passes::{FrameConstants, FrameInputs, MeshPlan, Recorder};
 use crate::resources::{FrameBufferSizes, FrameTargets, GpuScene};
 use crate::scene::Scene;
-use crate::vulkan::query::PassStats;
+use crate::vulkan::query::{PassStats, TimingSource};
+use std::sync::Arc;
 
 /// The lit image and what was measured while making it.
 pub struct RenderOutput {
@@ -28,15 +30,19 @@ pub struct RenderOutput {
     pub height: u32,
     /// Linear RGBA, row-major, top row first.
     pub pixels: Vec<[f32; 4]>,
-    /// Time and shader invocations per pass, in recording order.
+    /// Time and shader invocations per pass, in recording order (one entry for the whole frame
+    /// where the device has no timestamps: see `timing`).
     pub passes: Vec<PassStats>,
+    /// Where the times in `passes` come from.
+    pub timing: TimingSource,
+    /// The G-buffer layout the frame used (the options' unless the device made it fall back).
+    pub layout: GBufferLayout,
     pub gbuffer: Option<GBufferReadback>,
 }
 
 impl Context {
     /// Renders `scene` (uploaded as `gpu`) through `view`.
     pub fn render(&self, scene: &Scene, gpu: &GpuScene, view: &View, options: &RenderOptions) -> Result<RenderOutput> {
-        check_size(view.width, view.height, self.device.info.max_image_dimension_2d)?;
         let targets = FrameTargets::new(self, view.width, view.height, options.layout)?;
         self.render_into(scene, gpu, view, options, &targets)
     }
@@ -50,7 +56,14 @@ impl Context {
         options: &RenderOptions,
         targets: &FrameTargets,
     ) -> Result<RenderOutput> {
-        if (targets.extent.width, targets.extent.height) != (view.width, view.height) || targets.layout != options.layout {
+        // After device loss nothing more is submitted; resources of another context's device
+        // cannot be bound here at all.
+        self.device.alive()?;
+        if !Arc::ptr_eq(gpu.device(), &self.device) || !Arc::ptr_eq(targets.device(), &self.device) {
+            let which = if Arc::ptr_eq(gpu.device(), &self.device) { "FrameTargets" } else { "GpuScene" };
+            return Err(Error::Internal(format!("render_into: the {which} was made on another context (its own device)")));
+        }
+        if (targets.extent.width, targets.extent.height) != (view.width, view.height) || targets.requested != options.layout {
             return Err(Error::Options("frame targets do not match the view's size and the options' G-buffer layout".into()));
         }
         // What to draw how.
@@ -77,7 +90,7 @@ impl Context {
         let FrameResources { commands, descriptors, timestamps, buffers } = &mut *frame;
         descriptors.reset()?;
         let texels = view.width as u64 * view.height as u64;
-        let (position, normal) = texel_bytes(options.layout);
+        let (position, normal) = texel_bytes(targets.layout);
         buffers.prepare(
             &self.device,
             &FrameBufferSizes {
@@ -92,7 +105,7 @@ impl Context {
                 gbuffer_readback: options.read_gbuffer.then_some([texels * position, texels * normal, texels * 4]),
             },
         )?;
-        buffers.lights().write(&lights)?;
+        buffers.lights_mut().write(&lights)?;
 
         let f = FrameInputs {
             device: &self.device,
@@ -100,6 +113,8 @@ impl Context {
             descriptors,
             scene: gpu,
             targets,
+            layout: targets.layout,
+            choices: &self.choices,
             buffers,
             view,
             options,
@@ -132,6 +147,8 @@ impl Context {
         })?;
 
         let (pixels, gbuffer) = readback.read()?;
-        Ok(RenderOutput { width: view.width, height: view.height, pixels, passes: timestamps.read()?, gbuffer })
+        let passes = timestamps.read(commands.last_duration())?;
+        let timing = timestamps.timing();
+        Ok(RenderOutput { width: view.width, height: view.height, pixels, passes, timing, layout: targets.layout, gbuffer })
     }
 }

@@ -7,6 +7,7 @@ use crate::resources::FrameBuffers;
 use crate::vulkan::query::TimestampPool;
 use crate::vulkan::{Commands, DescriptorPool, Device};
 use std::sync::Arc;
+use std::time::Duration;
 
 /// The most passes a frame times (vertex and triangle lighting, G-buffer, tile culling, lighting,
 /// raster, readback) and the most descriptor sets it allocates (one per pass and raster method).
@@ -21,9 +22,9 @@ pub(crate) struct FrameResources {
 }
 
 impl FrameResources {
-    pub fn new(device: &Arc<Device>) -> Result<Self> {
+    pub fn new(device: &Arc<Device>, fence_timeout: Duration) -> Result<Self> {
         Ok(FrameResources {
-            commands: Commands::new(device)?,
+            commands: Commands::with_timeout(device, fence_timeout)?,
             descriptors: DescriptorPool::new(device, MAX_SETS, "frame descriptors")?,
             timestamps: TimestampPool::new(device, MAX_PASSES)?,
             buffers: FrameBuffers::default(),

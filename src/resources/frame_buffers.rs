@@ -105,6 +105,11 @@ impl FrameBuffers {
         self.lights.get().buffer
     }
 
+    /// The lights, for the host to write before the submission.
+    pub fn lights_mut(&mut self) -> &mut Buffer {
+        self.lights.buffer.as_mut().expect("FrameBuffers::prepare sized every buffer before the passes read them")
+    }
+
     /// The tile lists, bound as exactly the bytes this frame's tiles use (the culling pass reads the
     /// bound length).
     pub fn tile_lists(&self) -> BufferRange<'_> {

@@ -4,10 +4,12 @@
 use crate::error::{Error, Result};
 use crate::gpu::interface::UNIFORM_MATERIALS;
 use crate::gpu::GpuMaterial;
+use crate::passes::windows::{self, Piece};
 use crate::renderer::Context;
 use crate::scene::Scene;
-use crate::vulkan::{Buffer, MemoryLocation};
+use crate::vulkan::{Buffer, Device, Feature, MemoryLocation};
 use ash::vk;
+use std::sync::Arc;
 
 pub struct GpuScene {
     pub vertices: Buffer,
@@ -23,11 +25,23 @@ pub struct GpuScene {
     pub meshes: Vec<crate::scene::MeshRange>,
     /// Each mesh's world-space bounding box (None for a mesh without vertices).
     pub bounds: Vec<Option<crate::scene::Bounds>>,
+    /// Each mesh as the pieces the storage-window passes draw and light it in: the whole mesh
+    /// where the scene fits the device's maxStorageBufferRange (passes/windows.rs).
+    pub pieces: Vec<Vec<Piece>>,
 }
 
 impl GpuScene {
     pub fn new(ctx: &Context, scene: &Scene) -> Result<Self> {
+        ctx.device.alive()?;
         let index_count = u32::try_from(scene.indices.len()).map_err(|_| Error::InvalidScene("more than 2³² indices".into()))?;
+        check_index_values(&ctx.device, scene.vertices.len())?;
+        let vertex_count = scene.vertices.len() as u32;
+        let meshes = if scene.meshes.is_empty() && index_count > 0 {
+            vec![crate::scene::MeshRange { name: "scene".into(), first_index: 0, index_count, first_vertex: 0, vertex_count }]
+        } else {
+            scene.meshes.clone()
+        };
+        let pieces = windows::pieces(&ctx.device.capabilities, &meshes, &scene.indices, scene.vertices.len())?;
         let mut materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
         let material_count = materials.len();
         materials.resize(material_count.max(UNIFORM_MATERIALS as usize), bytemuck::Zeroable::zeroed());
@@ -49,12 +63,6 @@ impl GpuScene {
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_BUFFER,
             "scene materials",
         )?;
-        let vertex_count = scene.vertices.len() as u32;
-        let meshes = if scene.meshes.is_empty() && index_count > 0 {
-            vec![crate::scene::MeshRange { name: "scene".into(), first_index: 0, index_count, first_vertex: 0, vertex_count }]
-        } else {
-            scene.meshes.clone()
-        };
         let bounds = meshes
             .iter()
             .map(|m| {
@@ -63,17 +71,40 @@ impl GpuScene {
                 crate::scene::bounds(scene.vertices.get(range).unwrap_or(&[]).iter().map(|v| v.position))
             })
             .collect();
-        Ok(GpuScene { vertices, indices, materials, material_count, index_count, vertex_count, meshes, bounds })
+        Ok(GpuScene { vertices, indices, materials, material_count, index_count, vertex_count, meshes, bounds, pieces })
+    }
+
+    /// The device the scene's buffers were made on.
+    pub fn device(&self) -> &Arc<Device> {
+        self.vertices.device()
     }
 }
 
-/// Creates a device-local buffer holding `bytes`: written into a host-visible staging buffer, then
+/// Indexed draws take index values up to maxDrawIndexedIndexValue, 2^32 − 2 with fullDrawIndexUint32
+/// (enabled where the device has it). Every index is below the vertex count (scene validation), so
+/// the count bounds them.
+fn check_index_values(device: &Device, vertices: usize) -> Result<()> {
+    let caps = &device.capabilities;
+    let limit =
+        if caps.has_feature(Feature::FullDrawIndexUint32) { u32::MAX - 1 } else { caps.limits.max_draw_indexed_index_value };
+    let highest = vertices.saturating_sub(1) as u64;
+    if highest > limit as u64 {
+        return Err(Error::Unsupported(format!(
+            "drawing the scene's {vertices} vertices needs index values up to {highest}; {} draws index values up to \
+             {limit} (maxDrawIndexedIndexValue, without the fullDrawIndexUint32 feature)",
+            caps.name
+        )));
+    }
+    Ok(())
+}
+
+/// Creates a device-local buffer holding `bytes`: written into a staging buffer in host memory, then
 /// copied by the GPU, because device-local memory need not be host-visible (on discrete GPUs it is not).
 fn upload(ctx: &Context, bytes: &[u8], usage: vk::BufferUsageFlags, name: &str) -> Result<Buffer> {
     let device = &ctx.device;
     let size = bytes.len() as u64;
-    let staging =
-        Buffer::new(device, size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::CpuToGpu, &format!("{name} staging"))?;
+    let mut staging =
+        Buffer::new(device, size, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::Staging, &format!("{name} staging"))?;
     staging.write(bytes)?;
     let buffer = Buffer::new(device, size, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly, name)?;
     if size > 0 {

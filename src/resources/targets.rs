@@ -1,16 +1,22 @@
 //! The images of one frame size: G-buffer (position, normal, material word, depth), the lit HDR
 //! image, and the host-visible readback buffer.
 
-use crate::error::Result;
-use crate::gbuffer_layout::{GBufferLayout, DEPTH_FORMAT, MATERIAL_FORMAT};
+use crate::error::{Error, Result, Shortage};
+use crate::gbuffer_layout::{GBufferLayout, MATERIAL_FORMAT};
+use crate::passes::needs;
 use crate::renderer::Context;
-use crate::vulkan::{Buffer, Image, MemoryLocation};
+use crate::vulkan::capabilities::format_bytes;
+use crate::vulkan::{Buffer, Device, Image, MemoryLocation};
 use ash::vk;
+use std::sync::Arc;
 
 pub const OUTPUT_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
 
 pub struct FrameTargets {
     pub extent: vk::Extent2D,
+    /// The layout the caller asked for.
+    pub requested: GBufferLayout,
+    /// The layout the images have: `requested`, or its fallback on this device (passes/needs.rs).
     pub layout: GBufferLayout,
     pub position: Image,
     pub normal: Image,
@@ -21,27 +27,45 @@ pub struct FrameTargets {
 }
 
 impl FrameTargets {
-    pub fn new(ctx: &Context, width: u32, height: u32, layout: GBufferLayout) -> Result<Self> {
+    pub fn new(ctx: &Context, width: u32, height: u32, requested: GBufferLayout) -> Result<Self> {
         let d = &ctx.device;
+        d.alive()?;
+        crate::options::check_size(width, height, d.capabilities.limits.max_image_dimension2_d)?;
+        let layout = needs::gbuffer_layout(&d.capabilities, requested)?;
+        let depth_format = ctx.choices.depth_format;
         let extent = vk::Extent2D { width, height };
+        let images = [
+            ("gbuffer position", layout.position_format()),
+            ("gbuffer normal", layout.normal_format()),
+            ("gbuffer material", MATERIAL_FORMAT),
+            ("gbuffer depth", depth_format),
+            ("lit image", OUTPUT_FORMAT),
+        ];
+        // Sizes first: a frame too large for the device fails here, naming the image, before
+        // anything is allocated (the allocations check again, with the driver's exact sizes).
+        for (name, format) in images {
+            check_fits(d, name, width as u64 * height as u64 * format_bytes(format))?;
+        }
+        check_fits(d, "readback", width as u64 * height as u64 * 16)?;
         use vk::ImageUsageFlags as U;
         // G-buffer images are colour attachments for the raster pass, storage images for the compute
         // pass, and transfer sources for tests that read the G-buffer back.
         let gbuf = U::COLOR_ATTACHMENT | U::STORAGE | U::TRANSFER_SRC;
         Ok(FrameTargets {
             extent,
+            requested,
             layout,
-            position: Image::new_2d(d, extent, layout.position_format(), gbuf, "gbuffer position")?,
-            normal: Image::new_2d(d, extent, layout.normal_format(), gbuf, "gbuffer normal")?,
-            material: Image::new_2d(d, extent, MATERIAL_FORMAT, gbuf, "gbuffer material")?,
-            depth: Image::new_2d(d, extent, DEPTH_FORMAT, U::DEPTH_STENCIL_ATTACHMENT, "gbuffer depth")?,
+            position: Image::new_2d(d, extent, layout.position_format(), gbuf, images[0].0)?,
+            normal: Image::new_2d(d, extent, layout.normal_format(), gbuf, images[1].0)?,
+            material: Image::new_2d(d, extent, MATERIAL_FORMAT, gbuf, images[2].0)?,
+            depth: Image::new_2d(d, extent, depth_format, U::DEPTH_STENCIL_ATTACHMENT, images[3].0)?,
             // TRANSFER_DST: pixels outside the lighting pass's rectangle are cleared to the background.
             output: Image::new_2d(
                 d,
                 extent,
                 OUTPUT_FORMAT,
                 U::STORAGE | U::COLOR_ATTACHMENT | U::TRANSFER_SRC | U::TRANSFER_DST,
-                "lit image",
+                images[4].0,
             )?,
             readback: Buffer::new(
                 d,
@@ -52,4 +76,18 @@ impl FrameTargets {
             )?,
         })
     }
+
+    /// The device the images were made on.
+    pub fn device(&self) -> &Arc<Device> {
+        self.output.device()
+    }
+}
+
+/// Whether `bytes` for `what` can be one allocation on this device at all.
+fn check_fits(device: &Device, what: &str, bytes: u64) -> Result<()> {
+    let max = device.capabilities.max_memory_allocation_size;
+    if bytes > max {
+        return Err(Error::OutOfMemory { what: what.to_string(), bytes, heap: None, shortage: Shortage::AllocationLimit(max) });
+    }
+    Ok(())
 }

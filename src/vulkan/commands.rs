@@ -6,83 +6,132 @@
 //! command buffer and fence are made once and reset for each use instead of allocated per frame.
 
 use super::device::Device;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use ash::vk;
 use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// How long a submission may run before the device counts as hung, unless the context says
+/// otherwise (`ContextOptions::fence_timeout`). Generous: the longest frame the test suite and the
+/// benchmarks make on lavapipe (2 cores) takes seconds, but a 16384² frame with thousands of
+/// lights takes minutes there, and a wrong timeout would fail a good render.
+pub const DEFAULT_FENCE_TIMEOUT: Duration = Duration::from_secs(30 * 60);
 
 pub struct Commands {
     device: Arc<Device>,
     pool: vk::CommandPool,
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
+    timeout: Duration,
+    /// A submission whose fence was not seen to signal (its wait timed out or failed): the command
+    /// buffer and the fence may still be in use.
+    pending: bool,
+    /// Host time from the last submission to its fence (the timing of last resort).
+    last: Duration,
 }
 
 impl Commands {
     pub fn new(device: &Arc<Device>) -> Result<Self> {
+        Commands::with_timeout(device, DEFAULT_FENCE_TIMEOUT)
+    }
+
+    /// As `new`, waiting at most `timeout` for each submission.
+    pub fn with_timeout(device: &Arc<Device>, timeout: Duration) -> Result<Self> {
+        // Built from null handles: an error drops the half-made value, whose Drop destroys what
+        // was made (null handles are ignored).
+        let mut commands = Commands {
+            device: device.clone(),
+            pool: vk::CommandPool::null(),
+            cmd: vk::CommandBuffer::null(),
+            fence: vk::Fence::null(),
+            timeout,
+            pending: false,
+            last: Duration::ZERO,
+        };
         // TRANSIENT: every recording is short-lived (recorded, submitted once, reset).
         let info = vk::CommandPoolCreateInfo::default()
             .queue_family_index(device.queue_family)
             .flags(vk::CommandPoolCreateFlags::TRANSIENT);
         // SAFETY: valid create-info; the pool is destroyed in Drop, after the fence wait in `run`.
-        let pool = unsafe { device.raw.create_command_pool(&info, None) }?;
-        device.name(pool, "illume command pool");
+        commands.pool = device.create("vkCreateCommandPool", || unsafe { device.raw.create_command_pool(&info, None) })?;
+        device.name(commands.pool, "illume command pool");
         let alloc = vk::CommandBufferAllocateInfo::default()
-            .command_pool(pool)
+            .command_pool(commands.pool)
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
-        // SAFETY: the pool is live; on failure it is destroyed before returning.
-        let allocated = unsafe { device.raw.allocate_command_buffers(&alloc) }.and_then(|cmds| {
-            // SAFETY: a plain create on a live device.
-            unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default(), None) }.map(|fence| (cmds[0], fence))
-        });
-        let (cmd, fence) = match allocated {
-            Ok(pair) => pair,
-            Err(e) => {
-                // SAFETY: nothing from the pool is in use; destroying it frees its command buffers.
-                unsafe { device.raw.destroy_command_pool(pool, None) };
-                return Err(e.into());
-            }
-        };
-        device.name(cmd, "illume command buffer");
-        device.name(fence, "illume fence");
-        Ok(Commands { device: device.clone(), pool, cmd, fence })
+        // SAFETY: the pool is live; its command buffers are freed with it.
+        commands.cmd =
+            device.create("vkAllocateCommandBuffers", || unsafe { device.raw.allocate_command_buffers(&alloc) })?[0];
+        // SAFETY: a plain create on a live device; destroyed in Drop.
+        commands.fence =
+            device.create("vkCreateFence", || unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default(), None) })?;
+        device.name(commands.cmd, "illume command buffer");
+        device.name(commands.fence, "illume fence");
+        Ok(commands)
     }
 
     /// Records commands with `record`, submits them and waits until the GPU has finished. `&mut self`:
-    /// the pool, its command buffer and the queue need external synchronisation, which the
-    /// borrow provides.
+    /// the pool and its command buffer need external synchronisation, which the borrow provides
+    /// (the queue's is its mutex in Device). A wait longer than the timeout marks the device hung:
+    /// the submission may still be running, so nothing of it is reused.
     pub fn run<R>(&mut self, name: &str, record: impl FnOnce(vk::CommandBuffer) -> R) -> Result<R> {
+        self.device.alive()?;
         let device = &self.device.raw;
         self.device.name(self.cmd, name);
         let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: the previous submission has completed (its fence was waited on), so the pool's
-        // command buffer is not in use and may be reset; it is then in the initial state.
+        // SAFETY: the previous submission has completed (its fence was waited on, or it was never
+        // submitted), so the pool's command buffer is not in use and may be reset.
         unsafe {
-            device.reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty())?;
-            device.begin_command_buffer(self.cmd, &begin)?;
+            self.device.vk("vkResetCommandPool", device.reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty()))?;
+            self.device.vk("vkBeginCommandBuffer", device.begin_command_buffer(self.cmd, &begin))?;
         }
         let result = record(self.cmd);
+        // SAFETY: recording finished.
+        self.device.vk("vkEndCommandBuffer", unsafe { device.end_command_buffer(self.cmd) })?;
         let cmds = [self.cmd];
         let submit = vk::SubmitInfo::default().command_buffers(&cmds);
-        // SAFETY: recording finished; the fence is unsignalled (reset after each wait) and is waited
-        // on before the command buffer is touched again.
-        unsafe {
-            device.end_command_buffer(self.cmd)?;
-            device.queue_submit(self.device.queue, &[submit], self.fence)?;
-            let waited = device.wait_for_fences(&[self.fence], true, u64::MAX);
-            // Reset even after a failed wait, so that the next `run` starts from a clean fence.
-            let reset = device.reset_fences(&[self.fence]);
-            waited?;
-            reset?;
+        let start = Instant::now();
+        self.device.submit(&[submit], self.fence)?;
+        self.pending = true;
+        let timeout = self.timeout.as_nanos().min(u64::MAX as u128) as u64;
+        // SAFETY: the fence belongs to this device and was submitted with the work.
+        match unsafe { device.wait_for_fences(&[self.fence], true, timeout) } {
+            Ok(()) => {
+                self.last = start.elapsed();
+                self.pending = false;
+                // SAFETY: the fence has signalled and is no longer used by any submission.
+                self.device.vk("vkResetFences", unsafe { device.reset_fences(&[self.fence]) })?;
+                Ok(result)
+            }
+            Err(vk::Result::TIMEOUT) => {
+                self.device.set_hung(name, self.timeout);
+                Err(Error::Timeout { what: name.to_string(), timeout: self.timeout })
+            }
+            Err(e) => Err(self.device.error("vkWaitForFences", e)),
         }
-        Ok(result)
+    }
+
+    /// Host wall-clock time from the last submission to its fence signalling.
+    pub fn last_duration(&self) -> Duration {
+        self.last
     }
 }
 
 impl Drop for Commands {
     fn drop(&mut self) {
-        // SAFETY: `run` waits for every submission, so neither the command buffer nor the fence is in
-        // use; destroying the pool frees its command buffer.
+        // A submission still pending must finish before its command buffer and fence go; one
+        // that does not finish within the timeout again (a hung device) leaves them undestroyed:
+        // a leak, not a use after free.
+        if self.pending {
+            let timeout = self.timeout.as_nanos().min(u64::MAX as u128) as u64;
+            // SAFETY: as in `run`.
+            if let Err(vk::Result::TIMEOUT) = unsafe { self.device.raw.wait_for_fences(&[self.fence], true, timeout) } {
+                log::error!("the last submission never finished: its command pool and fence are left undestroyed");
+                return;
+            }
+        }
+        // SAFETY: no submission uses the command buffer or the fence any more (waited above, or by
+        // `run`); destroying the pool frees its command buffer. Null handles are ignored.
         unsafe {
             self.device.raw.destroy_fence(self.fence, None);
             self.device.raw.destroy_command_pool(self.pool, None);

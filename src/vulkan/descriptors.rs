@@ -6,7 +6,8 @@
 //! (`lighting_comp::LIGHTS: StorageBuffer`), so a binding is named where it is bound, and checks
 //! each write against the pipeline: the binding exists with that type, a storage image has the
 //! format the shader declares, a uniform buffer holds its block, and every declared binding is
-//! written exactly once.
+//! written exactly once, and that every buffer range fits the device's maxStorageBufferRange or
+//! maxUniformBufferRange at an offset aligned as it asks.
 
 use super::device::Device;
 use super::memory::{Buffer, BufferRange, Image};
@@ -14,32 +15,71 @@ use super::pipeline::Pipeline;
 use crate::error::{Error, Result};
 use crate::gpu::reflection::{DescriptorKind, StorageBuffer, StorageImage, UniformBuffer};
 use ash::vk;
+use std::cell::RefCell;
 use std::sync::Arc;
 
+/// Allocating a set needs the pool externally synchronised, and [`SetWriter::write`] allocates
+/// through a shared reference: so a pool is `Send` but not `Sync` (its `RefCell`), and one frame at
+/// a time uses it (the context keeps it behind its frame mutex). A frame that needs more sets than
+/// one VkDescriptorPool holds (a scene split into storage windows) gets another.
 pub struct DescriptorPool {
     device: Arc<Device>,
-    pool: vk::DescriptorPool,
+    pools: RefCell<Vec<vk::DescriptorPool>>,
+    sets: u32,
+    name: String,
 }
 
 impl DescriptorPool {
-    /// A pool for `sets` sets with up to 16 storage images, 16 storage buffers and 4 uniform buffers each.
+    /// A pool for `sets` sets at a time with up to 16 storage images, 16 storage buffers and 4
+    /// uniform buffers each; more pools of that size are added when a frame needs them.
     pub fn new(device: &Arc<Device>, sets: u32, name: &str) -> Result<Self> {
+        let pool = DescriptorPool { device: device.clone(), pools: RefCell::new(Vec::new()), sets, name: name.to_string() };
+        pool.grow()?;
+        Ok(pool)
+    }
+
+    /// Adds a pool.
+    fn grow(&self) -> Result<vk::DescriptorPool> {
+        let sets = self.sets;
         let sizes = [
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_IMAGE, descriptor_count: 16 * sets },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 16 * sets },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 4 * sets },
         ];
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(sets).pool_sizes(&sizes);
+        let device = &self.device;
         // SAFETY: valid create-info; destroyed in Drop (which frees its sets).
-        let pool = unsafe { device.raw.create_descriptor_pool(&info, None) }?;
-        device.name(pool, name);
-        Ok(DescriptorPool { device: device.clone(), pool })
+        let pool = device.create("vkCreateDescriptorPool", || unsafe { device.raw.create_descriptor_pool(&info, None) })?;
+        device.name(pool, &self.name);
+        self.pools.borrow_mut().push(pool);
+        Ok(pool)
     }
 
-    /// Frees every set allocated from the pool. `&mut self`: the pool needs external synchronisation.
+    /// A set of `layout` from the last pool, or from a new one when that is full.
+    fn allocate(&self, layout: vk::DescriptorSetLayout) -> Result<vk::DescriptorSet> {
+        let device = &self.device;
+        let layouts = [layout];
+        let last = *self.pools.borrow().last().expect("a pool is made in new()");
+        let try_in = |pool| {
+            let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(pool).set_layouts(&layouts);
+            // SAFETY: the pool and layout are live; the pool is reset only between frames.
+            device.create("vkAllocateDescriptorSets", || unsafe { device.raw.allocate_descriptor_sets(&alloc) })
+        };
+        match try_in(last) {
+            Err(Error::Vk { result: vk::Result::ERROR_OUT_OF_POOL_MEMORY | vk::Result::ERROR_FRAGMENTED_POOL, .. }) => {
+                Ok(try_in(self.grow()?)?[0])
+            }
+            other => Ok(other?[0]),
+        }
+    }
+
+    /// Frees every set allocated from the pools. `&mut self`: pools need external synchronisation.
     pub fn reset(&mut self) -> Result<()> {
-        // SAFETY: the frame that used the sets has completed (its fence was waited on).
-        unsafe { self.device.raw.reset_descriptor_pool(self.pool, vk::DescriptorPoolResetFlags::empty()) }?;
+        for &pool in self.pools.get_mut().iter() {
+            // SAFETY: the frame that used the sets has completed (its fence was waited on).
+            let reset = unsafe { self.device.raw.reset_descriptor_pool(pool, vk::DescriptorPoolResetFlags::empty()) };
+            self.device.vk("vkResetDescriptorPool", reset)?;
+        }
         Ok(())
     }
 
@@ -51,14 +91,17 @@ impl DescriptorPool {
 
 impl Drop for DescriptorPool {
     fn drop(&mut self) {
-        // SAFETY: the last frame that used these sets has completed.
-        unsafe { self.device.raw.destroy_descriptor_pool(self.pool, None) };
+        for &pool in self.pools.get_mut().iter() {
+            // SAFETY: the last frame that used these sets has completed.
+            unsafe { self.device.raw.destroy_descriptor_pool(pool, None) };
+        }
     }
 }
 
 enum Descriptor {
     Image(vk::ImageView),
-    Buffer(vk::Buffer, vk::DeviceSize),
+    /// Buffer, offset, range.
+    Buffer(vk::Buffer, vk::DeviceSize, vk::DeviceSize),
 }
 
 /// The descriptors of one set, collected by binding and written together by [`SetWriter::write`].
@@ -67,7 +110,15 @@ pub struct SetWriter<'a> {
     pipeline: &'a Pipeline,
     writes: Vec<(u32, DescriptorKind, Descriptor)>,
     /// The first mistake, reported by `write`.
-    error: Option<String>,
+    error: Option<Mistake>,
+}
+
+/// What is wrong with a write.
+enum Mistake {
+    /// The pass and its shaders disagree: a bug.
+    Bug(String),
+    /// The device cannot bind the range (a limit).
+    Limit(String),
 }
 
 impl<'a> SetWriter<'a> {
@@ -76,7 +127,7 @@ impl<'a> SetWriter<'a> {
         binding: u32,
         kind: DescriptorKind,
         what: &str,
-        check: impl FnOnce(&crate::gpu::reflection::BindingInfo) -> Option<String>,
+        check: impl FnOnce(&crate::gpu::reflection::BindingInfo) -> Option<Mistake>,
         d: Descriptor,
     ) -> Self {
         if self.error.is_some() {
@@ -84,12 +135,12 @@ impl<'a> SetWriter<'a> {
         }
         let declared = self.pipeline.bindings.iter().find(|(b, _)| b.binding == binding).map(|(b, _)| b);
         self.error = match declared {
-            None => Some(format!("its shaders declare no binding {binding} (for {what})")),
+            None => Some(Mistake::Bug(format!("its shaders declare no binding {binding} (for {what})"))),
             Some(b) if b.kind != kind => {
-                Some(format!("binding {binding} `{}` is a {:?}, not a {kind:?} ({what})", b.name, b.kind))
+                Some(Mistake::Bug(format!("binding {binding} `{}` is a {:?}, not a {kind:?} ({what})", b.name, b.kind)))
             }
             Some(_) if self.writes.iter().any(|(n, _, _)| *n == binding) => {
-                Some(format!("binding {binding} written twice ({what})"))
+                Some(Mistake::Bug(format!("binding {binding} written twice ({what})")))
             }
             Some(b) => check(b),
         };
@@ -105,8 +156,9 @@ impl<'a> SetWriter<'a> {
             DescriptorKind::StorageImage,
             &what,
             |b| {
-                (b.image_format != Some(format))
-                    .then(|| format!("`{}` is declared {:?}, the image {what} is {format:?}", b.name, b.image_format))
+                (b.image_format != Some(format)).then(|| {
+                    Mistake::Bug(format!("`{}` is declared {:?}, the image {what} is {format:?}", b.name, b.image_format))
+                })
             },
             Descriptor::Image(image.view),
         )
@@ -114,23 +166,51 @@ impl<'a> SetWriter<'a> {
 
     pub fn storage_buffer<'b>(self, binding: StorageBuffer, buffer: impl Into<BufferRange<'b>>) -> Self {
         let range = buffer.into();
-        let d = Descriptor::Buffer(range.buffer.raw, range.bytes);
-        self.add(binding.binding, DescriptorKind::StorageBuffer, &range.buffer.name.clone(), |_| None, d)
+        let d = Descriptor::Buffer(range.buffer.raw, range.offset, range.bytes);
+        let limits = self.pool.device.capabilities.limits;
+        let (bytes, offset, name) = (range.len(), range.offset, range.buffer.name.clone());
+        let check = move |b: &crate::gpu::reflection::BindingInfo| {
+            if bytes > limits.max_storage_buffer_range as u64 {
+                Some(Mistake::Limit(format!(
+                    "`{}` binds {bytes} bytes of {name}, the device binds at most {} per storage buffer \
+                     (maxStorageBufferRange)",
+                    b.name, limits.max_storage_buffer_range
+                )))
+            } else if offset % limits.min_storage_buffer_offset_alignment.max(1) != 0 {
+                Some(Mistake::Bug(format!(
+                    "`{}` binds {name} from offset {offset}, not a multiple of minStorageBufferOffsetAlignment",
+                    b.name
+                )))
+            } else {
+                None
+            }
+        };
+        self.add(binding.binding, DescriptorKind::StorageBuffer, &range.buffer.name.clone(), check, d)
     }
 
     /// The first `binding.bytes` bytes of `buffer`: the uniform block's size, as the shader declares it.
     pub fn uniform_buffer(self, binding: UniformBuffer, buffer: &Buffer) -> Self {
         let (size, bytes) = (buffer.size, binding.bytes as vk::DeviceSize);
         let name = buffer.name.clone();
+        let max = self.pool.device.capabilities.limits.max_uniform_buffer_range as vk::DeviceSize;
         let check = move |b: &crate::gpu::reflection::BindingInfo| {
-            (size < bytes).then(|| format!("`{}` is a {bytes}-byte block, {name} holds {size} bytes", b.name))
+            if size < bytes {
+                Some(Mistake::Bug(format!("`{}` is a {bytes}-byte block, {name} holds {size} bytes", b.name)))
+            } else if bytes > max {
+                Some(Mistake::Limit(format!(
+                    "`{}` is a {bytes}-byte block, the device binds at most {max} (maxUniformBufferRange)",
+                    b.name
+                )))
+            } else {
+                None
+            }
         };
         self.add(
             binding.binding,
             DescriptorKind::UniformBuffer,
             &buffer.name.clone(),
             check,
-            Descriptor::Buffer(buffer.raw, bytes),
+            Descriptor::Buffer(buffer.raw, 0, bytes),
         )
     }
 
@@ -139,16 +219,16 @@ impl<'a> SetWriter<'a> {
     pub fn write(self, name: &str) -> Result<vk::DescriptorSet> {
         let p = self.pipeline;
         let missing = p.bindings.iter().find(|(b, _)| !self.writes.iter().any(|(n, _, _)| *n == b.binding));
-        if let Some(error) =
-            self.error.or_else(|| missing.map(|(b, _)| format!("binding {} `{}` was not written", b.binding, b.name)))
-        {
-            return Err(Error::Vulkan(format!("descriptor set {name} for {}: {error}", p.name)));
+        let missing = missing.map(|(b, _)| Mistake::Bug(format!("binding {} `{}` was not written", b.binding, b.name)));
+        match self.error.or(missing) {
+            Some(Mistake::Bug(error)) => return Err(Error::Internal(format!("descriptor set {name} for {}: {error}", p.name))),
+            Some(Mistake::Limit(error)) => {
+                return Err(Error::Unsupported(format!("descriptor set {name} for {}: {error}", p.name)))
+            }
+            None => {}
         }
         let device = &self.pool.device;
-        let layouts = [p.set_layout];
-        let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool.pool).set_layouts(&layouts);
-        // SAFETY: the pool and layout are live; the pool is reset only between frames.
-        let set = unsafe { device.raw.allocate_descriptor_sets(&alloc) }?[0];
+        let set = self.pool.allocate(p.set_layout)?;
         device.name(set, name);
         // Storage images are accessed in the GENERAL layout, the only layout that allows storage access.
         let infos: Vec<(vk::DescriptorImageInfo, vk::DescriptorBufferInfo)> = self
@@ -159,8 +239,8 @@ impl<'a> SetWriter<'a> {
                     vk::DescriptorImageInfo::default().image_view(view).image_layout(vk::ImageLayout::GENERAL),
                     Default::default(),
                 ),
-                Descriptor::Buffer(buffer, range) => {
-                    (Default::default(), vk::DescriptorBufferInfo::default().buffer(buffer).range(range))
+                Descriptor::Buffer(buffer, offset, range) => {
+                    (Default::default(), vk::DescriptorBufferInfo::default().buffer(buffer).offset(offset).range(range))
                 }
             })
             .collect();

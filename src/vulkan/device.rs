@@ -1,10 +1,20 @@
 //! Physical-device choice and the logical device: one queue family that does graphics and compute,
-//! Vulkan 1.3 core features dynamic rendering and synchronization2, nothing for presentation.
+//! the features its users ask for where the device has them, nothing for presentation.
+//!
+//! What the device can do is its [`Capabilities`] (capabilities.rs), queried once; after creation
+//! they list the features actually enabled, so everything that checks a feature checks what it may
+//! use. The device also remembers being lost: after VK_ERROR_DEVICE_LOST (or a fence wait that
+//! timed out) every further submission is refused with the same error.
 
+use super::capabilities::{Capabilities, CapabilityFilter, Feature, Need};
+use super::faults::{Call, Faults};
 use super::instance::Instance;
 use crate::error::{Error, Result};
+use ash::prelude::VkResult;
 use ash::vk;
-use std::sync::Arc;
+use std::fmt;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 /// Which physical device to use: `--device INDEX|NAME-SUBSTRING`, or the default preference.
 #[derive(Clone, Debug, Default)]
@@ -20,6 +30,31 @@ impl DeviceSelector {
     pub fn parse(s: &str) -> Self {
         s.parse().map(DeviceSelector::Index).unwrap_or_else(|_| DeviceSelector::Name(s.to_string()))
     }
+}
+
+impl fmt::Display for DeviceSelector {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DeviceSelector::Auto => write!(f, "the default choice"),
+            DeviceSelector::Index(i) => write!(f, "index {i}"),
+            DeviceSelector::Name(n) => write!(f, "name '{n}'"),
+        }
+    }
+}
+
+/// The features the Vulkan layer itself records with, which every device must have: pipelines are
+/// made for dynamic rendering (pipeline.rs), barriers and timestamps are synchronization2's
+/// (access.rs, query.rs), and compute shaders take their workgroup size from specialisation
+/// constants (LocalSizeId).
+pub const LAYER_FEATURES: [Feature; 3] = [Feature::DynamicRendering, Feature::Synchronization2, Feature::Maintenance4];
+
+/// What the device's user asks for.
+#[derive(Clone, Debug, Default)]
+pub struct DeviceRequest {
+    /// Features to enable where the device has them, besides [`LAYER_FEATURES`].
+    pub features: Vec<Feature>,
+    /// Capabilities to take away first (tests of fallbacks and errors).
+    pub filter: Option<CapabilityFilter>,
 }
 
 /// What `illume info` prints and what the engine relies on.
@@ -38,9 +73,10 @@ pub struct DeviceInfo {
     pub max_image_dimension_2d: u32,
     pub max_storage_buffer_range: u32,
     pub max_push_constants_size: u32,
+    pub max_memory_allocation_size: u64,
     pub subgroup_size: u32,
-    /// Subgroup arithmetic and ballot in compute shaders (the in-pass tile-bounds reduction;
-    /// subgroupBroadcastFirst in the tile culling and lighting passes).
+    /// Subgroup arithmetic and ballot in compute shaders (in-pass culling's tile-bounds reduction;
+    /// subgroupBroadcastFirst in the tile culling and lighting passes, which have variants without).
     pub subgroup_arithmetic_and_ballot: bool,
     pub dynamic_rendering: bool,
     pub synchronization2: bool,
@@ -53,15 +89,76 @@ pub struct DeviceInfo {
     pub unusable: Option<String>,
 }
 
+impl DeviceInfo {
+    fn of(caps: &Capabilities, index: usize, read_without_format: bool) -> Self {
+        let api = caps.api_version;
+        let l = &caps.limits;
+        DeviceInfo {
+            index,
+            name: caps.name.clone(),
+            device_type: format!("{:?}", caps.device_type),
+            driver: caps.driver.clone(),
+            api_version: format!("{}.{}.{}", vk::api_version_major(api), vk::api_version_minor(api), vk::api_version_patch(api)),
+            timestamp_period_ns: l.timestamp_period,
+            timestamp_valid_bits: caps.queue.map_or(0, |q| q.timestamp_valid_bits),
+            max_compute_workgroup_invocations: l.max_compute_work_group_invocations,
+            max_compute_workgroup_size_x: l.max_compute_work_group_size[0],
+            max_compute_shared_memory: l.max_compute_shared_memory_size,
+            max_image_dimension_2d: l.max_image_dimension2_d,
+            max_storage_buffer_range: l.max_storage_buffer_range,
+            max_push_constants_size: l.max_push_constants_size,
+            max_memory_allocation_size: caps.max_memory_allocation_size,
+            subgroup_size: caps.subgroups.size,
+            subgroup_arithmetic_and_ballot: caps.has(&Need::Subgroup(
+                vk::ShaderStageFlags::COMPUTE,
+                vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT,
+            )),
+            dynamic_rendering: caps.has_feature(Feature::DynamicRendering),
+            synchronization2: caps.has_feature(Feature::Synchronization2),
+            pipeline_statistics_query: caps.has_feature(Feature::PipelineStatisticsQuery),
+            geometry_shader: caps.has_feature(Feature::GeometryShader),
+            storage_image_extended_formats: caps.has_feature(Feature::ShaderStorageImageExtendedFormats),
+            storage_image_read_without_format: read_without_format,
+            unusable: unusable(caps),
+        }
+    }
+}
+
+/// Why a device with these capabilities cannot run illume at all, if it cannot.
+fn unusable(caps: &Capabilities) -> Option<String> {
+    if caps.api_version < vk::API_VERSION_1_3 {
+        return Some("needs Vulkan 1.3".into());
+    }
+    if caps.queue.is_none() {
+        return Some("has no graphics+compute queue family".into());
+    }
+    LAYER_FEATURES.iter().find(|&&f| !caps.has_feature(f)).map(|f| format!("lacks the {} feature", f.name()))
+}
+
+/// Why the device can no longer be used.
+#[derive(Clone, Debug)]
+enum Loss {
+    /// VK_ERROR_DEVICE_LOST from this call.
+    Lost(&'static str),
+    /// A fence wait timed out on this submission.
+    Hung(String, Duration),
+}
+
 pub struct Device {
     pub instance: Arc<Instance>,
     pub physical: vk::PhysicalDevice,
     pub raw: ash::Device,
-    pub queue: vk::Queue,
+    /// vkQueueSubmit and vkQueueWaitIdle need the queue externally synchronised: it is reachable
+    /// only through this mutex ([`Device::submit`]).
+    queue: Mutex<vk::Queue>,
     pub queue_family: u32,
     pub info: DeviceInfo,
-    pub memory_properties: vk::PhysicalDeviceMemoryProperties,
+    /// What the device can do, as created: the features are the ones enabled.
+    pub capabilities: Capabilities,
     pub debug_utils: Option<ash::ext::debug_utils::Device>,
+    loss: Mutex<Option<Loss>>,
+    /// Injected failures (tests of the error paths).
+    pub faults: Faults,
 }
 
 fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
@@ -74,127 +171,106 @@ fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
     }
 }
 
-fn graphics_compute_family(instance: &Instance, pd: vk::PhysicalDevice) -> Option<u32> {
-    // SAFETY: `pd` was enumerated from this instance.
-    let families = unsafe { instance.raw.get_physical_device_queue_family_properties(pd) };
-    let want = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
-    families.iter().position(|f| f.queue_flags.contains(want)).map(|i| i as u32)
+/// Every physical device with its capabilities.
+fn physical_devices(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, Capabilities)>> {
+    // SAFETY: plain query on a live instance; the returned handles belong to it.
+    let devices = super::vk_call("vkEnumeratePhysicalDevices", unsafe { instance.raw.enumerate_physical_devices() })?;
+    Ok(devices.into_iter().map(|pd| (pd, Capabilities::query(instance, pd))).collect())
+}
+
+fn read_without_format(instance: &Instance, pd: vk::PhysicalDevice) -> bool {
+    // SAFETY: `pd` belongs to this instance.
+    unsafe { instance.raw.get_physical_device_features(pd) }.shader_storage_image_read_without_format != 0
 }
 
 /// Describes every physical device (for `illume info` and for choosing one).
 pub fn enumerate(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>> {
-    // SAFETY: plain queries on a live instance; the returned handles belong to it.
-    let devices = unsafe { instance.raw.enumerate_physical_devices() }?;
-    Ok(devices.into_iter().enumerate().map(|(index, pd)| (pd, describe(instance, pd, index))).collect())
-}
-
-fn describe(instance: &Instance, pd: vk::PhysicalDevice, index: usize) -> DeviceInfo {
-    let mut driver = vk::PhysicalDeviceDriverProperties::default();
-    let mut subgroup = vk::PhysicalDeviceSubgroupProperties::default();
-    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver).push_next(&mut subgroup);
-    let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
-    let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
-    // SAFETY: `pd` belongs to this instance; the chained structs are locals that outlive the calls.
-    unsafe {
-        instance.raw.get_physical_device_properties2(pd, &mut props2);
-        instance.raw.get_physical_device_features2(pd, &mut features2);
-    }
-    let p = props2.properties;
-    let f = features2.features;
-    let timestamp_valid_bits = graphics_compute_family(instance, pd)
-        // SAFETY: as above.
-        .map(|q| unsafe { instance.raw.get_physical_device_queue_family_properties(pd) }[q as usize].timestamp_valid_bits)
-        .unwrap_or(0);
-    let api = p.api_version;
-    let unusable = if api < vk::API_VERSION_1_3 {
-        Some("needs Vulkan 1.3".to_string())
-    } else if f13.dynamic_rendering == 0 || f13.synchronization2 == 0 {
-        Some("lacks dynamic rendering or synchronization2".to_string())
-    } else if !(subgroup.supported_operations.contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT)
-        && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE))
-    {
-        Some("lacks subgroup arithmetic or ballot in compute shaders".to_string())
-    } else if graphics_compute_family(instance, pd).is_none() {
-        Some("has no graphics+compute queue family".to_string())
-    } else {
-        None
-    };
-    DeviceInfo {
-        index,
-        name: p.device_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
-        device_type: format!("{:?}", p.device_type),
-        driver: format!(
-            "{} {}",
-            driver.driver_name_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default(),
-            driver.driver_info_as_c_str().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
-        ),
-        api_version: format!("{}.{}.{}", vk::api_version_major(api), vk::api_version_minor(api), vk::api_version_patch(api)),
-        timestamp_period_ns: p.limits.timestamp_period,
-        timestamp_valid_bits,
-        max_compute_workgroup_invocations: p.limits.max_compute_work_group_invocations,
-        max_compute_workgroup_size_x: p.limits.max_compute_work_group_size[0],
-        max_compute_shared_memory: p.limits.max_compute_shared_memory_size,
-        max_image_dimension_2d: p.limits.max_image_dimension2_d,
-        max_storage_buffer_range: p.limits.max_storage_buffer_range,
-        max_push_constants_size: p.limits.max_push_constants_size,
-        subgroup_size: subgroup.subgroup_size,
-        subgroup_arithmetic_and_ballot: subgroup
-            .supported_operations
-            .contains(vk::SubgroupFeatureFlags::ARITHMETIC | vk::SubgroupFeatureFlags::BALLOT)
-            && subgroup.supported_stages.contains(vk::ShaderStageFlags::COMPUTE),
-        dynamic_rendering: f13.dynamic_rendering != 0,
-        synchronization2: f13.synchronization2 != 0,
-        pipeline_statistics_query: f.pipeline_statistics_query != 0,
-        geometry_shader: f.geometry_shader != 0,
-        storage_image_extended_formats: f.shader_storage_image_extended_formats != 0,
-        storage_image_read_without_format: f.shader_storage_image_read_without_format != 0,
-        unusable,
-    }
+    Ok(physical_devices(instance)?
+        .into_iter()
+        .enumerate()
+        .map(|(index, (pd, caps))| (pd, DeviceInfo::of(&caps, index, read_without_format(instance, pd))))
+        .collect())
 }
 
 impl Device {
+    /// The device `selector` picks, with every feature of [`Feature::ALL`] it has enabled.
     pub fn new(instance: Arc<Instance>, selector: &DeviceSelector) -> Result<Arc<Self>> {
-        let all = enumerate(&instance)?;
+        Device::with_request(instance, selector, &DeviceRequest { features: Feature::ALL.to_vec(), filter: None })
+    }
+
+    /// The device `selector` picks, with [`LAYER_FEATURES`] and those of `request.features` it has
+    /// enabled, and nothing else.
+    pub fn with_request(instance: Arc<Instance>, selector: &DeviceSelector, request: &DeviceRequest) -> Result<Arc<Self>> {
+        let all = physical_devices(&instance)?;
         if all.is_empty() {
-            return Err(Error::Vulkan("no Vulkan device found; install mesa-vulkan-drivers for lavapipe (CPU Vulkan)".into()));
+            return Err(Error::Unsupported(
+                "no Vulkan device found; install mesa-vulkan-drivers for lavapipe (CPU Vulkan)".into(),
+            ));
         }
-        let usable = || all.iter().filter(|(_, i)| i.unusable.is_none());
         let chosen = match selector {
-            DeviceSelector::Auto => usable().min_by_key(|(_, i)| (type_rank(device_type(i)), i.index)),
-            DeviceSelector::Index(n) => all.get(*n),
-            DeviceSelector::Name(s) => all.iter().find(|(_, i)| i.name.to_lowercase().contains(&s.to_lowercase())),
+            DeviceSelector::Auto => all
+                .iter()
+                .enumerate()
+                .filter(|(_, (_, c))| unusable(c).is_none())
+                .min_by_key(|(i, (_, c))| (type_rank(c.device_type), *i)),
+            DeviceSelector::Index(n) => all.get(*n).map(|d| (*n, d)),
+            DeviceSelector::Name(s) => all.iter().enumerate().find(|(_, (_, c))| c.name.to_lowercase().contains(&s.to_lowercase())),
         };
-        let Some((pd, info)) = chosen.cloned() else {
-            let names: Vec<String> = all.iter().map(|(_, i)| format!("{}: {}", i.index, i.name)).collect();
-            return Err(Error::Vulkan(format!("no usable device matches {selector:?} (devices: {})", names.join(", "))));
+        let Some((index, (pd, real))) = chosen else {
+            let names: Vec<String> = all.iter().enumerate().map(|(i, (_, c))| format!("{i}: {}", c.name)).collect();
+            return Err(Error::Unsupported(format!("no usable device matches {selector} (devices: {})", names.join(", "))));
         };
-        if let Some(why) = &info.unusable {
-            return Err(Error::Vulkan(format!("device {} '{}' {why}", info.index, info.name)));
+        let pd = *pd;
+        let mut caps = match &request.filter {
+            Some(filter) => filter.apply(real),
+            None => real.clone(),
+        };
+        if let Some(why) = unusable(&caps) {
+            return Err(Error::Unsupported(format!("device {index} '{}' {why}", caps.name)));
         }
-        let queue_family = graphics_compute_family(&instance, pd).expect("checked by describe()");
+        let queue_family = caps.queue.expect("checked by unusable()").index;
+        let enabled: Vec<Feature> = Feature::ALL
+            .into_iter()
+            .filter(|f| caps.has_feature(*f) && (LAYER_FEATURES.contains(f) || request.features.contains(f)))
+            .collect();
+        caps.features = enabled.clone();
+        let info = DeviceInfo::of(&caps, index, read_without_format(&instance, pd));
 
         // One queue does everything: headless rendering has no present queue, and one queue means
         // no ownership transfers between families.
         let priorities = [1.0];
         let queue_info = [vk::DeviceQueueCreateInfo::default().queue_family_index(queue_family).queue_priorities(&priorities)];
-        // maintenance4 (required by Vulkan 1.3) lets SPIR-V 1.6 shaders use LocalSizeId, which glslang emits.
-        let mut f13 =
-            vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true).synchronization2(true).maintenance4(true);
+        let on = |f| enabled.contains(&f);
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(on(Feature::DynamicRendering))
+            .synchronization2(on(Feature::Synchronization2))
+            .maintenance4(on(Feature::Maintenance4));
         let features = vk::PhysicalDeviceFeatures::default()
-            .pipeline_statistics_query(info.pipeline_statistics_query)
-            .geometry_shader(info.geometry_shader)
-            .shader_storage_image_extended_formats(info.storage_image_extended_formats);
+            .pipeline_statistics_query(on(Feature::PipelineStatisticsQuery))
+            .geometry_shader(on(Feature::GeometryShader))
+            .shader_storage_image_extended_formats(on(Feature::ShaderStorageImageExtendedFormats))
+            .full_draw_index_uint32(on(Feature::FullDrawIndexUint32));
         let create =
             vk::DeviceCreateInfo::default().queue_create_infos(&queue_info).enabled_features(&features).push_next(&mut f13);
+        log::debug!("creating {} with {:?}", caps.name, enabled);
         // SAFETY: `pd` belongs to `instance`; the create-info chain points at locals alive for the call.
-        let raw = unsafe { instance.raw.create_device(pd, &create, None) }?;
+        let raw = super::vk_call("vkCreateDevice", unsafe { instance.raw.create_device(pd, &create, None) })?;
         // SAFETY: family and index 0 were requested above.
         let queue = unsafe { raw.get_device_queue(queue_family, 0) };
-        // SAFETY: plain query.
-        let memory_properties = unsafe { instance.raw.get_physical_device_memory_properties(pd) };
         let debug_utils = instance.debug_utils.as_ref().map(|_| ash::ext::debug_utils::Device::new(&instance.raw, &raw));
-        let device = Device { instance, physical: pd, raw, queue, queue_family, info, memory_properties, debug_utils };
-        device.name(device.queue, "illume queue (graphics+compute)");
+        let device = Device {
+            instance,
+            physical: pd,
+            raw,
+            queue: Mutex::new(queue),
+            queue_family,
+            info,
+            capabilities: caps,
+            debug_utils,
+            loss: Mutex::new(None),
+            faults: Faults::default(),
+        };
+        device.name(queue, "illume queue (graphics+compute)");
         Ok(Arc::new(device))
     }
 
@@ -206,22 +282,63 @@ impl Device {
     pub fn is_lavapipe(&self) -> bool {
         self.info.name.contains("llvmpipe") || self.info.driver.to_lowercase().contains("llvmpipe")
     }
-}
 
-fn device_type(info: &DeviceInfo) -> vk::PhysicalDeviceType {
-    match info.device_type.as_str() {
-        "DISCRETE_GPU" => vk::PhysicalDeviceType::DISCRETE_GPU,
-        "INTEGRATED_GPU" => vk::PhysicalDeviceType::INTEGRATED_GPU,
-        "VIRTUAL_GPU" => vk::PhysicalDeviceType::VIRTUAL_GPU,
-        "CPU" => vk::PhysicalDeviceType::CPU,
-        _ => vk::PhysicalDeviceType::OTHER,
+    /// The result of the Vulkan call `call` as an [`Error`]; VK_ERROR_DEVICE_LOST is remembered.
+    pub fn vk<T>(&self, call: &'static str, result: VkResult<T>) -> Result<T> {
+        result.map_err(|r| self.error(call, r))
+    }
+
+    /// The failure `result` of `call` as an [`Error`]; VK_ERROR_DEVICE_LOST is remembered.
+    pub fn error(&self, call: &'static str, result: vk::Result) -> Error {
+        if result == vk::Result::ERROR_DEVICE_LOST {
+            self.set_loss(Loss::Lost(call));
+        }
+        Error::vk(call, result)
+    }
+
+    /// Makes an object with `create` (the call `call`), unless an injected fault fails it first.
+    pub(crate) fn create<T>(&self, call: &'static str, create: impl FnOnce() -> VkResult<T>) -> Result<T> {
+        self.faults.check(call, if call == "vkAllocateMemory" { Call::Allocate } else { Call::Create })?;
+        self.vk(call, create())
+    }
+
+    /// Submits to the queue, holding its lock. Refused once the device is lost.
+    pub(crate) fn submit(&self, submits: &[vk::SubmitInfo], fence: vk::Fence) -> Result<()> {
+        self.alive()?;
+        self.faults.check("vkQueueSubmit", Call::Submit).inspect_err(|_| self.set_loss(Loss::Lost("vkQueueSubmit")))?;
+        let queue = self.queue.lock().unwrap_or_else(|e| e.into_inner());
+        // SAFETY: the queue is externally synchronised by its mutex; the caller's submits point at
+        // command buffers in the executable state and an unsignalled fence.
+        self.vk("vkQueueSubmit", unsafe { self.raw.queue_submit(*queue, submits, fence) })
+    }
+
+    /// Err once the device was lost or hung: nothing more may be submitted to it.
+    pub fn alive(&self) -> Result<()> {
+        match &*self.loss.lock().unwrap_or_else(|e| e.into_inner()) {
+            None => Ok(()),
+            Some(Loss::Lost(call)) => Err(Error::DeviceLost { call }),
+            Some(Loss::Hung(what, timeout)) => Err(Error::Timeout { what: what.clone(), timeout: *timeout }),
+        }
+    }
+
+    /// Marks the device hung: a fence wait on `what` timed out.
+    pub(crate) fn set_hung(&self, what: &str, timeout: Duration) {
+        self.set_loss(Loss::Hung(what.to_string(), timeout));
+    }
+
+    fn set_loss(&self, loss: Loss) {
+        let mut current = self.loss.lock().unwrap_or_else(|e| e.into_inner());
+        if current.is_none() {
+            log::error!("{}: the device is no longer usable ({loss:?})", self.info.name);
+            *current = Some(loss);
+        }
     }
 }
 
 impl Drop for Device {
     fn drop(&mut self) {
         // SAFETY: every child object holds an Arc<Device>, so all are destroyed by now; waiting idle
-        // first makes sure no submitted work still uses the device.
+        // first makes sure no submitted work still uses the device (the queue mutex is ours alone).
         unsafe {
             let _ = self.raw.device_wait_idle();
             self.raw.destroy_device(None);

@@ -2,6 +2,7 @@
 //! Headless: no surface or window-system extensions are requested.
 
 use super::debug::{messenger_info, ValidationLog};
+use super::vk_call;
 use crate::error::{Error, Result};
 use ash::vk;
 use std::ffi::CStr;
@@ -20,34 +21,39 @@ impl Instance {
     pub fn new(validation: bool) -> Result<Self> {
         // SAFETY: loading the Vulkan loader library; failure is reported, not assumed away.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| {
-            Error::Vulkan(format!(
+            Error::Unsupported(format!(
                 "cannot load the Vulkan loader (libvulkan.so.1): {e}; install libvulkan1 and mesa-vulkan-drivers"
             ))
         })?;
 
         // SAFETY: plain queries on a loaded entry.
-        let api = unsafe { entry.try_enumerate_instance_version() }?.unwrap_or(vk::API_VERSION_1_0);
+        let api = vk_call("vkEnumerateInstanceVersion", unsafe { entry.try_enumerate_instance_version() })?
+            .unwrap_or(vk::API_VERSION_1_0);
         if api < vk::API_VERSION_1_3 {
-            return Err(Error::Vulkan(format!(
+            return Err(Error::Unsupported(format!(
                 "the Vulkan loader offers API {}.{}, illume needs 1.3",
                 vk::api_version_major(api),
                 vk::api_version_minor(api)
             )));
         }
         // SAFETY: plain queries on a loaded entry.
-        let (layers, extensions) =
-            unsafe { (entry.enumerate_instance_layer_properties()?, entry.enumerate_instance_extension_properties(None)?) };
+        let (layers, extensions) = unsafe {
+            (
+                vk_call("vkEnumerateInstanceLayerProperties", entry.enumerate_instance_layer_properties())?,
+                vk_call("vkEnumerateInstanceExtensionProperties", entry.enumerate_instance_extension_properties(None))?,
+            )
+        };
         let has_layer = layers.iter().any(|l| l.layer_name_as_c_str() == Ok(VALIDATION_LAYER));
         let has_debug_utils = extensions.iter().any(|e| e.extension_name_as_c_str() == Ok(ash::ext::debug_utils::NAME));
         if validation && !has_layer {
-            return Err(Error::Vulkan(
+            return Err(Error::Unsupported(
                 "validation requested but VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers)"
                     .into(),
             ));
         }
         // Without debug_utils there is no messenger, and validation messages would go unseen.
         if validation && !has_debug_utils {
-            return Err(Error::Vulkan(
+            return Err(Error::Unsupported(
                 "validation requested but the Vulkan loader offers no VK_EXT_debug_utils to report messages through".into(),
             ));
         }
@@ -74,14 +80,30 @@ impl Instance {
             info = info.push_next(&mut instance_messenger).push_next(&mut features);
         }
         // SAFETY: every pointer in `info` refers to locals that outlive this call.
-        let raw = unsafe { entry.create_instance(&info, None) }?;
+        let raw = unsafe { entry.create_instance(&info, None) }.map_err(|r| match r {
+            // The loader found no driver (no ICD installed, or none that loads).
+            vk::Result::ERROR_INCOMPATIBLE_DRIVER => Error::Unsupported(
+                "no Vulkan driver found (vkCreateInstance: ERROR_INCOMPATIBLE_DRIVER); install mesa-vulkan-drivers \
+                 for lavapipe (CPU Vulkan), or your GPU's Vulkan driver"
+                    .into(),
+            ),
+            r => Error::vk("vkCreateInstance", r),
+        })?;
 
         let debug_utils = has_debug_utils.then(|| ash::ext::debug_utils::Instance::new(&entry, &raw));
         let mut messenger = vk::DebugUtilsMessengerEXT::null();
         if let (true, Some(du)) = (validation, &debug_utils) {
             // SAFETY: the messenger's user data is `log`, kept alive in `self.validation` until Drop
             // destroys the messenger first.
-            messenger = unsafe { du.create_debug_utils_messenger(&messenger_info(&log), None) }?;
+            let created = unsafe { du.create_debug_utils_messenger(&messenger_info(&log), None) };
+            messenger = match created {
+                Ok(m) => m,
+                Err(r) => {
+                    // SAFETY: nothing else was made from the instance yet.
+                    unsafe { raw.destroy_instance(None) };
+                    return Err(Error::vk("vkCreateDebugUtilsMessengerEXT", r));
+                }
+            };
         }
         Ok(Instance { entry, raw, debug_utils, messenger, validation: log })
     }

@@ -1,54 +1,143 @@
 //! Buffers, images and their memory. One allocation per resource: illume creates tens of resources,
 //! far below maxMemoryAllocationCount (≥ 4096), so a sub-allocator would be machinery without need.
+//!
+//! Memory is chosen by what the resource is for ([`MemoryLocation`]), each choice said below, with
+//! every candidate memory type tried in order of preference: a full heap (the 256 MiB BAR window of
+//! a discrete GPU without resizable BAR, say) falls back to the next type. Sizes are checked against
+//! maxMemoryAllocationSize, maxBufferSize and the heap before allocating, so that a too-large image
+//! is a one-line error naming it, not a driver's bare VK_ERROR_OUT_OF_DEVICE_MEMORY.
+//!
+//! Every wrapper is built field by field from null handles, so that an error at any step drops a
+//! half-made wrapper whose Drop destroys what was made (vkDestroy* and vkFreeMemory accept null).
 
+use super::capabilities::{format_bytes, FormatUse, Need};
 use super::device::Device;
-use crate::error::{Error, Result};
+use super::faults::Call;
+use crate::error::{Error, Heap, Result, Shortage};
 use ash::vk;
 use std::sync::Arc;
 
-/// Where a resource's memory should live, which decides the memory type.
+/// What a resource's memory is for, which decides the memory type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum MemoryLocation {
-    /// DEVICE_LOCAL: read and written only by the GPU.
+    /// Read and written only by the GPU (scene buffers, images, tile lists): DEVICE_LOCAL, and not
+    /// HOST_VISIBLE where the device has the choice, to leave the host-visible window to the
+    /// resources below that need it.
     GpuOnly,
-    /// HOST_VISIBLE | HOST_COHERENT: written by the CPU every frame (lights, staging).
+    /// Upload staging, written once by the host and copied once by the GPU: HOST_VISIBLE, and not
+    /// DEVICE_LOCAL where possible. On a discrete GPU without resizable BAR, device-local
+    /// host-visible memory is a 256 MiB window; a scene's staging would fill it (and fail) while
+    /// system memory is what a copy reads from anyway.
+    Staging,
+    /// Small buffers the host rewrites every frame and the GPU reads in place (the lights):
+    /// HOST_VISIBLE, DEVICE_LOCAL preferred (BAR memory: the GPU reads it at device-memory speed, the
+    /// host writes through a write-combined mapping), host memory where there is none or it is full.
     CpuToGpu,
-    /// HOST_VISIBLE | HOST_COHERENT, HOST_CACHED preferred: read back by the CPU (cached reads are fast).
+    /// Read back by the host (the lit image, the G-buffer): HOST_VISIBLE, HOST_CACHED preferred,
+    /// because the host reads every byte and uncached reads are several times slower. Cached memory
+    /// need not be coherent: then the host invalidates its cache before reading ([`Buffer::read`]).
     GpuToCpu,
 }
 
-fn find_memory_type(device: &Device, type_bits: u32, location: MemoryLocation) -> Result<u32> {
-    use vk::MemoryPropertyFlags as F;
-    let (required, preferred) = match location {
-        MemoryLocation::GpuOnly => (F::DEVICE_LOCAL, F::empty()),
-        MemoryLocation::CpuToGpu => (F::HOST_VISIBLE | F::HOST_COHERENT, F::DEVICE_LOCAL),
-        MemoryLocation::GpuToCpu => (F::HOST_VISIBLE | F::HOST_COHERENT, F::HOST_CACHED),
-    };
-    let props = &device.memory_properties;
-    let candidates = (0..props.memory_type_count)
-        .filter(|&i| type_bits & (1 << i) != 0 && props.memory_types[i as usize].property_flags.contains(required));
-    candidates
-        .max_by_key(|&i| (props.memory_types[i as usize].property_flags.contains(preferred), std::cmp::Reverse(i)))
-        .ok_or_else(|| Error::Vulkan(format!("no memory type for {location:?} (type bits {type_bits:#b})")))
+impl MemoryLocation {
+    /// The flags a memory type must have, and the preferences among those that have them, most
+    /// important first: (flag, wanted).
+    fn rule(self) -> (vk::MemoryPropertyFlags, &'static [(vk::MemoryPropertyFlags, bool)]) {
+        use vk::MemoryPropertyFlags as F;
+        match self {
+            MemoryLocation::GpuOnly => (F::DEVICE_LOCAL, &[(F::HOST_VISIBLE, false)]),
+            MemoryLocation::Staging => (F::HOST_VISIBLE, &[(F::DEVICE_LOCAL, false), (F::HOST_COHERENT, true)]),
+            MemoryLocation::CpuToGpu => (F::HOST_VISIBLE, &[(F::DEVICE_LOCAL, true), (F::HOST_COHERENT, true)]),
+            MemoryLocation::GpuToCpu => (F::HOST_VISIBLE, &[(F::HOST_CACHED, true), (F::HOST_COHERENT, true)]),
+        }
+    }
 }
 
-fn allocate(device: &Device, req: vk::MemoryRequirements, location: MemoryLocation, name: &str) -> Result<vk::DeviceMemory> {
-    let info = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(find_memory_type(
-        device,
-        req.memory_type_bits,
-        location,
-    )?);
-    // SAFETY: a valid allocate-info for this device.
-    let memory = unsafe { device.raw.allocate_memory(&info, None) }
-        .map_err(|e| Error::Vulkan(format!("allocating {} bytes for {name}: {e:?}", req.size)))?;
-    device.name(memory, &format!("{name} memory"));
-    Ok(memory)
+/// The memory types `type_bits` allows for `location`, best first.
+fn candidates(device: &Device, type_bits: u32, location: MemoryLocation) -> Vec<u32> {
+    let props = &device.capabilities.memory;
+    let (required, preferences) = location.rule();
+    let flags = |i: u32| props.memory_types[i as usize].property_flags;
+    let mut types: Vec<u32> =
+        (0..props.memory_type_count).filter(|&i| type_bits & (1 << i) != 0 && flags(i).contains(required)).collect();
+    // A stable sort: among equals, the driver's order (which the spec asks to be best first).
+    types.sort_by_key(|&i| preferences.iter().map(|&(flag, wanted)| flags(i).contains(flag) != wanted).collect::<Vec<_>>());
+    types
+}
+
+fn heap_of(device: &Device, memory_type: u32) -> Heap {
+    let props = &device.capabilities.memory;
+    let index = props.memory_types[memory_type as usize].heap_index;
+    let heap = props.memory_heaps[index as usize];
+    Heap { index, bytes: heap.size, device_local: heap.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL) }
+}
+
+/// An allocation, freed on drop.
+struct Memory {
+    device: Arc<Device>,
+    raw: vk::DeviceMemory,
+    size: u64,
+    flags: vk::MemoryPropertyFlags,
+}
+
+impl Drop for Memory {
+    fn drop(&mut self) {
+        // SAFETY: the resource bound to it is destroyed first (field order of its owner); freeing
+        // also unmaps it.
+        unsafe { self.device.raw.free_memory(self.raw, None) };
+    }
+}
+
+/// Allocates memory for `req` by `location`'s rule, checking the limits first.
+fn allocate(device: &Arc<Device>, req: vk::MemoryRequirements, location: MemoryLocation, what: &str) -> Result<Memory> {
+    let caps = &device.capabilities;
+    let out_of_memory = |heap, shortage| Error::OutOfMemory { what: what.to_string(), bytes: req.size, heap, shortage };
+    if req.size > caps.max_memory_allocation_size {
+        return Err(out_of_memory(None, Shortage::AllocationLimit(caps.max_memory_allocation_size)));
+    }
+    let types = candidates(device, req.memory_type_bits, location);
+    let Some(&first) = types.first() else {
+        return Err(Error::Unsupported(format!(
+            "{what} needs {location:?} memory, and {} has no memory type for it (type bits {:#b})",
+            caps.name, req.memory_type_bits
+        )));
+    };
+    let mut failure = out_of_memory(Some(heap_of(device, first)), Shortage::HeapSize);
+    for (i, &memory_type) in types.iter().enumerate() {
+        let heap = heap_of(device, memory_type);
+        if req.size > heap.bytes {
+            continue;
+        }
+        let info = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(memory_type);
+        let result = match device.faults.injected("vkAllocateMemory", Call::Allocate) {
+            Some(injected) => Err(injected),
+            // SAFETY: a valid allocate-info for this device; freed by Memory's Drop.
+            None => unsafe { device.raw.allocate_memory(&info, None) },
+        };
+        match result {
+            Ok(raw) => {
+                device.name(raw, &format!("{what} memory"));
+                let flags = caps.memory.memory_types[memory_type as usize].property_flags;
+                if i > 0 {
+                    log::info!("{what}: memory type {memory_type} ({flags:?}) after the preferred ones had no room");
+                }
+                return Ok(Memory { device: device.clone(), raw, size: req.size, flags });
+            }
+            Err(r @ (vk::Result::ERROR_OUT_OF_DEVICE_MEMORY | vk::Result::ERROR_OUT_OF_HOST_MEMORY)) => {
+                // Full: try the next type (another heap, or the same heap's other types).
+                failure = out_of_memory(Some(heap), Shortage::Exhausted(r));
+            }
+            Err(r) => return Err(device.error("vkAllocateMemory", r)),
+        }
+    }
+    Err(failure)
 }
 
 pub struct Buffer {
+    // Field order is drop order: the buffer before its memory.
     device: Arc<Device>,
     pub raw: vk::Buffer,
-    memory: vk::DeviceMemory,
+    memory: Option<Memory>,
     pub size: vk::DeviceSize,
     /// Persistently mapped pointer for host-visible buffers.
     mapped: Option<*mut u8>,
@@ -66,87 +155,165 @@ impl Buffer {
     ) -> Result<Self> {
         // Vulkan forbids zero-sized buffers; an empty light list still gets a (never read) buffer.
         let size = size.max(16);
+        let max = device.capabilities.max_buffer_size;
+        if size > max {
+            return Err(Error::OutOfMemory { what: name.to_string(), bytes: size, heap: None, shortage: Shortage::BufferLimit(max) });
+        }
+        let mut buffer =
+            Buffer { device: device.clone(), raw: vk::Buffer::null(), memory: None, size, mapped: None, name: name.to_string() };
         let info = vk::BufferCreateInfo::default().size(size).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
         // SAFETY: valid create-info; the buffer is destroyed in Drop.
-        let raw = unsafe { device.raw.create_buffer(&info, None) }?;
-        device.name(raw, name);
+        buffer.raw = device.create("vkCreateBuffer", || unsafe { device.raw.create_buffer(&info, None) })?;
+        device.name(buffer.raw, name);
         // SAFETY: `raw` is a live buffer of this device.
-        let req = unsafe { device.raw.get_buffer_memory_requirements(raw) };
-        let memory = allocate(device, req, location, name)?;
+        let req = unsafe { device.raw.get_buffer_memory_requirements(buffer.raw) };
+        let memory = buffer.memory.insert(allocate(device, req, location, name)?);
         // SAFETY: memory was allocated against this buffer's requirements, offset 0 is aligned.
-        unsafe { device.raw.bind_buffer_memory(raw, memory, 0) }?;
-        let mapped = match location {
-            MemoryLocation::GpuOnly => None,
+        device.vk("vkBindBufferMemory", unsafe { device.raw.bind_buffer_memory(buffer.raw, memory.raw, 0) })?;
+        if location != MemoryLocation::GpuOnly {
             // SAFETY: host-visible memory, mapped once for the buffer's lifetime and unmapped by vkFreeMemory.
-            _ => Some(unsafe { device.raw.map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()) }? as *mut u8),
-        };
-        Ok(Buffer { device: device.clone(), raw, memory, size, mapped, name: name.to_string() })
+            let ptr = device.vk("vkMapMemory", unsafe {
+                device.raw.map_memory(memory.raw, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+            })?;
+            buffer.mapped = Some(ptr as *mut u8);
+        }
+        Ok(buffer)
     }
 
-    /// Copies `data` to the start of a host-visible buffer (coherent memory: no flush needed).
-    pub fn write<T: bytemuck::Pod>(&self, data: &[T]) -> Result<()> {
+    /// The device the buffer was made on.
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
+
+    /// The mapped range of the first `bytes` bytes as a flush or invalidate covers it: offsets and
+    /// sizes in whole nonCoherentAtomSize units, or to the end of the allocation.
+    fn mapped_range(&self, bytes: u64) -> Option<vk::MappedMemoryRange<'static>> {
+        let memory = self.memory.as_ref()?;
+        if memory.flags.contains(vk::MemoryPropertyFlags::HOST_COHERENT) {
+            return None;
+        }
+        let atom = self.device.capabilities.limits.non_coherent_atom_size.max(1);
+        let size = bytes.div_ceil(atom) * atom;
+        let size = if size >= memory.size { vk::WHOLE_SIZE } else { size };
+        Some(vk::MappedMemoryRange::default().memory(memory.raw).offset(0).size(size))
+    }
+
+    /// Copies `data` to the start of a host-visible buffer, before the submission that reads it.
+    /// `&mut self`: nothing else may write the mapping meanwhile.
+    pub fn write<T: bytemuck::Pod>(&mut self, data: &[T]) -> Result<()> {
         let bytes: &[u8] = bytemuck::cast_slice(data);
-        let ptr = self.mapped.ok_or_else(|| Error::Vulkan("write to a buffer that is not host-visible".into()))?;
+        let ptr = self.mapped.ok_or_else(|| Error::Internal(format!("write to {}, which is not host-visible", self.name)))?;
         if bytes.len() as u64 > self.size {
-            return Err(Error::Vulkan(format!("write of {} bytes to a {}-byte buffer", bytes.len(), self.size)));
+            return Err(Error::Internal(format!("write of {} bytes to {}, a {}-byte buffer", bytes.len(), self.name, self.size)));
         }
         // SAFETY: `ptr` maps `size` bytes and the GPU is not using the range (callers write before submit).
         unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr, bytes.len()) };
+        // Memory that is not HOST_COHERENT keeps host writes in the host's caches until they are
+        // flushed; vkQueueSubmit then makes flushed writes visible to the device.
+        if let Some(range) = self.mapped_range(bytes.len() as u64) {
+            // SAFETY: the range lies in this buffer's mapped allocation, aligned as the spec asks.
+            self.device.vk("vkFlushMappedMemoryRanges", unsafe { self.device.raw.flush_mapped_memory_ranges(&[range]) })?;
+        }
         Ok(())
     }
 
     /// Reads `len` elements of T from a host-visible buffer after the GPU finished writing it.
     pub fn read<T: bytemuck::Pod>(&self, len: usize) -> Result<Vec<T>> {
-        let ptr = self.mapped.ok_or_else(|| Error::Vulkan("read from a buffer that is not host-visible".into()))?;
+        let ptr = self.mapped.ok_or_else(|| Error::Internal(format!("read from {}, which is not host-visible", self.name)))?;
         let bytes = len * std::mem::size_of::<T>();
         if bytes as u64 > self.size {
-            return Err(Error::Vulkan(format!("read of {bytes} bytes from a {}-byte buffer", self.size)));
+            return Err(Error::Internal(format!("read of {bytes} bytes from {}, a {}-byte buffer", self.name, self.size)));
+        }
+        // The GPU's writes reached memory (the fence, and the barrier to HOST_READ); memory that is
+        // not HOST_COHERENT may still hold stale lines of it in the host's caches: invalidate them.
+        if let Some(range) = self.mapped_range(bytes as u64) {
+            // SAFETY: as in `write`; no host write to the range is pending.
+            self.device
+                .vk("vkInvalidateMappedMemoryRanges", unsafe { self.device.raw.invalidate_mapped_memory_ranges(&[range]) })?;
         }
         let mut out = vec![T::zeroed(); len];
-        // SAFETY: coherent mapping, GPU work finished (fence waited, host-read barrier recorded).
+        // SAFETY: the mapping holds `size` ≥ `bytes` bytes; GPU work finished (fence waited, host-read barrier recorded).
         unsafe { std::ptr::copy_nonoverlapping(ptr, out.as_mut_ptr() as *mut u8, bytes) };
         Ok(out)
     }
 }
 
-/// A buffer's first `bytes` bytes (vk::WHOLE_SIZE: all of it), as a descriptor binds them.
+/// A range of a buffer as a descriptor binds it: `bytes` bytes from `offset` (vk::WHOLE_SIZE:
+/// to the end).
 #[derive(Clone, Copy)]
 pub struct BufferRange<'a> {
     pub buffer: &'a Buffer,
+    pub offset: vk::DeviceSize,
     pub bytes: vk::DeviceSize,
 }
 
 impl<'a> From<&'a Buffer> for BufferRange<'a> {
     fn from(buffer: &'a Buffer) -> Self {
-        BufferRange { buffer, bytes: vk::WHOLE_SIZE }
+        BufferRange { buffer, offset: 0, bytes: vk::WHOLE_SIZE }
     }
 }
 
 impl Buffer {
+    /// The first `bytes` bytes.
     pub fn range(&self, bytes: vk::DeviceSize) -> BufferRange<'_> {
-        BufferRange { buffer: self, bytes }
+        BufferRange { buffer: self, offset: 0, bytes }
+    }
+
+    /// `bytes` bytes from `offset`.
+    pub fn window(&self, offset: vk::DeviceSize, bytes: vk::DeviceSize) -> BufferRange<'_> {
+        BufferRange { buffer: self, offset, bytes }
+    }
+}
+
+impl BufferRange<'_> {
+    /// The bytes the range covers.
+    pub fn len(&self) -> vk::DeviceSize {
+        if self.bytes == vk::WHOLE_SIZE {
+            self.buffer.size - self.offset
+        } else {
+            self.bytes
+        }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
     }
 }
 
 impl Drop for Buffer {
     fn drop(&mut self) {
-        // SAFETY: the owner guarantees the GPU no longer uses the buffer (frames wait on their fence).
-        unsafe {
-            self.device.raw.destroy_buffer(self.raw, None);
-            self.device.raw.free_memory(self.memory, None);
-        }
+        // SAFETY: the owner guarantees the GPU no longer uses the buffer (frames wait on their
+        // fence); the memory (a later field) is freed after it.
+        unsafe { self.device.raw.destroy_buffer(self.raw, None) };
     }
 }
 
 pub struct Image {
+    // Field order is drop order: view and image (in Drop), then the memory.
     device: Arc<Device>,
     pub raw: vk::Image,
     pub view: vk::ImageView,
-    memory: vk::DeviceMemory,
+    memory: Option<Memory>,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
     /// The debug name, also used in error and log messages.
     pub name: String,
+}
+
+/// The format uses an image's usage flags need.
+fn format_uses(usage: vk::ImageUsageFlags) -> Vec<FormatUse> {
+    use vk::ImageUsageFlags as U;
+    [
+        (U::STORAGE, FormatUse::StorageImage),
+        (U::COLOR_ATTACHMENT, FormatUse::ColorAttachment),
+        (U::DEPTH_STENCIL_ATTACHMENT, FormatUse::DepthAttachment),
+        (U::TRANSFER_SRC, FormatUse::TransferSrc),
+        (U::TRANSFER_DST, FormatUse::TransferDst),
+    ]
+    .into_iter()
+    .filter(|(flag, _)| usage.contains(*flag))
+    .map(|(_, u)| u)
+    .collect()
 }
 
 impl Image {
@@ -158,6 +325,19 @@ impl Image {
         usage: vk::ImageUsageFlags,
         name: &str,
     ) -> Result<Self> {
+        // The passes choose their formats from the capabilities; this is the backstop.
+        for u in format_uses(usage) {
+            device.capabilities.require(name, &[Need::Format(format, u.alone())])?;
+        }
+        let mut image = Image {
+            device: device.clone(),
+            raw: vk::Image::null(),
+            view: vk::ImageView::null(),
+            memory: None,
+            format,
+            extent,
+            name: name.to_string(),
+        };
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
@@ -170,34 +350,52 @@ impl Image {
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: valid create-info; destroyed in Drop.
-        let raw = unsafe { device.raw.create_image(&info, None) }
-            .map_err(|e| Error::Vulkan(format!("creating {name} ({}×{} {format:?}): {e:?}", extent.width, extent.height)))?;
-        device.name(raw, name);
+        image.raw = device.create("vkCreateImage", || unsafe { device.raw.create_image(&info, None) }).map_err(|e| match e {
+            Error::Vk { result: r @ (vk::Result::ERROR_OUT_OF_DEVICE_MEMORY | vk::Result::ERROR_OUT_OF_HOST_MEMORY), .. } => {
+                Error::OutOfMemory {
+                    what: name.to_string(),
+                    bytes: extent.width as u64 * extent.height as u64 * format_bytes(format),
+                    heap: None,
+                    shortage: Shortage::Exhausted(r),
+                }
+            }
+            e => e,
+        })?;
+        device.name(image.raw, name);
         // SAFETY: live image of this device.
-        let req = unsafe { device.raw.get_image_memory_requirements(raw) };
-        let memory = allocate(device, req, MemoryLocation::GpuOnly, name)?;
+        let req = unsafe { device.raw.get_image_memory_requirements(image.raw) };
+        let memory = image.memory.insert(allocate(device, req, MemoryLocation::GpuOnly, name)?);
         // SAFETY: memory allocated for this image's requirements.
-        unsafe { device.raw.bind_image_memory(raw, memory, 0) }?;
-        let aspect = aspect_of(format);
+        device.vk("vkBindImageMemory", unsafe { device.raw.bind_image_memory(image.raw, memory.raw, 0) })?;
         let view_info = vk::ImageViewCreateInfo::default()
-            .image(raw)
+            .image(image.raw)
             .view_type(vk::ImageViewType::TYPE_2D)
             .format(format)
-            .subresource_range(full_range(aspect));
+            .subresource_range(full_range(aspect_of(format)));
         // SAFETY: the image is live and bound to memory.
-        let view = unsafe { device.raw.create_image_view(&view_info, None) }?;
-        device.name(view, &format!("{name} view"));
-        Ok(Image { device: device.clone(), raw, view, memory, format, extent, name: name.to_string() })
+        image.view = device.create("vkCreateImageView", || unsafe { device.raw.create_image_view(&view_info, None) })?;
+        device.name(image.view, &format!("{name} view"));
+        Ok(image)
     }
 
     pub fn aspect(&self) -> vk::ImageAspectFlags {
         aspect_of(self.format)
     }
+
+    /// The device the image was made on.
+    pub fn device(&self) -> &Arc<Device> {
+        &self.device
+    }
 }
 
 pub fn aspect_of(format: vk::Format) -> vk::ImageAspectFlags {
     match format {
-        vk::Format::D32_SFLOAT | vk::Format::D16_UNORM => vk::ImageAspectFlags::DEPTH,
+        vk::Format::D32_SFLOAT | vk::Format::D16_UNORM | vk::Format::X8_D24_UNORM_PACK32 => vk::ImageAspectFlags::DEPTH,
+        // A combined format's barriers and views name both aspects (without
+        // separateDepthStencilLayouts the two move together).
+        vk::Format::D24_UNORM_S8_UINT | vk::Format::D32_SFLOAT_S8_UINT | vk::Format::D16_UNORM_S8_UINT => {
+            vk::ImageAspectFlags::DEPTH | vk::ImageAspectFlags::STENCIL
+        }
         _ => vk::ImageAspectFlags::COLOR,
     }
 }
@@ -208,16 +406,17 @@ pub fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
 
 impl Drop for Image {
     fn drop(&mut self) {
-        // SAFETY: the GPU no longer uses the image; the view goes before the image, memory last.
+        // SAFETY: the GPU no longer uses the image; the view goes before the image, the memory (a
+        // later field) after both. Null handles (a half-made image) are ignored.
         unsafe {
             self.device.raw.destroy_image_view(self.view, None);
             self.device.raw.destroy_image(self.raw, None);
-            self.device.raw.free_memory(self.memory, None);
         }
     }
 }
 
-// SAFETY: the mapped pointer is only dereferenced through &self methods that copy whole ranges, and
-// Vulkan handles are plain integers; synchronising GPU access is the renderer's job (fences).
+// SAFETY: the mapped pointer is written only through `&mut self` and read through `&self` (whole
+// ranges copied out), so shared references never race on it; Vulkan handles are plain integers;
+// synchronising GPU access is the renderer's job (fences).
 unsafe impl Send for Buffer {}
 unsafe impl Sync for Buffer {}

@@ -6,10 +6,12 @@
 //! [`Instance`], which goes last. So destruction order is right by construction.
 
 pub mod access;
+pub mod capabilities;
 pub mod commands;
 pub mod debug;
 pub mod descriptors;
 pub mod device;
+pub mod faults;
 pub mod instance;
 pub mod memory;
 pub mod pipeline;
@@ -20,8 +22,15 @@ pub use access::{Access, Tracker, Use};
 pub use commands::Commands;
 pub use debug::ValidationLog;
 pub use descriptors::{DescriptorPool, SetWriter};
-pub use device::{Device, DeviceInfo, DeviceSelector};
+pub use capabilities::{Capabilities, CapabilityFilter, Feature, FormatUse, Need};
+pub use device::{Device, DeviceInfo, DeviceRequest, DeviceSelector};
+pub use faults::{FaultPlan, FaultTarget};
 pub use instance::Instance;
 pub use memory::{Buffer, BufferRange, Image, MemoryLocation};
 pub use pipeline::{Pipeline, Pipelines};
 pub use pipeline_cache::{CacheLocation, PipelineCache};
+
+/// The result of a Vulkan call made without a device (instance-level calls) as an [`Error`].
+pub(crate) fn vk_call<T>(call: &'static str, result: ash::prelude::VkResult<T>) -> crate::Result<T> {
+    result.map_err(|r| crate::Error::vk(call, r))
+}

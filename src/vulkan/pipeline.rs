@@ -25,10 +25,10 @@ pub struct ShaderModule {
 impl ShaderModule {
     pub fn new(device: &Arc<Device>, spirv: &[u8], name: &str) -> Result<Self> {
         let words = ash::util::read_spv(&mut std::io::Cursor::new(spirv))
-            .map_err(|e| Error::Vulkan(format!("embedded SPIR-V {name} is malformed: {e}")))?;
+            .map_err(|e| Error::Internal(format!("embedded SPIR-V {name} is malformed: {e}")))?;
         let info = vk::ShaderModuleCreateInfo::default().code(&words);
         // SAFETY: `words` is SPIR-V produced by shaderc at build time.
-        let raw = unsafe { device.raw.create_shader_module(&info, None) }?;
+        let raw = device.create("vkCreateShaderModule", || unsafe { device.raw.create_shader_module(&info, None) })?;
         device.name(raw, name);
         Ok(ShaderModule { device: device.clone(), raw })
     }
@@ -85,7 +85,7 @@ fn interface(stages: &[&ShaderVariant], name: &str) -> Result<(Bindings, PushRan
             match bindings.iter_mut().find(|(known, _)| known.binding == b.binding) {
                 Some((known, flags)) if known.kind == b.kind && known.image_format == b.image_format => *flags |= s.stage,
                 Some((known, _)) => {
-                    return Err(Error::Vulkan(format!(
+                    return Err(Error::Internal(format!(
                         "{name}: binding {} is {:?} `{}` in one stage and {:?} `{}` in {}",
                         b.binding, known.kind, known.name, b.kind, b.name, s.name
                     )))
@@ -109,7 +109,7 @@ fn check_spec(stages: &[&ShaderVariant], spec: &[(SpecId, u32)], name: &str) -> 
                 || s.workgroup.iter().flatten().any(|d| matches!(d, WorkgroupDim::Spec { id: i, .. } if *i == id.0))
         });
         if !declared {
-            return Err(Error::Vulkan(format!("{name}: specialisation constant {} is not declared by its shaders", id.0)));
+            return Err(Error::Internal(format!("{name}: specialisation constant {} is not declared by its shaders", id.0)));
         }
     }
     Ok(())
@@ -134,25 +134,24 @@ fn layouts(
         .collect();
     let set_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&set_bindings);
     let ranges = [vk::PushConstantRange { stage_flags: push.1, offset: 0, size: push.0 }];
-    // SAFETY: valid create-infos; both layouts are destroyed with the Pipeline (or below, on failure).
-    unsafe {
-        let set_layout = device.raw.create_descriptor_set_layout(&set_info, None)?;
-        device.name(set_layout, &format!("{name} set layout"));
-        let set_layouts = [set_layout];
-        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts).push_constant_ranges(if push.0 > 0 {
-            &ranges
-        } else {
-            &[]
-        });
-        match device.raw.create_pipeline_layout(&info, None) {
-            Ok(layout) => {
-                device.name(layout, &format!("{name} layout"));
-                Ok((set_layout, layout))
-            }
-            Err(e) => {
-                device.raw.destroy_descriptor_set_layout(set_layout, None);
-                Err(e.into())
-            }
+    // SAFETY: a valid create-info; destroyed with the Pipeline, or below on failure.
+    let set_layout = device
+        .create("vkCreateDescriptorSetLayout", || unsafe { device.raw.create_descriptor_set_layout(&set_info, None) })?;
+    device.name(set_layout, &format!("{name} set layout"));
+    let set_layouts = [set_layout];
+    let info = vk::PipelineLayoutCreateInfo::default()
+        .set_layouts(&set_layouts)
+        .push_constant_ranges(if push.0 > 0 { &ranges } else { &[] });
+    // SAFETY: as above.
+    match device.create("vkCreatePipelineLayout", || unsafe { device.raw.create_pipeline_layout(&info, None) }) {
+        Ok(layout) => {
+            device.name(layout, &format!("{name} layout"));
+            Ok((set_layout, layout))
+        }
+        Err(e) => {
+            // SAFETY: nothing uses the set layout yet.
+            unsafe { device.raw.destroy_descriptor_set_layout(set_layout, None) };
+            Err(e)
         }
     }
 }
@@ -178,6 +177,11 @@ impl Pipeline {
         name: &str,
         bind_point: vk::PipelineBindPoint,
     ) -> Result<Self> {
+        // The device must support what the modules declare (features, subgroup operations): a
+        // module it cannot take is an error naming the shader, never a driver's undefined behaviour.
+        for stage in stages {
+            device.capabilities.require(stage.name, &stage.needs())?;
+        }
         check_spec(stages, spec, name)?;
         let (bindings, push_constants) = interface(stages, name)?;
         let (set_layout, layout) = layouts(device, &bindings, push_constants, name)?;
@@ -217,11 +221,17 @@ impl Pipeline {
             .module(module.raw)
             .name(c"main")
             .specialization_info(&spec_info);
-        let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(pipeline.layout)];
+        // DISPATCH_BASE: `dispatch` splits a grid larger than maxComputeWorkGroupCount into several
+        // vkCmdDispatchBase calls, whose base offsets the shaders see in gl_WorkGroupID.
+        let info = [vk::ComputePipelineCreateInfo::default()
+            .flags(vk::PipelineCreateFlags::DISPATCH_BASE)
+            .stage(stage)
+            .layout(pipeline.layout)];
         // SAFETY: module and layout are live; the create-info points at locals; the cache may be used
         // by several threads at once (it is internally synchronised).
-        pipeline.raw = unsafe { device.raw.create_compute_pipelines(cache, &info, None) }
-            .map_err(|(_, e)| Error::Vulkan(format!("creating compute pipeline {name}: {e:?}")))?[0];
+        pipeline.raw = device.create("vkCreateComputePipelines", || {
+            unsafe { device.raw.create_compute_pipelines(cache, &info, None) }.map(|p| p[0]).map_err(|(_, e)| e)
+        })?;
         device.name(pipeline.raw, name);
         Ok(pipeline)
     }
@@ -249,13 +259,13 @@ impl Pipeline {
                     attributes.push(vk::VertexInputAttributeDescription { location, binding: 0, format, offset })
                 }
                 Some(&(a, _, f)) => {
-                    return Err(Error::Vulkan(format!(
+                    return Err(Error::Internal(format!(
                         "{name}: {} reads {input} as {format:?}, the vertex's {a} is {f:?}",
                         vertex.name
                     )))
                 }
                 None => {
-                    return Err(Error::Vulkan(format!("{name}: {} reads {input}, which the vertex layout lacks", vertex.name)))
+                    return Err(Error::Internal(format!("{name}: {} reads {input}, which the vertex layout lacks", vertex.name)))
                 }
             }
         }
@@ -319,8 +329,9 @@ impl Pipeline {
             .layout(pipeline.layout)
             .push_next(&mut rendering)];
         // SAFETY: all referenced objects are live and the create-info points at locals.
-        pipeline.raw = unsafe { device.raw.create_graphics_pipelines(cache, &info, None) }
-            .map_err(|(_, e)| Error::Vulkan(format!("creating graphics pipeline {name}: {e:?}")))?[0];
+        pipeline.raw = device.create("vkCreateGraphicsPipelines", || {
+            unsafe { device.raw.create_graphics_pipelines(cache, &info, None) }.map(|p| p[0]).map_err(|(_, e)| e)
+        })?;
         device.name(pipeline.raw, name);
         Ok(pipeline)
     }
@@ -343,13 +354,31 @@ impl Pipeline {
         unsafe { self.device.raw.cmd_push_constants(cmd, self.layout, self.push_constants.1, 0, bytemuck::bytes_of(value)) };
     }
 
-    /// Dispatches enough workgroups of this compute pipeline to cover `invocations` (x, y).
+    /// Dispatches enough workgroups of this compute pipeline to cover `invocations` (x, y): one
+    /// vkCmdDispatch where the grid is within maxComputeWorkGroupCount, else vkCmdDispatchBase over
+    /// pieces of it (the shaders see the whole grid's gl_WorkGroupID and gl_GlobalInvocationID).
     pub fn dispatch(&self, cmd: vk::CommandBuffer, invocations: [u32; 2]) {
         let [wx, wy, _] = self.workgroup;
         let groups = [invocations[0].div_ceil(wx), invocations[1].div_ceil(wy)];
-        // SAFETY: `cmd` is recording outside a rendering instance with this pipeline bound.
-        unsafe { self.device.raw.cmd_dispatch(cmd, groups[0], groups[1], 1) };
+        let [max_x, max_y, _] = self.device.capabilities.limits.max_compute_work_group_count;
+        if groups[0] <= max_x && groups[1] <= max_y {
+            // SAFETY: `cmd` is recording outside a rendering instance with this pipeline bound.
+            unsafe { self.device.raw.cmd_dispatch(cmd, groups[0], groups[1], 1) };
+            return;
+        }
+        for (y, ny) in pieces(groups[1], max_y) {
+            for (x, nx) in pieces(groups[0], max_x) {
+                // SAFETY: as above; the pipeline was created with DISPATCH_BASE.
+                unsafe { self.device.raw.cmd_dispatch_base(cmd, x, y, 0, nx, ny, 1) };
+            }
+        }
     }
+}
+
+/// `total` in pieces of at most `max`, as (start, count).
+fn pieces(total: u32, max: u32) -> impl Iterator<Item = (u32, u32)> {
+    let max = max.max(1);
+    (0..total.div_ceil(max)).map(move |i| (i * max, max.min(total - i * max)))
 }
 
 impl Drop for Pipeline {

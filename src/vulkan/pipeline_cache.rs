@@ -14,7 +14,7 @@
 //! writing the file at once). Only destruction needs exclusive access, which `Drop` has.
 
 use super::device::Device;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use ash::vk;
 use std::ffi::OsString;
 use std::fmt;
@@ -236,14 +236,14 @@ pub struct PipelineCache {
     on_disk: Mutex<Option<Fingerprint>>,
 }
 
-fn create(device: &Device, seed: Option<&[u8]>) -> std::result::Result<vk::PipelineCache, vk::Result> {
+fn create(device: &Device, seed: Option<&[u8]>) -> Result<vk::PipelineCache> {
     let info = match seed {
         Some(data) => vk::PipelineCacheCreateInfo::default().initial_data(data),
         None => vk::PipelineCacheCreateInfo::default(),
     };
     // SAFETY: the seed passed the header check for this device and outlives the call; no flags, so
     // the driver synchronises concurrent pipeline creation. The cache is destroyed in Drop.
-    unsafe { device.raw.create_pipeline_cache(&info, None) }
+    device.create("vkCreatePipelineCache", || unsafe { device.raw.create_pipeline_cache(&info, None) })
 }
 
 impl PipelineCache {
@@ -257,10 +257,10 @@ impl PipelineCache {
             Ok(raw) => (raw, seed),
             // The header fits yet the driver refused the data: one more try without it.
             Err(e) if seed.is_some() => {
-                log::warn!("pipeline cache: the driver refused the saved data ({e:?}); starting empty");
-                (create(device, None).map_err(|e| Error::Vulkan(format!("creating the pipeline cache: {e:?}")))?, None)
+                log::warn!("pipeline cache: the driver refused the saved data ({e}); starting empty");
+                (create(device, None)?, None)
             }
-            Err(e) => return Err(Error::Vulkan(format!("creating the pipeline cache: {e:?}"))),
+            Err(e) => return Err(e),
         };
         device.name(raw, "illume pipeline cache");
         let cache = PipelineCache {

@@ -9,7 +9,7 @@ pub fn context() -> Context {
     let device =
         std::env::var("ILLUME_TEST_DEVICE").map(|s| DeviceSelector::parse(&s)).unwrap_or(DeviceSelector::Name("llvmpipe".into()));
     // No pipeline cache on disk: a test run leaves nothing in the user's cache directory.
-    match Context::new(&ContextOptions { validation: true, device, pipeline_cache: CacheLocation::Disabled }) {
+    match Context::new(&ContextOptions { validation: true, device, pipeline_cache: CacheLocation::Disabled, ..Default::default() }) {
         Ok(ctx) => ctx,
         Err(e) => panic!(
             "this test needs Vulkan with lavapipe and the validation layer, and found none: {e}\n\

@@ -1,0 +1,197 @@
+//! What each pass needs of the device, and what a frame does where the device lacks it: the one
+//! place where capabilities (src/vulkan/capabilities.rs) become choices. The passes read the
+//! choices ([`DeviceChoices`], made once per context) and check their needs against the device
+//! with `Capabilities::require`, which names the pass and the missing capability.
+//!
+//! | need | who | without it |
+//! |---|---|---|
+//! | `geometryShader` | flat shading (gl_PrimitiveID in the raster pass's fragment shader) | "flat shading needs the geometryShader feature" |
+//! | D32_SFLOAT depth attachment | the G-buffer and colour raster passes | D24 (X8_D24_UNORM_PACK32, else D24_UNORM_S8_UINT) |
+//! | RG16_SNORM storage + colour attachment, `shaderStorageImageExtendedFormats` | octahedral normals | f16 normals (RGBA16F) |
+//! | subgroup ballot in compute | subgroupBroadcastFirst in the lighting and tile culling passes | their variants without subgroup operations |
+//! | subgroup arithmetic + ballot in compute | in-pass culling (its tile-bounds reduction) | "in-pass culling needs subgroup arithmetic …" |
+//! | timestamps on the queue | per-pass GPU times | one host wall-clock time for the frame |
+//! | `pipelineStatisticsQuery` | invocation counts per pass | none reported |
+//! | `fullDrawIndexUint32` | index values past maxDrawIndexedIndexValue | "… needs index values up to …" |
+//! | maxStorageBufferRange | the surface lighting and colour raster passes' buffers | bound in windows (passes/windows.rs) |
+//! | maxComputeWorkGroupCount | every dispatch | split into vkCmdDispatchBase pieces (Pipeline::dispatch) |
+//! | maxMemoryAllocationSize, heap sizes | every image and buffer | "X needs N, the device allows M per allocation" |
+
+use crate::error::Result;
+use crate::gbuffer_layout::{GBufferLayout, NormalEncoding};
+use crate::vulkan::query::TimingSource;
+use crate::vulkan::{Capabilities, Feature, FormatUse, Need};
+use ash::vk;
+
+use FormatUse::{ColorAttachment, DepthAttachment, StorageImage, TransferDst, TransferSrc};
+
+// The G-buffer's images declare their needs in gbuffer_layout.rs (GBufferLayout::needs).
+
+/// Flat shading reads gl_PrimitiveID in the colour raster pass's fragment shader, which SPIR-V
+/// puts under the Geometry capability.
+pub const FLAT_SHADING: &[Need] = &[Need::Feature(Feature::GeometryShader)];
+
+/// The lighting and tile culling passes load lights and tile-list words at subgroup-uniform indices
+/// through subgroupBroadcastFirst (ballot), which lets lavapipe load them once per SIMD batch.
+pub const SUBGROUP_BROADCAST: &[Need] =
+    &[Need::Subgroup(vk::ShaderStageFlags::COMPUTE, vk::SubgroupFeatureFlags::from_raw(0x1 | 0x8))];
+
+/// In-pass culling reduces each tile's bounds with subgroupMin/Max (arithmetic) and loads with
+/// subgroupBroadcastFirst (ballot). There is no variant without them.
+pub const IN_PASS_CULLING: &[Need] =
+    &[Need::Subgroup(vk::ShaderStageFlags::COMPUTE, vk::SubgroupFeatureFlags::from_raw(0x1 | 0x4 | 0x8))];
+
+/// Per-pass GPU times.
+pub const PASS_TIMESTAMPS: &[Need] = &[Need::Timestamps];
+
+/// The lit image: written by the lighting pass, drawn into by the colour raster pass, cleared
+/// where there is no geometry, copied out.
+pub const LIT_IMAGE: &[Need] =
+    &[Need::Format(vk::Format::R32G32B32A32_SFLOAT, &[StorageImage, ColorAttachment, TransferSrc, TransferDst])];
+
+/// The depth formats, best first. Reversed-Z keeps D32_SFLOAT's precision nearly constant with
+/// distance; with D24's fixed point it is no better than standard Z (the G-buffer's positions do not
+/// come from it, so only which surface is in front is at stake, where surfaces nearly touch).
+/// Vulkan guarantees one of the first two.
+pub const DEPTH_FORMATS: [vk::Format; 3] = [vk::Format::D32_SFLOAT, vk::Format::X8_D24_UNORM_PACK32, vk::Format::D24_UNORM_S8_UINT];
+
+/// Every feature a frame may use beyond the Vulkan layer's own: the context creates its device with
+/// those of them the device has.
+pub const FEATURES: [Feature; 4] = [
+    Feature::GeometryShader,
+    Feature::PipelineStatisticsQuery,
+    Feature::ShaderStorageImageExtendedFormats,
+    Feature::FullDrawIndexUint32,
+];
+
+/// Whether the lighting and tile culling passes use subgroup operations: their shader variant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+pub enum SubgroupOps {
+    /// The variants written with subgroup operations (the default where the device has them).
+    Used,
+    /// The variants without any: plain loads, no in-pass culling.
+    None,
+}
+
+impl SubgroupOps {
+    /// The SUBGROUPS macro value of the variant.
+    pub fn code(self) -> u32 {
+        use crate::gpu::interface::subgroups;
+        match self {
+            SubgroupOps::Used => subgroups::USED,
+            SubgroupOps::None => subgroups::NONE,
+        }
+    }
+}
+
+/// A fallback a device made the context take.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Fallback {
+    /// Depth in this D24 format instead of D32_SFLOAT.
+    Depth24(#[serde(serialize_with = "format_name")] vk::Format),
+    /// f16 normals where octahedral ones were asked for.
+    F16Normals,
+    /// The lighting and tile culling passes without subgroup operations.
+    NoSubgroupOps,
+    /// The frame timed by the host's clock, as one group.
+    HostTiming,
+}
+
+fn format_name<S: serde::Serializer>(format: &vk::Format, s: S) -> std::result::Result<S::Ok, S::Error> {
+    s.serialize_str(&format!("{format:?}"))
+}
+
+impl std::fmt::Display for Fallback {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Fallback::Depth24(format) => write!(f, "depth in {format:?}: the device has no D32_SFLOAT depth attachment"),
+            Fallback::F16Normals => write!(f, "f16 normals: the device cannot store RG16_SNORM (octahedral) normals"),
+            Fallback::NoSubgroupOps => write!(f, "lighting without subgroup operations: the device lacks subgroup ballot"),
+            Fallback::HostTiming => write!(f, "host wall-clock timing of the whole frame: the queue writes no timestamps"),
+        }
+    }
+}
+
+/// The context's choices, made once from its device's capabilities.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DeviceChoices {
+    pub depth_format: vk::Format,
+    pub subgroups: SubgroupOps,
+    pub timing: TimingSource,
+    /// Every fallback taken (also those taken per frame, such as f16 normals, where they would be).
+    pub fallbacks: Vec<Fallback>,
+}
+
+impl DeviceChoices {
+    pub fn new(caps: &Capabilities) -> Result<Self> {
+        let depth_format = DEPTH_FORMATS
+            .into_iter()
+            .find(|&f| caps.has(&Need::Format(f, &[DepthAttachment])))
+            .ok_or_else(|| {
+                crate::Error::Unsupported(format!(
+                    "the G-buffer needs a depth attachment format (D32_SFLOAT or D24); {} has none",
+                    caps.name
+                ))
+            })?;
+        let subgroups = if SUBGROUP_BROADCAST.iter().all(|n| caps.has(n)) { SubgroupOps::Used } else { SubgroupOps::None };
+        let timing =
+            if PASS_TIMESTAMPS.iter().all(|n| caps.has(n)) { TimingSource::DeviceTimestamps } else { TimingSource::HostWallClock };
+        let mut fallbacks = Vec::new();
+        if depth_format != DEPTH_FORMATS[0] {
+            fallbacks.push(Fallback::Depth24(depth_format));
+        }
+        if gbuffer_layout(caps, GBufferLayout::default())?.normal != NormalEncoding::Oct16 {
+            fallbacks.push(Fallback::F16Normals);
+        }
+        if subgroups == SubgroupOps::None {
+            fallbacks.push(Fallback::NoSubgroupOps);
+        }
+        if timing == TimingSource::HostWallClock {
+            fallbacks.push(Fallback::HostTiming);
+        }
+        for f in &fallbacks {
+            log::info!("{}: {f}", caps.name);
+        }
+        Ok(DeviceChoices { depth_format, subgroups, timing, fallbacks })
+    }
+}
+
+/// The G-buffer layout a frame asking for `requested` gets: octahedral normals become f16 normals
+/// where the device cannot store RG16_SNORM; any other format the device lacks is an error.
+pub fn gbuffer_layout(caps: &Capabilities, requested: GBufferLayout) -> Result<GBufferLayout> {
+    let mut layout = requested;
+    if layout.normal == NormalEncoding::Oct16 && !layout.needs().iter().all(|n| caps.has(n)) {
+        layout.normal = NormalEncoding::F16;
+    }
+    caps.require(&format!("the G-buffer layout {}", layout.describe()), &layout.needs())?;
+    Ok(layout)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_subgroup_needs_are_the_flags_they_say() {
+        use vk::SubgroupFeatureFlags as S;
+        assert_eq!(SUBGROUP_BROADCAST, &[Need::Subgroup(vk::ShaderStageFlags::COMPUTE, S::BASIC | S::BALLOT)]);
+        assert_eq!(IN_PASS_CULLING, &[Need::Subgroup(vk::ShaderStageFlags::COMPUTE, S::BASIC | S::ARITHMETIC | S::BALLOT)]);
+    }
+
+    #[test]
+    fn every_feature_a_pass_needs_is_requested() {
+        use crate::gbuffer_layout::PositionEncoding;
+        use crate::options::Named;
+        let mut needs: Vec<Need> = FLAT_SHADING.to_vec();
+        for &position in PositionEncoding::ALL {
+            for &normal in NormalEncoding::ALL {
+                needs.extend(GBufferLayout { position, normal }.needs());
+            }
+        }
+        for need in needs {
+            if let Need::Feature(f) = need {
+                assert!(FEATURES.contains(&f), "{f:?} is needed but not requested at device creation");
+            }
+        }
+    }
+}
