@@ -145,7 +145,8 @@ fn compared(need: u64, limit: u64) -> (String, String) {
 }
 
 fn out_of_memory(what: &str, need: u64, heap: &Option<Heap>, shortage: Shortage) -> String {
-    let heap_name = |h: &Heap| format!("heap {} ({}, {})", h.index, if h.device_local { "device-local" } else { "host" }, bytes(h.bytes));
+    let kind = |h: &Heap| if h.device_local { "device-local" } else { "host" };
+    let heap_name = |h: &Heap| format!("heap {} ({}, {})", h.index, kind(h), bytes(h.bytes));
     match (shortage, heap) {
         (Shortage::AllocationLimit(limit), _) => {
             let (need, limit) = compared(need, limit);
@@ -157,7 +158,7 @@ fn out_of_memory(what: &str, need: u64, heap: &Option<Heap>, shortage: Shortage)
         }
         (Shortage::HeapSize, Some(h)) => {
             let (need, size) = compared(need, h.bytes);
-            format!("{what} needs {need}, more than the whole of {} ({size})", heap_name(h))
+            format!("{what} needs {need}, more than the whole of heap {} ({}, {size})", h.index, kind(h))
         }
         (Shortage::HeapSize, None) => format!("{what} needs {}, more than its memory heap holds", bytes(need)),
         (Shortage::Exhausted(result), Some(h)) => {

@@ -29,6 +29,11 @@ pub struct ContextOptions {
     /// Capabilities to take away from the device before it is made: the engine then runs as on a
     /// lesser device (its fallbacks and "X needs Y" errors). For tests.
     pub restrict: Option<CapabilityFilter>,
+    /// Vulkan calls to fail from the start, Context::new's own included (tests of error paths).
+    pub faults: Option<FaultPlan>,
+    /// Where validation messages go (default: a log of the context's own); one the caller keeps
+    /// can be read even when Context::new fails, and after the context is dropped.
+    pub validation_log: Option<ValidationLog>,
 }
 
 impl Default for ContextOptions {
@@ -39,6 +44,8 @@ impl Default for ContextOptions {
             pipeline_cache: CacheLocation::default(),
             fence_timeout: DEFAULT_FENCE_TIMEOUT,
             restrict: None,
+            faults: None,
+            validation_log: None,
         }
     }
 }
@@ -71,10 +78,11 @@ const _: fn() = || {
 impl Context {
     pub fn new(options: &ContextOptions) -> Result<Self> {
         let validation = options.validation || std::env::var("ILLUME_VALIDATION").is_ok_and(|v| v == "1");
-        let instance = Arc::new(Instance::new(validation)?);
+        let instance = Arc::new(Instance::with_log(validation, options.validation_log.clone().unwrap_or_default())?);
         // Exactly the features the passes may use, where the device has them (passes/needs.rs).
         let request = DeviceRequest { features: needs::FEATURES.to_vec(), filter: options.restrict.clone() };
         let device = Device::with_request(instance, &options.device, &request)?;
+        device.faults.set(options.faults);
         let choices = DeviceChoices::new(&device.capabilities)?;
         let cache = PipelineCache::open(&device, &options.pipeline_cache)?;
         log::debug!("{cache}");

@@ -153,15 +153,17 @@ impl fmt::Display for Need {
                 write!(f, "{format:?} as {}", uses.join(" and "))
             }
             Need::Subgroup(stage, ops) => {
+                // Basic operations come with every other kind: named only when alone.
                 let mut names = Vec::new();
-                for (flag, name) in [
-                    (vk::SubgroupFeatureFlags::BASIC, "basic"),
-                    (vk::SubgroupFeatureFlags::ARITHMETIC, "arithmetic"),
-                    (vk::SubgroupFeatureFlags::BALLOT, "ballot"),
-                ] {
+                for (flag, name) in
+                    [(vk::SubgroupFeatureFlags::ARITHMETIC, "arithmetic"), (vk::SubgroupFeatureFlags::BALLOT, "ballot")]
+                {
                     if ops.contains(flag) {
                         names.push(name);
                     }
+                }
+                if names.is_empty() {
+                    names.push("basic");
                 }
                 let stage = if *stage == vk::ShaderStageFlags::COMPUTE { "compute".to_string() } else { format!("{stage:?}") };
                 write!(f, "subgroup {} operations in {stage} shaders", names.join(" and "))

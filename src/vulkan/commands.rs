@@ -119,16 +119,10 @@ impl Commands {
 
 impl Drop for Commands {
     fn drop(&mut self) {
-        // A submission still pending must finish before its command buffer and fence go; one
-        // that does not finish within the timeout again (a hung device) leaves them undestroyed:
-        // a leak, not a use after free.
-        if self.pending {
-            let timeout = self.timeout.as_nanos().min(u64::MAX as u128) as u64;
-            // SAFETY: as in `run`.
-            if let Err(vk::Result::TIMEOUT) = unsafe { self.device.raw.wait_for_fences(&[self.fence], true, timeout) } {
-                log::error!("the last submission never finished: its command pool and fence are left undestroyed");
-                return;
-            }
+        // A submission that timed out may still be running: its command buffer and fence stay
+        // (Device::hung). One whose wait failed otherwise (device loss) may be destroyed.
+        if self.pending && self.device.hung() {
+            return;
         }
         // SAFETY: no submission uses the command buffer or the fence any more (waited above, or by
         // `run`); destroying the pool frees its command buffer. Null handles are ignored.

@@ -2,14 +2,15 @@
 //!
 //! Every message of severity WARNING or ERROR is recorded in a [`ValidationLog`], which tests check
 //! after each render: a validation warning fails the test that caused it. All messages also go to the
-//! `log` crate (visible with `RUST_LOG=illume=debug`).
+//! `log` crate (visible with `RUST_LOG=illume=debug`). Each recorded message starts with its id —
+//! the VUID or the SYNC-HAZARD-* name — so that a failure says which rule was broken.
 
 use ash::vk;
 use std::ffi::{c_void, CStr};
 use std::sync::{Arc, Mutex};
 
 /// Validation warnings and errors reported so far. Shared with the messenger callback.
-#[derive(Clone, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct ValidationLog(Arc<Mutex<Vec<String>>>);
 
 impl ValidationLog {
@@ -50,20 +51,32 @@ unsafe extern "system" fn callback(
     // alive until after the messenger is destroyed.
     let message = unsafe {
         let data = &*data;
-        let text = if data.p_message.is_null() { "".into() } else { CStr::from_ptr(data.p_message).to_string_lossy() };
-        format!("[{types:?}] {text}")
+        let text = |p: *const std::ffi::c_char| if p.is_null() { "".into() } else { CStr::from_ptr(p).to_string_lossy() };
+        format_message(severity, types, &text(data.p_message_id_name), &text(data.p_message))
     };
     let important =
         severity.intersects(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR | vk::DebugUtilsMessageSeverityFlagsEXT::WARNING);
     if important {
-        log::warn!("vulkan {severity:?}: {message}");
+        log::warn!("vulkan {message}");
         // SAFETY: see above; the Arc's strong count is held by the Instance.
         let log = unsafe { &*(user_data as *const Mutex<Vec<String>>) };
-        log.lock().unwrap_or_else(|e| e.into_inner()).push(format!("{severity:?}: {message}"));
+        log.lock().unwrap_or_else(|e| e.into_inner()).push(message);
     } else {
-        log::debug!("vulkan {severity:?}: {message}");
+        log::debug!("vulkan {message}");
     }
     vk::FALSE
+}
+
+/// One line: the message's id (a VUID, or a SYNC-HAZARD-* name from synchronization validation)
+/// first, so that a failing test names the rule that was broken.
+fn format_message(
+    severity: vk::DebugUtilsMessageSeverityFlagsEXT,
+    types: vk::DebugUtilsMessageTypeFlagsEXT,
+    id: &str,
+    text: &str,
+) -> String {
+    let id = if id.is_empty() { "no message id" } else { id };
+    format!("[{id}] {severity:?} [{types:?}] {}", text.replace('\n', " "))
 }
 
 /// Gives a Vulkan object a debug-utils name (shown by the validation layer and by RenderDoc).
@@ -74,5 +87,18 @@ pub fn set_name<H: vk::Handle>(debug: Option<&ash::ext::debug_utils::Device>, ha
     // SAFETY: `handle` is a live object of the device `debug` was created for; the name outlives the call.
     unsafe {
         let _ = debug.set_debug_utils_object_name(&info);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_message_leads_with_its_id_on_one_line() {
+        let (error, general) = (vk::DebugUtilsMessageSeverityFlagsEXT::ERROR, vk::DebugUtilsMessageTypeFlagsEXT::GENERAL);
+        let m = format_message(error, vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION, "SYNC-HAZARD-WRITE-AFTER-WRITE", "a\nb");
+        assert_eq!(m, "[SYNC-HAZARD-WRITE-AFTER-WRITE] ERROR [VALIDATION] a b");
+        assert!(format_message(error, general, "", "x").starts_with("[no message id] ERROR"));
     }
 }

@@ -91,6 +91,9 @@ impl DescriptorPool {
 
 impl Drop for DescriptorPool {
     fn drop(&mut self) {
+        if self.device.hung() {
+            return;
+        }
         for &pool in self.pools.get_mut().iter() {
             // SAFETY: the last frame that used these sets has completed.
             unsafe { self.device.raw.destroy_descriptor_pool(pool, None) };

@@ -13,6 +13,7 @@ use crate::error::{Error, Result};
 use ash::prelude::VkResult;
 use ash::vk;
 use std::fmt;
+use std::sync::atomic::AtomicU64;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -159,6 +160,16 @@ pub struct Device {
     loss: Mutex<Option<Loss>>,
     /// Injected failures (tests of the error paths).
     pub faults: Faults,
+    /// Flushes and invalidations of mapped memory made so far (non-coherent memory only).
+    pub host_cache_operations: HostCacheOperations,
+}
+
+/// How often the host flushed its writes to, or invalidated its cache of, mapped memory that is not
+/// HOST_COHERENT.
+#[derive(Debug, Default)]
+pub struct HostCacheOperations {
+    pub flushes: AtomicU64,
+    pub invalidations: AtomicU64,
 }
 
 fn type_rank(t: vk::PhysicalDeviceType) -> u32 {
@@ -269,6 +280,7 @@ impl Device {
             debug_utils,
             loss: Mutex::new(None),
             faults: Faults::default(),
+            host_cache_operations: HostCacheOperations::default(),
         };
         device.name(queue, "illume queue (graphics+compute)");
         Ok(Arc::new(device))
@@ -321,6 +333,13 @@ impl Device {
         }
     }
 
+    /// Whether a fence wait timed out: the device may still be running that submission, so nothing
+    /// it may use can be destroyed. Every wrapper's Drop then leaves its object to the process's
+    /// exit (a leak, not a use after free), and the device and instance stay too.
+    pub fn hung(&self) -> bool {
+        matches!(*self.loss.lock().unwrap_or_else(|e| e.into_inner()), Some(Loss::Hung(..)))
+    }
+
     /// Marks the device hung: a fence wait on `what` timed out.
     pub(crate) fn set_hung(&self, what: &str, timeout: Duration) {
         self.set_loss(Loss::Hung(what.to_string(), timeout));
@@ -337,6 +356,13 @@ impl Device {
 
 impl Drop for Device {
     fn drop(&mut self) {
+        if self.hung() {
+            // Its children were left alive (see `hung`); destroying the device or the instance
+            // under them would be invalid, and waiting idle might never return.
+            log::error!("{}: hung; the device and its objects are left to the process's exit", self.info.name);
+            std::mem::forget(self.instance.clone());
+            return;
+        }
         // SAFETY: every child object holds an Arc<Device>, so all are destroyed by now; waiting idle
         // first makes sure no submitted work still uses the device (the queue mutex is ours alone).
         unsafe {

@@ -19,6 +19,12 @@ pub struct Instance {
 
 impl Instance {
     pub fn new(validation: bool) -> Result<Self> {
+        Instance::with_log(validation, ValidationLog::default())
+    }
+
+    /// As `new`, recording validation messages in `log` (which the caller may keep: messages about
+    /// a device's teardown arrive after everything made from the instance is gone).
+    pub fn with_log(validation: bool, log: ValidationLog) -> Result<Self> {
         // SAFETY: loading the Vulkan loader library; failure is reported, not assumed away.
         let entry = unsafe { ash::Entry::load() }.map_err(|e| {
             Error::Unsupported(format!(
@@ -64,7 +70,6 @@ impl Instance {
         // debug_utils is requested whenever present: object names help RenderDoc even without validation.
         let ext_names = if has_debug_utils { vec![ash::ext::debug_utils::NAME.as_ptr()] } else { vec![] };
 
-        let log = ValidationLog::default();
         // Chaining the messenger info into VkInstanceCreateInfo also reports problems in
         // vkCreateInstance / vkDestroyInstance themselves.
         let mut instance_messenger = messenger_info(&log);

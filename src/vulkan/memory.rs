@@ -15,6 +15,7 @@ use super::device::Device;
 use super::faults::Call;
 use crate::error::{Error, Heap, Result, Shortage};
 use ash::vk;
+use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 /// What a resource's memory is for, which decides the memory type.
@@ -82,6 +83,9 @@ struct Memory {
 
 impl Drop for Memory {
     fn drop(&mut self) {
+        if self.device.hung() {
+            return;
+        }
         // SAFETY: the resource bound to it is destroyed first (field order of its owner); freeing
         // also unmaps it.
         unsafe { self.device.raw.free_memory(self.raw, None) };
@@ -213,6 +217,7 @@ impl Buffer {
         if let Some(range) = self.mapped_range(bytes.len() as u64) {
             // SAFETY: the range lies in this buffer's mapped allocation, aligned as the spec asks.
             self.device.vk("vkFlushMappedMemoryRanges", unsafe { self.device.raw.flush_mapped_memory_ranges(&[range]) })?;
+            self.device.host_cache_operations.flushes.fetch_add(1, Ordering::Relaxed);
         }
         Ok(())
     }
@@ -230,6 +235,7 @@ impl Buffer {
             // SAFETY: as in `write`; no host write to the range is pending.
             self.device
                 .vk("vkInvalidateMappedMemoryRanges", unsafe { self.device.raw.invalidate_mapped_memory_ranges(&[range]) })?;
+            self.device.host_cache_operations.invalidations.fetch_add(1, Ordering::Relaxed);
         }
         let mut out = vec![T::zeroed(); len];
         // SAFETY: the mapping holds `size` ≥ `bytes` bytes; GPU work finished (fence waited, host-read barrier recorded).
@@ -282,6 +288,9 @@ impl BufferRange<'_> {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
+        if self.device.hung() {
+            return;
+        }
         // SAFETY: the owner guarantees the GPU no longer uses the buffer (frames wait on their
         // fence); the memory (a later field) is freed after it.
         unsafe { self.device.raw.destroy_buffer(self.raw, None) };
@@ -406,6 +415,9 @@ pub fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
 
 impl Drop for Image {
     fn drop(&mut self) {
+        if self.device.hung() {
+            return;
+        }
         // SAFETY: the GPU no longer uses the image; the view goes before the image, the memory (a
         // later field) after both. Null handles (a half-made image) are ignored.
         unsafe {

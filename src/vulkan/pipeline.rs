@@ -383,6 +383,9 @@ fn pieces(total: u32, max: u32) -> impl Iterator<Item = (u32, u32)> {
 
 impl Drop for Pipeline {
     fn drop(&mut self) {
+        if self.device.hung() {
+            return;
+        }
         // SAFETY: no command buffer using the pipeline is pending (every submit waits on its fence);
         // a null pipeline (creation failed after the layouts) is ignored by vkDestroyPipeline.
         unsafe {

@@ -196,6 +196,9 @@ impl TimestampPool {
 
 impl Drop for TimestampPool {
     fn drop(&mut self) {
+        if self.device.hung() {
+            return;
+        }
         // SAFETY: no pending command buffer uses the pool.
         unsafe {
             if let Some(pool) = self.pool {

@@ -1,15 +1,26 @@
 //! Shared set-up for tests that need Vulkan: a context on lavapipe with validation on, and a check that
 //! fails the test on any validation warning or error. A missing device fails the test, loudly.
 
-use illume::vulkan::{CacheLocation, DeviceSelector};
+use illume::vulkan::{CacheLocation, Capabilities, CapabilityFilter, DeviceSelector};
 use illume::{Context, ContextOptions};
 
-/// A validation-enabled context on lavapipe (ILLUME_TEST_DEVICE overrides the device choice).
-pub fn context() -> Context {
+/// The options every test context starts from: validation on, lavapipe (ILLUME_TEST_DEVICE
+/// overrides the device choice), no pipeline cache on disk (a test run leaves nothing in the user's
+/// cache directory).
+pub fn options() -> ContextOptions {
     let device =
         std::env::var("ILLUME_TEST_DEVICE").map(|s| DeviceSelector::parse(&s)).unwrap_or(DeviceSelector::Name("llvmpipe".into()));
-    // No pipeline cache on disk: a test run leaves nothing in the user's cache directory.
-    match Context::new(&ContextOptions { validation: true, device, pipeline_cache: CacheLocation::Disabled, ..Default::default() }) {
+    ContextOptions { validation: true, device, pipeline_cache: CacheLocation::Disabled, ..Default::default() }
+}
+
+/// A validation-enabled context on lavapipe.
+pub fn context() -> Context {
+    context_with(options())
+}
+
+/// A context made with `options`; fails the test, saying what to install, if there is no device.
+pub fn context_with(options: ContextOptions) -> Context {
+    match Context::new(&options) {
         Ok(ctx) => ctx,
         Err(e) => panic!(
             "this test needs Vulkan with lavapipe and the validation layer, and found none: {e}\n\
@@ -18,8 +29,22 @@ pub fn context() -> Context {
     }
 }
 
+/// A context whose device has lost what `restrict` takes away from its capabilities.
+pub fn restricted(restrict: impl Fn(&mut Capabilities) + Send + Sync + 'static) -> Context {
+    context_with(ContextOptions { restrict: Some(CapabilityFilter::new(restrict)), ..options() })
+}
+
 /// Fails the test if the validation layer reported anything since the last check.
 pub fn assert_clean(ctx: &Context, what: &str) {
     let messages = ctx.take_validation_messages();
     assert!(messages.is_empty(), "validation messages during {what}:\n{}", messages.join("\n"));
+}
+
+/// Drops the context and fails the test if the validation layer reported anything, including at
+/// vkDestroyDevice, where it names every object never destroyed (a leak).
+pub fn assert_clean_teardown(ctx: Context, what: &str) {
+    let log = ctx.validation_log();
+    drop(ctx);
+    let messages = log.take();
+    assert!(messages.is_empty(), "validation messages during or after {what} (leaks show at vkDestroyDevice):\n{}", messages.join("\n"));
 }
