@@ -224,6 +224,19 @@ fn a_small_workgroup_count_limit_splits_dispatches_and_renders_the_same_image() 
 }
 
 #[test]
+fn a_workgroup_larger_than_the_device_allows_is_an_error_naming_both() {
+    // Vulkan guarantees 128 invocations; the lighting pass's strips and tiles have 256.
+    let ctx = common::gpu::restricted(|c| c.limits.max_compute_work_group_invocations = 128);
+    let err = render(&ctx, &scenes()[1], &RenderOptions::default()).err().expect("an error");
+    let text = err.to_string();
+    assert!(text.starts_with("lighting ") && text.contains("needs a 64×4×1 workgroup;"), "{text}");
+    assert!(text.ends_with("and 128 invocations (maxComputeWorkGroupSize, maxComputeWorkGroupInvocations)"), "{text}");
+    // The per-vertex pass's 64 fit.
+    render(&ctx, &scenes()[1], &method(ShadingMethod::Gouraud)).unwrap();
+    common::gpu::assert_clean_teardown(ctx, "a workgroup too large");
+}
+
+#[test]
 fn images_too_large_for_one_allocation_or_the_heap_are_named_before_allocating() {
     let ctx = common::gpu::restricted(|c| c.max_memory_allocation_size = 1 << 20);
     let built = &scenes()[1];

@@ -98,6 +98,7 @@ impl Commands {
         match unsafe { device.wait_for_fences(&[self.fence], true, timeout) } {
             Ok(()) => {
                 self.last = start.elapsed();
+                log::debug!("{name}: {:.1} ms from submission to fence", self.last.as_secs_f64() * 1e3);
                 self.pending = false;
                 // SAFETY: the fence has signalled and is no longer used by any submission.
                 self.device.vk("vkResetFences", unsafe { device.reset_fences(&[self.fence]) })?;

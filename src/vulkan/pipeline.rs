@@ -115,6 +115,21 @@ fn check_spec(stages: &[&ShaderVariant], spec: &[(SpecId, u32)], name: &str) -> 
     Ok(())
 }
 
+/// Checks a compute workgroup against maxComputeWorkGroupSize and maxComputeWorkGroupInvocations
+/// (the spec guarantees only 128 invocations; illume's passes use up to 256).
+fn check_workgroup(device: &Device, [x, y, z]: [u32; 3], name: &str) -> Result<()> {
+    let caps = &device.capabilities;
+    let (size, invocations) = (caps.limits.max_compute_work_group_size, caps.limits.max_compute_work_group_invocations);
+    if x > size[0] || y > size[1] || z > size[2] || x as u64 * y as u64 * z as u64 > invocations as u64 {
+        return Err(Error::Unsupported(format!(
+            "{name} needs a {x}×{y}×{z} workgroup; {} allows {}×{}×{} and {invocations} invocations \
+             (maxComputeWorkGroupSize, maxComputeWorkGroupInvocations)",
+            caps.name, size[0], size[1], size[2]
+        )));
+    }
+    Ok(())
+}
+
 /// Creates the descriptor-set layout and pipeline layout.
 fn layouts(
     device: &Arc<Device>,
@@ -184,7 +199,6 @@ impl Pipeline {
         }
         check_spec(stages, spec, name)?;
         let (bindings, push_constants) = interface(stages, name)?;
-        let (set_layout, layout) = layouts(device, &bindings, push_constants, name)?;
         let workgroup = match stages.first().and_then(|s| s.workgroup) {
             Some(dims) => dims.map(|d| match d {
                 WorkgroupDim::Fixed(n) => n,
@@ -192,6 +206,8 @@ impl Pipeline {
             }),
             None => [1, 1, 1],
         };
+        check_workgroup(device, workgroup, name)?;
+        let (set_layout, layout) = layouts(device, &bindings, push_constants, name)?;
         Ok(Pipeline {
             device: device.clone(),
             raw: vk::Pipeline::null(),
