@@ -122,7 +122,8 @@ fn run(path: &Path) -> Result<()> {
         let (vertices, indices) = uv_sphere(32, 64);
         let vertex_bytes = std::mem::size_of_val(vertices.as_slice()) as u64;
         let mesh_bytes = vertex_bytes + std::mem::size_of_val(indices.as_slice()) as u64;
-        let mut staging = Buffer::new(&device, mesh_bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::Staging, "staging")?;
+        let mut staging =
+            Buffer::new(&device, mesh_bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::Staging, "staging")?;
         staging.write(&[bytemuck::cast_slice::<Vertex, u8>(&vertices), bytemuck::cast_slice(&indices)].concat())?;
         let usage = vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
         let mesh = Buffer::new(&device, mesh_bytes, usage, MemoryLocation::GpuOnly, "mesh")?;

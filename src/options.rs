@@ -181,7 +181,11 @@ pub fn check_size(width: u32, height: u32, max_side: u32) -> crate::error::Resul
     }
     if width > max || height > max {
         // Name the limit that applies: the device's maxImageDimension2D, or illume's own.
-        let whose = if max_side <= MAX_SIDE { "the device's maximum image side (maxImageDimension2D)" } else { "illume's maximum image side" };
+        let whose = if max_side <= MAX_SIDE {
+            "the device's maximum image side (maxImageDimension2D)"
+        } else {
+            "illume's maximum image side"
+        };
         return Err(crate::error::Error::Options(format!("resolution {width}×{height} exceeds {whose}, {max}")));
     }
     Ok(())

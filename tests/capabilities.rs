@@ -67,7 +67,10 @@ fn without_subgroup_operations_the_variants_without_them_render_the_same_image()
     let built = &scenes()[0];
     let err = render(&ctx, built, &RenderOptions { culling: Culling::InPass, ..Default::default() }).err().expect("an error");
     assert!(matches!(err, Error::Unsupported(_)), "{err}");
-    assert!(err.to_string().starts_with("in-pass culling needs subgroup arithmetic and ballot operations in compute shaders;"), "{err}");
+    assert!(
+        err.to_string().starts_with("in-pass culling needs subgroup arithmetic and ballot operations in compute shaders;"),
+        "{err}"
+    );
     common::gpu::assert_clean_teardown(ctx, "renders without subgroups");
 }
 
@@ -243,10 +246,7 @@ fn images_too_large_for_one_allocation_or_the_heap_are_named_before_allocating()
     let gpu = GpuScene::new(&ctx, &built.scene).unwrap();
     // 512²: the 4-byte G-buffer images are exactly 1 MiB; the RGBA32F lit image is 4 MiB.
     let err = ctx.render(&built.scene, &gpu, &built.view(512, 512), &RenderOptions::default()).err().expect("an error");
-    assert_eq!(
-        err.to_string(),
-        "lit image needs 4.0 MiB, the device allows 1.0 MiB per allocation (maxMemoryAllocationSize)"
-    );
+    assert_eq!(err.to_string(), "lit image needs 4.0 MiB, the device allows 1.0 MiB per allocation (maxMemoryAllocationSize)");
     assert_eq!(err.class(), illume::error::ErrorClass::OutOfMemory);
     drop(gpu);
     common::gpu::assert_clean_teardown(ctx, "a frame too large");

@@ -21,13 +21,15 @@ fn field() -> BuiltScene {
 }
 
 /// Uploads `built` and renders it: the first frame of a context makes every kind of object.
-fn frame(ctx: &Context, built: &BuiltScene, options: &RenderOptions) -> illume::Result<Vec<[f32; 4]>> {
+fn frame(ctx: &Context, built: &BuiltScene, options: &RenderOptions) -> illume::Result<Pixels> {
     let gpu = GpuScene::new(ctx, &built.scene)?;
     Ok(ctx.render(&built.scene, &gpu, &built.view(64, 48), options)?.pixels)
 }
 
 /// Two frames that between them use every pass: Phong with tiled culling, then flat and Gouraud.
-fn frames(ctx: &Context) -> illume::Result<(Vec<[f32; 4]>, Vec<[f32; 4]>)> {
+type Pixels = Vec<[f32; 4]>;
+
+fn frames(ctx: &Context) -> illume::Result<(Pixels, Pixels)> {
     let phong = frame(ctx, &field(), &RenderOptions::default())?;
     let plan = Shading::Plan(vec![ShadingMethod::Flat, ShadingMethod::Gouraud]);
     let surface = frame(ctx, &sphere(), &RenderOptions { shading: plan, ..Default::default() })?;
@@ -129,12 +131,12 @@ fn a_fence_wait_past_the_timeout_stops_the_context_without_destroying_what_the_g
         ..common::gpu::options()
     });
     // The upload or the frame times out: at 1 ns nothing finishes in time.
-    let err = frame(&ctx, &field(), &RenderOptions::default()).err().expect("an error");
+    let err = frame(&ctx, &field(), &RenderOptions::default()).expect_err("at 1 ns nothing finishes");
     assert!(matches!(err, Error::Timeout { .. }), "{err:?}");
     assert_eq!(err.class(), ErrorClass::DeviceLost);
     assert!(err.to_string().contains("did not finish within 0 s (ContextOptions::fence_timeout)"), "{err}");
     assert_one_line(&err);
-    let again = frame(&ctx, &sphere(), &RenderOptions::default()).err().expect("an error");
+    let again = frame(&ctx, &sphere(), &RenderOptions::default()).expect_err("refused");
     assert!(matches!(again, Error::Timeout { .. }), "refused after the timeout: {again:?}");
     // Its objects are left alive (the GPU may still be using them): no validation message about
     // destroying an object in use, and no leak report, since the device is never destroyed.

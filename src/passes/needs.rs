@@ -53,7 +53,8 @@ pub const LIT_IMAGE: &[Need] =
 /// distance; with D24's fixed point it is no better than standard Z (the G-buffer's positions do not
 /// come from it, so only which surface is in front is at stake, where surfaces nearly touch).
 /// Vulkan guarantees one of the first two.
-pub const DEPTH_FORMATS: [vk::Format; 3] = [vk::Format::D32_SFLOAT, vk::Format::X8_D24_UNORM_PACK32, vk::Format::D24_UNORM_S8_UINT];
+pub const DEPTH_FORMATS: [vk::Format; 3] =
+    [vk::Format::D32_SFLOAT, vk::Format::X8_D24_UNORM_PACK32, vk::Format::D24_UNORM_S8_UINT];
 
 /// Every feature a frame may use beyond the Vulkan layer's own: the context creates its device with
 /// those of them the device has.
@@ -124,18 +125,19 @@ pub struct DeviceChoices {
 
 impl DeviceChoices {
     pub fn new(caps: &Capabilities) -> Result<Self> {
-        let depth_format = DEPTH_FORMATS
-            .into_iter()
-            .find(|&f| caps.has(&Need::Format(f, &[DepthAttachment])))
-            .ok_or_else(|| {
+        let depth_format =
+            DEPTH_FORMATS.into_iter().find(|&f| caps.has(&Need::Format(f, &[DepthAttachment]))).ok_or_else(|| {
                 crate::Error::Unsupported(format!(
                     "the G-buffer needs a depth attachment format (D32_SFLOAT or D24); {} has none",
                     caps.name
                 ))
             })?;
         let subgroups = if SUBGROUP_BROADCAST.iter().all(|n| caps.has(n)) { SubgroupOps::Used } else { SubgroupOps::None };
-        let timing =
-            if PASS_TIMESTAMPS.iter().all(|n| caps.has(n)) { TimingSource::DeviceTimestamps } else { TimingSource::HostWallClock };
+        let timing = if PASS_TIMESTAMPS.iter().all(|n| caps.has(n)) {
+            TimingSource::DeviceTimestamps
+        } else {
+            TimingSource::HostWallClock
+        };
         let mut fallbacks = Vec::new();
         if depth_format != DEPTH_FORMATS[0] {
             fallbacks.push(Fallback::Depth24(depth_format));

@@ -3,9 +3,9 @@
 
 use super::lighting::LightingPlan;
 use super::needs::DeviceChoices;
-use crate::gbuffer_layout::GBufferLayout;
 use crate::camera::View;
 use crate::error::{Error, Result};
+use crate::gbuffer_layout::GBufferLayout;
 use crate::gpu::types::v4;
 use crate::gpu::{CameraParams, SceneFeatures};
 use crate::options::{RenderOptions, ShadingMethod};

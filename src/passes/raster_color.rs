@@ -4,11 +4,11 @@
 //! that both halves of a mixed plan composite correctly. One rendering instance, one pipeline per
 //! method.
 
+use super::needs;
 use super::plan::FrameInputs;
 use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
-use super::{method_code, Pass};
-use super::needs;
 use super::windows::{self, Batch, Item, Space};
+use super::{method_code, Pass};
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
 use crate::gpu::interface::variant_name;

@@ -3,6 +3,7 @@
 //! [`COLORS_PER_ELEMENT`] colours per element (front, back side) for the colour raster pass.
 
 use super::plan::FrameInputs;
+use super::windows::{self, Batch, Bound, Item, Space};
 use super::{method_code, Pass};
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
@@ -10,7 +11,6 @@ use crate::gpu::interface::{variant_name, COLORS_PER_ELEMENT};
 use crate::gpu::reflection::{surface_lighting_comp as b, variant};
 use crate::gpu::SurfaceParams;
 use crate::options::ShadingMethod;
-use super::windows::{self, Batch, Bound, Item, Space};
 use crate::vulkan::pipeline::Pipeline;
 use crate::vulkan::{Access, BufferRange, Device, Use};
 use ash::vk;
@@ -88,7 +88,13 @@ impl<'f> SurfaceLightingPass<'f> {
                 // The per-vertex variant declares the indices but does not read them: bound whole,
                 // or as much of them as one binding holds.
                 ShadingMethod::Gouraud if fits => (elements, Bound::Whole),
-                ShadingMethod::Gouraud => (elements, Bound::Elements { base: 0, count: Space(&[windows::TRIANGLE_INDEX_BYTES]).max_elements(caps).min(u32::MAX as u64) as u32 }),
+                ShadingMethod::Gouraud => (
+                    elements,
+                    Bound::Elements {
+                        base: 0,
+                        count: Space(&[windows::TRIANGLE_INDEX_BYTES]).max_elements(caps).min(u32::MAX as u64) as u32,
+                    },
+                ),
                 _ => (vertices, elements),
             };
             let whole = |b: &'f crate::vulkan::Buffer| BufferRange::from(b);

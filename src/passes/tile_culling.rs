@@ -32,8 +32,7 @@ pub fn tiles(rect: [u32; 4]) -> (u32, u32) {
 /// the `max_binding` bytes one storage buffer binding may hold (maxStorageBufferRange).
 pub fn list_capacity(local_lights: u32, tile_count: u32, max_binding: u32) -> u32 {
     let words = MAX_LIST_WORDS.min(max_binding as u64 / 4);
-    let by_memory =
-        (words / tile_count.max(1) as u64).saturating_sub(TILE_LIST_HEADER_WORDS as u64).min(u32::MAX as u64) as u32;
+    let by_memory = (words / tile_count.max(1) as u64).saturating_sub(TILE_LIST_HEADER_WORDS as u64).min(u32::MAX as u64) as u32;
     local_lights.min(MAX_TILE_LIGHTS).min(by_memory)
 }
 

@@ -33,14 +33,20 @@ impl Space {
 
     /// Window bases are multiples of this many elements, so that every buffer's offset is aligned.
     pub fn step(self, caps: &Capabilities) -> u64 {
-        let align = caps.limits.min_storage_buffer_offset_alignment.max(1);
-        self.0.iter().fold(1, |step, &bytes| lcm(step, align / gcd(align, bytes)))
+        step(caps.limits.min_storage_buffer_offset_alignment, self.0)
     }
 
     /// Most elements one item may span so that it fits a window wherever it starts.
     pub fn max_span(self, caps: &Capabilities) -> u64 {
         self.max_elements(caps).saturating_sub(self.step(caps) - 1)
     }
+}
+
+/// The smallest number of elements whose bytes, in each of `bytes` per element, are a multiple of
+/// `align`.
+fn step(align: u64, bytes: &[u64]) -> u64 {
+    let align = align.max(1);
+    bytes.iter().fold(1, |step, &b| lcm(step, align / gcd(align, b)))
 }
 
 fn gcd(a: u64, b: u64) -> u64 {
@@ -210,19 +216,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn steps_align_every_buffer_and_windows_hold_what_fits() {
-        let mut caps_limits = ash::vk::PhysicalDeviceLimits::default();
-        caps_limits.min_storage_buffer_offset_alignment = 256;
-        caps_limits.max_storage_buffer_range = 1 << 20;
-        let step = |bytes: &'static [u64]| {
-            let align = 256u64;
-            bytes.iter().fold(1, |s, &b| lcm(s, align / gcd(align, b)))
-        };
+    fn window_bases_align_every_buffer() {
         // 28-byte vertices start at multiples of 64 vertices (64 × 28 = 1792 = 7 × 256).
-        assert_eq!(step(&[VERTEX_BYTES]), 64);
-        assert_eq!(step(&[VERTEX_BYTES, COLOR_BYTES]), 64);
-        assert_eq!(step(&[TRIANGLE_INDEX_BYTES, COLOR_BYTES]), 64);
-        assert_eq!(gcd(28, 256), 4);
-        let _ = caps_limits;
+        assert_eq!(step(256, &[VERTEX_BYTES]), 64);
+        assert_eq!(step(256, &[VERTEX_BYTES, COLOR_BYTES]), 64);
+        assert_eq!(step(256, &[TRIANGLE_INDEX_BYTES, COLOR_BYTES]), 64);
+        assert_eq!(step(16, &[VERTEX_BYTES, COLOR_BYTES]), 4);
+        assert_eq!(step(1, &[VERTEX_BYTES]), 1);
+        for (align, bytes) in [(256, VERTEX_BYTES), (64, TRIANGLE_INDEX_BYTES), (16, COLOR_BYTES)] {
+            assert_eq!(step(align, &[bytes]) * bytes % align, 0);
+        }
     }
 }

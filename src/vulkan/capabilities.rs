@@ -230,8 +230,7 @@ impl Capabilities {
         let mut f11 = vk::PhysicalDeviceVulkan11Features::default();
         let mut f12 = vk::PhysicalDeviceVulkan12Features::default();
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
-        let mut features2 =
-            vk::PhysicalDeviceFeatures2::default().push_next(&mut f11).push_next(&mut f12).push_next(&mut f13);
+        let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f11).push_next(&mut f12).push_next(&mut f13);
         // SAFETY: `pd` was enumerated from this instance; the chained structs are locals that
         // outlive the calls. The Vulkan 1.1–1.3 structs are chained only for an API ≥ 1.3 device:
         // older drivers need not know their structure types.
@@ -244,7 +243,11 @@ impl Capabilities {
                 props2.properties = raw.get_physical_device_properties(pd);
                 features2.features = raw.get_physical_device_features(pd);
             }
-            (props2.properties, raw.get_physical_device_queue_family_properties(pd), raw.get_physical_device_memory_properties(pd))
+            (
+                props2.properties,
+                raw.get_physical_device_queue_family_properties(pd),
+                raw.get_physical_device_memory_properties(pd),
+            )
         };
         let f = features2.features;
         let has = |feature| match feature {

@@ -60,8 +60,7 @@ impl Commands {
             .level(vk::CommandBufferLevel::PRIMARY)
             .command_buffer_count(1);
         // SAFETY: the pool is live; its command buffers are freed with it.
-        commands.cmd =
-            device.create("vkAllocateCommandBuffers", || unsafe { device.raw.allocate_command_buffers(&alloc) })?[0];
+        commands.cmd = device.create("vkAllocateCommandBuffers", || unsafe { device.raw.allocate_command_buffers(&alloc) })?[0];
         // SAFETY: a plain create on a live device; destroyed in Drop.
         commands.fence =
             device.create("vkCreateFence", || unsafe { device.raw.create_fence(&vk::FenceCreateInfo::default(), None) })?;

@@ -225,7 +225,9 @@ impl Device {
                 .filter(|(_, (_, c))| unusable(c).is_none())
                 .min_by_key(|(i, (_, c))| (type_rank(c.device_type), *i)),
             DeviceSelector::Index(n) => all.get(*n).map(|d| (*n, d)),
-            DeviceSelector::Name(s) => all.iter().enumerate().find(|(_, (_, c))| c.name.to_lowercase().contains(&s.to_lowercase())),
+            DeviceSelector::Name(s) => {
+                all.iter().enumerate().find(|(_, (_, c))| c.name.to_lowercase().contains(&s.to_lowercase()))
+            }
         };
         let Some((index, (pd, real))) = chosen else {
             let names: Vec<String> = all.iter().enumerate().map(|(i, (_, c))| format!("{i}: {}", c.name)).collect();

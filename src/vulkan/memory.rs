@@ -161,7 +161,12 @@ impl Buffer {
         let size = size.max(16);
         let max = device.capabilities.max_buffer_size;
         if size > max {
-            return Err(Error::OutOfMemory { what: name.to_string(), bytes: size, heap: None, shortage: Shortage::BufferLimit(max) });
+            return Err(Error::OutOfMemory {
+                what: name.to_string(),
+                bytes: size,
+                heap: None,
+                shortage: Shortage::BufferLimit(max),
+            });
         }
         let mut buffer =
             Buffer { device: device.clone(), raw: vk::Buffer::null(), memory: None, size, mapped: None, name: name.to_string() };

@@ -19,10 +19,10 @@ pub mod pipeline_cache;
 pub mod query;
 
 pub use access::{Access, Tracker, Use};
+pub use capabilities::{Capabilities, CapabilityFilter, Feature, FormatUse, Need};
 pub use commands::Commands;
 pub use debug::ValidationLog;
 pub use descriptors::{DescriptorPool, SetWriter};
-pub use capabilities::{Capabilities, CapabilityFilter, Feature, FormatUse, Need};
 pub use device::{Device, DeviceInfo, DeviceRequest, DeviceSelector};
 pub use faults::{FaultPlan, FaultTarget};
 pub use instance::Instance;

@@ -150,13 +150,15 @@ fn layouts(
     let set_info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&set_bindings);
     let ranges = [vk::PushConstantRange { stage_flags: push.1, offset: 0, size: push.0 }];
     // SAFETY: a valid create-info; destroyed with the Pipeline, or below on failure.
-    let set_layout = device
-        .create("vkCreateDescriptorSetLayout", || unsafe { device.raw.create_descriptor_set_layout(&set_info, None) })?;
+    let set_layout =
+        device.create("vkCreateDescriptorSetLayout", || unsafe { device.raw.create_descriptor_set_layout(&set_info, None) })?;
     device.name(set_layout, &format!("{name} set layout"));
     let set_layouts = [set_layout];
-    let info = vk::PipelineLayoutCreateInfo::default()
-        .set_layouts(&set_layouts)
-        .push_constant_ranges(if push.0 > 0 { &ranges } else { &[] });
+    let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&set_layouts).push_constant_ranges(if push.0 > 0 {
+        &ranges
+    } else {
+        &[]
+    });
     // SAFETY: as above.
     match device.create("vkCreatePipelineLayout", || unsafe { device.raw.create_pipeline_layout(&info, None) }) {
         Ok(layout) => {

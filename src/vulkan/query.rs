@@ -149,7 +149,12 @@ impl TimestampPool {
             // SAFETY: all queries were written by a completed submission (WAIT makes it explicit);
             // each returns three u64 (the three statistics flags).
             let read = unsafe {
-                self.device.raw.get_query_pool_results(stats, 0, &mut counts, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+                self.device.raw.get_query_pool_results(
+                    stats,
+                    0,
+                    &mut counts,
+                    vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+                )
             };
             self.device.vk("vkGetQueryPoolResults", read)?;
         }
@@ -168,7 +173,12 @@ impl TimestampPool {
         let mut ticks = vec![0u64; 2 * passes];
         // SAFETY: as above.
         let read = unsafe {
-            self.device.raw.get_query_pool_results(pool, 0, &mut ticks, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT)
+            self.device.raw.get_query_pool_results(
+                pool,
+                0,
+                &mut ticks,
+                vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT,
+            )
         };
         self.device.vk("vkGetQueryPoolResults", read)?;
         let bits = self.device.info.timestamp_valid_bits;

@@ -46,5 +46,9 @@ pub fn assert_clean_teardown(ctx: Context, what: &str) {
     let log = ctx.validation_log();
     drop(ctx);
     let messages = log.take();
-    assert!(messages.is_empty(), "validation messages during or after {what} (leaks show at vkDestroyDevice):\n{}", messages.join("\n"));
+    assert!(
+        messages.is_empty(),
+        "validation messages during or after {what} (leaks show at vkDestroyDevice):\n{}",
+        messages.join("\n")
+    );
 }
