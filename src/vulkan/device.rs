@@ -27,19 +27,20 @@ pub enum DeviceSelector {
     Name(String),
 }
 
-impl DeviceSelector {
-    pub fn parse(s: &str) -> Self {
-        s.parse().map(DeviceSelector::Index).unwrap_or_else(|_| DeviceSelector::Name(s.to_string()))
-    }
-}
-
+/// As the user wrote it (`--device` takes an index or a name substring).
 impl fmt::Display for DeviceSelector {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            DeviceSelector::Auto => write!(f, "the default choice"),
+            DeviceSelector::Auto => f.write_str("the default choice"),
             DeviceSelector::Index(i) => write!(f, "index {i}"),
-            DeviceSelector::Name(n) => write!(f, "name '{n}'"),
+            DeviceSelector::Name(s) => write!(f, "'{s}'"),
         }
+    }
+}
+
+impl DeviceSelector {
+    pub fn parse(s: &str) -> Self {
+        s.parse().map(DeviceSelector::Index).unwrap_or_else(|_| DeviceSelector::Name(s.to_string()))
     }
 }
 
