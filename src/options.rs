@@ -158,9 +158,20 @@ impl Default for Specialization {
     }
 }
 
-/// Largest image side accepted (lavapipe's maxImageDimension2D is 16384; the renderer also checks the
-/// device limit).
-pub const MAX_SIDE: u32 = 16384;
+/// A largest image side, and whose it is: an error names the limit that refused a size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SideLimit {
+    /// illume's own ([`MAX_SIDE`]), known before any device is: the command line checks it before
+    /// loading a scene.
+    Illume(u32),
+    /// The device's maxImageDimension2D.
+    Device(u32),
+}
+
+/// illume's own largest image side, besides the device's (checked when a frame's images are made):
+/// no larger frame has been rendered (lavapipe's limit is the same), and past it the tile lists,
+/// which share one 64 MiB buffer, would hold fewer than 14 lights per tile.
+pub const MAX_SIDE: SideLimit = SideLimit::Illume(16384);
 
 #[derive(Clone, Debug, Default)]
 pub struct RenderOptions {
@@ -173,19 +184,16 @@ pub struct RenderOptions {
     pub read_gbuffer: bool,
 }
 
-/// Checks an image size against `max_side` (and [`MAX_SIDE`]).
-pub fn check_size(width: u32, height: u32, max_side: u32) -> crate::error::Result<()> {
-    let max = max_side.min(MAX_SIDE);
+/// Checks an image size against `limit`, naming it.
+pub fn check_size(width: u32, height: u32, limit: SideLimit) -> crate::error::Result<()> {
     if width == 0 || height == 0 {
         return Err(crate::error::Error::Options(format!("resolution {width}×{height} has a zero side")));
     }
+    let (max, whose) = match limit {
+        SideLimit::Illume(max) => (max, "illume's maximum image side"),
+        SideLimit::Device(max) => (max, "the device's maximum image side (maxImageDimension2D)"),
+    };
     if width > max || height > max {
-        // Name the limit that applies: the device's maxImageDimension2D, or illume's own.
-        let whose = if max_side <= MAX_SIDE {
-            "the device's maximum image side (maxImageDimension2D)"
-        } else {
-            "illume's maximum image side"
-        };
         return Err(crate::error::Error::Options(format!("resolution {width}×{height} exceeds {whose}, {max}")));
     }
     Ok(())

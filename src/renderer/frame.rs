@@ -66,6 +66,9 @@ impl Context {
         if (targets.extent.width, targets.extent.height) != (view.width, view.height) || targets.requested != options.layout {
             return Err(Error::Options("frame targets do not match the view's size and the options' G-buffer layout".into()));
         }
+        // A view f32 cannot render as the maths says (vertices far past the image, depths flushed to
+        // the far plane) is an error, never a silently wrong image.
+        view.check_range(scene)?;
         // What to draw how.
         let methods = match &options.shading {
             Shading::All(method) => vec![*method; gpu.meshes.len()],

@@ -3,6 +3,7 @@
 
 use crate::error::{Error, Result, Shortage};
 use crate::gbuffer_layout::{GBufferLayout, MATERIAL_FORMAT};
+use crate::options::{check_size, SideLimit, MAX_SIDE};
 use crate::passes::needs;
 use crate::renderer::Context;
 use crate::vulkan::capabilities::format_bytes;
@@ -30,7 +31,9 @@ impl FrameTargets {
     pub fn new(ctx: &Context, width: u32, height: u32, requested: GBufferLayout) -> Result<Self> {
         let d = &ctx.device;
         d.alive()?;
-        crate::options::check_size(width, height, d.capabilities.limits.max_image_dimension2_d)?;
+        // The device's limit first: where both refuse a size, the device's is the one to name.
+        check_size(width, height, SideLimit::Device(d.capabilities.limits.max_image_dimension2_d))?;
+        check_size(width, height, MAX_SIDE)?;
         let layout = needs::gbuffer_layout(&d.capabilities, requested)?;
         let depth_format = ctx.choices.depth_format;
         let extent = vk::Extent2D { width, height };

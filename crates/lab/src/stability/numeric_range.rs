@@ -43,7 +43,7 @@ fn above(height: f64, znear: f64) -> Camera {
 
 /// Renders every method and measures against the truth: the largest colour error where both show
 /// the square, and the pixels the truth covers that the GPU left as background (the lost half).
-fn measure(run: &mut Run<'_>, scene: &Scene, surface: Surface, view: &View, what: &str, asserted: bool) -> Result<()> {
+fn measure(run: &mut Run<'_>, scene: &Scene, surface: Surface, view: &View, what: &str) -> Result<()> {
     let gpu = GpuScene::new(run.ctx, scene)?;
     let truth = render_truth(scene, &[surface], view, SpecularModel::BlinnPhong);
     for method in METHODS {
@@ -51,10 +51,21 @@ fn measure(run: &mut Run<'_>, scene: &Scene, surface: Surface, view: &View, what
         let shown = covered(&out.pixels, scene.background);
         let lost = truth.pixels.iter().zip(&shown).filter(|(t, s)| t.is_some() && !**s).count();
         let (colour, _) = max_error_where(&out.pixels, &truth, |i| shown[i]);
-        run.at_most_if(asserted, &name(method), format!("pixels of the square lost, {what}"), lost as f64, 0.0);
-        run.at_most_if(asserted && is_per_pixel(method), &name(method), format!("max colour error, {what}"), colour, 2.0 * STEP);
+        run.at_most(&name(method), format!("pixels of the square lost, {what}"), lost as f64, 0.0);
+        run.at_most_if(is_per_pixel(method), &name(method), format!("max colour error, {what}"), colour, 2.0 * STEP);
     }
     Ok(())
+}
+
+/// Whether every method's render of `view` is refused with an error naming the value (the render
+/// runs `View::check_range` itself, so a caller cannot skip it).
+fn render_refused(run: &mut Run<'_>, scene: &Scene, view: &View) -> Result<bool> {
+    let gpu = GpuScene::new(run.ctx, scene)?;
+    let mut refused = true;
+    for method in METHODS {
+        refused &= matches!(run.render(scene, &gpu, view, method, &options()), Err(illume::Error::Options(_)));
+    }
+    Ok(refused)
 }
 
 pub fn numeric_range(ctx: &Context) -> Result<CaseReport> {
@@ -66,7 +77,8 @@ pub fn numeric_range(ctx: &Context) -> Result<CaseReport> {
     let close = view(&above(2.0, 0.1), side);
     let refused = close.check_range(&scene).is_err();
     run.at_least("reference", "View::check_range refuses ±1e8 seen from 2 (1 = yes)", refused as u8 as f64, 1.0);
-    measure(&mut run, &scene, surface, &close, "±1e8 seen from 2 (refused; rendered anyway)", false)?;
+    let refused = render_refused(&mut run, &scene, &close)?;
+    run.at_least("reference", "Context::render refuses ±1e8 seen from 2, every method (1 = yes)", refused as u8 as f64, 1.0);
     // (b) The same square framed whole (from 2.4e8): accepted, and exact.
     let far = view(&above(2.4e8, 1e6), side);
     run.at_least(
@@ -75,7 +87,7 @@ pub fn numeric_range(ctx: &Context) -> Result<CaseReport> {
         far.check_range(&scene).is_ok() as u8 as f64,
         1.0,
     );
-    measure(&mut run, &scene, surface, &far, "±1e8 seen from 2.4e8", true)?;
+    measure(&mut run, &scene, surface, &far, "±1e8 seen from 2.4e8")?;
     // (c) ±1e6 from 2 units: within range (the image is inside the square): accepted, exact.
     let (scene, surface) = square(1e6)?;
     run.at_least(
@@ -84,22 +96,23 @@ pub fn numeric_range(ctx: &Context) -> Result<CaseReport> {
         close.check_range(&scene).is_ok() as u8 as f64,
         1.0,
     );
-    measure(&mut run, &scene, surface, &close, "±1e6 seen from 2", true)?;
+    measure(&mut run, &scene, surface, &close, "±1e6 seen from 2")?;
 
     // (d) znear 1e-38 (below the smallest normal f32, 1.18e-38): refused by validation.
     let (mut scene, surface) = square(1.0)?;
     scene.cameras.push(above(2.0, 1e-38));
     let refused = illume::scene::validate::validate(&scene).is_err();
     run.at_least("reference", "validation refuses znear 1e-38 (1 = yes)", refused as u8 as f64, 1.0);
-    // Rendered anyway (a scene changed after validation): the square vanishes (reported).
+    // A scene changed after validation: the render itself refuses the view.
     let tiny = view(&scene.cameras[0], side);
-    measure(&mut run, &scene, surface, &tiny, "znear 1e-38 (refused; rendered anyway)", false)?;
+    let refused = render_refused(&mut run, &scene, &tiny)?;
+    run.at_least("reference", "Context::render refuses znear 1e-38, every method (1 = yes)", refused as u8 as f64, 1.0);
     // (e) znear 1e-30, the square 2 away: depth 5e-31 is a normal f32: accepted, exact.
     scene.cameras[0] = above(2.0, 1e-30);
     let small = view(&scene.cameras[0], side);
     let accepted = illume::scene::validate::validate(&scene).is_ok() && small.check_range(&scene).is_ok();
     run.at_least("reference", "znear 1e-30 with the square 2 away is accepted (1 = yes)", accepted as u8 as f64, 1.0);
-    measure(&mut run, &scene, surface, &small, "znear 1e-30, 2 away", true)?;
+    measure(&mut run, &scene, surface, &small, "znear 1e-30, 2 away")?;
     // (f) znear 1e-30 with the square 1e9 away: depth 1e-39 would be flushed: refused by the view check.
     let (scene, _) = square(1e9)?;
     let distant = view(&above(1e9, 1e-30), side);
