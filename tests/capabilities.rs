@@ -284,6 +284,21 @@ fn a_side_past_the_allocation_limit_fails_before_anything_is_allocated_and_names
 }
 
 #[test]
+fn the_largest_side_is_the_devices_not_a_constant() {
+    let ctx = common::gpu::restricted(|c| c.limits.max_image_dimension2_d = 1000);
+    let built = &scenes()[1];
+    let gpu = GpuScene::new(&ctx, &built.scene).unwrap();
+    let err = ctx.render(&built.scene, &gpu, &built.view(1001, 8), &RenderOptions::default()).err().expect("an error");
+    assert_eq!(err.to_string(), "resolution 1001×8 exceeds the device's maximum image side (maxImageDimension2D), 1000");
+    ctx.render(&built.scene, &gpu, &built.view(1000, 8), &RenderOptions::default()).unwrap();
+    // Before a device is known (the command line's check), the limit is named as illume's own.
+    let err = illume::options::check_size(16385, 8, illume::options::MAX_SIDE).unwrap_err();
+    assert_eq!(err.to_string(), "resolution 16385×8 exceeds illume's maximum image side, 16384");
+    drop(gpu);
+    common::gpu::assert_clean_teardown(ctx, "a device with a small side limit");
+}
+
+#[test]
 fn index_values_past_the_device_limit_are_an_error_naming_the_limit() {
     let ctx = common::gpu::restricted(|c| {
         c.features.retain(|&f| f != Feature::FullDrawIndexUint32);

@@ -40,7 +40,8 @@ fn assert_refused(ctx: &Context, scene: &Scene, view: &View, names: &str) {
     let gpu = GpuScene::new(ctx, scene).unwrap();
     let targets = FrameTargets::new(ctx, view.width, view.height, Default::default()).unwrap();
     for method in METHODS {
-        for result in [ctx.render(scene, &gpu, view, &with(method)), ctx.render_into(scene, &gpu, view, &with(method), &targets)] {
+        for result in [ctx.render(scene, &gpu, view, &with(method)), ctx.render_into(scene, &gpu, view, &with(method), &targets)]
+        {
             let err = result.err().unwrap_or_else(|| panic!("{method:?}: rendered a view that should be refused"));
             let text = err.to_string();
             assert!(text.contains(names) && !text.contains('\n'), "{method:?}: {text}");

@@ -54,9 +54,8 @@ impl MemoryLocation {
     }
 }
 
-/// The memory types `type_bits` allows for `location`, best first.
-fn candidates(device: &Device, type_bits: u32, location: MemoryLocation) -> Vec<u32> {
-    let props = &device.capabilities.memory;
+/// The memory types of `props` that `type_bits` allows for `location`, best first.
+fn candidates(props: &vk::PhysicalDeviceMemoryProperties, type_bits: u32, location: MemoryLocation) -> Vec<u32> {
     let (required, preferences) = location.rule();
     let flags = |i: u32| props.memory_types[i as usize].property_flags;
     let mut types: Vec<u32> =
@@ -66,8 +65,7 @@ fn candidates(device: &Device, type_bits: u32, location: MemoryLocation) -> Vec<
     types
 }
 
-fn heap_of(device: &Device, memory_type: u32) -> Heap {
-    let props = &device.capabilities.memory;
+fn heap_of(props: &vk::PhysicalDeviceMemoryProperties, memory_type: u32) -> Heap {
     let index = props.memory_types[memory_type as usize].heap_index;
     let heap = props.memory_heaps[index as usize];
     Heap { index, bytes: heap.size, device_local: heap.flags.contains(vk::MemoryHeapFlags::DEVICE_LOCAL) }
@@ -95,43 +93,69 @@ impl Drop for Memory {
 /// Allocates memory for `req` by `location`'s rule, checking the limits first.
 fn allocate(device: &Arc<Device>, req: vk::MemoryRequirements, location: MemoryLocation, what: &str) -> Result<Memory> {
     let caps = &device.capabilities;
-    let out_of_memory = |heap, shortage| Error::OutOfMemory { what: what.to_string(), bytes: req.size, heap, shortage };
     if req.size > caps.max_memory_allocation_size {
-        return Err(out_of_memory(None, Shortage::AllocationLimit(caps.max_memory_allocation_size)));
+        let shortage = Shortage::AllocationLimit(caps.max_memory_allocation_size);
+        return Err(Error::OutOfMemory { what: what.to_string(), bytes: req.size, heap: None, shortage });
     }
-    let types = candidates(device, req.memory_type_bits, location);
-    let Some(&first) = types.first() else {
+    let types = candidates(&caps.memory, req.memory_type_bits, location);
+    if types.is_empty() {
         return Err(Error::Unsupported(format!(
             "{what} needs {location:?} memory, and {} has no memory type for it (type bits {:#b})",
             caps.name, req.memory_type_bits
         )));
-    };
-    let mut failure = out_of_memory(Some(heap_of(device, first)), Shortage::HeapSize);
-    for (i, &memory_type) in types.iter().enumerate() {
-        let heap = heap_of(device, memory_type);
-        if req.size > heap.bytes {
-            continue;
-        }
+    }
+    let (memory_type, raw) = first_that_fits(&caps.memory, &types, req.size, what, |memory_type| {
         let info = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(memory_type);
-        let result = match device.faults.injected("vkAllocateMemory", Call::Allocate) {
+        match device.faults.injected("vkAllocateMemory", Call::Allocate) {
             Some(injected) => Err(injected),
             // SAFETY: a valid allocate-info for this device; freed by Memory's Drop.
             None => unsafe { device.raw.allocate_memory(&info, None) },
-        };
-        match result {
-            Ok(raw) => {
-                device.name(raw, &format!("{what} memory"));
-                let flags = caps.memory.memory_types[memory_type as usize].property_flags;
-                if i > 0 {
-                    log::info!("{what}: memory type {memory_type} ({flags:?}) after the preferred ones had no room");
-                }
-                return Ok(Memory { device: device.clone(), raw, size: req.size, flags });
-            }
+        }
+    })
+    .map_err(|e| match e {
+        Failure::OutOfMemory(e) => e,
+        Failure::Driver(r) => device.error("vkAllocateMemory", r),
+    })?;
+    device.name(raw, &format!("{what} memory"));
+    let flags = caps.memory.memory_types[memory_type as usize].property_flags;
+    if Some(&memory_type) != types.first() {
+        log::info!("{what}: memory type {memory_type} ({flags:?}) after the preferred ones had no room");
+    }
+    Ok(Memory { device: device.clone(), raw, size: req.size, flags })
+}
+
+/// Why no memory type gave an allocation.
+enum Failure {
+    /// Every candidate was too small or full: the error names the need and the (last) heap.
+    OutOfMemory(Error),
+    /// Another failure of the driver's, which trying other types would not mend.
+    Driver(vk::Result),
+}
+
+/// Allocates `bytes` with `try_type` from the first of `types` (best first) whose heap can hold it
+/// and has room now: a full heap (the 256 MiB BAR window of a discrete GPU without resizable BAR,
+/// say) falls back to the next type, in another heap or the same.
+fn first_that_fits<T>(
+    props: &vk::PhysicalDeviceMemoryProperties,
+    types: &[u32],
+    bytes: u64,
+    what: &str,
+    mut try_type: impl FnMut(u32) -> Result<T, vk::Result>,
+) -> Result<(u32, T), Failure> {
+    let out_of_memory =
+        |heap, shortage| Failure::OutOfMemory(Error::OutOfMemory { what: what.to_string(), bytes, heap, shortage });
+    let mut failure = out_of_memory(types.first().map(|&t| heap_of(props, t)), Shortage::HeapSize);
+    for &memory_type in types {
+        let heap = heap_of(props, memory_type);
+        if bytes > heap.bytes {
+            continue;
+        }
+        match try_type(memory_type) {
+            Ok(made) => return Ok((memory_type, made)),
             Err(r @ (vk::Result::ERROR_OUT_OF_DEVICE_MEMORY | vk::Result::ERROR_OUT_OF_HOST_MEMORY)) => {
-                // Full: try the next type (another heap, or the same heap's other types).
                 failure = out_of_memory(Some(heap), Shortage::Exhausted(r));
             }
-            Err(r) => return Err(device.error("vkAllocateMemory", r)),
+            Err(r) => return Err(Failure::Driver(r)),
         }
     }
     Err(failure)
@@ -437,3 +461,89 @@ impl Drop for Image {
 // synchronising GPU access is the renderer's job (fences).
 unsafe impl Send for Buffer {}
 unsafe impl Sync for Buffer {}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vk::MemoryPropertyFlags as F;
+
+    const MIB: u64 = 1 << 20;
+
+    /// A discrete GPU without resizable BAR: 8 GiB of VRAM, 16 GiB of system memory, and the
+    /// 256 MiB BAR window (device-local and host-visible), in the order such drivers list them.
+    fn discrete() -> vk::PhysicalDeviceMemoryProperties {
+        let mut p = vk::PhysicalDeviceMemoryProperties { memory_type_count: 4, memory_heap_count: 3, ..Default::default() };
+        p.memory_heaps[0] = vk::MemoryHeap { size: 8192 * MIB, flags: vk::MemoryHeapFlags::DEVICE_LOCAL };
+        p.memory_heaps[1] = vk::MemoryHeap { size: 16384 * MIB, flags: vk::MemoryHeapFlags::empty() };
+        p.memory_heaps[2] = vk::MemoryHeap { size: 256 * MIB, flags: vk::MemoryHeapFlags::DEVICE_LOCAL };
+        let types = [
+            (F::DEVICE_LOCAL, 0),
+            (F::HOST_VISIBLE | F::HOST_COHERENT, 1),
+            (F::HOST_VISIBLE | F::HOST_COHERENT | F::HOST_CACHED, 1),
+            (F::DEVICE_LOCAL | F::HOST_VISIBLE | F::HOST_COHERENT, 2),
+        ];
+        for (i, (property_flags, heap_index)) in types.into_iter().enumerate() {
+            p.memory_types[i] = vk::MemoryType { property_flags, heap_index };
+        }
+        p
+    }
+
+    #[test]
+    fn each_intent_ranks_the_memory_types_of_a_discrete_gpu() {
+        let p = discrete();
+        // Staging stays out of the BAR window (last resort); readback prefers cached memory; the
+        // per-frame buffers prefer the BAR window; GPU-only resources never take host-visible VRAM
+        // first.
+        assert_eq!(candidates(&p, 0b1111, MemoryLocation::Staging), [1, 2, 3]);
+        assert_eq!(candidates(&p, 0b1111, MemoryLocation::GpuToCpu), [2, 1, 3]);
+        assert_eq!(candidates(&p, 0b1111, MemoryLocation::CpuToGpu), [3, 1, 2]);
+        assert_eq!(candidates(&p, 0b1111, MemoryLocation::GpuOnly), [0, 3]);
+        // Only the types the resource allows.
+        assert_eq!(candidates(&p, 0b1001, MemoryLocation::Staging), [3]);
+        assert!(candidates(&p, 0b0001, MemoryLocation::Staging).is_empty());
+    }
+
+    #[test]
+    fn a_full_or_too_small_heap_falls_back_to_the_next_type() {
+        let p = discrete();
+        let order = candidates(&p, 0b1111, MemoryLocation::CpuToGpu);
+        // The BAR window is full: the lights go to system memory.
+        let mut tried = Vec::new();
+        let full_bar = |t: u32| {
+            tried.push(t);
+            if t == 3 {
+                Err(vk::Result::ERROR_OUT_OF_DEVICE_MEMORY)
+            } else {
+                Ok(())
+            }
+        };
+        let Ok((chosen, ())) = first_that_fits(&p, &order, MIB, "frame lights", full_bar) else { panic!("no fallback") };
+        assert_eq!((chosen, tried), (1, vec![3, 1]));
+        // 300 MiB cannot be in the 256 MiB window at all: not even tried there.
+        let mut tried = Vec::new();
+        let Ok((chosen, ())) = first_that_fits(&p, &order, 300 * MIB, "big", |t| {
+            tried.push(t);
+            Ok(())
+        }) else {
+            panic!("no fallback")
+        };
+        assert_eq!((chosen, tried), (1, vec![1]));
+        // Every heap full: the error names the need and the last heap tried, one line.
+        let Err(Failure::OutOfMemory(e)) =
+            first_that_fits(&p, &order, MIB, "frame lights", |_| Err::<(), _>(vk::Result::ERROR_OUT_OF_HOST_MEMORY))
+        else {
+            panic!("not an out-of-memory error")
+        };
+        assert_eq!(
+            e.to_string(),
+            "out of memory: frame lights needs 1.0 MiB, and heap 1 (host, 16.0 GiB) has no room for it (ERROR_OUT_OF_HOST_MEMORY)"
+        );
+        // Any other failure stops the search.
+        let mut tried = 0;
+        let lost = first_that_fits(&p, &order, MIB, "x", |_| {
+            tried += 1;
+            Err::<(), _>(vk::Result::ERROR_DEVICE_LOST)
+        });
+        assert!(matches!(lost, Err(Failure::Driver(vk::Result::ERROR_DEVICE_LOST))) && tried == 1);
+    }
+}
