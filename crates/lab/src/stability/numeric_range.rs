@@ -72,7 +72,7 @@ pub fn numeric_range(ctx: &Context) -> Result<CaseReport> {
     let mut run = Run::new(ctx, 13, NAME);
     let side = 64;
 
-    // (a) ±1e8 from 2 units: refused; rendered anyway, it loses pixels (reported).
+    // (a) ±1e8 from 2 units: refused by the check and by the render (on lavapipe it would lose half the image).
     let (scene, surface) = square(1e8)?;
     let close = view(&above(2.0, 0.1), side);
     let refused = close.check_range(&scene).is_err();
