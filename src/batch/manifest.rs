@@ -176,7 +176,7 @@ impl JobSpec {
         let (width, height) = (self.width.unwrap_or(1280), self.height.unwrap_or(720));
         for (key, side) in [("width", width), ("height", height)] {
             crate::options::check_size(side, 1, crate::options::MAX_SIDE)
-                .map_err(|_| err(key, format!("{side} is not between 1 and {}", crate::options::MAX_SIDE)))?;
+                .map_err(|_| err(key, format!("{side} is not between 1 and {}", crate::options::MAX_SIDE.pixels())))?;
         }
         let tolerance = self.tolerance.unwrap_or(Shading::DEFAULT_TOLERANCE);
         if !(tolerance.is_finite() && tolerance >= 0.0) {

@@ -15,7 +15,7 @@ use super::shard::Shard;
 use crate::aov::{self, Layer};
 use crate::camera::{look_at, orbit_camera, View};
 use crate::error::{Error, Result};
-use crate::options::{GBufferRead, Named, RenderOptions};
+use crate::options::{GBufferRead, Named, RenderOptions, SideLimit};
 use crate::output::{self, PngCompression, Replace, Transfer, WriteOptions};
 use crate::resources::{FrameTargets, GpuScene};
 use crate::scene::{LoadOptions, Scene};
@@ -64,26 +64,33 @@ pub enum Status {
     },
 }
 
-/// What kind of failure: what a caller needs to decide whether the rest of the run can go on.
+/// What kind of failure, for a batch: whether the image fails alone or the run stops. Finer than
+/// [`crate::error::ErrorClass`] where a batch user acts differently (a scene to fix vs a job's
+/// option), coarser where nothing but stopping is safe.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ErrorClass {
     /// The scene did not load or is invalid.
     Scene,
-    /// The job asked for something the scene or the device cannot give (a camera, a size).
+    /// The job asked for something the scene or the device cannot give (a camera, a size, a
+    /// feature the device lacks).
     Options,
+    /// The image's memory could not be had (too large for the device): it fails alone.
+    Memory,
     /// The image could not be written.
     Output,
-    /// The device failed: the run stops.
+    /// The device was lost or hung, or failed in a way illume cannot place: the run stops.
     Device,
 }
 
 impl ErrorClass {
     pub fn of(e: &Error) -> Self {
-        match e {
-            Error::Scene { .. } | Error::InvalidScene(_) => ErrorClass::Scene,
-            Error::Options(_) => ErrorClass::Options,
-            Error::Output { .. } => ErrorClass::Output,
-            Error::Vulkan(_) => ErrorClass::Device,
+        use crate::error::ErrorClass as C;
+        match (e.class(), e) {
+            (C::Input, Error::Scene { .. } | Error::InvalidScene(_)) => ErrorClass::Scene,
+            (C::Input | C::Unsupported, _) => ErrorClass::Options,
+            (C::OutOfMemory, _) => ErrorClass::Memory,
+            (C::Output, _) => ErrorClass::Output,
+            (C::DeviceLost | C::Internal, _) => ErrorClass::Device,
         }
     }
 
@@ -91,6 +98,7 @@ impl ErrorClass {
         match self {
             ErrorClass::Scene => "scene",
             ErrorClass::Options => "options",
+            ErrorClass::Memory => "memory",
             ErrorClass::Output => "output",
             ErrorClass::Device => "device",
         }
@@ -383,7 +391,7 @@ fn render(
     };
     let view = View::new(&camera, job.width, job.height);
     view.check_range(scene)?;
-    crate::options::check_size(view.width, view.height, ctx.device.info.max_image_dimension_2d)?;
+    crate::options::check_size(view.width, view.height, SideLimit::Device(ctx.device.info.max_image_dimension_2d))?;
     // The job's lights, ambient and background, in place for this image and put back after it (the
     // geometry is not copied).
     let kept = (scene.lights.clone(), scene.ambient, scene.background);
@@ -439,7 +447,7 @@ fn frames(
 fn frame_targets(ctx: &Context, targets: &mut Vec<FrameTargets>, view: &View, options: &RenderOptions) -> Result<usize> {
     let mesh_ids = options.read_gbuffer == GBufferRead::SurfacesAndMeshes;
     let fits = |t: &FrameTargets| {
-        (t.extent.width, t.extent.height, t.layout, t.mesh.is_some()) == (view.width, view.height, options.layout, mesh_ids)
+        (t.extent.width, t.extent.height, t.requested, t.mesh.is_some()) == (view.width, view.height, options.layout, mesh_ids)
     };
     if let Some(i) = targets.iter().position(fits) {
         return Ok(i);

@@ -6,7 +6,7 @@ use super::plan::FrameInputs;
 use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
 use super::Pass;
 use crate::error::Result;
-use crate::gbuffer_layout::{DEPTH_FORMAT, MATERIAL_FORMAT};
+use crate::gbuffer_layout::MATERIAL_FORMAT;
 use crate::gpu::interface;
 use crate::gpu::interface::material_word::NO_GEOMETRY;
 use crate::gpu::reflection::{gbuffer_frag as b, variant};
@@ -32,15 +32,16 @@ impl<'f> GBufferPass<'f> {
         if f.lighting.is_none() {
             return Ok(None);
         }
-        let layout = f.options.layout;
+        let layout = f.layout;
         let mesh_ids = f.options.read_gbuffer == GBufferRead::SurfacesAndMeshes;
         let ids = ('i', if mesh_ids { interface::mesh_ids::ON } else { interface::mesh_ids::OFF });
         let [p, n] = layout.axes();
         let vs = variant(&interface::variant_name("gbuffer.vert", &[ids]))?;
         let fs = variant(&interface::variant_name("gbuffer.frag", &[p, n, ids]))?;
         let formats = [layout.position_format(), layout.normal_format(), MATERIAL_FORMAT, MATERIAL_FORMAT];
-        let targets = GraphicsTargets { color_formats: &formats[..if mesh_ids { 4 } else { 3 }], depth_format: DEPTH_FORMAT };
-        let name = format!("gbuffer {layout:?}{}", if mesh_ids { " with mesh ids" } else { "" });
+        let targets =
+            GraphicsTargets { color_formats: &formats[..if mesh_ids { 4 } else { 3 }], depth_format: f.choices.depth_format };
+        let name = format!("gbuffer {layout:?} {:?}{}", f.choices.depth_format, if mesh_ids { " with mesh ids" } else { "" });
         let pipeline = f
             .pipelines
             .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &[], name))?;
@@ -96,7 +97,7 @@ impl Pass for GBufferPass<'_> {
         raster::bind_scene(device, cmd, t.extent, self.f.scene);
         // The first instance is the mesh's index: the mesh-id variant writes it (gl_InstanceIndex).
         for (range, mesh) in self.f.meshes.phong.iter().zip(self.f.meshes.indices(ShadingMethod::Phong)) {
-            raster::draw(device, cmd, range, mesh);
+            raster::draw(device, cmd, range, mesh as u32);
         }
         raster::end_rendering(device, cmd);
     }

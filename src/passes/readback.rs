@@ -67,7 +67,7 @@ impl<'f> ReadbackPass<'f> {
         let pixels = self.copies[0].1.read(n)?;
         let gbuffer = match self.copies.as_slice() {
             [_, (_, p), (_, nb), (_, m), ids @ ..] => {
-                let mut g = decode(self.f.options.layout, view, p, nb, m)?;
+                let mut g = decode(self.f.layout, view, p, nb, m)?;
                 if let [(_, ids)] = ids {
                     g.mesh = Some(ids.read(n)?);
                 }
