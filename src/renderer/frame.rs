@@ -1,6 +1,7 @@
 //! One frame, top to bottom: choose what to draw how, write the lights, record the passes in the
 //! order their data flows, submit, wait, read back.
 
+use super::frame_info::{FramePlan, HostPhases};
 use super::frame_resources::FrameResources;
 use super::Context;
 use crate::camera::View;
@@ -21,6 +22,7 @@ use crate::passes::{FrameConstants, FrameInputs, MeshPlan, Recorder};
 use crate::resources::{FrameBufferSizes, FrameTargets, GpuScene};
 use crate::scene::Scene;
 use crate::vulkan::query::PassStats;
+use std::time::Instant;
 
 /// The lit image and what was measured while making it.
 pub struct RenderOutput {
@@ -31,6 +33,10 @@ pub struct RenderOutput {
     /// Time and shader invocations per pass, in recording order.
     pub passes: Vec<PassStats>,
     pub gbuffer: Option<GBufferReadback>,
+    /// The light loop, lit rectangle and methods the frame used.
+    pub plan: FramePlan,
+    /// Where the host's time went.
+    pub host: HostPhases,
 }
 
 impl Context {
@@ -50,6 +56,7 @@ impl Context {
         options: &RenderOptions,
         targets: &FrameTargets,
     ) -> Result<RenderOutput> {
+        let start = Instant::now();
         if (targets.extent.width, targets.extent.height) != (view.width, view.height) || targets.layout != options.layout {
             return Err(Error::Options("frame targets do not match the view's size and the options' G-buffer layout".into()));
         }
@@ -118,7 +125,8 @@ impl Context {
         let lighting = LightingPass::new(&f)?;
         let raster = RasterColorPass::new(&f)?;
         let readback = ReadbackPass::new(&f);
-        commands.run("frame", |cmd| {
+        let prepared = Instant::now();
+        let recorded = commands.run("frame", |cmd| {
             let mut r = Recorder::new(&self.device, cmd, timestamps);
             r.run(&vertex_lighting);
             r.run(&triangle_lighting);
@@ -129,9 +137,20 @@ impl Context {
             r.run(&raster);
             r.run(&readback);
             r.finish(&readback.host_reads());
+            Instant::now()
         })?;
+        let waited = Instant::now();
 
         let (pixels, gbuffer) = readback.read()?;
-        Ok(RenderOutput { width: view.width, height: view.height, pixels, passes: timestamps.read()?, gbuffer })
+        let passes = timestamps.read()?;
+        let ms = |from: Instant, to: Instant| (to - from).as_secs_f64() * 1e3;
+        let host = HostPhases {
+            prepare_ms: ms(start, prepared),
+            record_ms: ms(prepared, recorded),
+            submit_wait_ms: ms(recorded, waited),
+            readback_ms: ms(waited, Instant::now()),
+        };
+        let plan = FramePlan { methods: meshes.methods.clone(), lighting: f.lighting.cloned() };
+        Ok(RenderOutput { width: view.width, height: view.height, pixels, passes, gbuffer, plan, host })
     }
 }

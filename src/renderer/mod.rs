@@ -4,7 +4,9 @@
 
 mod context;
 mod frame;
+mod frame_info;
 mod frame_resources;
 
 pub use context::{Context, ContextOptions};
 pub use frame::RenderOutput;
+pub use frame_info::{FramePlan, HostPhases};

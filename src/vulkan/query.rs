@@ -29,6 +29,8 @@ const STATISTICS: vk::QueryPipelineStatisticFlags = vk::QueryPipelineStatisticFl
 pub struct PassStats {
     pub name: &'static str,
     pub ms: f64,
+    /// When it began, in ms after the frame's first timestamp (the gaps between passes are barriers).
+    pub start_ms: f64,
     /// None where the device has no pipeline-statistics queries.
     pub vertex_invocations: Option<u64>,
     pub fragment_invocations: Option<u64>,
@@ -128,6 +130,8 @@ impl TimestampPool {
         let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
         let period = self.device.info.timestamp_period_ns as f64;
         let has = self.statistics.is_some();
+        let first = ticks[0] & mask;
+        let ms = |from: u64, to: u64| (to.wrapping_sub(from) & mask) as f64 * period * 1e-6;
         Ok(self
             .names
             .iter()
@@ -137,7 +141,8 @@ impl TimestampPool {
                 let c = counts[i];
                 PassStats {
                     name,
-                    ms: (b.wrapping_sub(a) & mask) as f64 * period * 1e-6,
+                    ms: ms(a, b),
+                    start_ms: ms(first, a),
                     vertex_invocations: has.then_some(c[0]),
                     fragment_invocations: has.then_some(c[1]),
                     compute_invocations: has.then_some(c[2]),

@@ -2,21 +2,19 @@
 //! from the row type's field names. Fields are quoted only where they must be (a comma, a quote or a
 //! line break); `Option::None` is an empty field.
 
-use illume::{Error, Result};
+use crate::out_file::output_error;
+use illume::Result;
 use serde::Serialize;
 use std::path::Path;
 
-fn output_error(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Output { path: path.to_path_buf(), message: e.to_string() }
-}
-
-/// Writes `rows` to `path`.
+/// Writes `rows` to `path` (whole, through [`crate::out_file::write`]).
 pub fn write<T: Serialize>(path: &Path, rows: impl IntoIterator<Item = T>) -> Result<()> {
-    let mut w = csv::Writer::from_path(path).map_err(|e| output_error(path, e))?;
+    let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
         w.serialize(r).map_err(|e| output_error(path, e))?;
     }
-    w.flush().map_err(|e| output_error(path, e))
+    let bytes = w.into_inner().map_err(|e| output_error(path, e.error()))?;
+    crate::out_file::write(path, &bytes)
 }
 
 #[cfg(test)]

@@ -1,0 +1,284 @@
+//! The report of one profile: what was rendered how (as the renderer chose it), the first frame,
+//! a [`Summary`] per pass, per frame and per host phase, shares that add up to 100 %, notes on
+//! timestamps that cannot be right, and every measured frame.
+
+use super::{culling_used, light_loop_name, FrameSample, Frames, LavapipeThreads, BUILD_COMMIT};
+use crate::stats::Summary;
+use illume::gbuffer_layout::{DEPTH_FORMAT, MATERIAL_FORMAT};
+use illume::options::{Named, RenderOptions};
+use serde::{Deserialize, Serialize};
+
+/// A pass is reported implausible when its GPU time is below this fraction of the host time its
+/// share of the frame's shader invocations accounts for (see [`ProfileReport::new`]).
+pub const IMPLAUSIBLE_FRACTION: f64 = 0.01;
+
+/// The name of the row that holds the GPU time between passes.
+pub const BETWEEN_PASSES: &str = "between passes";
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneReport {
+    /// The file, or "default scene".
+    pub scene: String,
+    pub width: u32,
+    pub height: u32,
+    pub triangles: usize,
+    pub lights: usize,
+}
+
+/// The options, and what the renderer did with them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OptionsReport {
+    /// `--shading` as given (phong, gouraud, flat, forward, auto).
+    pub shading: String,
+    /// Meshes per method the frame used (auto decides per mesh).
+    pub meshes_per_method: Vec<(String, usize)>,
+    pub specular: String,
+    pub gbuffer_position: String,
+    pub gbuffer_normal: String,
+    /// The G-buffer's Vulkan formats: position, normal, material, depth.
+    pub gbuffer_formats: [String; 4],
+    pub gbuffer_bytes_per_pixel: u64,
+    /// `--no-culling` / `--culling-in-pass`: what culling the frame may use…
+    pub culling_allowed: String,
+    /// …and what it did ("off" where the loop is unrolled or runs every light).
+    pub culling_used: String,
+    /// unrolled, all, tiled or tiled-shared; None without a deferred half.
+    pub light_loop: Option<String>,
+    /// The pixels the lighting pass ran over, [x0, y0, x1, y1].
+    pub lit_rect: Option<[u32; 4]>,
+    pub lighting_workgroup: Option<[u32; 2]>,
+    /// uniform or storage.
+    pub material_fetch: Option<String>,
+    /// The specialisations allowed (all four by default; `--no-specialize` none).
+    pub specialization: Vec<String>,
+}
+
+impl OptionsReport {
+    pub fn new(shading: &str, options: &RenderOptions, plan: &illume::renderer::FramePlan) -> Self {
+        let l = plan.lighting.as_ref();
+        let mut per_method: Vec<(String, usize)> = Vec::new();
+        for m in &plan.methods {
+            match per_method.iter_mut().find(|(n, _)| n == m.name()) {
+                Some((_, c)) => *c += 1,
+                None => per_method.push((m.name().to_string(), 1)),
+            }
+        }
+        let s = options.specialization;
+        let specialization = [
+            (s.scene_features, "scene-features"),
+            (s.unrolled_lights, "unrolled-lights"),
+            (s.lit_rect, "lit-rect"),
+            (s.uniform_materials, "uniform-materials"),
+        ]
+        .iter()
+        .filter(|(on, _)| *on)
+        .map(|(_, n)| n.to_string())
+        .collect();
+        let layout = options.layout;
+        OptionsReport {
+            shading: shading.to_string(),
+            meshes_per_method: per_method,
+            specular: options.specular.name().to_string(),
+            gbuffer_position: layout.position.name().to_string(),
+            gbuffer_normal: layout.normal.name().to_string(),
+            gbuffer_formats: [layout.position_format(), layout.normal_format(), MATERIAL_FORMAT, DEPTH_FORMAT]
+                .map(|f| format!("{f:?}")),
+            gbuffer_bytes_per_pixel: layout.bytes_per_pixel(),
+            culling_allowed: options.culling.name().to_string(),
+            culling_used: l.map_or("off", |l| culling_used(l.light_loop)).to_string(),
+            light_loop: l.map(|l| light_loop_name(l.light_loop).to_string()),
+            lit_rect: l.map(|l| l.rect),
+            lighting_workgroup: l.map(|l| [l.workgroup.0, l.workgroup.1]),
+            material_fetch: l.map(|l| format!("{:?}", l.fetch).to_lowercase()),
+            specialization,
+        }
+    }
+}
+
+/// Host time before the first frame, ms.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SetupTimes {
+    pub load_ms: f64,
+    pub context_ms: f64,
+    pub upload_ms: f64,
+    pub targets_ms: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PassRow {
+    pub pass: String,
+    pub gpu_ms: Summary,
+    /// Mean pass time ÷ mean GPU span: the passes and the time between them add up to 1.
+    pub share: f64,
+    /// Of the last measured frame (the same in every frame).
+    pub vertex_invocations: Option<u64>,
+    pub fragment_invocations: Option<u64>,
+    pub compute_invocations: Option<u64>,
+    /// Why the time cannot be right, when it cannot (see [`IMPLAUSIBLE_FRACTION`]).
+    pub implausible: Option<String>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhaseRow {
+    pub phase: String,
+    pub ms: Summary,
+    /// Mean phase time ÷ mean host frame time (the phases add up to 1 but for the profiler's own
+    /// few µs around `render_into`).
+    pub share: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ProfileReport {
+    pub commit: String,
+    pub device: String,
+    /// None on a device other than lavapipe.
+    pub lavapipe_threads: Option<LavapipeThreads>,
+    pub scene: SceneReport,
+    pub options: OptionsReport,
+    pub setup: SetupTimes,
+    /// The first frame: pipelines created, shaders compiled ("first frame (pipelines + JIT)").
+    pub first_frame: FrameSample,
+    pub warmup_frames: usize,
+    /// Measured frames (the statistics are over these).
+    pub frames: usize,
+    /// The GPU span per frame: the frame as this report defines it.
+    pub frame_gpu_ms: Summary,
+    /// Host wall time per frame (`Context::render_into`).
+    pub frame_host_ms: Summary,
+    /// One row per pass in recording order, then [`BETWEEN_PASSES`].
+    pub passes: Vec<PassRow>,
+    pub host_phases: Vec<PhaseRow>,
+    /// What the numbers cannot show, one sentence each.
+    pub notes: Vec<String>,
+    /// Every measured frame.
+    pub samples: Vec<FrameSample>,
+}
+
+fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    sum / n as f64
+}
+
+impl ProfileReport {
+    /// The report of `frames`.
+    ///
+    /// Shares: the frame is the GPU span, first timestamp to last; each pass's share is its mean
+    /// time over the mean span, and the rest (barriers between the passes) has its own row, so the
+    /// shares add up to 100 %. (Ratios of medians do not add up: a median of sums is not the sum of
+    /// medians.)
+    ///
+    /// Plausibility: the host's submit+wait time holds all of the frame's GPU work. Share it out by
+    /// each pass's part of the frame's shader invocations (vertex + fragment + compute); a pass
+    /// whose median GPU time is under [`IMPLAUSIBLE_FRACTION`] of its part ran outside its
+    /// timestamps. Passes without invocations (copies) and devices without pipeline statistics are
+    /// not judged.
+    pub fn new(
+        device: &str,
+        lavapipe_threads: Option<LavapipeThreads>,
+        scene: SceneReport,
+        options: OptionsReport,
+        setup: SetupTimes,
+        frames: Frames,
+    ) -> Self {
+        let samples = frames.measured;
+        let column = |f: &dyn Fn(&FrameSample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
+        let frame_gpu = column(&|s| s.gpu_ms);
+        let mean_span = mean(frame_gpu.iter().copied());
+        let submit_wait = Summary::of(&column(&|s| s.submit_wait_ms));
+        let mut names: Vec<&str> = Vec::new();
+        for p in samples.iter().flat_map(|s| &s.passes) {
+            if !names.contains(&p.name.as_str()) {
+                names.push(&p.name);
+            }
+        }
+        let last = samples.last();
+        let frame_invocations: Option<u64> = last.and_then(|s| s.passes.iter().map(|p| p.invocations()).sum());
+        let mut notes = Vec::new();
+        let mut passes: Vec<PassRow> = names
+            .iter()
+            .map(|&name| {
+                let ms: Vec<f64> = samples.iter().filter_map(|s| s.pass(name)).map(|p| p.gpu_ms).collect();
+                let gpu_ms = Summary::of(&ms);
+                let in_last = last.and_then(|s| s.pass(name));
+                let implausible = match (in_last.and_then(|p| p.invocations()), frame_invocations) {
+                    (Some(inv), Some(total)) if inv > 0 && total > 0 => {
+                        let part = submit_wait.median * inv as f64 / total as f64;
+                        (gpu_ms.median < IMPLAUSIBLE_FRACTION * part).then(|| {
+                            format!(
+                                "{name}: {:.3} ms for {inv} shader invocations is under {:.0} % of the {part:.1} ms of host \
+                                 submit+wait that its {:.1} % of the frame's invocations stands for; the driver's timestamps \
+                                 miss this pass's work (lavapipe does for the surface-lighting passes)",
+                                gpu_ms.median,
+                                100.0 * IMPLAUSIBLE_FRACTION,
+                                100.0 * inv as f64 / total as f64
+                            )
+                        })
+                    }
+                    _ => None,
+                };
+                notes.extend(implausible.clone());
+                PassRow {
+                    pass: name.to_string(),
+                    share: mean(samples.iter().map(|s| s.pass(name).map_or(0.0, |p| p.gpu_ms))) / mean_span,
+                    gpu_ms,
+                    vertex_invocations: in_last.and_then(|p| p.vertex_invocations),
+                    fragment_invocations: in_last.and_then(|p| p.fragment_invocations),
+                    compute_invocations: in_last.and_then(|p| p.compute_invocations),
+                    implausible,
+                }
+            })
+            .collect();
+        let between = column(&|s| s.between_passes_ms());
+        passes.push(PassRow {
+            pass: BETWEEN_PASSES.into(),
+            gpu_ms: Summary::of(&between),
+            share: mean(between.iter().copied()) / mean_span,
+            vertex_invocations: None,
+            fragment_invocations: None,
+            compute_invocations: None,
+            implausible: None,
+        });
+        let host = column(&|s| s.host_ms);
+        let mean_host = mean(host.iter().copied());
+        type Phase = (&'static str, fn(&FrameSample) -> f64);
+        let phases: [Phase; 4] = [
+            ("prepare", |s| s.prepare_ms),
+            ("record", |s| s.record_ms),
+            ("submit+wait", |s| s.submit_wait_ms),
+            ("readback", |s| s.readback_ms),
+        ];
+        let host_phases = phases
+            .iter()
+            .map(|(phase, f)| {
+                let ms = column(f);
+                PhaseRow { phase: phase.to_string(), share: mean(ms.iter().copied()) / mean_host, ms: Summary::of(&ms) }
+            })
+            .collect();
+        let outside = Summary::of(&column(&|s| s.submit_wait_ms - s.gpu_ms));
+        if outside.median > 1.0 && outside.median > 0.1 * submit_wait.median {
+            notes.push(format!(
+                "the host waited {:.1} ms per frame ({:.0} % of submit+wait) beyond the GPU span: work outside the \
+                 timestamps, or the driver's queue starting late",
+                outside.median,
+                100.0 * outside.median / submit_wait.median
+            ));
+        }
+        ProfileReport {
+            commit: BUILD_COMMIT.to_string(),
+            device: device.to_string(),
+            lavapipe_threads,
+            scene,
+            options,
+            setup,
+            first_frame: frames.first,
+            warmup_frames: frames.warmup.len(),
+            frames: samples.len(),
+            frame_gpu_ms: Summary::of(&frame_gpu),
+            frame_host_ms: Summary::of(&host),
+            passes,
+            host_phases,
+            notes,
+            samples,
+        }
+    }
+}
