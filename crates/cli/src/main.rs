@@ -15,7 +15,7 @@ struct Cli {
 enum Command {
     /// Render a glTF scene to PNG or EXR
     Render(cli::render::Args),
-    /// Per-pass GPU time and shader invocations of a scene (median of --repeat frames)
+    /// Per-pass GPU and host time of a scene, frame by frame; A/B comparisons (--compare)
     Profile(cli::profile::Args),
     /// Benchmarks (`illume bench perf`)
     #[command(subcommand)]

@@ -17,6 +17,16 @@ pub fn write<T: Serialize>(path: &Path, rows: impl IntoIterator<Item = T>) -> Re
     crate::out_file::write(path, &bytes)
 }
 
+/// Writes a table whose columns are known only at run time: `header`, then `rows` (as long as it).
+pub fn write_records(path: &Path, header: &[String], rows: &[Vec<String>]) -> Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in std::iter::once(header).chain(rows.iter().map(Vec::as_slice)) {
+        w.write_record(r).map_err(|e| output_error(path, e))?;
+    }
+    let bytes = w.into_inner().map_err(|e| output_error(path, e.error()))?;
+    crate::out_file::write(path, &bytes)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

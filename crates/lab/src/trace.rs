@@ -130,7 +130,7 @@ impl Trace {
         self.complete(track, name, ts, self.us(to) - ts, args);
     }
 
-    /// A host phase that started at `from` and took `ms`.
+    /// A host phase that began `from_us` into the trace and took `ms`; returns its end (µs).
     pub fn phase(&mut self, track: Track, phase: HostPhase, from_us: f64, ms: f64) -> f64 {
         self.complete(track, phase.name(), from_us, ms * 1e3, serde_json::Value::Null);
         from_us + ms * 1e3

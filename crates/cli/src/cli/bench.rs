@@ -45,8 +45,9 @@ pub struct AutoArgs {
     width: u32,
     #[arg(long, default_value_t = 720)]
     height: u32,
-    #[arg(long, default_value_t = 5)]
-    repeats: usize,
+    /// Frames per method (median)
+    #[arg(long, visible_aliases = ["repeats", "repeat"], default_value_t = 5)]
+    frames: usize,
     /// Tolerance for auto, in 1/255 units
     #[arg(long, default_value_t = 2.0)]
     tolerance: f64,
@@ -56,10 +57,10 @@ pub struct AutoArgs {
 
 fn run_auto(a: AutoArgs) -> anyhow::Result<()> {
     anyhow::ensure!((3..=4096).contains(&a.segments), "--segments {} is out of range (3 to 4096)", a.segments);
-    anyhow::ensure!((1..=1000).contains(&a.repeats), "--repeats {} is out of range (1 to 1000)", a.repeats);
+    anyhow::ensure!((1..=1000).contains(&a.frames), "--frames {} is out of range (1 to 1000)", a.frames);
     illume::options::check_size(a.width, a.height, illume::options::MAX_SIDE)?;
     let ctx = a.device.context()?;
-    let rows = illume_lab::bench::auto::run(&ctx, a.segments, (a.width, a.height), a.repeats, a.tolerance)?;
+    let rows = illume_lab::bench::auto::run(&ctx, a.segments, (a.width, a.height), a.frames, a.tolerance)?;
     println!("auto scene, {} segments, {}×{}, {}", a.segments, a.width, a.height, ctx.device.info.name);
     println!("| method | frame ms (median) | p99 error (/255) | RMSE (/255) | within 2/255 |\n|---|---|---|---|---|");
     for r in &rows {
@@ -76,12 +77,13 @@ pub struct PerfArgs {
     /// Where to write perf.csv, perf.png, perf.svg, perf.md
     #[arg(long, default_value = "bench")]
     out_dir: PathBuf,
-    /// A small sweep (one small resolution, 1–64 lights) for a quick check
+    /// A small sweep (one small resolution, 1–64 lights, 3 frames per point): a smoke check whose
+    /// numbers are not the full sweep's
     #[arg(long)]
     quick: bool,
-    /// Frames per point (median)
-    #[arg(long)]
-    repeats: Option<usize>,
+    /// Frames per point (median; the CSV has their spread)
+    #[arg(long, visible_aliases = ["repeats", "repeat"])]
+    frames: Option<usize>,
     /// Light counts, comma-separated
     #[arg(long, value_delimiter = ',')]
     lights: Option<Vec<usize>>,
@@ -117,9 +119,18 @@ pub fn run(b: Bench) -> anyhow::Result<()> {
 
 fn run_perf(a: PerfArgs) -> anyhow::Result<()> {
     let mut config = if a.quick { PerfConfig::quick() } else { PerfConfig::default() };
-    if let Some(r) = a.repeats {
-        anyhow::ensure!((1..=1000).contains(&r), "--repeats {r} is out of range (1 to 1000)");
+    if let Some(r) = a.frames {
+        anyhow::ensure!((1..=1000).contains(&r), "--frames {r} is out of range (1 to 1000)");
         config.repeats = r;
+    }
+    if a.quick {
+        eprintln!(
+            "bench: warning: --quick measures {}×{} with {} frame{} per point: a smoke check, not numbers to compare with              the README's tables (the full sweep at 1280×720 and 1920×1080)",
+            config.resolutions[0].0,
+            config.resolutions[0].1,
+            config.repeats,
+            if config.repeats == 1 { "" } else { "s" }
+        );
     }
     if let Some(l) = a.lights {
         anyhow::ensure!(l.iter().all(|&n| n <= 1 << 20), "--lights: at most 1048576 lights");
@@ -138,7 +149,7 @@ fn run_perf(a: PerfArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&a.out_dir).with_context(|| format!("{}: cannot create", a.out_dir.display()))?;
     let ctx = a.device.context()?;
     if ctx.device.is_lavapipe() {
-        eprintln!("bench: lavapipe threads: {}", super::profile::lavapipe_threads());
+        eprintln!("bench: lavapipe threads: {}", illume_lab::profile::LavapipeThreads::current());
     }
     let rows = perf::run(&ctx, &config, |done, total| eprintln!("bench: {done}/{total} points"))?;
     perf::write_csv(&a.out_dir.join("perf.csv"), &rows)?;

@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long)]
     height: Option<u32>,
     /// Timed frames per point, after one warm-up frame; the median is reported (default 5, --quick 1)
-    #[arg(long)]
+    #[arg(long, visible_aliases = ["frames", "repeat"])]
     repeats: Option<u32>,
     /// Tessellations: segments around each sphere's equator (default 8,16,32,64,128,256,512)
     #[arg(long, value_delimiter = ',')]

@@ -1,150 +1,297 @@
-//! `illume profile`: per-pass GPU time and shader invocations of one scene, repeated.
+//! `illume profile`: per-pass GPU time, host time and shader invocations of one scene, frame by
+//! frame, with the first frame apart; `--threads` repeats it at several lavapipe thread counts;
+//! `--compare`, `--compare-binary` and `--compare-json` compare two option sets, two builds or
+//! two saved runs. docs/profiling.md says what each number is and how it is computed.
 
-use super::{DeviceArgs, SceneArgs};
+mod ab;
+mod argv;
+mod table;
+mod threads;
+
+use super::{DeviceArgs, SceneArgs, ShadingArg};
 use anyhow::Context as _;
+use illume::camera::View;
 use illume::options::Named;
-use illume::FrameTargets;
-use illume::GpuScene;
-use illume_lab::stats::median;
-use std::path::PathBuf;
+use illume::{FrameTargets, GpuScene, RenderOptions, Scene};
+use illume_lab::profile::{
+    self, CsvFrame, FrameCounts, FrameKind, FrameSetup, FrameTracks, Frames, LavapipeThreads, Measure, OptionsReport,
+    ProfileReport, SceneReport, SetupTimes,
+};
+use illume_lab::trace::{HostPhase, Trace};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 #[derive(clap::Args)]
 pub struct Args {
     #[command(flatten)]
     scene: SceneArgs,
-    /// Frames to render; the table reports the median, min and max of each pass
-    #[arg(long, default_value_t = 5)]
-    repeat: u32,
-    /// Write the measurements as JSON here
-    #[arg(long)]
+    /// Frames rendered after the first and before the measured ones, not in the statistics
+    #[arg(long, default_value_t = 2)]
+    warmup: u32,
+    /// Measured frames (with --compare: pairs, one frame of each side) [default: 20]
+    #[arg(long, visible_aliases = ["repeat", "repeats"], conflicts_with = "duration")]
+    frames: Option<u32>,
+    /// Measure for this many seconds instead of a number of frames (at least one frame)
+    #[arg(long, value_name = "SECONDS")]
+    duration: Option<f64>,
+    /// Write the report as JSON to FILE, or to standard output with `-` (the table then goes to
+    /// standard error)
+    #[arg(long, value_name = "FILE")]
     json: Option<PathBuf>,
+    /// Write every frame's samples as CSV
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Write a Chrome trace-event JSON (Perfetto, chrome://tracing): host phases and GPU passes
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
+    /// Profile at each of these lavapipe thread counts, each in its own process (LP_NUM_THREADS)
+    #[arg(long, value_delimiter = ',', value_name = "N,N,…")]
+    threads: Option<Vec<usize>>,
+    /// Paired A/B of two option sets, each read as this command's scene flags on top of those
+    /// given: frames alternate between A and B
+    #[arg(long, num_args = 2, value_names = ["A", "B"], allow_hyphen_values = true)]
+    compare: Option<Vec<String>>,
+    /// Paired A/B of this build (A) against another illume build (B), in lock-step processes
+    #[arg(long, value_name = "OTHER_ILLUME")]
+    compare_binary: Option<PathBuf>,
+    /// Unpaired comparison of two reports saved with --json
+    #[arg(long, num_args = 2, value_names = ["A_JSON", "B_JSON"])]
+    compare_json: Option<Vec<PathBuf>>,
+    /// Serve frames on stdin/stdout for --compare-binary (lab::profile::serve's protocol)
+    #[arg(long, hide = true)]
+    serve: bool,
     #[command(flatten)]
     device: DeviceArgs,
 }
 
-#[derive(serde::Serialize)]
-struct PassRow {
-    pass: String,
-    median_ms: f64,
-    min_ms: f64,
-    max_ms: f64,
-    share: f64,
-    vertex_invocations: Option<u64>,
-    fragment_invocations: Option<u64>,
-    compute_invocations: Option<u64>,
+/// Measured frames when neither --frames nor --duration is given.
+const DEFAULT_FRAMES: u32 = 20;
+
+/// What the command does.
+enum Mode {
+    Single,
+    Threads(Vec<usize>),
+    Compare(String, String),
+    CompareBinary(PathBuf),
+    CompareJson(PathBuf, PathBuf),
+    Serve,
 }
 
-#[derive(serde::Serialize)]
-struct Report {
-    device: String,
-    lavapipe_threads: Option<String>,
-    scene: String,
-    width: u32,
-    height: u32,
-    triangles: usize,
-    lights: usize,
-    options: String,
-    frames: u32,
-    frame_median_ms: f64,
-    passes: Vec<PassRow>,
+impl Args {
+    fn mode(&self) -> anyhow::Result<Mode> {
+        let given = [
+            ("--threads", self.threads.is_some()),
+            ("--compare", self.compare.is_some()),
+            ("--compare-binary", self.compare_binary.is_some()),
+            ("--compare-json", self.compare_json.is_some()),
+            ("--serve", self.serve),
+        ];
+        let named: Vec<&str> = given.iter().filter(|(_, on)| *on).map(|(n, _)| *n).collect();
+        anyhow::ensure!(named.len() <= 1, "{} cannot be combined: run them one at a time", named.join(" and "));
+        Ok(if let Some(t) = &self.threads {
+            anyhow::ensure!(
+                !t.is_empty() && t.iter().all(|&n| (1..=1024).contains(&n)),
+                "--threads: each count from 1 to 1024"
+            );
+            anyhow::ensure!(
+                self.csv.is_none() && self.trace.is_none(),
+                "--threads writes one table (and --json); profile one thread count at a time for --csv or --trace"
+            );
+            Mode::Threads(t.clone())
+        } else if let Some(c) = &self.compare {
+            Mode::Compare(c[0].clone(), c[1].clone())
+        } else if let Some(b) = &self.compare_binary {
+            Mode::CompareBinary(b.clone())
+        } else if let Some(j) = &self.compare_json {
+            anyhow::ensure!(self.csv.is_none() && self.trace.is_none(), "--compare-json reads saved reports: it writes no --csv or --trace");
+            Mode::CompareJson(j[0].clone(), j[1].clone())
+        } else if self.serve {
+            Mode::Serve
+        } else {
+            Mode::Single
+        })
+    }
+
+    fn counts(&self) -> anyhow::Result<FrameCounts> {
+        anyhow::ensure!(self.warmup <= 10_000, "--warmup {} is out of range (0 to 10000)", self.warmup);
+        let measure = match (self.frames, self.duration) {
+            (Some(n), _) => {
+                anyhow::ensure!((1..=100_000).contains(&n), "--frames {n} is out of range (1 to 100000)");
+                Measure::Frames(n)
+            }
+            (None, Some(s)) => {
+                anyhow::ensure!(s.is_finite() && s > 0.0 && s <= 86_400.0, "--duration {s} must be a number of seconds from 0 to 86400");
+                Measure::Duration(Duration::from_secs_f64(s))
+            }
+            (None, None) => Measure::Frames(DEFAULT_FRAMES),
+        };
+        Ok(FrameCounts { warmup: self.warmup, measure })
+    }
+
+    /// Fails before anything is measured if an output could not be written.
+    fn check_outputs(&self) -> anyhow::Result<()> {
+        for path in [&self.json, &self.csv, &self.trace].into_iter().flatten() {
+            if path.as_os_str() == "-" {
+                anyhow::ensure!(Some(path) == self.json.as_ref(), "only --json writes to standard output (`-`)");
+                continue;
+            }
+            let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            anyhow::ensure!(dir.is_dir(), "{}: cannot write: no directory {}", path.display(), dir.display());
+            anyhow::ensure!(!path.is_dir(), "{}: cannot write: it is a directory", path.display());
+        }
+        Ok(())
+    }
 }
 
-/// lavapipe's rasteriser/compute thread count: LP_NUM_THREADS, else one per CPU (Mesa's default).
-pub fn lavapipe_threads() -> String {
-    match std::env::var("LP_NUM_THREADS") {
-        Ok(v) => format!("{v} (LP_NUM_THREADS)"),
-        Err(_) => format!(
-            "{} (default: one per CPU; set LP_NUM_THREADS to change)",
-            std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
-        ),
+/// Where the table goes: standard error when the JSON takes standard output.
+fn table_to_stderr(a: &Args) -> bool {
+    a.json.as_deref() == Some(Path::new("-"))
+}
+
+/// Writes `value` as the `--json` output.
+fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+    if path.as_os_str() == "-" {
+        println!("{}", serde_json::to_string_pretty(value).context("serialising the report")?);
+        Ok(())
+    } else {
+        Ok(illume_lab::out_file::write_json(path, value)?)
     }
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    anyhow::ensure!(a.repeat >= 1 && a.repeat <= 10_000, "--repeat {} is out of range (1 to 10000)", a.repeat);
-    let options = a.scene.options()?;
-    let (scene, view) = a.scene.load()?;
-    let ctx = a.device.context()?;
-    let gpu = GpuScene::new(&ctx, &scene)?;
-    let targets = FrameTargets::new(&ctx, view.width, view.height, options.layout)?;
-    // One frame outside the measurement: the first use of a pipeline may pay one-off costs.
-    ctx.render_into(&scene, &gpu, &view, &options, &targets)?;
-    let mut frames = Vec::new();
-    for _ in 0..a.repeat {
-        frames.push(ctx.render_into(&scene, &gpu, &view, &options, &targets)?.passes);
+    let mode = a.mode()?;
+    let counts = a.counts()?;
+    a.check_outputs()?;
+    match mode {
+        Mode::Single => single(&a, counts),
+        Mode::Threads(t) => threads::run(&a, &t),
+        Mode::Compare(x, y) => ab::in_process(&a, counts, &x, &y),
+        Mode::CompareBinary(other) => ab::two_builds(&a, counts, &other),
+        Mode::CompareJson(x, y) => ab::saved(&a, &x, &y),
+        Mode::Serve => ab::serve(&a, counts),
     }
-    let frame_median = median(frames.iter().map(|f| f.iter().map(|p| p.ms).sum()));
-    let passes = frames[0]
-        .iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let ms: Vec<f64> = frames.iter().map(|f| f[i].ms).collect();
-            let med = median(ms.iter().copied());
-            PassRow {
-                pass: p.name.to_string(),
-                median_ms: med,
-                min_ms: ms.iter().copied().fold(f64::INFINITY, f64::min),
-                max_ms: ms.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-                share: if frame_median > 0.0 { med / frame_median } else { 0.0 },
-                vertex_invocations: p.vertex_invocations,
-                fragment_invocations: p.fragment_invocations,
-                compute_invocations: p.compute_invocations,
-            }
-        })
-        .collect();
-    let report = Report {
-        device: ctx.device.info.name.clone(),
-        lavapipe_threads: ctx.device.is_lavapipe().then(lavapipe_threads),
-        scene: a.scene.scene.as_ref().map_or("default scene".into(), |p| p.display().to_string()),
-        width: view.width,
-        height: view.height,
-        triangles: scene.triangle_count(),
-        lights: scene.lights.len(),
-        options: format!(
-            "{}, {:?}, G-buffer {} positions + {} normals, culling {:?}, {:?}",
-            a.scene.shading,
-            options.specular,
-            options.layout.position.name(),
-            options.layout.normal.name(),
-            options.culling,
-            options.specialization
-        ),
-        frames: a.repeat,
-        frame_median_ms: frame_median,
-        passes,
-    };
-    print_table(&report);
-    if let Some(path) = &a.json {
-        let text = serde_json::to_string_pretty(&report).context("serialising the profile")?;
-        std::fs::write(path, text).with_context(|| format!("{}: cannot write", path.display()))?;
-    }
-    Ok(())
 }
 
-fn print_table(r: &Report) {
-    println!("{} — {}×{}, {} triangles, {} lights, {}", r.scene, r.width, r.height, r.triangles, r.lights, r.options);
-    println!(
-        "device: {}{}",
-        r.device,
-        r.lavapipe_threads.as_ref().map(|t| format!(", lavapipe threads: {t}")).unwrap_or_default()
-    );
-    let count = |c: Option<u64>| c.map_or("-".to_string(), |c| c.to_string());
-    println!(
-        "{:<18} {:>10} {:>10} {:>10} {:>7} {:>12} {:>12} {:>12}",
-        "pass", "median ms", "min ms", "max ms", "share", "vertex inv.", "frag. inv.", "compute inv."
-    );
-    for p in &r.passes {
-        println!(
-            "{:<18} {:>10.3} {:>10.3} {:>10.3} {:>6.1}% {:>12} {:>12} {:>12}",
-            p.pass,
-            p.median_ms,
-            p.min_ms,
-            p.max_ms,
-            100.0 * p.share,
-            count(p.vertex_invocations),
-            count(p.fragment_invocations),
-            count(p.compute_invocations)
-        );
+/// `--shading` as its name.
+fn shading_name(s: ShadingArg) -> &'static str {
+    match s {
+        ShadingArg::All(m) => m.name(),
+        ShadingArg::Auto => "auto",
     }
-    println!("{:<18} {:>10.3}   (median of {} frames, GPU time of all passes)", "frame", r.frame_median_ms, r.frames);
+}
+
+/// A scene loaded and uploaded, with the view, options and targets of one side.
+struct Loaded {
+    scene: Scene,
+    view: View,
+    options: RenderOptions,
+    gpu: GpuScene,
+    targets: FrameTargets,
+    setup: SetupTimes,
+}
+
+impl Loaded {
+    fn setup(&self) -> FrameSetup<'_> {
+        FrameSetup { scene: &self.scene, gpu: &self.gpu, view: &self.view, options: &self.options, targets: &self.targets }
+    }
+
+    fn scene_report(&self, args: &SceneArgs) -> SceneReport {
+        SceneReport {
+            scene: args.scene.as_ref().map_or("default scene".into(), |p| p.display().to_string()),
+            width: self.view.width,
+            height: self.view.height,
+            triangles: self.scene.triangle_count(),
+            lights: self.scene.lights.len(),
+        }
+    }
+}
+
+/// The host's set-up, timed (and traced on `host`): load, context, upload, targets.
+fn load(args: &SceneArgs, device: &DeviceArgs, trace: Option<(&mut Trace, FrameTracks)>) -> anyhow::Result<(illume::Context, Loaded)> {
+    let options = args.options()?;
+    let t0 = Instant::now();
+    let (scene, view) = args.load()?;
+    let t1 = Instant::now();
+    let ctx = device.context()?;
+    let t2 = Instant::now();
+    let gpu = GpuScene::new(&ctx, &scene)?;
+    let t3 = Instant::now();
+    let targets = FrameTargets::new(&ctx, view.width, view.height, options.layout)?;
+    let t4 = Instant::now();
+    let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+    if let Some((t, tracks)) = trace {
+        for (phase, from, to) in
+            [(HostPhase::Load, t0, t1), (HostPhase::Context, t1, t2), (HostPhase::Upload, t2, t3), (HostPhase::Targets, t3, t4)]
+        {
+            t.span(tracks.host, phase.name(), from, to, serde_json::Value::Null);
+        }
+    }
+    let setup = SetupTimes { load_ms: ms(t0, t1), context_ms: ms(t1, t2), upload_ms: ms(t2, t3), targets_ms: ms(t3, t4) };
+    Ok((ctx, Loaded { scene, view, options, gpu, targets, setup }))
+}
+
+/// lavapipe's thread count on a lavapipe device.
+fn threads_of(ctx: &illume::Context) -> Option<LavapipeThreads> {
+    ctx.device.is_lavapipe().then(LavapipeThreads::current)
+}
+
+/// Adds a side's frames to a trace: the first, the warm-up and the measured, each at its start.
+fn trace_frames(trace: &mut Trace, tracks: FrameTracks, origin_us: f64, frames: &Frames) {
+    let all = std::iter::once((FrameKind::First, 0, &frames.first))
+        .chain(frames.warmup.iter().enumerate().map(|(i, s)| (FrameKind::Warmup, i, s)))
+        .chain(frames.measured.iter().enumerate().map(|(i, s)| (FrameKind::Measured, i, s)));
+    for (kind, i, s) in all {
+        let name = match kind {
+            FrameKind::First => "first frame (pipelines + JIT)".to_string(),
+            _ => format!("{} frame {i}", kind.name()),
+        };
+        tracks.add(trace, &name, origin_us + s.at_ms * 1e3, s);
+    }
+}
+
+/// The CSV lines of one side's frames.
+fn csv_frames<'a>(side: &'a str, frames: &'a Frames) -> Vec<CsvFrame<'a>> {
+    std::iter::once(CsvFrame { side, kind: FrameKind::First, index: 0, sample: &frames.first })
+        .chain(frames.warmup.iter().enumerate().map(|(index, sample)| CsvFrame { side, kind: FrameKind::Warmup, index, sample }))
+        .chain(frames.measured.iter().enumerate().map(|(index, sample)| CsvFrame { side, kind: FrameKind::Measured, index, sample }))
+        .collect()
+}
+
+fn single(a: &Args, counts: FrameCounts) -> anyhow::Result<()> {
+    let origin = Instant::now();
+    let mut trace = a.trace.as_ref().map(|_| {
+        let mut t = Trace::new(origin);
+        t.name_process(1, "illume profile");
+        let tracks = FrameTracks::new(&mut t, 1, 1, "");
+        (t, tracks)
+    });
+    let (ctx, loaded) = load(&a.scene, &a.device, trace.as_mut().map(|(t, tracks)| (t, *tracks)))?;
+    let frames_origin = Instant::now();
+    let frames = profile::measure(&ctx, &loaded.setup(), counts, frames_origin)?;
+    let report = ProfileReport::new(
+        &ctx.device.info.name,
+        threads_of(&ctx),
+        loaded.scene_report(&a.scene),
+        OptionsReport::new(shading_name(a.scene.shading), &loaded.options, &frames.plan),
+        loaded.setup,
+        frames.clone(),
+    );
+    let table = table::report(&report);
+    if table_to_stderr(a) {
+        eprint!("{table}");
+    } else {
+        print!("{table}");
+    }
+    if let Some(path) = &a.json {
+        write_json(path, &report)?;
+    }
+    if let Some(path) = &a.csv {
+        profile::write_csv(path, &csv_frames("", &frames))?;
+    }
+    if let (Some(path), Some((mut t, tracks))) = (&a.trace, trace) {
+        let origin_us = t.us(frames_origin);
+        trace_frames(&mut t, tracks, origin_us, &frames);
+        t.write(path)?;
+    }
+    Ok(())
 }

@@ -5,7 +5,8 @@
 //! rayon + glam); then triangle-count scaling at a fixed light count.
 
 use super::{cpu_baseline, tile_stats};
-use crate::stats::median;
+use crate::profile::{LavapipeThreads, BUILD_COMMIT};
+use crate::stats::{median, Summary};
 use illume::camera::View;
 use illume::gbuffer_layout::GBufferLayout;
 use illume::gpu::interface::material_word;
@@ -48,18 +49,22 @@ impl Default for PerfConfig {
 }
 
 impl PerfConfig {
-    /// A small sweep for tests and CI.
+    /// A small sweep, a smoke check: one small resolution and [`QUICK_FRAMES`] frames per point, so
+    /// its numbers are not the README's (the full sweep's).
     pub fn quick() -> Self {
         PerfConfig {
             resolutions: vec![(320, 180)],
             light_counts: vec![1, 8, 64],
             segments: vec![16, 32],
             triangle_lights: 8,
-            repeats: 1,
+            repeats: QUICK_FRAMES,
             ..Default::default()
         }
     }
 }
+
+/// Frames per point of [`PerfConfig::quick`]: a median of 3 at least, not a single frame.
+pub const QUICK_FRAMES: usize = 3;
 
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct PerfRow {
@@ -74,7 +79,14 @@ pub struct PerfRow {
     /// Lighting: the tile culling and lighting passes (compute), or the CPU loop for the CPU
     /// baseline; 0 for forward (it lights while rasterising: its whole cost is in geometry_ms).
     pub lighting_ms: f64,
+    /// The median frame, and the spread of the point's frames (the CPU baseline: of its runs).
     pub frame_ms: f64,
+    pub frame_ms_p10: f64,
+    pub frame_ms_p90: f64,
+    pub frame_ms_min: f64,
+    pub frame_ms_max: f64,
+    /// Frames measured for the point (fewer than the configured repeats where the first took over 2 s).
+    pub frames: usize,
     /// Covered pixels × lights / time of the pass that lights: brute-force-equivalent for the culled
     /// variant (it evaluates fewer).
     pub pixel_lights_per_s: f64,
@@ -89,25 +101,34 @@ pub struct PerfRow {
     /// same machine.
     pub lighting_vs_cpu: Option<f64>,
     pub device: String,
+    /// lavapipe's thread count (empty on other devices).
+    pub lavapipe_threads: Option<usize>,
+    /// The build (`git describe` when it was built).
+    pub commit: &'static str,
 }
 
 pub const VARIANTS: [&str; 5] =
     ["deferred, culled", "deferred, brute force", "forward", "CPU baseline", "deferred, culled in-pass"];
 
-/// Medians of a variant's frames: (geometry ms, lighting ms, frame ms).
-type FrameMs = (f64, f64, f64);
+/// A variant's frames: medians of geometry ms and lighting ms, and the frame times.
+struct FrameMs {
+    geometry_ms: f64,
+    lighting_ms: f64,
+    frame: Summary,
+}
 
 struct Bench<'a> {
     ctx: &'a Context,
     config: &'a PerfConfig,
     device: String,
+    threads: Option<usize>,
     /// Variants whose pipelines have run once (lavapipe compiles shaders on first use; the light
     /// field's pipelines are the same for every light count, so one warm-up frame per variant does).
     warmed: std::cell::RefCell<Vec<(Culling, Shading)>>,
 }
 
 impl Bench<'_> {
-    /// Median (geometry ms, lighting ms, frame ms) of the GPU passes over the configured repeats.
+    /// Median geometry and lighting ms of the GPU passes over the configured repeats, and the frames' spread.
     fn time(
         &self,
         scene: &Scene,
@@ -131,7 +152,7 @@ impl Bench<'_> {
         targets: &FrameTargets,
         options: &RenderOptions,
         paired: &mut dyn FnMut() -> Option<f64>,
-    ) -> Result<(FrameMs, Option<(f64, f64)>)> {
+    ) -> Result<(FrameMs, Option<(Summary, f64)>)> {
         // One frame outside the measurement: lavapipe compiles a pipeline's shaders on first use.
         let key = (options.culling, options.shading.clone());
         if !self.warmed.borrow().contains(&key) {
@@ -152,8 +173,12 @@ impl Bench<'_> {
                 break;
             }
         }
-        let gpu = (median(samples.iter().map(|s| s.0)), median(samples.iter().map(|s| s.1)), median(samples.iter().map(|s| s.2)));
-        Ok((gpu, (!paired_samples.is_empty()).then(|| (median(paired_samples), median(ratios)))))
+        let gpu = FrameMs {
+            geometry_ms: median(samples.iter().map(|s| s.0)),
+            lighting_ms: median(samples.iter().map(|s| s.1)),
+            frame: Summary::of(&samples.iter().map(|s| s.2).collect::<Vec<f64>>()),
+        };
+        Ok((gpu, (!paired_samples.is_empty()).then(|| (Summary::of(&paired_samples), median(ratios)))))
     }
 
     fn point(
@@ -181,7 +206,7 @@ impl Bench<'_> {
         let evaluations = covered * lights as f64;
         let heavy = self.config.max_brute_evaluations > 0.0 && evaluations > self.config.max_brute_evaluations;
         let tiles = tile_stats::measure(&scene, view.eye(), w, h, &gbuffer);
-        let mut row = |variant, (geometry_ms, lighting_ms, frame_ms): FrameMs, lighting_vs_cpu| {
+        let mut row = |variant, FrameMs { geometry_ms, lighting_ms, frame }: FrameMs, lighting_vs_cpu| {
             let lit_ms = if lighting_ms > 0.0 { lighting_ms } else { geometry_ms };
             rows.push(PerfRow {
                 experiment,
@@ -192,12 +217,19 @@ impl Bench<'_> {
                 triangles: scene.triangle_count(),
                 geometry_ms,
                 lighting_ms,
-                frame_ms,
+                frame_ms: frame.median,
+                frame_ms_p10: frame.p10,
+                frame_ms_p90: frame.p90,
+                frame_ms_min: frame.min,
+                frame_ms_max: frame.max,
+                frames: frame.n,
                 pixel_lights_per_s: evaluations / (lit_ms * 1e-3),
                 tile_list_lights: tiles.per_pixel_list,
                 reaching_lights: tiles.per_pixel_reaching,
                 lighting_vs_cpu,
                 device: self.device.clone(),
+                lavapipe_threads: self.threads,
+                commit: BUILD_COMMIT,
             });
         };
         // The CPU baseline runs in alternation with the culled frames: "the lighting pass is no slower
@@ -228,7 +260,7 @@ impl Bench<'_> {
                 None,
             );
             if let Some((ms, _)) = cpu {
-                row(VARIANTS[3], (0.0, ms, ms), None);
+                row(VARIANTS[3], FrameMs { geometry_ms: 0.0, lighting_ms: ms.median, frame: ms }, None);
             }
         }
         log::info!("bench: {experiment} {w}×{h}, {lights} lights, {} triangles done", scene.triangle_count());
@@ -243,7 +275,8 @@ pub fn write_csv(path: &std::path::Path, rows: &[PerfRow]) -> Result<()> {
 
 /// Runs the sweep. `progress` is called after each point with (done, total).
 pub fn run(ctx: &Context, config: &PerfConfig, mut progress: impl FnMut(usize, usize)) -> Result<Vec<PerfRow>> {
-    let bench = Bench { ctx, config, device: ctx.device.info.name.clone(), warmed: Default::default() };
+    let threads = ctx.device.is_lavapipe().then(|| LavapipeThreads::current().count);
+    let bench = Bench { ctx, config, device: ctx.device.info.name.clone(), threads, warmed: Default::default() };
     let mut rows = Vec::new();
     let total = config.resolutions.len() * config.light_counts.len() + config.segments.len();
     let mut done = 0;

@@ -10,6 +10,7 @@ pub mod serve;
 
 pub use report::{OptionsReport, PassRow, PhaseRow, ProfileReport, SceneReport, SetupTimes, IMPLAUSIBLE_FRACTION};
 
+use crate::trace::{HostPhase, Trace, Track};
 use illume::camera::View;
 use illume::options::RenderOptions;
 use illume::passes::lighting::LightLoop;
@@ -95,6 +96,50 @@ impl FrameSample {
     }
 }
 
+/// One side's rows in a trace: its host phases, and its GPU passes.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameTracks {
+    pub host: Track,
+    pub gpu: Track,
+}
+
+impl FrameTracks {
+    /// Tracks `first_tid` ("host LABEL") and `first_tid + 1` ("GPU LABEL") of process `pid`.
+    pub fn new(trace: &mut Trace, pid: u32, first_tid: u32, label: &str) -> Self {
+        let name = |what: &str| if label.is_empty() { what.to_string() } else { format!("{what} {label}") };
+        FrameTracks { host: trace.track(pid, first_tid, &name("host")), gpu: trace.track(pid, first_tid + 1, &name("GPU")) }
+    }
+
+    /// Frame `s`, begun `start_us` into the trace, as `name`: on the host track a span of the
+    /// whole frame holding its phases; on the GPU track its passes, placed from the start of
+    /// submit+wait by their timestamps (the GPU clock's offset from the host's is not measured, so
+    /// the GPU span is drawn as if it began at the submit).
+    pub fn add(&self, trace: &mut Trace, name: &str, start_us: f64, s: &FrameSample) {
+        let args = serde_json::json!({ "host_ms": s.host_ms, "gpu_span_ms": s.gpu_ms });
+        trace.complete(self.host, name, start_us, s.host_ms * 1e3, args);
+        let mut t = start_us;
+        for (phase, ms) in [
+            (HostPhase::Prepare, s.prepare_ms),
+            (HostPhase::Record, s.record_ms),
+            (HostPhase::SubmitWait, s.submit_wait_ms),
+            (HostPhase::Readback, s.readback_ms),
+        ] {
+            if phase == HostPhase::SubmitWait {
+                for p in &s.passes {
+                    let args = serde_json::json!({
+                        "frame": name,
+                        "vertex_invocations": p.vertex_invocations,
+                        "fragment_invocations": p.fragment_invocations,
+                        "compute_invocations": p.compute_invocations,
+                    });
+                    trace.complete(self.gpu, &p.name, t + p.start_ms * 1e3, p.gpu_ms * 1e3, args);
+                }
+            }
+            t = trace.phase(self.host, phase, t, ms);
+        }
+    }
+}
+
 /// How many frames are measured.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Measure {
@@ -171,6 +216,58 @@ pub fn measure(ctx: &Context, setup: &FrameSetup, counts: FrameCounts, origin: I
         out = o;
     }
     Ok(Frames { first, warmup, measured, plan: out.plan })
+}
+
+/// Which part of a measurement a frame belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameKind {
+    First,
+    Warmup,
+    Measured,
+}
+
+impl FrameKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            FrameKind::First => "first",
+            FrameKind::Warmup => "warmup",
+            FrameKind::Measured => "measured",
+        }
+    }
+}
+
+/// One CSV line: a frame of one side.
+pub struct CsvFrame<'a> {
+    /// "" for a single profile; A or B in a comparison (index then counts pairs).
+    pub side: &'a str,
+    pub kind: FrameKind,
+    pub index: usize,
+    pub sample: &'a FrameSample,
+}
+
+/// Writes per-frame samples as CSV: side, kind, index, the frame's times, then one column per
+/// pass (GPU ms; empty in a frame without the pass).
+pub fn write_csv(path: &std::path::Path, frames: &[CsvFrame]) -> Result<()> {
+    let mut passes: Vec<&str> = Vec::new();
+    for p in frames.iter().flat_map(|f| &f.sample.passes) {
+        if !passes.contains(&p.name.as_str()) {
+            passes.push(&p.name);
+        }
+    }
+    let fixed = ["side", "kind", "index", "at_ms", "host_ms", "gpu_span_ms", "prepare_ms", "record_ms", "submit_wait_ms", "readback_ms"];
+    let header: Vec<String> =
+        fixed.iter().map(|s| s.to_string()).chain(passes.iter().map(|p| format!("{} ms", p))).collect();
+    let rows: Vec<Vec<String>> = frames
+        .iter()
+        .map(|f| {
+            let s = f.sample;
+            let mut row = vec![f.side.to_string(), f.kind.name().to_string(), f.index.to_string()];
+            row.extend([s.at_ms, s.host_ms, s.gpu_ms, s.prepare_ms, s.record_ms, s.submit_wait_ms, s.readback_ms].map(|v| v.to_string()));
+            row.extend(passes.iter().map(|p| s.pass(p).map_or(String::new(), |p| p.gpu_ms.to_string())));
+            row
+        })
+        .collect();
+    crate::csv_file::write_records(path, &header, &rows)
 }
 
 /// The light loop's name (`illume profile`'s `light_loop`).

@@ -13,8 +13,9 @@
 
 use super::FrameSample;
 use serde::{Deserialize, Serialize};
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::thread::JoinHandle;
 
 pub const PROTOCOL: u32 = 1;
 /// The request for one frame.
@@ -80,6 +81,8 @@ pub struct Server {
     child: Child,
     stdin: ChildStdin,
     stdout: BufReader<ChildStdout>,
+    /// The child's standard error, collected (its last line explains an exit without an answer).
+    stderr: Option<JoinHandle<String>>,
 }
 
 impl Server {
@@ -88,16 +91,25 @@ impl Server {
         let mut child = command
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
             .spawn()
             .map_err(|e| format!("{label}: cannot start: {e}"))?;
         let stdin = child.stdin.take().expect("piped");
         let stdout = BufReader::new(child.stdout.take().expect("piped"));
+        // Drained on a thread, so a chatty child never blocks on a full pipe.
+        let mut err = child.stderr.take().expect("piped");
+        let stderr = Some(std::thread::spawn(move || {
+            let mut text = String::new();
+            let _ = err.read_to_string(&mut text);
+            text
+        }));
         let mut s = Server {
             label: label.to_string(),
             hello: Hello { protocol: 0, commit: String::new(), device: String::new(), first_frame: empty_frame() },
             child,
             stdin,
             stdout,
+            stderr,
         };
         match s.read()? {
             Message::Hello(h) if h.protocol == PROTOCOL => s.hello = h,
@@ -114,9 +126,12 @@ impl Server {
         let n = self.stdout.read_line(&mut line).map_err(|e| format!("{}: cannot read its answer: {e}", self.label))?;
         if n == 0 {
             let status = self.child.wait().map(|s| s.to_string()).unwrap_or_else(|e| e.to_string());
+            let stderr = self.stderr.take().and_then(|t| t.join().ok()).unwrap_or_default();
+            let last = stderr.lines().rev().find(|l| !l.trim().is_empty()).map(str::trim);
             return Err(format!(
-                "{}: exited ({status}) without answering; is it an illume build with `profile --serve`?",
-                self.label
+                "{}: exited ({status}) without answering: {}",
+                self.label,
+                last.unwrap_or("no message; is it an illume build with `profile --serve`?")
             ));
         }
         match serde_json::from_str(&line) {
