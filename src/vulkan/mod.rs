@@ -15,6 +15,7 @@ pub mod memory;
 pub mod pipeline;
 pub mod pipeline_cache;
 pub mod query;
+pub mod report;
 
 pub use access::{Access, Tracker, Use};
 pub use commands::Commands;
