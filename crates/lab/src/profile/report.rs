@@ -282,3 +282,79 @@ impl ProfileReport {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::PassSample;
+    use super::*;
+
+    fn pass(name: &str, start_ms: f64, gpu_ms: f64, invocations: u64) -> PassSample {
+        PassSample {
+            name: name.into(),
+            gpu_ms,
+            start_ms,
+            vertex_invocations: Some(0),
+            fragment_invocations: Some(0),
+            compute_invocations: Some(invocations),
+        }
+    }
+
+    /// Gouraud as lavapipe has timed it at high tessellation (docs/chart.md): the vertex lighting
+    /// pass's 130 000 invocations read 0.012 ms, while the host waits 14 ms more than the GPU span.
+    fn frame(i: usize) -> FrameSample {
+        let jitter = i as f64 * 0.1;
+        let passes = vec![
+            pass("vertex lighting", 0.0, 0.012, 130_000),
+            pass("raster", 0.5, 10.6 + jitter, 1_600_000),
+            pass("readback", 11.5 + jitter, 0.3, 0),
+        ];
+        FrameSample {
+            at_ms: i as f64 * 30.0,
+            host_ms: 27.0 + jitter,
+            gpu_ms: 11.8 + jitter,
+            prepare_ms: 0.1,
+            record_ms: 0.05,
+            submit_wait_ms: 26.0 + jitter,
+            readback_ms: 0.8,
+            passes,
+        }
+    }
+
+    fn report(frames: Vec<FrameSample>) -> ProfileReport {
+        let options = RenderOptions::default();
+        let plan = illume::renderer::FramePlan { methods: vec![illume::options::ShadingMethod::Gouraud], lighting: None };
+        let scene = SceneReport { scene: "s".into(), width: 1, height: 1, triangles: 1, lights: 1 };
+        let frames = Frames { first: frames[0].clone(), warmup: Vec::new(), measured: frames, plan: plan.clone() };
+        ProfileReport::new("dev", None, scene, OptionsReport::new("gouraud", &options, &plan), SetupTimes::default(), frames)
+    }
+
+    #[test]
+    fn shares_of_the_gpu_span_add_up_and_a_missed_pass_is_flagged() {
+        let r = report((0..9).map(frame).collect());
+        let names: Vec<&str> = r.passes.iter().map(|p| p.pass.as_str()).collect();
+        assert_eq!(names, ["vertex lighting", "raster", "readback", BETWEEN_PASSES]);
+        let total: f64 = r.passes.iter().map(|p| p.share).sum();
+        assert!((total - 1.0).abs() < 1e-12, "{total}");
+        let host: f64 = r.host_phases.iter().map(|p| p.share).sum();
+        assert!(host <= 1.0 + 1e-12 && host > 0.9, "{host}");
+        // 26.4 ms × 130 000 / 1 730 000 ≈ 2 ms stands for the pass; 0.012 ms is under 1 % of it.
+        assert!(r.passes[0].implausible.as_deref().is_some_and(|t| t.contains("vertex lighting")), "{:?}", r.passes[0]);
+        assert!(r.passes[1..].iter().all(|p| p.implausible.is_none()), "{:?}", r.passes);
+        assert_eq!(r.notes.len(), 2, "the pass and the host's wait beyond the span: {:?}", r.notes);
+        assert_eq!((r.frames, r.options.culling_used.as_str(), r.options.light_loop.as_deref()), (9, "off", None));
+    }
+
+    #[test]
+    fn a_plausible_frame_has_no_notes() {
+        let fine: Vec<FrameSample> = (0..5)
+            .map(|i| {
+                let mut f = frame(i);
+                f.passes[0].gpu_ms = 1.5;
+                f.submit_wait_ms = f.gpu_ms + 0.2;
+                f
+            })
+            .collect();
+        let r = report(fine);
+        assert!(r.notes.is_empty(), "{:?}", r.notes);
+    }
+}
