@@ -171,26 +171,32 @@ impl DriverManifests {
     /// XDG_DATA_DIRS), each with its library's path among `mapped`.
     pub fn find(env: &dyn Fn(&str) -> Option<std::ffi::OsString>, mapped: Option<&[Mapping]>) -> Self {
         let set = |k: &str| env(k).filter(|v| !v.is_empty());
-        let (source, searched) = if let Some((k, v)) = ["VK_DRIVER_FILES", "VK_ICD_FILENAMES"].iter().find_map(|k| set(k).map(|v| (k, v))) {
-            (k.to_string(), paths(&v))
-        } else {
-            let home = env("HOME").map(PathBuf::from);
-            let or_home = |k: &str, rel: &str| set(k).map(|v| paths(&v)).unwrap_or_else(|| home.iter().map(|h| h.join(rel)).collect());
-            let or_default = |k: &str, d: &str| set(k).map(|v| paths(&v)).unwrap_or_else(|| paths(d.as_ref()));
-            let mut dirs: Vec<PathBuf> = set("VK_ADD_DRIVER_FILES").map(|v| paths(&v)).unwrap_or_default();
-            let icd = |v: Vec<PathBuf>| v.into_iter().map(|d| d.join("vulkan/icd.d")).collect::<Vec<_>>();
-            dirs.extend(icd(or_home("XDG_CONFIG_HOME", ".config")));
-            dirs.extend(icd(or_default("XDG_CONFIG_DIRS", "/etc/xdg")));
-            dirs.extend(icd(vec!["/etc".into()]));
-            dirs.extend(icd(or_home("XDG_DATA_HOME", ".local/share")));
-            dirs.extend(icd(or_default("XDG_DATA_DIRS", "/usr/local/share:/usr/share")));
-            ("search path".to_string(), dirs)
-        };
+        let (source, searched) =
+            if let Some((k, v)) = ["VK_DRIVER_FILES", "VK_ICD_FILENAMES"].iter().find_map(|k| set(k).map(|v| (k, v))) {
+                (k.to_string(), paths(&v))
+            } else {
+                let home = env("HOME").map(PathBuf::from);
+                let or_home =
+                    |k: &str, rel: &str| set(k).map(|v| paths(&v)).unwrap_or_else(|| home.iter().map(|h| h.join(rel)).collect());
+                let or_default = |k: &str, d: &str| set(k).map(|v| paths(&v)).unwrap_or_else(|| paths(d.as_ref()));
+                let mut dirs: Vec<PathBuf> = set("VK_ADD_DRIVER_FILES").map(|v| paths(&v)).unwrap_or_default();
+                let icd = |v: Vec<PathBuf>| v.into_iter().map(|d| d.join("vulkan/icd.d")).collect::<Vec<_>>();
+                dirs.extend(icd(or_home("XDG_CONFIG_HOME", ".config")));
+                dirs.extend(icd(or_default("XDG_CONFIG_DIRS", "/etc/xdg")));
+                dirs.extend(icd(vec!["/etc".into()]));
+                dirs.extend(icd(or_home("XDG_DATA_HOME", ".local/share")));
+                dirs.extend(icd(or_default("XDG_DATA_DIRS", "/usr/local/share:/usr/share")));
+                ("search path".to_string(), dirs)
+            };
         let mut manifests = Vec::new();
         for place in &searched {
             let mut files: Vec<PathBuf> = if place.is_dir() {
                 std::fs::read_dir(place)
-                    .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.extension().is_some_and(|x| x == "json")).collect())
+                    .map(|d| {
+                        d.filter_map(|e| e.ok().map(|e| e.path()))
+                            .filter(|p| p.extension().is_some_and(|x| x == "json"))
+                            .collect()
+                    })
                     .unwrap_or_default()
             } else if place.is_file() {
                 vec![place.clone()]
@@ -213,8 +219,10 @@ impl DriverManifest {
             // An absolute path, one relative to the manifest, or a bare name dlopen searches for.
             let lib = Path::new(lib);
             let bare = lib.components().count() == 1;
-            let real = std::fs::canonicalize(if lib.is_absolute() || bare { lib.to_path_buf() } else { path.with_file_name(lib) }).ok();
-            let found = mapped?.iter().find(|m| Some(&m.path) == real.as_ref() || (bare && m.path.file_name() == lib.file_name()));
+            let real =
+                std::fs::canonicalize(if lib.is_absolute() || bare { lib.to_path_buf() } else { path.with_file_name(lib) }).ok();
+            let found =
+                mapped?.iter().find(|m| Some(&m.path) == real.as_ref() || (bare && m.path.file_name() == lib.file_name()));
             found.map(|m| m.path.clone())
         });
         DriverManifest { path: path.to_path_buf(), library_path, api_version: field("api_version"), mapped_library }
@@ -237,10 +245,7 @@ impl DeviceReport {
     pub fn new(instance: &Instance, pd: vk::PhysicalDevice, driver_in_use: Option<DriverInUse>) -> Self {
         // SAFETY: `pd` was enumerated from this live instance; both are plain queries.
         let (memory, families) = unsafe {
-            (
-                instance.raw.get_physical_device_memory_properties(pd),
-                instance.raw.get_physical_device_queue_family_properties(pd),
-            )
+            (instance.raw.get_physical_device_memory_properties(pd), instance.raw.get_physical_device_queue_family_properties(pd))
         };
         DeviceReport {
             driver_in_use,
@@ -295,8 +300,11 @@ mod tests {
         let lib = dir.path().join("libvulkan_fake.so");
         std::fs::write(&lib, b"").unwrap();
         let manifest = dir.path().join("fake_icd.json");
-        std::fs::write(&manifest, r#"{"file_format_version": "1.0.0", "ICD": {"library_path": "./libvulkan_fake.so", "api_version": "1.3.0"}}"#)
-            .unwrap();
+        std::fs::write(
+            &manifest,
+            r#"{"file_format_version": "1.0.0", "ICD": {"library_path": "./libvulkan_fake.so", "api_version": "1.3.0"}}"#,
+        )
+        .unwrap();
         let value = OsString::from(manifest.as_os_str());
         let env = |k: &str| (k == "VK_DRIVER_FILES").then(|| value.clone());
         let real = std::fs::canonicalize(&lib).unwrap();

@@ -57,7 +57,10 @@ fn a_profile_writes_its_report_samples_and_trace() {
     assert!(f(&report["first_frame"]["host_ms"]) > 0.0);
     let o = &report["options"];
     // The default scene has 4 lights: the unrolled loop, no culling, whatever culling allows.
-    assert_eq!((o["light_loop"].as_str(), o["culling_used"].as_str(), o["culling_allowed"].as_str()), (Some("unrolled"), Some("off"), Some("tile-pass")));
+    assert_eq!(
+        (o["light_loop"].as_str(), o["culling_used"].as_str(), o["culling_allowed"].as_str()),
+        (Some("unrolled"), Some("off"), Some("tile-pass"))
+    );
     assert_eq!(o["gbuffer_formats"][0], "R32_SFLOAT");
     assert_eq!(report["lavapipe_threads"]["count"].as_u64(), Some(std::thread::available_parallelism().unwrap().get() as u64));
     let shares: f64 = report["passes"].as_array().unwrap().iter().map(|p| f(&p["share"])).sum();
@@ -70,14 +73,24 @@ fn a_profile_writes_its_report_samples_and_trace() {
     let text = std::fs::read_to_string(&csv).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 1 + 1 + 1 + 5, "{text}");
-    assert!(lines[0].starts_with("side,kind,index,at_ms,host_ms,gpu_span_ms") && lines[0].ends_with("lighting ms,readback ms"), "{}", lines[0]);
-    assert!(lines[1].starts_with(",first,0,") && lines[2].starts_with(",warmup,0,") && lines[7].starts_with(",measured,4,"), "{text}");
+    assert!(
+        lines[0].starts_with("side,kind,index,at_ms,host_ms,gpu_span_ms") && lines[0].ends_with("lighting ms,readback ms"),
+        "{}",
+        lines[0]
+    );
+    assert!(
+        lines[1].starts_with(",first,0,") && lines[2].starts_with(",warmup,0,") && lines[7].starts_with(",measured,4,"),
+        "{text}"
+    );
 
     // The trace: Chrome trace-event JSON, host phases and GPU passes on their own tracks.
     let t = json(&std::fs::read_to_string(&trace).unwrap());
     let events = t["traceEvents"].as_array().expect("traceEvents");
     let track = |name: &str| {
-        events.iter().find(|e| e["ph"] == "M" && e["name"] == "thread_name" && e["args"]["name"] == name).map(|e| e["tid"].clone())
+        events
+            .iter()
+            .find(|e| e["ph"] == "M" && e["name"] == "thread_name" && e["args"]["name"] == name)
+            .map(|e| e["tid"].clone())
     };
     let (host, gpu) = (track("host").expect("a host track"), track("GPU").expect("a GPU track"));
     assert_ne!(host, gpu);
@@ -222,7 +235,11 @@ fn bad_profile_input_fails_in_one_line() {
     let not_a_report = d.join("x.json");
     std::fs::write(&not_a_report, "{\"a\": 1}").unwrap();
     let r = illume(&["profile", "--compare-json", not_a_report.to_str().unwrap(), not_a_report.to_str().unwrap()], &[]);
-    assert!(r.code != 0 && r.stderr.lines().count() == 1 && r.stderr.contains("not an `illume profile --json` report"), "{}", r.stderr);
+    assert!(
+        r.code != 0 && r.stderr.lines().count() == 1 && r.stderr.contains("not an `illume profile --json` report"),
+        "{}",
+        r.stderr
+    );
 }
 
 #[test]
@@ -234,14 +251,18 @@ fn info_reports_the_loader_layers_drivers_memory_and_queues() {
     assert!(info["layers"].as_array().unwrap().iter().any(|l| l["name"] == "VK_LAYER_KHRONOS_validation"));
     let drivers = &info["drivers"];
     assert!(drivers["source"].is_string() && !drivers["manifests"].as_array().unwrap().is_empty(), "{drivers}");
-    let lavapipe = info["devices"].as_array().unwrap().iter().find(|d| d["name"].as_str().unwrap().contains("llvmpipe")).expect("lavapipe");
+    let lavapipe =
+        info["devices"].as_array().unwrap().iter().find(|d| d["name"].as_str().unwrap().contains("llvmpipe")).expect("lavapipe");
     let in_use = &lavapipe["driver_in_use"];
     assert!(in_use["library"].as_str().is_some_and(|l| l.contains("lvp")), "{in_use}");
     assert!(in_use["manifest"].as_str().is_some_and(|m| m.ends_with(".json")), "{in_use}");
     assert!(lavapipe["memory_heaps"].as_array().unwrap().iter().all(|h| h["size_bytes"].as_u64().unwrap() > 0));
     assert!(!lavapipe["memory_types"].as_array().unwrap().is_empty());
     let q = &lavapipe["queue_families"][0];
-    assert!(q["timestamp_valid_bits"].as_u64().unwrap() > 0 && q["flags"].as_array().unwrap().contains(&Value::from("COMPUTE")), "{q}");
+    assert!(
+        q["timestamp_valid_bits"].as_u64().unwrap() > 0 && q["flags"].as_array().unwrap().contains(&Value::from("COMPUTE")),
+        "{q}"
+    );
     // The manifest list follows VK_DRIVER_FILES when it is set.
     let manifest = in_use["manifest"].as_str().unwrap();
     let r = illume(&["info", "--json"], &[("VK_DRIVER_FILES", manifest)]);

@@ -154,8 +154,7 @@ impl PairedRatio {
 pub fn paired_ratio(a: &[f64], b: &[f64]) -> PairedRatio {
     assert_eq!(a.len(), b.len(), "paired samples come in pairs");
     let valid = |x: f64| x.is_finite() && x > 0.0;
-    let ratios: Vec<f64> =
-        a.iter().zip(b).map(|(&a, &b)| if valid(a) && valid(b) { b / a } else { f64::NAN }).collect();
+    let ratios: Vec<f64> = a.iter().zip(b).map(|(&a, &b)| if valid(a) && valid(b) { b / a } else { f64::NAN }).collect();
     PairedRatio {
         pairs: ratios.len(),
         median: median(ratios.iter().copied()),

@@ -43,7 +43,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         .into_iter()
         .map(|(pd, info)| {
             // A logical device tells which library serves the device's calls; usable devices only.
-            let in_use = info.unusable.is_none().then(|| VkDevice::new(instance.clone(), &DeviceSelector::Index(info.index)).ok());
+            let in_use =
+                info.unusable.is_none().then(|| VkDevice::new(instance.clone(), &DeviceSelector::Index(info.index)).ok());
             let in_use = in_use.flatten().and_then(|d| DriverInUse::of(&d, &report.drivers));
             Device { report: DeviceReport::new(&instance, pd, in_use), info }
         })
@@ -62,7 +63,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         if i.validation_layer { "installed" } else { "not installed: apt-get install vulkan-validationlayers" }
     );
     let d = &i.drivers;
-    println!("driver manifests ({}):", if d.source == "search path" { "the loader's search path".into() } else { format!("from {}", d.source) });
+    println!(
+        "driver manifests ({}):",
+        if d.source == "search path" { "the loader's search path".into() } else { format!("from {}", d.source) }
+    );
     if d.manifests.is_empty() {
         println!("    none found in {}", d.searched.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
     }
@@ -85,7 +89,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             Some(u) => println!(
                 "    driver in use: {} ({}; the library holding its vkQueueSubmit)",
                 u.library.display(),
-                u.manifest.as_ref().map_or("no manifest names it: a layer intercepts the call (without --validation the driver shows)".into(), |m| format!("manifest {}", m.display()))
+                u.manifest.as_ref().map_or(
+                    "no manifest names it: a layer intercepts the call (without --validation the driver shows)".into(),
+                    |m| format!("manifest {}", m.display())
+                )
             ),
             None => println!("    driver in use: unknown (no logical device on it, or no /proc/self/maps)"),
         }

@@ -89,10 +89,7 @@ impl Args {
         let named: Vec<&str> = given.iter().filter(|(_, on)| *on).map(|(n, _)| *n).collect();
         anyhow::ensure!(named.len() <= 1, "{} cannot be combined: run them one at a time", named.join(" and "));
         Ok(if let Some(t) = &self.threads {
-            anyhow::ensure!(
-                !t.is_empty() && t.iter().all(|&n| (1..=1024).contains(&n)),
-                "--threads: each count from 1 to 1024"
-            );
+            anyhow::ensure!(!t.is_empty() && t.iter().all(|&n| (1..=1024).contains(&n)), "--threads: each count from 1 to 1024");
             anyhow::ensure!(
                 self.csv.is_none() && self.trace.is_none(),
                 "--threads writes one table (and --json); profile one thread count at a time for --csv or --trace"
@@ -103,7 +100,10 @@ impl Args {
         } else if let Some(b) = &self.compare_binary {
             Mode::CompareBinary(b.clone())
         } else if let Some(j) = &self.compare_json {
-            anyhow::ensure!(self.csv.is_none() && self.trace.is_none(), "--compare-json reads saved reports: it writes no --csv or --trace");
+            anyhow::ensure!(
+                self.csv.is_none() && self.trace.is_none(),
+                "--compare-json reads saved reports: it writes no --csv or --trace"
+            );
             Mode::CompareJson(j[0].clone(), j[1].clone())
         } else if self.serve {
             Mode::Serve
@@ -120,7 +120,10 @@ impl Args {
                 Measure::Frames(n)
             }
             (None, Some(s)) => {
-                anyhow::ensure!(s.is_finite() && s > 0.0 && s <= 86_400.0, "--duration {s} must be a number of seconds from 0 to 86400");
+                anyhow::ensure!(
+                    s.is_finite() && s > 0.0 && s <= 86_400.0,
+                    "--duration {s} must be a number of seconds from 0 to 86400"
+                );
                 Measure::Duration(Duration::from_secs_f64(s))
             }
             (None, None) => Measure::Frames(DEFAULT_FRAMES),
@@ -207,7 +210,11 @@ impl Loaded {
 }
 
 /// The host's set-up, timed (and traced on `host`): load, context, upload, targets.
-fn load(args: &SceneArgs, device: &DeviceArgs, trace: Option<(&mut Trace, FrameTracks)>) -> anyhow::Result<(illume::Context, Loaded)> {
+fn load(
+    args: &SceneArgs,
+    device: &DeviceArgs,
+    trace: Option<(&mut Trace, FrameTracks)>,
+) -> anyhow::Result<(illume::Context, Loaded)> {
     let options = args.options()?;
     let t0 = Instant::now();
     let (scene, view) = args.load()?;
@@ -253,7 +260,12 @@ fn trace_frames(trace: &mut Trace, tracks: FrameTracks, origin_us: f64, frames: 
 fn csv_frames<'a>(side: &'a str, frames: &'a Frames) -> Vec<CsvFrame<'a>> {
     std::iter::once(CsvFrame { side, kind: FrameKind::First, index: 0, sample: &frames.first })
         .chain(frames.warmup.iter().enumerate().map(|(index, sample)| CsvFrame { side, kind: FrameKind::Warmup, index, sample }))
-        .chain(frames.measured.iter().enumerate().map(|(index, sample)| CsvFrame { side, kind: FrameKind::Measured, index, sample }))
+        .chain(frames.measured.iter().enumerate().map(|(index, sample)| CsvFrame {
+            side,
+            kind: FrameKind::Measured,
+            index,
+            sample,
+        }))
         .collect()
 }
 

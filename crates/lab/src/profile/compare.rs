@@ -117,7 +117,12 @@ fn compare(
         .chain(common)
         .map(|name| {
             let (sa, sb) = (series(a, &name), series(b, &name));
-            RatioRow { a_median_ms: median(sa.iter().copied()), b_median_ms: median(sb.iter().copied()), ratio: stat(&sa, &sb), name }
+            RatioRow {
+                a_median_ms: median(sa.iter().copied()),
+                b_median_ms: median(sb.iter().copied()),
+                ratio: stat(&sa, &sb),
+                name,
+            }
         })
         .collect();
     Comparison {
@@ -152,7 +157,7 @@ pub enum Order {
 
 impl Order {
     pub fn of_pair(i: usize) -> Self {
-        if i % 2 == 0 {
+        if i.is_multiple_of(2) {
             Order::AB
         } else {
             Order::BA
@@ -234,7 +239,12 @@ mod tests {
     fn rows_for_the_frame_and_the_common_passes() {
         let a: Vec<_> = (0..10).map(|i| frame(10.0 + i as f64, &[("gbuffer", 4.0), ("lighting", 6.0 + i as f64)])).collect();
         let b: Vec<_> = (0..10)
-            .map(|i| frame(1.2 * (10.0 + i as f64), &[("vertex lighting", 1.0), ("gbuffer", 4.0), ("lighting", 1.2 * (6.0 + i as f64))]))
+            .map(|i| {
+                frame(
+                    1.2 * (10.0 + i as f64),
+                    &[("vertex lighting", 1.0), ("gbuffer", 4.0), ("lighting", 1.2 * (6.0 + i as f64))],
+                )
+            })
             .collect();
         let c = paired(("A", &a), ("B", &b));
         let names: Vec<&str> = c.rows.iter().map(|r| r.name.as_str()).collect();

@@ -254,15 +254,17 @@ pub fn write_csv(path: &std::path::Path, frames: &[CsvFrame]) -> Result<()> {
             passes.push(&p.name);
         }
     }
-    let fixed = ["side", "kind", "index", "at_ms", "host_ms", "gpu_span_ms", "prepare_ms", "record_ms", "submit_wait_ms", "readback_ms"];
-    let header: Vec<String> =
-        fixed.iter().map(|s| s.to_string()).chain(passes.iter().map(|p| format!("{} ms", p))).collect();
+    let fixed =
+        ["side", "kind", "index", "at_ms", "host_ms", "gpu_span_ms", "prepare_ms", "record_ms", "submit_wait_ms", "readback_ms"];
+    let header: Vec<String> = fixed.iter().map(|s| s.to_string()).chain(passes.iter().map(|p| format!("{} ms", p))).collect();
     let rows: Vec<Vec<String>> = frames
         .iter()
         .map(|f| {
             let s = f.sample;
             let mut row = vec![f.side.to_string(), f.kind.name().to_string(), f.index.to_string()];
-            row.extend([s.at_ms, s.host_ms, s.gpu_ms, s.prepare_ms, s.record_ms, s.submit_wait_ms, s.readback_ms].map(|v| v.to_string()));
+            row.extend(
+                [s.at_ms, s.host_ms, s.gpu_ms, s.prepare_ms, s.record_ms, s.submit_wait_ms, s.readback_ms].map(|v| v.to_string()),
+            );
             row.extend(passes.iter().map(|p| s.pass(p).map_or(String::new(), |p| p.gpu_ms.to_string())));
             row
         })

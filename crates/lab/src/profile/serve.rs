@@ -143,7 +143,9 @@ impl Server {
 
     /// One frame, rendered by the child.
     pub fn frame(&mut self) -> Result<FrameSample, String> {
-        writeln!(self.stdin, "{FRAME}").and_then(|_| self.stdin.flush()).map_err(|e| format!("{}: cannot ask: {e}", self.label))?;
+        writeln!(self.stdin, "{FRAME}")
+            .and_then(|_| self.stdin.flush())
+            .map_err(|e| format!("{}: cannot ask: {e}", self.label))?;
         match self.read()? {
             Message::Frame(f) => Ok(f),
             other => Err(format!("{}: expected a frame, got {other:?}", self.label)),

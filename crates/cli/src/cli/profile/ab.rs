@@ -10,7 +10,9 @@ use illume::camera::View;
 use illume::{FrameTargets, GpuScene};
 use illume_lab::profile::compare::{self, alternate, Comparison};
 use illume_lab::profile::serve::{self, Hello, Server, PROTOCOL};
-use illume_lab::profile::{FrameCounts, FrameSample, FrameSetup, FrameTracks, Frames, OptionsReport, ProfileReport, BUILD_COMMIT};
+use illume_lab::profile::{
+    FrameCounts, FrameSample, FrameSetup, FrameTracks, Frames, OptionsReport, ProfileReport, BUILD_COMMIT,
+};
 use illume_lab::trace::Trace;
 use std::ffi::OsString;
 use std::path::Path;
@@ -48,7 +50,13 @@ fn flags(tokens: &[OsString]) -> Vec<String> {
 }
 
 /// Prints the comparison, then writes what was asked for.
-fn finish(a: &Args, text: String, report: &impl serde::Serialize, sides: [(&str, &Frames); 2], trace: Option<Trace>) -> anyhow::Result<()> {
+fn finish(
+    a: &Args,
+    text: String,
+    report: &impl serde::Serialize,
+    sides: [(&str, &Frames); 2],
+    trace: Option<Trace>,
+) -> anyhow::Result<()> {
     if super::table_to_stderr(a) {
         eprint!("{text}");
     } else {
@@ -101,8 +109,13 @@ pub fn in_process(a: &Args, counts: FrameCounts, x: &str, y: &str) -> anyhow::Re
     let own_targets =
         (!same_targets).then(|| FrameTargets::new(&ctx, view_b.width, view_b.height, options_b.layout)).transpose()?;
     let setup_a = la.setup();
-    let setup_b =
-        FrameSetup { scene: scene_b, gpu: gpu_b, view: &view_b, options: &options_b, targets: own_targets.as_ref().unwrap_or(&la.targets) };
+    let setup_b = FrameSetup {
+        scene: scene_b,
+        gpu: gpu_b,
+        view: &view_b,
+        options: &options_b,
+        targets: own_targets.as_ref().unwrap_or(&la.targets),
+    };
 
     let frames_origin = Instant::now();
     let (first_a, out_a) = setup_a.render(&ctx, frames_origin)?;
@@ -112,7 +125,11 @@ pub fn in_process(a: &Args, counts: FrameCounts, x: &str, y: &str) -> anyhow::Re
     let start = Instant::now();
     let (ma, mb) = alternate(|n| counts.more(n, start.elapsed()), || one(&setup_a), || one(&setup_b))?;
 
-    let comparison = compare::paired((x, &ma), (y, &mb));
+    let label = |given: &str, tokens: &[OsString]| {
+        let given = if given.is_empty() { "\"\"".to_string() } else { given.to_string() };
+        format!("{given} → {}", flags(tokens).join(" "))
+    };
+    let comparison = compare::paired((&label(x, &tokens_a), &ma), (&label(y, &tokens_b), &mb));
     let fa = Frames { first: first_a, warmup: warm_a, measured: ma, plan: out_a.plan };
     let fb = Frames { first: first_b, warmup: warm_b, measured: mb, plan: out_b.plan };
     let oa = OptionsReport::new(shading_name(sa.shading), &la.options, &fa.plan);
@@ -193,7 +210,8 @@ pub fn two_builds(a: &Args, counts: FrameCounts, other: &Path) -> anyhow::Result
         v
     };
     let plan = illume::renderer::FramePlan { methods: Vec::new(), lighting: None };
-    let fa = Frames { first: ha.first_frame.clone(), warmup: Vec::new(), measured: with_starts(ma, &starts_a), plan: plan.clone() };
+    let fa =
+        Frames { first: ha.first_frame.clone(), warmup: Vec::new(), measured: with_starts(ma, &starts_a), plan: plan.clone() };
     let fb = Frames { first: hb.first_frame.clone(), warmup: Vec::new(), measured: with_starts(mb, &starts_b), plan };
     let (ea, eb) = (this.display().to_string(), other.display().to_string());
     let [ra, rb] = [(&ea, &ha, &fa), (&eb, &hb, &fb)].map(|(exe, h, f)| {
@@ -241,7 +259,8 @@ pub fn serve(a: &Args, counts: FrameCounts) -> anyhow::Result<()> {
     for _ in 0..counts.warmup {
         frame.render(&ctx, origin)?;
     }
-    let hello = Hello { protocol: PROTOCOL, commit: BUILD_COMMIT.into(), device: ctx.device.info.name.clone(), first_frame: first };
+    let hello =
+        Hello { protocol: PROTOCOL, commit: BUILD_COMMIT.into(), device: ctx.device.info.name.clone(), first_frame: first };
     serve::serve(std::io::stdin().lock(), stdout.lock(), hello, || {
         frame.render(&ctx, origin).map(|(s, _)| s).map_err(|e| e.to_string())
     })

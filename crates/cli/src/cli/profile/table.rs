@@ -18,15 +18,7 @@ fn header() -> String {
 }
 
 fn summary(s: &Summary) -> String {
-    format!(
-        "{:>8.3} {:>21} {:>8.3} {:>8.3} {:>8.3} {:>8.3}",
-        s.median,
-        ci(s.median_ci95, 3),
-        s.p10,
-        s.p90,
-        s.min,
-        s.max
-    )
+    format!("{:>8.3} {:>21} {:>8.3} {:>8.3} {:>8.3} {:>8.3}", s.median, ci(s.median_ci95, 3), s.p10, s.p90, s.min, s.max)
 }
 
 /// One frame in a line: host time and its phases, GPU span.
