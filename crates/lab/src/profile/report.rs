@@ -302,7 +302,8 @@ mod tests {
     /// Gouraud as lavapipe has timed it at high tessellation (docs/chart.md): the vertex lighting
     /// pass's 130 000 invocations read 0.012 ms, while the host waits 14 ms more than the GPU span.
     fn frame(i: usize) -> FrameSample {
-        let jitter = i as f64 * 0.1;
+        // One slow frame: its mean and median differ, as real runs' do.
+        let jitter = if i == 0 { 20.0 } else { i as f64 * 0.1 };
         let passes = vec![
             pass("vertex lighting", 0.0, 0.012, 130_000),
             pass("raster", 0.5, 10.6 + jitter, 1_600_000),
