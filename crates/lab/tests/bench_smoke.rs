@@ -30,6 +30,11 @@ fn perf_sweep_produces_a_row_per_variant_and_point() {
         assert!(r.frame_ms.is_finite() && r.frame_ms > 0.0, "{r:?}");
         assert!(r.pixel_lights_per_s.is_finite() && r.pixel_lights_per_s > 0.0, "{r:?}");
         assert!(r.triangles > 0 && r.device.contains("llvmpipe"));
+        // The CSV names the frames measured, their spread, the thread count and the build.
+        assert_eq!(r.frames, 1, "{r:?}");
+        assert!(r.frame_ms_min <= r.frame_ms && r.frame_ms <= r.frame_ms_max && r.frame_ms_p10 <= r.frame_ms_p90, "{r:?}");
+        assert_eq!(r.lavapipe_threads, Some(illume_lab::profile::LavapipeThreads::current().count));
+        assert!(!r.commit.is_empty());
         // Culling is conservative: a pixel's tile list holds every light that reaches the pixel.
         assert!(
             r.reaching_lights > 0.0 && r.tile_list_lights >= r.reaching_lights && r.tile_list_lights <= r.lights as f64,
