@@ -125,7 +125,8 @@ fn run_perf(a: PerfArgs) -> anyhow::Result<()> {
     }
     if a.quick {
         eprintln!(
-            "bench: warning: --quick measures {}×{} with {} frame{} per point: a smoke check, not numbers to compare with              the README's tables (the full sweep at 1280×720 and 1920×1080)",
+            "bench: warning: --quick measures {}×{} with {} frame{} per point: a smoke check, not numbers to compare with \
+             the README's tables (the full sweep at 1280×720 and 1920×1080)",
             config.resolutions[0].0,
             config.resolutions[0].1,
             config.repeats,

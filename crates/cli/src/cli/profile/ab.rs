@@ -127,7 +127,8 @@ pub fn in_process(a: &Args, counts: FrameCounts, x: &str, y: &str) -> anyhow::Re
 
     let label = |given: &str, tokens: &[OsString]| {
         let given = if given.is_empty() { "\"\"".to_string() } else { given.to_string() };
-        format!("{given} → {}", flags(tokens).join(" "))
+        let flags = flags(tokens);
+        format!("{given} → {}", if flags.is_empty() { "the defaults".to_string() } else { flags.join(" ") })
     };
     let comparison = compare::paired((&label(x, &tokens_a), &ma), (&label(y, &tokens_b), &mb));
     let fa = Frames { first: first_a, warmup: warm_a, measured: ma, plan: out_a.plan };
