@@ -10,7 +10,7 @@ use illume::scene::builtin::Builtin;
 use illume::{FrameTargets, GpuScene};
 use illume_lab::profile::compare::{self, alternate, Ratio};
 use illume_lab::profile::{
-    self, FrameCounts, FrameSetup, FrameTracks, LavapipeThreads, Measure, OptionsReport, ProfileReport, SceneReport, SetupTimes,
+    self, FrameCounts, FrameSetup, LavapipeThreads, Measure, OptionsReport, ProfileReport, SceneReport, SetupTimes,
 };
 use illume_lab::trace::Trace;
 use std::time::Instant;
@@ -102,17 +102,41 @@ fn paired_frames_alternate_on_one_context_and_trace_on_their_tracks() {
         assert!(r.ratio.value().is_finite() && r.ratio.value() > 0.0, "{r:?}");
     }
 
-    let mut trace = Trace::new(origin);
-    let ta = FrameTracks::new(&mut trace, 1, 1, "A");
-    let tb = FrameTracks::new(&mut trace, 1, 3, "B");
+    let mut trace = Trace::starting_at(origin);
+    let ta = trace.frame_tracks("A");
+    let tb = trace.frame_tracks("B");
     for (tracks, samples) in [(ta, &sa), (tb, &sb)] {
         for (i, s) in samples.iter().enumerate() {
-            tracks.add(&mut trace, &format!("frame {i}"), s.at_ms * 1e3, s);
+            trace.frame(tracks, &format!("frame {i}"), s.at_ms * 1e3, s);
         }
     }
+    // A caller with only the engine's output (the batch runner) traces a frame from it.
+    let start = Instant::now();
+    let out = ctx.render_into(&scene, &gpu, &view, &phong, &targets).unwrap();
+    let end = Instant::now();
+    common::gpu::assert_clean(&ctx, "the traced frame");
+    trace.render(ta, "rendered", start, end, &out);
     let json = trace.to_json();
     let events = json["traceEvents"].as_array().unwrap();
     let on = |tid: u64, name: &str| events.iter().filter(|e| e["ph"] == "X" && e["tid"] == tid && e["name"] == name).count();
-    assert_eq!((on(1, "frame 0"), on(1, "submit+wait"), on(2, "lighting"), on(2, "gbuffer")), (1, 5, 5, 5));
+    assert_eq!((on(1, "frame 0"), on(1, "submit+wait"), on(2, "lighting"), on(2, "gbuffer")), (1, 6, 6, 6));
     assert_eq!((on(3, "frame 4"), on(4, "vertex lighting"), on(4, "raster"), on(4, "lighting")), (1, 5, 5, 0));
+    let event = |name: &str| events.iter().find(|e| e["ph"] == "X" && e["name"] == name).unwrap();
+    let rendered = event("rendered");
+    let us = |e: &serde_json::Value, key: &str| e[key].as_f64().unwrap();
+    let ms = (end - start).as_secs_f64() * 1e3;
+    assert!((us(rendered, "dur") - ms * 1e3).abs() < 1.0, "{rendered}");
+    assert!((us(rendered, "ts") - (start - origin).as_secs_f64() * 1e6).abs() < 1.0, "{rendered}");
+    let phases = ["prepare", "record", "submit+wait", "readback"];
+    let spans: Vec<&serde_json::Value> =
+        events.iter().filter(|e| e["tid"] == 1 && phases.contains(&e["name"].as_str().unwrap_or(""))).rev().take(4).collect();
+    let (from, to) = (us(rendered, "ts"), us(rendered, "ts") + us(rendered, "dur"));
+    for e in &spans {
+        assert!(us(e, "ts") >= from - 1e-6 && us(e, "ts") + us(e, "dur") <= to + 1.0, "{e} outside {rendered}");
+    }
+    let submit = spans.iter().find(|e| e["name"] == "submit+wait").unwrap();
+    let lighting = events.iter().rfind(|e| e["tid"] == 2 && e["name"] == "lighting").unwrap();
+    let pass = out.passes.iter().find(|p| p.name == "lighting").unwrap();
+    assert!((us(lighting, "ts") - us(submit, "ts") - pass.start_ms * 1e3).abs() < 1e-3, "{lighting} {submit}");
+    assert!((us(lighting, "dur") - pass.ms * 1e3).abs() < 1e-3, "{lighting}");
 }

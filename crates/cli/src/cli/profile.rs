@@ -14,10 +14,10 @@ use illume::camera::View;
 use illume::options::Named;
 use illume::{FrameTargets, GpuScene, RenderOptions, Scene};
 use illume_lab::profile::{
-    self, CsvFrame, FrameCounts, FrameKind, FrameSetup, FrameTracks, Frames, LavapipeThreads, Measure, OptionsReport,
-    ProfileReport, SceneReport, SetupTimes,
+    self, CsvFrame, FrameCounts, FrameKind, FrameSetup, Frames, LavapipeThreads, Measure, OptionsReport, ProfileReport,
+    SceneReport, SetupTimes,
 };
-use illume_lab::trace::{HostPhase, Trace};
+use illume_lab::trace::{FrameTracks, HostPhase, Trace};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -230,7 +230,7 @@ fn load(
         for (phase, from, to) in
             [(HostPhase::Load, t0, t1), (HostPhase::Context, t1, t2), (HostPhase::Upload, t2, t3), (HostPhase::Targets, t3, t4)]
         {
-            t.span(tracks.host, phase.name(), from, to, serde_json::Value::Null);
+            t.host_phase(tracks.host, phase, from, to);
         }
     }
     let setup = SetupTimes { load_ms: ms(t0, t1), context_ms: ms(t1, t2), upload_ms: ms(t2, t3), targets_ms: ms(t3, t4) };
@@ -252,7 +252,7 @@ fn trace_frames(trace: &mut Trace, tracks: FrameTracks, origin_us: f64, frames: 
             FrameKind::First => "first frame (pipelines + JIT)".to_string(),
             _ => format!("{} frame {i}", kind.name()),
         };
-        tracks.add(trace, &name, origin_us + s.at_ms * 1e3, s);
+        trace.frame(tracks, &name, origin_us + s.at_ms * 1e3, s);
     }
 }
 
@@ -272,9 +272,9 @@ fn csv_frames<'a>(side: &'a str, frames: &'a Frames) -> Vec<CsvFrame<'a>> {
 fn single(a: &Args, counts: FrameCounts) -> anyhow::Result<()> {
     let origin = Instant::now();
     let mut trace = a.trace.as_ref().map(|_| {
-        let mut t = Trace::new(origin);
-        t.name_process(1, "illume profile");
-        let tracks = FrameTracks::new(&mut t, 1, 1, "");
+        let mut t = Trace::starting_at(origin);
+        t.name_process("illume profile");
+        let tracks = t.frame_tracks("");
         (t, tracks)
     });
     let (ctx, loaded) = load(&a.scene, &a.device, trace.as_mut().map(|(t, tracks)| (t, *tracks)))?;

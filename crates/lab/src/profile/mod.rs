@@ -10,7 +10,6 @@ pub mod serve;
 
 pub use report::{OptionsReport, PassRow, PhaseRow, ProfileReport, SceneReport, SetupTimes, IMPLAUSIBLE_FRACTION};
 
-use crate::trace::{HostPhase, Trace, Track};
 use illume::camera::View;
 use illume::options::RenderOptions;
 use illume::passes::lighting::LightLoop;
@@ -93,50 +92,6 @@ impl FrameSample {
     /// GPU time inside the span that no pass's timestamps bracket: the barriers between passes.
     pub fn between_passes_ms(&self) -> f64 {
         self.gpu_ms - self.passes.iter().map(|p| p.gpu_ms).sum::<f64>()
-    }
-}
-
-/// One side's rows in a trace: its host phases, and its GPU passes.
-#[derive(Clone, Copy, Debug)]
-pub struct FrameTracks {
-    pub host: Track,
-    pub gpu: Track,
-}
-
-impl FrameTracks {
-    /// Tracks `first_tid` ("host LABEL") and `first_tid + 1` ("GPU LABEL") of process `pid`.
-    pub fn new(trace: &mut Trace, pid: u32, first_tid: u32, label: &str) -> Self {
-        let name = |what: &str| if label.is_empty() { what.to_string() } else { format!("{what} {label}") };
-        FrameTracks { host: trace.track(pid, first_tid, &name("host")), gpu: trace.track(pid, first_tid + 1, &name("GPU")) }
-    }
-
-    /// Frame `s`, begun `start_us` into the trace, as `name`: on the host track a span of the
-    /// whole frame holding its phases; on the GPU track its passes, placed from the start of
-    /// submit+wait by their timestamps (the GPU clock's offset from the host's is not measured, so
-    /// the GPU span is drawn as if it began at the submit).
-    pub fn add(&self, trace: &mut Trace, name: &str, start_us: f64, s: &FrameSample) {
-        let args = serde_json::json!({ "host_ms": s.host_ms, "gpu_span_ms": s.gpu_ms });
-        trace.complete(self.host, name, start_us, s.host_ms * 1e3, args);
-        let mut t = start_us;
-        for (phase, ms) in [
-            (HostPhase::Prepare, s.prepare_ms),
-            (HostPhase::Record, s.record_ms),
-            (HostPhase::SubmitWait, s.submit_wait_ms),
-            (HostPhase::Readback, s.readback_ms),
-        ] {
-            if phase == HostPhase::SubmitWait {
-                for p in &s.passes {
-                    let args = serde_json::json!({
-                        "frame": name,
-                        "vertex_invocations": p.vertex_invocations,
-                        "fragment_invocations": p.fragment_invocations,
-                        "compute_invocations": p.compute_invocations,
-                    });
-                    trace.complete(self.gpu, &p.name, t + p.start_ms * 1e3, p.gpu_ms * 1e3, args);
-                }
-            }
-            t = trace.phase(self.host, phase, t, ms);
-        }
     }
 }
 

@@ -10,10 +10,8 @@ use illume::camera::View;
 use illume::{FrameTargets, GpuScene};
 use illume_lab::profile::compare::{self, alternate, Comparison};
 use illume_lab::profile::serve::{self, Hello, Server, PROTOCOL};
-use illume_lab::profile::{
-    FrameCounts, FrameSample, FrameSetup, FrameTracks, Frames, OptionsReport, ProfileReport, BUILD_COMMIT,
-};
-use illume_lab::trace::Trace;
+use illume_lab::profile::{FrameCounts, FrameSample, FrameSetup, Frames, OptionsReport, ProfileReport, BUILD_COMMIT};
+use illume_lab::trace::{FrameTracks, Trace};
 use std::ffi::OsString;
 use std::path::Path;
 use std::time::Instant;
@@ -77,9 +75,9 @@ fn finish(
 
 fn new_trace(a: &Args, origin: Instant, process: &str) -> Option<(Trace, [FrameTracks; 2])> {
     a.trace.as_ref().map(|_| {
-        let mut t = Trace::new(origin);
-        t.name_process(1, process);
-        let tracks = [FrameTracks::new(&mut t, 1, 1, "A"), FrameTracks::new(&mut t, 1, 3, "B")];
+        let mut t = Trace::starting_at(origin);
+        t.name_process(process);
+        let tracks = [t.frame_tracks("A"), t.frame_tracks("B")];
         (t, tracks)
     })
 }
@@ -226,7 +224,7 @@ pub fn two_builds(a: &Args, counts: FrameCounts, other: &Path) -> anyhow::Result
         // The first frames were rendered before the hellos: only the measured ones are placed.
         for (tracks, f) in [(ta, &fa), (tb, &fb)] {
             for (i, s) in f.measured.iter().enumerate() {
-                tracks.add(&mut t, &format!("measured frame {i}"), o + s.at_ms * 1e3, s);
+                t.frame(tracks, &format!("measured frame {i}"), o + s.at_ms * 1e3, s);
             }
         }
         t
