@@ -9,8 +9,10 @@ use illume::options::{Named, RenderOptions};
 use serde::{Deserialize, Serialize};
 
 /// A pass is reported implausible when its GPU time is below this fraction of the host time its
-/// share of the frame's shader invocations accounts for (see [`ProfileReport::new`]).
-pub const IMPLAUSIBLE_FRACTION: f64 = 0.01;
+/// share of the frame's shader invocations accounts for (see [`ProfileReport::new`]). Measured on
+/// lavapipe: passes timed right sit at 0.13 (a G-buffer pass, cheap fragments) to 40 (tile culling,
+/// few invocations) of their part; a Gouraud pass whose timestamps missed its work read 0.036.
+pub const IMPLAUSIBLE_FRACTION: f64 = 0.05;
 
 /// The name of the row that holds the GPU time between passes.
 pub const BETWEEN_PASSES: &str = "between passes";
@@ -338,11 +340,62 @@ mod tests {
         assert!((total - 1.0).abs() < 1e-12, "{total}");
         let host: f64 = r.host_phases.iter().map(|p| p.share).sum();
         assert!(host <= 1.0 + 1e-12 && host > 0.9, "{host}");
-        // 26.4 ms × 130 000 / 1 730 000 ≈ 2 ms stands for the pass; 0.012 ms is under 1 % of it.
+        // 26.4 ms × 130 000 / 1 730 000 ≈ 2 ms stands for the pass; 0.012 ms is under 5 % of it.
         assert!(r.passes[0].implausible.as_deref().is_some_and(|t| t.contains("vertex lighting")), "{:?}", r.passes[0]);
         assert!(r.passes[1..].iter().all(|p| p.implausible.is_none()), "{:?}", r.passes);
         assert_eq!(r.notes.len(), 2, "the pass and the host's wait beyond the span: {:?}", r.notes);
         assert_eq!((r.frames, r.options.culling_used.as_str(), r.options.light_loop.as_deref()), (9, "off", None));
+    }
+
+    /// A frame of `passes` (name, GPU ms, vertex, fragment, compute invocations) one after another,
+    /// the host waiting `submit_wait_ms` for it.
+    fn measured(passes: &[(&str, f64, u64, u64, u64)], submit_wait_ms: f64) -> FrameSample {
+        let mut start = 0.0;
+        let passes: Vec<PassSample> = passes
+            .iter()
+            .map(|&(name, gpu_ms, v, f, c)| {
+                let p = PassSample {
+                    name: name.into(),
+                    gpu_ms,
+                    start_ms: start,
+                    vertex_invocations: Some(v),
+                    fragment_invocations: Some(f),
+                    compute_invocations: Some(c),
+                };
+                start += gpu_ms;
+                p
+            })
+            .collect();
+        FrameSample {
+            at_ms: 0.0,
+            host_ms: submit_wait_ms + 1.0,
+            gpu_ms: start,
+            prepare_ms: 0.05,
+            record_ms: 0.03,
+            submit_wait_ms,
+            readback_ms: 0.9,
+            passes,
+        }
+    }
+
+    #[test]
+    fn measured_frames_are_judged_as_they_were_timed() {
+        // A 162 432-triangle sphere, Gouraud, 1920×1080 (docs/profiling.md): an older build's
+        // timestamps read 0.046 ms for the vertex lighting pass, which this build times at 5.2 ms.
+        let missed =
+            [("vertex lighting", 0.046, 0, 0, 81_792), ("raster", 72.188, 163_948, 5_275_280, 0), ("readback", 5.137, 0, 0, 0)];
+        let r = report(vec![measured(&missed, 87.165); 5]);
+        assert!(r.passes[0].implausible.is_some() && r.passes[1].implausible.is_none(), "{:?}", r.passes);
+        let mut timed = missed;
+        timed[0].1 = 5.208;
+        let r = report(vec![measured(&timed, 87.165); 5]);
+        assert!(r.passes.iter().all(|p| p.implausible.is_none()), "{:?}", r.passes);
+        // The lowest ratio seen in a pass timed right: the G-buffer pass beside 16 lights' lighting
+        // at 1280×720 (fragments cheap next to the lighting's compute invocations).
+        let deferred =
+            [("gbuffer", 20.384, 8_724, 1_566_432, 0), ("lighting", 192.023, 0, 0, 921_600), ("readback", 0.032, 0, 0, 0)];
+        let r = report(vec![measured(&deferred, 214.415); 5]);
+        assert!(r.notes.is_empty(), "{:?}", r.notes);
     }
 
     #[test]

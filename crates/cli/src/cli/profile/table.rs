@@ -173,3 +173,53 @@ pub fn comparison(c: &Comparison, how: &str) -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use illume::options::{RenderOptions, ShadingMethod};
+    use illume::renderer::FramePlan;
+    use illume_lab::profile::{Frames, OptionsReport, PassSample, SceneReport, SetupTimes};
+
+    #[test]
+    fn an_implausible_pass_is_marked_on_its_line() {
+        let pass = |name: &str, start_ms, gpu_ms, v, f, c| PassSample {
+            name: name.into(),
+            gpu_ms,
+            start_ms,
+            vertex_invocations: Some(v),
+            fragment_invocations: Some(f),
+            compute_invocations: Some(c),
+        };
+        // Timestamps that missed the vertex lighting's work (0.046 ms for 81 792 invocations).
+        let frame = FrameSample {
+            at_ms: 0.0,
+            host_ms: 88.0,
+            gpu_ms: 77.4,
+            prepare_ms: 0.05,
+            record_ms: 0.03,
+            submit_wait_ms: 87.2,
+            readback_ms: 0.7,
+            passes: vec![
+                pass("vertex lighting", 0.0, 0.046, 0, 0, 81_792),
+                pass("raster", 0.1, 72.2, 163_948, 5_275_280, 0),
+                pass("readback", 72.3, 5.1, 0, 0, 0),
+            ],
+        };
+        let plan = FramePlan { methods: vec![ShadingMethod::Gouraud], lighting: None };
+        let frames = Frames { first: frame.clone(), warmup: Vec::new(), measured: vec![frame; 5], plan: plan.clone() };
+        let r = ProfileReport::new(
+            "dev",
+            None,
+            SceneReport { scene: "sphere".into(), width: 1920, height: 1080, triangles: 162_432, lights: 1 },
+            OptionsReport::new("gouraud", &RenderOptions::default(), &plan),
+            SetupTimes::default(),
+            frames,
+        );
+        let text = report(&r);
+        let line = |name: &str| text.lines().find(|l| l.starts_with(name)).unwrap_or_else(|| panic!("no {name} line:\n{text}"));
+        assert!(line("vertex lighting ").contains("← implausible"), "{text}");
+        assert!(!line("raster ").contains("implausible"), "{text}");
+        assert!(text.lines().any(|l| l.starts_with("note: vertex lighting: 0.046 ms")), "{text}");
+    }
+}
