@@ -49,8 +49,9 @@ fn a_profile_writes_its_report_samples_and_trace() {
     args.extend(SMALL);
     args.extend(["--csv", csv.to_str().unwrap(), "--trace", trace.to_str().unwrap()]);
     let r = ok(&args);
-    // `--json -`: the report on stdout, the table on stderr.
+    // `--json -`: the report on stdout, the table on stderr, no file named `-`.
     let report = json(&r.stdout);
+    assert!(!Path::new("-").exists(), "--json - wrote a file named -");
     assert!(r.stderr.contains("first frame (pipelines + JIT)") && r.stderr.contains("frame (GPU span)"), "{}", r.stderr);
     assert_eq!((report["frames"].as_u64(), report["warmup_frames"].as_u64()), (Some(5), Some(1)));
     assert_eq!(report["samples"].as_array().unwrap().len(), 5);
