@@ -1,12 +1,12 @@
 //! One frame, top to bottom: choose what to draw how, write the lights, record the passes in the
 //! order their data flows, submit, wait, read back.
 
+use super::frame_info::{FramePlan, HostPhases};
 use super::frame_resources::FrameResources;
 use super::Context;
 use crate::camera::View;
 use crate::error::{Error, Result};
-use crate::gbuffer_layout::texel_bytes;
-use crate::gbuffer_layout::GBufferLayout;
+use crate::gbuffer_layout::{texel_bytes, GBufferLayout, MATERIAL_FORMAT};
 use crate::gpu::interface::UNROLLED_MAX_LIGHTS;
 use crate::gpu::lights::{kind_counts, lights_for_view};
 use crate::gpu::SceneFeatures;
@@ -23,6 +23,7 @@ use crate::resources::{FrameBufferSizes, FrameTargets, GpuScene};
 use crate::scene::Scene;
 use crate::vulkan::query::{PassStats, TimingSource};
 use std::sync::Arc;
+use std::time::Instant;
 
 /// The lit image and what was measured while making it.
 pub struct RenderOutput {
@@ -38,6 +39,10 @@ pub struct RenderOutput {
     /// The G-buffer layout the frame used (the options' unless the device made it fall back).
     pub layout: GBufferLayout,
     pub gbuffer: Option<GBufferReadback>,
+    /// The light loop, lit rectangle and methods the frame used.
+    pub plan: FramePlan,
+    /// Where the host's time went.
+    pub host: HostPhases,
 }
 
 impl Context {
@@ -59,6 +64,7 @@ impl Context {
         options: &RenderOptions,
         targets: &FrameTargets,
     ) -> Result<RenderOutput> {
+        let start = Instant::now();
         // After device loss nothing more is submitted; resources of another context's device
         // cannot be bound here at all.
         self.device.alive()?;
@@ -146,7 +152,8 @@ impl Context {
         let lighting = LightingPass::new(&f)?;
         let raster = RasterColorPass::new(&f)?;
         let readback = ReadbackPass::new(&f);
-        commands.run("frame", |cmd| {
+        let prepared = Instant::now();
+        let recorded = commands.run("frame", |cmd| {
             let mut r = Recorder::new(&self.device, cmd, timestamps);
             r.run(&vertex_lighting);
             r.run(&triangle_lighting);
@@ -157,11 +164,36 @@ impl Context {
             r.run(&raster);
             r.run(&readback);
             r.finish(&readback.host_reads());
+            Instant::now()
         })?;
+        let waited = Instant::now();
 
         let (pixels, gbuffer) = readback.read()?;
         let passes = timestamps.read(commands.last_duration())?;
         let timing = timestamps.timing();
-        Ok(RenderOutput { width: view.width, height: view.height, pixels, passes, timing, layout: targets.layout, gbuffer })
+        let ms = |from: Instant, to: Instant| (to - from).as_secs_f64() * 1e3;
+        let host = HostPhases {
+            prepare_ms: ms(start, prepared),
+            record_ms: ms(prepared, recorded),
+            submit_wait_ms: ms(recorded, waited),
+            readback_ms: ms(waited, Instant::now()),
+        };
+        let l = targets.layout;
+        let plan = FramePlan {
+            methods: meshes.methods.clone(),
+            lighting: f.lighting.cloned(),
+            gbuffer_formats: [l.position_format(), l.normal_format(), MATERIAL_FORMAT, self.choices.depth_format],
+        };
+        Ok(RenderOutput {
+            width: view.width,
+            height: view.height,
+            pixels,
+            passes,
+            timing,
+            layout: targets.layout,
+            gbuffer,
+            plan,
+            host,
+        })
     }
 }

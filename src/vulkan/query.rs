@@ -50,6 +50,8 @@ pub struct PassStats {
     pub name: &'static str,
     pub ms: f64,
     pub timing: TimingSource,
+    /// When it began, in ms after the frame's first timestamp (the gaps between passes are barriers).
+    pub start_ms: f64,
     /// None where the device has no pipeline-statistics queries.
     pub vertex_invocations: Option<u64>,
     pub fragment_invocations: Option<u64>,
@@ -164,6 +166,7 @@ impl TimestampPool {
             return Ok(vec![PassStats {
                 name: HOST_TIMED_FRAME,
                 ms: host.as_secs_f64() * 1e3,
+                start_ms: 0.0,
                 timing: TimingSource::HostWallClock,
                 vertex_invocations: sum(0),
                 fragment_invocations: sum(1),
@@ -184,6 +187,8 @@ impl TimestampPool {
         let bits = self.device.info.timestamp_valid_bits;
         let mask = if bits >= 64 { u64::MAX } else { (1u64 << bits) - 1 };
         let period = self.device.info.timestamp_period_ns as f64;
+        let first = ticks[0] & mask;
+        let ms = |from: u64, to: u64| (to.wrapping_sub(from) & mask) as f64 * period * 1e-6;
         Ok(self
             .names
             .iter()
@@ -193,7 +198,8 @@ impl TimestampPool {
                 let c = counts[i];
                 PassStats {
                     name,
-                    ms: (b.wrapping_sub(a) & mask) as f64 * period * 1e-6,
+                    ms: ms(a, b),
+                    start_ms: ms(first, a),
                     timing: TimingSource::DeviceTimestamps,
                     vertex_invocations: has.then_some(c[0]),
                     fragment_invocations: has.then_some(c[1]),

@@ -17,7 +17,7 @@ enum Command {
     Render(cli::render::Args),
     /// Render many images on one device: a JSON Lines manifest of jobs, or scenes with an output template
     Batch(cli::batch::Args),
-    /// Per-pass GPU time and shader invocations of a scene (median of --repeat frames)
+    /// Per-pass GPU and host time of a scene, frame by frame; A/B comparisons (--compare)
     Profile(cli::profile::Args),
     /// Benchmarks (`illume bench perf`)
     #[command(subcommand)]

@@ -1,6 +1,6 @@
 //! `illume render`: one scene, one image.
 
-use super::{lighting_args, named, DeviceArgs, LightingArgs, SceneArgs};
+use super::{named, DeviceArgs, SceneArgs};
 use illume::options::{Named, Shading};
 use illume::output::{self, Transfer};
 use illume::GpuScene;
@@ -11,8 +11,6 @@ use std::time::Instant;
 pub struct Args {
     #[command(flatten)]
     scene: SceneArgs,
-    #[command(flatten)]
-    lighting: LightingArgs,
     /// Output image (.png: 8-bit, .exr: float32 linear)
     #[arg(short, long)]
     output: PathBuf,
@@ -41,14 +39,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         replace: if a.force { output::Replace::Force } else { output::Replace::Writable },
         inputs: &inputs,
         png: a.png_compression,
-        exposure: a.lighting.exposure,
+        exposure: a.scene.lighting.exposure,
     };
     // Before any loading or rendering: a refused output costs nothing.
     output::check_target(&a.output, &write_options)?;
     let mut options = a.scene.options()?;
-    let overrides = a.lighting.overrides()?;
+    // Bad lighting or camera flags fail before the scene is read.
+    a.scene.lighting.overrides()?;
     let (scene, view) = a.scene.load()?;
-    let (scene, view) = lighting_args::apply(&overrides, scene, view)?;
     let ctx = a.device.context()?;
     let gpu = GpuScene::new(&ctx, &scene)?;
     match options.shading {

@@ -14,6 +14,8 @@ pub struct SceneArgs {
     pub scene: Option<PathBuf>,
     #[command(flatten)]
     pub render: RenderArgs,
+    #[command(flatten)]
+    pub lighting: super::LightingArgs,
 }
 
 /// How to render a scene: the flags `render` and `profile` share, and `batch` takes as every job's
@@ -131,6 +133,8 @@ impl SceneArgs {
         let camera = illume::choose_camera(&scene, r.camera.as_deref())?;
         let view = View::new(&camera, r.width, r.height);
         view.check_range(&scene)?;
-        Ok((scene, view))
+        // The lights, ambient, background and camera the flags ask for (the default rig for a
+        // scene without lights, said on stderr).
+        super::lighting_args::apply(&self.lighting.overrides()?, scene, view)
     }
 }
