@@ -61,3 +61,24 @@ fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
     // Culling drops < 0.5/255 per light the GPU skips; the CPU baseline is brute force.
     assert!(max < 2.0 / 255.0, "CPU baseline and GPU differ by {max}");
 }
+
+#[test]
+fn the_wall_fills_the_view_and_every_light_reaches_every_pixel() {
+    let ctx = common::gpu::context();
+    let config = illume_lab::bench::wall::WallConfig { width: 160, height: 90, lights: 12, frames: 2 };
+    let r = illume_lab::bench::wall::run(&ctx, &config).unwrap();
+    common::gpu::assert_clean(&ctx, "wall bench");
+    // Every pixel is wall, so covered pixels × lights counts every evaluation.
+    assert_eq!(r.covered_pixels, 160 * 90, "{r:?}");
+    assert_eq!(r.lighting_ms.len(), 2, "{r:?}");
+    assert!(r.median_lighting_ms.is_finite() && r.median_lighting_ms > 0.0, "{r:?}");
+    assert!(r.pixel_lights_per_s.is_finite() && r.pixel_lights_per_s > 0.0, "{r:?}");
+    // Every light is in front of the wall (N = +Z, the wall at z = 0) and has no range: each one
+    // lights every pixel, so culling could drop none of them.
+    let (scene, _) = illume_lab::bench::wall::scene(12, 160, 90).unwrap();
+    assert_eq!(scene.lights.len(), 12);
+    for l in &scene.lights {
+        assert!(l.position.z > 0.0, "{l:?}");
+        assert_eq!(l.attenuation, illume::scene::Attenuation::Khr { range: None }, "{l:?}");
+    }
+}

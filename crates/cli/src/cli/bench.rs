@@ -13,6 +13,43 @@ pub enum Bench {
     Gbuffer(GbufferArgs),
     /// --shading auto vs all-Phong, all-Gouraud, all-flat: frame time and error vs the f64 truth
     Auto(AutoArgs),
+    /// Brute-force lighting rate: a wall filling the view, point lights without range, culling off
+    Wall(WallArgs),
+}
+
+#[derive(clap::Args)]
+pub struct WallArgs {
+    #[arg(long, default_value_t = 1920)]
+    width: u32,
+    #[arg(long, default_value_t = 1080)]
+    height: u32,
+    #[arg(long, default_value_t = 64)]
+    lights: usize,
+    /// Measured frames (median), after one warm-up frame
+    #[arg(long, default_value_t = 5)]
+    frames: usize,
+    #[command(flatten)]
+    device: DeviceArgs,
+}
+
+fn run_wall(a: WallArgs) -> anyhow::Result<()> {
+    anyhow::ensure!((1..=4096).contains(&a.lights), "--lights {} is out of range (1 to 4096)", a.lights);
+    anyhow::ensure!((1..=1000).contains(&a.frames), "--frames {} is out of range (1 to 1000)", a.frames);
+    illume::options::check_size(a.width, a.height, illume::options::MAX_SIDE)?;
+    let ctx = a.device.context()?;
+    let config = illume_lab::bench::wall::WallConfig { width: a.width, height: a.height, lights: a.lights, frames: a.frames };
+    let r = illume_lab::bench::wall::run(&ctx, &config)?;
+    println!("wall, {}×{}, {} point lights, culling off, {}", r.width, r.height, r.lights, r.device);
+    let ms: Vec<String> = r.lighting_ms.iter().map(|ms| format!("{ms:.1}")).collect();
+    println!("lighting ms per frame: {}", ms.join(" "));
+    println!(
+        "lighting {:.1} ms (median of {}), {} covered pixels, {:.3} G pixel-lights/s",
+        r.median_lighting_ms,
+        r.lighting_ms.len(),
+        r.covered_pixels,
+        r.pixel_lights_per_s * 1e-9
+    );
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -112,6 +149,7 @@ pub fn run(b: Bench) -> anyhow::Result<()> {
         Bench::Perf(a) => run_perf(a),
         Bench::Auto(a) => run_auto(a),
         Bench::Gbuffer(a) => run_gbuffer(a),
+        Bench::Wall(a) => run_wall(a),
     }
 }
 

@@ -8,3 +8,4 @@ pub mod gbuffer;
 pub mod perf;
 pub mod plot;
 pub mod tile_stats;
+pub mod wall;
