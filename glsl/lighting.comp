@@ -15,11 +15,9 @@
 // culling pass (tile_culling.comp, the default). CULLING_IN_PASS: the lists built here, in shared
 // memory (tile_lists_shared.glsl).
 layout(constant_id = 4) const uint CULLING = CULLING_TILE_PASS;
-// 0: the light count comes from the push constants and the loop reads the storage buffer. 1 to
-// UNROLLED_MAX_LIGHTS: exactly that many lights, the loop unrolled and reading `few_lights`. Why: a
-// loop counter is not a compile-time uniform, so lavapipe (Mesa 22.3's gallivm) loads each light's 24
-// words lane by lane, 8 times per SIMD batch; a load at a constant uniform-buffer offset is one scalar
-// load broadcast to all lanes. Measured in docs/performance.md ("Few lights").
+// 0: the light count comes from the push constants and the loops read the lights at their index.
+// 1 to UNROLLED_MAX_LIGHTS: exactly that many lights, the loop unrolled and reading `few_lights` at
+// constant offsets, each light's kind known. Measured in docs/performance.md ("Few lights").
 layout(constant_id = 5) const uint UNROLLED_LIGHTS = 0u;
 // Of those, the first UNROLLED_DIRECTIONAL are directional, the next UNROLLED_POINT point lights,
 // the next UNROLLED_SMOOTH_SPOT spot lights with the smooth falloff, the rest spot lights with the
@@ -50,8 +48,15 @@ layout(std430, set = 0, binding = 5) readonly buffer Materials { Material materi
 // branch-free gather per word. Measured in docs/performance.md ("Materials from a uniform buffer").
 layout(constant_id = 15) const bool MATERIALS_UNIFORM = false;
 layout(std140, set = 0, binding = 8) uniform FewMaterials { Material few_materials[UNIFORM_MATERIALS]; };
-// The first UNROLLED_MAX_LIGHTS lights of binding 4 again (the host pads the buffer to that many).
-layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNROLLED_MAX_LIGHTS]; };
+// The first UNIFORM_LIGHTS lights of binding 4 again, as a uniform buffer (the host pads the buffer
+// to that many; 16 320 bytes, under the 16 KiB every Vulkan device allows): the unrolled loop's
+// lights, and with LIGHTS_UNIFORM (scenes of at most UNIFORM_LIGHTS lights) every loop's. Why:
+// gallivm loads a storage-buffer element at an index it cannot prove uniform (a loop counter, a
+// tile list's entry) with a loop over the 8 lanes, a branch on each lane's mask and one on the
+// buffer's bounds for every word; a uniform-buffer element is a branch-free gather per word.
+// Measured in docs/performance.md ("Lights from a uniform buffer").
+layout(constant_id = 16) const bool LIGHTS_UNIFORM = false;
+layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNIFORM_LIGHTS]; };
 
 // The tile culling pass's lists (lighting_params.glsl has their layout).
 layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words[]; };
@@ -64,6 +69,14 @@ layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words
 // (the broadcast lets lavapipe load it once; see light_at).
 uint tile_word(uint i) {
     return tile_words[subgroupBroadcastFirst(i)];
+}
+
+// Light `i` of the buffer for the loops. From the uniform buffer the index is not broadcast
+// (light_at): the gather costs the same whether or not LLVM can see that the lanes agree, and
+// finding the first active lane is a loop over the lanes.
+Light loop_light(uint i) {
+    if (LIGHTS_UNIFORM) return few_lights[i];
+    return light_at(i);
 }
 
 Material material_at(uint i) {
@@ -122,20 +135,20 @@ void main() {
                 uint spots = every ? light_count() - first_spot : tile_spots;
                 if (SCENE_HAS_DIRECTIONAL) {
                     uint i = 0u;
-                    if (first_local > 0u) do { color += light_contribution_of_kind(light_at(i), LIGHT_DIRECTIONAL, 0u, m, P, N, V); } while (++i < first_local);
+                    if (first_local > 0u) do { color += light_contribution_of_kind(loop_light(i), LIGHT_DIRECTIONAL, 0u, m, P, N, V); } while (++i < first_local);
                 }
                 if (SCENE_HAS_POINT) {
                     uint k = 0u;
                     if (points > 0u) do {
                         uint i = every ? first_local + k : CULLING == CULLING_IN_PASS ? shared_lights[k] : tile_word(base + TILE_LIST_HEADER_WORDS + k);
-                        color += light_contribution_of_kind(light_at(i), LIGHT_POINT, 0u, m, P, N, V);
+                        color += light_contribution_of_kind(loop_light(i), LIGHT_POINT, 0u, m, P, N, V);
                     } while (++k < points);
                 }
                 if (SCENE_HAS_SPOT) {
                     uint k = 0u;
                     if (spots > 0u) do {
                         uint i = every ? first_spot + k : CULLING == CULLING_IN_PASS ? shared_lights[capacity - 1u - k] : tile_word(base + TILE_LIST_HEADER_WORDS + capacity - 1u - k);
-                        Light light = light_at(i);
+                        Light light = loop_light(i);
                         color += light_contribution_of_kind(light, LIGHT_SPOT, light.kind.z, m, P, N, V);
                     } while (++k < spots);
                 }

@@ -49,6 +49,7 @@ layout(constant_id = 0) const uint SPECULAR_MODEL = SPECULAR_BLINN_PHONG;
 layout(constant_id = 1) const bool SCENE_HAS_SPOT = true;
 layout(constant_id = 2) const bool SCENE_HAS_POLYNOMIAL = true;   // any light with 1/(kc + kl·d + kq·d²)
 layout(constant_id = 3) const bool SCENE_HAS_KHR = true;          // any light with the KHR window / d²
+layout(constant_id = 17) const bool SCENE_HAS_RANGE = true;       // any KHR light with a range (its window)
 // Which light kinds and spot falloffs occur. A shader's loop over lights of any kind runs, on a SIMD
 // driver, every kind's code for every light, masked (lavapipe executes both sides of a branch): a
 // kind the scene lacks is removed here, and when one kind or falloff is left no branch remains.
@@ -98,7 +99,7 @@ float cos_pow(float c, float e) {
 float distance_attenuation(Light light, float d) {
     float polynomial = 1.0 / (light.atten.x + light.atten.y * d + light.atten.z * d * d);
     float r = d / light.direction.w;
-    float window = light.direction.w > 0.0 ? clamp(1.0 - (r * r) * (r * r), 0.0, 1.0) : 1.0;
+    float window = SCENE_HAS_RANGE && light.direction.w > 0.0 ? clamp(1.0 - (r * r) * (r * r), 0.0, 1.0) : 1.0;
     float khr = window / max(d * d, 1e-8);
     if (!SCENE_HAS_KHR) return polynomial;
     if (!SCENE_HAS_POLYNOMIAL) return khr;
@@ -131,38 +132,40 @@ float specular_base(vec3 N, vec3 L, vec3 V) {
     vec3 h = L + V;
     float hh = dot(h, h);
     // L = −V: the half vector is undefined; no highlight.
-    if (hh < 1e-12) return 0.0;
-    return dot(N, h * inversesqrt(hh));
+    return hh < 1e-12 ? 0.0 : dot(N, h * inversesqrt(hh));
 }
 
 // The bracket of one light, times its attenuation and intensity. P camera-relative, N and V unit.
 // `kind` and `falloff` are light.kind.x and .z, passed separately so that a caller that knows them
 // at compile time (the unrolled loop of lighting.comp) compiles only that kind's code.
+// Straight-line: every term is computed and the conditions select, with the values and guards of
+// the equation above (and of its early-return mirror in src/reference/lighting.rs). A SIMD driver
+// (lavapipe) runs both sides of a branch under a lane mask anyway; selects spare it the masks.
 vec3 light_contribution_of_kind(Light light, uint kind, uint falloff, Material m, vec3 P, vec3 N, vec3 V) {
     vec3 L;
     float att = 1.0;
+    bool none = false;
     if (SCENE_HAS_DIRECTIONAL && kind == LIGHT_DIRECTIONAL) {
         L = -light.direction.xyz;
     } else {
         vec3 to_light = light.position.xyz - P;
         float d = length(to_light);
         // A light exactly at the shaded point has no direction: it contributes nothing.
-        if (d == 0.0) return vec3(0.0);
+        none = d == 0.0;
         L = to_light / d;
         att = distance_attenuation(light, d);
         if (SCENE_HAS_SPOT && kind == LIGHT_SPOT) att *= spot_attenuation(light, falloff, L);
     }
     float n_dot_l = dot(N, L);
-    if (n_dot_l <= 0.0 || att <= 0.0) return vec3(0.0);
     vec3 bracket = m.kd.rgb * n_dot_l;
     float base = specular_base(N, L, V);
-    if (n_dot_l > SPECULAR_HORIZON && base > 0.0 && any(greaterThan(m.ks.rgb, vec3(0.0)))) {
-        bracket += m.ks.rgb * cos_pow(base, m.ks.w);
-    }
+    bool specular = n_dot_l > SPECULAR_HORIZON && base > 0.0 && any(greaterThan(m.ks.rgb, vec3(0.0)));
+    bracket = specular ? bracket + m.ks.rgb * cos_pow(base, m.ks.w) : bracket;
     vec3 c = att * light.intensity.rgb * bracket;
     // A contribution that is NaN in any channel (a NaN or Inf·0 parameter that skipped validation)
     // is dropped: the light contributes nothing at this point, the other lights still do (stability: NaN/Inf parameters).
-    return is_nan(c.r + c.g + c.b) ? vec3(0.0) : c;
+    none = none || n_dot_l <= 0.0 || att <= 0.0 || is_nan(c.r + c.g + c.b);
+    return none ? vec3(0.0) : c;
 }
 
 vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {

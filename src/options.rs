@@ -143,13 +143,25 @@ pub struct Specialization {
     pub lit_rect: bool,
     /// Read materials from a uniform buffer where the scene has few enough.
     pub uniform_materials: bool,
+    /// Read the lights from a uniform buffer where the scene has few enough.
+    pub uniform_lights: bool,
 }
 
 impl Specialization {
-    pub const ALL: Specialization =
-        Specialization { scene_features: true, unrolled_lights: true, lit_rect: true, uniform_materials: true };
-    pub const NONE: Specialization =
-        Specialization { scene_features: false, unrolled_lights: false, lit_rect: false, uniform_materials: false };
+    pub const ALL: Specialization = Specialization {
+        scene_features: true,
+        unrolled_lights: true,
+        lit_rect: true,
+        uniform_materials: true,
+        uniform_lights: true,
+    };
+    pub const NONE: Specialization = Specialization {
+        scene_features: false,
+        unrolled_lights: false,
+        lit_rect: false,
+        uniform_materials: false,
+        uniform_lights: false,
+    };
 }
 
 impl Default for Specialization {

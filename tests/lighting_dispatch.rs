@@ -1,6 +1,7 @@
 //! How the lighting pass is dispatched must not change the image:
 //! - materials come from a uniform buffer when a scene has at most UNIFORM_MATERIALS of them, from
-//!   the storage buffer otherwise (and with `--no-specialize`);
+//!   the storage buffer otherwise (and with `--no-specialize`); so do the lights of the light loops,
+//!   at most UNIFORM_LIGHTS;
 //! - the 256×4 and 64×4 strips (no culling, few lights) and the 16×16 tiles (tiled culling) light
 //!   every pixel once also where the image is not a whole number of workgroups.
 //!
@@ -11,9 +12,9 @@ mod common;
 use glam::DVec3;
 use illume::camera::{look_at, View};
 use illume::compare::{compare, max_abs_diff, ErrorStats};
-use illume::gpu::interface::UNIFORM_MATERIALS;
+use illume::gpu::interface::{UNIFORM_LIGHTS, UNIFORM_MATERIALS};
 use illume::options::{Culling, Specialization};
-use illume::passes::lighting::{LightLoop, MaterialFetch};
+use illume::passes::lighting::{LightFetch, LightLoop, MaterialFetch};
 use illume::reference::{render_truth, Surface, TruthImage};
 use illume::scene::builtin::sine_hash;
 use illume::scene::{Attenuation, Light, LightKind, Material, SceneBuilder};
@@ -122,6 +123,40 @@ fn materials_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
             side * side,
             100.0 * stats.within_2_255
         );
+    }
+}
+
+#[test]
+fn lights_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
+    assert_eq!(LightFetch::choose(UNIFORM_LIGHTS, true), LightFetch::Uniform);
+    assert_eq!(LightFetch::choose(UNIFORM_LIGHTS + 1, true), LightFetch::Storage);
+    assert_eq!(LightFetch::choose(1, false), LightFetch::Storage);
+    let ctx = common::gpu::context();
+    let (w, h) = (128, 96);
+    let view = view(w, h);
+    let storage = Specialization { uniform_lights: false, ..Specialization::ALL };
+    // UNIFORM_LIGHTS lights (the uniform buffer's last slot in use) and one more (the storage
+    // buffer), each with every light for every pixel and with tiled culling (the tile lists'
+    // entries index the uniform buffer).
+    for lights in [UNIFORM_LIGHTS as usize, UNIFORM_LIGHTS as usize + 1] {
+        let (scene, surfaces) = grid(4, lights, 4.0);
+        for culling in [Culling::Off, Culling::TilePass] {
+            let options = |specialization| RenderOptions { specialization, culling, ..Default::default() };
+            let what = format!("{lights} lights, culling {culling:?}");
+            // The same pipeline but for where the loops read the lights: the same arithmetic.
+            let (diff, stats, _) =
+                render_pair(&ctx, &scene, &surfaces, &view, options(Specialization::ALL), options(storage), &what);
+            println!("{what}: uniform vs storage lights max {diff:.2e}; vs truth max {:.2e}", stats.max);
+            assert!(diff < 1e-6, "{what}: lights from the uniform buffer change the image by {diff}");
+            assert!(
+                stats.max > 0.0 && stats.within_2_255 >= 0.999,
+                "{what} vs truth: {:.3} % within 2/255",
+                100.0 * stats.within_2_255
+            );
+            let (general, _, _) =
+                render_pair(&ctx, &scene, &surfaces, &view, options(Specialization::ALL), options(Specialization::NONE), &what);
+            assert!(general < 1e-5, "{what}: the specialised pipeline differs from the general one by {general}");
+        }
     }
 }
 

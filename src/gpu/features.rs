@@ -15,6 +15,8 @@ pub struct SceneFeatures {
     pub exponent_spot: bool,
     pub polynomial: bool,
     pub khr: bool,
+    /// Any KHR light with a range (its window (1 − (d/range)⁴)).
+    pub range: bool,
 }
 
 impl SceneFeatures {
@@ -29,7 +31,10 @@ impl SceneFeatures {
             }
             if !matches!(l.kind, LightKind::Directional) {
                 match l.attenuation {
-                    Attenuation::Khr { .. } => f.khr = true,
+                    Attenuation::Khr { range } => {
+                        f.khr = true;
+                        f.range |= range.is_some();
+                    }
                     Attenuation::Polynomial { .. } => f.polynomial = true,
                 }
             }
@@ -39,16 +44,24 @@ impl SceneFeatures {
 
     /// Every feature on: one pipeline that handles any scene.
     pub fn all() -> Self {
-        SceneFeatures { directional: true, point: true, smooth_spot: true, exponent_spot: true, polynomial: true, khr: true }
+        SceneFeatures {
+            directional: true,
+            point: true,
+            smooth_spot: true,
+            exponent_spot: true,
+            polynomial: true,
+            khr: true,
+            range: true,
+        }
     }
 
     pub fn spot(&self) -> bool {
         self.smooth_spot || self.exponent_spot
     }
 
-    /// (constant_id, value) pairs for constant_ids 1–3 and 11–14.
-    /// The SCENE_HAS_* specialisation constants.
-    pub fn spec_constants(&self) -> [(SpecId, u32); 7] {
+    /// The SCENE_HAS_* specialisation constants: (constant_id, value) pairs for constant_ids 1–3,
+    /// 11–14 and 17.
+    pub fn spec_constants(&self) -> [(SpecId, u32); 8] {
         let b = |on: bool| on as u32;
         [
             (spec::SCENE_HAS_SPOT, b(self.spot())),
@@ -58,6 +71,7 @@ impl SceneFeatures {
             (spec::SCENE_HAS_POINT, b(self.point)),
             (spec::SCENE_HAS_SMOOTH_SPOT, b(self.smooth_spot)),
             (spec::SCENE_HAS_EXPONENT_SPOT, b(self.exponent_spot)),
+            (spec::SCENE_HAS_RANGE, b(self.range)),
         ]
     }
 }

@@ -9,8 +9,13 @@
 /// Tiled culling works on `TILE` × `TILE` pixel tiles (the lighting pass's workgroup with culling).
 pub const TILE: u32 = 16;
 
-/// The most lights the lighting pass's unrolled loop takes (its `few_lights` uniform array).
+/// The most lights the lighting pass's unrolled loop takes.
 pub const UNROLLED_MAX_LIGHTS: u32 = 8;
+
+/// The lights of the lighting pass's uniform-buffer view of the light buffer (its `few_lights`
+/// array: 170 × 96 bytes = 16 320, under the 16 KiB every device allows): the unrolled loop reads
+/// the first [`UNROLLED_MAX_LIGHTS`], a scene with at most this many lights has every loop read it.
+pub const UNIFORM_LIGHTS: u32 = 170;
 
 /// A scene with at most this many materials has the lighting pass read them from a uniform buffer
 /// (its `few_materials` array: 256 × 48 bytes = 12 KiB, under the 16 KiB every device allows).
@@ -142,6 +147,7 @@ pub fn glsl_header() -> String {
     let sizes: &[(&str, u32)] = &[
         ("TILE", TILE),
         ("UNROLLED_MAX_LIGHTS", UNROLLED_MAX_LIGHTS),
+        ("UNIFORM_LIGHTS", UNIFORM_LIGHTS),
         ("UNIFORM_MATERIALS", UNIFORM_MATERIALS),
         ("SHARED_TILE_LIGHTS", SHARED_TILE_LIGHTS),
         ("TILE_LIST_HEADER_WORDS", TILE_LIST_HEADER_WORDS),

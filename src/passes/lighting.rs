@@ -11,7 +11,7 @@ use super::{lit_rect, tile_culling};
 use crate::camera::View;
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
-use crate::gpu::interface::{culling, RECT_ORIGIN_SHIFT, TILE, UNIFORM_MATERIALS, UNROLLED_MAX_LIGHTS};
+use crate::gpu::interface::{culling, RECT_ORIGIN_SHIFT, TILE, UNIFORM_LIGHTS, UNIFORM_MATERIALS, UNROLLED_MAX_LIGHTS};
 use crate::gpu::reflection::{lighting_comp as b, spec, variant, SpecId};
 use crate::gpu::LightingParams;
 use crate::options::{Culling, RenderOptions, ShadingMethod};
@@ -38,6 +38,28 @@ impl MaterialFetch {
             MaterialFetch::Uniform
         } else {
             MaterialFetch::Storage
+        }
+    }
+}
+
+/// Where the lighting pass's loops read the lights: the LIGHTS_UNIFORM constant. (The unrolled loop
+/// always reads the uniform buffer.)
+#[derive(Clone, Copy, PartialEq, Eq, Hash, Debug)]
+pub enum LightFetch {
+    /// From the uniform buffer view of the first [`UNIFORM_LIGHTS`] lights: on lavapipe a gather per
+    /// word instead of a lane-by-lane, branching storage-buffer load (docs/performance.md).
+    Uniform,
+    /// From the storage buffer: any number of lights.
+    Storage,
+}
+
+impl LightFetch {
+    /// Uniform when the frame's lights fit and the pipeline may be specialised to it.
+    pub fn choose(light_count: u32, uniform_allowed: bool) -> Self {
+        if uniform_allowed && light_count <= UNIFORM_LIGHTS {
+            LightFetch::Uniform
+        } else {
+            LightFetch::Storage
         }
     }
 }
@@ -128,6 +150,7 @@ impl LightLoop {
 pub struct LightingPlan {
     pub light_loop: LightLoop,
     pub fetch: MaterialFetch,
+    pub light_fetch: LightFetch,
     /// The pixels [x0, x1) × [y0, y1) the pass runs over (x0, y0 multiples of the tile).
     pub rect: [u32; 4],
     pub workgroup: (u32, u32),
@@ -184,6 +207,7 @@ impl LightingPlan {
         Some(LightingPlan {
             light_loop,
             fetch: MaterialFetch::choose(scene.material_count, options.specialization.uniform_materials),
+            light_fetch: LightFetch::choose(light_kinds.iter().sum(), options.specialization.uniform_lights),
             rect,
             workgroup: light_loop.workgroup(rect[2] - rect[0], device),
             tiles,
@@ -223,8 +247,12 @@ impl<'f> LightingPass<'f> {
         let mut constants = lighting_constants(specular, f.features);
         constants.extend(plan.light_loop.spec_constants(plan.workgroup));
         constants.push((spec::MATERIALS_UNIFORM, (plan.fetch == MaterialFetch::Uniform) as u32));
+        constants.push((spec::LIGHTS_UNIFORM, (plan.light_fetch == LightFetch::Uniform) as u32));
         let (wx, wy) = plan.workgroup;
-        let name = format!("lighting {layout:?} {specular:?} {:?} {:?} {:?} {wx}x{wy}", f.features, plan.light_loop, plan.fetch);
+        let name = format!(
+            "lighting {layout:?} {specular:?} {:?} {:?} {:?} {:?} {wx}x{wy}",
+            f.features, plan.light_loop, plan.fetch, plan.light_fetch
+        );
         let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let (t, lights, materials) = (f.targets, f.buffers.lights(), &f.scene.materials);
         let set = f

@@ -6,7 +6,7 @@ use super::Context;
 use crate::camera::View;
 use crate::error::{Error, Result};
 use crate::gbuffer_layout::texel_bytes;
-use crate::gpu::interface::UNROLLED_MAX_LIGHTS;
+use crate::gpu::interface::UNIFORM_LIGHTS;
 use crate::gpu::lights::{kind_counts, lights_for_view};
 use crate::gpu::SceneFeatures;
 use crate::options::{check_size, RenderOptions, Shading, ShadingMethod};
@@ -65,9 +65,9 @@ impl Context {
         let meshes = MeshPlan::new(&gpu.meshes, &methods)?;
         let mut lights = lights_for_view(scene, view.eye());
         let light_kinds = kind_counts(&lights);
-        // Padded with zeroed (never read) lights to at least UNROLLED_MAX_LIGHTS, so that the lighting
+        // Padded with zeroed (never read) lights to at least UNIFORM_LIGHTS, so that the lighting
         // pass's uniform-buffer view of the first lights always has its declared size.
-        lights.resize(lights.len().max(UNROLLED_MAX_LIGHTS as usize), bytemuck::Zeroable::zeroed());
+        lights.resize(lights.len().max(UNIFORM_LIGHTS as usize), bytemuck::Zeroable::zeroed());
         let features = if options.specialization.scene_features { SceneFeatures::of(scene) } else { SceneFeatures::all() };
         let constants = FrameConstants::new(scene, view);
         let lighting = LightingPlan::new(&self.device.info, gpu, view, options, &meshes, light_kinds, &constants);
