@@ -66,7 +66,7 @@ layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words
 #include "tile_lists_shared.glsl"
 
 // Word `i` of the tile lists, for an `i` that is the same in every invocation of the subgroup
-// (the broadcast lets lavapipe load it once; see light_at).
+// (broadcast, as in light_at).
 uint tile_word(uint i) {
     return tile_words[subgroupBroadcastFirst(i)];
 }

@@ -52,10 +52,11 @@ vec3 decode_position(vec4 e, ivec2 px) {
 #endif
 }
 
-// Light `i` of the buffer, for an `i` that is the same in every invocation (a loop counter, an entry
-// of a tile's list). Why the broadcast: lavapipe (Mesa 22.3's gallivm) loads a buffer element whose
-// index it cannot prove uniform lane by lane (24 words × 8 lanes per light); the first lane's index,
-// broadcast, lets LLVM fold those into one load per word. Measured in docs/performance.md.
+// Light `i` of the storage buffer, for an `i` that is the same in every invocation (a loop counter,
+// an entry of a tile's list). lavapipe (Mesa 22.3's gallivm) loads a storage-buffer element whose
+// index it cannot prove uniform in a loop over the lanes; with the first lane's index broadcast,
+// every lane loads the same words, which measured faster (docs/performance.md, "Uniform light
+// loads"). The lighting pass's loops read the uniform buffer instead where the lights fit.
 Light light_at(uint i) {
     return lights[subgroupBroadcastFirst(i)];
 }
