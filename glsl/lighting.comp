@@ -84,7 +84,40 @@ Material material_at(uint i) {
     return materials[i];
 }
 
-void main() {
+// The unrolled loop, straight-line: no branch encloses the lights' loads, so that gallivm reads
+// each word once for all lanes (a scalar load at a constant offset and a splat) instead of a
+// gather per word, which it emits inside any branch or loop (`invocation_0_must_be_active` in
+// Mesa 22.3's lp_bld_nir_soa.c). Every lane computes every term, with its G-buffer reads kept in
+// the image; pixels without geometry or normal select their colour at the end. The values are
+// those of the loop version (shade_loops). Measured in docs/performance.md ("Straight-line unrolled loop").
+void shade_unrolled() {
+    ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
+    ivec2 size = ivec2(params.size.xy);
+    bool inside = px.x < size.x && px.y < size.y;
+    ivec2 q = min(px, size - 1);
+    uint texel = imageLoad(g_material, q).x;
+    uint word = inside ? texel : NO_GEOMETRY;
+    bool geometry = word != NO_GEOMETRY;
+    vec3 P = decode_position(imageLoad(g_position, q), px);
+    vec3 N = decode_normal(imageLoad(g_normal, q));
+    Material m = material_at(geometry ? word & ~NO_NORMAL_BIT : 0u);
+    vec3 ambient = ambient_term(m, params.ambient.rgb);
+    float dist = length(P);
+    vec3 V = -P / dist;
+    vec3 lit = ambient;
+    [[unroll]] for (uint i = 0u; i < UNROLLED_LIGHTS; ++i) {
+        const uint first_spot = UNROLLED_DIRECTIONAL + UNROLLED_POINT;
+        uint kind = i < UNROLLED_DIRECTIONAL ? LIGHT_DIRECTIONAL : i < first_spot ? LIGHT_POINT : LIGHT_SPOT;
+        uint falloff = i < first_spot + UNROLLED_SMOOTH_SPOT ? FALLOFF_SMOOTH : FALLOFF_EXPONENT;
+        lit += light_contribution_of_kind(few_lights[i], kind, falloff, m, P, N, V);
+    }
+    bool lights = (word & NO_NORMAL_BIT) == 0u && dist > 0.0;
+    vec3 color = geometry ? (lights ? lit : ambient) : params.background.rgb;
+    if (inside) imageStore(out_color, px, vec4(sanitize(color), 1.0));
+}
+
+// Every other loop: over the lights of each kind, or over a tile's lists.
+void shade_loops() {
     // The dispatch covers only the rectangle the deferred meshes can reach (src/renderer/screen_rect.rs).
     ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
     bool inside = px.x < int(params.size.x) && px.y < int(params.size.y);
@@ -117,14 +150,7 @@ void main() {
         if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {
             vec3 N = decode_normal(imageLoad(g_normal, px));
             vec3 V = -P / dist;
-            if (UNROLLED_LIGHTS > 0u) {
-                [[unroll]] for (uint i = 0u; i < UNROLLED_LIGHTS; ++i) {
-                    const uint first_spot = UNROLLED_DIRECTIONAL + UNROLLED_POINT;
-                    uint kind = i < UNROLLED_DIRECTIONAL ? LIGHT_DIRECTIONAL : i < first_spot ? LIGHT_POINT : LIGHT_SPOT;
-                    uint falloff = i < first_spot + UNROLLED_SMOOTH_SPOT ? FALLOFF_SMOOTH : FALLOFF_EXPONENT;
-                    color += light_contribution_of_kind(few_lights[i], kind, falloff, m, P, N, V);
-                }
-            } else {
+            {
                 // One loop per kind, each compiling only its kind's code; a kind the scene lacks has
                 // no loop. The point and spot loops run over the tile's lists, or over every light
                 // of their kind without culling or when the tile's lists are full (slower, never wrong).
@@ -156,4 +182,12 @@ void main() {
         }
     }
     imageStore(out_color, px, vec4(sanitize(color), 1.0));
+}
+
+void main() {
+    if (UNROLLED_LIGHTS > 0u) {
+        shade_unrolled();
+    } else {
+        shade_loops();
+    }
 }

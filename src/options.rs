@@ -137,7 +137,7 @@ impl Named for Culling {
 pub struct Specialization {
     /// Compile only the light kinds, spot falloffs and attenuation forms the scene uses.
     pub scene_features: bool,
-    /// Unroll the light loop for 1 to 8 lights, each light's kind known at compile time.
+    /// Unroll the light loop for 1 to 8 lights (up to 64 without culling), each light's kind known at compile time.
     pub unrolled_lights: bool,
     /// Run the lighting pass only over the pixels the Phong meshes can cover.
     pub lit_rect: bool,

@@ -12,12 +12,12 @@ mod common;
 use glam::DVec3;
 use illume::camera::{look_at, View};
 use illume::compare::{compare, max_abs_diff, ErrorStats};
-use illume::gpu::interface::{UNIFORM_LIGHTS, UNIFORM_MATERIALS};
+use illume::gpu::interface::{UNIFORM_LIGHTS, UNIFORM_MATERIALS, UNROLLED_MAX_LIGHTS};
 use illume::options::{Culling, Specialization};
-use illume::passes::lighting::{LightFetch, LightLoop, MaterialFetch};
+use illume::passes::lighting::{LightFetch, LightLoop, MaterialFetch, CULL_MIN_LIGHTS};
 use illume::reference::{render_truth, Surface, TruthImage};
 use illume::scene::builtin::sine_hash;
-use illume::scene::{Attenuation, Light, LightKind, Material, SceneBuilder};
+use illume::scene::{Attenuation, Light, LightKind, Material, SceneBuilder, SpotFalloff};
 use illume::{Context, GpuScene, RenderOptions, Scene, SpecularModel};
 
 /// A `side` × `side` grid of quads over [-e, e]², each with its own material, and `lights` point
@@ -193,5 +193,53 @@ fn strips_and_tiles_light_every_pixel_at_sizes_that_are_not_whole_workgroups() {
                 100.0 * stats.within_2_255
             );
         }
+    }
+}
+
+#[test]
+fn the_unrolled_loop_without_culling_gives_the_loops_image() {
+    // Without culling, up to UNROLLED_MAX_LIGHTS lights take the unrolled loop (straight-line, every
+    // lane computing every light); with culling only up to CULL_MIN_LIGHTS. The loop that is not
+    // unrolled runs the same terms in the same order: the images agree within 1e-6.
+    let kinds = |n: u32| [2, n - 2, 0, 0];
+    assert_eq!(
+        LightLoop::choose(kinds(UNROLLED_MAX_LIGHTS), Culling::Off, true),
+        LightLoop::Unrolled(kinds(UNROLLED_MAX_LIGHTS))
+    );
+    assert_eq!(LightLoop::choose(kinds(UNROLLED_MAX_LIGHTS + 1), Culling::Off, true), LightLoop::All);
+    assert_eq!(LightLoop::choose(kinds(CULL_MIN_LIGHTS), Culling::TilePass, true), LightLoop::Unrolled(kinds(CULL_MIN_LIGHTS)));
+    assert_eq!(LightLoop::choose(kinds(CULL_MIN_LIGHTS + 1), Culling::TilePass, true), LightLoop::Tiled);
+    assert_eq!(LightLoop::choose(kinds(9), Culling::Off, false), LightLoop::All);
+    let ctx = common::gpu::context();
+    // 330 × 250: the strips (64×4, narrow) do not tile it, and the grid leaves background around it.
+    let (w, h) = (330, 250);
+    let view = view(w, h);
+    let looped = Specialization { unrolled_lights: false, ..Specialization::ALL };
+    for lights in [9, 40, UNROLLED_MAX_LIGHTS as usize] {
+        let (mut scene, surfaces) = grid(4, lights, 4.0);
+        // Every kind: two directional lights, then point lights and spot lights of both falloffs
+        // (the host orders them by kind), half of the local lights without a range.
+        for (i, light) in scene.lights.iter_mut().enumerate() {
+            light.direction = DVec3::new(0.1 * (i % 5) as f64 - 0.2, 0.1, -1.0).normalize();
+            light.kind = match i % 4 {
+                _ if i < 2 => LightKind::Directional,
+                0 => LightKind::Spot { inner_cone: 0.2, outer_cone: 0.8, falloff: SpotFalloff::Exponent(6.0) },
+                2 => LightKind::Spot { inner_cone: 0.3, outer_cone: 0.7, falloff: SpotFalloff::Smooth },
+                _ => LightKind::Point,
+            };
+            if i % 2 == 1 {
+                light.attenuation = Attenuation::Khr { range: None };
+            }
+        }
+        let options = |specialization| RenderOptions { specialization, culling: Culling::Off, ..Default::default() };
+        let what = format!("{lights} lights, culling off");
+        let (diff, stats, _) = render_pair(&ctx, &scene, &surfaces, &view, options(Specialization::ALL), options(looped), &what);
+        println!("{what}: unrolled vs loop max {diff:.2e}; vs truth max {:.2e}", stats.max);
+        assert!(diff < 1e-6, "{what}: the unrolled loop differs from the loop by {diff}");
+        assert!(
+            stats.max > 0.0 && stats.within_2_255 >= 0.999,
+            "{what} vs truth: {:.3} % within 2/255",
+            100.0 * stats.within_2_255
+        );
     }
 }

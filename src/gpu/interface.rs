@@ -9,8 +9,9 @@
 /// Tiled culling works on `TILE` × `TILE` pixel tiles (the lighting pass's workgroup with culling).
 pub const TILE: u32 = 16;
 
-/// The most lights the lighting pass's unrolled loop takes.
-pub const UNROLLED_MAX_LIGHTS: u32 = 8;
+/// The most lights the lighting pass's unrolled loop takes (with culling, only frames of at most
+/// `CULL_MIN_LIGHTS` lights unroll; see `LightLoop::choose`).
+pub const UNROLLED_MAX_LIGHTS: u32 = 64;
 
 /// The lights of the lighting pass's uniform-buffer view of the light buffer (its `few_lights`
 /// array: 170 × 96 bytes = 16 320, under the 16 KiB every device allows): the unrolled loop reads

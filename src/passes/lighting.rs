@@ -95,7 +95,9 @@ impl LightLoop {
     /// light counts.
     pub fn choose(kinds: [u32; 4], culling: Culling, unroll: bool) -> Self {
         let light_count: u32 = kinds.iter().sum();
-        if unroll && (1..=UNROLLED_MAX_LIGHTS).contains(&light_count) {
+        // Up to CULL_MIN_LIGHTS unrolling beats culling; above it only a frame without culling unrolls.
+        let unrolled = light_count <= CULL_MIN_LIGHTS || culling == Culling::Off;
+        if unroll && unrolled && (1..=UNROLLED_MAX_LIGHTS).contains(&light_count) {
             return LightLoop::Unrolled(kinds);
         }
         match culling {

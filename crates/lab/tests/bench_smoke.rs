@@ -65,7 +65,7 @@ fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
 #[test]
 fn the_wall_fills_the_view_and_every_light_reaches_every_pixel() {
     let ctx = common::gpu::context();
-    let config = illume_lab::bench::wall::WallConfig { width: 160, height: 90, lights: 12, frames: 2 };
+    let config = illume_lab::bench::wall::WallConfig { width: 160, height: 90, lights: 12, frames: 2, compare_loop: true };
     let r = illume_lab::bench::wall::run(&ctx, &config).unwrap();
     common::gpu::assert_clean(&ctx, "wall bench");
     // Every pixel is wall, so covered pixels × lights counts every evaluation.
@@ -73,6 +73,10 @@ fn the_wall_fills_the_view_and_every_light_reaches_every_pixel() {
     assert_eq!(r.lighting_ms.len(), 2, "{r:?}");
     assert!(r.median_lighting_ms.is_finite() && r.median_lighting_ms > 0.0, "{r:?}");
     assert!(r.pixel_lights_per_s.is_finite() && r.pixel_lights_per_s > 0.0, "{r:?}");
+    // The paired side: one frame of the loop next to each frame of the default.
+    let l = r.loop_side.as_ref().expect("compare_loop");
+    assert_eq!(l.lighting_ms.len(), 2, "{r:?}");
+    assert!(l.median_ratio.is_finite() && l.median_ratio > 0.0 && l.default_faster <= 2, "{r:?}");
     // Every light is in front of the wall (N = +Z, the wall at z = 0) and has no range: each one
     // lights every pixel, so culling could drop none of them.
     let (scene, _) = illume_lab::bench::wall::scene(12, 160, 90).unwrap();

@@ -28,6 +28,10 @@ pub struct WallArgs {
     /// Measured frames (median), after one warm-up frame
     #[arg(long, default_value_t = 5)]
     frames: usize,
+    /// Alternate every frame with one whose light loop is not unrolled (as --no-specialize's loop),
+    /// and report the median of the per-pair ratios
+    #[arg(long)]
+    compare_loop: bool,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -37,7 +41,13 @@ fn run_wall(a: WallArgs) -> anyhow::Result<()> {
     anyhow::ensure!((1..=1000).contains(&a.frames), "--frames {} is out of range (1 to 1000)", a.frames);
     illume::options::check_size(a.width, a.height, illume::options::MAX_SIDE)?;
     let ctx = a.device.context()?;
-    let config = illume_lab::bench::wall::WallConfig { width: a.width, height: a.height, lights: a.lights, frames: a.frames };
+    let config = illume_lab::bench::wall::WallConfig {
+        width: a.width,
+        height: a.height,
+        lights: a.lights,
+        frames: a.frames,
+        compare_loop: a.compare_loop,
+    };
     let r = illume_lab::bench::wall::run(&ctx, &config)?;
     println!("wall, {}×{}, {} point lights, culling off, {}", r.width, r.height, r.lights, r.device);
     let ms: Vec<String> = r.lighting_ms.iter().map(|ms| format!("{ms:.1}")).collect();
@@ -49,6 +59,18 @@ fn run_wall(a: WallArgs) -> anyhow::Result<()> {
         r.covered_pixels,
         r.pixel_lights_per_s * 1e-9
     );
+    if let Some(l) = &r.loop_side {
+        let ms: Vec<String> = l.lighting_ms.iter().map(|ms| format!("{ms:.1}")).collect();
+        println!("not unrolled, alternating: lighting ms per frame: {}", ms.join(" "));
+        println!(
+            "not unrolled: lighting {:.1} ms (median), {:.3} G pixel-lights/s; default ÷ not unrolled: median ratio {:.3} over {} pairs, default faster in {}",
+            l.median_lighting_ms,
+            l.pixel_lights_per_s * 1e-9,
+            l.median_ratio,
+            l.lighting_ms.len(),
+            l.default_faster
+        );
+    }
     Ok(())
 }
 

@@ -7,7 +7,7 @@ use crate::stats::median;
 use glam::DVec3;
 use illume::camera::{look_at, View};
 use illume::gpu::interface::material_word;
-use illume::options::{Culling, RenderOptions};
+use illume::options::{Culling, RenderOptions, Specialization};
 use illume::renderer::Context;
 use illume::scene::builtin::{hash01, point_light};
 use illume::scene::{Attenuation, Material, Scene, SceneBuilder};
@@ -26,11 +26,13 @@ pub struct WallConfig {
     pub lights: usize,
     /// Measured frames (after one that compiles the pipelines).
     pub frames: usize,
+    /// Also render every frame with the light loop not unrolled, alternating frame by frame.
+    pub compare_loop: bool,
 }
 
 impl Default for WallConfig {
     fn default() -> Self {
-        WallConfig { width: 1920, height: 1080, lights: 64, frames: 5 }
+        WallConfig { width: 1920, height: 1080, lights: 64, frames: 5, compare_loop: false }
     }
 }
 
@@ -46,7 +48,22 @@ pub struct WallResult {
     pub median_lighting_ms: f64,
     /// covered pixels × lights ÷ the median lighting time.
     pub pixel_lights_per_s: f64,
+    /// With `compare_loop`: the same for the loop that is not unrolled, its frames alternating
+    /// with the others in one process.
+    pub loop_side: Option<LoopSide>,
     pub device: String,
+}
+
+/// The not-unrolled side of a paired run.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct LoopSide {
+    pub lighting_ms: Vec<f64>,
+    pub median_lighting_ms: f64,
+    pub pixel_lights_per_s: f64,
+    /// Median over the pairs of (default frame ÷ the loop's frame rendered next to it).
+    pub median_ratio: f64,
+    /// Pairs in which the default frame was faster.
+    pub default_faster: usize,
 }
 
 /// The wall (facing the camera, +Z) under `lights` point lights with KHR 1/d² attenuation and no
@@ -87,20 +104,43 @@ pub fn run(ctx: &Context, config: &WallConfig) -> Result<WallResult> {
     let first = ctx.render_into(&scene, &gpu, &view, &RenderOptions { read_gbuffer: true, ..options.clone() }, &targets)?;
     let gbuffer = first.gbuffer.expect("requested");
     let covered_pixels = gbuffer.material.iter().filter(|&&m| material_word::is_geometry(m)).count();
-    let mut lighting_ms = Vec::new();
+    let looped =
+        RenderOptions { specialization: Specialization { unrolled_lights: false, ..options.specialization }, ..options.clone() };
+    let lighting = |options: &RenderOptions| -> Result<f64> {
+        let out = ctx.render_into(&scene, &gpu, &view, options, &targets)?;
+        Ok(out.passes.iter().filter(|p| p.name == "lighting").map(|p| p.ms).sum::<f64>())
+    };
+    if config.compare_loop {
+        lighting(&looped)?;
+    }
+    let (mut lighting_ms, mut loop_ms) = (Vec::new(), Vec::new());
     for _ in 0..config.frames.max(1) {
-        let out = ctx.render_into(&scene, &gpu, &view, &options, &targets)?;
-        lighting_ms.push(out.passes.iter().filter(|p| p.name == "lighting").map(|p| p.ms).sum::<f64>());
+        lighting_ms.push(lighting(&options)?);
+        if config.compare_loop {
+            loop_ms.push(lighting(&looped)?);
+        }
     }
     let median_lighting_ms = median(lighting_ms.iter().copied());
+    let rate = |ms: f64| covered_pixels as f64 * config.lights as f64 / (ms * 1e-3);
+    let loop_side = config.compare_loop.then(|| {
+        let median_loop_ms = median(loop_ms.iter().copied());
+        LoopSide {
+            median_ratio: median(lighting_ms.iter().zip(&loop_ms).map(|(a, b)| a / b)),
+            default_faster: lighting_ms.iter().zip(&loop_ms).filter(|(a, b)| a < b).count(),
+            pixel_lights_per_s: rate(median_loop_ms),
+            median_lighting_ms: median_loop_ms,
+            lighting_ms: loop_ms,
+        }
+    });
     Ok(WallResult {
         width: config.width,
         height: config.height,
         lights: config.lights,
         covered_pixels,
-        pixel_lights_per_s: covered_pixels as f64 * config.lights as f64 / (median_lighting_ms * 1e-3),
+        pixel_lights_per_s: rate(median_lighting_ms),
         median_lighting_ms,
         lighting_ms,
+        loop_side,
         device: ctx.device.info.name.clone(),
     })
 }
