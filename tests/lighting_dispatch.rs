@@ -16,7 +16,7 @@ use illume::gpu::interface::{UNIFORM_LIGHTS, UNIFORM_MATERIALS, UNROLLED_MAX_LIG
 use illume::options::{Culling, Specialization};
 use illume::passes::lighting::{LightFetch, LightLoop, MaterialFetch, CULL_MIN_LIGHTS};
 use illume::reference::{render_truth, Surface, TruthImage};
-use illume::scene::builtin::sine_hash;
+use illume::scene::builtin::{sine_hash, Builtin};
 use illume::scene::{Attenuation, Light, LightKind, Material, SceneBuilder, SpotFalloff};
 use illume::{Context, GpuScene, RenderOptions, Scene, SpecularModel};
 
@@ -241,5 +241,16 @@ fn the_unrolled_loop_without_culling_gives_the_loops_image() {
             "{what} vs truth: {:.3} % within 2/255",
             100.0 * stats.within_2_255
         );
+    }
+    // The benchmark's scene (`illume bench perf`), as its brute-force rows render it.
+    for lights in [16, 64] {
+        let built = Builtin::LightField { lights, spheres_per_side: 4, segments: 16 }.build().unwrap();
+        let view = View::new(&built.camera, 320, 180);
+        let options = |specialization| RenderOptions { specialization, culling: Culling::Off, ..Default::default() };
+        let what = format!("light field, {lights} lights, culling off");
+        let (diff, _, _) =
+            render_pair(&ctx, &built.scene, &built.surfaces, &view, options(Specialization::ALL), options(looped), &what);
+        println!("{what}: unrolled vs loop max {diff:.2e}");
+        assert!(diff < 1e-6, "{what}: the unrolled loop differs from the loop by {diff}");
     }
 }
