@@ -5,8 +5,8 @@
 // lights with the shared equation in lighting.glsl. With CULLING, each 16×16 tile's point and spot
 // lights have been listed (by the tile culling pass, tile_culling.comp, or in shared memory by this
 // workgroup); every pixel of a tile loops over the directional lights and those lists only. With a few lights (UNROLLED_LIGHTS) the
-// loop is unrolled when the pipeline is created and reads the lights at constant offsets of a
-// uniform buffer.
+// loop is unrolled when the pipeline is created, outside every branch (shade_unrolled), and reads
+// the lights at constant offsets of a uniform buffer.
 
 #include "lighting.glsl"
 #include "gbuffer_encoding.glsl"
@@ -17,7 +17,8 @@
 layout(constant_id = 4) const uint CULLING = CULLING_TILE_PASS;
 // 0: the light count comes from the push constants and the loops read the lights at their index.
 // 1 to UNROLLED_MAX_LIGHTS: exactly that many lights, the loop unrolled and reading `few_lights` at
-// constant offsets, each light's kind known. Measured in docs/performance.md ("Few lights").
+// constant offsets, each light's kind known. Measured in docs/performance.md ("Few lights",
+// "Brute-force lighting").
 layout(constant_id = 5) const uint UNROLLED_LIGHTS = 0u;
 // Of those, the first UNROLLED_DIRECTIONAL are directional, the next UNROLLED_POINT point lights,
 // the next UNROLLED_SMOOTH_SPOT spot lights with the smooth falloff, the rest spot lights with the
@@ -89,7 +90,8 @@ Material material_at(uint i) {
 // gather per word, which it emits inside any branch or loop (`invocation_0_must_be_active` in
 // Mesa 22.3's lp_bld_nir_soa.c). Every lane computes every term, with its G-buffer reads kept in
 // the image; pixels without geometry or normal select their colour at the end. The values are
-// those of the loop version (shade_loops). Measured in docs/performance.md ("Straight-line unrolled loop").
+// those of the loop version (shade_loops). Measured in docs/performance.md ("Brute-force lighting",
+// step 5).
 void shade_unrolled() {
     ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
     ivec2 size = ivec2(params.size.xy);
@@ -150,34 +152,32 @@ void shade_loops() {
         if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {
             vec3 N = decode_normal(imageLoad(g_normal, px));
             vec3 V = -P / dist;
-            {
-                // One loop per kind, each compiling only its kind's code; a kind the scene lacks has
-                // no loop. The point and spot loops run over the tile's lists, or over every light
-                // of their kind without culling or when the tile's lists are full (slower, never wrong).
-                // do-while, not for: lavapipe tests a loop's exit after the body, so a for loop runs
-                // one more body with every lane masked off (a whole wasted light evaluation).
-                bool every = CULLING == CULLING_NONE || tile_points + tile_spots > capacity;
-                uint points = every ? params.counts.y : tile_points;
-                uint spots = every ? light_count() - first_spot : tile_spots;
-                if (SCENE_HAS_DIRECTIONAL) {
-                    uint i = 0u;
-                    if (first_local > 0u) do { color += light_contribution_of_kind(loop_light(i), LIGHT_DIRECTIONAL, 0u, m, P, N, V); } while (++i < first_local);
-                }
-                if (SCENE_HAS_POINT) {
-                    uint k = 0u;
-                    if (points > 0u) do {
-                        uint i = every ? first_local + k : CULLING == CULLING_IN_PASS ? shared_lights[k] : tile_word(base + TILE_LIST_HEADER_WORDS + k);
-                        color += light_contribution_of_kind(loop_light(i), LIGHT_POINT, 0u, m, P, N, V);
-                    } while (++k < points);
-                }
-                if (SCENE_HAS_SPOT) {
-                    uint k = 0u;
-                    if (spots > 0u) do {
-                        uint i = every ? first_spot + k : CULLING == CULLING_IN_PASS ? shared_lights[capacity - 1u - k] : tile_word(base + TILE_LIST_HEADER_WORDS + capacity - 1u - k);
-                        Light light = loop_light(i);
-                        color += light_contribution_of_kind(light, LIGHT_SPOT, light.kind.z, m, P, N, V);
-                    } while (++k < spots);
-                }
+            // One loop per kind, each compiling only its kind's code; a kind the scene lacks has
+            // no loop. The point and spot loops run over the tile's lists, or over every light
+            // of their kind without culling or when the tile's lists are full (slower, never wrong).
+            // do-while, not for: lavapipe tests a loop's exit after the body, so a for loop runs
+            // one more body with every lane masked off (a whole wasted light evaluation).
+            bool every = CULLING == CULLING_NONE || tile_points + tile_spots > capacity;
+            uint points = every ? params.counts.y : tile_points;
+            uint spots = every ? light_count() - first_spot : tile_spots;
+            if (SCENE_HAS_DIRECTIONAL) {
+                uint i = 0u;
+                if (first_local > 0u) do { color += light_contribution_of_kind(loop_light(i), LIGHT_DIRECTIONAL, 0u, m, P, N, V); } while (++i < first_local);
+            }
+            if (SCENE_HAS_POINT) {
+                uint k = 0u;
+                if (points > 0u) do {
+                    uint i = every ? first_local + k : CULLING == CULLING_IN_PASS ? shared_lights[k] : tile_word(base + TILE_LIST_HEADER_WORDS + k);
+                    color += light_contribution_of_kind(loop_light(i), LIGHT_POINT, 0u, m, P, N, V);
+                } while (++k < points);
+            }
+            if (SCENE_HAS_SPOT) {
+                uint k = 0u;
+                if (spots > 0u) do {
+                    uint i = every ? first_spot + k : CULLING == CULLING_IN_PASS ? shared_lights[capacity - 1u - k] : tile_word(base + TILE_LIST_HEADER_WORDS + capacity - 1u - k);
+                    Light light = loop_light(i);
+                    color += light_contribution_of_kind(light, LIGHT_SPOT, light.kind.z, m, P, N, V);
+                } while (++k < spots);
             }
         }
     }
