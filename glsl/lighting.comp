@@ -5,8 +5,8 @@
 // lights with the shared equation in lighting.glsl. With CULLING, each 16×16 tile's point and spot
 // lights have been listed (by the tile culling pass, tile_culling.comp, or in shared memory by this
 // workgroup); every pixel of a tile loops over the directional lights and those lists only. With a few lights (UNROLLED_LIGHTS) the
-// loop is unrolled when the pipeline is created and reads the lights at constant offsets of a
-// uniform buffer.
+// loop is unrolled when the pipeline is created, outside every branch (shade_unrolled), and reads
+// the lights at constant offsets of a uniform buffer.
 
 #include "lighting.glsl"
 #include "gbuffer_encoding.glsl"
@@ -15,11 +15,10 @@
 // culling pass (tile_culling.comp, the default). CULLING_IN_PASS: the lists built here, in shared
 // memory (tile_lists_shared.glsl).
 layout(constant_id = 4) const uint CULLING = CULLING_TILE_PASS;
-// 0: the light count comes from the push constants and the loop reads the storage buffer. 1 to
-// UNROLLED_MAX_LIGHTS: exactly that many lights, the loop unrolled and reading `few_lights`. Why: a
-// loop counter is not a compile-time uniform, so lavapipe (Mesa 22.3's gallivm) loads each light's 24
-// words lane by lane, 8 times per SIMD batch; a load at a constant uniform-buffer offset is one scalar
-// load broadcast to all lanes. Measured in docs/performance.md ("Few lights").
+// 0: the light count comes from the push constants and the loops read the lights at their index.
+// 1 to UNROLLED_MAX_LIGHTS: exactly that many lights, the loop unrolled and reading `few_lights` at
+// constant offsets, each light's kind known. Measured in docs/performance.md ("Few lights",
+// "Brute-force lighting").
 layout(constant_id = 5) const uint UNROLLED_LIGHTS = 0u;
 // Of those, the first UNROLLED_DIRECTIONAL are directional, the next UNROLLED_POINT point lights,
 // the next UNROLLED_SMOOTH_SPOT spot lights with the smooth falloff, the rest spot lights with the
@@ -50,8 +49,15 @@ layout(std430, set = 0, binding = 5) readonly buffer Materials { Material materi
 // branch-free gather per word. Measured in docs/performance.md ("Materials from a uniform buffer").
 layout(constant_id = 15) const bool MATERIALS_UNIFORM = false;
 layout(std140, set = 0, binding = 8) uniform FewMaterials { Material few_materials[UNIFORM_MATERIALS]; };
-// The first UNROLLED_MAX_LIGHTS lights of binding 4 again (the host pads the buffer to that many).
-layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNROLLED_MAX_LIGHTS]; };
+// The first UNIFORM_LIGHTS lights of binding 4 again, as a uniform buffer (the host pads the buffer
+// to that many; 16 320 bytes, under the 16 KiB every Vulkan device allows): the unrolled loop's
+// lights, and with LIGHTS_UNIFORM (scenes of at most UNIFORM_LIGHTS lights) every loop's. Why:
+// gallivm loads a storage-buffer element at an index it cannot prove uniform (a loop counter, a
+// tile list's entry) with a loop over the 8 lanes, a branch on each lane's mask and one on the
+// buffer's bounds for every word; a uniform-buffer element is a branch-free gather per word.
+// Measured in docs/performance.md ("Lights from a uniform buffer").
+layout(constant_id = 16) const bool LIGHTS_UNIFORM = false;
+layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNIFORM_LIGHTS]; };
 
 // The tile culling pass's lists (lighting_params.glsl has their layout).
 layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words[]; };
@@ -61,7 +67,7 @@ layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words
 #include "tile_lists_shared.glsl"
 
 // Word `i` of the tile lists, for an `i` that is the same in every invocation of the subgroup
-// (the broadcast lets lavapipe load it once; see light_at).
+// (broadcast, as in light_at).
 uint tile_word(uint i) {
 #if SUBGROUPS == SUBGROUPS_USED
     return tile_words[subgroupBroadcastFirst(i)];
@@ -70,12 +76,54 @@ uint tile_word(uint i) {
 #endif
 }
 
+// Light `i` of the buffer for the loops. From the uniform buffer the index is not broadcast
+// (light_at): the gather costs the same whether or not LLVM can see that the lanes agree, and
+// finding the first active lane is a loop over the lanes.
+Light loop_light(uint i) {
+    if (LIGHTS_UNIFORM) return few_lights[i];
+    return light_at(i);
+}
+
 Material material_at(uint i) {
     if (MATERIALS_UNIFORM) return few_materials[i];
     return materials[i];
 }
 
-void main() {
+// The unrolled loop, straight-line: no branch encloses the lights' loads, so that gallivm reads
+// each word once for all lanes (a scalar load at a constant offset and a splat) instead of a
+// gather per word, which it emits inside any branch or loop (`invocation_0_must_be_active` in
+// Mesa 22.3's lp_bld_nir_soa.c). Every lane computes every term, with its G-buffer reads kept in
+// the image; pixels without geometry or normal select their colour at the end. The values are
+// those of the loop version (shade_loops). Measured in docs/performance.md ("Brute-force lighting",
+// step 5).
+void shade_unrolled() {
+    ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
+    ivec2 size = ivec2(params.size.xy);
+    bool inside = px.x < size.x && px.y < size.y;
+    ivec2 q = min(px, size - 1);
+    uint texel = imageLoad(g_material, q).x;
+    uint word = inside ? texel : NO_GEOMETRY;
+    bool geometry = word != NO_GEOMETRY;
+    vec3 P = decode_position(imageLoad(g_position, q), px);
+    vec3 N = decode_normal(imageLoad(g_normal, q));
+    Material m = material_at(geometry ? word & ~NO_NORMAL_BIT : 0u);
+    vec3 ambient = ambient_term(m, params.ambient.rgb);
+    float dist = length(P);
+    vec3 V = -P / dist;
+    vec3 lit = ambient;
+    [[unroll]] for (uint i = 0u; i < UNROLLED_LIGHTS; ++i) {
+        const uint first_spot = UNROLLED_DIRECTIONAL + UNROLLED_POINT;
+        uint kind = i < UNROLLED_DIRECTIONAL ? LIGHT_DIRECTIONAL : i < first_spot ? LIGHT_POINT : LIGHT_SPOT;
+        uint falloff = i < first_spot + UNROLLED_SMOOTH_SPOT ? FALLOFF_SMOOTH : FALLOFF_EXPONENT;
+        lit += light_contribution_of_kind(few_lights[i], kind, falloff, m, P, N, V);
+    }
+    bool lights = (word & NO_NORMAL_BIT) == 0u && dist > 0.0;
+    vec3 color = geometry ? (lights ? lit : ambient) : params.background.rgb;
+    if (inside) imageStore(out_color, px, vec4(sanitize(color), 1.0));
+}
+
+// Every other loop: over the lights of each kind, or over a tile's lists.
+void shade_loops() {
     // The dispatch covers only the rectangle the deferred meshes can reach (src/renderer/screen_rect.rs).
     ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
     bool inside = px.x < int(params.size.x) && px.y < int(params.size.y);
@@ -108,43 +156,42 @@ void main() {
         if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {
             vec3 N = decode_normal(imageLoad(g_normal, px));
             vec3 V = -P / dist;
-            if (UNROLLED_LIGHTS > 0u) {
-                [[unroll]] for (uint i = 0u; i < UNROLLED_LIGHTS; ++i) {
-                    const uint first_spot = UNROLLED_DIRECTIONAL + UNROLLED_POINT;
-                    uint kind = i < UNROLLED_DIRECTIONAL ? LIGHT_DIRECTIONAL : i < first_spot ? LIGHT_POINT : LIGHT_SPOT;
-                    uint falloff = i < first_spot + UNROLLED_SMOOTH_SPOT ? FALLOFF_SMOOTH : FALLOFF_EXPONENT;
-                    color += light_contribution_of_kind(few_lights[i], kind, falloff, m, P, N, V);
-                }
-            } else {
-                // One loop per kind, each compiling only its kind's code; a kind the scene lacks has
-                // no loop. The point and spot loops run over the tile's lists, or over every light
-                // of their kind without culling or when the tile's lists are full (slower, never wrong).
-                // do-while, not for: lavapipe tests a loop's exit after the body, so a for loop runs
-                // one more body with every lane masked off (a whole wasted light evaluation).
-                bool every = CULLING == CULLING_NONE || tile_points + tile_spots > capacity;
-                uint points = every ? params.counts.y : tile_points;
-                uint spots = every ? light_count() - first_spot : tile_spots;
-                if (SCENE_HAS_DIRECTIONAL) {
-                    uint i = 0u;
-                    if (first_local > 0u) do { color += light_contribution_of_kind(light_at(i), LIGHT_DIRECTIONAL, 0u, m, P, N, V); } while (++i < first_local);
-                }
-                if (SCENE_HAS_POINT) {
-                    uint k = 0u;
-                    if (points > 0u) do {
-                        uint i = every ? first_local + k : CULLING == CULLING_IN_PASS ? shared_lights[k] : tile_word(base + TILE_LIST_HEADER_WORDS + k);
-                        color += light_contribution_of_kind(light_at(i), LIGHT_POINT, 0u, m, P, N, V);
-                    } while (++k < points);
-                }
-                if (SCENE_HAS_SPOT) {
-                    uint k = 0u;
-                    if (spots > 0u) do {
-                        uint i = every ? first_spot + k : CULLING == CULLING_IN_PASS ? shared_lights[capacity - 1u - k] : tile_word(base + TILE_LIST_HEADER_WORDS + capacity - 1u - k);
-                        Light light = light_at(i);
-                        color += light_contribution_of_kind(light, LIGHT_SPOT, light.kind.z, m, P, N, V);
-                    } while (++k < spots);
-                }
+            // One loop per kind, each compiling only its kind's code; a kind the scene lacks has
+            // no loop. The point and spot loops run over the tile's lists, or over every light
+            // of their kind without culling or when the tile's lists are full (slower, never wrong).
+            // do-while, not for: lavapipe tests a loop's exit after the body, so a for loop runs
+            // one more body with every lane masked off (a whole wasted light evaluation).
+            bool every = CULLING == CULLING_NONE || tile_points + tile_spots > capacity;
+            uint points = every ? params.counts.y : tile_points;
+            uint spots = every ? light_count() - first_spot : tile_spots;
+            if (SCENE_HAS_DIRECTIONAL) {
+                uint i = 0u;
+                if (first_local > 0u) do { color += light_contribution_of_kind(loop_light(i), LIGHT_DIRECTIONAL, 0u, m, P, N, V); } while (++i < first_local);
+            }
+            if (SCENE_HAS_POINT) {
+                uint k = 0u;
+                if (points > 0u) do {
+                    uint i = every ? first_local + k : CULLING == CULLING_IN_PASS ? shared_lights[k] : tile_word(base + TILE_LIST_HEADER_WORDS + k);
+                    color += light_contribution_of_kind(loop_light(i), LIGHT_POINT, 0u, m, P, N, V);
+                } while (++k < points);
+            }
+            if (SCENE_HAS_SPOT) {
+                uint k = 0u;
+                if (spots > 0u) do {
+                    uint i = every ? first_spot + k : CULLING == CULLING_IN_PASS ? shared_lights[capacity - 1u - k] : tile_word(base + TILE_LIST_HEADER_WORDS + capacity - 1u - k);
+                    Light light = loop_light(i);
+                    color += light_contribution_of_kind(light, LIGHT_SPOT, light.kind.z, m, P, N, V);
+                } while (++k < spots);
             }
         }
     }
     imageStore(out_color, px, vec4(sanitize(color), 1.0));
+}
+
+void main() {
+    if (UNROLLED_LIGHTS > 0u) {
+        shade_unrolled();
+    } else {
+        shade_loops();
+    }
 }

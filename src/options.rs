@@ -137,19 +137,31 @@ impl Named for Culling {
 pub struct Specialization {
     /// Compile only the light kinds, spot falloffs and attenuation forms the scene uses.
     pub scene_features: bool,
-    /// Unroll the light loop for 1 to 8 lights, each light's kind known at compile time.
+    /// Unroll the light loop for 1 to 8 lights (up to 64 without culling), each light's kind known at compile time.
     pub unrolled_lights: bool,
     /// Run the lighting pass only over the pixels the Phong meshes can cover.
     pub lit_rect: bool,
     /// Read materials from a uniform buffer where the scene has few enough.
     pub uniform_materials: bool,
+    /// Read the lights from a uniform buffer where the scene has few enough.
+    pub uniform_lights: bool,
 }
 
 impl Specialization {
-    pub const ALL: Specialization =
-        Specialization { scene_features: true, unrolled_lights: true, lit_rect: true, uniform_materials: true };
-    pub const NONE: Specialization =
-        Specialization { scene_features: false, unrolled_lights: false, lit_rect: false, uniform_materials: false };
+    pub const ALL: Specialization = Specialization {
+        scene_features: true,
+        unrolled_lights: true,
+        lit_rect: true,
+        uniform_materials: true,
+        uniform_lights: true,
+    };
+    pub const NONE: Specialization = Specialization {
+        scene_features: false,
+        unrolled_lights: false,
+        lit_rect: false,
+        uniform_materials: false,
+        uniform_lights: false,
+    };
 }
 
 impl Default for Specialization {
