@@ -102,3 +102,22 @@ pub(crate) fn read_indices(accessor: &Accessor<'_>, buffers: &Buffers, what: &st
         })
         .collect())
 }
+
+/// Checks that `accessor` holds at least one element of one of the `allowed` component types and
+/// shapes and lies inside its buffer, so that `gltf`'s own readers (which slice unchecked and read
+/// the type the caller names) can read it without panicking.
+pub(crate) fn check(
+    accessor: &Accessor<'_>,
+    allowed: &[(DataType, Dimensions)],
+    buffers: &Buffers,
+    what: &str,
+) -> Result<(), String> {
+    let (ty, dims) = (accessor.data_type(), accessor.dimensions());
+    if !allowed.contains(&(ty, dims)) {
+        return Err(format!("accessor {} ({what}) must be one of {allowed:?}, not {ty:?} {dims:?}", accessor.index()));
+    }
+    if accessor.count() == 0 {
+        return Err(format!("accessor {} ({what}) is empty", accessor.index()));
+    }
+    locate(accessor, buffers, what).map(|_| ())
+}

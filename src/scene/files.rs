@@ -29,11 +29,13 @@ pub enum PathPolicy {
 }
 
 /// How a scene and the files it names are read.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct LoadOptions {
     pub paths: PathPolicy,
     /// The largest scene file, and the largest buffer (its declared `byteLength`), in bytes.
     pub max_file_size: u64,
+    /// When the scene is drawn (default: its rest pose).
+    pub time: super::SceneTime,
 }
 
 impl LoadOptions {
@@ -44,7 +46,7 @@ impl LoadOptions {
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        LoadOptions { paths: PathPolicy::default(), max_file_size: Self::DEFAULT_MAX_FILE_SIZE }
+        LoadOptions { paths: PathPolicy::default(), max_file_size: Self::DEFAULT_MAX_FILE_SIZE, time: Default::default() }
     }
 }
 

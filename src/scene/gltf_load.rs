@@ -12,6 +12,7 @@
 
 use super::conventions::{label, material_from_gltf, scene_lighting};
 use super::files::{read_capped, Buffers, LoadOptions};
+use super::animation::Pose;
 use super::meshes::{append_mesh, Target};
 use super::{cameras, lights, validate, Material, Scene};
 use crate::error::{Error, Result};
@@ -53,14 +54,15 @@ fn load_inner(bytes: &[u8], folder: &Path, options: &LoadOptions, reads: &mut us
         ));
     }
     let buffers = Buffers::new(&document, folder, blob, options)?;
-    let result = build(&document, &buffers);
+    let result = build(&document, &buffers, &options.time);
     *reads = buffers.reads.get();
     result
 }
 
 /// The flattened, validated scene of a parsed document.
-fn build(document: &gltf::Document, buffers: &Buffers) -> Result<Scene, String> {
+fn build(document: &gltf::Document, buffers: &Buffers, time: &super::SceneTime) -> Result<Scene, String> {
     let gltf_scene = document.default_scene().or_else(|| document.scenes().next()).ok_or("the file defines no scene")?;
+    let pose = Pose::new(document, &gltf_scene, buffers, time)?;
 
     let mut materials = document.materials().map(|m| material_from_gltf(&m)).collect::<Result<Vec<_>, _>>()?;
     let (ambient, background) = scene_lighting(&gltf_scene)?;
@@ -80,7 +82,7 @@ fn build(document: &gltf::Document, buffers: &Buffers) -> Result<Scene, String> 
         meshes: &mut scene.meshes,
         material_index: &mut material_index,
     };
-    flatten(document, &gltf_scene, buffers, &mut target, &mut scene.lights, &mut scene.cameras)?;
+    flatten(document, &gltf_scene, buffers, pose.as_ref(), &mut target, &mut scene.lights, &mut scene.cameras)?;
     if materials.is_empty() {
         materials.push(Material::default());
     }
@@ -165,10 +167,12 @@ fn json_path(path: &str) -> String {
 /// Walks the scene's node trees depth-first (parents before children, children in file order),
 /// composing world = parent × local in f64, and collects meshes, lights and cameras in that order.
 /// An explicit stack (not recursion) so a deep hierarchy cannot overflow the thread's stack.
+/// With a `pose`, animated nodes take their sampled transforms and meshes are morphed and skinned.
 fn flatten(
     document: &gltf::Document,
     scene: &gltf::Scene<'_>,
     buffers: &Buffers,
+    pose: Option<&Pose>,
     target: &mut Target<'_>,
     lights_out: &mut Vec<super::Light>,
     cameras_out: &mut Vec<super::Camera>,
@@ -182,13 +186,17 @@ fn flatten(
         if std::mem::replace(&mut visited[node.index()], true) {
             return Err(format!("{owner} is reached twice: node hierarchies must be trees"));
         }
-        let world =
-            parent * local_matrix(&node.transform()).ok_or_else(|| format!("{owner}: rotation quaternion has zero length"))?;
+        let local = match pose.and_then(|p| p.local(&node)) {
+            Some(posed) => posed?,
+            None => local_matrix(&node.transform()).ok_or_else(|| format!("{owner}: rotation quaternion has zero length"))?,
+        };
+        let world = parent * local;
         if !world.is_finite() {
             return Err(format!("{owner}: world transform is not finite"));
         }
         if let Some(mesh) = node.mesh() {
-            append_mesh(&mesh, &world, buffers, target)?;
+            let deformation = pose.map(|p| p.deformation(&node, &mesh, &world, buffers)).transpose()?;
+            append_mesh(&mesh, &world, buffers, target, deformation.as_ref())?;
         }
         if let Some(light) = node.light() {
             lights_out.push(lights::convert(&light, &node, &world)?);
@@ -204,19 +212,13 @@ fn flatten(
 
 /// The node's local matrix in f64: the given matrix, or T × R × S. The quaternion is normalised
 /// (writers round it to f32); None if it is zero.
-fn local_matrix(transform: &gltf::scene::Transform) -> Option<DMat4> {
+pub(crate) fn local_matrix(transform: &gltf::scene::Transform) -> Option<DMat4> {
     match *transform {
         gltf::scene::Transform::Matrix { matrix } => Some(DMat4::from_cols_array_2d(&matrix.map(|c| c.map(f64::from)))),
         gltf::scene::Transform::Decomposed { translation, rotation, scale } => {
             let [x, y, z, w] = rotation.map(f64::from);
             let q = DQuat::from_xyzw(x, y, z, w);
-            let len = q.length();
-            if !(len.is_finite() && len > 0.0) {
-                return None;
-            }
-            let t = DVec3::from(translation.map(f64::from));
-            let s = DVec3::from(scale.map(f64::from));
-            Some(DMat4::from_scale_rotation_translation(s, q / len, t))
+            super::animation::trs(DVec3::from(translation.map(f64::from)), q, DVec3::from(scale.map(f64::from)))
         }
     }
 }

@@ -1,6 +1,7 @@
 //! Flattening one mesh instance into the scene's world-space vertex and index arrays.
 
 use super::accessors::{read_indices, read_vec3};
+use super::animation::Deformation;
 use super::conventions::label;
 use super::files::Buffers;
 use super::validate::{MAX_INDICES, MAX_VERTICES};
@@ -17,7 +18,15 @@ pub(crate) struct Target<'s> {
 }
 
 /// Appends every primitive of `mesh`, transformed by the node's `world` matrix.
-pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &Buffers, out: &mut Target<'_>) -> Result<(), String> {
+/// With a `deformation` (a scene sampled at a time), positions and normals are morphed and skinned
+/// in mesh space first.
+pub(crate) fn append_mesh(
+    mesh: &gltf::Mesh<'_>,
+    world: &DMat4,
+    buffers: &Buffers,
+    out: &mut Target<'_>,
+    deformation: Option<&Deformation>,
+) -> Result<(), String> {
     let linear = DMat3::from_mat4(*world);
     // Normals transform by the inverse-transpose so they stay perpendicular under non-uniform scale.
     let normal_matrix = Some(linear.inverse().transpose()).filter(|m| linear.determinant() != 0.0 && m.is_finite());
@@ -30,11 +39,18 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &Buffer
         if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
             return Err(format!("{owner}: mode {mode:?} is not supported (triangles, strips and fans are)"));
         }
-        let positions = read_vec3(
+        let mut positions = read_vec3(
             &primitive.get(&Semantic::Positions).ok_or_else(|| format!("{owner} has no POSITION attribute"))?,
             buffers,
             &format!("POSITION of {owner}"),
         )?;
+        let mut normals = match primitive.get(&Semantic::Normals) {
+            Some(accessor) => Some(read_vec3(&accessor, buffers, &format!("NORMAL of {owner}"))?),
+            None => None,
+        };
+        if let Some(deformation) = deformation {
+            deformation.apply(&primitive, buffers, &owner, &mut positions, normals.as_mut())?;
+        }
         let positions: Vec<DVec3> = positions.iter().map(|p| world.transform_point3(DVec3::from(p.map(f64::from)))).collect();
         if positions.iter().any(|p| !p.as_vec3().is_finite()) {
             return Err(format!("POSITION of {owner} is not finite after the node transform"));
@@ -52,10 +68,6 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &Buffer
                 positions.len()
             ));
         }
-        let normals = match primitive.get(&Semantic::Normals) {
-            Some(accessor) => Some(read_vec3(&accessor, buffers, &format!("NORMAL of {owner}"))?),
-            None => None,
-        };
         let material = (out.material_index)(primitive.material().index());
         let (first_index, first_vertex) = (out.indices.len() as u32, out.vertices.len() as u32);
         match normals {

@@ -8,6 +8,7 @@
 //! Conventions for glTF extras are documented in `docs/scene-conventions.md` and implemented in
 //! [`conventions`].
 
+pub mod animation;
 pub mod builder;
 pub mod builtin;
 pub mod conventions;
@@ -21,9 +22,12 @@ mod accessors;
 mod cameras;
 mod lights;
 mod meshes;
+mod morph;
+mod skin;
 
 use glam::{DMat4, DVec3};
 
+pub use animation::{AnimationSelection, SceneTime};
 pub use builder::SceneBuilder;
 pub use files::{LoadOptions, PathPolicy};
 pub use gltf_load::{load, load_from_slice, load_with};

@@ -4,7 +4,7 @@ use super::{named, named::shading, ShadingArg};
 use illume::camera::View;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::options::{Culling, Named, Shading, Specialization};
-use illume::scene::{LoadOptions, PathPolicy};
+use illume::scene::{AnimationSelection, LoadOptions, PathPolicy, SceneTime};
 use illume::{RenderOptions, Scene, SpecularModel};
 use std::path::PathBuf;
 
@@ -50,6 +50,19 @@ pub struct SceneArgs {
     /// Largest scene file and buffer read, in bytes (suffixes K, M, G: powers of 1024)
     #[arg(long, value_parser = byte_size, default_value = "2G")]
     pub max_file_size: u64,
+    /// Draw the scene at this time of its animations, in seconds (skins and morph targets applied;
+    /// before the first key the first value holds, after the last the last); without it, the rest pose
+    #[arg(long, value_name = "SECONDS", value_parser = seconds)]
+    pub time: Option<f64>,
+    /// The animation --time samples, by index or name (default: all of them together)
+    #[arg(long, value_name = "NAME|INDEX", requires = "time")]
+    pub animation: Option<String>,
+}
+
+/// A time in seconds the animations can be sampled at (finite, >= 0).
+fn seconds(s: &str) -> Result<f64, String> {
+    let time = SceneTime { time: Some(s.parse::<f64>().map_err(|_| "expected a number of seconds".to_owned())?), ..SceneTime::default() };
+    time.check().map(Option::unwrap_or_default)
 }
 
 /// "2G", "512M", "64K" or a plain number of bytes.
@@ -107,6 +120,7 @@ impl SceneArgs {
         let options = LoadOptions {
             paths: if self.allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
             max_file_size: self.max_file_size,
+            time: SceneTime { time: self.time, animation: self.animation.as_deref().map(AnimationSelection::parse).unwrap_or_default() },
         };
         let scene = illume::scene::load_with(&self.path(), &options)?;
         let camera = illume::choose_camera(&scene, self.camera.as_deref())?;
