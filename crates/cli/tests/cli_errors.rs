@@ -325,3 +325,15 @@ fn views_the_gpu_cannot_render_are_errors_naming_the_value() {
     std::fs::write(&scene, json.to_string()).unwrap();
     expect_failure(Some(&scene), &[], "out.png", &["mesh 0 'huge' primitive 0", "image half-widths", "move the camera back"]);
 }
+
+#[test]
+fn times_that_cannot_be_sampled_and_unknown_animations_fail_cleanly() {
+    let default_scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/default.gltf");
+    let s = Some(default_scene.as_path());
+    expect_failure(s, &["--time", "nan"], "out.png", &["--time", "NaN must be a finite number of seconds >= 0"]);
+    expect_failure(s, &["--time=-1"], "out.png", &["--time", "-1 must be"]);
+    expect_failure(s, &["--time", "inf"], "out.png", &["--time", "inf must be"]);
+    expect_failure(s, &["--time", "soon"], "out.png", &["--time", "expected a number of seconds"]);
+    expect_failure(s, &["--time", "1", "--animation", "walk"], "out.png", &["animation 'walk' does not exist", "no animations"]);
+    expect_failure(s, &["--animation", "0"], "out.png", &["--time"]);
+}
