@@ -89,7 +89,14 @@ fn each_interpolation_between_at_and_outside_the_keys() {
     let mesh = triangle(&mut w);
     let node = w.root(json!({"mesh": mesh}));
     channel(&mut w, 0, node, "translation", "LINEAR", &[1.0, 3.0], &[0.0, 0.0, 0.0, 4.0, 2.0, 0.0]);
-    for (t, expected) in [(0.0, [0.0, 0.0, 0.0]), (1.0, [0.0; 3]), (1.5, [1.0, 0.5, 0.0]), (2.0, [2.0, 1.0, 0.0]), (3.0, [4.0, 2.0, 0.0]), (9.0, [4.0, 2.0, 0.0])] {
+    for (t, expected) in [
+        (0.0, [0.0, 0.0, 0.0]),
+        (1.0, [0.0; 3]),
+        (1.5, [1.0, 0.5, 0.0]),
+        (2.0, [2.0, 1.0, 0.0]),
+        (3.0, [4.0, 2.0, 0.0]),
+        (9.0, [4.0, 2.0, 0.0]),
+    ] {
         let e = error(position(&posed(&w, t), 0), DVec3::from(expected));
         assert!(e < TOL, "LINEAR translation at t = {t}: error {e}");
     }
@@ -131,7 +138,9 @@ fn each_interpolation_between_at_and_outside_the_keys() {
     let values = [0.0, 0.0, 0.0,  0.0, 0.0, 0.0,  1.0, 0.0, 0.0,
                   0.0, 4.0, 0.0,  2.0, 0.0, 0.0,  0.0, 0.0, 0.0];
     channel(&mut w, 0, node, "translation", "CUBICSPLINE", &[0.0, 2.0], &values);
-    for (t, expected) in [(1.0, [1.25, -1.0, 0.0]), (0.5, [0.59375, -0.375, 0.0]), (0.0, [0.0; 3]), (2.0, [2.0, 0.0, 0.0]), (7.0, [2.0, 0.0, 0.0])] {
+    for (t, expected) in
+        [(1.0, [1.25, -1.0, 0.0]), (0.5, [0.59375, -0.375, 0.0]), (0.0, [0.0; 3]), (2.0, [2.0, 0.0, 0.0]), (7.0, [2.0, 0.0, 0.0])]
+    {
         let e = error(position(&posed(&w, t), 0), DVec3::from(expected));
         assert!(e < TOL, "CUBICSPLINE at t = {t}: error {e}");
     }
@@ -156,6 +165,9 @@ fn without_a_time_the_rest_pose_and_with_one_the_chosen_animations() {
     assert!(err.contains("time NaN must be a finite number of seconds >= 0"), "{err}");
 }
 
+/// Breaks a valid file whose mesh node is the given index.
+type Breakage = dyn Fn(&mut GltfWriter, usize);
+
 #[test]
 fn broken_animations_are_one_line_errors() {
     let base = || {
@@ -164,9 +176,15 @@ fn broken_animations_are_one_line_errors() {
         let node = w.root(json!({"mesh": mesh}));
         (w, node)
     };
-    let cases: Vec<(Box<dyn Fn(&mut GltfWriter, usize)>, &str)> = vec![
-        (Box::new(|w, n| channel(w, 0, n, "translation", "LINEAR", &[0.0, 1.0], &[0.0; 3])), "1 output elements do not match 2 keys"),
-        (Box::new(|w, n| channel(w, 0, n, "translation", "CUBICSPLINE", &[0.0, 1.0], &[0.0; 6 * 2])), "4 output elements do not match 2 keys × 3"),
+    let cases: Vec<(Box<Breakage>, &str)> = vec![
+        (
+            Box::new(|w, n| channel(w, 0, n, "translation", "LINEAR", &[0.0, 1.0], &[0.0; 3])),
+            "1 output elements do not match 2 keys",
+        ),
+        (
+            Box::new(|w, n| channel(w, 0, n, "translation", "CUBICSPLINE", &[0.0, 1.0], &[0.0; 6 * 2])),
+            "4 output elements do not match 2 keys × 3",
+        ),
         (Box::new(|w, n| channel(w, 0, n, "scale", "STEP", &[1.0, 1.0], &[1.0; 6])), "key times must increase strictly"),
         (
             Box::new(|w, n| {
@@ -327,7 +345,11 @@ fn cameras_and_lights_on_animated_nodes_move_with_them() {
 fn a_rendered_marker_is_where_the_hand_computed_pose_puts_it() {
     let mut w = GltfWriter::new();
     let h = 0.25f32;
-    let prim = w.primitive(&[[-h, -h, 0.0], [h, -h, 0.0], [h, h, 0.0], [-h, h, 0.0]], Some(&[[0.0, 0.0, 1.0]; 4]), Some(&[0, 1, 2, 0, 2, 3]));
+    let prim = w.primitive(
+        &[[-h, -h, 0.0], [h, -h, 0.0], [h, h, 0.0], [-h, h, 0.0]],
+        Some(&[[0.0, 0.0, 1.0]; 4]),
+        Some(&[0, 1, 2, 0, 2, 3]),
+    );
     let mesh = w.mesh(vec![prim]);
     let marker = w.root(json!({"mesh": mesh}));
     channel(&mut w, 0, marker, "translation", "LINEAR", &[0.0, 2.0], &[-1.0, -1.0, 0.0, 1.0, 0.5, 0.0]);

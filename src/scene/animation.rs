@@ -215,7 +215,11 @@ fn selected<'d>(document: &'d gltf::Document, selection: &AnimationSelection) ->
 
 /// A channel's key times, its output values flattened (`width` numbers per element; CUBICSPLINE's
 /// elements are in-tangent, value, out-tangent per key) and the width, all checked.
-fn read_channel(channel: &gltf::animation::Channel<'_>, buffers: &Buffers, owner: &str) -> Result<(Vec<f64>, Vec<f64>, usize), String> {
+fn read_channel(
+    channel: &gltf::animation::Channel<'_>,
+    buffers: &Buffers,
+    owner: &str,
+) -> Result<(Vec<f64>, Vec<f64>, usize), String> {
     use DataType::{F32, I16, I8, U16, U8};
     use Dimensions::{Scalar, Vec3, Vec4};
     let sampler = channel.sampler();
@@ -293,7 +297,14 @@ fn segment(times: &[f64], t: f64) -> Segment {
 }
 
 /// The channel's value at `t`: `width` numbers (a rotation is normalised).
-fn interpolate(times: &[f64], values: &[f64], width: usize, interpolation: Interpolation, property: Property, t: f64) -> Vec<f64> {
+fn interpolate(
+    times: &[f64],
+    values: &[f64],
+    width: usize,
+    interpolation: Interpolation,
+    property: Property,
+    t: f64,
+) -> Vec<f64> {
     let cubic = interpolation == Interpolation::CubicSpline;
     // Element e of key k: CUBICSPLINE stores (in-tangent, value, out-tangent) per key.
     let element = |k: usize, e: usize| {
@@ -358,7 +369,15 @@ mod tests {
     #[test]
     fn step_and_linear_between_at_and_outside_the_keys() {
         let v = [10.0, 20.0, 0.0];
-        for (t, step, linear) in [(0.0, 10.0, 10.0), (1.0, 10.0, 10.0), (1.25, 10.0, 12.5), (2.0, 20.0, 20.0), (3.0, 20.0, 10.0), (4.0, 0.0, 0.0), (9.0, 0.0, 0.0)] {
+        for (t, step, linear) in [
+            (0.0, 10.0, 10.0),
+            (1.0, 10.0, 10.0),
+            (1.25, 10.0, 12.5),
+            (2.0, 20.0, 20.0),
+            (3.0, 20.0, 10.0),
+            (4.0, 0.0, 0.0),
+            (9.0, 0.0, 0.0),
+        ] {
             assert_eq!(sample1(&v, Interpolation::Step, t), step, "step at {t}");
             assert!((sample1(&v, Interpolation::Linear, t) - linear).abs() < 1e-12, "linear at {t}");
         }

@@ -10,9 +10,9 @@
 //! Nothing from the file can panic (no `catch_unwind` needed; fuzzed with mutated JSON and GLB bytes);
 //! every problem becomes one line naming the object at fault.
 
+use super::animation::Pose;
 use super::conventions::{label, material_from_gltf, scene_lighting};
 use super::files::{read_capped, Buffers, LoadOptions};
-use super::animation::Pose;
 use super::meshes::{append_mesh, Target};
 use super::{cameras, lights, validate, Material, Scene};
 use crate::error::{Error, Result};

@@ -51,7 +51,8 @@ pub(crate) fn joint_matrices(
         Some(accessor) => {
             check(&accessor, &[(DataType::F32, Dimensions::Mat4)], buffers, &format!("inverseBindMatrices of {owner}"))?;
             let reader = skin.reader(|b| buffers.get(b.index()).ok());
-            let matrices = reader.read_inverse_bind_matrices().ok_or_else(|| format!("{owner}: inverseBindMatrices cannot be read"))?;
+            let matrices =
+                reader.read_inverse_bind_matrices().ok_or_else(|| format!("{owner}: inverseBindMatrices cannot be read"))?;
             matrices.map(|m| DMat4::from_cols_array_2d(&m.map(|c| c.map(f64::from)))).collect()
         }
     };
@@ -95,9 +96,15 @@ pub(crate) fn apply(
     let mut set = 0;
     while let Some(joint_accessor) = primitive.get(&Semantic::Joints(set)) {
         let what = |name: &str| format!("{name}_{set} of {owner}");
-        let weight_accessor = primitive.get(&Semantic::Weights(set)).ok_or_else(|| format!("{owner}: JOINTS_{set} has no WEIGHTS_{set}"))?;
+        let weight_accessor =
+            primitive.get(&Semantic::Weights(set)).ok_or_else(|| format!("{owner}: JOINTS_{set} has no WEIGHTS_{set}"))?;
         check(&joint_accessor, &[(U8, Dimensions::Vec4), (U16, Dimensions::Vec4)], buffers, &what("JOINTS"))?;
-        check(&weight_accessor, &[(F32, Dimensions::Vec4), (U8, Dimensions::Vec4), (U16, Dimensions::Vec4)], buffers, &what("WEIGHTS"))?;
+        check(
+            &weight_accessor,
+            &[(F32, Dimensions::Vec4), (U8, Dimensions::Vec4), (U16, Dimensions::Vec4)],
+            buffers,
+            &what("WEIGHTS"),
+        )?;
         let unreadable = || format!("{owner}: JOINTS_{set} or WEIGHTS_{set} cannot be read");
         let ids: Vec<[u16; 4]> = reader.read_joints(set).ok_or_else(unreadable)?.into_u16().collect();
         let weights: Vec<[f32; 4]> = reader.read_weights(set).ok_or_else(unreadable)?.into_f32().collect();

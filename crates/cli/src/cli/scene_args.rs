@@ -61,7 +61,10 @@ pub struct SceneArgs {
 
 /// A time in seconds the animations can be sampled at (finite, >= 0).
 fn seconds(s: &str) -> Result<f64, String> {
-    let time = SceneTime { time: Some(s.parse::<f64>().map_err(|_| "expected a number of seconds".to_owned())?), ..SceneTime::default() };
+    let time = SceneTime {
+        time: Some(s.parse::<f64>().map_err(|_| "expected a number of seconds".to_owned())?),
+        ..SceneTime::default()
+    };
     time.check().map(Option::unwrap_or_default)
 }
 
@@ -120,7 +123,10 @@ impl SceneArgs {
         let options = LoadOptions {
             paths: if self.allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
             max_file_size: self.max_file_size,
-            time: SceneTime { time: self.time, animation: self.animation.as_deref().map(AnimationSelection::parse).unwrap_or_default() },
+            time: SceneTime {
+                time: self.time,
+                animation: self.animation.as_deref().map(AnimationSelection::parse).unwrap_or_default(),
+            },
         };
         let scene = illume::scene::load_with(&self.path(), &options)?;
         let camera = illume::choose_camera(&scene, self.camera.as_deref())?;
