@@ -84,6 +84,7 @@ const TOL: f64 = 1e-6;
 
 #[test]
 fn each_interpolation_between_at_and_outside_the_keys() {
+    let mut worst = 0.0f64;
     // LINEAR translation: (0,0,0) at t=1 → (4,2,0) at t=3.
     let mut w = GltfWriter::new();
     let mesh = triangle(&mut w);
@@ -98,6 +99,7 @@ fn each_interpolation_between_at_and_outside_the_keys() {
         (9.0, [4.0, 2.0, 0.0]),
     ] {
         let e = error(position(&posed(&w, t), 0), DVec3::from(expected));
+        worst = worst.max(e);
         assert!(e < TOL, "LINEAR translation at t = {t}: error {e}");
     }
 
@@ -109,6 +111,7 @@ fn each_interpolation_between_at_and_outside_the_keys() {
     for (t, sx, sy) in [(0.0, 1.0, 1.0), (1.999, 1.0, 1.0), (2.0, 2.0, 3.0), (5.0, 2.0, 3.0)] {
         let s = posed(&w, t);
         let e = error(position(&s, 1), DVec3::new(sx, 0.0, 0.0)).max(error(position(&s, 2), DVec3::new(0.0, sy, 0.0)));
+        worst = worst.max(e);
         assert!(e < TOL, "STEP scale at t = {t}: error {e}");
     }
 
@@ -120,10 +123,12 @@ fn each_interpolation_between_at_and_outside_the_keys() {
     channel(&mut w, 0, node, "rotation", "LINEAR", &[0.0, 1.0], &[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -S32, -S32]);
     for (t, c, s) in [(0.5, S, S), (0.0, 1.0, 0.0), (1.0, 0.0, 1.0), (2.0, 0.0, 1.0)] {
         let e = error(position(&posed(&w, t), 1), DVec3::new(c, s, 0.0));
+        worst = worst.max(e);
         assert!(e < TOL, "LINEAR rotation at t = {t}: error {e}");
     }
     // t = 1/3: θ = 30° (slerp is uniform in angle; a normalised lerp would give 27.2°).
     let e = error(position(&posed(&w, 1.0 / 3.0), 1), DVec3::new(3f64.sqrt() / 2.0, 0.5, 0.0));
+    worst = worst.max(e);
     assert!(e < TOL, "slerp at t = 1/3: error {e}");
 
     // CUBICSPLINE translation over [0, 2] (td = 2): key 0 (in 0, value 0, out (1,0,0)),
@@ -142,8 +147,10 @@ fn each_interpolation_between_at_and_outside_the_keys() {
         [(1.0, [1.25, -1.0, 0.0]), (0.5, [0.59375, -0.375, 0.0]), (0.0, [0.0; 3]), (2.0, [2.0, 0.0, 0.0]), (7.0, [2.0, 0.0, 0.0])]
     {
         let e = error(position(&posed(&w, t), 0), DVec3::from(expected));
+        worst = worst.max(e);
         assert!(e < TOL, "CUBICSPLINE at t = {t}: error {e}");
     }
+    println!("interpolations: largest position error {worst:.2e} over 20 samples");
 }
 
 #[test]
@@ -290,17 +297,23 @@ fn morph_targets_at_default_node_and_animated_weights() {
         }
         posed(&w, t)
     };
+    let mut worst = 0.0f64;
+    let mut near = |a: DVec3, b: DVec3| {
+        worst = worst.max(error(a, b));
+        error(a, b) < TOL
+    };
     // mesh.weights 0.5: z = 0.5·2 = 1 (vertex 2: 0.5·4 = 2); normal (0,0,1) + 0.5·(1,0,0), normalised.
     let s = morphed(None, false, 0.0);
-    assert!(error(position(&s, 0), DVec3::new(0.0, 0.0, 1.0)) < TOL && error(position(&s, 2), DVec3::new(0.0, 1.0, 2.0)) < TOL);
+    assert!(near(position(&s, 0), DVec3::new(0.0, 0.0, 1.0)) && near(position(&s, 2), DVec3::new(0.0, 1.0, 2.0)));
     let n = DVec3::from(s.vertices[0].normal.map(f64::from));
-    assert!(error(n, DVec3::new(0.5, 0.0, 1.0).normalize()) < TOL, "normal {n}");
+    assert!(near(n, DVec3::new(0.5, 0.0, 1.0).normalize()), "normal {n}");
     // node.weights 0.25 overrides: z = 0.5.
     let s = morphed(Some(json!([0.25])), false, 0.0);
-    assert!(error(position(&s, 0), DVec3::new(0.0, 0.0, 0.5)) < TOL);
+    assert!(near(position(&s, 0), DVec3::new(0.0, 0.0, 0.5)));
     // Animated 0 → 1 over [0,1], at t = 0.75: z = 1.5, vertex 2: 3.
     let s = morphed(Some(json!([0.25])), true, 0.75);
-    assert!(error(position(&s, 0), DVec3::new(0.0, 0.0, 1.5)) < TOL && error(position(&s, 2), DVec3::new(0.0, 1.0, 3.0)) < TOL);
+    assert!(near(position(&s, 0), DVec3::new(0.0, 0.0, 1.5)) && near(position(&s, 2), DVec3::new(0.0, 1.0, 3.0)));
+    println!("morph targets: largest position/normal error {worst:.2e}");
 }
 
 #[test]
