@@ -194,6 +194,10 @@ fn broken_animations_are_one_line_errors() {
         ),
         (Box::new(|w, n| channel(w, 0, n, "scale", "STEP", &[1.0, 1.0], &[1.0; 6])), "key times must increase strictly"),
         (
+            Box::new(|w, n| channel(w, 0, n, "translation", "STEP", &[0.0, 1.0], &[1.0; 12])),
+            "4 output elements do not match 2 keys",
+        ),
+        (
             Box::new(|w, n| {
                 w.json["nodes"][n]["matrix"] = json!([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
                 channel(w, 0, n, "translation", "LINEAR", &[0.0], &[0.0; 3]);

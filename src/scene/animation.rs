@@ -258,14 +258,15 @@ fn read_channel(
         Property::MorphTargetWeights => 1,
     };
     let elements = values.len() / components;
-    if elements == 0 || !elements.is_multiple_of(per_key * times.len()) {
+    // Weights have one element per morph target per key; every other property one per key.
+    let per_element = property == Property::MorphTargetWeights;
+    if elements == 0 || !elements.is_multiple_of(per_key * times.len()) || (!per_element && elements != per_key * times.len()) {
         return Err(format!(
             "{owner}: {elements} output elements do not match {} keys{}",
             times.len(),
             if per_key == 3 { " × 3 (CUBICSPLINE)" } else { "" }
         ));
     }
-    // Weights: one element per morph target per key.
     let width = components * elements / (per_key * times.len());
     Ok((times, values, width))
 }
@@ -418,6 +419,16 @@ mod tests {
         let err = selected(&document, &AnimationSelection::Index(2)).unwrap_err();
         assert_eq!(err, "animation 2 does not exist; the file has: 0 'Walk', 1 (unnamed)");
         assert_eq!(selected(&document, &AnimationSelection::parse("1")).unwrap()[0].index(), 1);
+    }
+
+    #[test]
+    fn the_batch_form_reads_as_documented() {
+        let t: SceneTime = serde_json::from_str(r#"{"time": 1.5, "animation": {"name": "Walk"}}"#).unwrap();
+        assert_eq!(t, SceneTime { time: Some(1.5), animation: AnimationSelection::Name("Walk".into()) });
+        let t: SceneTime = serde_json::from_str(r#"{"time": 2, "animation": {"index": 1}}"#).unwrap();
+        assert_eq!(t.animation, AnimationSelection::Index(1));
+        let t: SceneTime = serde_json::from_str(r#"{"animation": "all"}"#).unwrap();
+        assert_eq!(t, SceneTime::default());
     }
 
     #[test]
