@@ -2,7 +2,7 @@
 //! Each image gets its output path from the job's template and a global index (its place in the
 //! expanded list), which is what shards split.
 
-use super::manifest::{Cameras, Job};
+use super::manifest::{Cameras, Job, Times};
 use crate::aov::Aov;
 use crate::error::{Error, Result};
 use crate::options::Named;
@@ -40,6 +40,9 @@ pub struct Image {
     pub camera: CameraPick,
     /// What `{camera}` became in the output path.
     pub camera_label: String,
+    /// When it is drawn (None: the rest pose), and its frame number in the job's `frames`.
+    pub time: Option<f64>,
+    pub frame: Option<usize>,
     pub output: PathBuf,
     /// The EXR files its AOVs go to (none when the job asks for none).
     pub aov_files: Vec<AovFile>,
@@ -106,19 +109,38 @@ pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>
                     .collect()
             }
         };
-        let many = picks.len() > 1;
+        let times: Vec<(Option<f64>, Option<usize>)> = match &job.times {
+            Times::Rest => vec![(None, None)],
+            Times::At(t) => vec![(Some(*t), None)],
+            Times::Frames(f) => f.times().into_iter().enumerate().map(|(k, t)| (Some(t), Some(k))).collect(),
+        };
         let template = job.output.to_string_lossy().into_owned();
-        if many && !template.contains("{camera}") {
-            return Err(Error::Options(format!(
-                "line {}: `output` {template} names one file for {} images: put {{camera}} in it",
-                job.line,
-                picks.len()
-            )));
+        for (many, placeholder, count) in [(picks.len() > 1, "{camera}", picks.len()), (times.len() > 1, "{frame}", times.len())]
+        {
+            if many && !template.contains(placeholder) {
+                return Err(Error::Options(format!(
+                    "line {}: `output` {template} names one file for {count} images: put {placeholder} in it",
+                    job.line
+                )));
+            }
         }
-        for (camera, label) in picks {
-            let output = PathBuf::from(fill(&template, &job.scene, &label, job.line)?);
-            let aov_files = aov_files(job, &output, &label)?;
-            let image = Image { index: images.len(), job: j, camera, camera_label: label, output, aov_files };
+        let digits = times.len().to_string().len();
+        for ((camera, label), &(time, frame)) in picks.iter().flat_map(|p| times.iter().map(move |t| (p, t))) {
+            let frame_label = frame.map(|k| format!("{k:0digits$}"));
+            let filled =
+                |t: &str| fill(&t.replace("{frame}", frame_label.as_deref().unwrap_or("0")), &job.scene, label, job.line);
+            let output = PathBuf::from(filled(&template)?);
+            let aov_files = aov_files(job, &output, &|t: &str| filled(t))?;
+            let image = Image {
+                index: images.len(),
+                job: j,
+                camera: camera.clone(),
+                camera_label: label.clone(),
+                time,
+                frame,
+                output,
+                aov_files,
+            };
             for path in image.files() {
                 if let Some(other) = seen.insert(path.to_path_buf(), job.line) {
                     return Err(Error::Options(format!("line {}: output {} is also line {other}'s", job.line, path.display())));
@@ -132,7 +154,7 @@ pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>
 
 /// Where an image's AOVs go: the job's `aov-output` template (one file per AOV when it has
 /// `{aov}`), else the output itself when it is an EXR, else the output's path with `.aov.exr`.
-fn aov_files(job: &Job, output: &Path, camera: &str) -> Result<Vec<AovFile>> {
+fn aov_files(job: &Job, output: &Path, fill: &dyn Fn(&str) -> Result<String>) -> Result<Vec<AovFile>> {
     if job.aovs.is_empty() {
         return Ok(Vec::new());
     }
@@ -143,7 +165,7 @@ fn aov_files(job: &Job, output: &Path, camera: &str) -> Result<Vec<AovFile>> {
     };
     let template = template.to_string_lossy();
     let file = |t: &str, aovs: Vec<Aov>| -> Result<AovFile> {
-        let path = PathBuf::from(fill(t, &job.scene, camera, job.line)?);
+        let path = PathBuf::from(fill(t)?);
         Ok(AovFile { beauty: path == output, path, aovs })
     };
     if template.contains("{aov}") {
@@ -153,14 +175,15 @@ fn aov_files(job: &Job, output: &Path, camera: &str) -> Result<Vec<AovFile>> {
     }
 }
 
-/// `template` with `{scene}` (the scene's file stem), `{camera}`, `{index}` (the job's line) filled in.
+/// `template` with `{scene}` (the scene's file stem), `{camera}`, `{index}` (the job's line) filled in
+/// (`{frame}` already is).
 fn fill(template: &str, scene: &Path, camera: &str, line: usize) -> Result<String> {
     let stem = scene.file_stem().map(|s| file_safe(&s.to_string_lossy())).unwrap_or_else(|| "scene".into());
     let out = template.replace("{scene}", &stem).replace("{camera}", camera).replace("{index}", &line.to_string());
     if let Some(open) = out.find('{').filter(|&i| out[i..].contains('}')) {
         let name: String = out[open..].chars().take_while(|&c| c != '}').chain(['}']).collect();
         return Err(Error::Options(format!(
-            "line {line}: `output` has an unknown placeholder {name} (use {{scene}}, {{camera}}, {{index}})"
+            "line {line}: `output` has an unknown placeholder {name} (use {{scene}}, {{camera}}, {{frame}}, {{index}})"
         )));
     }
     Ok(out)
@@ -214,6 +237,6 @@ mod tests {
         assert!(e("{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"camera\": \"all\"}").contains("put {camera} in it"));
         assert!(e("{\"scene\": \"a.gltf\", \"output\": \"x.png\"}\n{\"scene\": \"b.gltf\", \"output\": \"x.png\"}")
             .contains("line 2: output /j/x.png is also line 1's"));
-        assert!(e("{\"scene\": \"a.gltf\", \"output\": \"{frame}.png\"}").contains("unknown placeholder {frame}"));
+        assert!(e("{\"scene\": \"a.gltf\", \"output\": \"{time}.png\"}").contains("unknown placeholder {time}"));
     }
 }

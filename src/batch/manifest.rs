@@ -12,6 +12,7 @@ use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::options::{Culling, Named, RenderOptions, Shading, ShadingMethod, Specialization, SpecularModel};
 use crate::output::Transfer;
 use crate::scene::overrides::{LightSource, LightSpec, SceneOverrides};
+use crate::scene::AnimationSelection;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -37,6 +38,12 @@ pub struct JobSpec {
     pub culling: Option<String>,
     pub specialize: Option<bool>,
     pub transfer: Option<String>,
+    /// Seconds on the animations' clock (the rest pose without it).
+    pub time: Option<f64>,
+    /// Frames at `fps` from `start` to `end` seconds (both included where they fall on a frame).
+    pub frames: Option<FrameRange>,
+    /// The animation `time` or `frames` sample, by index or name (default: all together).
+    pub animation: Option<String>,
     /// Where the lights come from: `scene`, `default` (the rig), `both`, `none`.
     pub lights: Option<String>,
     /// Lights added, each as `--light` takes it (`directional,dir=0,-1,-1,intensity=3`).
@@ -51,6 +58,36 @@ pub struct JobSpec {
     /// layers of the output itself when it is an EXR, else the output's path with `.aov.exr`.
     #[serde(alias = "aov_output")]
     pub aov_output: Option<String>,
+}
+
+/// `frames`: seconds `start` to `end` at `fps` frames per second.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrameRange {
+    pub start: f64,
+    pub end: f64,
+    pub fps: f64,
+}
+
+impl FrameRange {
+    /// The most frames one job may expand into.
+    pub const MAX_FRAMES: usize = 1_000_000;
+
+    /// Frame k's time: start + k / fps, for every k with that time ≤ end (within a millionth of a
+    /// frame, so that 0 to 1 s at 24 fps is 25 frames, not 24 from rounding).
+    pub fn times(&self) -> Vec<f64> {
+        let count = ((self.end - self.start) * self.fps + 1e-6).floor() as usize + 1;
+        (0..count).map(|k| self.start + k as f64 / self.fps).collect()
+    }
+}
+
+/// When a job's images are drawn.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Times {
+    /// The rest pose.
+    Rest,
+    At(f64),
+    Frames(FrameRange),
 }
 
 /// `camera`: an index, a name, `"all"`, or a camera given by its pose.
@@ -120,6 +157,8 @@ pub struct Job {
     pub height: u32,
     pub options: RenderOptions,
     pub transfer: Transfer,
+    pub times: Times,
+    pub animation: AnimationSelection,
     /// Lights, ambient, background and exposure (its camera part unused: `cameras` places the view).
     pub overrides: SceneOverrides,
     /// AOVs to write, each once, in the order asked.
@@ -147,6 +186,9 @@ impl JobSpec {
             culling: self.culling.or(d.culling),
             specialize: self.specialize.or(d.specialize),
             transfer: self.transfer.or(d.transfer),
+            time: self.time.or(d.time),
+            frames: self.frames.or(d.frames),
+            animation: self.animation.or(d.animation),
             lights: self.lights.or(d.lights),
             light: self.light.or(d.light),
             ambient: self.ambient.or(d.ambient),
@@ -201,6 +243,29 @@ impl JobSpec {
             read_gbuffer: Default::default(),
         };
         let transfer = or_default::<Transfer>("transfer", &self.transfer)?;
+        let times = match (self.time, self.frames) {
+            (Some(_), Some(_)) => return Err(err("frames", "a job has either `time` or `frames`".into())),
+            (Some(t), None) if !(t.is_finite() && t >= 0.0) => {
+                return Err(err("time", format!("{t} must be a finite number of seconds >= 0")))
+            }
+            (Some(t), None) => Times::At(t),
+            (None, Some(f)) => {
+                let ok =
+                    [f.start, f.end, f.fps].iter().all(|v| v.is_finite()) && f.start >= 0.0 && f.end >= f.start && f.fps > 0.0;
+                if !ok {
+                    return Err(err("frames", "start and end must be finite seconds with 0 <= start <= end, fps > 0".into()));
+                }
+                if (f.end - f.start) * f.fps >= FrameRange::MAX_FRAMES as f64 {
+                    return Err(err("frames", format!("more than {} frames", FrameRange::MAX_FRAMES)));
+                }
+                Times::Frames(f)
+            }
+            (None, None) => Times::Rest,
+        };
+        if self.animation.is_some() && times == Times::Rest {
+            return Err(err("animation", "needs `time` or `frames`".into()));
+        }
+        let animation = self.animation.as_deref().map(AnimationSelection::parse).unwrap_or_default();
         let mut overrides = SceneOverrides {
             lights: self.lights.as_deref().map(|n| parse::<LightSource>("lights", n)).transpose()?,
             ambient: self.ambient,
@@ -262,6 +327,8 @@ impl JobSpec {
             height,
             options,
             transfer,
+            times,
+            animation,
             overrides,
             aovs,
             aov_output: self.aov_output.map(|t| base.join(t)),

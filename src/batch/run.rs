@@ -18,11 +18,11 @@ use crate::error::{Error, Result};
 use crate::options::{GBufferRead, Named, RenderOptions, SideLimit};
 use crate::output::{self, PngCompression, Replace, Transfer, WriteOptions};
 use crate::resources::{FrameTargets, GpuScene};
-use crate::scene::{LoadOptions, Scene};
+use crate::scene::{LoadOptions, Scene, SceneTime};
 use crate::Context;
 use crate::RenderOutput;
 use glam::DVec3;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::mpsc;
 use std::time::Instant;
 
@@ -132,6 +132,9 @@ pub struct ImageReport {
     pub line: usize,
     pub scene: PathBuf,
     pub camera: String,
+    /// Its frame number and time, for a job with `frames` (the time alone for one with `time`).
+    pub frame: Option<usize>,
+    pub time: Option<f64>,
     pub output: PathBuf,
     pub status: Status,
     pub ms: Phases,
@@ -151,7 +154,7 @@ pub struct Summary {
 
 /// A loaded and uploaded scene.
 struct Resident {
-    path: PathBuf,
+    key: SceneKey,
     /// The scene, or why it failed to load (each of its images reports that, without loading again).
     loaded: std::result::Result<(Scene, GpuScene), (ErrorClass, String)>,
 }
@@ -205,14 +208,16 @@ pub fn run(
         for (k, &image) in mine.iter().enumerate() {
             let job = &jobs[image.job];
             if held.prefetch.is_none() {
-                held.prefetch = next_scene(jobs, &mine[k + 1..], &job.scene, &held.scenes, options)
-                    .map(|path| Prefetch::start(path, &options.load));
+                held.prefetch = next_scene(jobs, &mine[k + 1..], &SceneKey::of(jobs, image), &held.scenes, options)
+                    .map(|key| Prefetch::start(key, &options.load));
             }
             let mut r = ImageReport {
                 index: image.index,
                 line: job.line,
                 scene: job.scene.clone(),
                 camera: image.camera_label.clone(),
+                frame: image.frame,
+                time: image.time,
                 output: image.output.clone(),
                 status: Status::Ok,
                 ms: Phases::default(),
@@ -290,21 +295,48 @@ struct Rendered {
     notices: Vec<String>,
 }
 
+/// A scene as loaded: its file at a time of its animations (each time is its own scene: the
+/// loader poses nodes, skins and morph targets).
+#[derive(Clone, Debug, PartialEq)]
+struct SceneKey {
+    path: PathBuf,
+    time: SceneTime,
+}
+
+impl SceneKey {
+    fn of(jobs: &[Job], image: &Image) -> Self {
+        Self::new(&jobs[image.job], image)
+    }
+
+    fn new(job: &Job, image: &Image) -> Self {
+        SceneKey { path: job.scene.clone(), time: SceneTime { time: image.time, animation: job.animation.clone() } }
+    }
+
+    /// The run's load options at this key's time.
+    fn options(&self, load: &LoadOptions) -> LoadOptions {
+        LoadOptions { time: self.time.clone(), ..load.clone() }
+    }
+
+    fn load(&self, load: &LoadOptions) -> Result<Scene> {
+        crate::scene::load_with(&self.path, &self.options(load))
+    }
+}
+
 /// A scene loading on its own thread while the current one renders.
 struct Prefetch {
-    path: PathBuf,
+    key: SceneKey,
     thread: std::thread::JoinHandle<(Result<Scene>, f64)>,
 }
 
 impl Prefetch {
-    fn start(path: PathBuf, options: &LoadOptions) -> Self {
-        let (p, options) = (path.clone(), options.clone());
+    fn start(key: SceneKey, options: &LoadOptions) -> Self {
+        let (k, options) = (key.clone(), options.clone());
         let thread = std::thread::spawn(move || {
             let start = Instant::now();
-            let scene = crate::scene::load_with(&p, &options);
+            let scene = k.load(&options);
             (scene, start.elapsed().as_secs_f64() * 1e3)
         });
-        Prefetch { path, thread }
+        Prefetch { key, thread }
     }
 
     /// The loaded scene and the milliseconds its loading took (on its thread).
@@ -314,13 +346,12 @@ impl Prefetch {
 }
 
 /// The scene the next images (a bounded look-ahead) need that is neither `current` nor resident.
-fn next_scene(jobs: &[Job], next: &[&Image], current: &Path, scenes: &[Resident], options: &RunOptions) -> Option<PathBuf> {
+fn next_scene(jobs: &[Job], next: &[&Image], current: &SceneKey, scenes: &[Resident], options: &RunOptions) -> Option<SceneKey> {
     next.iter()
         .take(64)
         .filter(|i| !(options.skip_existing && i.files().all(output::is_complete)))
-        .map(|i| &jobs[i.job].scene)
-        .find(|s| s.as_path() != current && !scenes.iter().any(|r| &r.path == *s))
-        .cloned()
+        .map(|i| SceneKey::of(jobs, i))
+        .find(|k| k != current && !scenes.iter().any(|r| &r.key == k))
 }
 
 /// Why an image failed: an error now, or a scene's load failure met again.
@@ -350,13 +381,14 @@ fn render(
     for path in image.files() {
         output::check_target(path, &WriteOptions { replace: options.replace, inputs: &[&job.scene], ..Default::default() })?;
     }
-    let resident = match scenes.iter().position(|s| s.path == job.scene) {
+    let key = SceneKey::new(job, image);
+    let resident = match scenes.iter().position(|s| s.key == key) {
         Some(i) => scenes.remove(i),
         None => {
             if scenes.len() >= options.resident_scenes.max(1) {
                 scenes.remove(0);
             }
-            let scene = match prefetch.take_if(|p| p.path == job.scene) {
+            let scene = match prefetch.take_if(|p| p.key == key) {
                 Some(p) => {
                     let (scene, load_ms) = p.finish();
                     ms.load = load_ms;
@@ -364,13 +396,13 @@ fn render(
                 }
                 None => {
                     let start = Instant::now();
-                    let scene = crate::scene::load_with(&job.scene, &options.load);
+                    let scene = key.load(&options.load);
                     ms.load = start.elapsed().as_secs_f64() * 1e3;
                     scene
                 }
             };
             let loaded = scene.and_then(|scene| upload(ctx, scene, ms)).map_err(|e| (ErrorClass::of(&e), e.to_string()));
-            Resident { path: job.scene.clone(), loaded }
+            Resident { key, loaded }
         }
     };
     // The most recently used scene is last; the least recently used goes first when room is needed.

@@ -265,3 +265,70 @@ fn lights_ambient_and_exposure_are_per_job_options() {
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("line 1") && err.contains("light"), "{err}");
 }
+
+/// A triangle whose node moves from x = −1 at 0 s to x = 1 at 1 s (LINEAR), written into `dir`.
+fn moving_triangle(dir: &Path) -> PathBuf {
+    let floats: [f32; 17] = [-0.5, -0.5, 0.0, 0.5, -0.5, 0.0, 0.0, 0.5, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0, 0.0, 0.0];
+    let bytes: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
+    std::fs::write(dir.join("tri.bin"), &bytes).unwrap();
+    let gltf = serde_json::json!({
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "buffers": [{"uri": "tri.bin", "byteLength": 68}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}, {"buffer": 0, "byteOffset": 36, "byteLength": 8}, {"buffer": 0, "byteOffset": 44, "byteLength": 24}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [-0.5, -0.5, 0.0], "max": [0.5, 0.5, 0.0]},
+            {"bufferView": 1, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0.0], "max": [1.0]},
+            {"bufferView": 2, "componentType": 5126, "count": 2, "type": "VEC3"}
+        ],
+        "animations": [{"channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}],
+                        "samplers": [{"input": 1, "output": 2, "interpolation": "LINEAR"}]}]
+    });
+    let path = dir.join("moving.gltf");
+    std::fs::write(&path, gltf.to_string()).unwrap();
+    path
+}
+
+#[test]
+fn frames_expand_into_one_image_per_frame_posed_at_its_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = moving_triangle(dir.path());
+    let camera = serde_json::json!({ "eye": [0.0, 0.0, 4.0], "target": [0.0, 0.0, 0.0] });
+    let lines = [
+        serde_json::json!({ "scene": scene, "output": "out/f{frame}.exr", "camera": camera, "frames": {"start": 0.0, "end": 1.0, "fps": 2.0}, "width": 48, "height": 32 }),
+        serde_json::json!({ "scene": scene, "output": "out/half.exr", "camera": camera, "time": 0.5, "width": 48, "height": 32 }),
+        serde_json::json!({ "scene": scene, "output": "out/rest.exr", "camera": camera, "width": 48, "height": 32 }),
+    ];
+    let jobs = dir.path().join("jobs.jsonl");
+    std::fs::write(&jobs, lines.map(|l| l.to_string()).join("\n")).unwrap();
+    let out = illume().arg("batch").arg(&jobs).arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let frames: Vec<(u64, f64)> = image_lines(&out.stdout)
+        .iter()
+        .filter(|v| v["output"].as_str().unwrap().contains("/f"))
+        .map(|v| (v["frame"].as_u64().unwrap(), v["time"].as_f64().unwrap()))
+        .collect();
+    let mut sorted = frames.clone();
+    sorted.sort_by_key(|f| f.0);
+    assert_eq!(sorted, [(0, 0.0), (1, 0.5), (2, 1.0)]);
+    let read = |name: &str| image::open(dir.path().join("out").join(name)).unwrap().into_rgb32f().into_raw();
+    // The triangle's centroid column moves left to right: −1, 0, +1 in x at 0, ½, 1 s.
+    let centroid = |img: &[f32]| {
+        let (mut sum, mut n) = (0.0, 0.0);
+        for (i, px) in img.chunks_exact(3).enumerate() {
+            if px.iter().any(|&c| c > 0.0) {
+                sum += (i % 48) as f64;
+                n += 1.0;
+            }
+        }
+        assert!(n > 0.0, "nothing drawn");
+        sum / n
+    };
+    let (f0, f1, f2) = (read("f0.exr"), read("f1.exr"), read("f2.exr"));
+    let (c0, c1, c2) = (centroid(&f0), centroid(&f1), centroid(&f2));
+    assert!(c0 < c1 - 3.0 && c1 < c2 - 3.0, "centroids {c0} {c1} {c2}");
+    assert!((c1 - 23.5).abs() < 1.0, "at ½ s the triangle is centred: {c1}");
+    assert_eq!(f1, read("half.exr"), "frame 1 of 0..1 s at 2 fps is the time 0.5 image");
+    assert_ne!(read("rest.exr"), f0, "without a time the rest pose (x = 0 here is not the first key)");
+    assert_eq!(centroid(&read("rest.exr")), c1, "the rest pose has the node at the origin, as at ½ s");
+}

@@ -351,3 +351,15 @@ fn bad_lighting_and_camera_options_fail_cleanly() {
         expect_failure(s, flags, "out.png", words);
     }
 }
+
+#[test]
+fn times_that_cannot_be_sampled_and_unknown_animations_fail_cleanly() {
+    let default_scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/default.gltf");
+    let s = Some(default_scene.as_path());
+    expect_failure(s, &["--time", "nan"], "out.png", &["--time", "NaN must be a finite number of seconds >= 0"]);
+    expect_failure(s, &["--time=-1"], "out.png", &["--time", "-1 must be"]);
+    expect_failure(s, &["--time", "inf"], "out.png", &["--time", "inf must be"]);
+    expect_failure(s, &["--time", "soon"], "out.png", &["--time", "expected a number of seconds"]);
+    expect_failure(s, &["--time", "1", "--animation", "walk"], "out.png", &["animation 'walk' does not exist", "no animations"]);
+    expect_failure(s, &["--animation", "0"], "out.png", &["--time"]);
+}
