@@ -22,6 +22,7 @@ impl Default for Scene {
             cameras: Vec::new(),
             ambient: DVec3::ZERO,
             background: DVec3::ZERO,
+            warnings: Vec::new(),
         }
     }
 }

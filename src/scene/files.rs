@@ -118,20 +118,37 @@ fn read_prefix(path: &Path, length: u64) -> Result<Vec<u8>, String> {
 
 /// RFC 3986 percent-decoding; None if an escape is malformed or the result is not UTF-8.
 pub(crate) fn percent_decode(uri: &str) -> Option<String> {
-    let bytes = uri.as_bytes();
+    String::from_utf8(percent_decode_bytes(uri)?).ok()
+}
+
+/// RFC 3986 percent-decoding to bytes; None if an escape is malformed.
+fn percent_decode_bytes(text: &str) -> Option<Vec<u8>> {
+    let bytes = text.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' {
-            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
+            let hex = bytes.get(i + 1..i + 3).filter(|h| h.iter().all(u8::is_ascii_hexdigit))?;
+            out.push(u8::from_str_radix(std::str::from_utf8(hex).ok()?, 16).ok()?);
             i += 3;
         } else {
             out.push(bytes[i]);
             i += 1;
         }
     }
-    String::from_utf8(out).ok()
+    Some(out)
+}
+
+/// The bytes of a `data:` URI (RFC 2397): `data:[<media type>][;base64],<data>`, the data base64
+/// when the parameters end with `;base64`, else percent-encoded octets.
+pub(crate) fn decode_data_uri(uri: &str) -> Result<Vec<u8>, String> {
+    let rest = uri.strip_prefix("data:").ok_or("not a data URI")?;
+    let (header, data) = rest.split_once(',').ok_or("a data URI needs a ',' before its data")?;
+    if header.rsplit(';').next().is_some_and(|p| p.eq_ignore_ascii_case("base64")) {
+        base64::decode(data).map_err(|e| format!("bad base64: {e}"))
+    } else {
+        percent_decode_bytes(data).ok_or_else(|| "malformed percent-encoding".into())
+    }
 }
 
 /// The file a (non-`data:`) buffer URI names, under `policy`. `folder` is the scene's folder.
@@ -179,7 +196,11 @@ fn resolve(uri: &str, folder: &Path, policy: PathPolicy) -> Result<PathBuf, Stri
 enum Origin {
     /// The GLB binary chunk.
     Blob,
-    /// A base64 `data:` URI, decoded when first used.
+    /// No `uri`, and not the GLB binary chunk (a `.gltf`, or a buffer after the first in a `.glb`):
+    /// glTF-Validator reads no data for it and reports nothing, so a primitive using it is skipped
+    /// with a warning rather than the file refused.
+    Unresolved,
+    /// A `data:` URI (RFC 2397: base64 or percent-encoded), decoded when first used.
     Data { uri: String, bytes: OnceCell<Vec<u8>> },
     /// An external file: an index into [`Buffers::files`].
     File(usize),
@@ -208,15 +229,20 @@ pub(crate) struct Buffers {
     blob: Option<Vec<u8>>,
     /// How many external files have been read (each at most once).
     pub(crate) reads: std::cell::Cell<usize>,
+    /// The size cap (`LoadOptions::max_file_size`), also for data made in memory (an accessor
+    /// without a buffer view is `count` zeros).
+    pub(crate) limit: u64,
 }
 
 impl Buffers {
     /// Resolves every buffer's source under `options` (paths and sizes are checked here, before
     /// anything is read); nothing is read yet.
+    /// `glb`: the file is a `.glb` (its first buffer without `uri` is the binary chunk, `blob`).
     pub(crate) fn new(
         document: &gltf::Document,
         folder: &Path,
         blob: Option<Vec<u8>>,
+        glb: bool,
         options: &super::LoadOptions,
     ) -> Result<Self, String> {
         let mut buffers = Vec::new();
@@ -232,7 +258,8 @@ impl Buffers {
                 ));
             }
             let origin = match buffer.source() {
-                Source::Bin => Origin::Blob,
+                Source::Bin if glb && buffer.index() == 0 => Origin::Blob,
+                Source::Bin => Origin::Unresolved,
                 Source::Uri(uri) if uri.starts_with("data:") => Origin::Data { uri: uri.to_owned(), bytes: OnceCell::new() },
                 Source::Uri(uri) => {
                     let path = resolve(uri, folder, options.paths).map_err(|e| format!("{owner}: {e}"))?;
@@ -246,7 +273,13 @@ impl Buffers {
             };
             buffers.push(Buffer { owner, length, origin });
         }
-        Ok(Buffers { buffers, files, blob, reads: 0.into() })
+        Ok(Buffers { buffers, files, blob, reads: 0.into(), limit: options.max_file_size })
+    }
+
+    /// Whether buffer `index` has data to read (it is not [`Origin::Unresolved`]; whether its data
+    /// can be read is only known when it is).
+    pub(crate) fn resolved(&self, index: usize) -> bool {
+        self.buffers.get(index).is_none_or(|b| !matches!(b.origin, Origin::Unresolved))
     }
 
     /// Buffer `index`'s bytes (exactly its `byteLength`), read on first use.
@@ -256,12 +289,11 @@ impl Buffers {
             Origin::Blob => {
                 self.blob.as_deref().ok_or_else(|| format!("{} refers to the GLB binary chunk, which is missing", b.owner))?
             }
+            Origin::Unresolved => return Err(format!("{} has no uri and is not the GLB binary chunk", b.owner)),
             Origin::Data { uri, bytes } => match bytes.get() {
                 Some(bytes) => bytes,
                 None => {
-                    let decoded = gltf::buffer::Data::from_source(Source::Uri(uri), None)
-                        .map_err(|e| format!("{}: bad data URI: {e}", b.owner))?
-                        .0;
+                    let decoded = decode_data_uri(uri).map_err(|e| format!("{}: bad data URI: {e}", b.owner))?;
                     bytes.get_or_init(|| decoded)
                 }
             },
@@ -293,6 +325,19 @@ mod tests {
         assert_eq!(percent_decode("bad%2"), None);
         assert_eq!(percent_decode("bad%zz"), None);
         assert_eq!(percent_decode("%FF"), None, "not UTF-8");
+    }
+
+    #[test]
+    fn data_uris_base64_or_percent_encoded() {
+        assert_eq!(decode_data_uri("data:application/gltf-buffer,0").unwrap(), b"0");
+        assert_eq!(decode_data_uri("data:,A%20b%00%ff").unwrap(), b"A b\x00\xff");
+        assert_eq!(decode_data_uri("data:application/octet-stream;base64,AAEC").unwrap(), [0, 1, 2]);
+        assert_eq!(decode_data_uri("data:;BASE64,AAEC").unwrap(), [0, 1, 2]);
+        assert_eq!(decode_data_uri("data:text/plain;charset=US-ASCII,hi").unwrap(), b"hi");
+        assert!(decode_data_uri("data:application/octet-stream").unwrap_err().contains("','"));
+        assert!(decode_data_uri("data:,bad%2").unwrap_err().contains("percent"));
+        assert!(decode_data_uri("data:,bad%g0").unwrap_err().contains("percent"));
+        assert!(decode_data_uri("data:;base64,@@@@").unwrap_err().contains("base64"));
     }
 
     #[test]

@@ -1,19 +1,24 @@
 //! Loading a glTF 2.0 file (`.gltf` with embedded or external buffers, or `.glb`) into a flat,
 //! validated [`Scene`].
 //!
-//! The `gltf` crate parses and validates the JSON (references, enums, required fields); everything
-//! past that is done here, because `gltf::import` and its `Reader` trust the file: a GLB header with a
-//! length below 12 underflows, a buffer URI with bad percent-encoding hits an `unwrap`, an accessor
-//! larger than its buffer view panics on slicing, and even the schema validation indexes `accessors`
-//! with an unchecked POSITION reference. So this module pre-checks that reference and the GLB header,
-//! reads the buffers itself, and [`super::accessors`] checks every byte range before reading it.
-//! Nothing from the file can panic (no `catch_unwind` needed; fuzzed with mutated JSON and GLB bytes);
-//! every problem becomes one line naming the object at fault.
+//! The `gltf` crate deserialises the JSON and checks its schema (references, enums, required
+//! fields); the GLB container, the buffers and everything past the schema are read here, because
+//! `gltf::import` and its `Reader` trust the file: a GLB header with a length below 12 underflows, a
+//! buffer URI with bad percent-encoding hits an `unwrap`, an accessor larger than its buffer view
+//! panics on slicing, and even the schema validation indexes `accessors` with an unchecked POSITION
+//! reference. So this module pre-checks that reference, reads the container and the buffers itself,
+//! and [`super::accessors`] checks every byte range before reading it. Nothing from the file can
+//! panic (no `catch_unwind` needed; fuzzed with mutated JSON and GLB bytes); every problem becomes
+//! one line naming the object at fault.
+//!
+//! Where glTF-Validator accepts what the `gltf` crate refuses, [`super::lenient`] repairs or
+//! tolerates it; what is drawn differently from the file (a skipped light, a texture's factors)
+//! is a line in [`Scene::warnings`].
 
 use super::conventions::{label, material_from_gltf, scene_lighting};
 use super::files::{read_capped, Buffers, LoadOptions};
 use super::meshes::{append_mesh, Target};
-use super::{cameras, lights, validate, Material, Scene};
+use super::{cameras, extensions, glb, lenient, lights, textures, validate, Material, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DQuat, DVec3};
 use gltf::json::mesh::Semantic;
@@ -28,12 +33,21 @@ pub fn load(path: &Path) -> Result<Scene> {
 
 /// [`load`] with explicit options (path policy, size cap).
 pub fn load_with(path: &Path, options: &LoadOptions) -> Result<Scene> {
-    let bytes = read_capped(path, options.max_file_size).map_err(|e| Error::scene(path, format!("cannot read file: {e}")))?;
-    let folder = match path.parent() {
+    let bytes = read_scene_file(path, options)?;
+    load_inner(&bytes, scene_folder(path), options, &mut 0).map_err(|message| Error::scene(path, message))
+}
+
+/// The scene file's bytes under the size cap and the regular-file rule.
+pub(crate) fn read_scene_file(path: &Path, options: &LoadOptions) -> Result<Vec<u8>> {
+    read_capped(path, options.max_file_size).map_err(|e| Error::scene(path, format!("cannot read file: {e}")))
+}
+
+/// The folder a scene file's relative URIs are resolved in.
+pub(crate) fn scene_folder(path: &Path) -> &Path {
+    match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
-    };
-    load_inner(&bytes, folder, options, &mut 0).map_err(|message| Error::scene(path, message))
+    }
 }
 
 /// Loads a scene from the bytes of a `.gltf` or `.glb` file whose external files are resolved in
@@ -44,31 +58,38 @@ pub fn load_from_slice(bytes: &[u8], folder: &Path, options: &LoadOptions) -> Re
 
 /// The loader; `reads` receives how many external files were read.
 fn load_inner(bytes: &[u8], folder: &Path, options: &LoadOptions, reads: &mut usize) -> Result<Scene, String> {
-    let gltf::Gltf { document, blob } = parse(bytes)?;
-    let major = document.as_json().asset.version.split('.').next().unwrap_or_default().to_owned();
-    if major != "2" {
-        return Err(format!(
-            "glTF version {} is not supported (only 2.x is)",
-            super::printable(&document.as_json().asset.version)
-        ));
-    }
-    let buffers = Buffers::new(&document, folder, blob, options)?;
+    let (document, buffers) = open(bytes, folder, options)?;
     let result = build(&document, &buffers);
     *reads = buffers.reads.get();
     result
 }
 
+/// Parses a file and resolves (but does not read) its buffers.
+pub(crate) fn open(bytes: &[u8], folder: &Path, options: &LoadOptions) -> Result<(gltf::Document, Buffers), String> {
+    let Parsed { document, blob, glb, notes } = parse(bytes)?;
+    for note in notes {
+        log::debug!("read leniently: {note}");
+    }
+    let buffers = Buffers::new(&document, folder, blob, glb, options)?;
+    Ok((document, buffers))
+}
+
 /// The flattened, validated scene of a parsed document.
-fn build(document: &gltf::Document, buffers: &Buffers) -> Result<Scene, String> {
+pub(crate) fn build(document: &gltf::Document, buffers: &Buffers) -> Result<Scene, String> {
     let gltf_scene = document.default_scene().or_else(|| document.scenes().next()).ok_or("the file defines no scene")?;
 
     let mut materials = document.materials().map(|m| material_from_gltf(&m)).collect::<Result<Vec<_>, _>>()?;
     let (ambient, background) = scene_lighting(&gltf_scene)?;
     let mut scene = Scene { ambient, background, ..Scene::default() };
+    let mut warnings = Vec::new();
     // Primitives without a material get glTF's default material, appended once after the file's own.
     let mut default_index = None;
+    let mut drawn = vec![false; materials.len()];
     let mut material_index = |index: Option<usize>| match index {
-        Some(i) => i as u32,
+        Some(i) => {
+            drawn[i] = true;
+            i as u32
+        }
         None => *default_index.get_or_insert_with(|| {
             materials.push(Material::default());
             materials.len() as u32 - 1
@@ -79,43 +100,93 @@ fn build(document: &gltf::Document, buffers: &Buffers) -> Result<Scene, String> 
         indices: &mut scene.indices,
         meshes: &mut scene.meshes,
         material_index: &mut material_index,
+        warnings: &mut warnings,
     };
     flatten(document, &gltf_scene, buffers, &mut target, &mut scene.lights, &mut scene.cameras)?;
     if materials.is_empty() {
         materials.push(Material::default());
     }
+    warnings.extend(textures::warnings(document, &drawn));
     scene.materials = materials;
+    scene.warnings = warnings;
     validate::validate(&scene)?;
     Ok(scene)
 }
 
-/// Parses JSON or GLB and runs `gltf`'s validation, telling apart "not glTF at all", broken JSON,
-/// a broken GLB container and a well-formed file that breaks the glTF schema.
-fn parse(bytes: &[u8]) -> Result<gltf::Gltf, String> {
+/// A parsed file: the document, the GLB binary chunk, and what was read leniently.
+pub(crate) struct Parsed {
+    pub document: gltf::Document,
+    pub blob: Option<Vec<u8>>,
+    /// Whether the file is a `.glb`.
+    pub glb: bool,
+    /// What glTF-Validator accepts and the strict reading would not, as read (debug lines).
+    pub notes: Vec<String>,
+}
+
+/// Parses JSON or GLB and checks the schema, telling apart "not glTF at all", broken JSON, a broken
+/// GLB container and a well-formed file that breaks the glTF schema.
+pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, String> {
     let is_glb = bytes.starts_with(b"glTF");
-    if is_glb {
-        // gltf 1.4 computes `header.length - 12` unchecked: reject such headers before it does.
-        let length = bytes.get(8..12).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
-        if length.is_none_or(|n| n < 20) {
-            return Err("malformed GLB: header is truncated or declares a length below 20 bytes".into());
+    let mut notes = Vec::new();
+    let (json, blob) = if is_glb {
+        let g = glb::split(bytes)?;
+        if g.trailing > 0 {
+            notes.push(format!("{} bytes after the GLB's declared length ignored", g.trailing));
         }
+        (g.json, g.bin.map(<[u8]>::to_vec))
+    } else {
+        // A UTF-8 byte order mark is not JSON, but editors write one; glTF-Validator accepts it with a
+        // warning. Skipped, as it would be by a JSON reader that decodes text.
+        let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+        if bytes.iter().find(|b| !b.is_ascii_whitespace()) != Some(&b'{') {
+            return Err("not a glTF file (neither a JSON object nor binary glTF)".into());
+        }
+        (bytes, None)
+    };
+    let root = deserialize(json, &mut notes).map_err(|e| if is_glb { format!("malformed JSON in GLB: {e}") } else { format!("malformed JSON: {e}") })?;
+    let major = root.asset.version.split('.').next().unwrap_or_default();
+    if major != "2" {
+        return Err(format!("glTF version {} is not supported (only 2.x is)", super::printable(&root.asset.version)));
     }
-    // A UTF-8 byte order mark is not JSON, but editors write one; glTF-Validator accepts it with a
-    // warning. Skipped, as it would be by a JSON reader that decodes text.
-    let bytes = if is_glb { bytes } else { bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes) };
-    if !is_glb && bytes.iter().find(|b| !b.is_ascii_whitespace()) != Some(&b'{') {
-        return Err("not a glTF file (neither a JSON object nor binary glTF)".into());
+    check_schema(&root)?;
+    notes.extend(extensions::check(&root)?.into_iter().map(|e| format!("extension {e}")));
+    Ok(Parsed { document: gltf::Document::from_json_without_validation(root), blob, glb: is_glb, notes })
+}
+
+/// Deserialises the JSON as it is; if that fails, once more after [`lenient::repair`]. The error
+/// is the first attempt's (its line and column are the file's) unless the repair changed it.
+fn deserialize(json: &[u8], notes: &mut Vec<String>) -> Result<gltf::json::Root, String> {
+    let strict = match gltf::json::Root::from_slice(json) {
+        Ok(root) => return Ok(root),
+        Err(e) => e,
+    };
+    let Ok(mut value) = serde_json::from_slice::<serde_json::Value>(json) else { return Err(strict.to_string()) };
+    let repaired = lenient::repair(&mut value);
+    if repaired.is_empty() {
+        return Err(strict.to_string());
     }
-    let gltf = gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| match e {
-        gltf::Error::Deserialize(e) if is_glb => format!("malformed JSON in GLB: {e}"),
-        gltf::Error::Deserialize(e) => format!("malformed JSON: {e}"),
-        e if is_glb => format!("malformed GLB: {e}"),
-        e => format!("cannot parse glTF: {e}"),
-    })?;
-    // gltf's own schema checks (references in range, required fields, known enums), run here rather
-    // than by `Gltf::from_slice` so that one rule can be relaxed: POSITION `min`/`max` are required by
-    // the spec but unused here (bounds come from the data), and many exporters omit them.
-    let root = gltf.document.as_json();
+    let text = serde_json::to_vec(&value).map_err(|_| strict.to_string())?;
+    match gltf::json::Root::from_slice(&text) {
+        Ok(root) => {
+            notes.extend(repaired);
+            Ok(root)
+        }
+        // Positions in the repaired text are not the file's: the message alone.
+        Err(e) if without_position(&e) == without_position(&strict) => Err(strict.to_string()),
+        Err(e) => Err(without_position(&e)),
+    }
+}
+
+/// A serde_json error's message without its " at line L column C".
+fn without_position(e: &serde_json::Error) -> String {
+    let text = e.to_string();
+    let suffix = format!(" at line {} column {}", e.line(), e.column());
+    text.strip_suffix(&suffix).unwrap_or(&text).to_owned()
+}
+
+/// gltf's own schema checks (references in range, required fields, known enums), less what
+/// glTF-Validator accepts and illume handles where the data is used ([`lenient::tolerated`]).
+fn check_schema(root: &gltf::json::Root) -> Result<(), String> {
     // gltf-json's POSITION min/max check indexes `accessors` with the POSITION reference before that
     // reference is checked, and panics when it is out of range: check those references first.
     for (m, mesh) in root.meshes.iter().enumerate() {
@@ -126,15 +197,16 @@ fn parse(bytes: &[u8]) -> Result<gltf::Gltf, String> {
             }
         }
     }
+    let referenced = lenient::referenced_accessors(root);
     let mut problems = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path: &dyn Fn() -> gltf::json::Path, error| {
         let path = path();
-        if !(path.as_str().ends_with(".min") || path.as_str().ends_with(".max")) {
+        if !lenient::tolerated(path.as_str(), error, |i| referenced.get(i).copied().unwrap_or(false)) {
             problems.push(format!("{}: {error}", json_path(path.as_str())));
         }
     });
     match problems.len() {
-        0 => Ok(gltf),
+        0 => Ok(()),
         1 => Err(format!("invalid glTF: {}", problems[0])),
         n => Err(format!("invalid glTF: {} (and {} more problems)", problems[0], n - 1)),
     }
@@ -190,11 +262,27 @@ fn flatten(
         if let Some(mesh) = node.mesh() {
             append_mesh(&mesh, &world, buffers, target)?;
         }
+        let root = document.as_json();
         if let Some(light) = node.light() {
-            lights_out.push(lights::convert(&light, &node, &world)?);
+            let known = root.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map(|l| &l.lights[light.index()].type_);
+            if matches!(known, Some(Checked::Valid(_))) {
+                lights_out.push(lights::convert(&light, &node, &world)?);
+            } else {
+                let name = light.name().or(node.name());
+                target.warnings.push(format!("{} is skipped: its type is not point, spot or directional", label("light", light.index(), name)));
+            }
         }
         if let Some(camera) = node.camera() {
-            cameras_out.push(cameras::convert(&camera, &node, &world)?);
+            if matches!(root.cameras[camera.index()].type_, Checked::Valid(_)) {
+                cameras_out.push(cameras::convert(&camera, &node, &world)?);
+            } else {
+                let name = node.name().or(camera.name());
+                target.warnings.push(format!(
+                    "{} (node {}) is skipped: its type is not perspective or orthographic",
+                    label("camera", camera.index(), name),
+                    node.index()
+                ));
+            }
         }
         let children: Vec<_> = node.children().collect();
         stack.extend(children.into_iter().rev().map(|child| (child, world)));

@@ -1,6 +1,6 @@
 //! Flattening one mesh instance into the scene's world-space vertex and index arrays.
 
-use super::accessors::{read_indices, read_vec3};
+use super::accessors::{buffers_of, read_indices, read_vec3};
 use super::conventions::label;
 use super::files::Buffers;
 use super::validate::{MAX_INDICES, MAX_VERTICES};
@@ -14,6 +14,8 @@ pub(crate) struct Target<'s> {
     pub indices: &'s mut Vec<u32>,
     pub meshes: &'s mut Vec<super::MeshRange>,
     pub material_index: &'s mut dyn FnMut(Option<usize>) -> u32,
+    /// What was skipped, one line each.
+    pub warnings: &'s mut Vec<String>,
 }
 
 /// Appends every primitive of `mesh`, transformed by the node's `world` matrix.
@@ -29,6 +31,15 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &Buffer
         let mode = primitive.mode();
         if !matches!(mode, Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan) {
             return Err(format!("{owner}: mode {mode:?} is not supported (triangles, strips and fans are)"));
+        }
+        // Data in a buffer with no uri that is not the GLB binary chunk: glTF-Validator resolves no
+        // data for it and reports nothing, so neither is this an error; there is nothing to draw.
+        let used = [primitive.get(&Semantic::Positions), primitive.get(&Semantic::Normals), primitive.indices()];
+        if let Some(b) = used.iter().flatten().flat_map(buffers_of).find(|&b| !buffers.resolved(b)) {
+            out.warnings.push(format!(
+                "{owner} is not drawn: its data is in buffer {b}, which has no uri and is not a GLB binary chunk"
+            ));
+            continue;
         }
         let positions = read_vec3(
             &primitive.get(&Semantic::Positions).ok_or_else(|| format!("{owner} has no POSITION attribute"))?,

@@ -11,14 +11,18 @@
 pub mod builder;
 pub mod builtin;
 pub mod conventions;
+pub mod extensions;
 pub mod files;
 pub mod gltf_load;
 pub mod images;
+pub mod textures;
 pub mod validate;
 
 // Parts of the glTF loader, split by topic; `gltf_load` is the entry point.
 mod accessors;
 mod cameras;
+mod glb;
+mod lenient;
 mod lights;
 mod meshes;
 
@@ -177,6 +181,9 @@ pub struct Scene {
     pub ambient: DVec3,
     /// Colour of pixels with no geometry (linear RGB).
     pub background: DVec3,
+    /// What the loader drew differently from the file, one line each (a light of unknown type
+    /// skipped, a texture's factors used instead of its image): for the command line to print.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {

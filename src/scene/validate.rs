@@ -183,6 +183,7 @@ mod tests {
             cameras: vec![],
             ambient: DVec3::ZERO,
             background: DVec3::ZERO,
+            warnings: vec![],
         }
     }
 
