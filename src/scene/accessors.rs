@@ -89,7 +89,9 @@ fn locate<'b>(accessor: &Accessor<'_>, buffers: &'b Buffers, what: &str) -> Resu
 fn zeros(count: usize, size: usize, limit: u64, owner: &str) -> Result<Vec<u8>, String> {
     match count.checked_mul(size) {
         Some(n) if n as u64 <= limit => Ok(vec![0; n]),
-        _ => Err(format!("{owner} has no buffer view and its {count} elements of zeros exceed the {limit}-byte limit (--max-file-size)")),
+        _ => Err(format!(
+            "{owner} has no buffer view and its {count} elements of zeros exceed the {limit}-byte limit (--max-file-size)"
+        )),
     }
 }
 

@@ -89,7 +89,11 @@ pub(crate) fn check(root: &gltf::json::Root) -> Result<Vec<String>, String> {
         });
         let more = match refused.len() {
             1 => String::new(),
-            n => format!(" (and {} more: {})", n - 1, refused[1..].iter().map(|e| super::printable(e)).collect::<Vec<_>>().join(", ")),
+            n => format!(
+                " (and {} more: {})",
+                n - 1,
+                refused[1..].iter().map(|e| super::printable(e)).collect::<Vec<_>>().join(", ")
+            ),
         };
         return Err(format!("the file requires extension {} (extensionsRequired), {why}{more}", super::printable(first)));
     }
@@ -119,7 +123,10 @@ mod tests {
         let err = check(&root(&["KHR_draco_mesh_compression"], &[])).unwrap_err();
         assert!(err.contains("requires extension KHR_draco_mesh_compression") && err.contains("not support"), "{err}");
         let err = check(&root(&["EXT_made_up", "KHR_materials_unlit"], &[])).unwrap_err();
-        assert!(err.contains("EXT_made_up") && err.contains("does not know") && err.contains("1 more: KHR_materials_unlit"), "{err}");
+        assert!(
+            err.contains("EXT_made_up") && err.contains("does not know") && err.contains("1 more: KHR_materials_unlit"),
+            "{err}"
+        );
         let used = check(&root(&[], &["KHR_materials_unlit", "EXT_made_up", "KHR_lights_punctual"])).unwrap();
         assert_eq!(used.len(), 2, "{used:?}");
         assert!(used[1].contains("unknown"), "{used:?}");

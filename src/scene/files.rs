@@ -28,12 +28,24 @@ pub enum PathPolicy {
     Anywhere,
 }
 
+/// What a texture whose image illume cannot use does to the load: an image only in an extension
+/// (KHR_texture_basisu, EXT_texture_webp, ...), no image, or an image file that cannot be read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ImagePolicy {
+    /// A warning naming the texture ([`super::Scene::warnings`]); the material's factors are used.
+    #[default]
+    Fallback,
+    /// An error naming the texture (`--strict`).
+    Strict,
+}
+
 /// How a scene and the files it names are read.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LoadOptions {
     pub paths: PathPolicy,
     /// The largest scene file, and the largest buffer (its declared `byteLength`), in bytes.
     pub max_file_size: u64,
+    pub images: ImagePolicy,
 }
 
 impl LoadOptions {
@@ -44,7 +56,7 @@ impl LoadOptions {
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        LoadOptions { paths: PathPolicy::default(), max_file_size: Self::DEFAULT_MAX_FILE_SIZE }
+        LoadOptions { paths: PathPolicy::default(), max_file_size: Self::DEFAULT_MAX_FILE_SIZE, images: ImagePolicy::default() }
     }
 }
 
@@ -151,8 +163,14 @@ pub(crate) fn decode_data_uri(uri: &str) -> Result<Vec<u8>, String> {
     }
 }
 
-/// The file a (non-`data:`) buffer URI names, under `policy`. `folder` is the scene's folder.
-fn resolve(uri: &str, folder: &Path, policy: PathPolicy) -> Result<PathBuf, String> {
+/// Whether `uri` names a scheme other than `file:` (`http:`, ...): one illume never reads.
+fn has_scheme(uri: &str) -> bool {
+    percent_decode(uri).is_some_and(|d| d.contains(':') && !d.starts_with("file:"))
+}
+
+/// The file a (non-`data:`) URI names, under `policy`. `folder` is the scene's folder; `what` names
+/// the file's role in the message when it cannot be read ("external buffer", "image file").
+fn resolve(uri: &str, folder: &Path, policy: PathPolicy, what: &str) -> Result<PathBuf, String> {
     let shown = printable(uri);
     let decoded = percent_decode(uri).ok_or_else(|| format!("URI '{shown}' is not valid percent-encoded UTF-8"))?;
     let outside = |why: &str| format!("URI '{shown}' {why}, outside the scene's folder (allowed by --allow-outside-paths)");
@@ -182,7 +200,7 @@ fn resolve(uri: &str, folder: &Path, policy: PathPolicy) -> Result<PathBuf, Stri
             folder.join(relative)
         }
     };
-    let canonical = file.canonicalize().map_err(|e| format!("cannot read external buffer '{shown}': {e}"))?;
+    let canonical = file.canonicalize().map_err(|e| format!("cannot read {what} '{shown}': {e}"))?;
     if policy == PathPolicy::SceneFolder {
         let base = folder.canonicalize().map_err(|e| format!("cannot resolve the scene's folder: {e}"))?;
         if !canonical.starts_with(&base) {
@@ -204,6 +222,9 @@ enum Origin {
     Data { uri: String, bytes: OnceCell<Vec<u8>> },
     /// An external file: an index into [`Buffers::files`].
     File(usize),
+    /// A URI illume cannot read (`http:`, another scheme): the error, given when the buffer is used
+    /// (glTF-Validator does not fetch such buffers either, and a file that never uses one is valid).
+    Unreadable(String),
 }
 
 struct Buffer {
@@ -232,6 +253,9 @@ pub(crate) struct Buffers {
     /// The size cap (`LoadOptions::max_file_size`), also for data made in memory (an accessor
     /// without a buffer view is `count` zeros).
     pub(crate) limit: u64,
+    /// The scene's folder and the path policy, for the image files textures name.
+    folder: PathBuf,
+    paths: PathPolicy,
 }
 
 impl Buffers {
@@ -261,8 +285,12 @@ impl Buffers {
                 Source::Bin if glb && buffer.index() == 0 => Origin::Blob,
                 Source::Bin => Origin::Unresolved,
                 Source::Uri(uri) if uri.starts_with("data:") => Origin::Data { uri: uri.to_owned(), bytes: OnceCell::new() },
+                Source::Uri(uri) if has_scheme(uri) => Origin::Unreadable(format!(
+                    "{owner}: {}",
+                    resolve(uri, folder, options.paths, "external buffer").err().unwrap_or_default()
+                )),
                 Source::Uri(uri) => {
-                    let path = resolve(uri, folder, options.paths).map_err(|e| format!("{owner}: {e}"))?;
+                    let path = resolve(uri, folder, options.paths, "external buffer").map_err(|e| format!("{owner}: {e}"))?;
                     let f = *by_path.entry(path.clone()).or_insert_with(|| {
                         files.push(ExternalFile { path, shown: printable(uri).into_owned(), length: 0, bytes: OnceCell::new() });
                         files.len() - 1
@@ -273,7 +301,21 @@ impl Buffers {
             };
             buffers.push(Buffer { owner, length, origin });
         }
-        Ok(Buffers { buffers, files, blob, reads: 0.into(), limit: options.max_file_size })
+        Ok(Buffers {
+            buffers,
+            files,
+            blob,
+            reads: 0.into(),
+            limit: options.max_file_size,
+            folder: folder.to_owned(),
+            paths: options.paths,
+        })
+    }
+
+    /// The file a (non-`data:`) image URI names, under the same path policy as buffers; an error if
+    /// it is refused or does not exist.
+    pub(crate) fn image_file(&self, uri: &str) -> Result<PathBuf, String> {
+        resolve(uri, &self.folder, self.paths, "image file")
     }
 
     /// Whether buffer `index` has data to read (it is not [`Origin::Unresolved`]; whether its data
@@ -290,6 +332,7 @@ impl Buffers {
                 self.blob.as_deref().ok_or_else(|| format!("{} refers to the GLB binary chunk, which is missing", b.owner))?
             }
             Origin::Unresolved => return Err(format!("{} has no uri and is not the GLB binary chunk", b.owner)),
+            Origin::Unreadable(error) => return Err(error.clone()),
             Origin::Data { uri, bytes } => match bytes.get() {
                 Some(bytes) => bytes,
                 None => {
@@ -348,8 +391,8 @@ mod tests {
         std::fs::write(folder.join("sub/a.bin"), b"x").unwrap();
         std::fs::write(dir.path().join("outside.bin"), b"x").unwrap();
         let inside = PathPolicy::SceneFolder;
-        assert!(resolve("sub/a.bin", &folder, inside).is_ok());
-        assert!(resolve("sub/../sub/./a.bin", &folder, inside).is_ok());
+        assert!(resolve("sub/a.bin", &folder, inside, "file").is_ok());
+        assert!(resolve("sub/../sub/./a.bin", &folder, inside, "file").is_ok());
         for (uri, why) in [
             ("../outside.bin", "'..'"),
             ("..%2Foutside.bin", "'..'"),
@@ -358,14 +401,14 @@ mod tests {
             ("%2Fetc%2Fpasswd", "absolute"),
             ("file:///etc/passwd", "file: URI"),
         ] {
-            let err = resolve(uri, &folder, inside).unwrap_err();
+            let err = resolve(uri, &folder, inside, "file").unwrap_err();
             assert!(err.contains(why) && err.contains("--allow-outside-paths"), "{uri}: {err}");
         }
         std::os::unix::fs::symlink(dir.path().join("outside.bin"), folder.join("link.bin")).unwrap();
-        let err = resolve("link.bin", &folder, inside).unwrap_err();
+        let err = resolve("link.bin", &folder, inside, "file").unwrap_err();
         assert!(err.contains("symbolic link"), "{err}");
         for uri in ["../outside.bin", "link.bin", "file:///etc/hostname"] {
-            assert!(resolve(uri, &folder, PathPolicy::Anywhere).is_ok(), "{uri}");
+            assert!(resolve(uri, &folder, PathPolicy::Anywhere, "file").is_ok(), "{uri}");
         }
     }
 

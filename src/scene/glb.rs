@@ -54,7 +54,10 @@ pub(crate) fn split(bytes: &[u8]) -> Result<Glb<'_>, String> {
         if size % 4 != 0 {
             return Err(bad(&format!("chunk {chunk}'s length {size} is not a multiple of 4")));
         }
-        let data = body.get(at + 8..).and_then(|rest| rest.get(..size)).ok_or_else(|| bad(&format!("chunk {chunk}'s data is cut short")))?;
+        let data = body
+            .get(at + 8..)
+            .and_then(|rest| rest.get(..size))
+            .ok_or_else(|| bad(&format!("chunk {chunk}'s data is cut short")))?;
         match (chunk, kind) {
             (0, JSON) if size == 0 => return Err(bad("the JSON chunk is empty")),
             (0, JSON) => json = Some(data),

@@ -59,7 +59,7 @@ pub fn load_from_slice(bytes: &[u8], folder: &Path, options: &LoadOptions) -> Re
 /// The loader; `reads` receives how many external files were read.
 fn load_inner(bytes: &[u8], folder: &Path, options: &LoadOptions, reads: &mut usize) -> Result<Scene, String> {
     let (document, buffers) = open(bytes, folder, options)?;
-    let result = build(&document, &buffers);
+    let result = build(&document, &buffers, options);
     *reads = buffers.reads.get();
     result
 }
@@ -75,7 +75,7 @@ pub(crate) fn open(bytes: &[u8], folder: &Path, options: &LoadOptions) -> Result
 }
 
 /// The flattened, validated scene of a parsed document.
-pub(crate) fn build(document: &gltf::Document, buffers: &Buffers) -> Result<Scene, String> {
+pub(crate) fn build(document: &gltf::Document, buffers: &Buffers, options: &LoadOptions) -> Result<Scene, String> {
     let gltf_scene = document.default_scene().or_else(|| document.scenes().next()).ok_or("the file defines no scene")?;
 
     let mut materials = document.materials().map(|m| material_from_gltf(&m)).collect::<Result<Vec<_>, _>>()?;
@@ -106,7 +106,7 @@ pub(crate) fn build(document: &gltf::Document, buffers: &Buffers) -> Result<Scen
     if materials.is_empty() {
         materials.push(Material::default());
     }
-    warnings.extend(textures::warnings(document, &drawn));
+    warnings.extend(textures::warnings(document, buffers, &drawn, options.images)?);
     scene.materials = materials;
     scene.warnings = warnings;
     validate::validate(&scene)?;
@@ -143,7 +143,13 @@ pub(crate) fn parse(bytes: &[u8]) -> Result<Parsed, String> {
         }
         (bytes, None)
     };
-    let root = deserialize(json, &mut notes).map_err(|e| if is_glb { format!("malformed JSON in GLB: {e}") } else { format!("malformed JSON: {e}") })?;
+    let root = deserialize(json, &mut notes).map_err(|e| {
+        if is_glb {
+            format!("malformed JSON in GLB: {e}")
+        } else {
+            format!("malformed JSON: {e}")
+        }
+    })?;
     let major = root.asset.version.split('.').next().unwrap_or_default();
     if major != "2" {
         return Err(format!("glTF version {} is not supported (only 2.x is)", super::printable(&root.asset.version)));
@@ -201,7 +207,7 @@ fn check_schema(root: &gltf::json::Root) -> Result<(), String> {
     let mut problems = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path: &dyn Fn() -> gltf::json::Path, error| {
         let path = path();
-        if !lenient::tolerated(path.as_str(), error, |i| referenced.get(i).copied().unwrap_or(false)) {
+        if !lenient::tolerated(path.as_str(), error, root, |i| referenced.get(i).copied().unwrap_or(false)) {
             problems.push(format!("{}: {error}", json_path(path.as_str())));
         }
     });
@@ -264,12 +270,16 @@ fn flatten(
         }
         let root = document.as_json();
         if let Some(light) = node.light() {
-            let known = root.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map(|l| &l.lights[light.index()].type_);
+            let known =
+                root.extensions.as_ref().and_then(|e| e.khr_lights_punctual.as_ref()).map(|l| &l.lights[light.index()].type_);
             if matches!(known, Some(Checked::Valid(_))) {
                 lights_out.push(lights::convert(&light, &node, &world)?);
             } else {
                 let name = light.name().or(node.name());
-                target.warnings.push(format!("{} is skipped: its type is not point, spot or directional", label("light", light.index(), name)));
+                target.warnings.push(format!(
+                    "{} is skipped: its type is not point, spot or directional",
+                    label("light", light.index(), name)
+                ));
             }
         }
         if let Some(camera) = node.camera() {

@@ -12,6 +12,7 @@
 //! The tolerated problems (each is handled where the data is used):
 //! - an accessor without `bufferView` (it reads as zeros, then its sparse values);
 //! - a texture without `source` (its image may be in an extension; the material's factors are used);
+//! - a primitive without POSITION (optional since glTF 2.0.1; the primitive is not drawn, with a warning);
 //! - POSITION `min`/`max`, required but unused (bounds come from the data);
 //! - a light, camera, image MIME type or animation path that is not one of the known values
 //!   (glTF-Validator warns, VALUE_NOT_IN_LIST): an unknown light or camera type is skipped with a
@@ -94,14 +95,21 @@ fn shape(path: &str) -> String {
 /// Whether a problem the `gltf` crate's schema check reports at `path` is one glTF-Validator
 /// accepts and illume handles where the data is used. `referenced` says whether accessor `i` is
 /// referred to (by a mesh, animation or skin): an unknown type is only tolerated on one that is not.
-pub(crate) fn tolerated(path: &str, error: Error, referenced: impl Fn(usize) -> bool) -> bool {
+/// `root` is the document (a camera of unknown type needs neither `perspective` nor `orthographic`).
+pub(crate) fn tolerated(path: &str, error: Error, root: &gltf::json::Root, referenced: impl Fn(usize) -> bool) -> bool {
     let s = shape(path);
+    if s == "cameras[]" && error == Error::Missing {
+        let camera = root.cameras.get(first_index(path));
+        return camera.is_some_and(|c| matches!(c.type_, gltf::json::validation::Checked::Invalid));
+    }
     // POSITION min/max: required by the spec, unused here.
     if error == Error::Missing && (path.ends_with(".min") || path.ends_with(".max")) {
         return true;
     }
     match (s.as_str(), error) {
-        ("accessors[].bufferView", Error::Missing) | ("textures[].source", Error::Missing) => true,
+        ("accessors[].bufferView" | "textures[].source" | "meshes[].primitives[].attributes[\"POSITION\"]", Error::Missing) => {
+            true
+        }
         ("accessors[].type" | "accessors[].componentType", Error::Invalid) => !referenced(first_index(path)),
         (
             "extensions.khrLightsPunctual.lights[].type"
@@ -179,16 +187,22 @@ mod tests {
     #[test]
     fn what_is_tolerated() {
         let none = |_: usize| false;
-        assert!(tolerated("accessors[12].bufferView", Error::Missing, none));
-        assert!(!tolerated("accessors[12].bufferView", Error::IndexOutOfBounds, none));
-        assert!(tolerated("textures[0].source", Error::Missing, none));
-        assert!(!tolerated("textures[0].source", Error::IndexOutOfBounds, none));
-        assert!(tolerated("accessors[3].type", Error::Invalid, none));
-        assert!(!tolerated("accessors[3].type", Error::Invalid, |i| i == 3));
-        assert!(tolerated("extensions.khrLightsPunctual.lights[0].type", Error::Invalid, none));
-        assert!(!tolerated("extensions.khrLightsPunctual.lights[0].spot", Error::Missing, none));
-        assert!(tolerated("extensionsRequired[0] = \"KHR_materials_unlit\"", Error::Unsupported, none));
-        assert!(!tolerated("meshes[0].primitives[0].mode", Error::Invalid, none));
-        assert!(!tolerated("scenes[0].nodes[0]", Error::IndexOutOfBounds, none));
+        let json = json!({"asset": {"version": "2.0"}, "cameras": [{"type": "fisheye"}, {"type": "perspective"}]});
+        let root = gltf::json::Root::from_slice(&serde_json::to_vec(&json).unwrap()).unwrap();
+        assert!(tolerated("cameras[0]", Error::Missing, &root, none), "unknown type: no projection object needed");
+        assert!(!tolerated("cameras[1]", Error::Missing, &root, none), "perspective without its object");
+        assert!(tolerated("accessors[12].bufferView", Error::Missing, &root, none));
+        assert!(!tolerated("accessors[12].bufferView", Error::IndexOutOfBounds, &root, none));
+        assert!(tolerated("textures[0].source", Error::Missing, &root, none));
+        assert!(tolerated("meshes[1].primitives[0].attributes[\"POSITION\"]", Error::Missing, &root, none));
+        assert!(!tolerated("meshes[1].primitives[0].attributes[\"POSITION\"]", Error::IndexOutOfBounds, &root, none));
+        assert!(!tolerated("textures[0].source", Error::IndexOutOfBounds, &root, none));
+        assert!(tolerated("accessors[3].type", Error::Invalid, &root, none));
+        assert!(!tolerated("accessors[3].type", Error::Invalid, &root, |i| i == 3));
+        assert!(tolerated("extensions.khrLightsPunctual.lights[0].type", Error::Invalid, &root, none));
+        assert!(!tolerated("extensions.khrLightsPunctual.lights[0].spot", Error::Missing, &root, none));
+        assert!(tolerated("extensionsRequired[0] = \"KHR_materials_unlit\"", Error::Unsupported, &root, none));
+        assert!(!tolerated("meshes[0].primitives[0].mode", Error::Invalid, &root, none));
+        assert!(!tolerated("scenes[0].nodes[0]", Error::IndexOutOfBounds, &root, none));
     }
 }

@@ -36,16 +36,16 @@ pub(crate) fn append_mesh(mesh: &gltf::Mesh<'_>, world: &DMat4, buffers: &Buffer
         // data for it and reports nothing, so neither is this an error; there is nothing to draw.
         let used = [primitive.get(&Semantic::Positions), primitive.get(&Semantic::Normals), primitive.indices()];
         if let Some(b) = used.iter().flatten().flat_map(buffers_of).find(|&b| !buffers.resolved(b)) {
-            out.warnings.push(format!(
-                "{owner} is not drawn: its data is in buffer {b}, which has no uri and is not a GLB binary chunk"
-            ));
+            out.warnings
+                .push(format!("{owner} is not drawn: its data is in buffer {b}, which has no uri and is not a GLB binary chunk"));
             continue;
         }
-        let positions = read_vec3(
-            &primitive.get(&Semantic::Positions).ok_or_else(|| format!("{owner} has no POSITION attribute"))?,
-            buffers,
-            &format!("POSITION of {owner}"),
-        )?;
+        // POSITION is optional in glTF 2.0 (an extension may supply the geometry): nothing to draw.
+        let Some(position) = primitive.get(&Semantic::Positions) else {
+            out.warnings.push(format!("{owner} is not drawn: it has no POSITION attribute"));
+            continue;
+        };
+        let positions = read_vec3(&position, buffers, &format!("POSITION of {owner}"))?;
         let positions: Vec<DVec3> = positions.iter().map(|p| world.transform_point3(DVec3::from(p.map(f64::from)))).collect();
         if positions.iter().any(|p| !p.as_vec3().is_finite()) {
             return Err(format!("POSITION of {owner} is not finite after the node transform"));

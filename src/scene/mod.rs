@@ -15,6 +15,7 @@ pub mod extensions;
 pub mod files;
 pub mod gltf_load;
 pub mod images;
+pub mod inspect;
 pub mod textures;
 pub mod validate;
 
@@ -29,7 +30,7 @@ mod meshes;
 use glam::{DMat4, DVec3};
 
 pub use builder::SceneBuilder;
-pub use files::{LoadOptions, PathPolicy};
+pub use files::{ImagePolicy, LoadOptions, PathPolicy};
 pub use gltf_load::{load, load_from_slice, load_with};
 
 /// `text` (a name or URI from a file) safe to print on a terminal: control characters (ESC, CR,

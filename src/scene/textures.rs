@@ -4,6 +4,7 @@
 
 use super::conventions::label;
 use super::extensions::TEXTURE_SOURCES;
+use super::files::{Buffers, ImagePolicy};
 
 /// The texture slots of a glTF material: (slot name, texture index).
 pub(crate) fn material_slots(m: &gltf::json::Material) -> Vec<(&'static str, usize)> {
@@ -47,10 +48,42 @@ pub fn source(document: &gltf::Document, t: usize) -> TextureSource {
     TextureSource::None
 }
 
+/// Whether illume could read a texture's image (it does not apply textures yet: see [`warnings`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Availability {
+    /// The image is embedded (buffer view, data URI) or its file exists under the path policy.
+    Present,
+    /// Not usable: why, as the end of a sentence naming the texture ("its image is KTX2 ...").
+    Unusable(String),
+}
+
+/// Texture `t`'s [`Availability`]: its source, and for an external image, whether the file is there.
+pub(crate) fn availability(document: &gltf::Document, buffers: &Buffers, t: usize) -> Availability {
+    match source(document, t) {
+        TextureSource::Image(i) => match document.images().nth(i).map(|image| image.source()) {
+            Some(gltf::image::Source::Uri { uri, .. }) if !uri.starts_with("data:") => match buffers.image_file(uri) {
+                Ok(_) => Availability::Present,
+                Err(e) => Availability::Unusable(format!("its image {i}: {e}")),
+            },
+            _ => Availability::Present,
+        },
+        TextureSource::Extension { extension, format, .. } => {
+            Availability::Unusable(format!("its image is {format} ({extension}), which illume does not decode"))
+        }
+        TextureSource::None => Availability::Unusable("has no image".into()),
+    }
+}
+
 /// The loader's lines about textures, for the materials `drawn` marks (those the scene's primitives
-/// use): each texture whose image is only in an extension or absent, then one line saying that the
-/// factors are used.
-pub(crate) fn warnings(document: &gltf::Document, drawn: &[bool]) -> Vec<String> {
+/// use): each texture whose image is unusable (only in an extension, absent, or a file that cannot
+/// be read), then one line saying that the factors are used. Under [`ImagePolicy::Strict`] the first
+/// unusable texture is an error instead.
+pub(crate) fn warnings(
+    document: &gltf::Document,
+    buffers: &Buffers,
+    drawn: &[bool],
+    policy: ImagePolicy,
+) -> Result<Vec<String>, String> {
     let root = document.as_json();
     let mut named = vec![false; root.textures.len()];
     let mut out = Vec::new();
@@ -59,20 +92,22 @@ pub(crate) fn warnings(document: &gltf::Document, drawn: &[bool]) -> Vec<String>
         let slots = material_slots(material);
         textured += usize::from(!slots.is_empty());
         for (slot, t) in slots {
-            if std::mem::replace(&mut named[t], true) {
+            if named.get(t).is_none_or(|&n| n) {
                 continue;
             }
-            let owner = format!(
-                "{} ({slot} of {})",
-                label("texture", t, root.textures[t].name.as_deref()),
-                label("material", m, material.name.as_deref())
-            );
-            match source(document, t) {
-                TextureSource::Image(_) => {}
-                TextureSource::Extension { extension, format, .. } => out.push(format!(
-                    "{owner}: its image is {format} ({extension}), which illume does not decode: the material's factors are used"
-                )),
-                TextureSource::None => out.push(format!("{owner} has no image: the material's factors are used")),
+            named[t] = true;
+            if let Availability::Unusable(why) = availability(document, buffers, t) {
+                let owner = format!(
+                    "{} ({slot} of {})",
+                    label("texture", t, root.textures[t].name.as_deref()),
+                    label("material", m, material.name.as_deref())
+                );
+                match policy {
+                    ImagePolicy::Strict => {
+                        return Err(format!("{owner}: {why} (allowed without --strict: the factors are used)"))
+                    }
+                    ImagePolicy::Fallback => out.push(format!("{owner}: {why}: the material's factors are used")),
+                }
             }
         }
     }
@@ -83,5 +118,5 @@ pub(crate) fn warnings(document: &gltf::Document, drawn: &[bool]) -> Vec<String>
             if textured == 1 { "its" } else { "their" }
         ));
     }
-    out
+    Ok(out)
 }

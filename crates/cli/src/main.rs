@@ -22,6 +22,8 @@ enum Command {
     Bench(cli::bench::Bench),
     /// List Vulkan devices and the limits and features illume relies on
     Info(cli::info::Args),
+    /// What a glTF scene holds and what illume will do with it (meshes, materials, textures, lights, ignored features)
+    Inspect(cli::inspect::Args),
     /// Sweep method × tessellation × specular × G-buffer layout: GPU time vs error, as CSV and chart
     Chart(cli::chart::Args),
     /// Run the stability suite (edge cases of the lighting equation and the shading methods): table, CSV, JSON
@@ -84,6 +86,7 @@ fn main() {
     let result = match cli.command {
         Command::Render(args) => cli::render::run(args),
         Command::Info(args) => cli::info::run(args),
+        Command::Inspect(args) => cli::inspect::run(args),
         Command::Bench(b) => cli::bench::run(b),
         Command::Chart(args) => cli::chart::run(args),
         Command::Profile(args) => cli::profile::run(args),

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod chart;
 pub mod info;
+pub mod inspect;
 mod named;
 pub mod profile;
 pub mod render;

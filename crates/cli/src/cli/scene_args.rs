@@ -4,7 +4,7 @@ use super::{named, named::shading, ShadingArg};
 use illume::camera::View;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::options::{Culling, Named, Shading, Specialization};
-use illume::scene::{LoadOptions, PathPolicy};
+use illume::scene::{ImagePolicy, LoadOptions, PathPolicy};
 use illume::{RenderOptions, Scene, SpecularModel};
 use std::path::PathBuf;
 
@@ -50,10 +50,14 @@ pub struct SceneArgs {
     /// Largest scene file and buffer read, in bytes (suffixes K, M, G: powers of 1024)
     #[arg(long, value_parser = byte_size, default_value = "2G")]
     pub max_file_size: u64,
+    /// A texture whose image illume cannot use (KTX2, WebP, none, a missing file) is an error, not a
+    /// warning with the material's factors used instead
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// "2G", "512M", "64K" or a plain number of bytes.
-fn byte_size(s: &str) -> Result<u64, String> {
+pub(super) fn byte_size(s: &str) -> Result<u64, String> {
     let (digits, shift) = match s.strip_suffix(['K', 'k']) {
         Some(d) => (d, 10),
         None => match s.strip_suffix('M') {
@@ -104,14 +108,23 @@ impl SceneArgs {
     /// Loads the scene under the path policy and size cap, and resolves the camera for the image
     /// size; a view the GPU cannot render faithfully is an error.
     pub fn load(&self) -> anyhow::Result<(Scene, View)> {
-        let options = LoadOptions {
-            paths: if self.allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
-            max_file_size: self.max_file_size,
-        };
+        let options = load_options(self.allow_outside_paths, self.max_file_size, self.strict);
         let scene = illume::scene::load_with(&self.path(), &options)?;
+        for warning in &scene.warnings {
+            eprintln!("illume: warning: {warning}");
+        }
         let camera = illume::choose_camera(&scene, self.camera.as_deref())?;
         let view = View::new(&camera, self.width, self.height);
         view.check_range(&scene)?;
         Ok((scene, view))
+    }
+}
+
+/// The engine's load options from the flags that set them (`render`, `inspect`, ...).
+pub(super) fn load_options(allow_outside_paths: bool, max_file_size: u64, strict: bool) -> LoadOptions {
+    LoadOptions {
+        paths: if allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
+        max_file_size,
+        images: if strict { ImagePolicy::Strict } else { ImagePolicy::Fallback },
     }
 }
