@@ -51,7 +51,7 @@ pub(crate) fn split(bytes: &[u8]) -> Result<Glb<'_>, String> {
             return Err(bad(&format!("chunk {chunk}'s header is cut short")));
         };
         let size = size as usize;
-        if size % 4 != 0 {
+        if !size.is_multiple_of(4) {
             return Err(bad(&format!("chunk {chunk}'s length {size} is not a multiple of 4")));
         }
         let data = body

@@ -282,20 +282,31 @@ fn duration(animation: &gltf::Animation<'_>, buffers: &Buffers) -> Option<f64> {
     last
 }
 
-/// The inputs of material `i` illume uses and those it ignores.
+/// The inputs of material `i` illume uses and those it ignores (the extras override the PBR
+/// parameters: docs/scene-conventions.md).
 fn material(i: usize, m: &gltf::json::Material) -> MaterialEntry {
     let pbr = &m.pbr_metallic_roughness;
-    let mut used = vec!["baseColorFactor rgb → kd (and ka)".to_owned(), "roughnessFactor → shininess".to_owned()];
+    let owner = label("material", i, m.name.as_deref());
+    let extras = extras_object(&m.extras, &owner).ok().flatten().unwrap_or_default();
+    let has = |k: &str| extras.contains_key(k);
+    let mut used = Vec::new();
     let mut ignored = Vec::new();
-    if m.extensions.as_ref().and_then(|e| e.specular.as_ref()).is_some() {
-        used.push("KHR_materials_specular → ks".into());
+    // ka follows kd (whichever gives kd) unless extras.ka is given.
+    match (has("kd"), has("ka")) {
+        (false, false) => used.push("baseColorFactor rgb → kd, ka".into()),
+        (false, true) => used.push("baseColorFactor rgb → kd".into()),
+        (true, _) => ignored.push("baseColorFactor (extras.kd is used)".into()),
     }
+    let specular = m.extensions.as_ref().and_then(|e| e.specular.as_ref()).is_some();
+    if !has("ks") {
+        used.push(if specular { "KHR_materials_specular → ks" } else { "ks from the dielectric F0 0.04" }.into());
+    }
+    if !has("shininess") {
+        used.push("roughnessFactor → shininess".into());
+    }
+    used.extend(["kd", "ka", "ks", "shininess"].iter().filter(|k| has(k)).map(|k| format!("extras.{k}")));
     if m.double_sided {
         used.push("doubleSided".into());
-    }
-    let owner = label("material", i, m.name.as_deref());
-    if let Ok(Some(extras)) = extras_object(&m.extras, &owner) {
-        used.extend(["kd", "ka", "ks", "shininess"].iter().filter(|k| extras.contains_key(**k)).map(|k| format!("extras.{k}")));
     }
     ignored.push("metallicFactor (ks from the dielectric F0 0.04)".to_owned());
     if pbr.base_color_factor.0[3] < 1.0 {
