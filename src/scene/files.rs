@@ -28,6 +28,17 @@ pub enum PathPolicy {
     Anywhere,
 }
 
+/// What a texture whose image illume cannot use does to the load: an image only in an extension
+/// (KHR_texture_basisu, EXT_texture_webp, ...), no image, or an image file that cannot be read.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ImagePolicy {
+    /// A warning naming the texture ([`super::Scene::warnings`]); the material's factors are used.
+    #[default]
+    Fallback,
+    /// An error naming the texture (`--strict`).
+    Strict,
+}
+
 /// How a scene and the files it names are read.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LoadOptions {
@@ -36,6 +47,8 @@ pub struct LoadOptions {
     pub max_file_size: u64,
     /// When the scene is drawn (default: its rest pose).
     pub time: super::SceneTime,
+    /// What a texture whose image illume cannot use does.
+    pub images: ImagePolicy,
 }
 
 impl LoadOptions {
@@ -46,7 +59,12 @@ impl LoadOptions {
 
 impl Default for LoadOptions {
     fn default() -> Self {
-        LoadOptions { paths: PathPolicy::default(), max_file_size: Self::DEFAULT_MAX_FILE_SIZE, time: Default::default() }
+        LoadOptions {
+            paths: PathPolicy::default(),
+            max_file_size: Self::DEFAULT_MAX_FILE_SIZE,
+            time: Default::default(),
+            images: ImagePolicy::default(),
+        }
     }
 }
 
@@ -120,24 +138,47 @@ fn read_prefix(path: &Path, length: u64) -> Result<Vec<u8>, String> {
 
 /// RFC 3986 percent-decoding; None if an escape is malformed or the result is not UTF-8.
 pub(crate) fn percent_decode(uri: &str) -> Option<String> {
-    let bytes = uri.as_bytes();
+    String::from_utf8(percent_decode_bytes(uri)?).ok()
+}
+
+/// RFC 3986 percent-decoding to bytes; None if an escape is malformed.
+fn percent_decode_bytes(text: &str) -> Option<Vec<u8>> {
+    let bytes = text.as_bytes();
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' {
-            let hex = std::str::from_utf8(bytes.get(i + 1..i + 3)?).ok()?;
-            out.push(u8::from_str_radix(hex, 16).ok()?);
+            let hex = bytes.get(i + 1..i + 3).filter(|h| h.iter().all(u8::is_ascii_hexdigit))?;
+            out.push(u8::from_str_radix(std::str::from_utf8(hex).ok()?, 16).ok()?);
             i += 3;
         } else {
             out.push(bytes[i]);
             i += 1;
         }
     }
-    String::from_utf8(out).ok()
+    Some(out)
 }
 
-/// The file a (non-`data:`) buffer URI names, under `policy`. `folder` is the scene's folder.
-fn resolve(uri: &str, folder: &Path, policy: PathPolicy) -> Result<PathBuf, String> {
+/// The bytes of a `data:` URI (RFC 2397): `data:[<media type>][;base64],<data>`, the data base64
+/// when the parameters end with `;base64`, else percent-encoded octets.
+pub(crate) fn decode_data_uri(uri: &str) -> Result<Vec<u8>, String> {
+    let rest = uri.strip_prefix("data:").ok_or("not a data URI")?;
+    let (header, data) = rest.split_once(',').ok_or("a data URI needs a ',' before its data")?;
+    if header.rsplit(';').next().is_some_and(|p| p.eq_ignore_ascii_case("base64")) {
+        base64::decode(data).map_err(|e| format!("bad base64: {e}"))
+    } else {
+        percent_decode_bytes(data).ok_or_else(|| "malformed percent-encoding".into())
+    }
+}
+
+/// Whether `uri` names a scheme other than `file:` (`http:`, ...): one illume never reads.
+fn has_scheme(uri: &str) -> bool {
+    percent_decode(uri).is_some_and(|d| d.contains(':') && !d.starts_with("file:"))
+}
+
+/// The file a (non-`data:`) URI names, under `policy`. `folder` is the scene's folder; `what` names
+/// the file's role in the message when it cannot be read ("external buffer", "image file").
+fn resolve(uri: &str, folder: &Path, policy: PathPolicy, what: &str) -> Result<PathBuf, String> {
     let shown = printable(uri);
     let decoded = percent_decode(uri).ok_or_else(|| format!("URI '{shown}' is not valid percent-encoded UTF-8"))?;
     let outside = |why: &str| format!("URI '{shown}' {why}, outside the scene's folder (allowed by --allow-outside-paths)");
@@ -167,7 +208,7 @@ fn resolve(uri: &str, folder: &Path, policy: PathPolicy) -> Result<PathBuf, Stri
             folder.join(relative)
         }
     };
-    let canonical = file.canonicalize().map_err(|e| format!("cannot read external buffer '{shown}': {e}"))?;
+    let canonical = file.canonicalize().map_err(|e| format!("cannot read {what} '{shown}': {e}"))?;
     if policy == PathPolicy::SceneFolder {
         let base = folder.canonicalize().map_err(|e| format!("cannot resolve the scene's folder: {e}"))?;
         if !canonical.starts_with(&base) {
@@ -181,10 +222,17 @@ fn resolve(uri: &str, folder: &Path, policy: PathPolicy) -> Result<PathBuf, Stri
 enum Origin {
     /// The GLB binary chunk.
     Blob,
-    /// A base64 `data:` URI, decoded when first used.
+    /// No `uri`, and not the GLB binary chunk (a `.gltf`, or a buffer after the first in a `.glb`):
+    /// glTF-Validator reads no data for it and reports nothing, so a primitive using it is skipped
+    /// with a warning rather than the file refused.
+    Unresolved,
+    /// A `data:` URI (RFC 2397: base64 or percent-encoded), decoded when first used.
     Data { uri: String, bytes: OnceCell<Vec<u8>> },
     /// An external file: an index into [`Buffers::files`].
     File(usize),
+    /// A URI illume cannot read (`http:`, another scheme): the error, given when the buffer is used
+    /// (glTF-Validator does not fetch such buffers either, and a file that never uses one is valid).
+    Unreadable(String),
 }
 
 struct Buffer {
@@ -210,15 +258,23 @@ pub(crate) struct Buffers {
     blob: Option<Vec<u8>>,
     /// How many external files have been read (each at most once).
     pub(crate) reads: std::cell::Cell<usize>,
+    /// The size cap (`LoadOptions::max_file_size`), also for data made in memory (an accessor
+    /// without a buffer view is `count` zeros).
+    pub(crate) limit: u64,
+    /// The scene's folder and the path policy, for the image files textures name.
+    folder: PathBuf,
+    paths: PathPolicy,
 }
 
 impl Buffers {
     /// Resolves every buffer's source under `options` (paths and sizes are checked here, before
     /// anything is read); nothing is read yet.
+    /// `glb`: the file is a `.glb` (its first buffer without `uri` is the binary chunk, `blob`).
     pub(crate) fn new(
         document: &gltf::Document,
         folder: &Path,
         blob: Option<Vec<u8>>,
+        glb: bool,
         options: &super::LoadOptions,
     ) -> Result<Self, String> {
         let mut buffers = Vec::new();
@@ -234,10 +290,15 @@ impl Buffers {
                 ));
             }
             let origin = match buffer.source() {
-                Source::Bin => Origin::Blob,
+                Source::Bin if glb && buffer.index() == 0 => Origin::Blob,
+                Source::Bin => Origin::Unresolved,
                 Source::Uri(uri) if uri.starts_with("data:") => Origin::Data { uri: uri.to_owned(), bytes: OnceCell::new() },
+                Source::Uri(uri) if has_scheme(uri) => Origin::Unreadable(format!(
+                    "{owner}: {}",
+                    resolve(uri, folder, options.paths, "external buffer").err().unwrap_or_default()
+                )),
                 Source::Uri(uri) => {
-                    let path = resolve(uri, folder, options.paths).map_err(|e| format!("{owner}: {e}"))?;
+                    let path = resolve(uri, folder, options.paths, "external buffer").map_err(|e| format!("{owner}: {e}"))?;
                     let f = *by_path.entry(path.clone()).or_insert_with(|| {
                         files.push(ExternalFile { path, shown: printable(uri).into_owned(), length: 0, bytes: OnceCell::new() });
                         files.len() - 1
@@ -248,7 +309,27 @@ impl Buffers {
             };
             buffers.push(Buffer { owner, length, origin });
         }
-        Ok(Buffers { buffers, files, blob, reads: 0.into() })
+        Ok(Buffers {
+            buffers,
+            files,
+            blob,
+            reads: 0.into(),
+            limit: options.max_file_size,
+            folder: folder.to_owned(),
+            paths: options.paths,
+        })
+    }
+
+    /// The file a (non-`data:`) image URI names, under the same path policy as buffers; an error if
+    /// it is refused or does not exist.
+    pub(crate) fn image_file(&self, uri: &str) -> Result<PathBuf, String> {
+        resolve(uri, &self.folder, self.paths, "image file")
+    }
+
+    /// Whether buffer `index` has data to read (it is not [`Origin::Unresolved`]; whether its data
+    /// can be read is only known when it is).
+    pub(crate) fn resolved(&self, index: usize) -> bool {
+        self.buffers.get(index).is_none_or(|b| !matches!(b.origin, Origin::Unresolved))
     }
 
     /// Buffer `index`'s bytes (exactly its `byteLength`), read on first use.
@@ -258,12 +339,12 @@ impl Buffers {
             Origin::Blob => {
                 self.blob.as_deref().ok_or_else(|| format!("{} refers to the GLB binary chunk, which is missing", b.owner))?
             }
+            Origin::Unresolved => return Err(format!("{} has no uri and is not the GLB binary chunk", b.owner)),
+            Origin::Unreadable(error) => return Err(error.clone()),
             Origin::Data { uri, bytes } => match bytes.get() {
                 Some(bytes) => bytes,
                 None => {
-                    let decoded = gltf::buffer::Data::from_source(Source::Uri(uri), None)
-                        .map_err(|e| format!("{}: bad data URI: {e}", b.owner))?
-                        .0;
+                    let decoded = decode_data_uri(uri).map_err(|e| format!("{}: bad data URI: {e}", b.owner))?;
                     bytes.get_or_init(|| decoded)
                 }
             },
@@ -298,6 +379,19 @@ mod tests {
     }
 
     #[test]
+    fn data_uris_base64_or_percent_encoded() {
+        assert_eq!(decode_data_uri("data:application/gltf-buffer,0").unwrap(), b"0");
+        assert_eq!(decode_data_uri("data:,A%20b%00%ff").unwrap(), b"A b\x00\xff");
+        assert_eq!(decode_data_uri("data:application/octet-stream;base64,AAEC").unwrap(), [0, 1, 2]);
+        assert_eq!(decode_data_uri("data:;BASE64,AAEC").unwrap(), [0, 1, 2]);
+        assert_eq!(decode_data_uri("data:text/plain;charset=US-ASCII,hi").unwrap(), b"hi");
+        assert!(decode_data_uri("data:application/octet-stream").unwrap_err().contains("','"));
+        assert!(decode_data_uri("data:,bad%2").unwrap_err().contains("percent"));
+        assert!(decode_data_uri("data:,bad%g0").unwrap_err().contains("percent"));
+        assert!(decode_data_uri("data:;base64,@@@@").unwrap_err().contains("base64"));
+    }
+
+    #[test]
     fn resolve_keeps_paths_in_the_folder() {
         let dir = tempfile::tempdir().unwrap();
         let folder = dir.path().join("scene");
@@ -305,8 +399,8 @@ mod tests {
         std::fs::write(folder.join("sub/a.bin"), b"x").unwrap();
         std::fs::write(dir.path().join("outside.bin"), b"x").unwrap();
         let inside = PathPolicy::SceneFolder;
-        assert!(resolve("sub/a.bin", &folder, inside).is_ok());
-        assert!(resolve("sub/../sub/./a.bin", &folder, inside).is_ok());
+        assert!(resolve("sub/a.bin", &folder, inside, "file").is_ok());
+        assert!(resolve("sub/../sub/./a.bin", &folder, inside, "file").is_ok());
         for (uri, why) in [
             ("../outside.bin", "'..'"),
             ("..%2Foutside.bin", "'..'"),
@@ -315,14 +409,14 @@ mod tests {
             ("%2Fetc%2Fpasswd", "absolute"),
             ("file:///etc/passwd", "file: URI"),
         ] {
-            let err = resolve(uri, &folder, inside).unwrap_err();
+            let err = resolve(uri, &folder, inside, "file").unwrap_err();
             assert!(err.contains(why) && err.contains("--allow-outside-paths"), "{uri}: {err}");
         }
         std::os::unix::fs::symlink(dir.path().join("outside.bin"), folder.join("link.bin")).unwrap();
-        let err = resolve("link.bin", &folder, inside).unwrap_err();
+        let err = resolve("link.bin", &folder, inside, "file").unwrap_err();
         assert!(err.contains("symbolic link"), "{err}");
         for uri in ["../outside.bin", "link.bin", "file:///etc/hostname"] {
-            assert!(resolve(uri, &folder, PathPolicy::Anywhere).is_ok(), "{uri}");
+            assert!(resolve(uri, &folder, PathPolicy::Anywhere, "file").is_ok(), "{uri}");
         }
     }
 

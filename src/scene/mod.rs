@@ -12,15 +12,20 @@ pub mod animation;
 pub mod builder;
 pub mod builtin;
 pub mod conventions;
+pub mod extensions;
 pub mod files;
 pub mod gltf_load;
 pub mod images;
+pub mod inspect;
 pub mod overrides;
+pub mod textures;
 pub mod validate;
 
 // Parts of the glTF loader, split by topic; `gltf_load` is the entry point.
 mod accessors;
 mod cameras;
+mod glb;
+mod lenient;
 mod lights;
 mod meshes;
 mod morph;
@@ -30,7 +35,7 @@ use glam::{DMat4, DVec3};
 
 pub use animation::{AnimationSelection, SceneTime};
 pub use builder::SceneBuilder;
-pub use files::{LoadOptions, PathPolicy};
+pub use files::{ImagePolicy, LoadOptions, PathPolicy};
 pub use gltf_load::{load, load_from_slice, load_with};
 
 /// `text` (a name or URI from a file) safe to print on a terminal: control characters (ESC, CR,
@@ -182,6 +187,9 @@ pub struct Scene {
     pub ambient: DVec3,
     /// Colour of pixels with no geometry (linear RGB).
     pub background: DVec3,
+    /// What the loader drew differently from the file, one line each (a light of unknown type
+    /// skipped, a texture's factors used instead of its image): for the command line to print.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {

@@ -189,6 +189,7 @@ mod tests {
             cameras: vec![],
             ambient: DVec3::ZERO,
             background: DVec3::ZERO,
+            warnings: vec![],
         }
     }
 

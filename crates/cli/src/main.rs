@@ -24,6 +24,8 @@ enum Command {
     Bench(cli::bench::Bench),
     /// List Vulkan devices and the limits and features illume relies on
     Info(cli::info::Args),
+    /// What a glTF scene holds and what illume will do with it (meshes, materials, textures, lights, ignored features)
+    Inspect(cli::inspect::Args),
     /// Sweep method × tessellation × specular × G-buffer layout: GPU time vs error, as CSV and chart
     Chart(cli::chart::Args),
     /// Run the stability suite (edge cases of the lighting equation and the shading methods): table, CSV, JSON
@@ -88,6 +90,7 @@ fn main() {
         Command::Batch(args) => std::process::exit(cli::batch::run(args)),
         Command::Render(args) => cli::render::run(args),
         Command::Info(args) => cli::info::run(args),
+        Command::Inspect(args) => cli::inspect::run(args),
         Command::Bench(b) => cli::bench::run(b),
         Command::Chart(args) => cli::chart::run(args),
         Command::Profile(args) => cli::profile::run(args),

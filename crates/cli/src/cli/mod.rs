@@ -4,6 +4,7 @@ pub mod batch;
 pub mod bench;
 pub mod chart;
 pub mod info;
+pub mod inspect;
 mod lighting_args;
 mod named;
 pub mod profile;

@@ -4,7 +4,7 @@ use super::{named, named::shading, ShadingArg};
 use illume::camera::View;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::options::{Culling, Named, Shading, Specialization};
-use illume::scene::{AnimationSelection, LoadOptions, PathPolicy, SceneTime};
+use illume::scene::{AnimationSelection, ImagePolicy, LoadOptions, PathPolicy, SceneTime};
 use illume::{RenderOptions, Scene, SpecularModel};
 use std::path::PathBuf;
 
@@ -60,6 +60,10 @@ pub struct RenderArgs {
     /// Largest scene file and buffer read, in bytes (suffixes K, M, G: powers of 1024)
     #[arg(long, value_parser = byte_size, default_value = "2G")]
     pub max_file_size: u64,
+    /// A texture whose image illume cannot use (KTX2, WebP, none, a missing file) is an error, not a
+    /// warning with the material's factors used instead
+    #[arg(long)]
+    pub strict: bool,
     /// Draw the scene at this time of its animations, in seconds (skins and morph targets applied;
     /// before the first key the first value holds, after the last the last); without it, the rest pose
     #[arg(long, value_name = "SECONDS", value_parser = seconds)]
@@ -79,7 +83,7 @@ fn seconds(s: &str) -> Result<f64, String> {
 }
 
 /// "2G", "512M", "64K" or a plain number of bytes.
-fn byte_size(s: &str) -> Result<u64, String> {
+pub(super) fn byte_size(s: &str) -> Result<u64, String> {
     let (digits, shift) = match s.strip_suffix(['K', 'k']) {
         Some(d) => (d, 10),
         None => match s.strip_suffix('M') {
@@ -125,12 +129,11 @@ impl RenderArgs {
     /// The path policy and size cap for reading scenes.
     pub fn load_options(&self) -> LoadOptions {
         LoadOptions {
-            paths: if self.allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
-            max_file_size: self.max_file_size,
             time: SceneTime {
                 time: self.time,
                 animation: self.animation.as_deref().map(AnimationSelection::parse).unwrap_or_default(),
             },
+            ..load_options(self.allow_outside_paths, self.max_file_size, self.strict)
         }
     }
 }
@@ -150,11 +153,24 @@ impl SceneArgs {
     pub fn load(&self) -> anyhow::Result<(Scene, View)> {
         let r = &self.render;
         let scene = illume::scene::load_with(&self.path(), &r.load_options())?;
+        for warning in &scene.warnings {
+            eprintln!("illume: warning: {warning}");
+        }
         let camera = illume::choose_camera(&scene, r.camera.as_deref())?;
         let view = View::new(&camera, r.width, r.height);
         view.check_range(&scene)?;
         // The lights, ambient, background and camera the flags ask for (the default rig for a
         // scene without lights, said on stderr).
         super::lighting_args::apply(&self.lighting.overrides()?, scene, view)
+    }
+}
+
+/// The engine's load options from the flags that set them (`render`, `inspect`, ...).
+pub(super) fn load_options(allow_outside_paths: bool, max_file_size: u64, strict: bool) -> LoadOptions {
+    LoadOptions {
+        paths: if allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
+        max_file_size,
+        images: if strict { ImagePolicy::Strict } else { ImagePolicy::Fallback },
+        ..LoadOptions::default()
     }
 }
