@@ -107,7 +107,7 @@ impl ErrorClass {
 
 /// Milliseconds spent on one image, per phase (0 for a phase it did not need: a scene already
 /// loaded, a skipped image).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct Phases {
     /// Reading and checking the scene (on the look-ahead thread when it was loaded ahead).
     pub load: f64,
@@ -121,6 +121,31 @@ pub struct Phases {
     /// Quantisation and image encoding.
     pub encode: f64,
     pub write: f64,
+    /// When each phase ran and on which thread (for a trace of the run).
+    pub spans: Spans,
+}
+
+/// When one image's phases ran.
+#[derive(Clone, Debug, Default)]
+pub struct Spans {
+    /// Loading its scene: start, end, and whether it was loaded ahead on the look-ahead thread
+    /// (else on the render thread). None when the scene was resident.
+    pub load: Option<(Instant, Instant, bool)>,
+    pub upload: Option<(Instant, Instant)>,
+    /// Its frames (the image's, then an AOV frame of its own): start and end of `render_into`, the
+    /// GPU passes (start times within the frame) and the host's phases.
+    pub frames: Vec<FrameSpan>,
+    /// Encoding and writing each file, on worker `usize`.
+    pub encode: Vec<(usize, Instant, Instant)>,
+    pub write: Vec<(usize, Instant, Instant)>,
+}
+
+#[derive(Clone, Debug)]
+pub struct FrameSpan {
+    pub start: Instant,
+    pub end: Instant,
+    pub passes: Vec<crate::vulkan::query::PassStats>,
+    pub host: crate::renderer::HostPhases,
 }
 
 /// One image's outcome, as the run reports it.
@@ -194,12 +219,12 @@ pub fn run(
     let (done_tx, done_rx) = mpsc::channel::<ImageReport>();
     let write_options = WriteOptions { replace: options.replace, inputs: &[], png: options.png, exposure: 0.0 };
     std::thread::scope(|scope| {
-        for _ in 0..workers {
+        for worker in 0..workers {
             let (rx, done) = (&work_rx, done_tx.clone());
             scope.spawn(move || loop {
                 let next = rx.lock().unwrap_or_else(|e| e.into_inner()).recv();
                 let Ok(work) = next else { break };
-                let _ = done.send(encode_and_write(work, &write_options));
+                let _ = done.send(encode_and_write(work, &write_options, worker));
             });
         }
         drop(done_tx);
@@ -325,7 +350,7 @@ impl SceneKey {
 /// A scene loading on its own thread while the current one renders.
 struct Prefetch {
     key: SceneKey,
-    thread: std::thread::JoinHandle<(Result<Scene>, f64)>,
+    thread: std::thread::JoinHandle<(Result<Scene>, Instant, Instant)>,
 }
 
 impl Prefetch {
@@ -334,14 +359,15 @@ impl Prefetch {
         let thread = std::thread::spawn(move || {
             let start = Instant::now();
             let scene = k.load(&options);
-            (scene, start.elapsed().as_secs_f64() * 1e3)
+            (scene, start, Instant::now())
         });
         Prefetch { key, thread }
     }
 
-    /// The loaded scene and the milliseconds its loading took (on its thread).
-    fn finish(self) -> (Result<Scene>, f64) {
-        self.thread.join().unwrap_or_else(|_| (Err(Error::Options("loading the scene panicked".into())), 0.0))
+    /// The loaded scene and when its loading ran (on its thread).
+    fn finish(self) -> (Result<Scene>, Instant, Instant) {
+        let now = Instant::now();
+        self.thread.join().unwrap_or_else(|_| (Err(Error::Options("loading the scene panicked".into())), now, now))
     }
 }
 
@@ -390,14 +416,16 @@ fn render(
             }
             let scene = match prefetch.take_if(|p| p.key == key) {
                 Some(p) => {
-                    let (scene, load_ms) = p.finish();
-                    ms.load = load_ms;
+                    let (scene, start, end) = p.finish();
+                    ms.load = (end - start).as_secs_f64() * 1e3;
+                    ms.spans.load = Some((start, end, true));
                     scene
                 }
                 None => {
                     let start = Instant::now();
                     let scene = key.load(&options.load);
                     ms.load = start.elapsed().as_secs_f64() * 1e3;
+                    ms.spans.load = Some((start, Instant::now(), false));
                     scene
                 }
             };
@@ -456,7 +484,9 @@ fn frames(
         let t = frame_targets(ctx, targets, view, options)?;
         let start = Instant::now();
         let out = ctx.render_into(scene, gpu, view, options, &targets[t])?;
-        ms.render += start.elapsed().as_secs_f64() * 1e3;
+        let end = Instant::now();
+        ms.render += (end - start).as_secs_f64() * 1e3;
+        ms.spans.frames.push(FrameSpan { start, end, passes: out.passes.clone(), host: out.host });
         let (copies, passes): (Vec<_>, Vec<_>) = out.passes.iter().partition(|p| p.name == "readback");
         ms.gpu += passes.iter().map(|p| p.ms).sum::<f64>();
         ms.readback += copies.iter().map(|p| p.ms).sum::<f64>();
@@ -499,22 +529,26 @@ fn upload(ctx: &Context, scene: Scene, ms: &mut Phases) -> Result<(Scene, GpuSce
     let start = Instant::now();
     let gpu = GpuScene::new(ctx, &scene)?;
     ms.upload = start.elapsed().as_secs_f64() * 1e3;
+    ms.spans.upload = Some((start, Instant::now()));
     Ok((scene, gpu))
 }
 
 /// On a worker: quantises and encodes one frame, then writes it (atomically: a temporary, then a
 /// rename), timing each step.
-fn encode_and_write(work: Work, options: &WriteOptions<'_>) -> ImageReport {
+fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> ImageReport {
     let options = &WriteOptions { exposure: work.exposure, ..*options };
     let mut r = work.report;
     let (w, h) = (work.width, work.height);
     let mut timed = |encode: &dyn Fn() -> Result<Vec<u8>>, path: &std::path::Path| -> Result<()> {
         let start = Instant::now();
         let bytes = encode()?;
-        r.ms.encode += start.elapsed().as_secs_f64() * 1e3;
-        let start = Instant::now();
+        let encoded = Instant::now();
+        r.ms.encode += (encoded - start).as_secs_f64() * 1e3;
+        r.ms.spans.encode.push((worker, start, encoded));
         let written = output::write_encoded(path, &bytes, options);
-        r.ms.write += start.elapsed().as_secs_f64() * 1e3;
+        let end = Instant::now();
+        r.ms.write += (end - encoded).as_secs_f64() * 1e3;
+        r.ms.spans.write.push((worker, encoded, end));
         written
     };
     let output = r.output.clone();

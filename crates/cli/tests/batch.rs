@@ -332,3 +332,28 @@ fn frames_expand_into_one_image_per_frame_posed_at_its_time() {
     assert_ne!(read("rest.exr"), f0, "without a time the rest pose (x = 0 here is not the first key)");
     assert_eq!(centroid(&read("rest.exr")), c1, "the rest pose has the node at the origin, as at ½ s");
 }
+
+#[test]
+fn a_trace_has_the_render_thread_gpu_and_worker_rows_for_every_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let jobs = manifest(dir.path(), 1, 4);
+    let trace = dir.path().join("run.trace.json");
+    let out = illume().arg("batch").arg(&jobs).arg("--trace").arg(&trace).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let t: Value = serde_json::from_str(&std::fs::read_to_string(&trace).unwrap()).unwrap();
+    let events = t["traceEvents"].as_array().unwrap();
+    let row = |name: &str| {
+        let meta = events.iter().find(|e| e["ph"] == "M" && e["args"]["name"].as_str().is_some_and(|n| n.starts_with(name)));
+        meta.unwrap_or_else(|| panic!("no row {name}"))["tid"].as_u64().unwrap()
+    };
+    let (host, gpu, worker) = (row("host"), row("GPU"), row("worker 0"));
+    let on = |tid: u64, prefix: &str| {
+        events.iter().filter(|e| e["ph"] == "X" && e["tid"] == tid && e["name"].as_str().unwrap().starts_with(prefix)).count()
+    };
+    assert_eq!(on(host, "image "), 4, "one frame span per image on the render thread's row");
+    assert!(on(host, "submit+wait") >= 4 && on(gpu, "lighting") >= 4, "host phases and GPU passes per frame");
+    let encoded = events.iter().filter(|e| e["ph"] == "X" && e["name"].as_str().unwrap().starts_with("encode ")).count();
+    assert_eq!(encoded, 4, "every image encoded on a worker row");
+    assert!(on(worker, "encode ") + on(row("worker 1"), "encode ") == 4);
+    assert!(events.iter().all(|e| e["ph"] != "X" || (e["ts"].as_f64().unwrap() >= 0.0 && e["dur"].as_f64().unwrap() >= 0.0)));
+}

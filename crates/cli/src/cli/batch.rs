@@ -80,6 +80,10 @@ pub struct Args {
     /// Scenes kept loaded and uploaded at once
     #[arg(long, default_value_t = 2)]
     resident_scenes: usize,
+    /// Write a Chrome trace-event JSON of the run here (Perfetto, chrome://tracing): the render
+    /// thread's phases, the GPU passes, the look-ahead loader and each worker on rows of their own
+    #[arg(long)]
+    trace: Option<PathBuf>,
     /// One JSON line per image on standard output (and one first line naming the shard)
     #[arg(long)]
     json: bool,
@@ -215,6 +219,7 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         load: a.render.load_options(),
     };
     let start = Instant::now();
+    let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.workers));
     let bar = progress(total, a.json);
     let mut failures = 0;
     let mut told = std::collections::HashSet::new();
@@ -231,6 +236,9 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         }
         if matches!(r.status, Status::Failed { .. }) {
             failures += 1;
+        }
+        if let Some(t) = &mut trace {
+            t.image(r);
         }
         if a.json {
             let _ = writeln!(stdout, "{}", json_line(r));
@@ -250,6 +258,11 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
     let summary = run_batch(&ctx, jobs, images, shard, &options, &mut report);
     if let Some(bar) = &bar {
         bar.finish_and_clear();
+    }
+    if let (Some(path), Some(t)) = (&a.trace, &trace) {
+        if let Err(e) = t.write(path) {
+            eprintln!("illume: {e}");
+        }
     }
     let seconds = start.elapsed().as_secs_f64();
     let summary = match summary {

@@ -1,6 +1,7 @@
 //! Subcommands. Shared argument groups live here.
 
 pub mod batch;
+mod batch_trace;
 pub mod bench;
 pub mod chart;
 pub mod info;

@@ -61,8 +61,18 @@ pub struct FrameSample {
 impl FrameSample {
     /// The sample of a rendered frame that began `at_ms` into the run and took `host_ms`.
     pub fn new(out: &RenderOutput, at_ms: f64, host_ms: f64) -> Self {
-        let passes: Vec<PassSample> = out
-            .passes
+        Self::from_parts(&out.passes, &out.host, at_ms, host_ms)
+    }
+
+    /// As [`new`](Self::new), from a frame's passes and host phases (what a caller that drops the
+    /// pixels keeps).
+    pub fn from_parts(
+        passes: &[illume::vulkan::query::PassStats],
+        host: &illume::renderer::HostPhases,
+        at_ms: f64,
+        host_ms: f64,
+    ) -> Self {
+        let passes: Vec<PassSample> = passes
             .iter()
             .map(|p| PassSample {
                 name: p.name.to_string(),
@@ -77,10 +87,10 @@ impl FrameSample {
             at_ms,
             host_ms,
             gpu_ms: passes.iter().map(|p| p.start_ms + p.gpu_ms).fold(0.0, f64::max),
-            prepare_ms: out.host.prepare_ms,
-            record_ms: out.host.record_ms,
-            submit_wait_ms: out.host.submit_wait_ms,
-            readback_ms: out.host.readback_ms,
+            prepare_ms: host.prepare_ms,
+            record_ms: host.record_ms,
+            submit_wait_ms: host.submit_wait_ms,
+            readback_ms: host.readback_ms,
             passes,
         }
     }
