@@ -5,7 +5,12 @@ use std::path::Path;
 use std::process::Command;
 
 fn illume(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_illume")).args(args).output().expect("run the illume binary");
+    // With validation: a run that draws a validation message fails.
+    let out = Command::new(env!("CARGO_BIN_EXE_illume"))
+        .args(args)
+        .env("ILLUME_VALIDATION", "1")
+        .output()
+        .expect("run the illume binary");
     (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
 }
 

@@ -16,7 +16,12 @@ use std::process::Command;
 fn render(scene: &Path, out: &Path, extra: &[&str]) -> (i32, Vec<String>, Option<Vec<f32>>) {
     let mut args = vec!["render", scene.to_str().unwrap(), "-o", out.to_str().unwrap(), "--width", "64", "--height", "48"];
     args.extend(extra);
-    let o = Command::new(env!("CARGO_BIN_EXE_illume")).args(&args).output().expect("run the illume binary");
+    // With validation: a run that draws a validation message fails.
+    let o = Command::new(env!("CARGO_BIN_EXE_illume"))
+        .args(&args)
+        .env("ILLUME_VALIDATION", "1")
+        .output()
+        .expect("run the illume binary");
     let lines = String::from_utf8_lossy(&o.stderr).lines().filter(|l| !l.trim().is_empty()).map(String::from).collect();
     let image = o.status.success().then(|| image::open(out).expect("read the image").into_rgb32f().into_raw());
     (o.status.code().unwrap_or(-1), lines, image)

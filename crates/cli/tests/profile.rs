@@ -15,7 +15,13 @@ struct Run {
 }
 
 fn illume(args: &[&str], env: &[(&str, &str)]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_illume")).args(args).envs(env.iter().copied()).output().expect("run illume");
+    // With validation: a run that draws a validation message fails.
+    let out = Command::new(env!("CARGO_BIN_EXE_illume"))
+        .args(args)
+        .env("ILLUME_VALIDATION", "1")
+        .envs(env.iter().copied())
+        .output()
+        .expect("run illume");
     Run {
         code: out.status.code().unwrap_or(-1),
         stdout: String::from_utf8_lossy(&out.stdout).into_owned(),

@@ -289,9 +289,13 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
     } else {
         eprintln!("illume batch: {line}");
     }
+    let validation = super::check_validation(&ctx);
+    if let Err(e) = &validation {
+        eprintln!("illume: {e}");
+    }
     if summary.device_failed {
         EXIT_DEVICE
-    } else if summary.failed > 0 {
+    } else if summary.failed > 0 || validation.is_err() {
         EXIT_SOME_FAILED
     } else {
         0

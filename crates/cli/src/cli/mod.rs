@@ -42,6 +42,16 @@ impl DeviceArgs {
     }
 }
 
+/// An error when the validation layer (on with `--validation` or ILLUME_VALIDATION=1) reported
+/// anything: a run that drew a validation message is a failed run, so scripts and tests see it.
+pub fn check_validation(ctx: &illume::Context) -> anyhow::Result<()> {
+    let messages = ctx.take_validation_messages();
+    match messages.first() {
+        Some(first) => anyhow::bail!("{} validation messages, first: {}", messages.len(), first.replace('\n', " ")),
+        None => Ok(()),
+    }
+}
+
 /// A Vulkan start-up error, with what to install when the loader found no driver at all (it
 /// answers VK_ERROR_INCOMPATIBLE_DRIVER then).
 pub fn with_driver_hint(e: illume::Error) -> anyhow::Error {

@@ -305,5 +305,6 @@ fn single(a: &Args, counts: FrameCounts) -> anyhow::Result<()> {
         trace_frames(&mut t, tracks, origin_us, &frames);
         t.write(path)?;
     }
+    super::check_validation(&ctx)?;
     Ok(())
 }

@@ -65,6 +65,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         _ => {}
     }
     let image = ctx.render(&scene, &gpu, &view, &options)?;
+    // Before the write: an image whose frame drew validation messages is not written.
+    super::check_validation(&ctx)?;
     output::write_with(&a.output, image.width, image.height, &image.pixels, a.transfer, &write_options)?;
     let passes: Vec<String> = image.passes.iter().map(|p| format!("{} {:.2} ms", p.name, p.ms)).collect();
     eprintln!(
