@@ -229,11 +229,17 @@ pub fn run(
         }
         drop(done_tx);
         let mut held = Held { scenes: Vec::new(), targets: Vec::new(), prefetch: None };
-        let mine: Vec<&Image> = images.iter().filter(|i| shard.takes(i.index)).collect();
-        for (k, &image) in mine.iter().enumerate() {
+        // This shard's images, each with whether it is skipped: its files are checked once, here,
+        // not again by every look-ahead that passes over it.
+        let mine: Vec<(&Image, bool)> = images
+            .iter()
+            .filter(|i| shard.takes(i.index))
+            .map(|i| (i, options.skip_existing && i.files().all(output::is_complete)))
+            .collect();
+        for (k, &(image, skipped)) in mine.iter().enumerate() {
             let job = &jobs[image.job];
             if held.prefetch.is_none() {
-                held.prefetch = next_scene(jobs, &mine[k + 1..], &SceneKey::of(jobs, image), &held.scenes, options)
+                held.prefetch = next_scene(jobs, &mine[k + 1..], &SceneKey::of(jobs, image), &held.scenes)
                     .map(|key| Prefetch::start(key, &options.load));
             }
             let mut r = ImageReport {
@@ -248,7 +254,7 @@ pub fn run(
                 ms: Phases::default(),
                 notices: Vec::new(),
             };
-            if options.skip_existing && image.files().all(output::is_complete) {
+            if skipped {
                 r.status = Status::Skipped;
             } else {
                 match render(ctx, job, image, options, &mut held, &mut r.ms) {
@@ -372,11 +378,11 @@ impl Prefetch {
 }
 
 /// The scene the next images (a bounded look-ahead) need that is neither `current` nor resident.
-fn next_scene(jobs: &[Job], next: &[&Image], current: &SceneKey, scenes: &[Resident], options: &RunOptions) -> Option<SceneKey> {
+fn next_scene(jobs: &[Job], next: &[(&Image, bool)], current: &SceneKey, scenes: &[Resident]) -> Option<SceneKey> {
     next.iter()
         .take(64)
-        .filter(|i| !(options.skip_existing && i.files().all(output::is_complete)))
-        .map(|i| SceneKey::of(jobs, i))
+        .filter(|(_, skipped)| !skipped)
+        .map(|(i, _)| SceneKey::of(jobs, i))
         .find(|k| k != current && !scenes.iter().any(|r| &r.key == k))
 }
 
@@ -449,8 +455,9 @@ fn render(
         }
         CameraPick::Orbit { k, count, elevation } => orbit_camera(scene, *k, *count, *elevation),
     };
+    // render_into checks the view's range (after the overrides); the size is checked here, before
+    // targets of that size are made.
     let view = View::new(&camera, job.width, job.height);
-    view.check_range(scene)?;
     crate::options::check_size(view.width, view.height, SideLimit::Device(ctx.device.info.max_image_dimension_2d))?;
     // The job's lights, ambient and background, in place for this image and put back after it (the
     // geometry is not copied).
