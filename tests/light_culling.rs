@@ -23,6 +23,8 @@ fn scene(lights: usize, with_range: bool) -> (illume::Scene, Surface) {
         ks: DVec3::splat(0.3),
         shininess: 30.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     });
     let (origin, a, bb) = (DVec3::new(-10.0, -10.0, 0.0), DVec3::new(20.0, 0.0, 0.0), DVec3::new(0.0, 20.0, 0.0));
     b.quad(origin, a, bb, m);

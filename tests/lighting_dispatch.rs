@@ -37,6 +37,8 @@ fn grid(side: usize, lights: usize, e: f64) -> (illume::Scene, Vec<Surface>) {
             ks: DVec3::splat(0.5 * h(i, 4.0)),
             shininess: 10.0 + 90.0 * h(i, 5.0),
             two_sided: false,
+            emissive: DVec3::ZERO,
+            inputs: Default::default(),
         });
         let origin = DVec3::new(-e + cell * (i % side) as f64, -e + cell * (i / side) as f64, 0.0);
         let (a, bb) = (DVec3::new(cell, 0.0, 0.0), DVec3::new(0.0, cell, 0.0));

@@ -24,6 +24,8 @@ fn material() -> Material {
         ks: DVec3::splat(0.4),
         shininess: 24.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     }
 }
 

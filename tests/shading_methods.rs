@@ -30,6 +30,8 @@ fn plane_scene(light: Light, ks: f64) -> (illume::Scene, Surface) {
         ks: DVec3::splat(ks),
         shininess: 40.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     });
     let (origin, a, bb) = (DVec3::new(-3.0, -3.0, 0.0), DVec3::new(6.0, 0.0, 0.0), DVec3::new(0.0, 6.0, 0.0));
     b.quad(origin, a, bb, m);
@@ -115,6 +117,8 @@ fn phong_on_a_sphere_converges_to_the_analytic_truth() {
             ks: DVec3::splat(0.5),
             shininess: 60.0,
             two_sided: false,
+            emissive: DVec3::ZERO,
+            inputs: Default::default(),
         });
         let surface = illume::scene::builtin::uv_sphere(&mut b, DVec3::ZERO, 1.0, segments, m);
         b.light(Light {

@@ -23,6 +23,8 @@ impl Default for Scene {
             ambient: DVec3::ZERO,
             background: DVec3::ZERO,
             warnings: Vec::new(),
+            surface: Vec::new(),
+            textures: Vec::new(),
         }
     }
 }

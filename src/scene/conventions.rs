@@ -28,7 +28,16 @@ pub fn shininess_from_roughness(roughness: f64) -> f64 {
 
 /// The PBR-derived material: kd = base colour, ks = f0, n from roughness, ka = kd, one-sided.
 pub fn material_from_pbr(base_color: DVec3, roughness: f64, f0: DVec3, name: Option<String>) -> Material {
-    Material { name, ka: base_color, kd: base_color, ks: f0, shininess: shininess_from_roughness(roughness), two_sided: false }
+    Material {
+        name,
+        ka: base_color,
+        kd: base_color,
+        ks: f0,
+        shininess: shininess_from_roughness(roughness),
+        two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
+    }
 }
 
 /// Converts glTF material `index`: PBR-derived values first, then each `extras` key

@@ -18,6 +18,7 @@ pub mod gltf_load;
 pub mod images;
 pub mod inspect;
 pub mod overrides;
+pub mod surface;
 pub mod textures;
 pub mod validate;
 
@@ -37,6 +38,7 @@ pub use animation::{AnimationSelection, SceneTime};
 pub use builder::SceneBuilder;
 pub use files::{ImagePolicy, LoadOptions, PathPolicy};
 pub use gltf_load::{load, load_from_slice, load_with};
+pub use surface::{AlphaMode, MaterialInputs, SurfaceVertex, Texture, TextureRef};
 
 /// `text` (a name or URI from a file) safe to print on a terminal: control characters (ESC, CR,
 /// BEL, ...) and the bidirectional overrides that reorder what follows them are shown as `\u{1b}`,
@@ -82,6 +84,10 @@ pub struct Material {
     pub shininess: f64,
     /// glTF `doubleSided`: back faces are shaded with the normal flipped towards the viewer.
     pub two_sided: bool,
+    /// ke, the emitted radiance added as a constant term (emissiveFactor × KHR_materials_emissive_strength).
+    pub emissive: DVec3,
+    /// Textures, vertex colours and alpha (none for a material of factors alone).
+    pub inputs: MaterialInputs,
 }
 
 impl Default for Material {
@@ -190,9 +196,19 @@ pub struct Scene {
     /// What the loader drew differently from the file, one line each (a light of unknown type
     /// skipped, a texture's factors used instead of its image): for the command line to print.
     pub warnings: Vec<String>,
+    /// Per-vertex texture coordinates, colours and tangents, parallel to `vertices`; empty when no
+    /// material needs them and no primitive has COLOR_0 (the untextured pipelines draw the scene).
+    pub surface: Vec<SurfaceVertex>,
+    /// The decoded textures materials refer to (`TextureRef::texture`).
+    pub textures: Vec<Texture>,
 }
 
 impl Scene {
+    /// Whether the scene draws with the material-input pipelines (textures, vertex colours, masks).
+    pub fn has_surface_inputs(&self) -> bool {
+        !self.surface.is_empty()
+    }
+
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }

@@ -190,6 +190,8 @@ mod tests {
             ambient: DVec3::ZERO,
             background: DVec3::ZERO,
             warnings: vec![],
+            surface: vec![],
+            textures: vec![],
         }
     }
 

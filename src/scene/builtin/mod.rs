@@ -66,7 +66,16 @@ impl Builtin {
 
 /// A single-sided material with grey ambient and specular reflectances `ka` and `ks`.
 pub fn material(ka: f64, kd: DVec3, ks: f64, shininess: f64) -> Material {
-    Material { name: None, ka: DVec3::splat(ka), kd, ks: DVec3::splat(ks), shininess, two_sided: false }
+    Material {
+        name: None,
+        ka: DVec3::splat(ka),
+        kd,
+        ks: DVec3::splat(ks),
+        shininess,
+        two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
+    }
 }
 
 /// A point light of grey `intensity`.
@@ -122,6 +131,8 @@ fn light_field(lights: usize, spheres_per_side: u32, segments: u32) -> Result<Bu
         ks: DVec3::splat(0.2),
         shininess: 40.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     });
     let glossy = b.material(Material {
         name: Some("glossy".into()),
@@ -130,6 +141,8 @@ fn light_field(lights: usize, spheres_per_side: u32, segments: u32) -> Result<Bu
         ks: DVec3::splat(0.5),
         shininess: 120.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     });
     let mut surfaces = vec![grid_quad(
         &mut b,
@@ -174,7 +187,16 @@ fn light_field(lights: usize, spheres_per_side: u32, segments: u32) -> Result<Bu
 
 fn auto(segments: u32) -> Result<BuiltScene> {
     let mut b = SceneBuilder::new().ambient(DVec3::splat(0.08)).background(DVec3::new(0.02, 0.02, 0.03));
-    let matte = |c: DVec3| Material { name: None, ka: c, kd: c, ks: DVec3::ZERO, shininess: 1.0, two_sided: false };
+    let matte = |c: DVec3| Material {
+        name: None,
+        ka: c,
+        kd: c,
+        ks: DVec3::ZERO,
+        shininess: 1.0,
+        two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
+    };
     let ground = b.material(matte(DVec3::new(0.5, 0.5, 0.45)));
     let clay = b.material(matte(DVec3::new(0.3, 0.5, 0.7)));
     let glossy = b.material(Material {
@@ -184,6 +206,8 @@ fn auto(segments: u32) -> Result<BuiltScene> {
         ks: DVec3::splat(0.6),
         shininess: 400.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     });
     let surfaces = vec![
         grid_quad(&mut b, DVec3::new(-4.0, -4.0, 0.0), DVec3::new(8.0, 0.0, 0.0), DVec3::new(0.0, 8.0, 0.0), 32, ground),
@@ -225,6 +249,8 @@ fn glossy_sphere(segments: u32) -> Result<BuiltScene> {
         ks: DVec3::splat(0.4),
         shininess: 150.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     });
     let sphere = uv_sphere(&mut b, DVec3::ZERO, 1.0, segments, m);
     // Up, right and in front of the sphere: the highlight sits inside the disc, off-centre, so it
@@ -251,6 +277,8 @@ fn sphere_on_ground(segments: u32) -> Result<BuiltScene> {
         ks: DVec3::splat(0.5),
         shininess: 120.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     });
     let floor = b.material(Material {
         name: Some("grey floor".into()),
@@ -259,6 +287,8 @@ fn sphere_on_ground(segments: u32) -> Result<BuiltScene> {
         ks: DVec3::splat(0.25),
         shininess: 30.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     });
     let sphere = uv_sphere(&mut b, DVec3::new(0.0, 1.0, 0.0), 1.0, segments, ball);
     // 8 × 8 at y = 0, facing +Y (a × b = +Y).

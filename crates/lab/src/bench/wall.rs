@@ -78,6 +78,8 @@ pub fn scene(lights: usize, width: u32, height: u32) -> Result<(Scene, View)> {
         ks: DVec3::splat(0.3),
         shininess: 60.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     });
     let side = 2.0 * WALL_HALF_SIDE;
     b.quad(DVec3::new(-WALL_HALF_SIDE, -WALL_HALF_SIDE, 0.0), DVec3::new(side, 0.0, 0.0), DVec3::new(0.0, side, 0.0), material);
