@@ -43,7 +43,7 @@ layout(std430, set = 0, binding = 4) readonly buffer Lights { Light lights[]; };
 layout(std430, set = 0, binding = 5) readonly buffer Materials { Material materials[]; };
 // With MATERIALS_UNIFORM (scenes of at most UNIFORM_MATERIALS materials), the first
 // UNIFORM_MATERIALS of binding 5 again, as a uniform buffer (the host pads the buffer to that many;
-// 12 KiB, under the 16 KiB every Vulkan device allows). Why: lavapipe (Mesa 22.3's gallivm) loads a
+// 16 KiB, the most every Vulkan device allows). Why: lavapipe (Mesa 22.3's gallivm) loads a
 // storage-buffer element at a per-pixel index lane by lane, each word behind a branch on the lane's
 // mask and one on the buffer's bounds; a uniform-buffer element at a per-pixel index is a
 // branch-free gather per word. Measured in docs/performance.md ("Materials from a uniform buffer").
@@ -107,7 +107,7 @@ void shade_unrolled() {
     vec3 P = decode_position(imageLoad(g_position, q), px);
     vec3 N = decode_normal(imageLoad(g_normal, q));
     Material m = material_at(geometry ? word & ~NO_NORMAL_BIT : 0u);
-    vec3 ambient = ambient_term(m, params.ambient.rgb);
+    vec3 ambient = constant_terms(m, params.ambient.rgb);
     float dist = length(P);
     vec3 V = -P / dist;
     vec3 lit = ambient;
@@ -151,7 +151,7 @@ void shade_loops() {
     vec3 color = params.background.rgb;
     if (geometry) {
         Material m = material_at(word & ~NO_NORMAL_BIT);
-        color = ambient_term(m, params.ambient.rgb);
+        color = constant_terms(m, params.ambient.rgb);
         float dist = length(P);
         if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {
             vec3 N = decode_normal(imageLoad(g_normal, px));

@@ -2,7 +2,10 @@
 // the Gouraud vertex pass, the flat per-triangle pass) includes this file; none has its own copy.
 // The Rust mirror in f64 is src/reference/lighting.rs and must stay term-for-term identical.
 //
-//   I = ka·Ia + Σ_i att_i · spot_i · I_li · [ kd·(N·L_i) + ks·spec_i ]          (Phong 1975; OpenGL 1.x)
+//   I = ke + ka·Ia + Σ_i att_i · spot_i · I_li · [ kd·(N·L_i) + ks·spec_i ]     (Phong 1975; OpenGL 1.x)
+//
+//   ke: the material's emission (glTF emissiveFactor × emissiveTexture × emissive strength), a
+//   constant term like OpenGL's GL_EMISSION;
 //
 //   both bracket terms count only where N·L_i > 0 (the seed's conditions);
 //   spec_i = (N·H_i)^n, H = normalize(L + V)                (Blinn-Phong, Blinn 1977; SPECULAR_MODEL 0)
@@ -33,11 +36,12 @@ struct Light {
     uvec4 kind;      // x: LIGHT_*, y: ATTENUATION_*, z: FALLOFF_*
 };
 
-// std430, 48 bytes; mirrored by GpuMaterial in src/gpu/types.rs (checked likewise).
+// std430, 64 bytes; mirrored by GpuMaterial in src/gpu/types.rs (checked likewise).
 struct Material {
     vec4 ka;         // rgb: ka; w: 1 = two-sided
-    vec4 kd;         // rgb: kd
+    vec4 kd;         // rgb: kd; w: 1 = ka follows kd (a base colour texture or COLOR_0 scales both)
     vec4 ks;         // rgb: ks; w: shininess n
+    vec4 ke;         // rgb: ke, the emission
 };
 
 // SPECULAR_BLINN_PHONG (N·H)^n or SPECULAR_PHONG (V·R)^n. A specialisation constant: one pipeline per
@@ -57,6 +61,8 @@ layout(constant_id = 11) const bool SCENE_HAS_DIRECTIONAL = true;
 layout(constant_id = 12) const bool SCENE_HAS_POINT = true;
 layout(constant_id = 13) const bool SCENE_HAS_SMOOTH_SPOT = true;
 layout(constant_id = 14) const bool SCENE_HAS_EXPONENT_SPOT = true;
+// Whether any material emits (ke ≠ 0 or an emissive texture): without, ke is never read.
+layout(constant_id = 18) const bool SCENE_HAS_EMISSIVE = true;
 
 // ---- Robustness guards. Each is measured by a case of the stability suite (crates/lab/src/stability/,
 // docs/stability.md) and mirrored in src/reference/lighting.rs. NaN is tested on the bits, not with
@@ -172,9 +178,11 @@ vec3 light_contribution(Light light, Material m, vec3 P, vec3 N, vec3 V) {
     return light_contribution_of_kind(light, light.kind.x, light.kind.z, m, P, N, V);
 }
 
-vec3 ambient_term(Material m, vec3 ambient) {
+// The equation's constant terms, ke + ka·Ia: what a surface shows without (or before) its lights.
+vec3 constant_terms(Material m, vec3 ambient) {
     vec3 a = m.ka.rgb * ambient;
-    // A NaN ambient term is 0, so it cannot hide the lights (stability: NaN/Inf parameters).
+    if (SCENE_HAS_EMISSIVE) a += m.ke.rgb;
+    // A NaN constant term is 0, so it cannot hide the lights (stability: NaN/Inf parameters).
     return is_nan(a.r + a.g + a.b) ? vec3(0.0) : a;
 }
 

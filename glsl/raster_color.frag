@@ -42,7 +42,7 @@ void main() {
     float len2 = dot(v_normal, v_normal);
     vec3 N = len2 > 0.0 ? v_normal * inversesqrt(len2) : vec3(0.0);
     if (!gl_FrontFacing) N = -N;
-    vec3 color = ambient_term(m, frame.ambient.rgb);
+    vec3 color = constant_terms(m, frame.ambient.rgb);
     float dist = length(v_position);
     if (len2 > 0.0 && dist > 0.0) {
         vec3 V = -v_position / dist;

@@ -31,7 +31,7 @@ layout(push_constant) uniform Params {
 #include "scene_data.glsl"
 
 vec3 shade(vec3 P, vec3 N, Material m) {
-    vec3 color = ambient_term(m, params.ambient.rgb);
+    vec3 color = constant_terms(m, params.ambient.rgb);
     float dist = length(P);
     if (dot(N, N) == 0.0 || dist == 0.0) return color;  // no usable normal: ambient only
     vec3 V = -P / dist;

@@ -56,7 +56,7 @@ fn check_push(file: &str, fields: &Fields, rust_size: usize) -> usize {
 #[test]
 fn buffer_structs_match_every_shader_that_declares_them() {
     let light = fields!(GpuLight { position, direction, intensity, spot, atten, kind });
-    let material = fields!(GpuMaterial { ka, kd, ks });
+    let material = fields!(GpuMaterial { ka, kd, ks, ke });
     // Lights: the lighting, tile culling, surface lighting and forward shaders (std430 and, for the
     // unrolled loop, std140 — the same layout for vec4 members).
     // Variants that declare each: 9 lighting and 9 tile culling layouts, 2 surface lighting methods,

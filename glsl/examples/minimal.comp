@@ -29,7 +29,7 @@ void main() {
         vec3 P = position.xyz;
         vec3 N = imageLoad(g_normal, px).xyz;
         vec3 V = normalize(-P);
-        color = ambient_term(shading.material, shading.ambient.rgb);
+        color = constant_terms(shading.material, shading.ambient.rgb);
         for (int i = 0; i < lights.length(); ++i) {
             color += light_contribution(lights[i], shading.material, P, N, V);
         }

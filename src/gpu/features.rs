@@ -17,11 +17,16 @@ pub struct SceneFeatures {
     pub khr: bool,
     /// Any KHR light with a range (its window (1 − (d/range)⁴)).
     pub range: bool,
+    /// Any material that emits (ke ≠ 0, or an emissive texture).
+    pub emissive: bool,
 }
 
 impl SceneFeatures {
     pub fn of(scene: &Scene) -> Self {
-        let mut f = SceneFeatures::default();
+        let mut f = SceneFeatures {
+            emissive: scene.materials.iter().any(|m| m.emissive != glam::DVec3::ZERO || m.inputs.emissive.is_some()),
+            ..SceneFeatures::default()
+        };
         for l in &scene.lights {
             match l.kind {
                 LightKind::Directional => f.directional = true,
@@ -52,6 +57,7 @@ impl SceneFeatures {
             polynomial: true,
             khr: true,
             range: true,
+            emissive: true,
         }
     }
 
@@ -60,8 +66,8 @@ impl SceneFeatures {
     }
 
     /// The SCENE_HAS_* specialisation constants: (constant_id, value) pairs for constant_ids 1–3,
-    /// 11–14 and 17.
-    pub fn spec_constants(&self) -> [(SpecId, u32); 8] {
+    /// 11–14, 17 and 18.
+    pub fn spec_constants(&self) -> [(SpecId, u32); 9] {
         let b = |on: bool| on as u32;
         [
             (spec::SCENE_HAS_SPOT, b(self.spot())),
@@ -72,6 +78,7 @@ impl SceneFeatures {
             (spec::SCENE_HAS_SMOOTH_SPOT, b(self.smooth_spot)),
             (spec::SCENE_HAS_EXPONENT_SPOT, b(self.exponent_spot)),
             (spec::SCENE_HAS_RANGE, b(self.range)),
+            (spec::SCENE_HAS_EMISSIVE, b(self.emissive)),
         ]
     }
 }

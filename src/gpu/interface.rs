@@ -19,7 +19,7 @@ pub const UNROLLED_MAX_LIGHTS: u32 = 64;
 pub const UNIFORM_LIGHTS: u32 = 170;
 
 /// A scene with at most this many materials has the lighting pass read them from a uniform buffer
-/// (its `few_materials` array: 256 × 48 bytes = 12 KiB, under the 16 KiB every device allows).
+/// (its `few_materials` array: 256 × 64 bytes = 16 KiB, the maxUniformBufferRange every device allows).
 pub const UNIFORM_MATERIALS: u32 = 256;
 
 /// Entries of the shared-memory light list of in-pass tiled culling (`Culling::InPass`).

@@ -25,6 +25,7 @@ pub struct GpuMaterial {
     pub ka: [f32; 4],
     pub kd: [f32; 4],
     pub ks: [f32; 4],
+    pub ke: [f32; 4],
 }
 
 /// A DVec3 as a std430 vec4 with `w`.
@@ -34,7 +35,13 @@ pub(crate) fn v4(v: DVec3, w: f32) -> [f32; 4] {
 
 impl GpuMaterial {
     pub fn new(m: &Material) -> Self {
-        GpuMaterial { ka: v4(m.ka, if m.two_sided { 1.0 } else { 0.0 }), kd: v4(m.kd, 0.0), ks: v4(m.ks, m.shininess as f32) }
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        GpuMaterial {
+            ka: v4(m.ka, flag(m.two_sided)),
+            kd: v4(m.kd, flag(m.inputs.ka_follows_kd)),
+            ks: v4(m.ks, m.shininess as f32),
+            ke: v4(m.emissive, 0.0),
+        }
     }
 }
 
