@@ -195,6 +195,8 @@ struct Binding {
     /// A storage image's format (a vk::Format name).
     format: Option<String>,
     uniform_bytes: Option<usize>,
+    /// Descriptors in the binding (1, or a texture array's length).
+    count: u32,
 }
 
 #[derive(Default)]
@@ -285,8 +287,12 @@ fn reflect(variant: &str, spirv: &[u8]) -> Result<Reflection, String> {
     for var in &entry.vars {
         match var {
             Variable::Descriptor { name, desc_bind, desc_ty, ty, nbind } => {
-                if desc_bind.set() != 0 || *nbind != 1 {
-                    return Err(format!("descriptor {name:?}: illume's pipelines have one set (0) of single descriptors"));
+                // Arrays only of textures (a material's texture index picks one).
+                let arrays = matches!(desc_ty, DescriptorType::CombinedImageSampler());
+                if desc_bind.set() != 0 || (*nbind != 1 && !arrays) || *nbind == 0 {
+                    return Err(format!(
+                        "descriptor {name:?}: illume's pipelines have one set (0) of single descriptors and sized texture arrays"
+                    ));
                 }
                 let name = block_name(name.as_deref(), ty).ok_or_else(|| format!("binding {} has no name", desc_bind.bind()))?;
                 let (kind, format, bytes) = match desc_ty {
@@ -302,9 +308,10 @@ fn reflect(variant: &str, spirv: &[u8]) -> Result<Reflection, String> {
                             None,
                         )
                     }
+                    DescriptorType::CombinedImageSampler() => ("SampledImages", None, None),
                     other => return Err(format!("{name}: descriptor type {other:?} is not used by illume")),
                 };
-                r.bindings.push(Binding { binding: desc_bind.bind(), kind, name, format, uniform_bytes: bytes });
+                r.bindings.push(Binding { binding: desc_bind.bind(), kind, name, format, uniform_bytes: bytes, count: *nbind });
                 collect_structs(ty, &mut r.structs);
             }
             Variable::PushConstant { ty, .. } => {
@@ -450,10 +457,10 @@ fn generate(variants: &[Variant]) -> Result<String, String> {
         let _ = writeln!(code, "        capabilities: &[{}],", capabilities.join(", "));
         let _ = writeln!(code, "        local_size_id: {},", v.local_size_id);
         code.push_str("        bindings: &[\n");
-        for Binding { binding, kind, name, format, uniform_bytes } in &r.bindings {
+        for Binding { binding, kind, name, format, uniform_bytes, count } in &r.bindings {
             let format = format.as_ref().map_or("None".to_string(), |f| format!("Some(vk::Format::{f})"));
             let bytes = uniform_bytes.map_or("None".to_string(), |b| format!("Some({b})"));
-            let _ = writeln!(code, "            BindingInfo {{ binding: {binding}, kind: DescriptorKind::{kind}, name: {name:?}, image_format: {format}, uniform_bytes: {bytes} }},");
+            let _ = writeln!(code, "            BindingInfo {{ binding: {binding}, kind: DescriptorKind::{kind}, name: {name:?}, image_format: {format}, uniform_bytes: {bytes}, count: {count} }},");
         }
         code.push_str("        ],\n");
         let _ = writeln!(
@@ -511,9 +518,10 @@ fn generate(variants: &[Variant]) -> Result<String, String> {
             code,
             "/// The descriptor bindings `glsl/{file}` declares, by their GLSL names.\npub mod {module} {{\n    use super::*;"
         );
-        for (name, Binding { binding, kind, uniform_bytes, .. }) in names {
+        for (name, Binding { binding, kind, uniform_bytes, count, .. }) in names {
             let value = match (*kind, uniform_bytes) {
                 ("UniformBuffer", Some(b)) => format!("UniformBuffer {{ binding: {binding}, bytes: {b} }}"),
+                ("SampledImages", _) => format!("SampledImages {{ binding: {binding}, count: {count} }}"),
                 _ => format!("{kind} {{ binding: {binding} }}"),
             };
             let _ = writeln!(code, "    /// `{name}`\n    pub const {}: {kind} = {value};", constant_name(name));

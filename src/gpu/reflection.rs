@@ -80,6 +80,8 @@ pub enum DescriptorKind {
     StorageImage,
     StorageBuffer,
     UniformBuffer,
+    /// An array of combined image samplers (`uniform sampler2D textures[N]`).
+    SampledImages,
 }
 
 impl DescriptorKind {
@@ -88,6 +90,7 @@ impl DescriptorKind {
             DescriptorKind::StorageImage => vk::DescriptorType::STORAGE_IMAGE,
             DescriptorKind::StorageBuffer => vk::DescriptorType::STORAGE_BUFFER,
             DescriptorKind::UniformBuffer => vk::DescriptorType::UNIFORM_BUFFER,
+            DescriptorKind::SampledImages => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
         }
     }
 }
@@ -102,6 +105,8 @@ pub struct BindingInfo {
     pub image_format: Option<vk::Format>,
     /// A uniform block's size in bytes.
     pub uniform_bytes: Option<usize>,
+    /// Descriptors in the binding: 1, or a texture array's length.
+    pub count: u32,
 }
 
 /// A struct or block: its size and members as (name, offset, bytes); a runtime array has 0 bytes.
@@ -144,6 +149,13 @@ pub struct StorageBuffer {
 pub struct UniformBuffer {
     pub binding: u32,
     pub bytes: usize,
+}
+
+/// An array of combined image samplers of some shader, with its length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampledImages {
+    pub binding: u32,
+    pub count: u32,
 }
 
 include!(concat!(env!("OUT_DIR"), "/shader_interface.rs"));

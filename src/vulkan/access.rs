@@ -40,6 +40,8 @@ pub enum Access {
     /// Depth-tested and written as the depth attachment (the early and late fragment tests read
     /// and write it).
     DepthAttachmentReadWrite,
+    /// Sampled by the fragment shader (textures), in SHADER_READ_ONLY_OPTIMAL.
+    FragmentShaderSampledRead,
     /// Read by a compute shader as a storage image or a storage or uniform buffer.
     ComputeShaderRead,
     /// Written by a compute shader as a storage image or buffer.
@@ -92,6 +94,7 @@ impl Access {
                 A::from_raw(A::DEPTH_STENCIL_ATTACHMENT_READ.as_raw() | A::DEPTH_STENCIL_ATTACHMENT_WRITE.as_raw()),
                 L::DEPTH_STENCIL_ATTACHMENT_OPTIMAL,
             ),
+            Access::FragmentShaderSampledRead => (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
             Access::ComputeShaderRead => {
                 (S::COMPUTE_SHADER, A::from_raw(A::SHADER_STORAGE_READ.as_raw() | A::UNIFORM_READ.as_raw()), L::GENERAL)
             }

@@ -32,10 +32,13 @@ pub enum Feature {
     /// 1.3 `maintenance4`: workgroup sizes from specialisation constants (SPIR-V `LocalSizeId`,
     /// which glslang writes for `local_size_x_id`).
     Maintenance4,
+    /// 1.0 `shaderSampledImageArrayDynamicIndexing`: a texture array indexed by a value uniform in
+    /// a draw (the material's texture index).
+    SampledImageArrayDynamicIndexing,
 }
 
 impl Feature {
-    pub const ALL: [Feature; 7] = [
+    pub const ALL: [Feature; 8] = [
         Feature::GeometryShader,
         Feature::PipelineStatisticsQuery,
         Feature::ShaderStorageImageExtendedFormats,
@@ -43,6 +46,7 @@ impl Feature {
         Feature::DynamicRendering,
         Feature::Synchronization2,
         Feature::Maintenance4,
+        Feature::SampledImageArrayDynamicIndexing,
     ];
 
     /// Its name in the Vulkan spec.
@@ -55,6 +59,7 @@ impl Feature {
             Feature::DynamicRendering => "dynamicRendering",
             Feature::Synchronization2 => "synchronization2",
             Feature::Maintenance4 => "maintenance4",
+            Feature::SampledImageArrayDynamicIndexing => "shaderSampledImageArrayDynamicIndexing",
         }
     }
 }
@@ -68,6 +73,8 @@ pub enum FormatUse {
     DepthAttachment,
     TransferSrc,
     TransferDst,
+    /// Sampled with linear filtering (textures).
+    SampledImage,
 }
 
 impl FormatUse {
@@ -79,6 +86,7 @@ impl FormatUse {
             FormatUse::DepthAttachment => F::DEPTH_STENCIL_ATTACHMENT,
             FormatUse::TransferSrc => F::TRANSFER_SRC,
             FormatUse::TransferDst => F::TRANSFER_DST,
+            FormatUse::SampledImage => F::from_raw(F::SAMPLED_IMAGE.as_raw() | F::SAMPLED_IMAGE_FILTER_LINEAR.as_raw()),
         }
     }
 
@@ -90,6 +98,7 @@ impl FormatUse {
             FormatUse::DepthAttachment => &[FormatUse::DepthAttachment],
             FormatUse::TransferSrc => &[FormatUse::TransferSrc],
             FormatUse::TransferDst => &[FormatUse::TransferDst],
+            FormatUse::SampledImage => &[FormatUse::SampledImage],
         }
     }
 
@@ -100,12 +109,13 @@ impl FormatUse {
             FormatUse::DepthAttachment => "depth attachment",
             FormatUse::TransferSrc => "copy source",
             FormatUse::TransferDst => "copy destination",
+            FormatUse::SampledImage => "linearly filtered texture",
         }
     }
 }
 
 /// Every format illume creates images in, whose features are queried.
-pub const FORMATS: [vk::Format; 8] = [
+pub const FORMATS: [vk::Format; 10] = [
     vk::Format::R32G32B32A32_SFLOAT,
     vk::Format::R16G16B16A16_SFLOAT,
     vk::Format::R32_SFLOAT,
@@ -114,6 +124,9 @@ pub const FORMATS: [vk::Format; 8] = [
     vk::Format::D32_SFLOAT,
     vk::Format::X8_D24_UNORM_PACK32,
     vk::Format::D24_UNORM_S8_UINT,
+    // Textures: colour (sRGB-encoded) and data (normal maps).
+    vk::Format::R8G8B8A8_SRGB,
+    vk::Format::R8G8B8A8_UNORM,
 ];
 
 /// Bytes per texel of each of [`FORMATS`] (0 for another format).
@@ -126,7 +139,9 @@ pub fn format_bytes(format: vk::Format) -> u64 {
         | vk::Format::R32_UINT
         | vk::Format::D32_SFLOAT
         | vk::Format::X8_D24_UNORM_PACK32
-        | vk::Format::D24_UNORM_S8_UINT => 4,
+        | vk::Format::D24_UNORM_S8_UINT
+        | vk::Format::R8G8B8A8_SRGB
+        | vk::Format::R8G8B8A8_UNORM => 4,
         _ => 0,
     }
 }
@@ -258,6 +273,7 @@ impl Capabilities {
             Feature::DynamicRendering => f13.dynamic_rendering,
             Feature::Synchronization2 => f13.synchronization2,
             Feature::Maintenance4 => f13.maintenance4,
+            Feature::SampledImageArrayDynamicIndexing => f.shader_sampled_image_array_dynamic_indexing,
         } != 0;
         let want = vk::QueueFlags::GRAPHICS | vk::QueueFlags::COMPUTE;
         let queue = families.iter().position(|q| q.queue_flags.contains(want)).map(|i| QueueFamily {

@@ -12,8 +12,9 @@
 use super::device::Device;
 use super::memory::{Buffer, BufferRange, Image};
 use super::pipeline::Pipeline;
+use super::sampler::Sampler;
 use crate::error::{Error, Result};
-use crate::gpu::reflection::{DescriptorKind, StorageBuffer, StorageImage, UniformBuffer};
+use crate::gpu::reflection::{DescriptorKind, SampledImages, StorageBuffer, StorageImage, UniformBuffer};
 use ash::vk;
 use std::cell::RefCell;
 use std::sync::Arc;
@@ -31,7 +32,8 @@ pub struct DescriptorPool {
 
 impl DescriptorPool {
     /// A pool for `sets` sets at a time with up to 16 storage images, 16 storage buffers and 4
-    /// uniform buffers each; more pools of that size are added when a frame needs them.
+    /// uniform buffers each, and texture arrays in up to 4 of them; more pools of that size are
+    /// added when a frame needs them.
     pub fn new(device: &Arc<Device>, sets: u32, name: &str) -> Result<Self> {
         let pool = DescriptorPool { device: device.clone(), pools: RefCell::new(Vec::new()), sets, name: name.to_string() };
         pool.grow()?;
@@ -45,6 +47,10 @@ impl DescriptorPool {
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_IMAGE, descriptor_count: 16 * sets },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 16 * sets },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 4 * sets },
+            vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                descriptor_count: 4 * crate::gpu::interface::MAX_TEXTURES,
+            },
         ];
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(sets).pool_sizes(&sizes);
         let device = &self.device;
@@ -103,6 +109,8 @@ impl Drop for DescriptorPool {
 
 enum Descriptor {
     Image(vk::ImageView),
+    /// Views and samplers of a texture array, sampled in SHADER_READ_ONLY_OPTIMAL.
+    Textures(Vec<(vk::ImageView, vk::Sampler)>),
     /// Buffer, offset, range.
     Buffer(vk::Buffer, vk::DeviceSize, vk::DeviceSize),
 }
@@ -191,6 +199,17 @@ impl<'a> SetWriter<'a> {
         self.add(binding.binding, DescriptorKind::StorageBuffer, &range.buffer.name.clone(), check, d)
     }
 
+    /// A texture array: exactly as many (image, sampler) pairs as the shader's array holds.
+    pub fn sampled_images(self, binding: SampledImages, textures: &[(&Image, &Sampler)]) -> Self {
+        let given = textures.len();
+        let check = move |b: &crate::gpu::reflection::BindingInfo| {
+            (given != b.count as usize)
+                .then(|| Mistake::Bug(format!("`{}` holds {} textures, {given} were given", b.name, b.count)))
+        };
+        let d = Descriptor::Textures(textures.iter().map(|(image, sampler)| (image.view, sampler.raw)).collect());
+        self.add(binding.binding, DescriptorKind::SampledImages, "textures", check, d)
+    }
+
     /// The first `binding.bytes` bytes of `buffer`: the uniform block's size, as the shader declares it.
     pub fn uniform_buffer(self, binding: UniformBuffer, buffer: &Buffer) -> Self {
         let (size, bytes) = (buffer.size, binding.bytes as vk::DeviceSize);
@@ -234,16 +253,29 @@ impl<'a> SetWriter<'a> {
         let set = self.pool.allocate(p.set_layout)?;
         device.name(set, name);
         // Storage images are accessed in the GENERAL layout, the only layout that allows storage access.
-        let infos: Vec<(vk::DescriptorImageInfo, vk::DescriptorBufferInfo)> = self
+        // Textures are sampled in SHADER_READ_ONLY_OPTIMAL, where their upload left them.
+        let infos: Vec<(Vec<vk::DescriptorImageInfo>, vk::DescriptorBufferInfo)> = self
             .writes
             .iter()
-            .map(|(_, _, d)| match *d {
+            .map(|(_, _, d)| match d {
                 Descriptor::Image(view) => (
-                    vk::DescriptorImageInfo::default().image_view(view).image_layout(vk::ImageLayout::GENERAL),
+                    vec![vk::DescriptorImageInfo::default().image_view(*view).image_layout(vk::ImageLayout::GENERAL)],
+                    Default::default(),
+                ),
+                Descriptor::Textures(textures) => (
+                    textures
+                        .iter()
+                        .map(|&(view, sampler)| {
+                            vk::DescriptorImageInfo::default()
+                                .image_view(view)
+                                .sampler(sampler)
+                                .image_layout(vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL)
+                        })
+                        .collect(),
                     Default::default(),
                 ),
                 Descriptor::Buffer(buffer, offset, range) => {
-                    (Default::default(), vk::DescriptorBufferInfo::default().buffer(buffer).offset(offset).range(range))
+                    (Vec::new(), vk::DescriptorBufferInfo::default().buffer(*buffer).offset(*offset).range(*range))
                 }
             })
             .collect();
@@ -251,10 +283,10 @@ impl<'a> SetWriter<'a> {
             .writes
             .iter()
             .zip(&infos)
-            .map(|((binding, kind, d), (image, buffer))| {
+            .map(|((binding, kind, d), (images, buffer))| {
                 let w = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(*binding).descriptor_type(kind.vk());
                 match d {
-                    Descriptor::Image(_) => w.image_info(std::slice::from_ref(image)),
+                    Descriptor::Image(_) | Descriptor::Textures(_) => w.image_info(images),
                     Descriptor::Buffer(..) => w.buffer_info(std::slice::from_ref(buffer)),
                 }
             })

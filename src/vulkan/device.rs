@@ -263,7 +263,8 @@ impl Device {
             .pipeline_statistics_query(on(Feature::PipelineStatisticsQuery))
             .geometry_shader(on(Feature::GeometryShader))
             .shader_storage_image_extended_formats(on(Feature::ShaderStorageImageExtendedFormats))
-            .full_draw_index_uint32(on(Feature::FullDrawIndexUint32));
+            .full_draw_index_uint32(on(Feature::FullDrawIndexUint32))
+            .shader_sampled_image_array_dynamic_indexing(on(Feature::SampledImageArrayDynamicIndexing));
         let create =
             vk::DeviceCreateInfo::default().queue_create_infos(&queue_info).enabled_features(&features).push_next(&mut f13);
         log::debug!("creating {} with {:?}", caps.name, enabled);

@@ -334,6 +334,8 @@ pub struct Image {
     memory: Option<Memory>,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
+    /// Mip levels (1 for every image but textures).
+    pub mip_levels: u32,
     /// The debug name, also used in error and log messages.
     pub name: String,
 }
@@ -347,6 +349,7 @@ fn format_uses(usage: vk::ImageUsageFlags) -> Vec<FormatUse> {
         (U::DEPTH_STENCIL_ATTACHMENT, FormatUse::DepthAttachment),
         (U::TRANSFER_SRC, FormatUse::TransferSrc),
         (U::TRANSFER_DST, FormatUse::TransferDst),
+        (U::SAMPLED, FormatUse::SampledImage),
     ]
     .into_iter()
     .filter(|(flag, _)| usage.contains(*flag))
@@ -363,6 +366,18 @@ impl Image {
         usage: vk::ImageUsageFlags,
         name: &str,
     ) -> Result<Self> {
+        Self::with_mips(device, extent, format, usage, 1, name)
+    }
+
+    /// As [`Image::new_2d`], with `mip_levels` levels (a texture's mip chain), all in the view.
+    pub fn with_mips(
+        device: &Arc<Device>,
+        extent: vk::Extent2D,
+        format: vk::Format,
+        usage: vk::ImageUsageFlags,
+        mip_levels: u32,
+        name: &str,
+    ) -> Result<Self> {
         // The passes choose their formats from the capabilities; this is the backstop.
         for u in format_uses(usage) {
             device.capabilities.require(name, &[Need::Format(format, u.alone())])?;
@@ -374,13 +389,14 @@ impl Image {
             memory: None,
             format,
             extent,
+            mip_levels,
             name: name.to_string(),
         };
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
             .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
-            .mip_levels(1)
+            .mip_levels(mip_levels)
             .array_layers(1)
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
@@ -438,8 +454,15 @@ pub fn aspect_of(format: vk::Format) -> vk::ImageAspectFlags {
     }
 }
 
+/// Every mip level and the one layer: what views and barriers of illume's images cover.
 pub fn full_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
-    vk::ImageSubresourceRange { aspect_mask: aspect, base_mip_level: 0, level_count: 1, base_array_layer: 0, layer_count: 1 }
+    vk::ImageSubresourceRange {
+        aspect_mask: aspect,
+        base_mip_level: 0,
+        level_count: vk::REMAINING_MIP_LEVELS,
+        base_array_layer: 0,
+        layer_count: 1,
+    }
 }
 
 impl Drop for Image {

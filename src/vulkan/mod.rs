@@ -18,6 +18,7 @@ pub mod pipeline;
 pub mod pipeline_cache;
 pub mod query;
 pub mod report;
+pub mod sampler;
 
 pub use access::{Access, Tracker, Use};
 pub use capabilities::{Capabilities, CapabilityFilter, Feature, FormatUse, Need};
@@ -30,6 +31,7 @@ pub use instance::Instance;
 pub use memory::{Buffer, BufferRange, Image, MemoryLocation};
 pub use pipeline::{Pipeline, Pipelines};
 pub use pipeline_cache::{CacheLocation, PipelineCache};
+pub use sampler::Sampler;
 
 /// The result of a Vulkan call made without a device (instance-level calls) as an [`Error`].
 pub(crate) fn vk_call<T>(call: &'static str, result: ash::prelude::VkResult<T>) -> crate::Result<T> {

@@ -143,7 +143,7 @@ fn layouts(
             vk::DescriptorSetLayoutBinding::default()
                 .binding(b.binding)
                 .descriptor_type(b.kind.vk())
-                .descriptor_count(1)
+                .descriptor_count(b.count)
                 .stage_flags(*stages)
         })
         .collect();
