@@ -22,7 +22,7 @@
 #[path = "src/gpu/interface.rs"]
 mod interface;
 
-use interface::{mesh_ids, method, normal_encoding, position_encoding, subgroups};
+use interface::{material_inputs, mesh_ids, method, normal_encoding, position_encoding, subgroups};
 use spirq::prelude::*;
 use spirq::ty::{DescriptorType, ScalarType, Type};
 use std::collections::BTreeMap;
@@ -31,11 +31,12 @@ use std::path::{Path, PathBuf};
 
 /// (macro, letter in the variant name, values).
 type Axis = (&'static str, char, &'static [u32]);
-const GBUFFER_VERTEX: &[Axis] = &[("MESH_IDS", 'i', mesh_ids::ALL)];
+const GBUFFER_VERTEX: &[Axis] = &[("MESH_IDS", 'i', mesh_ids::ALL), ("MATERIAL_INPUTS", 't', material_inputs::ALL)];
 const GBUFFER_FRAGMENT: &[Axis] = &[
     ("POSITION_ENCODING", 'p', position_encoding::ALL),
     ("NORMAL_ENCODING", 'n', normal_encoding::ALL),
     ("MESH_IDS", 'i', mesh_ids::ALL),
+    ("MATERIAL_INPUTS", 't', material_inputs::ALL),
 ];
 // The compute passes that may use subgroup operations also come without them (src/passes/needs.rs).
 const LAYOUT_SUBGROUPS: &[Axis] = &[
@@ -43,12 +44,19 @@ const LAYOUT_SUBGROUPS: &[Axis] = &[
     ("NORMAL_ENCODING", 'n', normal_encoding::ALL),
     ("SUBGROUPS", 'g', subgroups::ALL),
 ];
+// The lighting pass also reads the G-buffer's material inputs, or not.
+const LIGHTING: &[Axis] = &[
+    ("POSITION_ENCODING", 'p', position_encoding::ALL),
+    ("NORMAL_ENCODING", 'n', normal_encoding::ALL),
+    ("SUBGROUPS", 'g', subgroups::ALL),
+    ("MATERIAL_INPUTS", 't', material_inputs::ALL),
+];
 const SURFACE_METHOD: &[Axis] = &[("METHOD", 'm', method::SURFACE)];
-const RASTER_METHOD: &[Axis] = &[("METHOD", 'm', method::RASTER)];
+const RASTER_METHOD: &[Axis] = &[("METHOD", 'm', method::RASTER), ("MATERIAL_INPUTS", 't', material_inputs::ALL)];
 const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[
     ("gbuffer.vert", shaderc::ShaderKind::Vertex, GBUFFER_VERTEX),
     ("gbuffer.frag", shaderc::ShaderKind::Fragment, GBUFFER_FRAGMENT),
-    ("lighting.comp", shaderc::ShaderKind::Compute, LAYOUT_SUBGROUPS),
+    ("lighting.comp", shaderc::ShaderKind::Compute, LIGHTING),
     ("tile_culling.comp", shaderc::ShaderKind::Compute, LAYOUT_SUBGROUPS),
     ("surface_lighting.comp", shaderc::ShaderKind::Compute, SURFACE_METHOD),
     ("raster_color.vert", shaderc::ShaderKind::Vertex, RASTER_METHOD),

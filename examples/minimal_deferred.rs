@@ -49,11 +49,13 @@ struct Vertex {
 
 /// How vertex input reads [`Vertex`]: the pipeline matches each `in_NAME` of minimal.vert to `NAME`.
 const VERTEX_LAYOUT: VertexLayout = VertexLayout {
-    stride: size_of::<Vertex>() as u32,
-    attributes: &[
-        ("position", std::mem::offset_of!(Vertex, position) as u32, vk::Format::R32G32B32_SFLOAT),
-        ("normal", std::mem::offset_of!(Vertex, normal) as u32, vk::Format::R32G32B32_SFLOAT),
-    ],
+    buffers: &[(
+        size_of::<Vertex>() as u32,
+        &[
+            ("position", std::mem::offset_of!(Vertex, position) as u32, vk::Format::R32G32B32_SFLOAT),
+            ("normal", std::mem::offset_of!(Vertex, normal) as u32, vk::Format::R32G32B32_SFLOAT),
+        ],
+    )],
 };
 
 /// `ViewParams` in minimal.vert.

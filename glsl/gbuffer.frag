@@ -1,7 +1,9 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // G-buffer pass, fragment stage: store what the lighting pass needs and nothing else — the
-// camera-relative position, the renormalised interpolated normal, and the material index.
+// camera-relative position, the renormalised interpolated normal, and the material index; with
+// MATERIAL_INPUTS_ON also the pixel's tint and glow (material_inputs.glsl), the normal perturbed by
+// the normal map, and MASK materials' cut-outs.
 
 #include "lighting.glsl"
 #include "gbuffer_encoding.glsl"
@@ -9,11 +11,22 @@
 layout(location = 0) in vec3 v_position;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) flat in uint v_material;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+layout(location = 3) in vec2 v_uv0;
+layout(location = 4) in vec2 v_uv1;
+layout(location = 5) in vec4 v_color;
+layout(location = 6) in vec4 v_tangent;
+#endif
 #if MESH_IDS == MESH_IDS_ON
-layout(location = 3) flat in uint v_mesh;
+layout(location = 7) flat in uint v_mesh;
 #endif
 
 layout(std430, set = 0, binding = 0) readonly buffer Materials { Material materials[]; };
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+#define MATERIAL_INPUTS_BINDING 1
+#define TEXTURES_BINDING 2
+#include "material_inputs.glsl"
+#endif
 
 layout(push_constant) uniform Frame {
     mat4 view_proj;
@@ -21,12 +34,22 @@ layout(push_constant) uniform Frame {
     vec4 forward;     // the camera's unit viewing direction
 } frame;
 
+// The colour attachments, in the order GBufferPass::record lists them.
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+#define MESH_IDS_LOCATION 5
+#else
+#define MESH_IDS_LOCATION 3
+#endif
 layout(location = 0) out vec4 out_position;
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out uint out_material;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+layout(location = 3) out vec4 out_tint;
+layout(location = 4) out vec4 out_glow;
+#endif
 #if MESH_IDS == MESH_IDS_ON
-// The mesh AOV's attachment (cleared to NO_GEOMETRY like the material word).
-layout(location = 3) out uint out_mesh;
+// The mesh AOV's attachment (cleared to NO_GEOMETRY like the material word), after the others.
+layout(location = MESH_IDS_LOCATION) out uint out_mesh;
 #endif
 
 void main() {
@@ -34,15 +57,38 @@ void main() {
     float len2 = dot(v_normal, v_normal);
     vec3 n = len2 > 0.0 ? v_normal * inversesqrt(len2) : vec3(0.0);
     bool two_sided = materials[v_material].ka.w > 0.5;
-    if (!gl_FrontFacing) {
-        // glTF: single-sided materials are back-face culled; two-sided ones are lit from behind.
-        if (!two_sided) discard;
-        n = -n;
+    // glTF: single-sided materials are back-face culled (uniform over the triangle, so no texture
+    // read below loses its derivatives to it).
+    if (!gl_FrontFacing && !two_sided) discard;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    // Every texture is read before the alpha test discards: implicit derivatives need the whole quad.
+    MaterialInputs mi = material_inputs[v_material];
+    vec4 base = sample_slot(mi.base, v_uv0, v_uv1, vec4(1.0));
+    vec4 glow = sample_slot(mi.emissive, v_uv0, v_uv1, vec4(1.0));
+    vec4 bump = sample_slot(mi.normal, v_uv0, v_uv1, vec4(0.5, 0.5, 1.0, 1.0));
+    if (mi.alpha.x * base.a * v_color.a < mi.alpha.y) discard;
+    vec3 T = v_tangent.xyz - n * dot(n, v_tangent.xyz);
+    float t2 = dot(T, T);
+    // Back faces of two-sided materials: the whole tangent frame turns with the normal.
+    float side = gl_FrontFacing ? 1.0 : -1.0;
+    if (mi.normal.which.x != NO_TEXTURE && len2 > 0.0 && t2 > 0.0) {
+        T *= inversesqrt(t2);
+        vec3 B = cross(n, T) * v_tangent.w;
+        vec3 t = (2.0 * bump.xyz - 1.0) * vec3(mi.normal.s.w, mi.normal.s.w, 1.0);
+        vec3 perturbed = t.x * T + t.y * B + t.z * n;
+        float p2 = dot(perturbed, perturbed);
+        n = p2 > 0.0 ? perturbed * inversesqrt(p2) : n;
     }
+    n *= side;
+    out_tint = vec4(base.rgb * v_color.rgb, 1.0);
+    out_glow = vec4(glow.rgb, 1.0);
+#else
+    if (!gl_FrontFacing) n = -n;
+#endif
     out_position = encode_position(v_position, frame.forward.xyz);
     out_normal = encode_normal(n);
     // NO_NORMAL_BIT: no usable normal (zero-length or missing), so the lighting pass gives the surface
-    // the ambient term only. The clear value NO_GEOMETRY marks pixels without geometry.
+    // the constant terms only. The clear value NO_GEOMETRY marks pixels without geometry.
     out_material = v_material | (len2 > 0.0 ? 0u : NO_NORMAL_BIT);
 #if MESH_IDS == MESH_IDS_ON
     out_mesh = v_mesh;

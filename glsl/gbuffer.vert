@@ -3,13 +3,20 @@
 // G-buffer pass, vertex stage: world-space vertices (already flattened by the loader) are made
 // camera-relative here, so every later stage works near the origin where f32 is most precise.
 // Compiled with MESH_IDS (MESH_IDS_OFF or MESH_IDS_ON): whether the draw's first instance, the mesh
-// primitive instance's index, goes on to the fragment stage.
+// primitive instance's index, goes on to the fragment stage; and with MATERIAL_INPUTS: whether the
+// surface vertex inputs (texture coordinates, COLOR_0, tangent; a second vertex buffer) do.
 
 #include "interface.glsl"
 
 layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 layout(location = 2) in uint in_material;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+layout(location = 3) in vec2 in_uv0;
+layout(location = 4) in vec2 in_uv1;
+layout(location = 5) in vec4 in_color;
+layout(location = 6) in vec4 in_tangent;
+#endif
 
 layout(push_constant) uniform Frame {
     mat4 view_proj;   // projection × camera rotation (no translation: positions are camera-relative)
@@ -20,8 +27,14 @@ layout(push_constant) uniform Frame {
 layout(location = 0) out vec3 v_position;
 layout(location = 1) out vec3 v_normal;
 layout(location = 2) flat out uint v_material;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+layout(location = 3) out vec2 v_uv0;
+layout(location = 4) out vec2 v_uv1;
+layout(location = 5) out vec4 v_color;
+layout(location = 6) out vec4 v_tangent;
+#endif
 #if MESH_IDS == MESH_IDS_ON
-layout(location = 3) flat out uint v_mesh;
+layout(location = 7) flat out uint v_mesh;
 #endif
 
 void main() {
@@ -29,6 +42,13 @@ void main() {
     v_position = p;
     v_normal = in_normal;
     v_material = in_material;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    v_uv0 = in_uv0;
+    v_uv1 = in_uv1;
+    v_color = in_color;
+    // World space, like the normal (the camera-relative shift does not rotate).
+    v_tangent = in_tangent;
+#endif
 #if MESH_IDS == MESH_IDS_ON
     // One instance per draw, starting at the mesh's index (GBufferPass::record).
     v_mesh = uint(gl_InstanceIndex);

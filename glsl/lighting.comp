@@ -62,6 +62,13 @@ layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNIFOR
 // The tile culling pass's lists (lighting_params.glsl has their layout).
 layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words[]; };
 
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+// The G-buffer's material inputs (material_inputs.glsl): what multiplies kd (and ka when ka
+// follows kd), and what multiplies ke, at each pixel.
+layout(set = 0, binding = 9, rgba16f) uniform readonly image2D g_tint;
+layout(set = 0, binding = 10, rgba16f) uniform readonly image2D g_glow;
+#endif
+
 #include "lighting_params.glsl"
 #include "light_culling.glsl"
 #include "tile_lists_shared.glsl"
@@ -89,6 +96,18 @@ Material material_at(uint i) {
     return materials[i];
 }
 
+// Material `i` as pixel `q` sees it: with material inputs, its factors times the pixel's tint and glow.
+Material pixel_material(uint i, ivec2 q) {
+    Material m = material_at(i);
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    vec3 tint = imageLoad(g_tint, q).rgb;
+    m.kd.rgb *= tint;
+    m.ka.rgb *= m.kd.w > 0.5 ? tint : vec3(1.0);
+    m.ke.rgb *= imageLoad(g_glow, q).rgb;
+#endif
+    return m;
+}
+
 // The unrolled loop, straight-line: no branch encloses the lights' loads, so that gallivm reads
 // each word once for all lanes (a scalar load at a constant offset and a splat) instead of a
 // gather per word, which it emits inside any branch or loop (`invocation_0_must_be_active` in
@@ -106,7 +125,7 @@ void shade_unrolled() {
     bool geometry = word != NO_GEOMETRY;
     vec3 P = decode_position(imageLoad(g_position, q), px);
     vec3 N = decode_normal(imageLoad(g_normal, q));
-    Material m = material_at(geometry ? word & ~NO_NORMAL_BIT : 0u);
+    Material m = pixel_material(geometry ? word & ~NO_NORMAL_BIT : 0u, q);
     vec3 ambient = constant_terms(m, params.ambient.rgb);
     float dist = length(P);
     vec3 V = -P / dist;
@@ -150,7 +169,7 @@ void shade_loops() {
     // One store site for background and lit pixels alike.
     vec3 color = params.background.rgb;
     if (geometry) {
-        Material m = material_at(word & ~NO_NORMAL_BIT);
+        Material m = pixel_material(word & ~NO_NORMAL_BIT, px);
         color = constant_terms(m, params.ambient.rgb);
         float dist = length(P);
         if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {

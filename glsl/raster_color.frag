@@ -2,6 +2,9 @@
 #extension GL_GOOGLE_include_directive : require
 // The colour raster pass's fragment stage: METHOD_FLAT (the triangle's colour by gl_PrimitiveID),
 // METHOD_GOURAUD (interpolated vertex colours), METHOD_FORWARD (lighting.glsl per fragment, all lights).
+// With MATERIAL_INPUTS_ON, MASK materials are cut out in every method; forward also applies the tint
+// and glow (material_inputs.glsl) per fragment. Flat and Gouraud colours were lit per triangle and
+// per vertex with the material's factors: the textures' colours and COLOR_0 do not enter them.
 
 #include "lighting.glsl"
 
@@ -24,6 +27,14 @@ layout(location = 0) in vec3 v_position;
 layout(location = 1) in vec3 v_normal;
 #endif
 layout(location = 2) flat in uint v_material;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+layout(location = 3) in vec2 v_uv0;
+layout(location = 4) in vec2 v_uv1;
+layout(location = 5) in vec4 v_color;
+#define MATERIAL_INPUTS_BINDING 3
+#define TEXTURES_BINDING 4
+#include "material_inputs.glsl"
+#endif
 
 layout(location = 0) out vec4 out_color;
 
@@ -32,6 +43,18 @@ void main() {
     bool two_sided = m.ka.w > 0.5;
     // glTF: single-sided materials are back-face culled.
     if (!gl_FrontFacing && !two_sided) discard;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    MaterialInputs mi = material_inputs[v_material];
+    vec4 base = sample_slot(mi.base, v_uv0, v_uv1, vec4(1.0));
+    vec4 glow = sample_slot(mi.emissive, v_uv0, v_uv1, vec4(1.0));
+    if (mi.alpha.x * base.a * v_color.a < mi.alpha.y) discard;
+#if METHOD == METHOD_FORWARD
+    vec3 tint = base.rgb * v_color.rgb;
+    m.kd.rgb *= tint;
+    m.ka.rgb *= m.kd.w > 0.5 ? tint : vec3(1.0);
+    m.ke.rgb *= glow.rgb;
+#endif
+#endif
 #if METHOD == METHOD_FLAT
     // gl_PrimitiveID counts from 0 in each draw: the draw's first triangle comes as a push constant.
     uint triangle = frame.counts.z + uint(gl_PrimitiveID);

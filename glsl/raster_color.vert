@@ -1,7 +1,8 @@
 #version 460
 #extension GL_GOOGLE_include_directive : require
 // The colour raster pass's vertex stage, shared by three methods (METHOD): METHOD_FLAT, METHOD_GOURAUD,
-// METHOD_FORWARD (per-fragment lighting in one pass, the baseline the deferred path is compared with).
+// METHOD_FORWARD (per-fragment lighting in one pass, the baseline the deferred path is compared with);
+// with MATERIAL_INPUTS_ON, texture coordinates and COLOR_0 go on to the fragment stage.
 
 #include "interface.glsl"
 
@@ -10,6 +11,11 @@ layout(location = 0) in vec3 in_position;
 layout(location = 1) in vec3 in_normal;
 #endif
 layout(location = 2) in uint in_material;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+layout(location = 3) in vec2 in_uv0;
+layout(location = 4) in vec2 in_uv1;
+layout(location = 5) in vec4 in_color;
+#endif
 
 layout(push_constant) uniform Frame {
     mat4 view_proj;   // projection × camera rotation (positions are camera-relative)
@@ -27,6 +33,11 @@ layout(location = 0) out vec3 v_position;
 layout(location = 1) out vec3 v_normal;
 #endif
 layout(location = 2) flat out uint v_material;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+layout(location = 3) out vec2 v_uv0;
+layout(location = 4) out vec2 v_uv1;
+layout(location = 5) out vec4 v_color;
+#endif
 
 void main() {
     vec3 p = in_position - frame.eye.xyz;
@@ -38,5 +49,10 @@ void main() {
     v_normal = in_normal;
 #endif
     v_material = in_material;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    v_uv0 = in_uv0;
+    v_uv1 = in_uv1;
+    v_color = in_color;
+#endif
     gl_Position = frame.view_proj * vec4(p, 1.0);
 }

@@ -8,11 +8,13 @@
 use illume::fields;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding, MATERIAL_FORMAT};
 use illume::gpu::reflection::{BlockInfo, VARIANTS};
-use illume::gpu::{GBufferParams, GpuLight, GpuMaterial, LightingParams, RasterParams, SurfaceParams};
+use illume::gpu::{
+    GBufferParams, GpuLight, GpuMaterial, GpuMaterialInputs, GpuTextureSlot, LightingParams, RasterParams, SurfaceParams,
+};
 use illume::options::Named;
 use illume::passes::raster::VERTEX_LAYOUT;
-use illume::resources::OUTPUT_FORMAT;
-use illume::scene::Vertex;
+use illume::resources::{MATERIAL_INPUT_FORMAT, OUTPUT_FORMAT};
+use illume::scene::{SurfaceVertex, Vertex};
 
 type Fields = Vec<(&'static str, usize, usize)>;
 
@@ -65,21 +67,27 @@ fn buffer_structs_match_every_shader_that_declares_them() {
     let (lights, materials) = (9 + 9 + 2 + 1, 9 + 9 + 2 + 3);
     assert!(check_struct("Light", &light, size_of::<GpuLight>()) >= lights);
     assert!(check_struct("Material", &material, size_of::<GpuMaterial>()) >= materials);
+    // The material inputs: the 18 textured G-buffer fragment variants and the 3 textured raster ones.
+    let slot = fields!(GpuTextureSlot { s, t, which });
+    assert_eq!(check_struct("TextureSlot", &slot, size_of::<GpuTextureSlot>()), 18 + 3);
+    let inputs = fields!(GpuMaterialInputs { base, emissive, normal, alpha });
+    assert_eq!(check_struct("MaterialInputs", &inputs, size_of::<GpuMaterialInputs>()), 18 + 3);
 }
 
 #[test]
 fn push_constant_blocks_match_their_rust_structs() {
     let lighting = fields!(LightingParams { ambient, background, size, counts, right, up, back, projection });
-    // 9 layouts, each with and without subgroup operations.
-    assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 18);
+    // 9 layouts, each with and without subgroup operations (and the lighting pass each with and
+    // without material inputs).
+    assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 36);
     assert_eq!(check_push("tile_culling.comp", &lighting, size_of::<LightingParams>()), 18);
     let gbuffer = fields!(GBufferParams { view_proj, eye, forward });
-    // Without and with mesh ids; the fragment shader also per G-buffer layout.
-    assert_eq!(check_push("gbuffer.vert", &gbuffer, size_of::<GBufferParams>()), 2);
-    assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 18);
+    // Without and with mesh ids and material inputs; the fragment shader also per G-buffer layout.
+    assert_eq!(check_push("gbuffer.vert", &gbuffer, size_of::<GBufferParams>()), 4);
+    assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 36);
     let raster = fields!(RasterParams { view_proj, eye, ambient, counts });
-    assert_eq!(check_push("raster_color.vert", &raster, size_of::<RasterParams>()), 3);
-    assert_eq!(check_push("raster_color.frag", &raster, size_of::<RasterParams>()), 3);
+    assert_eq!(check_push("raster_color.vert", &raster, size_of::<RasterParams>()), 6);
+    assert_eq!(check_push("raster_color.frag", &raster, size_of::<RasterParams>()), 6);
     let surface = fields!(SurfaceParams { eye, ambient, counts });
     assert_eq!(check_push("surface_lighting.comp", &surface, size_of::<SurfaceParams>()), 2);
 }
@@ -89,17 +97,24 @@ fn the_vertex_layout_gives_every_vertex_shader_its_inputs() {
     // The examples' shaders (glsl/examples/) read vertex layouts of their own.
     let engine = VARIANTS.iter().filter(|v| !v.name.starts_with("examples/"));
     let vertex_shaders: Vec<_> = engine.filter(|v| v.stage == ash::vk::ShaderStageFlags::VERTEX).collect();
-    assert_eq!(vertex_shaders.len(), 5, "two gbuffer.vert and three raster_color.vert variants");
+    assert_eq!(vertex_shaders.len(), 10, "four gbuffer.vert and six raster_color.vert variants");
+    let [(vertex_stride, _), (surface_stride, _)] = [VERTEX_LAYOUT.buffers[0], VERTEX_LAYOUT.buffers[1]];
+    assert_eq!(vertex_stride as usize, size_of::<Vertex>());
+    assert_eq!(surface_stride as usize, size_of::<SurfaceVertex>());
     for v in vertex_shaders {
+        // Untextured variants (`t0`) read the scene's vertices only, never the surface buffer.
+        let textured = v.name.contains("t1");
         for &(location, input, format) in v.vertex_inputs {
             let name = input.strip_prefix("in_").unwrap_or_else(|| panic!("{}: input {input} is not named in_*", v.name));
-            let attribute = VERTEX_LAYOUT.attributes.iter().find(|a| a.0 == name);
-            let (_, offset, f) = attribute.unwrap_or_else(|| panic!("{}: no vertex attribute {name}", v.name));
+            let found = VERTEX_LAYOUT.buffers.iter().enumerate().find_map(|(binding, (stride, attributes))| {
+                attributes.iter().find(|a| a.0 == name).map(|a| (binding, *stride, a))
+            });
+            let (binding, stride, (_, offset, f)) = found.unwrap_or_else(|| panic!("{}: no vertex attribute {name}", v.name));
             assert_eq!(*f, format, "{}: {input} at location {location}", v.name);
-            assert!(*offset as usize + 4 <= size_of::<Vertex>(), "{}: {name} lies outside the vertex", v.name);
+            assert!(*offset as usize + 4 <= stride as usize, "{}: {name} lies outside the vertex", v.name);
+            assert!(textured || binding == 0, "{}: an untextured variant reads the surface input {name}", v.name);
         }
     }
-    assert_eq!(VERTEX_LAYOUT.stride as usize, size_of::<Vertex>());
 }
 
 #[test]
@@ -113,11 +128,16 @@ fn gbuffer_formats_are_the_formats_the_shaders_declare() {
             let layout = GBufferLayout { position, normal };
             let [p, n] = layout.axes();
             for &g in illume::gpu::interface::subgroups::ALL {
-                let lighting = illume::gpu::interface::variant_name("lighting.comp", &[p, n, ('g', g)]);
-                assert_eq!(image_format(&lighting, "g_position"), Some(layout.position_format()), "{lighting}");
-                assert_eq!(image_format(&lighting, "g_normal"), Some(layout.normal_format()), "{lighting}");
-                assert_eq!(image_format(&lighting, "g_material"), Some(MATERIAL_FORMAT), "{lighting}");
-                assert_eq!(image_format(&lighting, "out_color"), Some(OUTPUT_FORMAT), "{lighting}");
+                for &t in illume::gpu::interface::material_inputs::ALL {
+                    let lighting = illume::gpu::interface::variant_name("lighting.comp", &[p, n, ('g', g), ('t', t)]);
+                    assert_eq!(image_format(&lighting, "g_position"), Some(layout.position_format()), "{lighting}");
+                    assert_eq!(image_format(&lighting, "g_normal"), Some(layout.normal_format()), "{lighting}");
+                    assert_eq!(image_format(&lighting, "g_material"), Some(MATERIAL_FORMAT), "{lighting}");
+                    assert_eq!(image_format(&lighting, "out_color"), Some(OUTPUT_FORMAT), "{lighting}");
+                    let tint = (t == illume::gpu::interface::material_inputs::ON).then_some(MATERIAL_INPUT_FORMAT);
+                    assert_eq!(image_format(&lighting, "g_tint"), tint, "{lighting}");
+                    assert_eq!(image_format(&lighting, "g_glow"), tint, "{lighting}");
+                }
                 let culling = illume::gpu::interface::variant_name("tile_culling.comp", &[p, n, ('g', g)]);
                 assert_eq!(image_format(&culling, "g_position"), Some(layout.position_format()), "{culling}");
             }

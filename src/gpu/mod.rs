@@ -14,4 +14,7 @@ pub mod reflection;
 pub mod types;
 
 pub use features::SceneFeatures;
-pub use types::{CameraParams, GBufferParams, GpuLight, GpuMaterial, LightingParams, RasterParams, SurfaceParams};
+pub use types::{
+    CameraParams, GBufferParams, GpuLight, GpuMaterial, GpuMaterialInputs, GpuTextureSlot, LightingParams, RasterParams,
+    SurfaceParams,
+};

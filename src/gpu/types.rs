@@ -3,7 +3,8 @@
 //! std430 and `#[repr(C)]` agree with no hidden padding; tests/shader_interface.rs checks each one
 //! member by member (name, offset, size) against the shaders' reflection.
 
-use crate::scene::Material;
+use crate::gpu::interface::NO_TEXTURE;
+use crate::scene::{AlphaMode, Material, TextureRef};
 use glam::DVec3;
 
 /// `struct Light` in lighting.glsl: 96 bytes.
@@ -18,7 +19,7 @@ pub struct GpuLight {
     pub kind: [u32; 4],
 }
 
-/// `struct Material` in lighting.glsl: 48 bytes.
+/// `struct Material` in lighting.glsl: 64 bytes.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct GpuMaterial {
@@ -41,6 +42,61 @@ impl GpuMaterial {
             kd: v4(m.kd, flag(m.inputs.ka_follows_kd)),
             ks: v4(m.ks, m.shininess as f32),
             ke: v4(m.emissive, 0.0),
+        }
+    }
+}
+
+/// `struct TextureSlot` in material_inputs.glsl: 48 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuTextureSlot {
+    /// The transform's first row (u'), and in w a normal map's scale.
+    pub s: [f32; 4],
+    /// Its second row (v').
+    pub t: [f32; 4],
+    /// The texture (or NO_TEXTURE) and the TEXCOORD set.
+    pub which: [u32; 4],
+}
+
+impl GpuTextureSlot {
+    pub fn new(texture: Option<&TextureRef>, scale: f64) -> Self {
+        match texture {
+            None => GpuTextureSlot { s: [1.0, 0.0, 0.0, 1.0], t: [0.0, 1.0, 0.0, 0.0], which: [NO_TEXTURE, 0, 0, 0] },
+            Some(r) => {
+                // glam's DMat3 is column-major: row i is (x_axis[i], y_axis[i], z_axis[i]).
+                let m = r.transform;
+                let row = |i: usize| [m.x_axis[i] as f32, m.y_axis[i] as f32, m.z_axis[i] as f32];
+                let [s0, s1, s2] = row(0);
+                let [t0, t1, t2] = row(1);
+                GpuTextureSlot { s: [s0, s1, s2, scale as f32], t: [t0, t1, t2, 0.0], which: [r.texture, r.tex_coord, 0, 0] }
+            }
+        }
+    }
+}
+
+/// `struct MaterialInputs` in material_inputs.glsl: 160 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct GpuMaterialInputs {
+    pub base: GpuTextureSlot,
+    pub emissive: GpuTextureSlot,
+    pub normal: GpuTextureSlot,
+    /// baseColorFactor.a, and the MASK cutoff (−1: nothing is cut out).
+    pub alpha: [f32; 4],
+}
+
+impl GpuMaterialInputs {
+    pub fn new(m: &Material) -> Self {
+        let i = &m.inputs;
+        let cutoff = match i.alpha_mode {
+            AlphaMode::Mask { cutoff } => cutoff as f32,
+            AlphaMode::Opaque | AlphaMode::Blend => -1.0,
+        };
+        GpuMaterialInputs {
+            base: GpuTextureSlot::new(i.base_color.as_ref(), 1.0),
+            emissive: GpuTextureSlot::new(i.emissive.as_ref(), 1.0),
+            normal: GpuTextureSlot::new(i.normal.as_ref().map(|(r, _)| r), i.normal.as_ref().map_or(1.0, |(_, s)| *s)),
+            alpha: [i.base_color_factor.w as f32, cutoff, 0.0, 0.0],
         }
     }
 }

@@ -1,6 +1,8 @@
 //! G-buffer pass (glsl/gbuffer.vert, glsl/gbuffer.frag): rasterises the Phong meshes, one indexed
 //! draw per mesh range, into camera-relative position, normal, material word and reversed-Z depth —
-//! and, in frames that read mesh ids back, each pixel's mesh (the draw's first instance).
+//! for a scene with surface inputs also each pixel's tint and glow (textures and COLOR_0, normal
+//! maps applied to the normal, masks cut out), and in frames that read mesh ids back, each pixel's
+//! mesh (the draw's first instance).
 
 use super::plan::FrameInputs;
 use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
@@ -12,6 +14,7 @@ use crate::gpu::interface::material_word::NO_GEOMETRY;
 use crate::gpu::reflection::{gbuffer_frag as b, variant};
 use crate::gpu::GBufferParams;
 use crate::options::{GBufferRead, ShadingMethod};
+use crate::resources::MATERIAL_INPUT_FORMAT;
 use crate::vulkan::pipeline::{GraphicsTargets, Pipeline};
 use crate::vulkan::{Access, Device, Use};
 use ash::vk;
@@ -35,17 +38,33 @@ impl<'f> GBufferPass<'f> {
         let layout = f.layout;
         let mesh_ids = f.options.read_gbuffer == GBufferRead::SurfacesAndMeshes;
         let ids = ('i', if mesh_ids { interface::mesh_ids::ON } else { interface::mesh_ids::OFF });
+        let inputs = f.material_inputs();
         let [p, n] = layout.axes();
-        let vs = variant(&interface::variant_name("gbuffer.vert", &[ids]))?;
-        let fs = variant(&interface::variant_name("gbuffer.frag", &[p, n, ids]))?;
-        let formats = [layout.position_format(), layout.normal_format(), MATERIAL_FORMAT, MATERIAL_FORMAT];
-        let targets =
-            GraphicsTargets { color_formats: &formats[..if mesh_ids { 4 } else { 3 }], depth_format: f.choices.depth_format };
-        let name = format!("gbuffer {layout:?} {:?}{}", f.choices.depth_format, if mesh_ids { " with mesh ids" } else { "" });
+        let vs = variant(&interface::variant_name("gbuffer.vert", &[ids, inputs]))?;
+        let fs = variant(&interface::variant_name("gbuffer.frag", &[p, n, ids, inputs]))?;
+        // The attachments in location order: gbuffer.frag's outputs.
+        let mut formats = vec![layout.position_format(), layout.normal_format(), MATERIAL_FORMAT];
+        if f.material_targets.is_some() {
+            formats.extend([MATERIAL_INPUT_FORMAT; 2]);
+        }
+        if mesh_ids {
+            formats.push(MATERIAL_FORMAT);
+        }
+        let targets = GraphicsTargets { color_formats: &formats, depth_format: f.choices.depth_format };
+        let name = format!(
+            "gbuffer {layout:?} {:?}{}{}",
+            f.choices.depth_format,
+            if mesh_ids { " with mesh ids" } else { "" },
+            if f.material_targets.is_some() { " with material inputs" } else { "" }
+        );
         let pipeline = f
             .pipelines
             .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &[], name))?;
-        let set = f.descriptors.set(&pipeline).storage_buffer(b::MATERIALS, &f.scene.materials).write("gbuffer set")?;
+        let mut set = f.descriptors.set(&pipeline).storage_buffer(b::MATERIALS, &f.scene.materials);
+        if let Some(s) = &f.scene.surface {
+            set = set.storage_buffer(b::MATERIAL_INPUTS_BUFFER, &s.materials).sampled_images(b::TEXTURES, &s.textures.bindings());
+        }
+        let set = set.write("gbuffer set")?;
         let c = f.constants;
         Ok(Some(GBufferPass {
             f,
@@ -74,6 +93,16 @@ impl Pass for GBufferPass<'_> {
             // The fragment shader reads each fragment's material (two-sidedness).
             Use::buffer(&self.f.scene.materials, Access::FragmentShaderReadStorage),
         ];
+        if let Some(m) = self.f.material_targets {
+            uses.extend([Use::image(&m.tint, Access::ColorAttachmentWrite), Use::image(&m.glow, Access::ColorAttachmentWrite)]);
+        }
+        // The textures are not listed: their upload left them in the layout sampling reads (resources/textures.rs).
+        if let Some(s) = &self.f.scene.surface {
+            uses.extend([
+                Use::buffer(&s.vertices, Access::VertexInput),
+                Use::buffer(&s.materials, Access::FragmentShaderReadStorage),
+            ]);
+        }
         uses.extend(mesh.map(|image| Use::image(image, Access::ColorAttachmentWrite)));
         uses
     }
@@ -85,6 +114,10 @@ impl Pass for GBufferPass<'_> {
         let no_geometry = Load::Clear(vk::ClearValue { color: vk::ClearColorValue { uint32: [NO_GEOMETRY; 4] } });
         let color = |image, load| raster::attachment(image, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, load, Store::Keep);
         let mut colors = vec![color(&t.position, zero), color(&t.normal, zero), color(&t.material, no_geometry)];
+        if let Some(m) = self.f.material_targets {
+            // Pixels without geometry are never read (the material word says so): they need no clear value of meaning.
+            colors.extend([color(&m.tint, zero), color(&m.glow, zero)]);
+        }
         if let Some(mesh) = t.mesh.as_ref().filter(|_| self.mesh_ids) {
             colors.push(color(mesh, no_geometry));
         }

@@ -252,15 +252,20 @@ impl<'f> LightingPass<'f> {
             f.device.capabilities.require("in-pass culling", needs::IN_PASS_CULLING)?;
         }
         let [p, n] = layout.axes();
-        let shader = variant(&variant_name("lighting.comp", &[p, n, ('g', f.choices.subgroups.code())]))?;
+        let shader = variant(&variant_name("lighting.comp", &[p, n, ('g', f.choices.subgroups.code()), f.material_inputs()]))?;
         let mut constants = lighting_constants(specular, f.features);
         constants.extend(plan.light_loop.spec_constants(plan.workgroup));
         constants.push((spec::MATERIALS_UNIFORM, (plan.fetch == MaterialFetch::Uniform) as u32));
         constants.push((spec::LIGHTS_UNIFORM, (plan.light_fetch == LightFetch::Uniform) as u32));
         let (wx, wy) = plan.workgroup;
         let name = format!(
-            "lighting {layout:?} {specular:?} {:?} {:?} {:?} {:?} {wx}x{wy} {:?}",
-            f.features, plan.light_loop, plan.fetch, plan.light_fetch, f.choices.subgroups
+            "lighting {layout:?} {specular:?} {:?} {:?} {:?} {:?} {wx}x{wy} {:?}{}",
+            f.features,
+            plan.light_loop,
+            plan.fetch,
+            plan.light_fetch,
+            f.choices.subgroups,
+            if f.material_targets.is_some() { " with material inputs" } else { "" }
         );
         let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let (t, lights, materials) = (f.targets, f.buffers.lights(), &f.scene.materials);
@@ -275,8 +280,12 @@ impl<'f> LightingPass<'f> {
             .uniform_buffer(b::FEW_LIGHTS, lights)
             .storage_buffer(b::MATERIALS, materials)
             .uniform_buffer(b::FEW_MATERIALS, materials)
-            .storage_buffer(b::TILE_LISTS, f.buffers.tile_lists())
-            .write("lighting set")?;
+            .storage_buffer(b::TILE_LISTS, f.buffers.tile_lists());
+        let set = match f.material_targets {
+            Some(m) => set.storage_image(b::G_TINT, &m.tint).storage_image(b::G_GLOW, &m.glow),
+            None => set,
+        }
+        .write("lighting set")?;
         Ok(Some(LightingPass { f, plan, pipeline, set }))
     }
 }
@@ -288,7 +297,10 @@ impl Pass for LightingPass<'_> {
 
     fn uses(&self) -> Vec<Use<'_>> {
         let t = self.f.targets;
-        vec![
+        // The material inputs, like the rest of the G-buffer, must have landed.
+        let inputs = self.f.material_targets.into_iter().flat_map(|m| [&m.tint, &m.glow]);
+        let inputs = inputs.map(|image| Use::image(image, Access::ComputeShaderRead));
+        let mut uses = vec![
             // The G-buffer pass's attachment writes must have landed; storage images are read in GENERAL.
             Use::image(&t.position, Access::ComputeShaderRead),
             Use::image(&t.normal, Access::ComputeShaderRead),
@@ -299,7 +311,9 @@ impl Pass for LightingPass<'_> {
             Use::buffer(self.f.buffers.tile_lists().buffer, Access::ComputeShaderRead),
             Use::buffer(self.f.buffers.lights(), Access::ComputeShaderRead),
             Use::buffer(&self.f.scene.materials, Access::ComputeShaderRead),
-        ]
+        ];
+        uses.extend(inputs);
+        uses
     }
 
     fn record(&self, _device: &Device, cmd: vk::CommandBuffer) {

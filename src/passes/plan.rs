@@ -9,7 +9,7 @@ use crate::gbuffer_layout::GBufferLayout;
 use crate::gpu::types::v4;
 use crate::gpu::{CameraParams, SceneFeatures};
 use crate::options::{RenderOptions, ShadingMethod};
-use crate::resources::{FrameBuffers, FrameTargets, GpuScene};
+use crate::resources::{FrameBuffers, FrameTargets, GpuScene, MaterialTargets};
 use crate::scene::{MeshRange, Scene};
 use crate::vulkan::{DescriptorPool, Device, Pipelines};
 use std::sync::Arc;
@@ -130,9 +130,18 @@ pub struct FrameInputs<'a> {
     pub light_kinds: [u32; 4],
     /// The deferred half's setup, when there is one.
     pub lighting: Option<&'a LightingPlan>,
+    /// The G-buffer's tint and glow images, for a scene with surface inputs and a deferred half.
+    pub material_targets: Option<&'a MaterialTargets>,
 }
 
 impl FrameInputs<'_> {
+    /// The MATERIAL_INPUTS axis of the shader variants this frame draws with: ON exactly when the
+    /// scene has surface inputs (textures, vertex colours, masks).
+    pub fn material_inputs(&self) -> (char, u32) {
+        use crate::gpu::interface::material_inputs::{OFF, ON};
+        ('t', if self.scene.surface.is_some() { ON } else { OFF })
+    }
+
     pub fn light_count(&self) -> u32 {
         self.light_kinds.iter().sum()
     }

@@ -2,21 +2,35 @@
 //! attachment's convention, attachment load/store choices, and binding and drawing the scene.
 
 use crate::resources::GpuScene;
-use crate::scene::{MeshRange, Vertex};
+use crate::scene::{MeshRange, SurfaceVertex, Vertex};
 use crate::vulkan::pipeline::VertexLayout;
 use crate::vulkan::{Device, Image};
 use ash::vk;
 use std::mem::{offset_of, size_of};
 
-/// `Vertex` as the vertex input reads it: one interleaved binding. A shader's input `in_NAME`
-/// reads the attribute `NAME`; a pass whose shader lights before rasterising declares no
-/// `in_normal`, so the normal is not fetched (an unread attribute also draws a validation warning).
+/// `Vertex` as the vertex input reads it, binding 0, and `SurfaceVertex`, binding 1 (textured or
+/// vertex-coloured scenes only). A shader's input `in_NAME` reads the attribute `NAME`; a pass whose
+/// shader lights before rasterising declares no `in_normal`, so the normal is not fetched (an
+/// unread attribute also draws a validation warning), and an untextured shader no surface input.
 pub const VERTEX_LAYOUT: VertexLayout = VertexLayout {
-    stride: size_of::<Vertex>() as u32,
-    attributes: &[
-        ("position", offset_of!(Vertex, position) as u32, vk::Format::R32G32B32_SFLOAT),
-        ("normal", offset_of!(Vertex, normal) as u32, vk::Format::R32G32B32_SFLOAT),
-        ("material", offset_of!(Vertex, material) as u32, vk::Format::R32_UINT),
+    buffers: &[
+        (
+            size_of::<Vertex>() as u32,
+            &[
+                ("position", offset_of!(Vertex, position) as u32, vk::Format::R32G32B32_SFLOAT),
+                ("normal", offset_of!(Vertex, normal) as u32, vk::Format::R32G32B32_SFLOAT),
+                ("material", offset_of!(Vertex, material) as u32, vk::Format::R32_UINT),
+            ],
+        ),
+        (
+            size_of::<SurfaceVertex>() as u32,
+            &[
+                ("uv0", offset_of!(SurfaceVertex, uv) as u32, vk::Format::R32G32_SFLOAT),
+                ("uv1", offset_of!(SurfaceVertex, uv) as u32 + 8, vk::Format::R32G32_SFLOAT),
+                ("color", offset_of!(SurfaceVertex, color) as u32, vk::Format::R32G32B32A32_SFLOAT),
+                ("tangent", offset_of!(SurfaceVertex, tangent) as u32, vk::Format::R32G32B32A32_SFLOAT),
+            ],
+        ),
     ],
 };
 
@@ -75,7 +89,8 @@ pub fn end_rendering(device: &Device, cmd: vk::CommandBuffer) {
     unsafe { device.raw.cmd_end_rendering(cmd) };
 }
 
-/// Sets viewport and scissor to the whole image and binds the scene's vertex and index buffers.
+/// Sets viewport and scissor to the whole image and binds the scene's vertex buffers (the surface
+/// inputs too, where the scene has them) and index buffer.
 pub fn bind_scene(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D, scene: &GpuScene) {
     let area = vk::Rect2D { offset: vk::Offset2D::default(), extent };
     let viewport =
@@ -84,16 +99,21 @@ pub fn bind_scene(device: &Device, cmd: vk::CommandBuffer, extent: vk::Extent2D,
     unsafe {
         device.raw.cmd_set_viewport(cmd, 0, &[viewport]);
         device.raw.cmd_set_scissor(cmd, 0, &[area]);
-        device.raw.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[0]);
         device.raw.cmd_bind_index_buffer(cmd, scene.indices.raw, 0, vk::IndexType::UINT32);
     }
+    bind_vertices_from(device, cmd, scene, 0);
 }
 
-/// Binds the scene's vertex buffer from vertex `first` (a draw then counts its vertices from there).
+/// Binds the scene's vertex buffers from vertex `first` (a draw then counts its vertices from there).
 pub fn bind_vertices_from(device: &Device, cmd: vk::CommandBuffer, scene: &GpuScene, first: u32) {
-    let offset = first as u64 * VERTEX_LAYOUT.stride as u64;
-    // SAFETY: `cmd` is recording; the buffer lives until the frame's fence signals and holds the vertex.
-    unsafe { device.raw.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[offset]) };
+    let [(vertex, _), (surface, _)] = [VERTEX_LAYOUT.buffers[0], VERTEX_LAYOUT.buffers[1]];
+    // SAFETY: `cmd` is recording; the buffers live until the frame's fence signals and hold the vertex.
+    unsafe {
+        device.raw.cmd_bind_vertex_buffers(cmd, 0, &[scene.vertices.raw], &[first as u64 * vertex as u64]);
+        if let Some(inputs) = &scene.surface {
+            device.raw.cmd_bind_vertex_buffers(cmd, 1, &[inputs.vertices.raw], &[first as u64 * surface as u64]);
+        }
+    }
 }
 
 /// One indexed draw of a mesh range, as instance `first_instance` (the mesh-id G-buffer variant

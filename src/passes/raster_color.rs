@@ -66,13 +66,20 @@ impl<'f> RasterColorPass<'f> {
                 caps.require("flat shading", needs::FLAT_SHADING)?;
             }
             let code = method_code(method);
+            let inputs = f.material_inputs();
             let (vs, fs) = (
-                variant(&variant_name("raster_color.vert", &[('m', code)]))?,
-                variant(&variant_name("raster_color.frag", &[('m', code)]))?,
+                variant(&variant_name("raster_color.vert", &[('m', code), inputs]))?,
+                variant(&variant_name("raster_color.frag", &[('m', code), inputs]))?,
             );
             let targets = GraphicsTargets { color_formats: &[OUTPUT_FORMAT], depth_format: f.choices.depth_format };
             let constants = lighting_constants(f.options.specular, f.features);
-            let name = format!("raster colour {method:?} {:?} {:?} {:?}", f.options.specular, f.features, f.choices.depth_format);
+            let name = format!(
+                "raster colour {method:?} {:?} {:?} {:?}{}",
+                f.options.specular,
+                f.features,
+                f.choices.depth_format,
+                if f.scene.surface.is_some() { " with material inputs" } else { "" }
+            );
             let pipeline = f.pipelines.get(name, |cache, name| {
                 Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &constants, name)
             })?;
@@ -94,8 +101,14 @@ impl<'f> RasterColorPass<'f> {
                     .set(&pipeline)
                     .storage_buffer(b::COLORS, batch.bounds[0].range(colors.buffer, windows::COLOR_BYTES, colors))
                     .storage_buffer(b::MATERIALS, &s.materials)
-                    .storage_buffer(b::LIGHTS, f.buffers.lights())
-                    .write("raster colour set")?;
+                    .storage_buffer(b::LIGHTS, f.buffers.lights());
+                let set = match &s.surface {
+                    Some(i) => set
+                        .storage_buffer(b::MATERIAL_INPUTS_BUFFER, &i.materials)
+                        .sampled_images(b::TEXTURES, &i.textures.bindings()),
+                    None => set,
+                }
+                .write("raster colour set")?;
                 sets.push((set, batch));
             }
             draws.push(Draws { method, colors, pipeline, sets });
@@ -120,6 +133,9 @@ impl Pass for RasterColorPass<'_> {
         uses.extend(self.draws.iter().map(|d| Use::buffer(d.colors.buffer, Access::GraphicsShaderReadStorage)));
         uses.push(Use::buffer(&self.f.scene.materials, Access::GraphicsShaderReadStorage));
         uses.push(Use::buffer(self.f.buffers.lights(), Access::GraphicsShaderReadStorage));
+        if let Some(s) = &self.f.scene.surface {
+            uses.push(Use::buffer(&s.materials, Access::GraphicsShaderReadStorage));
+        }
         uses
     }
 

@@ -102,7 +102,10 @@ impl Context {
 
         // The frame's buffers, sized for it; the lights written by the host before the submit.
         let mut frame = self.frame();
-        let FrameResources { commands, descriptors, timestamps, buffers } = &mut *frame;
+        if gpu.surface.is_some() && lighting.is_some() {
+            frame.material_targets(&self.device, targets.extent)?;
+        }
+        let FrameResources { commands, descriptors, timestamps, buffers, material_targets } = &mut *frame;
         descriptors.reset()?;
         let texels = view.width as u64 * view.height as u64;
         let (position, normal) = texel_bytes(targets.layout);
@@ -142,6 +145,7 @@ impl Context {
             features,
             light_kinds,
             lighting: lighting.as_ref(),
+            material_targets: material_targets.as_ref().filter(|_| gpu.surface.is_some() && lighting.is_some()),
         };
         // The passes, in the order their data flows; a pass the frame does not need is None.
         let vertex_lighting = SurfaceLightingPass::new(&f, ShadingMethod::Gouraud)?;

@@ -3,7 +3,7 @@
 //! per-frame buffers (grown when a frame needs more).
 
 use crate::error::Result;
-use crate::resources::FrameBuffers;
+use crate::resources::{FrameBuffers, MaterialTargets};
 use crate::vulkan::query::TimestampPool;
 use crate::vulkan::{Commands, DescriptorPool, Device};
 use std::sync::Arc;
@@ -19,15 +19,29 @@ pub(crate) struct FrameResources {
     pub descriptors: DescriptorPool,
     pub timestamps: TimestampPool,
     pub buffers: FrameBuffers,
+    /// The G-buffer's material-input images of the last textured frame's size (made when a frame
+    /// first needs them, so untextured rendering never allocates them).
+    pub material_targets: Option<MaterialTargets>,
 }
 
 impl FrameResources {
+    /// The material-input images for `extent`, made (or remade for a new size) on first use.
+    pub fn material_targets(&mut self, device: &Arc<Device>, extent: ash::vk::Extent2D) -> Result<&MaterialTargets> {
+        if self.material_targets.as_ref().is_none_or(|t| t.tint.extent != extent) {
+            // The previous frame has completed (each frame waits on its fence), so nothing uses the old pair.
+            self.material_targets = None;
+            self.material_targets = Some(MaterialTargets::new(device, extent)?);
+        }
+        Ok(self.material_targets.as_ref().expect("made above"))
+    }
+
     pub fn new(device: &Arc<Device>, fence_timeout: Duration) -> Result<Self> {
         Ok(FrameResources {
             commands: Commands::with_timeout(device, fence_timeout)?,
             descriptors: DescriptorPool::new(device, MAX_SETS, "frame descriptors")?,
             timestamps: TimestampPool::new(device, MAX_PASSES)?,
             buffers: FrameBuffers::default(),
+            material_targets: None,
         })
     }
 }

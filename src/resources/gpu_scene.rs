@@ -3,9 +3,10 @@
 
 use crate::error::{Error, Result};
 use crate::gpu::interface::UNIFORM_MATERIALS;
-use crate::gpu::GpuMaterial;
+use crate::gpu::{GpuMaterial, GpuMaterialInputs};
 use crate::passes::windows::{self, Piece};
 use crate::renderer::Context;
+use crate::resources::GpuTextures;
 use crate::scene::Scene;
 use crate::vulkan::{Buffer, Device, Feature, MemoryLocation};
 use ash::vk;
@@ -28,6 +29,18 @@ pub struct GpuScene {
     /// Each mesh as the pieces the storage-window passes draw and light it in: the whole mesh
     /// where the scene fits the device's maxStorageBufferRange (passes/windows.rs).
     pub pieces: Vec<Vec<Piece>>,
+    /// What the material-input pipelines read: only for scenes with surface inputs (textures,
+    /// vertex colours, alpha masks); None draws the scene with the untextured pipelines.
+    pub surface: Option<SurfaceInputs>,
+}
+
+/// A textured or vertex-coloured scene's extra GPU data.
+pub struct SurfaceInputs {
+    /// `Scene::surface`: the second vertex buffer (texture coordinates, COLOR_0, tangents).
+    pub vertices: Buffer,
+    /// Each material's texture slots and alpha (`MaterialInputs` in material_inputs.glsl).
+    pub materials: Buffer,
+    pub textures: GpuTextures,
 }
 
 impl GpuScene {
@@ -63,6 +76,21 @@ impl GpuScene {
             vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::UNIFORM_BUFFER,
             "scene materials",
         )?;
+        let surface = if scene.has_surface_inputs() {
+            let inputs: Vec<GpuMaterialInputs> = scene.materials.iter().map(GpuMaterialInputs::new).collect();
+            Some(SurfaceInputs {
+                vertices: upload(
+                    ctx,
+                    bytemuck::cast_slice(&scene.surface),
+                    vk::BufferUsageFlags::VERTEX_BUFFER,
+                    "scene surface",
+                )?,
+                materials: upload(ctx, bytemuck::cast_slice(&inputs), vk::BufferUsageFlags::STORAGE_BUFFER, "material inputs")?,
+                textures: GpuTextures::new(ctx, &scene.textures)?,
+            })
+        } else {
+            None
+        };
         let bounds = meshes
             .iter()
             .map(|m| {
@@ -71,7 +99,7 @@ impl GpuScene {
                 crate::scene::bounds(scene.vertices.get(range).unwrap_or(&[]).iter().map(|v| v.position))
             })
             .collect();
-        Ok(GpuScene { vertices, indices, materials, material_count, index_count, vertex_count, meshes, bounds, pieces })
+        Ok(GpuScene { vertices, indices, materials, material_count, index_count, vertex_count, meshes, bounds, pieces, surface })
     }
 
     /// The device the scene's buffers were made on.

@@ -6,7 +6,9 @@
 mod frame_buffers;
 mod gpu_scene;
 mod targets;
+mod textures;
 
 pub use frame_buffers::{FrameBufferSizes, FrameBuffers};
-pub use gpu_scene::GpuScene;
-pub use targets::{FrameTargets, OUTPUT_FORMAT};
+pub use gpu_scene::{GpuScene, SurfaceInputs};
+pub use targets::{FrameTargets, MaterialTargets, MATERIAL_INPUT_FORMAT, OUTPUT_FORMAT};
+pub use textures::GpuTextures;

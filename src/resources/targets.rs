@@ -106,3 +106,30 @@ fn check_fits(device: &Device, what: &str, bytes: u64) -> Result<()> {
     }
     Ok(())
 }
+
+/// The G-buffer's material inputs, for scenes with textures or vertex colours: per pixel, what
+/// multiplies kd (the base colour texture × COLOR_0: the "tint") and what multiplies ke (the
+/// emissive texture: the "glow"). Untextured frames neither allocate nor write them; the context
+/// keeps one pair per frame size (FrameResources).
+pub struct MaterialTargets {
+    pub tint: Image,
+    pub glow: Image,
+}
+
+/// RGBA16F: 11 bits of mantissa keep an 8-bit sRGB texel's linear value to better than 1/255 after
+/// encoding, where RGBA8 would band in the darks.
+pub const MATERIAL_INPUT_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+
+impl MaterialTargets {
+    pub fn new(device: &Arc<Device>, extent: vk::Extent2D) -> Result<Self> {
+        use vk::ImageUsageFlags as U;
+        let usage = U::COLOR_ATTACHMENT | U::STORAGE;
+        for name in ["gbuffer tint", "gbuffer glow"] {
+            check_fits(device, name, extent.width as u64 * extent.height as u64 * format_bytes(MATERIAL_INPUT_FORMAT))?;
+        }
+        Ok(MaterialTargets {
+            tint: Image::new_2d(device, extent, MATERIAL_INPUT_FORMAT, usage, "gbuffer tint")?,
+            glow: Image::new_2d(device, extent, MATERIAL_INPUT_FORMAT, usage, "gbuffer glow")?,
+        })
+    }
+}

@@ -141,6 +141,41 @@ pub fn copy_buffer(device: &Device, cmd: vk::CommandBuffer, src: &super::Buffer,
     unsafe { device.raw.cmd_copy_buffer(cmd, src.raw, dst.raw, &[region]) };
 }
 
+/// Records a copy of a buffer holding every mip level of `image`, level after level, rows tightly
+/// packed (`offsets[i]`: where level i starts), into the image (in TRANSFER_DST_OPTIMAL).
+pub fn copy_buffer_to_mips(
+    device: &Device,
+    cmd: vk::CommandBuffer,
+    buffer: &super::Buffer,
+    image: &super::Image,
+    offsets: &[u64],
+) {
+    let regions: Vec<vk::BufferImageCopy> = offsets
+        .iter()
+        .enumerate()
+        .map(|(level, &offset)| vk::BufferImageCopy {
+            buffer_offset: offset,
+            buffer_row_length: 0,
+            buffer_image_height: 0,
+            image_subresource: vk::ImageSubresourceLayers {
+                aspect_mask: image.aspect(),
+                mip_level: level as u32,
+                base_array_layer: 0,
+                layer_count: 1,
+            },
+            image_offset: vk::Offset3D::default(),
+            image_extent: vk::Extent3D {
+                width: (image.extent.width >> level).max(1),
+                height: (image.extent.height >> level).max(1),
+                depth: 1,
+            },
+        })
+        .collect();
+    // SAFETY: `cmd` is recording; the buffer holds every level at its offset (the caller packed
+    // them), the image has those levels and is in TRANSFER_DST_OPTIMAL; both outlive the submission.
+    unsafe { device.raw.cmd_copy_buffer_to_image(cmd, buffer.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions) };
+}
+
 /// Records a copy of a whole image (in TRANSFER_SRC_OPTIMAL) into a buffer, rows tightly packed.
 pub fn copy_image_to_buffer(device: &Device, cmd: vk::CommandBuffer, image: &super::Image, buffer: &super::Buffer) {
     // buffer_row_length 0: rows as long as the image is wide.

@@ -44,8 +44,9 @@ impl Drop for ShaderModule {
 /// How the scene's vertex buffer is laid out: the stride and, by name, each attribute's offset and
 /// format. A vertex shader's input `in_NAME` reads the attribute `NAME`.
 pub struct VertexLayout {
-    pub stride: u32,
-    pub attributes: &'static [(&'static str, u32, vk::Format)],
+    /// The vertex buffers, at bindings 0, 1, …: each one's stride and its attributes as (name,
+    /// offset, format).
+    pub buffers: &'static [(u32, &'static [(&'static str, u32, vk::Format)])],
 }
 
 /// The fixed-function state of illume's graphics pipelines, which differ only in their targets.
@@ -270,13 +271,26 @@ impl Pipeline {
         name: &str,
     ) -> Result<Self> {
         let mut attributes = Vec::new();
+        let mut vertex_bindings: Vec<vk::VertexInputBindingDescription> = Vec::new();
         for &(location, input, format) in vertex.vertex_inputs {
-            let attribute = input.strip_prefix("in_").and_then(|n| vertices.attributes.iter().find(|(a, _, _)| *a == n));
+            let attribute = input.strip_prefix("in_").and_then(|n| {
+                vertices.buffers.iter().enumerate().find_map(|(binding, (stride, attributes))| {
+                    attributes.iter().find(|(a, _, _)| *a == n).map(|a| (binding as u32, *stride, a))
+                })
+            });
             match attribute {
-                Some(&(_, offset, f)) if f == format => {
-                    attributes.push(vk::VertexInputAttributeDescription { location, binding: 0, format, offset })
+                Some((binding, stride, &(_, offset, f))) if f == format => {
+                    attributes.push(vk::VertexInputAttributeDescription { location, binding, format, offset });
+                    // Only the buffers the shader reads are bindings of the pipeline (and bound by the pass).
+                    if !vertex_bindings.iter().any(|b| b.binding == binding) {
+                        vertex_bindings.push(vk::VertexInputBindingDescription {
+                            binding,
+                            stride,
+                            input_rate: vk::VertexInputRate::VERTEX,
+                        });
+                    }
                 }
-                Some(&(a, _, f)) => {
+                Some((_, _, &(a, _, f))) => {
                     return Err(Error::Internal(format!(
                         "{name}: {} reads {input} as {format:?}, the vertex's {a} is {f:?}",
                         vertex.name
@@ -287,8 +301,6 @@ impl Pipeline {
                 }
             }
         }
-        let vertex_bindings =
-            [vk::VertexInputBindingDescription { binding: 0, stride: vertices.stride, input_rate: vk::VertexInputRate::VERTEX }];
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&vertex_bindings)
             .vertex_attribute_descriptions(&attributes);
