@@ -23,8 +23,9 @@ pub const UNIFORM_LIGHTS: u32 = 170;
 pub const UNIFORM_MATERIALS: u32 = 256;
 
 /// The texture array's length in the material-input shaders (`textures[MAX_TEXTURES]`): a scene may
-/// use this many textures (each a glTF texture in one colour space).
-pub const MAX_TEXTURES: u32 = 64;
+/// use one fewer textures (each a glTF texture in one colour space; one slot stays white). 16 is
+/// the maxPerStageDescriptorSamplers every Vulkan device allows (lavapipe allows 32).
+pub const MAX_TEXTURES: u32 = 16;
 
 /// A material's texture slot without a texture (`TextureSlot.which.x`).
 pub const NO_TEXTURE: u32 = u32::MAX;

@@ -1,0 +1,190 @@
+//! The GPU's material inputs against hand-computed answers, in every shading method where they
+//! apply: a 2 × 2 nearest-filtered texture on a plane seen square-on under a light from straight
+//! above (each quadrant's colour is its texel's linear value × kd), emission with no light at all,
+//! COLOR_0, and an alpha mask that shows the background in flat, Gouraud, Phong and forward alike.
+//! The orthographic camera looks down −Z at the plane z = 0 over [−1, 1]², so the image's four
+//! quadrants are the texture's four texels (uv (0, 0) at the top-left, as glTF has it).
+
+mod common;
+
+use glam::{DVec3, DVec4};
+use illume::camera::{camera_to_world, View};
+use illume::options::{Shading, ShadingMethod};
+use illume::scene::surface::{ColorSpace, Filter, Sampler, Wrap};
+use illume::scene::{
+    AlphaMode, Attenuation, Camera, Light, LightKind, Material, Projection, Scene, SceneBuilder, SurfaceVertex, Texture,
+    TextureRef,
+};
+use illume::{GpuScene, RenderOptions};
+
+const SIDE: u32 = 64;
+
+/// sRGB codes of the four texels: red-ish, green-ish, blue-ish, grey; alphas 255, 255, 0, 255.
+const TEXELS: [[u8; 4]; 4] = [[200, 40, 10, 255], [30, 180, 60, 255], [20, 50, 220, 0], [128, 128, 128, 255]];
+
+fn srgb(c: u8) -> f64 {
+    let c = c as f64 / 255.0;
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn material(inputs: illume::scene::MaterialInputs, emissive: DVec3) -> Material {
+    Material {
+        name: None,
+        ka: DVec3::ZERO,
+        kd: DVec3::new(0.9, 0.8, 1.0),
+        ks: DVec3::ZERO,
+        shininess: 1.0,
+        two_sided: false,
+        emissive,
+        inputs,
+    }
+}
+
+/// The plane with `m`, lit from straight above with intensity 1 (N·L = 1), or not lit; the
+/// surface vertices give uv (0, 0) at the top-left corner (−1, 1) and `color` everywhere.
+fn scene(m: Material, lit: bool, color: [f32; 4], textured: bool) -> Scene {
+    let mut b = SceneBuilder::new().background(DVec3::new(0.0, 0.0, 0.5));
+    let id = b.material(m);
+    b.quad(DVec3::new(-1.0, -1.0, 0.0), DVec3::new(2.0, 0.0, 0.0), DVec3::new(0.0, 2.0, 0.0), id);
+    if lit {
+        b.light(Light {
+            name: None,
+            kind: LightKind::Directional,
+            position: DVec3::ZERO,
+            direction: DVec3::NEG_Z,
+            intensity: DVec3::ONE,
+            attenuation: Attenuation::Khr { range: None },
+        });
+    }
+    let mut scene = b.build().expect("valid scene");
+    if textured || color != [1.0; 4] {
+        // The quad's corners in SceneBuilder::quad's order: origin, +a, +a+b, +b.
+        let uv = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+        scene.surface = uv.iter().map(|&uv| SurfaceVertex { uv: [uv, uv], color, tangent: [1.0, 0.0, 0.0, 1.0] }).collect();
+    }
+    if textured {
+        scene.textures.push(Texture {
+            name: "texture 0".into(),
+            width: 2,
+            height: 2,
+            pixels: TEXELS.concat(),
+            color_space: ColorSpace::Srgb,
+            sampler: Sampler {
+                wrap_s: Wrap::ClampToEdge,
+                wrap_t: Wrap::ClampToEdge,
+                mag: Filter::Nearest,
+                min: Filter::Nearest,
+                mipmap: None,
+            },
+        });
+    }
+    scene
+}
+
+fn render(scene: &Scene, method: ShadingMethod) -> Vec<[f32; 4]> {
+    let ctx = common::gpu::context();
+    let gpu = GpuScene::new(&ctx, scene).expect("upload");
+    let camera = Camera {
+        name: None,
+        camera_to_world: camera_to_world(DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, DVec3::Y),
+        projection: Projection::Orthographic { ymag: 1.0, znear: 0.1, zfar: 10.0 },
+    };
+    let view = View::new(&camera, SIDE, SIDE);
+    let options = RenderOptions { shading: Shading::All(method), ..Default::default() };
+    let image = ctx.render(scene, &gpu, &view, &options).expect("render");
+    common::gpu::assert_clean(&ctx, &format!("material inputs, {method:?}"));
+    image.pixels
+}
+
+/// The colour at the centre of quadrant (qx, qy) (0, 0 = top-left).
+fn quadrant(pixels: &[[f32; 4]], qx: usize, qy: usize) -> DVec3 {
+    let (x, y) = (SIDE as usize / 4 + qx * SIDE as usize / 2, SIDE as usize / 4 + qy * SIDE as usize / 2);
+    let p = pixels[y * SIDE as usize + x];
+    assert!(p.iter().all(|c| c.is_finite()), "non-finite pixel {p:?}");
+    DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64)
+}
+
+fn assert_near(what: &str, got: DVec3, want: DVec3) {
+    // RGBA16F keeps the tint to 2^-11 relative; the texel decode itself is exact.
+    assert!((got - want).abs().max_element() < 2e-3, "{what}: got {got}, want {want}");
+}
+
+#[test]
+fn a_base_color_texture_multiplies_kd_texel_by_texel() {
+    let inputs = illume::scene::MaterialInputs { base_color: Some(TextureRef::new(0)), ..Default::default() };
+    let m = material(inputs, DVec3::ZERO);
+    let kd = m.kd;
+    let pixels = render(&scene(m, true, [1.0; 4], true), ShadingMethod::Phong);
+    for (i, texel) in TEXELS.iter().enumerate() {
+        let want = kd * DVec3::new(srgb(texel[0]), srgb(texel[1]), srgb(texel[2]));
+        assert_near(&format!("texel {i}"), quadrant(&pixels, i % 2, i / 2), want);
+    }
+}
+
+#[test]
+fn a_texture_transform_moves_the_texels() {
+    // uv' = uv + (0.5, 0): the left half of the plane shows the texture's right column, and the
+    // right half (uv' beyond 1, clamped) too.
+    let mut r = TextureRef::new(0);
+    r.transform = glam::DMat3::from_translation(glam::DVec2::new(0.5, 0.0));
+    let inputs = illume::scene::MaterialInputs { base_color: Some(r), ..Default::default() };
+    let m = material(inputs, DVec3::ZERO);
+    let kd = m.kd;
+    let pixels = render(&scene(m, true, [1.0; 4], true), ShadingMethod::Phong);
+    for (qx, qy, texel) in [(0, 0, 1), (1, 0, 1), (0, 1, 3), (1, 1, 3)] {
+        let t = TEXELS[texel];
+        assert_near(
+            &format!("quadrant {qx},{qy}"),
+            quadrant(&pixels, qx, qy),
+            kd * DVec3::new(srgb(t[0]), srgb(t[1]), srgb(t[2])),
+        );
+    }
+}
+
+#[test]
+fn emission_shows_without_light_and_scales_by_its_texture() {
+    let ke = DVec3::new(0.5, 0.25, 0.125);
+    // Factors alone: the untextured pipelines, with ke as the constant term.
+    let plain = render(&scene(material(Default::default(), ke), false, [1.0; 4], false), ShadingMethod::Phong);
+    assert_near("plain emission", quadrant(&plain, 0, 0), ke);
+    for method in [ShadingMethod::Flat, ShadingMethod::Gouraud, ShadingMethod::Forward] {
+        let pixels = render(&scene(material(Default::default(), ke), false, [1.0; 4], false), method);
+        assert_near(&format!("{method:?} emission"), quadrant(&pixels, 1, 1), ke);
+    }
+    let inputs = illume::scene::MaterialInputs { emissive: Some(TextureRef::new(0)), ..Default::default() };
+    let pixels = render(&scene(material(inputs, ke), false, [1.0; 4], true), ShadingMethod::Phong);
+    let t = TEXELS[1];
+    assert_near("textured emission", quadrant(&pixels, 1, 0), ke * DVec3::new(srgb(t[0]), srgb(t[1]), srgb(t[2])));
+}
+
+#[test]
+fn vertex_colours_multiply_kd() {
+    let m = material(Default::default(), DVec3::ZERO);
+    let kd = m.kd;
+    let pixels = render(&scene(m, true, [0.5, 0.25, 1.0, 1.0], false), ShadingMethod::Phong);
+    assert_near("COLOR_0", quadrant(&pixels, 0, 1), kd * DVec3::new(0.5, 0.25, 1.0));
+}
+
+#[test]
+fn an_alpha_mask_cuts_out_in_every_method() {
+    let inputs = illume::scene::MaterialInputs {
+        base_color: Some(TextureRef::new(0)),
+        alpha_mode: AlphaMode::Mask { cutoff: 0.5 },
+        base_color_factor: DVec4::ONE,
+        ..Default::default()
+    };
+    let background = DVec3::new(0.0, 0.0, 0.5);
+    for method in [ShadingMethod::Phong, ShadingMethod::Flat, ShadingMethod::Gouraud, ShadingMethod::Forward] {
+        let pixels = render(&scene(material(inputs.clone(), DVec3::ZERO), true, [1.0; 4], true), method);
+        // Texel 2 (bottom-left) has alpha 0: the background shows; the others are drawn.
+        assert_near(&format!("{method:?}: masked quadrant"), quadrant(&pixels, 0, 1), background);
+        for (qx, qy) in [(0, 0), (1, 0), (1, 1)] {
+            let p = quadrant(&pixels, qx, qy);
+            assert!((p - background).length() > 0.05, "{method:?}: quadrant {qx},{qy} was cut out: {p}");
+        }
+    }
+}
