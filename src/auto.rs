@@ -140,6 +140,12 @@ pub fn choose(scene: &Scene, meshes: &[MeshRange], view: &View, specular: Specul
     meshes
         .iter()
         .map(|m| {
+            if let Some(why) = varies_within_triangles(scene, m) {
+                let reason = format!("phong: {why} (flat and Gouraud draw the material's factors only)");
+                // Not estimated: flat and Gouraud cannot draw what varies, so their error is unbounded.
+                let (flat_error, gouraud_error) = (f64::INFINITY, f64::INFINITY);
+                return Choice { mesh: m.name.clone(), method: ShadingMethod::Phong, flat_error, gouraud_error, reason };
+            }
             let triangles = (m.index_count / 3) as usize;
             let per_triangle = (8 + scene.lights.len()) * (scene.lights.len().max(1)) * 5;
             let stride = (triangles * per_triangle / BUDGET).max(1);
@@ -172,4 +178,17 @@ pub fn choose(scene: &Scene, meshes: &[MeshRange], view: &View, specular: Specul
             Choice { mesh: m.name.clone(), method, flat_error: flat, gouraud_error: gouraud, reason }
         })
         .collect()
+}
+
+/// Why a mesh's look varies within its triangles in ways only per-pixel shading draws (docs/materials.md):
+/// its material's textures, or vertex colours.
+fn varies_within_triangles(scene: &Scene, m: &MeshRange) -> Option<&'static str> {
+    let first = m.first_vertex as usize;
+    let material = scene.vertices.get(first).and_then(|v| scene.materials.get(v.material as usize))?;
+    let i = &material.inputs;
+    if i.base_color.is_some() || i.emissive.is_some() || i.normal.is_some() {
+        return Some("its material has textures");
+    }
+    let surface = scene.surface.get(first..first + m.vertex_count as usize)?;
+    surface.iter().any(|v| v.color != [1.0; 4]).then_some("it has vertex colours")
 }

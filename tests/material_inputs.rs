@@ -188,3 +188,24 @@ fn an_alpha_mask_cuts_out_in_every_method() {
         }
     }
 }
+
+#[test]
+fn shading_auto_keeps_textured_and_vertex_coloured_meshes_per_pixel() {
+    // A flat, evenly lit plane: without inputs flat shading is exact and auto picks it.
+    let camera = Camera {
+        name: None,
+        camera_to_world: camera_to_world(DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, DVec3::Y),
+        projection: Projection::Orthographic { ymag: 1.0, znear: 0.1, zfar: 10.0 },
+    };
+    let view = View::new(&camera, SIDE, SIDE);
+    let choose = |scene: &Scene| illume::auto::choose(scene, &scene.meshes, &view, illume::SpecularModel::BlinnPhong, 1.0);
+    let plain = scene(material(Default::default(), DVec3::ZERO), true, [1.0; 4], false);
+    assert_eq!(choose(&plain)[0].method, ShadingMethod::Flat, "{}", choose(&plain)[0].reason);
+    let inputs = illume::scene::MaterialInputs { base_color: Some(TextureRef::new(0)), ..Default::default() };
+    let textured = scene(material(inputs, DVec3::ZERO), true, [1.0; 4], true);
+    let c = &choose(&textured)[0];
+    assert_eq!(c.method, ShadingMethod::Phong, "{}", c.reason);
+    assert!(c.reason.contains("textures"), "{}", c.reason);
+    let coloured = scene(material(Default::default(), DVec3::ZERO), true, [0.5, 0.5, 0.5, 1.0], false);
+    assert_eq!(choose(&coloured)[0].method, ShadingMethod::Phong, "{}", choose(&coloured)[0].reason);
+}

@@ -151,13 +151,16 @@ fn only_the_subgroup_variants_declare_subgroup_operations_and_only_flat_needs_ge
     let subgroup = |c: &C| matches!(c, C::GroupNonUniform | C::GroupNonUniformArithmetic | C::GroupNonUniformBallot);
     let engine: Vec<_> = VARIANTS.iter().filter(|v| !v.name.starts_with("examples/")).collect();
     for v in &engine {
-        let uses_subgroups = v.name.ends_with("g1");
+        let uses_subgroups = v.name.ends_with("g1") || v.name.contains("g1t");
         assert_eq!(v.capabilities.iter().any(subgroup), uses_subgroups, "{}: {:?}", v.name, v.capabilities);
         // In-pass culling's reduction is the lighting pass's alone; the tile culling pass broadcasts only.
         let arithmetic = v.capabilities.contains(&C::GroupNonUniformArithmetic);
         assert_eq!(arithmetic, uses_subgroups && v.name.starts_with("lighting.comp"), "{}", v.name);
         // gl_PrimitiveID: the flat raster fragment shader only (method code 0).
-        assert_eq!(v.capabilities.contains(&C::Geometry), v.name == "raster_color.frag.m0", "{}", v.name);
+        let flat = v.name.starts_with("raster_color.frag.m0");
+        assert_eq!(v.capabilities.contains(&C::Geometry), flat, "{}", v.name);
     }
-    assert_eq!(engine.iter().filter(|v| v.name.ends_with("g0")).count(), 18);
+    // Without subgroups: 9 tile culling layouts, and 9 lighting layouts with and without material inputs.
+    let without = |v: &&&illume::gpu::reflection::ShaderVariant| v.name.ends_with("g0") || v.name.contains("g0t");
+    assert_eq!(engine.iter().filter(without).count(), 9 + 18);
 }
