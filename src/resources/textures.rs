@@ -148,7 +148,9 @@ fn mip_chain(t: &Texture) -> Vec<Vec<u8>> {
     if t.sampler.mipmap.is_none() {
         return chain;
     }
-    let (decode, encode): (fn(u8) -> f32, fn(f32) -> u8) = match t.color_space {
+    type Decode = fn(u8) -> f32;
+    type Encode = fn(f32) -> u8;
+    let (decode, encode): (Decode, Encode) = match t.color_space {
         ColorSpace::Srgb => (srgb_to_linear, linear_to_srgb),
         ColorSpace::Linear => (|c| c as f32 / 255.0, |c| (c * 255.0).round().clamp(0.0, 255.0) as u8),
     };

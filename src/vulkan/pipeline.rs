@@ -43,10 +43,12 @@ impl Drop for ShaderModule {
 
 /// How the scene's vertex buffer is laid out: the stride and, by name, each attribute's offset and
 /// format. A vertex shader's input `in_NAME` reads the attribute `NAME`.
+/// A vertex attribute: its name (a shader's `in_NAME`), offset in the vertex and format.
+pub type VertexAttribute = (&'static str, u32, vk::Format);
+
 pub struct VertexLayout {
-    /// The vertex buffers, at bindings 0, 1, …: each one's stride and its attributes as (name,
-    /// offset, format).
-    pub buffers: &'static [(u32, &'static [(&'static str, u32, vk::Format)])],
+    /// The vertex buffers, at bindings 0, 1, …: each one's stride and its attributes.
+    pub buffers: &'static [(u32, &'static [VertexAttribute])],
 }
 
 /// The fixed-function state of illume's graphics pipelines, which differ only in their targets.
