@@ -25,7 +25,7 @@ use illume::gpu::{GpuLight, GpuMaterial};
 use illume::output::{to_rgb8, Transfer};
 use illume::scene::{Attenuation, Light, LightKind, Material};
 use illume::vulkan::commands::{copy_buffer, copy_image_to_buffer};
-use illume::vulkan::pipeline::{GraphicsTargets, VertexLayout};
+use illume::vulkan::pipeline::{Blending, GraphicsTargets, VertexLayout};
 use illume::vulkan::{Access, Buffer, Commands, DescriptorPool, Device, DeviceSelector, Image, Instance, MemoryLocation};
 use illume::vulkan::{Pipeline, Tracker, Use};
 use illume::SpecularModel;
@@ -169,7 +169,8 @@ fn run(path: &Path) -> Result<()> {
         let cache = vk::PipelineCache::null();
         let (vs, fs, cs) =
             (variant("examples/minimal.vert")?, variant("examples/minimal.frag")?, variant("examples/minimal.comp")?);
-        let targets = GraphicsTargets { color_formats: &[G_FORMAT, G_FORMAT], depth_format: DEPTH_FORMAT };
+        let targets =
+            GraphicsTargets { color_formats: &[G_FORMAT, G_FORMAT], depth_format: DEPTH_FORMAT, blending: Blending::Opaque };
         let gbuffer = Pipeline::graphics(&device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &[], "minimal gbuffer")?;
         let constants = [(spec::SPECULAR_MODEL, specular::BLINN_PHONG)];
         let lighting = Pipeline::compute(&device, cache, cs, &constants, "minimal lighting")?;

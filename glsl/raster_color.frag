@@ -38,6 +38,10 @@ layout(location = 5) in vec4 v_color;
 
 layout(location = 0) out vec4 out_color;
 
+// The blended (alphaMode BLEND) draws: the fragment's alpha goes out with its colour, and the
+// pipeline blends it over what is there. Else alpha 1.
+layout(constant_id = 19) const bool BLENDED = false;
+
 void main() {
     Material m = materials[v_material];
     bool two_sided = m.ka.w > 0.5;
@@ -72,5 +76,9 @@ void main() {
         for (uint i = 0u; i < frame.counts.y; ++i) color += light_contribution(lights[i], m, v_position, N, V);
     }
 #endif
-    out_color = vec4(sanitize(color), 1.0);
+    float alpha = 1.0;
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    if (BLENDED) alpha = clamp(mi.alpha.x * base.a * v_color.a, 0.0, 1.0);
+#endif
+    out_color = vec4(sanitize(color), alpha);
 }

@@ -209,3 +209,30 @@ fn shading_auto_keeps_textured_and_vertex_coloured_meshes_per_pixel() {
     let coloured = scene(material(Default::default(), DVec3::ZERO), true, [0.5, 0.5, 0.5, 1.0], false);
     assert_eq!(choose(&coloured)[0].method, ShadingMethod::Phong, "{}", choose(&coloured)[0].reason);
 }
+
+#[test]
+fn blended_surfaces_are_drawn_over_the_opaque_image_back_to_front() {
+    // Unlit, emission only: an opaque blue plane at z = 0, then half-transparent planes at z = 0.5
+    // (green) and z = 1 (red, nearest the camera), listed nearest first so that only sorting puts
+    // them in order: c = ½·red + ½·(½·green + ½·blue) = (0.5, 0.25, 0.25) with any method asked for.
+    for method in [ShadingMethod::Phong, ShadingMethod::Gouraud] {
+        let mut b = SceneBuilder::new().background(DVec3::ZERO);
+        let blend = |ke: DVec3| {
+            let inputs = illume::scene::MaterialInputs {
+                base_color_factor: DVec4::new(1.0, 1.0, 1.0, 0.5),
+                alpha_mode: AlphaMode::Blend,
+                ..Default::default()
+            };
+            Material { kd: DVec3::ZERO, ..material(inputs, ke) }
+        };
+        let (red, green) = (b.material(blend(DVec3::X)), b.material(blend(DVec3::Y)));
+        let blue = b.material(Material { kd: DVec3::ZERO, ..material(Default::default(), DVec3::Z) });
+        for (z, m) in [(1.0, red), (0.5, green), (0.0, blue)] {
+            b.quad(DVec3::new(-1.0, -1.0, z), DVec3::new(2.0, 0.0, 0.0), DVec3::new(0.0, 2.0, 0.0), m);
+        }
+        let mut scene = b.build().expect("valid scene");
+        scene.surface = vec![SurfaceVertex::default(); scene.vertices.len()];
+        let pixels = render(&scene, method);
+        assert_near(&format!("{method:?}: blended"), quadrant(&pixels, 0, 0), DVec3::new(0.5, 0.25, 0.25));
+    }
+}

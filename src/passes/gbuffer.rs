@@ -15,7 +15,7 @@ use crate::gpu::reflection::{gbuffer_frag as b, variant};
 use crate::gpu::GBufferParams;
 use crate::options::{GBufferRead, ShadingMethod};
 use crate::resources::MATERIAL_INPUT_FORMAT;
-use crate::vulkan::pipeline::{GraphicsTargets, Pipeline};
+use crate::vulkan::pipeline::{Blending, GraphicsTargets, Pipeline};
 use crate::vulkan::{Access, Device, Use};
 use ash::vk;
 use std::sync::Arc;
@@ -50,7 +50,8 @@ impl<'f> GBufferPass<'f> {
         if mesh_ids {
             formats.push(MATERIAL_FORMAT);
         }
-        let targets = GraphicsTargets { color_formats: &formats, depth_format: f.choices.depth_format };
+        let targets =
+            GraphicsTargets { color_formats: &formats, depth_format: f.choices.depth_format, blending: Blending::Opaque };
         let name = format!(
             "gbuffer {layout:?} {:?}{}{}",
             f.choices.depth_format,

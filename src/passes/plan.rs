@@ -14,32 +14,43 @@ use crate::scene::{MeshRange, Scene};
 use crate::vulkan::{DescriptorPool, Device, Pipelines};
 use std::sync::Arc;
 
-/// Which meshes each shading method draws: one concrete method per mesh.
+/// Which meshes each shading method draws: one concrete method per mesh. Meshes with an
+/// alpha-blended material are drawn forward, blended over everything opaque (`blended`), whatever
+/// method was asked for.
 pub struct MeshPlan {
-    /// Each mesh's method, in [`Scene::meshes`] order.
+    /// Each mesh's method, in [`Scene::meshes`] order (forward for blended meshes).
     pub methods: Vec<ShadingMethod>,
+    /// Whether each mesh is blended.
+    pub blend: Vec<bool>,
     pub flat: Vec<MeshRange>,
     pub gouraud: Vec<MeshRange>,
     pub phong: Vec<MeshRange>,
     pub forward: Vec<MeshRange>,
+    pub blended: Vec<MeshRange>,
 }
 
 impl MeshPlan {
-    pub fn new(meshes: &[MeshRange], methods: &[ShadingMethod]) -> Result<Self> {
-        if methods.len() != meshes.len() {
+    /// `blend`: whether each mesh's material is alpha-blended.
+    pub fn new(meshes: &[MeshRange], methods: &[ShadingMethod], blend: &[bool]) -> Result<Self> {
+        if methods.len() != meshes.len() || blend.len() != meshes.len() {
             return Err(Error::Options(format!(
                 "a shading plan needs one method per mesh ({} meshes, {} methods)",
                 meshes.len(),
                 methods.len()
             )));
         }
-        let of = |method| meshes.iter().zip(methods).filter(|(_, m)| **m == method).map(|(r, _)| r.clone()).collect();
+        let methods: Vec<ShadingMethod> =
+            methods.iter().zip(blend).map(|(&m, &b)| if b { ShadingMethod::Forward } else { m }).collect();
+        let pick = |keep: &dyn Fn(usize) -> bool| (0..meshes.len()).filter(|&i| keep(i)).map(|i| meshes[i].clone()).collect();
+        let of = |method| pick(&|i| methods[i] == method && !blend[i]);
         Ok(MeshPlan {
-            methods: methods.to_vec(),
             flat: of(ShadingMethod::Flat),
             gouraud: of(ShadingMethod::Gouraud),
             phong: of(ShadingMethod::Phong),
             forward: of(ShadingMethod::Forward),
+            blended: pick(&|i| blend[i]),
+            methods,
+            blend: blend.to_vec(),
         })
     }
 
@@ -53,14 +64,19 @@ impl MeshPlan {
         }
     }
 
-    /// The indices (in [`Scene::meshes`] order) of the meshes drawn with `method`.
+    /// The indices (in [`Scene::meshes`] order) of the opaque meshes drawn with `method`.
     pub fn indices(&self, method: ShadingMethod) -> impl Iterator<Item = usize> + '_ {
-        self.methods.iter().enumerate().filter(move |(_, m)| **m == method).map(|(i, _)| i)
+        (0..self.methods.len()).filter(move |&i| self.methods[i] == method && !self.blend[i])
     }
 
-    /// Whether the colour raster pass draws anything (flat, Gouraud or forward meshes).
+    /// The indices of the blended meshes.
+    pub fn blended_indices(&self) -> impl Iterator<Item = usize> + '_ {
+        (0..self.blend.len()).filter(|&i| self.blend[i])
+    }
+
+    /// Whether the colour raster pass draws anything (flat, Gouraud, forward or blended meshes).
     pub fn rastered(&self) -> bool {
-        !(self.flat.is_empty() && self.gouraud.is_empty() && self.forward.is_empty())
+        !(self.flat.is_empty() && self.gouraud.is_empty() && self.forward.is_empty() && self.blended.is_empty())
     }
 
     /// Whether the deferred half runs: Phong meshes, or nothing at all to draw (then the lighting

@@ -1,8 +1,8 @@
 //! Colour raster pass (glsl/raster_color.vert/.frag): draws the flat, Gouraud and forward meshes
 //! straight into the lit image — flat with per-triangle colours, Gouraud with interpolated vertex
 //! colours, forward with per-fragment lighting — depth-tested against the G-buffer pass's depth, so
-//! that both halves of a mixed plan composite correctly. One rendering instance, one pipeline per
-//! method.
+//! that both halves of a mixed plan composite correctly — and last, the alpha-blended meshes,
+//! forward, back to front, over everything opaque. One rendering instance, one pipeline per method.
 
 use super::needs;
 use super::plan::FrameInputs;
@@ -12,11 +12,12 @@ use super::{method_code, Pass};
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
 use crate::gpu::interface::variant_name;
+use crate::gpu::reflection::spec;
 use crate::gpu::reflection::{raster_color_frag as b, variant};
 use crate::gpu::RasterParams;
 use crate::options::ShadingMethod;
 use crate::resources::OUTPUT_FORMAT;
-use crate::vulkan::pipeline::{GraphicsTargets, Pipeline};
+use crate::vulkan::pipeline::{Blending, GraphicsTargets, Pipeline};
 use crate::vulkan::{Access, BufferRange, Device, Use};
 use ash::vk;
 use std::sync::Arc;
@@ -50,15 +51,17 @@ impl<'f> RasterColorPass<'f> {
             return Ok(None);
         }
         let mut draws = Vec::new();
-        let methods = [
-            (ShadingMethod::Flat, f.buffers.triangle_colors()),
-            (ShadingMethod::Gouraud, f.buffers.vertex_colors()),
-            (ShadingMethod::Forward, f.buffers.lights().into()),
+        let opaque = |method| f.meshes.indices(method).collect();
+        // The blended meshes last, so that everything opaque is in the image they blend over.
+        let methods: [(ShadingMethod, BufferRange<'f>, Vec<usize>, Blending); 4] = [
+            (ShadingMethod::Flat, f.buffers.triangle_colors(), opaque(ShadingMethod::Flat), Blending::Opaque),
+            (ShadingMethod::Gouraud, f.buffers.vertex_colors(), opaque(ShadingMethod::Gouraud), Blending::Opaque),
+            (ShadingMethod::Forward, f.buffers.lights().into(), opaque(ShadingMethod::Forward), Blending::Opaque),
+            (ShadingMethod::Forward, f.buffers.lights().into(), back_to_front(f), Blending::Over),
         ];
         let (caps, s) = (&f.device.capabilities, f.scene);
         let fits = windows::scene_fits(caps, s.vertex_count as u64, s.index_count as u64 / 3);
-        for (method, colors) in methods {
-            let meshes: Vec<usize> = f.meshes.indices(method).collect();
+        for (method, colors, meshes, blending) in methods {
             if meshes.is_empty() {
                 continue;
             }
@@ -71,10 +74,11 @@ impl<'f> RasterColorPass<'f> {
                 variant(&variant_name("raster_color.vert", &[('m', code), inputs]))?,
                 variant(&variant_name("raster_color.frag", &[('m', code), inputs]))?,
             );
-            let targets = GraphicsTargets { color_formats: &[OUTPUT_FORMAT], depth_format: f.choices.depth_format };
-            let constants = lighting_constants(f.options.specular, f.features);
+            let targets = GraphicsTargets { color_formats: &[OUTPUT_FORMAT], depth_format: f.choices.depth_format, blending };
+            let mut constants = lighting_constants(f.options.specular, f.features);
+            constants.push((spec::BLENDED, (blending == Blending::Over) as u32));
             let name = format!(
-                "raster colour {method:?} {:?} {:?} {:?}{}",
+                "raster colour {method:?} {blending:?} {:?} {:?} {:?}{}",
                 f.options.specular,
                 f.features,
                 f.choices.depth_format,
@@ -179,4 +183,15 @@ impl Pass for RasterColorPass<'_> {
         }
         raster::end_rendering(device, cmd);
     }
+}
+
+/// The blended meshes, farthest first (by the centre of each mesh's bounds): "over" is drawn back to
+/// front. Per mesh, not per triangle: the triangles of one mesh, and meshes that interleave in depth,
+/// keep their own order.
+fn back_to_front(f: &FrameInputs<'_>) -> Vec<usize> {
+    let eye = f.view.eye();
+    let distance = |i: usize| f.scene.bounds[i].map_or(0.0, |(lo, hi)| ((lo + hi) * 0.5 - eye).length());
+    let mut meshes: Vec<usize> = f.meshes.blended_indices().collect();
+    meshes.sort_by(|&a, &b| distance(b).total_cmp(&distance(a)));
+    meshes
 }

@@ -90,7 +90,13 @@ impl Context {
                 .collect(),
             Shading::Plan(plan) => plan.clone(),
         };
-        let meshes = MeshPlan::new(&gpu.meshes, &methods)?;
+        // Blending needs the material-input shaders (the alpha); a scene without them has no blend material.
+        let blended = |m: &crate::scene::MeshRange| {
+            let material = scene.vertices.get(m.first_vertex as usize).and_then(|v| scene.materials.get(v.material as usize));
+            gpu.surface.is_some() && material.is_some_and(|m| m.inputs.alpha_mode == crate::scene::AlphaMode::Blend)
+        };
+        let blend: Vec<bool> = gpu.meshes.iter().map(blended).collect();
+        let meshes = MeshPlan::new(&gpu.meshes, &methods, &blend)?;
         let mut lights = lights_for_view(scene, view.eye());
         let light_kinds = kind_counts(&lights);
         // Padded with zeroed (never read) lights to at least UNIFORM_LIGHTS, so that the lighting

@@ -114,7 +114,8 @@ pub enum AlphaMode {
     Mask {
         cutoff: f64,
     },
-    /// Drawn opaque: the loader says so once per material (illume has no transparency pass).
+    /// Blended over the opaque image ("over", straight alpha) by a forward pass after it, mesh by
+    /// mesh from back to front.
     Blend,
 }
 
@@ -154,6 +155,6 @@ impl MaterialInputs {
         self.base_color.is_some()
             || self.emissive.is_some()
             || self.normal.is_some()
-            || matches!(self.alpha_mode, AlphaMode::Mask { .. })
+            || matches!(self.alpha_mode, AlphaMode::Mask { .. } | AlphaMode::Blend)
     }
 }

@@ -51,10 +51,23 @@ pub struct VertexLayout {
     pub buffers: &'static [(u32, &'static [VertexAttribute])],
 }
 
-/// The fixed-function state of illume's graphics pipelines, which differ only in their targets.
+/// The fixed-function state of illume's graphics pipelines, which differ only in their targets and
+/// in how fragments combine with what the targets hold.
 pub struct GraphicsTargets<'a> {
     pub color_formats: &'a [vk::Format],
     pub depth_format: vk::Format,
+    pub blending: Blending,
+}
+
+/// How a fragment combines with the colour already in the attachment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Blending {
+    /// It replaces it, and writes depth.
+    Opaque,
+    /// Porter–Duff "over" with straight alpha, c = α·src + (1 − α)·dst, depth-tested but not
+    /// written, so that surfaces behind, drawn later, are not hidden (back-to-front order is the
+    /// caller's).
+    Over,
 }
 
 /// A pipeline with its own layout (one descriptor-set layout and one push-constant range).
@@ -334,13 +347,21 @@ impl Pipeline {
         let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
-            .depth_write_enable(true)
+            .depth_write_enable(targets.blending == Blending::Opaque)
             .depth_compare_op(vk::CompareOp::GREATER);
-        let blend_attachments: Vec<_> = targets
-            .color_formats
-            .iter()
-            .map(|_| vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA))
-            .collect();
+        let attachment = vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA);
+        let attachment = match targets.blending {
+            Blending::Opaque => attachment,
+            Blending::Over => attachment
+                .blend_enable(true)
+                .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+                .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                .color_blend_op(vk::BlendOp::ADD)
+                .src_alpha_blend_factor(vk::BlendFactor::ONE)
+                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+                .alpha_blend_op(vk::BlendOp::ADD),
+        };
+        let blend_attachments = vec![attachment; targets.color_formats.len()];
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
