@@ -175,6 +175,48 @@ pub(crate) fn read_vec3(accessor: &Accessor<'_>, buffers: &Buffers, what: &str) 
     Ok(out)
 }
 
+/// Reads a VEC2, VEC3 or VEC4 vertex attribute (TEXCOORD_n, COLOR_0, TANGENT) of one of the
+/// `allowed` shapes as four components, the missing ones taken from `fill`: float, or 8/16-bit
+/// integers normalised when the accessor says so; NaN and infinity are errors.
+pub(crate) fn read_attribute(
+    accessor: &Accessor<'_>,
+    allowed: &[Dimensions],
+    fill: [f32; 4],
+    buffers: &Buffers,
+    what: &str,
+) -> Result<Vec<[f32; 4]>, String> {
+    let (ty, dims) = (accessor.data_type(), accessor.dimensions());
+    if ty == DataType::U32 || !allowed.contains(&dims) {
+        return Err(format!(
+            "accessor {} ({what}) must be {allowed:?} of float or of 8- or 16-bit integers, not {ty:?} {dims:?}",
+            accessor.index()
+        ));
+    }
+    let n = dims.multiplicity();
+    let normalized = accessor.normalized();
+    let step = ty.size();
+    let elements = locate(accessor, buffers, what)?;
+    let mut out = Vec::with_capacity(elements.count);
+    for i in 0..elements.count {
+        let e = elements.get(i);
+        let mut v = fill;
+        for (k, slot) in v.iter_mut().enumerate().take(n) {
+            *slot = component(ty, normalized, &e[k * step..]).unwrap_or(f32::NAN);
+        }
+        if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+            let kind = if bad.is_nan() { "NaN" } else { "infinity" };
+            return Err(format!("{kind} in {what} (element {i})"));
+        }
+        out.push(v);
+    }
+    Ok(out)
+}
+
+/// The bytes of buffer view `view` (an embedded image), checked to lie inside its buffer.
+pub(crate) fn view_bytes<'b>(view: &gltf::buffer::View<'_>, buffers: &'b Buffers, what: &str) -> Result<&'b [u8], String> {
+    view_range(view, 0, 1, view.length(), view.length(), buffers, what)
+}
+
 /// Reads an index accessor (SCALAR of u8, u16 or u32) widened to u32.
 pub(crate) fn read_indices(accessor: &Accessor<'_>, buffers: &Buffers, what: &str) -> Result<Vec<u32>, String> {
     let ty = accessor.data_type();

@@ -5,8 +5,8 @@
 //! sensible values from the PBR data when they are absent. Every rule lives here, in one place, so the
 //! document and the code can be checked against each other.
 
-use super::Material;
-use glam::DVec3;
+use super::{AlphaMode, Material};
+use glam::{DVec3, DVec4};
 use serde_json::{Map, Value};
 
 /// Upper bound of the specular exponent n. A perfectly smooth PBR surface (roughness 0) would give
@@ -42,12 +42,17 @@ pub fn material_from_pbr(base_color: DVec3, roughness: f64, f0: DVec3, name: Opt
 
 /// Converts glTF material `index`: PBR-derived values first, then each `extras` key
 /// (`ka`, `kd`, `ks`, `shininess`) overrides its own value. `ka` absent means ka = the kd in effect;
-/// `shininess` above [`MAX_SHININESS`] is clamped like the PBR-derived value.
+/// `shininess` above [`MAX_SHININESS`] is clamped like the PBR-derived value. Also reads the
+/// base colour factor's alpha, `alphaMode`, the emission and whether ka follows kd; the textures
+/// are [`super::materials`]' (they need the file's images).
 pub fn material_from_gltf(material: &gltf::Material<'_>) -> Result<Material, String> {
     let owner = label("material", material.index().unwrap_or(0), material.name());
     let pbr = material.pbr_metallic_roughness();
-    let [r, g, b, _alpha] = pbr.base_color_factor().map(f64::from);
+    let [r, g, b, alpha] = pbr.base_color_factor().map(f64::from);
     let base_color = non_negative_rgb(DVec3::new(r, g, b), &owner, "baseColorFactor")?;
+    if !(alpha.is_finite() && alpha >= 0.0) {
+        return Err(format!("{owner}: baseColorFactor alpha must be finite and >= 0"));
+    }
     let roughness = f64::from(pbr.roughness_factor());
     if !(0.0..=1.0).contains(&roughness) {
         return Err(format!("{owner}: roughnessFactor {roughness} is outside [0, 1]"));
@@ -63,13 +68,50 @@ pub fn material_from_gltf(material: &gltf::Material<'_>) -> Result<Material, Str
     let mut m = material_from_pbr(base_color, roughness, DIELECTRIC_F0 * factor * color, material.name().map(String::from));
     m.two_sided = material.double_sided();
 
+    m.inputs.base_color_factor = DVec4::new(r, g, b, alpha);
+    m.inputs.alpha_mode = alpha_mode(material, &owner)?;
+    m.emissive = emissive(material, &owner)?;
+
     let extras = extras_object(material.extras(), &owner)?;
     m.kd = rgb(extras.as_ref(), "kd", &owner)?.unwrap_or(m.kd);
-    m.ka = rgb(extras.as_ref(), "ka", &owner)?.unwrap_or(m.kd);
+    let ka = rgb(extras.as_ref(), "ka", &owner)?;
+    // Without a `ka` extra, ka is the base colour, so a base colour texture multiplies it too.
+    m.inputs.ka_follows_kd = ka.is_none();
+    m.ka = ka.unwrap_or(m.kd);
     m.ks = rgb(extras.as_ref(), "ks", &owner)?.unwrap_or(m.ks);
     // Same cap as the PBR path, so no file can ask the shaders for pow(x, 1e300).
     m.shininess = non_negative(extras.as_ref(), "shininess", &owner)?.map_or(m.shininess, |n| n.min(MAX_SHININESS));
     Ok(m)
+}
+
+/// glTF `alphaMode` with its `alphaCutoff` (default 0.5, finite and >= 0).
+fn alpha_mode(material: &gltf::Material<'_>, owner: &str) -> Result<AlphaMode, String> {
+    Ok(match material.alpha_mode() {
+        gltf::material::AlphaMode::Opaque => AlphaMode::Opaque,
+        gltf::material::AlphaMode::Blend => AlphaMode::Blend,
+        gltf::material::AlphaMode::Mask => {
+            let cutoff = material.alpha_cutoff().map_or(0.5, f64::from);
+            if !(cutoff.is_finite() && cutoff >= 0.0) {
+                return Err(format!("{owner}: alphaCutoff must be finite and >= 0"));
+            }
+            AlphaMode::Mask { cutoff }
+        }
+    })
+}
+
+/// ke = emissiveFactor × KHR_materials_emissive_strength's `emissiveStrength` (default 1), finite in
+/// f32 (what the GPU sees) and >= 0.
+fn emissive(material: &gltf::Material<'_>, owner: &str) -> Result<DVec3, String> {
+    let factor = non_negative_rgb(DVec3::from(material.emissive_factor().map(f64::from)), owner, "emissiveFactor")?;
+    let strength = material.emissive_strength().map_or(1.0, f64::from);
+    if !(strength.is_finite() && strength >= 0.0) {
+        return Err(format!("{owner}: KHR_materials_emissive_strength emissiveStrength must be finite and >= 0"));
+    }
+    let ke = factor * strength;
+    if !ke.as_vec3().is_finite() {
+        return Err(format!("{owner}: emissiveFactor × emissiveStrength is not finite in f32"));
+    }
+    Ok(ke)
 }
 
 /// The scene-wide terms from `scenes[k].extras`: (ambient I_a, background). Both default to black.

@@ -18,8 +18,9 @@
 use super::animation::Pose;
 use super::conventions::{label, material_from_gltf, scene_lighting};
 use super::files::{read_capped, Buffers, LoadOptions};
+use super::materials::{resolve, Outcome, TextureTable};
 use super::meshes::{append_mesh, Target};
-use super::{cameras, extensions, glb, lenient, lights, textures, validate, Material, Scene};
+use super::{cameras, extensions, glb, lenient, lights, validate, AlphaMode, Material, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DQuat, DVec3};
 use gltf::json::mesh::Semantic;
@@ -77,6 +78,17 @@ pub(crate) fn open(bytes: &[u8], folder: &Path, options: &LoadOptions) -> Result
 
 /// The flattened, validated scene of a parsed document.
 pub(crate) fn build(document: &gltf::Document, buffers: &Buffers, options: &LoadOptions) -> Result<Scene, String> {
+    build_with_outcomes(document, buffers, options, &mut Vec::new())
+}
+
+/// [`build`], also saying what became of each glTF texture a drawn material uses (`outcomes[t]`,
+/// None for the others), for `illume inspect`.
+pub(crate) fn build_with_outcomes(
+    document: &gltf::Document,
+    buffers: &Buffers,
+    options: &LoadOptions,
+    outcomes: &mut Vec<Option<Outcome>>,
+) -> Result<Scene, String> {
     let gltf_scene = document.default_scene().or_else(|| document.scenes().next()).ok_or("the file defines no scene")?;
     let pose = Pose::new(document, &gltf_scene, buffers, &options.time)?;
 
@@ -84,14 +96,25 @@ pub(crate) fn build(document: &gltf::Document, buffers: &Buffers, options: &Load
     let (ambient, background) = scene_lighting(&gltf_scene)?;
     let mut scene = Scene { ambient, background, ..Scene::default() };
     let mut warnings = Vec::new();
+    // The materials the scene's primitives use get their textures (decoded here, before the meshes,
+    // which need to know which materials read textures and normal maps).
+    let (drawn, colors) = drawn_materials(document, &gltf_scene);
+    let mut table = TextureTable::new(document, buffers, options.images);
+    let root = document.as_json();
+    for (m, material) in materials.iter_mut().enumerate().filter(|(m, _)| drawn[*m]) {
+        resolve(&root.materials[m], m, material, &mut table)?;
+        if material.inputs.alpha_mode == AlphaMode::Blend {
+            let owner = label("material", m, root.materials[m].name.as_deref());
+            warnings.push(format!("{owner}: alphaMode BLEND is drawn opaque (illume has no transparency pass)"));
+        }
+    }
+    let normal_maps: Vec<Option<(usize, glam::DMat3)>> =
+        materials.iter().map(|m| m.inputs.normal.map(|(r, _)| (r.tex_coord as usize, r.transform))).collect();
+    let surface_needed = colors || materials.iter().any(|m| m.inputs.needs_surface_inputs());
     // Primitives without a material get glTF's default material, appended once after the file's own.
     let mut default_index = None;
-    let mut drawn = vec![false; materials.len()];
     let mut material_index = |index: Option<usize>| match index {
-        Some(i) => {
-            drawn[i] = true;
-            i as u32
-        }
+        Some(i) => i as u32,
         None => *default_index.get_or_insert_with(|| {
             materials.push(Material::default());
             materials.len() as u32 - 1
@@ -103,16 +126,43 @@ pub(crate) fn build(document: &gltf::Document, buffers: &Buffers, options: &Load
         meshes: &mut scene.meshes,
         material_index: &mut material_index,
         warnings: &mut warnings,
+        surface: surface_needed.then_some(&mut scene.surface),
+        normal_maps: &normal_maps,
     };
     flatten(document, &gltf_scene, buffers, pose.as_ref(), &mut target, &mut scene.lights, &mut scene.cameras)?;
     if materials.is_empty() {
         materials.push(Material::default());
     }
-    warnings.extend(textures::warnings(document, buffers, &drawn, options.images)?);
+    warnings.append(&mut table.warnings);
+    *outcomes = table.outcomes();
+    scene.textures = std::mem::take(&mut table.textures);
     scene.materials = materials;
     scene.warnings = warnings;
     validate::validate(&scene)?;
     Ok(scene)
+}
+
+/// Which glTF materials the primitives of `scene`'s mesh nodes use, and whether any of those
+/// primitives has COLOR_0 (then every vertex gets surface inputs).
+fn drawn_materials(document: &gltf::Document, scene: &gltf::Scene<'_>) -> (Vec<bool>, bool) {
+    let mut drawn = vec![false; document.materials().len()];
+    let mut colors = false;
+    let mut visited = vec![false; document.nodes().len()];
+    let mut stack: Vec<gltf::Node<'_>> = scene.nodes().collect();
+    while let Some(node) = stack.pop() {
+        // A cycle is the traversal's error (in `flatten`); here each node is looked at once.
+        if std::mem::replace(&mut visited[node.index()], true) {
+            continue;
+        }
+        for primitive in node.mesh().iter().flat_map(|m| m.primitives()) {
+            if let Some(m) = primitive.material().index() {
+                drawn[m] = true;
+            }
+            colors |= primitive.get(&gltf::Semantic::Colors(0)).is_some();
+        }
+        stack.extend(node.children());
+    }
+    (drawn, colors)
 }
 
 /// A parsed file: the document, the GLB binary chunk, and what was read leniently.

@@ -1,12 +1,13 @@
 //! Flattening one mesh instance into the scene's world-space vertex and index arrays.
 
-use super::accessors::{buffers_of, read_indices, read_vec3};
+use super::accessors::{buffers_of, read_attribute, read_indices, read_vec3};
 use super::animation::Deformation;
 use super::conventions::label;
 use super::files::Buffers;
 use super::validate::{MAX_INDICES, MAX_VERTICES};
-use super::Vertex;
-use glam::{DMat3, DMat4, DVec3};
+use super::{tangents, SurfaceVertex, Vertex};
+use glam::{DMat3, DMat4, DVec3, DVec4};
+use gltf::accessor::Dimensions;
 use gltf::mesh::{Mode, Semantic};
 
 /// Where a mesh instance goes, and how its glTF material indices map to scene material indices.
@@ -17,6 +18,11 @@ pub(crate) struct Target<'s> {
     pub material_index: &'s mut dyn FnMut(Option<usize>) -> u32,
     /// What was skipped, one line each.
     pub warnings: &'s mut Vec<String>,
+    /// The per-vertex surface inputs, parallel to `vertices`, when the scene needs them.
+    pub surface: Option<&'s mut Vec<SurfaceVertex>>,
+    /// Per scene material: the TEXCOORD set and texture transform its normal map reads (tangents
+    /// are generated for its primitives that have no TANGENT).
+    pub normal_maps: &'s [Option<(usize, DMat3)>],
 }
 
 /// Appends every primitive of `mesh`, transformed by the node's `world` matrix.
@@ -81,27 +87,47 @@ pub(crate) fn append_mesh(
         }
         let material = (out.material_index)(primitive.material().index());
         let (first_index, first_vertex) = (out.indices.len() as u32, out.vertices.len() as u32);
-        match normals {
+        let mut surface = match out.surface.is_some() {
+            true => Some(surface_inputs(&primitive, positions.len(), &linear, buffers, &owner)?),
+            false => None,
+        };
+        // Per vertex: (positions, world normals, triangles into them).
+        let (mut positions, mut normals, mut triangles) = match normals {
             Some(normals) if normals.len() != positions.len() => {
                 return Err(format!("{owner}: NORMAL has {} elements but POSITION has {}", normals.len(), positions.len()));
             }
             Some(normals) => {
-                let world_normals = normals.iter().map(|n| transform_normal(normal_matrix, n));
-                let vertices = positions.iter().zip(world_normals).map(|(p, n)| vertex(*p, n, material));
-                let base = reserve(out, positions.len(), 3 * triangles.len(), &owner)?;
-                out.vertices.extend(vertices);
-                out.indices.extend(triangles.iter().flatten().map(|i| base + i));
+                let world_normals: Vec<DVec3> = normals.iter().map(|n| transform_normal(normal_matrix, n)).collect();
+                (positions, world_normals, triangles)
             }
             None => {
                 // Face normals need a vertex per triangle corner: shared vertices would average them.
-                let base = reserve(out, 3 * triangles.len(), 3 * triangles.len(), &owner)?;
+                // The surface inputs follow the corners.
+                let corners: Vec<u32> = triangles.iter().flatten().copied().collect();
+                if let Some((s, _)) = surface.as_mut() {
+                    *s = corners.iter().map(|&i| s[i as usize]).collect();
+                }
+                let mut face_normals = Vec::with_capacity(corners.len());
                 for t in &triangles {
                     let [a, b, c] = t.map(|i| positions[i as usize]);
-                    let n = (b - a).cross(c - a).normalize_or_zero();
-                    out.vertices.extend([a, b, c].map(|p| vertex(p, n, material)));
+                    face_normals.extend([(b - a).cross(c - a).normalize_or_zero(); 3]);
                 }
-                out.indices.extend(base..base + 3 * triangles.len() as u32);
+                let corner_positions = corners.iter().map(|&i| positions[i as usize]).collect();
+                let n = triangles.len() as u32;
+                (corner_positions, face_normals, (0..n).map(|t| [3 * t, 3 * t + 1, 3 * t + 2]).collect())
             }
+        };
+        if let Some((s, has_tangents)) = surface.as_mut() {
+            let normal_map = out.normal_maps.get(material as usize).copied().flatten();
+            if let (Some((set, transform)), false) = (normal_map, *has_tangents) {
+                tangents::generate(&mut positions, &mut normals, s, &mut triangles, set, transform);
+            }
+        }
+        let base = reserve(out, positions.len(), 3 * triangles.len(), &owner)?;
+        out.vertices.extend(positions.iter().zip(&normals).map(|(p, n)| vertex(*p, *n, material)));
+        out.indices.extend(triangles.iter().flatten().map(|i| base + i));
+        if let (Some(all), Some((s, _))) = (out.surface.as_deref_mut(), surface) {
+            all.extend(s);
         }
         out.meshes.push(super::MeshRange {
             name: owner,
@@ -112,6 +138,55 @@ pub(crate) fn append_mesh(
         });
     }
     Ok(())
+}
+
+/// The primitive's TEXCOORD_0/1, COLOR_0 and TANGENT per vertex ([`SurfaceVertex::default`]'s
+/// values where it has none), and whether it has TANGENT. Texture coordinates and colours are read
+/// as float or normalised integers (glTF 2.0 §3.7.2.1; KHR_mesh_quantization); COLOR_0 is linear
+/// RGB(A). Tangents are world space: xyz by the node's linear matrix, normalised, w times the
+/// sign of its determinant (a mirroring node flips the bitangent). With --time, morph targets
+/// and skins deform positions and normals but not tangents: those take the node's world matrix
+/// only, so a normal map on a skinned or morphed mesh is lit with its rest-pose tangents.
+fn surface_inputs(
+    primitive: &gltf::Primitive<'_>,
+    count: usize,
+    linear: &DMat3,
+    buffers: &Buffers,
+    owner: &str,
+) -> Result<(Vec<SurfaceVertex>, bool), String> {
+    let mut out = vec![SurfaceVertex::default(); count];
+    let read = |semantic: Semantic, allowed: &[Dimensions], fill: [f32; 4]| -> Result<Option<Vec<[f32; 4]>>, String> {
+        let Some(accessor) = primitive.get(&semantic) else { return Ok(None) };
+        let name = match semantic {
+            Semantic::TexCoords(n) => format!("TEXCOORD_{n}"),
+            Semantic::Colors(n) => format!("COLOR_{n}"),
+            _ => "TANGENT".to_owned(),
+        };
+        let values = read_attribute(&accessor, allowed, fill, buffers, &format!("{name} of {owner}"))?;
+        if values.len() != count {
+            return Err(format!("{owner}: {name} has {} elements but POSITION has {count}", values.len()));
+        }
+        Ok(Some(values))
+    };
+    for set in 0..2 {
+        if let Some(uv) = read(Semantic::TexCoords(set as u32), &[Dimensions::Vec2], [0.0; 4])? {
+            out.iter_mut().zip(uv).for_each(|(s, [u, v, ..])| s.uv[set] = [u, v]);
+        }
+    }
+    if let Some(colors) = read(Semantic::Colors(0), &[Dimensions::Vec3, Dimensions::Vec4], [1.0; 4])? {
+        out.iter_mut().zip(colors).for_each(|(s, c)| s.color = c);
+    }
+    let tangents = read(Semantic::Tangents, &[Dimensions::Vec4], [0.0; 4])?;
+    let has_tangents = tangents.is_some();
+    if let Some(tangents) = tangents {
+        let sign = if linear.determinant() < 0.0 { -1.0 } else { 1.0 };
+        for (s, t) in out.iter_mut().zip(tangents) {
+            let t = DVec4::from(t.map(f64::from));
+            let xyz = (*linear * t.truncate()).normalize_or_zero();
+            s.tangent = xyz.extend(t.w * sign).as_vec4().to_array();
+        }
+    }
+    Ok((out, has_tangents))
 }
 
 /// Reads the primitive's indices (or 0..vertex_count when it has none) and converts its mode to a

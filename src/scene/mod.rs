@@ -17,6 +17,7 @@ pub mod files;
 pub mod gltf_load;
 pub mod images;
 pub mod inspect;
+pub mod materials;
 pub mod overrides;
 pub mod surface;
 pub mod textures;
@@ -31,6 +32,7 @@ mod lights;
 mod meshes;
 mod morph;
 mod skin;
+mod tangents;
 
 use glam::{DMat4, DVec3};
 

@@ -1,10 +1,15 @@
-//! Textures as materials refer to them, and where each one's image comes from. illume shades with
-//! the materials' factors only; the loader says so once, and names each texture whose image it
-//! could not have used anyway (its only source in an extension such as KHR_texture_basisu, or none).
+//! Textures as materials refer to them: where each one's image comes from, decoding it to RGBA8,
+//! its sampler, and what the loader says about a texture whose image it cannot use (its only
+//! source in an extension such as KHR_texture_basisu, none, a missing file, an undecodable image).
 
+use super::accessors::view_bytes;
 use super::conventions::label;
 use super::extensions::TEXTURE_SOURCES;
-use super::files::{Buffers, ImagePolicy};
+use super::files::{decode_data_uri, read_capped, Buffers, ImagePolicy};
+use super::images::{self, DecodeLimits};
+use super::printable;
+use super::surface::{Filter, Sampler, Wrap};
+use gltf::json::validation::Checked;
 
 /// The texture slots of a glTF material: (slot name, texture index).
 pub(crate) fn material_slots(m: &gltf::json::Material) -> Vec<(&'static str, usize)> {
@@ -48,7 +53,7 @@ pub fn source(document: &gltf::Document, t: usize) -> TextureSource {
     TextureSource::None
 }
 
-/// Whether illume could read a texture's image (it does not apply textures yet: see [`warnings`]).
+/// Whether a texture's image is there to read (without decoding it: for `illume inspect`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Availability {
     /// The image is embedded (buffer view, data URI) or its file exists under the path policy.
@@ -74,49 +79,120 @@ pub(crate) fn availability(document: &gltf::Document, buffers: &Buffers, t: usiz
     }
 }
 
-/// The loader's lines about textures, for the materials `drawn` marks (those the scene's primitives
-/// use): each texture whose image is unusable (only in an extension, absent, or a file that cannot
-/// be read), then one line saying that the factors are used. Under [`ImagePolicy::Strict`] the first
-/// unusable texture is an error instead.
-pub(crate) fn warnings(
+/// Texture `t`'s image decoded to RGBA8 (rows from the top), read from its buffer view, data URI
+/// or file (under the path policy and the size cap) and decoded within `limits`. Only PNG and JPEG
+/// are decoded (the image formats glTF 2.0 allows without an extension). The error is the end of
+/// a sentence naming the texture, and says whether the image is missing or not decodable.
+pub(crate) fn decode(
     document: &gltf::Document,
     buffers: &Buffers,
-    drawn: &[bool],
-    policy: ImagePolicy,
-) -> Result<Vec<String>, String> {
-    let root = document.as_json();
-    let mut named = vec![false; root.textures.len()];
-    let mut out = Vec::new();
-    let mut textured = 0;
-    for (m, material) in root.materials.iter().enumerate().filter(|(m, _)| drawn.get(*m).copied().unwrap_or(false)) {
-        let slots = material_slots(material);
-        textured += usize::from(!slots.is_empty());
-        for (slot, t) in slots {
-            if named.get(t).is_none_or(|&n| n) {
-                continue;
-            }
-            named[t] = true;
-            if let Availability::Unusable(why) = availability(document, buffers, t) {
-                let owner = format!(
-                    "{} ({slot} of {})",
-                    label("texture", t, root.textures[t].name.as_deref()),
-                    label("material", m, material.name.as_deref())
-                );
-                match policy {
-                    ImagePolicy::Strict => {
-                        return Err(format!("{owner}: {why} (allowed without --strict: the factors are used)"))
-                    }
-                    ImagePolicy::Fallback => out.push(format!("{owner}: {why}: the material's factors are used")),
-                }
-            }
+    t: usize,
+    limits: DecodeLimits,
+) -> Result<(u32, u32, Vec<u8>), Unusable> {
+    let i = match source(document, t) {
+        TextureSource::Image(i) => i,
+        TextureSource::Extension { extension, format, .. } => {
+            return Err(Unusable::Fallback(format!("its image is {format} ({extension}), which illume does not decode")))
+        }
+        TextureSource::None => return Err(Unusable::Missing("has no image".into())),
+    };
+    let image = document.images().nth(i).ok_or_else(|| Unusable::Missing(format!("its image {i} does not exist")))?;
+    let bytes: std::borrow::Cow<'_, [u8]> = match image.source() {
+        gltf::image::Source::View { view, .. } => {
+            let what = format!("image {i}");
+            view_bytes(&view, buffers, &what).map_err(|e| Unusable::Missing(format!("its image {i}: {e}")))?.into()
+        }
+        gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
+            decode_data_uri(uri).map_err(|e| Unusable::Missing(format!("its image {i}: bad data URI: {e}")))?.into()
+        }
+        gltf::image::Source::Uri { uri, .. } => {
+            let path = buffers.image_file(uri).map_err(|e| Unusable::Missing(format!("its image {i}: {e}")))?;
+            read_capped(&path, buffers.limit)
+                .map_err(|e| Unusable::Missing(format!("its image {i} '{}': {e}", printable(uri))))?
+                .into()
+        }
+    };
+    match image::guess_format(&bytes) {
+        Ok(image::ImageFormat::Png | image::ImageFormat::Jpeg) => {}
+        Ok(other) => {
+            let name = other.extensions_str().first().copied().unwrap_or("?").to_uppercase();
+            return Err(Unusable::Fallback(format!("its image {i} is {name}, which illume does not decode (PNG and JPEG it does)")));
+        }
+        Err(_) => return Err(Unusable::Fallback(format!("its image {i} is not PNG or JPEG"))),
+    }
+    let decoded = images::decode(&bytes, limits).map_err(|e| Unusable::Fallback(format!("its image {i}: {e}")))?;
+    let rgba = decoded.to_rgba8();
+    let (w, h) = rgba.dimensions();
+    if w == 0 || h == 0 {
+        return Err(Unusable::Fallback(format!("its image {i} has no pixels")));
+    }
+    Ok((w, h, rgba.into_raw()))
+}
+
+/// Why a texture's image is not used: the reason, as the end of a sentence naming the texture.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Unusable {
+    /// There is an image, but illume does not decode it (KTX2, WebP, a broken PNG, ...).
+    Fallback(String),
+    /// There is no image to read (none given, a file that is absent or refused).
+    Missing(String),
+}
+
+impl Unusable {
+    pub(crate) fn why(&self) -> &str {
+        match self {
+            Unusable::Fallback(why) | Unusable::Missing(why) => why,
         }
     }
-    if textured > 0 {
-        out.push(format!(
-            "textures are not applied: {textured} textured material{} shaded with {} factors (baseColorFactor, ...)",
-            if textured == 1 { " is" } else { "s are" },
-            if textured == 1 { "its" } else { "their" }
-        ));
+}
+
+/// Texture `t`'s glTF sampler as a [`Sampler`]: wrap per axis; a minification filter with
+/// `_MIPMAP_` is the filter within a level plus the one between levels; a filter the file leaves
+/// out (or no sampler at all) is [`Sampler::default`]'s.
+pub(crate) fn sampler(document: &gltf::Document, t: usize) -> Sampler {
+    use gltf::json::texture::{MagFilter, MinFilter, WrappingMode};
+    let root = document.as_json();
+    let default = Sampler::default();
+    let Some(s) = root.textures.get(t).and_then(|t| t.sampler).and_then(|i| root.samplers.get(i.value())) else {
+        return default;
+    };
+    let wrap = |w: &Checked<WrappingMode>| match w {
+        Checked::Valid(WrappingMode::ClampToEdge) => Wrap::ClampToEdge,
+        Checked::Valid(WrappingMode::MirroredRepeat) => Wrap::MirroredRepeat,
+        _ => Wrap::Repeat,
+    };
+    let mag = match s.mag_filter {
+        Some(Checked::Valid(MagFilter::Nearest)) => Filter::Nearest,
+        Some(Checked::Valid(MagFilter::Linear)) => Filter::Linear,
+        _ => default.mag,
+    };
+    let (min, mipmap) = match s.min_filter {
+        Some(Checked::Valid(MinFilter::Nearest)) => (Filter::Nearest, None),
+        Some(Checked::Valid(MinFilter::Linear)) => (Filter::Linear, None),
+        Some(Checked::Valid(MinFilter::NearestMipmapNearest)) => (Filter::Nearest, Some(Filter::Nearest)),
+        Some(Checked::Valid(MinFilter::LinearMipmapNearest)) => (Filter::Linear, Some(Filter::Nearest)),
+        Some(Checked::Valid(MinFilter::NearestMipmapLinear)) => (Filter::Nearest, Some(Filter::Linear)),
+        Some(Checked::Valid(MinFilter::LinearMipmapLinear)) => (Filter::Linear, Some(Filter::Linear)),
+        _ => (default.min, default.mipmap),
+    };
+    Sampler { wrap_s: wrap(&s.wrap_s), wrap_t: wrap(&s.wrap_t), mag, min, mipmap }
+}
+
+/// How the loader names texture `t` in slot `slot` of material `m`: "texture 0 'T' (baseColorTexture
+/// of material 0 'M')".
+pub(crate) fn owner(document: &gltf::Document, t: usize, slot: &str, m: usize) -> String {
+    let root = document.as_json();
+    format!(
+        "{} ({slot} of {})",
+        label("texture", t, root.textures.get(t).and_then(|x| x.name.as_deref())),
+        label("material", m, root.materials.get(m).and_then(|x| x.name.as_deref()))
+    )
+}
+
+/// The warning (or under [`ImagePolicy::Strict`], the error) for a texture whose image is not used.
+pub(crate) fn unusable(owner: &str, why: &str, policy: ImagePolicy) -> Result<String, String> {
+    match policy {
+        ImagePolicy::Strict => Err(format!("{owner}: {why} (allowed without --strict: the factors are used)")),
+        ImagePolicy::Fallback => Ok(format!("{owner}: {why}: the material's factors are used")),
     }
-    Ok(out)
 }
