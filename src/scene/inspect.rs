@@ -10,8 +10,10 @@ use super::accessors::read_scalars;
 use super::conventions::{extras_object, label};
 use super::extensions::{support, Support};
 use super::files::{Buffers, LoadOptions};
-use super::gltf_load::{build, open, read_scene_file, scene_folder};
-use super::textures::{availability, material_slots, source, Availability, TextureSource};
+use super::gltf_load::{build_with_outcomes, open, read_scene_file, scene_folder};
+use super::materials::{slots, Outcome, Slot};
+use super::surface::{ColorSpace, Filter, Sampler, Wrap};
+use super::textures::{availability, material_slots, source, Availability, TextureSource, Unusable};
 use crate::error::{Error, Result};
 use gltf::json::validation::Checked;
 use gltf::mesh::Mode;
@@ -79,13 +81,17 @@ pub struct MaterialEntry {
     pub ignored: Vec<String>,
 }
 
-/// Whether a texture's image could be used; textures are not applied either way (see `ignored`).
+/// What became of a texture's image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TextureStatus {
-    /// The image is embedded, or its file is there.
+    /// Decoded: a drawn material reads it.
+    Decoded,
+    /// The image is embedded, or its file is there, but no drawn material uses the texture (or
+    /// the file does not load), so it was not decoded.
     Present,
-    /// The image is only in an extension (KTX2, WebP, ...): the material's factors are used.
+    /// There is an image illume does not decode (KTX2, WebP, a broken PNG, ...): the material's
+    /// factors are used.
     Fallback,
     /// No image, or its file cannot be read: the material's factors are used.
     Missing,
@@ -94,6 +100,7 @@ pub enum TextureStatus {
 impl TextureStatus {
     pub fn name(self) -> &'static str {
         match self {
+            TextureStatus::Decoded => "decoded",
             TextureStatus::Present => "present",
             TextureStatus::Fallback => "fallback",
             TextureStatus::Missing => "missing",
@@ -106,8 +113,21 @@ pub struct TextureEntry {
     pub index: usize,
     pub name: Option<String>,
     pub status: TextureStatus,
-    /// Where the image is, or why it cannot be used.
+    /// Where the image is and what it decoded to ("image 0, a data URI; 64×32, sRGB; wrap ..."),
+    /// or why it cannot be used.
     pub detail: String,
+    /// For a decoded texture: its size, the colour spaces it is read in, its sampler.
+    pub decoded: Option<DecodedTexture>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct DecodedTexture {
+    pub width: u32,
+    pub height: u32,
+    /// "sRGB" (base colour, emissive) and/or "linear" (normal map).
+    pub color_spaces: Vec<&'static str>,
+    /// "wrap REPEAT/CLAMP_TO_EDGE, mag LINEAR, min LINEAR, mipmaps LINEAR".
+    pub sampler: String,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -158,11 +178,17 @@ pub fn inspect(path: &Path, options: &LoadOptions) -> Result<Inspection> {
 /// [`inspect`] of a file's bytes, its external files resolved in `folder`.
 pub fn inspect_slice(bytes: &[u8], folder: &Path, options: &LoadOptions) -> Result<Inspection, String> {
     let (document, buffers) = open(bytes, folder, options)?;
-    let loaded = build(&document, &buffers, options);
-    Ok(describe(&document, &buffers, loaded))
+    let mut outcomes = Vec::new();
+    let loaded = build_with_outcomes(&document, &buffers, options, &mut outcomes);
+    Ok(describe(&document, &buffers, loaded, &outcomes))
 }
 
-fn describe(document: &gltf::Document, buffers: &Buffers, loaded: Result<super::Scene, String>) -> Inspection {
+fn describe(
+    document: &gltf::Document,
+    buffers: &Buffers,
+    loaded: Result<super::Scene, String>,
+    outcomes: &[Option<Outcome>],
+) -> Inspection {
     let root = document.as_json();
     let drawn = document.default_scene().or_else(|| document.scenes().next());
     // Instances per mesh, light and camera in the drawn scene (each node reached once per path).
@@ -208,8 +234,15 @@ fn describe(document: &gltf::Document, buffers: &Buffers, loaded: Result<super::
                 instances: mesh_uses[m.index()],
             })
             .collect(),
-        materials: root.materials.iter().enumerate().map(|(i, m)| material(i, m)).collect(),
-        textures: (0..root.textures.len()).map(|t| texture(document, buffers, t)).collect(),
+        materials: root
+            .materials
+            .iter()
+            .enumerate()
+            .map(|(i, m)| material(document, i, m, loaded.as_ref().ok().and_then(|s| s.materials.get(i))))
+            .collect(),
+        textures: (0..root.textures.len())
+            .map(|t| texture(document, buffers, t, outcomes.get(t).cloned().flatten(), loaded.as_ref().ok()))
+            .collect(),
         lights: lights_of(root)
             .iter()
             .enumerate()
@@ -283,8 +316,10 @@ fn duration(animation: &gltf::Animation<'_>, buffers: &Buffers) -> Option<f64> {
 }
 
 /// The inputs of material `i` illume uses and those it ignores (the extras override the PBR
-/// parameters: docs/scene-conventions.md).
-fn material(i: usize, m: &gltf::json::Material) -> MaterialEntry {
+/// parameters: docs/scene-conventions.md). `loaded`: the material as the scene loaded it (which
+/// textures could be used), None when the file does not load.
+fn material(document: &gltf::Document, i: usize, m: &gltf::json::Material, loaded: Option<&super::Material>) -> MaterialEntry {
+    use gltf::json::material::AlphaMode as Mode;
     let pbr = &m.pbr_metallic_roughness;
     let owner = label("material", i, m.name.as_deref());
     let extras = extras_object(&m.extras, &owner).ok().flatten().unwrap_or_default();
@@ -295,7 +330,7 @@ fn material(i: usize, m: &gltf::json::Material) -> MaterialEntry {
     match (has("kd"), has("ka")) {
         (false, false) => used.push("baseColorFactor rgb → kd, ka".into()),
         (false, true) => used.push("baseColorFactor rgb → kd".into()),
-        (true, _) => ignored.push("baseColorFactor (extras.kd is used)".into()),
+        (true, _) => ignored.push("baseColorFactor rgb (extras.kd is used)".into()),
     }
     let specular = m.extensions.as_ref().and_then(|e| e.specular.as_ref()).is_some();
     if !has("ks") {
@@ -309,34 +344,106 @@ fn material(i: usize, m: &gltf::json::Material) -> MaterialEntry {
         used.push("doubleSided".into());
     }
     ignored.push("metallicFactor (ks from the dielectric F0 0.04)".to_owned());
-    if pbr.base_color_factor.0[3] < 1.0 {
-        ignored.push("baseColorFactor alpha (drawn opaque)".into());
-    }
+    let multiplies = if has("ka") { "kd" } else { "kd, ka" };
     match m.alpha_mode {
-        Checked::Valid(gltf::json::material::AlphaMode::Opaque) => {}
-        Checked::Valid(gltf::json::material::AlphaMode::Mask) => ignored.push("alphaMode MASK (drawn opaque)".into()),
-        Checked::Valid(gltf::json::material::AlphaMode::Blend) => ignored.push("alphaMode BLEND (drawn opaque)".into()),
-        Checked::Invalid => ignored.push("alphaMode (unknown; drawn opaque)".into()),
+        Checked::Valid(Mode::Mask) => {
+            used.push(format!("alphaMode MASK (cutoff {})", m.alpha_cutoff.map_or(0.5, |c| c.0)));
+            used.push("baseColorFactor alpha".into());
+        }
+        Checked::Valid(Mode::Blend) => ignored.push("alphaMode BLEND (drawn opaque: no transparency pass)".into()),
+        _ if pbr.base_color_factor.0[3] < 1.0 => ignored.push("baseColorFactor alpha (alphaMode OPAQUE)".into()),
+        _ => {}
     }
     if m.emissive_factor.0.iter().any(|&e| e > 0.0) {
-        ignored.push("emissiveFactor (no emissive term)".into());
+        let strength = m.extensions.as_ref().and_then(|e| e.emissive_strength.as_ref()).is_some();
+        used.push(if strength { "emissiveFactor × KHR_materials_emissive_strength → ke" } else { "emissiveFactor → ke" }.into());
+    }
+    let colours = document
+        .meshes()
+        .flat_map(|mesh| mesh.primitives())
+        .any(|p| p.material().index() == Some(i) && p.get(&gltf::Semantic::Colors(0)).is_some());
+    if colours {
+        used.push(format!("COLOR_0 (vertex colours) → {multiplies}, alpha"));
+    }
+    let inputs = loaded.map(|l| &l.inputs);
+    for use_ in slots(m, &owner).unwrap_or_default() {
+        let applied = match use_.slot {
+            Slot::BaseColor => inputs.and_then(|x| x.base_color),
+            Slot::Emissive => inputs.and_then(|x| x.emissive),
+            Slot::Normal => inputs.and_then(|x| x.normal.map(|(r, _)| r)),
+        };
+        let what = match use_.slot {
+            Slot::BaseColor => format!("→ {multiplies}, alpha"),
+            Slot::Emissive => "→ ke".into(),
+            Slot::Normal => format!("(scale {}) → the Phong-path normal", use_.scale),
+        };
+        let transformed = if use_.transform == glam::DMat3::IDENTITY { "" } else { ", KHR_texture_transform" };
+        let name = format!("{} (texture {}, TEXCOORD_{}{transformed})", use_.slot.name(), use_.texture, use_.tex_coord);
+        match applied {
+            Some(_) => used.push(format!("{name} {what}")),
+            None if loaded.is_some() => ignored.push(format!("{name} (not usable: the factors are used; see the warnings)")),
+            None => ignored.push(format!("{name} (the file does not load)")),
+        }
     }
     for (slot, t) in material_slots(m) {
-        ignored.push(format!("{slot} (texture {t}; the factors are used)"));
+        if matches!(slot, "metallicRoughnessTexture" | "occlusionTexture") {
+            ignored.push(format!("{slot} (texture {t}; not used: Blinn-Phong has no such term)"));
+        }
     }
     MaterialEntry { index: i, name: m.name.clone(), used, ignored }
 }
 
-fn texture(document: &gltf::Document, buffers: &Buffers, t: usize) -> TextureEntry {
+fn texture(
+    document: &gltf::Document,
+    buffers: &Buffers,
+    t: usize,
+    outcome: Option<Outcome>,
+    loaded: Option<&super::Scene>,
+) -> TextureEntry {
     let root = document.as_json();
     let name = root.textures[t].name.clone();
-    let (status, detail) = match (availability(document, buffers, t), source(document, t)) {
-        (Availability::Present, TextureSource::Image(i)) => (TextureStatus::Present, image_place(document, i)),
-        (Availability::Present, _) => (TextureStatus::Present, String::new()),
-        (Availability::Unusable(why), TextureSource::Extension { .. }) => (TextureStatus::Fallback, why),
-        (Availability::Unusable(why), _) => (TextureStatus::Missing, why),
+    let place = match source(document, t) {
+        TextureSource::Image(i) => image_place(document, i),
+        _ => String::new(),
     };
-    TextureEntry { index: t, name, status, detail }
+    let (status, detail, decoded) = match outcome {
+        Some(Outcome::Decoded { width, height, entries }) => {
+            let textures: Vec<&super::Texture> = entries.iter().filter_map(|&e| loaded?.textures.get(e as usize)).collect();
+            let color_spaces = textures
+                .iter()
+                .map(|x| match x.color_space {
+                    ColorSpace::Srgb => "sRGB",
+                    ColorSpace::Linear => "linear",
+                })
+                .collect::<Vec<_>>();
+            let sampler = textures.first().map(|x| sampler_text(&x.sampler)).unwrap_or_default();
+            let detail = format!("{place}; {width}×{height}, {}; {sampler}", color_spaces.join(" and "));
+            (TextureStatus::Decoded, detail, Some(DecodedTexture { width, height, color_spaces, sampler }))
+        }
+        Some(Outcome::Unusable(Unusable::Fallback(why))) => (TextureStatus::Fallback, why, None),
+        Some(Outcome::Unusable(Unusable::Missing(why))) => (TextureStatus::Missing, why, None),
+        None => match (availability(document, buffers, t), source(document, t)) {
+            (Availability::Present, _) => (TextureStatus::Present, format!("{place}; not decoded: no drawn material uses it"), None),
+            (Availability::Unusable(why), TextureSource::Extension { .. }) => (TextureStatus::Fallback, why, None),
+            (Availability::Unusable(why), _) => (TextureStatus::Missing, why, None),
+        },
+    };
+    TextureEntry { index: t, name, status, detail, decoded }
+}
+
+/// "wrap REPEAT/CLAMP_TO_EDGE, mag LINEAR, min LINEAR, mipmaps LINEAR" (glTF's names).
+fn sampler_text(s: &Sampler) -> String {
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => "REPEAT",
+        Wrap::MirroredRepeat => "MIRRORED_REPEAT",
+        Wrap::ClampToEdge => "CLAMP_TO_EDGE",
+    };
+    let filter = |f: Filter| match f {
+        Filter::Nearest => "NEAREST",
+        Filter::Linear => "LINEAR",
+    };
+    let mipmaps = s.mipmap.map_or("none", filter);
+    format!("wrap {}/{}, mag {}, min {}, mipmaps {mipmaps}", wrap(s.wrap_s), wrap(s.wrap_t), filter(s.mag), filter(s.min))
 }
 
 /// Where image `i` is: "image 2, file 'a.png'", "image 2, embedded (buffer view 3)".
@@ -361,15 +468,14 @@ fn ignored(document: &gltf::Document, drawn: Option<&gltf::Scene<'_>>) -> Vec<Ig
             None => add(super::printable(e).into_owned(), "unknown to illume: ignored"),
         }
     }
-    let textured = root.materials.iter().filter(|m| !material_slots(m).is_empty()).count();
-    if textured > 0 {
-        add(format!("textures ({textured} textured materials)"), "not applied: materials are shaded with their factors");
+    let pbr_only = |m: &gltf::json::Material| {
+        material_slots(m).iter().any(|(slot, _)| matches!(*slot, "metallicRoughnessTexture" | "occlusionTexture"))
+    };
+    if root.materials.iter().any(pbr_only) {
+        add("metallicRoughnessTexture and occlusionTexture".into(), "not used (Blinn-Phong has no such term)");
     }
-    if root.materials.iter().any(|m| !matches!(m.alpha_mode, Checked::Valid(gltf::json::material::AlphaMode::Opaque))) {
-        add("alphaMode MASK/BLEND".into(), "drawn opaque");
-    }
-    if root.materials.iter().any(|m| m.emissive_factor.0.iter().any(|&e| e > 0.0)) {
-        add("emissive materials".into(), "no emissive term");
+    if root.materials.iter().any(|m| matches!(m.alpha_mode, Checked::Valid(gltf::json::material::AlphaMode::Blend))) {
+        add("alphaMode BLEND".into(), "drawn opaque (illume has no transparency pass)");
     }
     let mut attributes = std::collections::BTreeSet::new();
     let mut targets = 0;
@@ -378,7 +484,9 @@ fn ignored(document: &gltf::Document, drawn: Option<&gltf::Scene<'_>>) -> Vec<Ig
             targets += p.targets.as_ref().map_or(0, Vec::len);
             for semantic in p.attributes.keys() {
                 if let Checked::Valid(s) = semantic {
-                    if !matches!(s, gltf::json::mesh::Semantic::Positions | gltf::json::mesh::Semantic::Normals) {
+                    use gltf::json::mesh::Semantic as S;
+                    let read = matches!(s, S::Positions | S::Normals | S::Tangents | S::Colors(0) | S::TexCoords(0 | 1));
+                    if !read {
                         attributes.insert(s.to_string());
                     }
                 }
@@ -387,7 +495,7 @@ fn ignored(document: &gltf::Document, drawn: Option<&gltf::Scene<'_>>) -> Vec<Ig
     }
     if !attributes.is_empty() {
         let list: Vec<String> = attributes.into_iter().collect();
-        add(format!("vertex attributes {}", list.join(", ")), "not used: POSITION and NORMAL are");
+        add(format!("vertex attributes {}", list.join(", ")), "not used: POSITION, NORMAL, TANGENT, TEXCOORD_0/1 and COLOR_0 are");
     }
     if targets > 0 {
         add(format!("morph targets ({targets})"), REST_POSE);
@@ -427,10 +535,8 @@ mod tests {
         assert_eq!(i.generator.as_deref(), Some("hand"));
         assert_eq!(i.lighting, NO_LIGHTS);
         let m = &i.materials[0];
-        assert!(
-            m.ignored.iter().any(|x| x.contains("alphaMode BLEND")) && m.ignored.iter().any(|x| x.contains("emissive")),
-            "{m:?}"
-        );
+        assert!(m.ignored.iter().any(|x| x.contains("alphaMode BLEND")), "{m:?}");
+        assert!(m.used.iter().any(|x| x == "emissiveFactor → ke"), "{m:?}");
         assert!(i.ignored.iter().any(|x| x.feature.contains("alphaMode")), "{:?}", i.ignored);
         assert!(inspect_slice(b"not json", Path::new("."), &LoadOptions::default()).is_err());
     }

@@ -2,7 +2,7 @@
 //! it was loaded from glTF or built in code. The loader checks most of them as it reads (to name the
 //! glTF object at fault); this is the final, format-independent gate.
 
-use super::{Attenuation, LightKind, Projection, Scene, SpotFalloff};
+use super::{AlphaMode, Attenuation, LightKind, Projection, Scene, SpotFalloff};
 use glam::DVec3;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -73,10 +73,69 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
         if !((m.shininess as f32).is_finite() && m.shininess >= 0.0) {
             return Err(format!("material {i}: shininess must be finite and >= 0"));
         }
+        inputs(m, scene.textures.len()).map_err(|e| format!("material {i}: {e}"))?;
     }
+    surface(scene)?;
     lighting(scene)?;
     for (i, c) in scene.cameras.iter().enumerate() {
         camera(c).map_err(|e| format!("camera {i}: {e}"))?;
+    }
+    Ok(())
+}
+
+/// A material's inputs: finite factors (emission, base colour, normal scale, alpha cutoff), each
+/// texture reference in range of the scene's `textures` with TEXCOORD 0 or 1 and a finite transform.
+fn inputs(m: &super::Material, textures: usize) -> Result<(), String> {
+    let i = &m.inputs;
+    if !non_negative(m.emissive) {
+        return Err("emissive must be finite and >= 0".into());
+    }
+    if !(i.base_color_factor.as_vec4().is_finite() && i.base_color_factor.min_element() >= 0.0) {
+        return Err("base colour factor must be finite and >= 0".into());
+    }
+    if let AlphaMode::Mask { cutoff } = i.alpha_mode {
+        if !(cutoff as f32).is_finite() {
+            return Err("alpha cutoff must be finite".into());
+        }
+    }
+    let refs = [("base colour", i.base_color), ("emissive", i.emissive), ("normal", i.normal.map(|(r, _)| r))];
+    for (slot, r) in refs.iter().filter_map(|(slot, r)| Some((slot, (*r)?))) {
+        if r.texture as usize >= textures {
+            return Err(format!("{slot} texture {} out of range: scene has {textures} textures", r.texture));
+        }
+        if r.tex_coord > 1 {
+            return Err(format!("{slot} texture reads TEXCOORD_{} (only 0 and 1 exist)", r.tex_coord));
+        }
+        if !r.transform.as_mat3().is_finite() {
+            return Err(format!("{slot} texture transform is not finite"));
+        }
+    }
+    if i.normal.is_some_and(|(_, scale)| !(scale as f32).is_finite()) {
+        return Err("normal texture scale must be finite".into());
+    }
+    Ok(())
+}
+
+/// `surface` empty or parallel to `vertices` and finite; every texture at least 1 × 1 with 4 bytes
+/// (RGBA8) per pixel.
+fn surface(scene: &Scene) -> Result<(), String> {
+    if !scene.surface.is_empty() && scene.surface.len() != scene.vertices.len() {
+        return Err(format!(
+            "{} surface vertices for {} vertices (it must be empty or one per vertex)",
+            scene.surface.len(),
+            scene.vertices.len()
+        ));
+    }
+    if let Some(at) = scene.surface.iter().position(|s| !s.uv.iter().flatten().chain(&s.color).chain(&s.tangent).all(|x| x.is_finite())) {
+        return Err(format!("surface vertex {at}: a texture coordinate, colour or tangent is not finite"));
+    }
+    for (i, t) in scene.textures.iter().enumerate() {
+        if t.width == 0 || t.height == 0 {
+            return Err(format!("texture {i}: {} × {} pixels (it needs at least 1 × 1)", t.width, t.height));
+        }
+        if t.pixels.len() as u64 != 4 * u64::from(t.width) * u64::from(t.height) {
+            return Err(format!("texture {i}: {} bytes for {} × {} RGBA8 pixels", t.pixels.len(), t.width, t.height));
+        }
     }
     Ok(())
 }
@@ -169,7 +228,13 @@ fn non_negative(c: DVec3) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{Light, Material, Vertex};
+    use crate::scene::surface::{ColorSpace, Sampler};
+    use crate::scene::{Light, Material, Texture, TextureRef, Vertex};
+
+    fn texture(width: u32, height: u32) -> Texture {
+        let pixels = vec![0; 4 * (width * height) as usize];
+        Texture { name: "t".into(), width, height, pixels, color_space: ColorSpace::Srgb, sampler: Sampler::default() }
+    }
 
     fn scene() -> Scene {
         let v = |x: f32| Vertex { position: [x, 0.0, 0.0], normal: [0.0, 0.0, 1.0], material: 0 };
@@ -199,7 +264,27 @@ mod tests {
     fn accepts_a_good_scene_and_names_each_broken_invariant() {
         assert_eq!(validate(&scene()), Ok(()));
         type Breaker = fn(&mut Scene);
-        let cases: [(Breaker, &str); 10] = [
+        let cases: [(Breaker, &str); 17] = [
+            (|s| s.surface = vec![Default::default(); 2], "2 surface vertices for 3 vertices"),
+            (|s| s.materials[0].inputs.base_color = Some(crate::scene::TextureRef::new(0)), "material 0: base colour texture 0 out of range"),
+            (
+                |s| {
+                    s.textures.push(texture(1, 1));
+                    s.materials[0].inputs.emissive = Some(TextureRef { tex_coord: 2, ..TextureRef::new(0) });
+                },
+                "material 0: emissive texture reads TEXCOORD_2",
+            ),
+            (|s| s.textures.push(texture(0, 1)), "texture 0: 0 × 1 pixels"),
+            (
+                |s| {
+                    let mut t = texture(2, 2);
+                    t.pixels.pop();
+                    s.textures.push(t);
+                },
+                "texture 0: 15 bytes for 2 × 2",
+            ),
+            (|s| s.materials[0].inputs.alpha_mode = AlphaMode::Mask { cutoff: f64::NAN }, "material 0: alpha cutoff"),
+            (|s| s.materials[0].emissive.z = f64::INFINITY, "material 0: emissive"),
             (|s| s.vertices[2].position[1] = -3e38, "vertex 2: a position coordinate is beyond ±2^62"),
             (|s| s.lights[0].position.x = 1e19, "light 0: position"),
             (|s| s.materials[0].kd.y = 1e39, "material 0: kd"),
