@@ -148,12 +148,21 @@ fn textures_illume_cannot_use_fall_back_to_factors_with_a_warning() {
     }
     // An image that is there: no line naming the texture, under either policy.
     let dir = tempfile::tempdir().expect("temp dir");
-    std::fs::write(dir.path().join("t.png"), b"not read").expect("write");
+    std::fs::write(dir.path().join("t.png"), gltf_writer::png(1, 1, &[255, 0, 0, 255])).expect("write");
     let w = textured(json!({"name": "T", "source": 0}), json!([{"uri": "t.png"}]));
     let path = w.write(dir.path(), "scene", Container::Embedded);
     let strict = LoadOptions { images: ImagePolicy::Strict, ..LoadOptions::default() };
     let s = scene::load_with(&path, &strict).unwrap_or_else(|e| panic!("{e}"));
     assert!(s.warnings.iter().all(|l| !l.contains("texture 0")), "{:?}", s.warnings);
+    assert_eq!(s.textures.len(), 1, "decoded");
+    // A file that is there but is not an image: a warning naming it, or an error under --strict.
+    std::fs::write(dir.path().join("t.png"), b"not an image").expect("write");
+    let s = scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+    let named: Vec<&String> = s.warnings.iter().filter(|l| l.contains("texture 0 'T'")).collect();
+    assert!(named.len() == 1 && named[0].contains("not PNG or JPEG") && named[0].contains("factors are used"), "{named:?}");
+    assert!(s.textures.is_empty() && s.materials[0].inputs.base_color.is_none());
+    let err = scene::load_with(&path, &strict).unwrap_err().to_string();
+    assert!(err.contains("texture 0 'T'") && err.contains("--strict"), "{err}");
     // A texture no drawn material uses: nothing said.
     let mut w = cases[0].0.json.clone();
     w["meshes"][0]["primitives"][0].as_object_mut().unwrap().remove("material");
@@ -359,13 +368,16 @@ fn inspect_describes_what_illume_does() {
     assert_eq!(i.lighting, scene::inspect::NO_LIGHTS);
     assert_eq!(i.animations[0].duration, Some(2.5));
     let features: Vec<&str> = i.ignored.iter().map(|x| x.feature.as_str()).collect();
-    for f in
-        ["KHR_texture_basisu", "KHR_materials_unlit", "textures (1 textured materials)", "alphaMode MASK/BLEND", "animations (1)"]
-    {
+    for f in ["KHR_texture_basisu", "KHR_materials_unlit", "metallicRoughnessTexture and occlusionTexture", "animations (1)"] {
         assert!(features.contains(&f), "{f} not in {features:?}");
     }
-    assert!(i.materials[0].ignored.iter().any(|x| x.starts_with("baseColorTexture (texture 0")), "{:?}", i.materials[0]);
-    assert_eq!(i.warnings.len(), 3, "two textures and the summary: {:?}", i.warnings);
+    assert!(!features.iter().any(|f| f.contains("alphaMode")), "MASK is drawn: {features:?}");
+    let m = &i.materials[0];
+    assert!(m.ignored.iter().any(|x| x.starts_with("baseColorTexture (texture 0") && x.contains("factors")), "{m:?}");
+    assert!(m.ignored.iter().any(|x| x.starts_with("metallicRoughnessTexture (texture 1") && x.contains("Blinn-Phong")), "{m:?}");
+    assert!(m.used.iter().any(|x| x == "alphaMode MASK (cutoff 0.5)"), "{m:?}");
+    // The KTX2 base colour texture; the metallic-roughness one is not read, so not named.
+    assert_eq!(i.warnings.len(), 1, "{:?}", i.warnings);
     // It is serialisable for --json.
     let v = serde_json::to_value(&i).unwrap();
     assert_eq!(v["textures"][0]["status"], "fallback");

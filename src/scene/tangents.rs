@@ -102,8 +102,8 @@ mod tests {
         for v in &s {
             let [x, y, z, w] = v.tangent;
             assert!((x - 1.0).abs() < 1e-5 && y.abs() < 1e-5 && z.abs() < 1e-5, "{:?}", v.tangent);
-            // v grows down the image while y grows up: B = cross(N, T)·w = −y... w = −1 flips it.
-            assert!((w.abs() - 1.0).abs() < 1e-6, "{w}");
+            // v grows along −y while cross(N, T) = +y: the bitangent sign is −1.
+            assert_eq!(w, -1.0);
         }
         // u mirrored (uv x → 1 − x): the tangent points along −x.
         let (mut p, mut n, mut s, mut t) = quad();

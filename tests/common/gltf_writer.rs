@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 pub const U8: u32 = 5121;
 pub const U16: u32 = 5123;
 pub const U32: u32 = 5125;
+pub const FLOAT: u32 = 5126;
 
 /// How the binary buffer is stored.
 #[derive(Clone, Copy, Debug)]
@@ -135,6 +136,62 @@ impl GltfWriter {
         a.len() - 1
     }
 
+    /// An accessor over `bytes` (`count` elements of `type_` — "VEC2", "VEC4", ... — in
+    /// `component_type`), normalised or not: TEXCOORD, COLOR_0, TANGENT in any encoding.
+    pub fn accessor(&mut self, bytes: &[u8], component_type: u32, type_: &str, count: usize, normalized: bool) -> usize {
+        let view = self.view(bytes, None);
+        let mut a = json!({"bufferView": view, "componentType": component_type, "count": count, "type": type_});
+        if normalized {
+            a["normalized"] = json!(true);
+        }
+        self.push("accessors", a)
+    }
+
+    /// A float accessor of `N`-component elements ("VEC2" for N = 2, "VEC4" for 4, ...).
+    pub fn floats<const N: usize>(&mut self, data: &[[f32; N]]) -> usize {
+        let bytes: Vec<u8> = data.iter().flatten().flat_map(|x| x.to_le_bytes()).collect();
+        let type_ = if N == 1 { "SCALAR".to_owned() } else { format!("VEC{N}") };
+        self.accessor(&bytes, FLOAT, &type_, data.len(), false)
+    }
+
+    /// Embeds `bytes` (an encoded image) in the binary buffer and adds an image naming its buffer
+    /// view; returns the image index.
+    pub fn image_in_view(&mut self, bytes: &[u8], mime: &str) -> usize {
+        let view = self.view(bytes, None);
+        self.push("images", json!({"bufferView": view, "mimeType": mime}))
+    }
+
+    /// Adds an image as a base64 data URI; returns the image index.
+    pub fn image_data_uri(&mut self, bytes: &[u8], mime: &str) -> usize {
+        self.push("images", json!({"uri": format!("data:{mime};base64,{}", base64(bytes))}))
+    }
+
+    /// Adds a texture of image `source` with an optional sampler object; returns the texture index.
+    pub fn texture(&mut self, source: usize, sampler: Option<Value>) -> usize {
+        let mut t = json!({"source": source});
+        if let Some(s) = sampler {
+            t["sampler"] = json!(self.push("samplers", s));
+        }
+        self.push("textures", t)
+    }
+
+    /// Adds a material and returns its index.
+    pub fn material(&mut self, material: Value) -> usize {
+        self.push("materials", material)
+    }
+
+    /// Adds `name` to extensionsUsed (once).
+    pub fn uses_extension(&mut self, name: &str) {
+        let used = &mut self.json["extensionsUsed"];
+        if !used.is_array() {
+            *used = json!([]);
+        }
+        let a = used.as_array_mut().expect("just made an array");
+        if !a.iter().any(|e| e == name) {
+            a.push(json!(name));
+        }
+    }
+
     /// The complete JSON with buffer 0 stored as `container` says.
     pub fn finished_json(&self, container: Container, bin_name: &str) -> Value {
         let mut json = self.json.clone();
@@ -167,6 +224,18 @@ impl GltfWriter {
         std::fs::write(&path, bytes).expect("write glTF");
         path
     }
+}
+
+/// An RGBA8 image of `width` × `height` pixels (`rgba`, rows from the top) encoded as PNG.
+pub fn png(width: u32, height: u32, rgba: &[u8]) -> Vec<u8> {
+    encode(image::DynamicImage::ImageRgba8(image::RgbaImage::from_raw(width, height, rgba.to_vec()).expect("w·h·4 bytes")), image::ImageFormat::Png)
+}
+
+/// `img` encoded as `format` (PNG of any pixel type the crate writes, or JPEG of RGB8).
+pub fn encode(img: image::DynamicImage, format: image::ImageFormat) -> Vec<u8> {
+    let mut out = std::io::Cursor::new(Vec::new());
+    img.write_to(&mut out, format).expect("encode the test image");
+    out.into_inner()
 }
 
 /// The GLB container: 12-byte header, JSON chunk padded with spaces, BIN chunk padded with zeros.
