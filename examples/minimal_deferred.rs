@@ -94,6 +94,8 @@ fn run(path: &Path) -> Result<()> {
         ks: DVec3::splat(0.3),
         shininess: 32.0,
         two_sided: false,
+        emissive: DVec3::ZERO,
+        inputs: Default::default(),
     };
     let light = Light {
         name: None,

@@ -86,7 +86,10 @@ fn factors_alpha_modes_and_emission_are_read() {
     assert_eq!(s.surface.len(), s.vertices.len());
     // Bad values are one-line errors naming the material.
     for (material, what) in [
-        (json!({"emissiveFactor": [1, 1, 1], "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": -1}}}), "emissiveStrength"),
+        (
+            json!({"emissiveFactor": [1, 1, 1], "extensions": {"KHR_materials_emissive_strength": {"emissiveStrength": -1}}}),
+            "emissiveStrength",
+        ),
         (json!({"alphaMode": "MASK", "alphaCutoff": -0.5}), "alphaCutoff"),
     ] {
         let mut w = GltfWriter::new();
@@ -204,13 +207,21 @@ fn each_texture_and_colour_space_pair_is_decoded_once() {
 
 #[test]
 fn grey_16_bit_and_jpeg_images_become_rgba8() {
-    let grey = encode(image::DynamicImage::ImageLuma8(image::GrayImage::from_raw(2, 1, vec![10, 200]).unwrap()), image::ImageFormat::Png);
-    let grey_alpha =
-        encode(image::DynamicImage::ImageLumaA8(image::GrayAlphaImage::from_raw(1, 1, vec![7, 99]).unwrap()), image::ImageFormat::Png);
+    let grey = encode(
+        image::DynamicImage::ImageLuma8(image::GrayImage::from_raw(2, 1, vec![10, 200]).unwrap()),
+        image::ImageFormat::Png,
+    );
+    let grey_alpha = encode(
+        image::DynamicImage::ImageLumaA8(image::GrayAlphaImage::from_raw(1, 1, vec![7, 99]).unwrap()),
+        image::ImageFormat::Png,
+    );
     let rgb16 = image::ImageBuffer::<image::Rgb<u16>, _>::from_raw(1, 1, vec![65535u16, 0, 32896]).unwrap();
     let rgb16 = encode(image::DynamicImage::ImageRgb16(rgb16), image::ImageFormat::Png);
     // A flat colour survives JPEG's compression to within a few levels.
-    let jpeg = encode(image::DynamicImage::ImageRgb8(image::RgbImage::from_pixel(16, 8, image::Rgb([200, 100, 50]))), image::ImageFormat::Jpeg);
+    let jpeg = encode(
+        image::DynamicImage::ImageRgb8(image::RgbImage::from_pixel(16, 8, image::Rgb([200, 100, 50]))),
+        image::ImageFormat::Jpeg,
+    );
     assert!(jpeg.starts_with(&[0xFF, 0xD8]), "a JPEG");
     let mut w = GltfWriter::new();
     let images = [
@@ -261,10 +272,13 @@ fn an_external_png_is_read_under_the_path_policy() {
     assert!(s.warnings.iter().any(|l| l.contains("texture 0") && l.contains("factors are used")), "{:?}", s.warnings);
 }
 
+/// Adds a texture to a file and returns its index.
+type AddTexture = fn(&mut GltfWriter) -> usize;
+
 #[test]
 fn unusable_images_warn_and_use_the_factors_or_with_strict_are_errors() {
     // (what the texture is, a word the warning must contain)
-    let cases: [(fn(&mut GltfWriter) -> usize, &str); 4] = [
+    let cases: [(AddTexture, &str); 4] = [
         (
             |w| {
                 w.uses_extension("KHR_texture_basisu");
@@ -304,7 +318,8 @@ fn unusable_images_warn_and_use_the_factors_or_with_strict_are_errors() {
         let p = quad(&mut w, Some(m));
         scene_of(&mut w, vec![p]);
         let s = load(&w);
-        let named: Vec<&String> = s.warnings.iter().filter(|l| l.contains("texture 0 (baseColorTexture of material 0 'M')")).collect();
+        let named: Vec<&String> =
+            s.warnings.iter().filter(|l| l.contains("texture 0 (baseColorTexture of material 0 'M')")).collect();
         assert_eq!(named.len(), 1, "{why}: {:?}", s.warnings);
         assert!(named[0].contains(why) && named[0].ends_with("the material's factors are used"), "{why}: {}", named[0]);
         assert!(!s.warnings.iter().any(|l| l.contains("not applied")), "{:?}", s.warnings);
@@ -312,7 +327,10 @@ fn unusable_images_warn_and_use_the_factors_or_with_strict_are_errors() {
         assert_eq!(s.materials[0].kd.to_array(), [0.5, 0.25, 1.0], "{why}: the factors");
         assert!(s.surface.is_empty(), "{why}: nothing else needs surface inputs");
         let err = load_with(&w, &strict()).unwrap_err();
-        assert!(err.contains("texture 0 (baseColorTexture of material 0 'M')") && err.contains(why) && err.contains("--strict"), "{err}");
+        assert!(
+            err.contains("texture 0 (baseColorTexture of material 0 'M')") && err.contains(why) && err.contains("--strict"),
+            "{err}"
+        );
         assert!(!err.contains('\n'), "{err}");
     }
 }
@@ -343,11 +361,14 @@ fn texture_coordinates_and_colours_are_normalised() {
     p["attributes"]["TEXCOORD_1"] = json!(w.accessor(&uv1, U16, "VEC2", 3, true));
     let rgb: Vec<u8> = [255u8, 0, 51, 0, 255, 0, 0, 0, 255, 0, 0, 0].to_vec(); // 3 elements, padded to 4 bytes each
     let view = w.view(&rgb, Some(4));
-    p["attributes"]["COLOR_0"] = json!(w.push("accessors", json!({"bufferView": view, "componentType": U8, "normalized": true, "count": 3, "type": "VEC3"})));
+    p["attributes"]["COLOR_0"] = json!(
+        w.push("accessors", json!({"bufferView": view, "componentType": U8, "normalized": true, "count": 3, "type": "VEC3"}))
+    );
     p["material"] = json!(m);
     // A second primitive with COLOR_0 as u16 RGBA and no texture coordinates: defaults.
     let mut q = w.primitive(&tri, Some(&[[0.0, 0.0, 1.0]; 3]), None);
-    let rgba: Vec<u8> = [65535u16, 0, 0, 32768, 0, 65535, 0, 65535, 0, 0, 65535, 0].iter().flat_map(|x| x.to_le_bytes()).collect();
+    let rgba: Vec<u8> =
+        [65535u16, 0, 0, 32768, 0, 65535, 0, 65535, 0, 0, 65535, 0].iter().flat_map(|x| x.to_le_bytes()).collect();
     q["attributes"]["COLOR_0"] = json!(w.accessor(&rgba, U16, "VEC4", 3, true));
     // A third without either: defaults (uv 0, colour 1, tangent 0).
     let r = w.primitive(&tri, Some(&[[0.0, 0.0, 1.0]; 3]), None);
@@ -383,7 +404,7 @@ fn vertex_colours_alone_fill_the_surface_inputs() {
 fn tangents_are_transformed_to_world_space_and_flip_under_mirroring() {
     for (node, tangent_world, w_sign) in [
         // Rotated 90° about z: +x → +y.
-        (json!({"rotation": [0.0, 0.0, 0.70710678, 0.70710678]}), Vec3::Y, 1.0),
+        (json!({"rotation": [0.0, 0.0, std::f32::consts::FRAC_1_SQRT_2, std::f32::consts::FRAC_1_SQRT_2]}), Vec3::Y, 1.0),
         // Non-uniform scale: still unit length.
         (json!({"scale": [3.0, 1.0, 1.0]}), Vec3::X, 1.0),
         // Mirrored in x: the tangent points along −x and the bitangent sign flips.

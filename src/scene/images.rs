@@ -21,13 +21,13 @@ impl Default for DecodeLimits {
     }
 }
 
-/// Decodes a PNG (or any format the `image` crate is built with here), guessing the format from
+/// Decodes a PNG, JPEG or EXR (the formats the `image` crate is built with here), guessing the format from
 /// the bytes. The error is one line naming the rule broken, never the bytes.
 pub fn decode(bytes: &[u8], limits: DecodeLimits) -> Result<DynamicImage, String> {
     let mut reader =
         ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| format!("cannot read the image: {e}"))?;
     if reader.format().is_none() {
-        return Err("not an image in a supported format (PNG, EXR)".into());
+        return Err("not an image in a supported format (PNG, JPEG, EXR)".into());
     }
     let mut l = image::Limits::default();
     l.max_image_width = Some(limits.max_side);

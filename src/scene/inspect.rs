@@ -423,7 +423,9 @@ fn texture(
         Some(Outcome::Unusable(Unusable::Fallback(why))) => (TextureStatus::Fallback, why, None),
         Some(Outcome::Unusable(Unusable::Missing(why))) => (TextureStatus::Missing, why, None),
         None => match (availability(document, buffers, t), source(document, t)) {
-            (Availability::Present, _) => (TextureStatus::Present, format!("{place}; not decoded: no drawn material uses it"), None),
+            (Availability::Present, _) => {
+                (TextureStatus::Present, format!("{place}; not decoded: no drawn material uses it"), None)
+            }
             (Availability::Unusable(why), TextureSource::Extension { .. }) => (TextureStatus::Fallback, why, None),
             (Availability::Unusable(why), _) => (TextureStatus::Missing, why, None),
         },
@@ -495,7 +497,10 @@ fn ignored(document: &gltf::Document, drawn: Option<&gltf::Scene<'_>>) -> Vec<Ig
     }
     if !attributes.is_empty() {
         let list: Vec<String> = attributes.into_iter().collect();
-        add(format!("vertex attributes {}", list.join(", ")), "not used: POSITION, NORMAL, TANGENT, TEXCOORD_0/1 and COLOR_0 are");
+        add(
+            format!("vertex attributes {}", list.join(", ")),
+            "not used: POSITION, NORMAL, TANGENT, TEXCOORD_0/1 and COLOR_0 are",
+        );
     }
     if targets > 0 {
         add(format!("morph targets ({targets})"), REST_POSE);

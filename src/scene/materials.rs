@@ -97,21 +97,22 @@ pub(crate) fn texture_transform(ext: &Value, what: &str) -> Result<(DMat3, Optio
         let Some(v) = ext.get(key) else { return Ok(default) };
         let bad = || format!("{what}: {key} must be an array of 2 finite numbers");
         let a = v.as_array().filter(|a| a.len() == 2).ok_or_else(bad)?;
-        let x: Vec<f64> = a.iter().map(|x| x.as_f64().filter(|x| (*x as f32).is_finite()).ok_or_else(bad)).collect::<Result<_, _>>()?;
+        let x: Vec<f64> =
+            a.iter().map(|x| x.as_f64().filter(|x| (*x as f32).is_finite()).ok_or_else(bad)).collect::<Result<_, _>>()?;
         Ok(DVec2::new(x[0], x[1]))
     };
     let offset = pair("offset", DVec2::ZERO)?;
     let scale = pair("scale", DVec2::ONE)?;
     let rotation = match ext.get("rotation") {
         None => 0.0,
-        Some(v) => v.as_f64().filter(|x| (*x as f32).is_finite()).ok_or_else(|| format!("{what}: rotation must be a finite number"))?,
+        Some(v) => {
+            v.as_f64().filter(|x| (*x as f32).is_finite()).ok_or_else(|| format!("{what}: rotation must be a finite number"))?
+        }
     };
     let tex_coord = match ext.get("texCoord") {
         None => None,
         Some(v) => Some(
-            v.as_u64()
-                .and_then(|x| u32::try_from(x).ok())
-                .ok_or_else(|| format!("{what}: texCoord must be an integer >= 0"))?,
+            v.as_u64().and_then(|x| u32::try_from(x).ok()).ok_or_else(|| format!("{what}: texCoord must be an integer >= 0"))?,
         ),
     };
     Ok((transform_matrix(offset, rotation, scale), tex_coord))
@@ -139,6 +140,9 @@ pub(crate) enum Outcome {
     Unusable(Unusable),
 }
 
+/// A decoded image: width, height, RGBA8 texels.
+pub(crate) type Decoded = (u32, u32, Vec<u8>);
+
 /// The scene's textures, each (glTF texture, colour space) pair once, each image decoded once.
 pub(crate) struct TextureTable<'d> {
     document: &'d gltf::Document,
@@ -146,8 +150,8 @@ pub(crate) struct TextureTable<'d> {
     policy: ImagePolicy,
     pub textures: Vec<Texture>,
     entries: HashMap<(usize, ColorSpace), u32>,
-    /// Per glTF texture: decoded (w, h, RGBA8) or why not.
-    decoded: HashMap<usize, Result<(u32, u32, std::rc::Rc<Vec<u8>>), Unusable>>,
+    /// Per glTF texture: its decoded image or why not.
+    decoded: HashMap<usize, Result<Decoded, Unusable>>,
     /// The warnings, each unusable texture named once.
     pub warnings: Vec<String>,
 }
@@ -200,9 +204,10 @@ impl<'d> TextureTable<'d> {
         }
         let first = !self.decoded.contains_key(&use_.texture);
         let (document, buffers) = (self.document, self.buffers);
-        let decoded = self.decoded.entry(use_.texture).or_insert_with(|| {
-            textures::decode(document, buffers, use_.texture, DecodeLimits::default()).map(|(w, h, p)| (w, h, p.into()))
-        });
+        let decoded = self
+            .decoded
+            .entry(use_.texture)
+            .or_insert_with(|| textures::decode(document, buffers, use_.texture, DecodeLimits::default()));
         let (width, height, pixels) = match decoded {
             Ok(d) => d.clone(),
             Err(why) => {
@@ -219,7 +224,7 @@ impl<'d> TextureTable<'d> {
             name,
             width,
             height,
-            pixels: pixels.to_vec(),
+            pixels,
             color_space: key.1,
             sampler: textures::sampler(document, use_.texture),
         });
@@ -231,7 +236,12 @@ impl<'d> TextureTable<'d> {
 
 /// Fills `material`'s texture slots (glTF material `m`) from the table; a slot whose texture cannot
 /// be used stays empty (the factors are drawn), with the table's warning.
-pub(crate) fn resolve(json: &gltf::json::Material, m: usize, material: &mut Material, table: &mut TextureTable<'_>) -> Result<(), String> {
+pub(crate) fn resolve(
+    json: &gltf::json::Material,
+    m: usize,
+    material: &mut Material,
+    table: &mut TextureTable<'_>,
+) -> Result<(), String> {
     let owner = label("material", m, json.name.as_deref());
     for use_ in slots(json, &owner)? {
         let Some(texture) = table.get(&use_, m)? else { continue };
@@ -286,7 +296,8 @@ mod tests {
         assert_eq!((m, set), (DMat3::IDENTITY, None));
         let (_, set) = texture_transform(&serde_json::json!({"texCoord": 1}), "x").unwrap();
         assert_eq!(set, Some(1));
-        for bad in [serde_json::json!({"offset": [1]}), serde_json::json!({"rotation": "r"}), serde_json::json!({"texCoord": -1})] {
+        for bad in [serde_json::json!({"offset": [1]}), serde_json::json!({"rotation": "r"}), serde_json::json!({"texCoord": -1})]
+        {
             let err = texture_transform(&bad, "material 0: baseColorTexture KHR_texture_transform").unwrap_err();
             assert!(err.starts_with("material 0: baseColorTexture KHR_texture_transform: ") && !err.contains('\n'), "{err}");
         }

@@ -52,8 +52,7 @@ pub(crate) fn generate(
     transform: DMat3,
 ) {
     let uvs = surface.iter().map(|s| transform.transform_point2(DVec2::from(s.uv[set].map(f64::from)))).collect();
-    let mut corners =
-        Corners { positions, normals, uvs, triangles, out: vec![[0.0; 4]; 3 * triangles.len()] };
+    let mut corners = Corners { positions, normals, uvs, triangles, out: vec![[0.0; 4]; 3 * triangles.len()] };
     if !mikktspace::generate_tangents(&mut corners) {
         return;
     }

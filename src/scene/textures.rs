@@ -88,7 +88,7 @@ pub(crate) fn decode(
     buffers: &Buffers,
     t: usize,
     limits: DecodeLimits,
-) -> Result<(u32, u32, Vec<u8>), Unusable> {
+) -> Result<super::materials::Decoded, Unusable> {
     let i = match source(document, t) {
         TextureSource::Image(i) => i,
         TextureSource::Extension { extension, format, .. } => {
@@ -116,7 +116,9 @@ pub(crate) fn decode(
         Ok(image::ImageFormat::Png | image::ImageFormat::Jpeg) => {}
         Ok(other) => {
             let name = other.extensions_str().first().copied().unwrap_or("?").to_uppercase();
-            return Err(Unusable::Fallback(format!("its image {i} is {name}, which illume does not decode (PNG and JPEG it does)")));
+            return Err(Unusable::Fallback(format!(
+                "its image {i} is {name}, which illume does not decode (PNG and JPEG it does)"
+            )));
         }
         Err(_) => return Err(Unusable::Fallback(format!("its image {i} is not PNG or JPEG"))),
     }

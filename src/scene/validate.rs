@@ -126,7 +126,9 @@ fn surface(scene: &Scene) -> Result<(), String> {
             scene.vertices.len()
         ));
     }
-    if let Some(at) = scene.surface.iter().position(|s| !s.uv.iter().flatten().chain(&s.color).chain(&s.tangent).all(|x| x.is_finite())) {
+    if let Some(at) =
+        scene.surface.iter().position(|s| !s.uv.iter().flatten().chain(&s.color).chain(&s.tangent).all(|x| x.is_finite()))
+    {
         return Err(format!("surface vertex {at}: a texture coordinate, colour or tangent is not finite"));
     }
     for (i, t) in scene.textures.iter().enumerate() {
@@ -266,7 +268,10 @@ mod tests {
         type Breaker = fn(&mut Scene);
         let cases: [(Breaker, &str); 17] = [
             (|s| s.surface = vec![Default::default(); 2], "2 surface vertices for 3 vertices"),
-            (|s| s.materials[0].inputs.base_color = Some(crate::scene::TextureRef::new(0)), "material 0: base colour texture 0 out of range"),
+            (
+                |s| s.materials[0].inputs.base_color = Some(crate::scene::TextureRef::new(0)),
+                "material 0: base colour texture 0 out of range",
+            ),
             (
                 |s| {
                     s.textures.push(texture(1, 1));

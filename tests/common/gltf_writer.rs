@@ -228,7 +228,10 @@ impl GltfWriter {
 
 /// An RGBA8 image of `width` × `height` pixels (`rgba`, rows from the top) encoded as PNG.
 pub fn png(width: u32, height: u32, rgba: &[u8]) -> Vec<u8> {
-    encode(image::DynamicImage::ImageRgba8(image::RgbaImage::from_raw(width, height, rgba.to_vec()).expect("w·h·4 bytes")), image::ImageFormat::Png)
+    encode(
+        image::DynamicImage::ImageRgba8(image::RgbaImage::from_raw(width, height, rgba.to_vec()).expect("w·h·4 bytes")),
+        image::ImageFormat::Png,
+    )
 }
 
 /// `img` encoded as `format` (PNG of any pixel type the crate writes, or JPEG of RGB8).
