@@ -462,3 +462,48 @@ fn mikktspace_tangents_for_a_normal_mapped_plane_without_tangent() {
         }
     }
 }
+
+#[test]
+fn inspect_says_which_inputs_each_material_uses_and_what_each_texture_decoded_to() {
+    let mut w = GltfWriter::new();
+    let image = w.image_in_view(&png_2x2(), "image/png");
+    let t = w.texture(image, Some(json!({"magFilter": 9728, "wrapS": 33071})));
+    let orm = w.texture(image, None);
+    let m = w.material(json!({"name": "Wood", "alphaMode": "MASK", "emissiveFactor": [1, 1, 1],
+        "pbrMetallicRoughness": {"baseColorTexture": {"index": t}, "metallicRoughnessTexture": {"index": orm}},
+        "normalTexture": {"index": t, "scale": 2}, "occlusionTexture": {"index": orm}}));
+    let mut p = quad(&mut w, Some(m));
+    p["attributes"]["COLOR_0"] = json!(w.floats(&[[1.0f32, 1.0, 1.0]; 4]));
+    scene_of(&mut w, vec![p]);
+    let dir = tempfile::tempdir().expect("temp dir");
+    let path = w.write(dir.path(), "scene", Container::Glb);
+    let i = scene::inspect::inspect(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert!(i.render.loads, "{:?}", i.render);
+    let used = &i.materials[0].used;
+    for expected in [
+        "baseColorTexture (texture 0, TEXCOORD_0) → kd, ka, alpha",
+        "normalTexture (texture 0, TEXCOORD_0) (scale 2) → the Phong-path normal",
+        "emissiveFactor → ke",
+        "COLOR_0 (vertex colours) → kd, ka, alpha",
+        "alphaMode MASK (cutoff 0.5)",
+    ] {
+        assert!(used.iter().any(|u| u == expected), "{expected:?} not in {used:?}");
+    }
+    let ignored = &i.materials[0].ignored;
+    assert!(ignored.iter().any(|x| x.starts_with("occlusionTexture (texture 1; not used")), "{ignored:?}");
+    use scene::inspect::TextureStatus;
+    assert_eq!(i.textures.iter().map(|t| t.status).collect::<Vec<_>>(), [TextureStatus::Decoded, TextureStatus::Present]);
+    let d = i.textures[0].decoded.as_ref().expect("decoded");
+    assert_eq!((d.width, d.height, d.color_spaces.as_slice()), (2, 2, ["sRGB", "linear"].as_slice()));
+    assert_eq!(d.sampler, "wrap CLAMP_TO_EDGE/REPEAT, mag NEAREST, min LINEAR, mipmaps LINEAR");
+    assert!(i.textures[0].detail.contains("2×2, sRGB and linear"), "{}", i.textures[0].detail);
+    let features: Vec<(&str, &str)> = i.ignored.iter().map(|x| (x.feature.as_str(), x.instead.as_str())).collect();
+    assert!(
+        features.contains(&("metallicRoughnessTexture and occlusionTexture", "not used (Blinn-Phong has no such term)")),
+        "{features:?}"
+    );
+    assert!(!features.iter().any(|(f, _)| f.contains("vertex attributes")), "TEXCOORD_0 and COLOR_0 are used: {features:?}");
+    let v = serde_json::to_value(&i).unwrap();
+    assert_eq!(v["textures"][0]["status"], "decoded");
+    assert_eq!(v["textures"][0]["decoded"]["width"], 2);
+}
