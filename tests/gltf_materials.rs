@@ -107,6 +107,10 @@ fn a_scene_of_factors_alone_has_no_surface_inputs() {
     let m = w.material(json!({"pbrMetallicRoughness": {"baseColorFactor": [1, 0, 0, 1]}, "emissiveFactor": [1, 1, 1]}));
     let p = quad(&mut w, Some(m));
     scene_of(&mut w, vec![p]);
+    // A MASK material and a textured one that no primitive uses change nothing.
+    let image = w.image_in_view(&png_2x2(), "image/png");
+    let t = w.texture(image, None);
+    w.material(json!({"alphaMode": "MASK", "pbrMetallicRoughness": {"baseColorTexture": {"index": t}}}));
     let s = load(&w);
     assert!(s.surface.is_empty() && s.textures.is_empty() && !s.has_surface_inputs());
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);

@@ -110,7 +110,8 @@ pub(crate) fn build_with_outcomes(
     }
     let normal_maps: Vec<Option<(usize, glam::DMat3)>> =
         materials.iter().map(|m| m.inputs.normal.map(|(r, _)| (r.tex_coord as usize, r.transform))).collect();
-    let surface_needed = colors || materials.iter().any(|m| m.inputs.needs_surface_inputs());
+    // Only drawn materials count: an unused MASK material does not make the scene textured.
+    let surface_needed = colors || materials.iter().zip(&drawn).any(|(m, &d)| d && m.inputs.needs_surface_inputs());
     // Primitives without a material get glTF's default material, appended once after the file's own.
     let mut default_index = None;
     let mut material_index = |index: Option<usize>| match index {
