@@ -126,4 +126,20 @@ mod tests {
         assert_eq!(w(t[1][0]), -w(0), "{s:?}");
         assert_eq!(w(t[1][2]), w(t[1][0]));
     }
+
+    #[test]
+    fn degenerate_primitives_keep_zero_or_finite_tangents() {
+        // All corners at one point, zero normals, one uv; a triangle repeating a vertex; no triangles.
+        let cases: [(Vec<DVec3>, Vec<DVec3>, Vec<[u32; 3]>); 3] = [
+            (vec![DVec3::ONE; 3], vec![DVec3::ZERO; 3], vec![[0, 1, 2]]),
+            (vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![DVec3::Z; 3], vec![[0, 0, 1], [0, 1, 2]]),
+            (vec![DVec3::ZERO], vec![DVec3::Z], vec![]),
+        ];
+        for (mut p, mut n, mut t) in cases {
+            let mut s = vec![SurfaceVertex::default(); p.len()];
+            generate(&mut p, &mut n, &mut s, &mut t, 0, DMat3::IDENTITY);
+            assert!(s.iter().all(|v| v.tangent.iter().all(|x| x.is_finite())), "{s:?}");
+            assert_eq!((p.len(), n.len()), (s.len(), s.len()));
+        }
+    }
 }
