@@ -1,6 +1,6 @@
 //! The lighting equation on the CPU — the same formula as glsl/lighting.glsl, term for term:
 //!
-//!   I = ka·Ia + Σ_i att_i · spot_i · I_li · [ kd·(N·L_i) + ks·spec_i ]      (Phong 1975; OpenGL 1.x)
+//!   I = ke + ka·Ia + Σ_i att_i · spot_i · I_li · [ kd·(N·L_i) + ks·spec_i ]      (Phong 1975; OpenGL 1.x)
 //!
 //! both bracket terms only where N·L_i > 0; spec_i = (N·H)^n (Blinn-Phong) or (V·R)^n, R = 2(L·N)N − L
 //! (Phong), only where its base > 0; att_i = 1/(kc + kl·d + kq·d²) or the KHR_lights_punctual window
@@ -86,6 +86,8 @@ macro_rules! lighting_equation {
 
         #[derive(Clone, Copy, Debug, PartialEq)]
         pub struct Material {
+            /// The emitted radiance, added as a constant term.
+            pub ke: $vec,
             pub ka: $vec,
             pub kd: $vec,
             pub ks: $vec,
@@ -94,7 +96,7 @@ macro_rules! lighting_equation {
 
         impl From<&scene::Material> for Material {
             fn from(m: &scene::Material) -> Self {
-                Material { ka: v(m.ka), kd: v(m.kd), ks: v(m.ks), shininess: m.shininess as $real }
+                Material { ke: v(m.emissive), ka: v(m.ka), kd: v(m.kd), ks: v(m.ks), shininess: m.shininess as $real }
             }
         }
 
@@ -210,12 +212,13 @@ macro_rules! lighting_equation {
             }
         }
 
-        /// The whole equation at one point: ambient plus every light. `n == 0` means no usable normal
+        /// The whole equation at one point: emission, ambient and every light. `n == 0` means no usable normal
         /// (ambient only), as on the GPU. `p` and `eye` share the lights' origin.
         pub fn shade(lights: &[Light], m: &Material, ambient: $vec, model: SpecularModel, p: $vec, n: $vec, eye: $vec) -> $vec {
             let a = m.ka * ambient;
-            // A NaN ambient term is 0; the sum is sanitised as every shader's colour write is.
-            let mut color = if (a.x + a.y + a.z).is_nan() { $vec::ZERO } else { a };
+            // A NaN emission or ambient term is 0; the sum is sanitised as every shader's colour write is.
+            let finite_or_zero = |c: $vec| if (c.x + c.y + c.z).is_nan() { $vec::ZERO } else { c };
+            let mut color = finite_or_zero(m.ke) + finite_or_zero(a);
             let to_eye = eye - p;
             let dist = to_eye.length();
             if n == $vec::ZERO || dist == 0.0 {
@@ -258,4 +261,23 @@ pub fn spot_attenuation(direction: DVec3, inner: f64, outer: f64, falloff: SpotF
 
 pub fn light_contribution(light: &Light, m: &Material, model: SpecularModel, p: DVec3, n: DVec3, v: DVec3) -> DVec3 {
     self::f64::light_contribution(&self::f64::Light::camera_relative(light, DVec3::ZERO), &m.into(), model, p, n, v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::f64::{shade, Material};
+    use crate::options::SpecularModel;
+    use glam::DVec3;
+
+    #[test]
+    fn emission_is_a_constant_term_and_a_nan_emission_is_dropped() {
+        let m = Material { ke: DVec3::new(0.5, 0.25, 0.0), ka: DVec3::splat(0.5), kd: DVec3::ONE, ks: DVec3::ZERO, shininess: 1.0 };
+        let ambient = DVec3::new(0.2, 0.2, 0.2);
+        // No lights, and no normal: emission plus ambient.
+        let c = shade(&[], &m, ambient, SpecularModel::BlinnPhong, DVec3::ZERO, DVec3::ZERO, DVec3::Z);
+        assert_eq!(c, DVec3::new(0.6, 0.35, 0.1));
+        let nan = Material { ke: DVec3::new(f64::NAN, 0.0, 0.0), ..m };
+        let c = shade(&[], &nan, ambient, SpecularModel::BlinnPhong, DVec3::ZERO, DVec3::Z, DVec3::Z);
+        assert_eq!(c, DVec3::splat(0.1), "a NaN ke leaves ambient alone");
+    }
 }
