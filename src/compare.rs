@@ -3,11 +3,13 @@
 //! ([`max_abs_diff`]).
 //!
 //! Per pixel the error is the largest absolute channel difference in linear values (so "2/255" means
-//! what it means for an 8-bit linear image). Pixels the truth does not cover are left out (the
+//! what it means for an 8-bit linear image), or, with [`Levels::Srgb8`], in the 8-bit sRGB-encoded
+//! levels a PNG would store, divided by 255 (so "2/255" is two output levels). Pixels the truth does not cover are left out (the
 //! silhouette of a tessellated mesh is measured by coverage, not by colour). A NaN or infinite value
 //! is an infinite error, never a skipped one: `f64::max` and `f32::max` drop NaN, so every comparison
 //! here tests finiteness before it folds.
 
+use crate::output::{quantise, Transfer};
 use crate::reference::TruthImage;
 use glam::DVec3;
 
@@ -45,9 +47,24 @@ fn max_channel(v: DVec3) -> f64 {
     v.max_element()
 }
 
+/// The values a pixel's error is measured in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Levels {
+    /// Linear values as rendered.
+    Linear,
+    /// Both values clamped to [0, 1], sRGB-encoded and quantised to 8 bits as the default PNG output
+    /// does ([`crate::output::quantise`]); the error is the level difference / 255.
+    Srgb8,
+}
+
 /// Compares `gpu` (linear RGBA, row-major) with `truth` over the truth's covered pixels. `background`
 /// is what the GPU writes where it has no geometry (to count missed pixels).
 pub fn compare(gpu: &[[f32; 4]], truth: &TruthImage, background: DVec3) -> ErrorStats {
+    compare_in(gpu, truth, background, Levels::Linear)
+}
+
+/// [`compare`] with the errors measured in `levels`.
+pub fn compare_in(gpu: &[[f32; 4]], truth: &TruthImage, background: DVec3, levels: Levels) -> ErrorStats {
     let mut errors = Vec::with_capacity(gpu.len());
     let mut s = ErrorStats::default();
     let mut peak_index = None;
@@ -57,7 +74,7 @@ pub fn compare(gpu: &[[f32; 4]], truth: &TruthImage, background: DVec3) -> Error
         if g3 == background.as_vec3().as_dvec3() {
             s.missed += 1;
         }
-        errors.push(pixel_error(g3, *t));
+        errors.push(pixel_error_in(g3, *t, levels));
         if max_channel(*t) > s.truth_peak {
             s.truth_peak = max_channel(*t);
             peak_index = Some(i);
@@ -95,11 +112,22 @@ pub fn covered_errors(gpu: &[[f32; 4]], truth: &TruthImage) -> Vec<f64> {
 /// A pixel's error: the largest channel difference; +Inf if any channel is not finite (tested before
 /// max_element, which would drop a NaN channel).
 pub fn pixel_error(gpu: DVec3, truth: DVec3) -> f64 {
+    pixel_error_in(gpu, truth, Levels::Linear)
+}
+
+/// [`pixel_error`] in `levels`; +Inf if any channel of either value is not finite (tested before
+/// quantising, which would map NaN to level 0 and clamp infinities to a level).
+pub fn pixel_error_in(gpu: DVec3, truth: DVec3, levels: Levels) -> f64 {
     let d = gpu - truth;
-    if d.is_finite() {
-        d.abs().max_element()
-    } else {
-        f64::INFINITY
+    if !d.is_finite() {
+        return f64::INFINITY;
+    }
+    match levels {
+        Levels::Linear => d.abs().max_element(),
+        Levels::Srgb8 => {
+            let level = |c: f64| f64::from(quantise(c as f32, Transfer::Srgb));
+            (0..3).map(|c| (level(gpu[c]) - level(truth[c])).abs()).fold(0.0, f64::max) / 255.0
+        }
     }
 }
 
@@ -188,6 +216,25 @@ mod tests {
             }
         }
         assert_eq!(max_abs_diff(&good, &good[..3], 4), f32::INFINITY);
+    }
+
+    #[test]
+    fn srgb8_errors_are_output_level_differences() {
+        // 0.5 linear encodes to 0.7354 → level 188 (187.52 rounds up); 0.25 to 0.5371 → 137 (136.96);
+        // the dark end is steep: 0.002 linear is level 7 (12.92 · 0.002 · 255 = 6.59).
+        let e = |g: f64, t: f64| pixel_error_in(DVec3::splat(g), DVec3::splat(t), Levels::Srgb8) * 255.0;
+        assert_eq!(e(0.5, 0.5), 0.0);
+        assert_eq!(e(0.5, 0.25), 51.0);
+        assert_eq!(e(0.002, 0.0), 7.0);
+        // Above 1 both saturate to level 255, as the PNG would.
+        assert_eq!(e(1.5, 1.0), 0.0);
+        for bad in [f64::NAN, f64::INFINITY] {
+            assert_eq!(pixel_error_in(DVec3::new(0.5, bad, 0.5), DVec3::splat(0.5), Levels::Srgb8), f64::INFINITY);
+            assert_eq!(pixel_error_in(DVec3::splat(0.5), DVec3::new(bad, 0.5, 0.5), Levels::Srgb8), f64::INFINITY);
+        }
+        let truth = TruthImage { width: 2, height: 1, pixels: vec![Some(DVec3::splat(0.5)), Some(DVec3::splat(0.002))] };
+        let s = compare_in(&[[0.5, 0.5, 0.5, 1.0], [0.0, 0.0, 0.0, 1.0]], &truth, DVec3::ONE, Levels::Srgb8);
+        assert!((s.max - 7.0 / 255.0).abs() < 1e-15 && s.within_2_255 == 0.5, "{s:?}");
     }
 
     #[test]

@@ -271,7 +271,8 @@ mod tests {
 
     #[test]
     fn emission_is_a_constant_term_and_a_nan_emission_is_dropped() {
-        let m = Material { ke: DVec3::new(0.5, 0.25, 0.0), ka: DVec3::splat(0.5), kd: DVec3::ONE, ks: DVec3::ZERO, shininess: 1.0 };
+        let m =
+            Material { ke: DVec3::new(0.5, 0.25, 0.0), ka: DVec3::splat(0.5), kd: DVec3::ONE, ks: DVec3::ZERO, shininess: 1.0 };
         let ambient = DVec3::new(0.2, 0.2, 0.2);
         // No lights, and no normal: emission plus ambient.
         let c = shade(&[], &m, ambient, SpecularModel::BlinnPhong, DVec3::ZERO, DVec3::ZERO, DVec3::Z);

@@ -82,9 +82,8 @@ pub fn sample(texture: &Texture, uv: DVec2) -> DVec4 {
             let (i0, j0) = (u0.floor(), v0.floor());
             let (alpha, beta) = (u0 - i0, v0 - j0);
             let (i0, j0) = (i0 as i64, j0 as i64);
-            let read = |di: i64, dj: i64| {
-                texel(texture, wrap_texel(i0 + di, w, sampler.wrap_s), wrap_texel(j0 + dj, h, sampler.wrap_t))
-            };
+            let read =
+                |di: i64, dj: i64| texel(texture, wrap_texel(i0 + di, w, sampler.wrap_s), wrap_texel(j0 + dj, h, sampler.wrap_t));
             (1.0 - alpha) * (1.0 - beta) * read(0, 0)
                 + alpha * (1.0 - beta) * read(1, 0)
                 + (1.0 - alpha) * beta * read(0, 1)

@@ -16,29 +16,13 @@ use rayon::prelude::*;
 #[derive(Clone, Copy, Debug)]
 pub enum Surface {
     /// The parallelogram origin + u·a + v·b, u, v ∈ [0, 1], front face towards a × b.
-    Quad {
-        origin: DVec3,
-        a: DVec3,
-        b: DVec3,
-        material: u32,
-    },
+    Quad { origin: DVec3, a: DVec3, b: DVec3, material: u32 },
     /// A [`Surface::Quad`] with texture coordinates and vertex colours given at origin, origin + a
     /// and origin + b (in that order) and affine over the quad, and the tangent frame of that uv
     /// mapping (`uv_tangent`): what `SceneBuilder::textured_quad` builds from the same arguments.
-    TexturedQuad {
-        origin: DVec3,
-        a: DVec3,
-        b: DVec3,
-        material: u32,
-        uv: [DVec2; 3],
-        color: [DVec4; 3],
-    },
+    TexturedQuad { origin: DVec3, a: DVec3, b: DVec3, material: u32, uv: [DVec2; 3], color: [DVec4; 3] },
     /// A sphere: its surface inputs are the defaults (uv 0, colour 1, no tangent).
-    Sphere {
-        center: DVec3,
-        radius: f64,
-        material: u32,
-    },
+    Sphere { center: DVec3, radius: f64, material: u32 },
 }
 
 /// A ray's hit: distance, outward unit normal, material and the interpolated surface inputs.
@@ -73,8 +57,9 @@ impl Surface {
     /// Nearest hit along the ray with t > 0.
     fn intersect(&self, o: DVec3, d: DVec3) -> Option<Hit> {
         match *self {
-            Surface::Quad { origin, a, b, material } => quad_hit(origin, a, b, o, d)
-                .map(|(t, normal, _)| Hit { t, normal, material, point: SurfacePoint::default() }),
+            Surface::Quad { origin, a, b, material } => {
+                quad_hit(origin, a, b, o, d).map(|(t, normal, _)| Hit { t, normal, material, point: SurfacePoint::default() })
+            }
             Surface::TexturedQuad { origin, a, b, material, uv, color } => quad_hit(origin, a, b, o, d).map(|(t, normal, st)| {
                 let point = SurfacePoint {
                     uv: uv[0] + st.x * (uv[1] - uv[0]) + st.y * (uv[2] - uv[0]),
@@ -132,7 +117,8 @@ pub fn render_truth(scene: &Scene, surfaces: &[Surface], view: &View, model: Spe
                         })
                         .collect();
                     hits.sort_by(|a, b| a.t.total_cmp(&b.t));
-                    let hit = hits.into_iter().find(|h| !material::discards(scene, &scene.materials[h.material as usize], &h.point));
+                    let hit =
+                        hits.into_iter().find(|h| !material::discards(scene, &scene.materials[h.material as usize], &h.point));
                     hit.map(|h| {
                         let p = o + h.t * d;
                         let n = if h.normal.dot(d) > 0.0 { -h.normal } else { h.normal };
@@ -210,7 +196,8 @@ mod tests {
             color_space: ColorSpace::Srgb,
             sampler: Sampler { mag: Filter::Nearest, wrap_s: Wrap::ClampToEdge, wrap_t: Wrap::ClampToEdge, ..Sampler::default() },
         });
-        let mut m = Material { ka: DVec3::new(0.5, 1.0, 1.0), ks: DVec3::ZERO, emissive: DVec3::splat(0.25), ..Material::default() };
+        let mut m =
+            Material { ka: DVec3::new(0.5, 1.0, 1.0), ks: DVec3::ZERO, emissive: DVec3::splat(0.25), ..Material::default() };
         m.inputs.base_color = Some(TextureRef::new(texture));
         m.inputs.emissive = Some(TextureRef::new(texture));
         let m = b.material(m);

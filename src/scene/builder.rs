@@ -97,7 +97,15 @@ impl SceneBuilder {
     /// triangle they equal the truth's `Surface::TexturedQuad` with the same arguments everywhere.
     /// Both texture coordinate sets carry `uv`; the tangent is [`uv_tangent`]'s. The vertices
     /// before it get default surface inputs (uv 0, colour 1, no tangent), as do later plain meshes.
-    pub fn textured_quad(&mut self, origin: DVec3, a: DVec3, b: DVec3, uv: [DVec2; 3], color: [DVec4; 3], material: u32) -> &mut Self {
+    pub fn textured_quad(
+        &mut self,
+        origin: DVec3,
+        a: DVec3,
+        b: DVec3,
+        uv: [DVec2; 3],
+        color: [DVec4; 3],
+        material: u32,
+    ) -> &mut Self {
         self.quad(origin, a, b, material);
         let n = self.scene.vertices.len();
         self.scene.surface.resize(n, SurfaceVertex::default());
