@@ -270,8 +270,8 @@ fn an_alpha_masked_plane_covers_what_the_truth_covers() {
         };
         let (mut edge_pixels, mut edge_mismatches, mut errors) = (0, 0, Vec::new());
         let front_pixels = truth_front.iter().filter(|&&f| f).count();
-        for i in 0..gpu.len() {
-            let mismatch = front_of(gpu_rgb(i)) != truth_front[i];
+        for (i, &shows_front) in truth_front.iter().enumerate() {
+            let mismatch = front_of(gpu_rgb(i)) != shows_front;
             if near_edge(i) {
                 edge_pixels += 1;
                 edge_mismatches += mismatch as usize;

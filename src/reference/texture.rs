@@ -181,6 +181,32 @@ mod tests {
     }
 
     #[test]
+    fn wrap_modes_have_their_symmetries_at_any_coordinate() {
+        // REPEAT has period 1; MIRRORED_REPEAT is even about 0 and about 1 and has period 2;
+        // CLAMP_TO_EDGE is constant beyond the last texel centre. Checked for both filters on a
+        // random-looking texture, at coordinates that are not texel centres or edges.
+        let mut t = numbered(ColorSpace::Srgb, Wrap::Repeat, Filter::Linear);
+        t.pixels = (0..t.pixels.len()).map(|i| (i * 97 % 251) as u8).collect();
+        let close = |a: DVec4, b: DVec4| (a - b).abs().max_element() < 1e-12;
+        for mag in [Filter::Nearest, Filter::Linear] {
+            for k in 0..40 {
+                let uv = DVec2::new(-1.7 + 0.0913 * k as f64, 0.37 - 0.0571 * k as f64);
+                let with =
+                    |wrap| Texture { sampler: Sampler { wrap_s: wrap, wrap_t: wrap, mag, min: mag, mipmap: None }, ..t.clone() };
+                let (r, m, c) = (with(Wrap::Repeat), with(Wrap::MirroredRepeat), with(Wrap::ClampToEdge));
+                assert!(close(sample(&r, uv), sample(&r, uv + DVec2::new(1.0, -3.0))), "{mag:?} repeat at {uv}");
+                assert!(close(sample(&m, uv), sample(&m, -uv)), "{mag:?} mirrored about 0 at {uv}");
+                assert!(close(sample(&m, uv), sample(&m, DVec2::splat(2.0) - uv)), "{mag:?} mirrored about 1 at {uv}");
+                assert!(close(sample(&m, uv), sample(&m, uv + DVec2::new(2.0, -4.0))), "{mag:?} mirrored period at {uv}");
+                let clamped = DVec2::new(uv.x.clamp(0.5 / 4.0, 3.5 / 4.0), uv.y.clamp(0.5 / 2.0, 1.5 / 2.0));
+                if mag == Filter::Linear {
+                    assert!(close(sample(&c, uv), sample(&c, clamped)), "clamp at {uv}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn srgb_texels_are_decoded_before_filtering() {
         // The standard's known points: 0 → 0, 1 → 1, 0.5 → 0.214 041; the linear segment below 0.04045.
         assert_eq!(srgb_decode(0.0), 0.0);
