@@ -107,18 +107,23 @@ pub fn render_truth(scene: &Scene, surfaces: &[Surface], view: &View, model: Spe
             (0..view.width)
                 .map(|x| {
                     let (o, d) = view.pixel_ray(x, y);
-                    let mut hits: Vec<Hit> = surfaces
-                        .iter()
-                        .filter_map(|s| s.intersect(o, d))
-                        .filter(|h| {
+                    let hits = || {
+                        surfaces.iter().filter_map(move |s| s.intersect(o, d)).filter(move |h| {
                             let depth = (o + h.t * d - eye).dot(forward);
                             view.in_depth_range(depth)
                                 && (h.normal.dot(d) < 0.0 || scene.materials[h.material as usize].two_sided)
                         })
-                        .collect();
-                    hits.sort_by(|a, b| a.t.total_cmp(&b.t));
-                    let hit =
-                        hits.into_iter().find(|h| !material::discards(scene, &scene.materials[h.material as usize], &h.point));
+                    };
+                    let discarded = |h: &Hit| material::discards(scene, &scene.materials[h.material as usize], &h.point);
+                    // The nearest hit; only where it is discarded are all hits sorted to find the next.
+                    let hit = match hits().min_by(|a, b| a.t.total_cmp(&b.t)) {
+                        Some(h) if discarded(&h) => {
+                            let mut all: Vec<Hit> = hits().collect();
+                            all.sort_by(|a, b| a.t.total_cmp(&b.t));
+                            all.into_iter().find(|h| !discarded(h))
+                        }
+                        nearest => nearest,
+                    };
                     hit.map(|h| {
                         let p = o + h.t * d;
                         let n = if h.normal.dot(d) > 0.0 { -h.normal } else { h.normal };
