@@ -43,7 +43,7 @@ layout(std430, set = 0, binding = 4) readonly buffer Lights { Light lights[]; };
 layout(std430, set = 0, binding = 5) readonly buffer Materials { Material materials[]; };
 // With MATERIALS_UNIFORM (scenes of at most UNIFORM_MATERIALS materials), the first
 // UNIFORM_MATERIALS of binding 5 again, as a uniform buffer (the host pads the buffer to that many;
-// 12 KiB, under the 16 KiB every Vulkan device allows). Why: lavapipe (Mesa 22.3's gallivm) loads a
+// 16 KiB, the most every Vulkan device allows). Why: lavapipe (Mesa 22.3's gallivm) loads a
 // storage-buffer element at a per-pixel index lane by lane, each word behind a branch on the lane's
 // mask and one on the buffer's bounds; a uniform-buffer element at a per-pixel index is a
 // branch-free gather per word. Measured in docs/performance.md ("Materials from a uniform buffer").
@@ -61,6 +61,13 @@ layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNIFOR
 
 // The tile culling pass's lists (lighting_params.glsl has their layout).
 layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words[]; };
+
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+// The G-buffer's material inputs (material_inputs.glsl): what multiplies kd (and ka when ka
+// follows kd), and what multiplies ke, at each pixel.
+layout(set = 0, binding = 9, rgba16f) uniform readonly image2D g_tint;
+layout(set = 0, binding = 10, rgba16f) uniform readonly image2D g_glow;
+#endif
 
 #include "lighting_params.glsl"
 #include "light_culling.glsl"
@@ -89,6 +96,18 @@ Material material_at(uint i) {
     return materials[i];
 }
 
+// Material `i` as pixel `q` sees it: with material inputs, its factors times the pixel's tint and glow.
+Material pixel_material(uint i, ivec2 q) {
+    Material m = material_at(i);
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    vec3 tint = imageLoad(g_tint, q).rgb;
+    m.kd.rgb *= tint;
+    m.ka.rgb *= m.kd.w > 0.5 ? tint : vec3(1.0);
+    m.ke.rgb *= imageLoad(g_glow, q).rgb;
+#endif
+    return m;
+}
+
 // The unrolled loop, straight-line: no branch encloses the lights' loads, so that gallivm reads
 // each word once for all lanes (a scalar load at a constant offset and a splat) instead of a
 // gather per word, which it emits inside any branch or loop (`invocation_0_must_be_active` in
@@ -106,8 +125,8 @@ void shade_unrolled() {
     bool geometry = word != NO_GEOMETRY;
     vec3 P = decode_position(imageLoad(g_position, q), px);
     vec3 N = decode_normal(imageLoad(g_normal, q));
-    Material m = material_at(geometry ? word & ~NO_NORMAL_BIT : 0u);
-    vec3 ambient = ambient_term(m, params.ambient.rgb);
+    Material m = pixel_material(geometry ? word & ~NO_NORMAL_BIT : 0u, q);
+    vec3 ambient = constant_terms(m, params.ambient.rgb);
     float dist = length(P);
     vec3 V = -P / dist;
     vec3 lit = ambient;
@@ -150,8 +169,8 @@ void shade_loops() {
     // One store site for background and lit pixels alike.
     vec3 color = params.background.rgb;
     if (geometry) {
-        Material m = material_at(word & ~NO_NORMAL_BIT);
-        color = ambient_term(m, params.ambient.rgb);
+        Material m = pixel_material(word & ~NO_NORMAL_BIT, px);
+        color = constant_terms(m, params.ambient.rgb);
         float dist = length(P);
         if ((word & NO_NORMAL_BIT) == 0u && dist > 0.0) {
             vec3 N = decode_normal(imageLoad(g_normal, px));
