@@ -99,8 +99,9 @@ fn measure(ctx: &Context, scene: &Scene, surfaces: &[Surface], what: &str) -> (E
     let truth = render_truth(scene, surfaces, &view, options.specular);
     let stats = compare_in(&image.pixels, &truth, scene.background, Levels::Srgb8);
     println!(
-        "{what:60} covered {:6}, max {:6.2}/255, p99.9 {:5.2}/255, within 2/255 {:8.4} %",
+        "{what:60} covered {:6} (left as background {:3}), max {:6.2}/255, p99.9 {:5.2}/255, within 2/255 {:8.4} %",
         stats.covered,
+        stats.missed,
         stats.max * 255.0,
         stats.p999 * 255.0,
         100.0 * stats.within_2_255
