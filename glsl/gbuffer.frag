@@ -67,19 +67,8 @@ void main() {
     vec4 glow = sample_slot(mi.emissive, v_uv0, v_uv1, vec4(1.0));
     vec4 bump = sample_slot(mi.normal, v_uv0, v_uv1, vec4(0.5, 0.5, 1.0, 1.0));
     if (mi.alpha.x * base.a * v_color.a < mi.alpha.y) discard;
-    vec3 T = v_tangent.xyz - n * dot(n, v_tangent.xyz);
-    float t2 = dot(T, T);
     // Back faces of two-sided materials: the whole tangent frame turns with the normal.
-    float side = gl_FrontFacing ? 1.0 : -1.0;
-    if (mi.normal.which.x != NO_TEXTURE && len2 > 0.0 && t2 > 0.0) {
-        T *= inversesqrt(t2);
-        vec3 B = cross(n, T) * v_tangent.w;
-        vec3 t = (2.0 * bump.xyz - 1.0) * vec3(mi.normal.s.w, mi.normal.s.w, 1.0);
-        vec3 perturbed = t.x * T + t.y * B + t.z * n;
-        float p2 = dot(perturbed, perturbed);
-        n = p2 > 0.0 ? perturbed * inversesqrt(p2) : n;
-    }
-    n *= side;
+    n = mapped_normal(mi.normal, bump, n, v_tangent) * (gl_FrontFacing ? 1.0 : -1.0);
     out_tint = vec4(base.rgb * v_color.rgb, 1.0);
     out_glow = vec4(glow.rgb, 1.0);
 #else

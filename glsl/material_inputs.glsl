@@ -43,4 +43,20 @@ vec4 sample_slot(TextureSlot slot, vec2 uv0, vec2 uv1, vec4 none) {
     return texture(textures[slot.which.x], slot_uv(slot, uv0, uv1));
 }
 
+// The normal map's perturbation of the unit normal `n` (front side) with the vertex tangent
+// (xyz: direction, w: the bitangent's sign); `n` itself where the slot is empty, the tangent is
+// parallel to `n`, or the result has no length. `bump` is the slot's texel.
+vec3 mapped_normal(TextureSlot slot, vec4 bump, vec3 n, vec4 tangent) {
+    // Gram-Schmidt: interpolation leaves the tangent off perpendicular to the renormalised normal.
+    vec3 T = tangent.xyz - n * dot(n, tangent.xyz);
+    float t2 = dot(T, T);
+    if (slot.which.x == NO_TEXTURE || dot(n, n) == 0.0 || t2 == 0.0) return n;
+    T *= inversesqrt(t2);
+    vec3 B = cross(n, T) * tangent.w;
+    vec3 t = (2.0 * bump.xyz - 1.0) * vec3(slot.s.w, slot.s.w, 1.0);
+    vec3 perturbed = t.x * T + t.y * B + t.z * n;
+    float p2 = dot(perturbed, perturbed);
+    return p2 > 0.0 ? perturbed * inversesqrt(p2) : n;
+}
+
 #endif

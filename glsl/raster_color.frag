@@ -2,9 +2,10 @@
 #extension GL_GOOGLE_include_directive : require
 // The colour raster pass's fragment stage: METHOD_FLAT (the triangle's colour by gl_PrimitiveID),
 // METHOD_GOURAUD (interpolated vertex colours), METHOD_FORWARD (lighting.glsl per fragment, all lights).
-// With MATERIAL_INPUTS_ON, MASK materials are cut out in every method; forward also applies the tint
-// and glow (material_inputs.glsl) per fragment. Flat and Gouraud colours were lit per triangle and
-// per vertex with the material's factors: the textures' colours and COLOR_0 do not enter them.
+// With MATERIAL_INPUTS_ON, MASK materials are cut out in every method; forward also applies the tint,
+// glow and normal map (material_inputs.glsl) per fragment. Flat and Gouraud colours were lit per
+// triangle and per vertex with the material's factors: the textures' colours and COLOR_0 do not
+// enter them.
 
 #include "lighting.glsl"
 
@@ -31,6 +32,9 @@ layout(location = 2) flat in uint v_material;
 layout(location = 3) in vec2 v_uv0;
 layout(location = 4) in vec2 v_uv1;
 layout(location = 5) in vec4 v_color;
+#if METHOD == METHOD_FORWARD
+layout(location = 6) in vec4 v_tangent;
+#endif
 #define MATERIAL_INPUTS_BINDING 3
 #define TEXTURES_BINDING 4
 #include "material_inputs.glsl"
@@ -51,6 +55,9 @@ void main() {
     MaterialInputs mi = material_inputs[v_material];
     vec4 base = sample_slot(mi.base, v_uv0, v_uv1, vec4(1.0));
     vec4 glow = sample_slot(mi.emissive, v_uv0, v_uv1, vec4(1.0));
+#if METHOD == METHOD_FORWARD
+    vec4 bump = sample_slot(mi.normal, v_uv0, v_uv1, vec4(0.5, 0.5, 1.0, 1.0));
+#endif
     if (mi.alpha.x * base.a * v_color.a < mi.alpha.y) discard;
 #if METHOD == METHOD_FORWARD
     vec3 tint = base.rgb * v_color.rgb;
@@ -68,6 +75,9 @@ void main() {
 #else
     float len2 = dot(v_normal, v_normal);
     vec3 N = len2 > 0.0 ? v_normal * inversesqrt(len2) : vec3(0.0);
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    N = mapped_normal(mi.normal, bump, N, v_tangent);
+#endif
     if (!gl_FrontFacing) N = -N;
     vec3 color = constant_terms(m, frame.ambient.rgb);
     float dist = length(v_position);

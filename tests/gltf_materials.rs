@@ -79,9 +79,8 @@ fn factors_alpha_modes_and_emission_are_read() {
     assert_eq!(m[2].inputs.alpha_mode, AlphaMode::Mask { cutoff: 0.25 });
     assert_eq!(m[3].inputs.alpha_mode, AlphaMode::Blend);
     assert!(m[0].inputs.ka_follows_kd && !m[1].inputs.ka_follows_kd, "ka extra given for material 1 only");
-    // BLEND: one line for the material, naming it.
-    let blend: Vec<&String> = s.warnings.iter().filter(|l| l.contains("BLEND")).collect();
-    assert_eq!(blend, ["material 3 'glass': alphaMode BLEND is drawn opaque (illume has no transparency pass)"]);
+    // BLEND is drawn (blended), so it is not a warning.
+    assert!(s.warnings.iter().all(|l| !l.contains("BLEND")), "{:?}", s.warnings);
     // MASK needs the per-vertex inputs (the alpha test), so the scene has them.
     assert_eq!(s.surface.len(), s.vertices.len());
     // Bad values are one-line errors naming the material.
@@ -207,6 +206,32 @@ fn each_texture_and_colour_space_pair_is_decoded_once() {
     assert_eq!((base(0), base(1)), (Some(0), Some(0)));
     assert_eq!(s.materials[1].inputs.normal.map(|(r, _)| r.texture), Some(1));
     assert_eq!(s.materials[2].inputs.emissive.map(|r| r.texture), Some(2));
+}
+
+#[test]
+fn textures_beyond_what_a_scene_binds_keep_their_factors_with_one_warning() {
+    let mut w = GltfWriter::new();
+    let image = w.image_in_view(&png_2x2(), "image/png");
+    // 17 materials, each with its own glTF texture: one too many, and one more.
+    let materials: Vec<usize> = (0..17)
+        .map(|i| {
+            let t = w.texture(image, None);
+            w.material(json!({"name": format!("m{i}"), "pbrMetallicRoughness": {"baseColorTexture": {"index": t}}}))
+        })
+        .collect();
+    let prims: Vec<Value> = materials.iter().map(|&m| quad(&mut w, Some(m))).collect();
+    scene_of(&mut w, prims);
+    let s = load(&w);
+    assert_eq!(s.textures.len(), illume::scene::MAX_SCENE_TEXTURES);
+    let bound: Vec<bool> = s.materials.iter().take(17).map(|m| m.inputs.base_color.is_some()).collect();
+    assert_eq!(bound, [[true; 15].as_slice(), &[false; 2]].concat());
+    let over: Vec<&String> = s.warnings.iter().filter(|l| l.contains("not bound")).collect();
+    assert_eq!(
+        over,
+        ["texture 15 (baseColorTexture of material 15 'm15') and 1 more: not bound (a scene binds at most 15 textures): the materials' factors are used"]
+    );
+    let e = load_with(&w, &strict()).expect_err("--strict refuses an unbound texture");
+    assert!(e.contains("material 15 'm15'") && e.contains("--strict"), "{e}");
 }
 
 #[test]

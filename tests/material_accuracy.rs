@@ -18,6 +18,7 @@ mod common;
 use glam::{DMat3, DVec2, DVec3, DVec4};
 use illume::camera::{look_at, View};
 use illume::compare::{compare_in, pixel_error_in, ErrorStats, Levels};
+use illume::options::{Shading, ShadingMethod};
 use illume::reference::{render_truth, Surface, TruthImage};
 use illume::scene::builtin::{hash01, uv_sphere};
 use illume::scene::surface::{ColorSpace, Filter, Sampler, Wrap};
@@ -91,10 +92,20 @@ fn textured_plane(b: &mut SceneBuilder, material: u32, color: [DVec4; 3]) -> Sur
 /// Renders `scene` on the GPU and the truth of `surfaces`, and compares them in sRGB levels over
 /// the truth's covered pixels.
 fn measure(ctx: &Context, scene: &Scene, surfaces: &[Surface], what: &str) -> (ErrorStats, Vec<[f32; 4]>, TruthImage) {
+    measure_with(ctx, scene, surfaces, what, &RenderOptions::default())
+}
+
+/// [`measure`] with the GPU rendering under `options` (a shading method).
+fn measure_with(
+    ctx: &Context,
+    scene: &Scene,
+    surfaces: &[Surface],
+    what: &str,
+    options: &RenderOptions,
+) -> (ErrorStats, Vec<[f32; 4]>, TruthImage) {
     let view = View::new(&camera(), W, H);
     let gpu_scene = GpuScene::new(ctx, scene).expect("upload");
-    let options = RenderOptions::default();
-    let image = ctx.render(scene, &gpu_scene, &view, &options).expect("render");
+    let image = ctx.render(scene, &gpu_scene, &view, options).expect("render");
     common::gpu::assert_clean(ctx, what);
     let truth = render_truth(scene, surfaces, &view, options.specular);
     let stats = compare_in(&image.pixels, &truth, scene.background, Levels::Srgb8);
@@ -189,12 +200,13 @@ fn bump_normal_map() -> Texture {
 
 /// (b) A normal-mapped plane: the truth perturbs the exact normal by the bilinearly sampled texel,
 /// N′ = normalize(T·x + B·y + N·z), in f64. Tolerance: 2 levels on 99.9 % (a smooth map: neighbouring
-/// texels differ little, so sub-texel weight rounding moves N′ by far under a level).
+/// texels differ little, so sub-texel weight rounding moves N′ by far under a level). Both methods
+/// that light per pixel: deferred Phong (the G-buffer pass perturbs the normal) and forward.
 #[test]
 fn a_normal_mapped_plane_matches_the_analytic_perturbed_normal() {
     let ctx = common::gpu::context();
     let mut worst = 0.0f64;
-    for scale in [1.0, 0.6] {
+    for (scale, method) in [(1.0, ShadingMethod::Phong), (0.6, ShadingMethod::Phong), (1.0, ShadingMethod::Forward)] {
         let mut b = builder();
         let texture = b.texture(bump_normal_map());
         let mut m = material(DVec3::new(0.7, 0.7, 0.7));
@@ -204,8 +216,9 @@ fn a_normal_mapped_plane_matches_the_analytic_perturbed_normal() {
         let surface = textured_plane(&mut b, m, [DVec4::ONE; 3]);
         b.light(point_light());
         let scene = b.build().expect("valid scene");
-        let what = format!("normal-mapped plane, scale {scale}");
-        let (stats, _, truth) = measure(&ctx, &scene, &[surface], &what);
+        let what = format!("normal-mapped plane, scale {scale}, {method:?}");
+        let options = RenderOptions { shading: Shading::All(method), ..RenderOptions::default() };
+        let (stats, _, truth) = measure_with(&ctx, &scene, &[surface], &what, &options);
         // The map must change the image: against the flat plane's truth it is far off.
         let plain = Surface::Quad { origin: PLANE.0, a: PLANE.1, b: PLANE.2, material: m };
         let flat = render_truth(&scene, &[plain], &View::new(&camera(), W, H), RenderOptions::default().specular);

@@ -60,14 +60,8 @@ fn scene(m: Material, lit: bool, color: [f32; 4], textured: bool) -> Scene {
             attenuation: Attenuation::Khr { range: None },
         });
     }
-    let mut scene = b.build().expect("valid scene");
-    if textured || color != [1.0; 4] {
-        // The quad's corners in SceneBuilder::quad's order: origin, +a, +a+b, +b.
-        let uv = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
-        scene.surface = uv.iter().map(|&uv| SurfaceVertex { uv: [uv, uv], color, tangent: [1.0, 0.0, 0.0, 1.0] }).collect();
-    }
     if textured {
-        scene.textures.push(Texture {
+        b.texture(Texture {
             name: "texture 0".into(),
             width: 2,
             height: 2,
@@ -81,6 +75,12 @@ fn scene(m: Material, lit: bool, color: [f32; 4], textured: bool) -> Scene {
                 mipmap: None,
             },
         });
+    }
+    let mut scene = b.build().expect("valid scene");
+    if textured || color != [1.0; 4] {
+        // The quad's corners in SceneBuilder::quad's order: origin, +a, +a+b, +b.
+        let uv = [[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]];
+        scene.surface = uv.iter().map(|&uv| SurfaceVertex { uv: [uv, uv], color, tangent: [1.0, 0.0, 0.0, 1.0] }).collect();
     }
     scene
 }

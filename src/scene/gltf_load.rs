@@ -20,7 +20,7 @@ use super::conventions::{label, material_from_gltf, scene_lighting};
 use super::files::{read_capped, Buffers, LoadOptions};
 use super::materials::{resolve, Outcome, TextureTable};
 use super::meshes::{append_mesh, Target};
-use super::{cameras, extensions, glb, lenient, lights, validate, AlphaMode, Material, Scene};
+use super::{cameras, extensions, glb, lenient, lights, validate, Material, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DQuat, DVec3};
 use gltf::json::mesh::Semantic;
@@ -103,10 +103,6 @@ pub(crate) fn build_with_outcomes(
     let root = document.as_json();
     for (m, material) in materials.iter_mut().enumerate().filter(|(m, _)| drawn[*m]) {
         resolve(&root.materials[m], m, material, &mut table)?;
-        if material.inputs.alpha_mode == AlphaMode::Blend {
-            let owner = label("material", m, root.materials[m].name.as_deref());
-            warnings.push(format!("{owner}: alphaMode BLEND is drawn opaque (illume has no transparency pass)"));
-        }
     }
     let normal_maps: Vec<Option<(usize, glam::DMat3)>> =
         materials.iter().map(|m| m.inputs.normal.map(|(r, _)| (r.tex_coord as usize, r.transform))).collect();
@@ -135,6 +131,7 @@ pub(crate) fn build_with_outcomes(
         materials.push(Material::default());
     }
     warnings.append(&mut table.warnings);
+    warnings.extend(table.over_limit_warning());
     *outcomes = table.outcomes();
     scene.textures = std::mem::take(&mut table.textures);
     scene.materials = materials;

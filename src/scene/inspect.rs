@@ -350,7 +350,10 @@ fn material(document: &gltf::Document, i: usize, m: &gltf::json::Material, loade
             used.push(format!("alphaMode MASK (cutoff {})", m.alpha_cutoff.map_or(0.5, |c| c.0)));
             used.push("baseColorFactor alpha".into());
         }
-        Checked::Valid(Mode::Blend) => ignored.push("alphaMode BLEND (drawn opaque: no transparency pass)".into()),
+        Checked::Valid(Mode::Blend) => {
+            used.push("alphaMode BLEND (blended over the opaque image, mesh by mesh back to front)".into());
+            used.push("baseColorFactor alpha".into());
+        }
         _ if pbr.base_color_factor.0[3] < 1.0 => ignored.push("baseColorFactor alpha (alphaMode OPAQUE)".into()),
         _ => {}
     }
@@ -476,9 +479,6 @@ fn ignored(document: &gltf::Document, drawn: Option<&gltf::Scene<'_>>) -> Vec<Ig
     if root.materials.iter().any(pbr_only) {
         add("metallicRoughnessTexture and occlusionTexture".into(), "not used (Blinn-Phong has no such term)");
     }
-    if root.materials.iter().any(|m| matches!(m.alpha_mode, Checked::Valid(gltf::json::material::AlphaMode::Blend))) {
-        add("alphaMode BLEND".into(), "drawn opaque (illume has no transparency pass)");
-    }
     let mut attributes = std::collections::BTreeSet::new();
     let mut targets = 0;
     for mesh in &root.meshes {
@@ -540,9 +540,9 @@ mod tests {
         assert_eq!(i.generator.as_deref(), Some("hand"));
         assert_eq!(i.lighting, NO_LIGHTS);
         let m = &i.materials[0];
-        assert!(m.ignored.iter().any(|x| x.contains("alphaMode BLEND")), "{m:?}");
+        assert!(m.used.iter().any(|x| x.starts_with("alphaMode BLEND")), "{m:?}");
         assert!(m.used.iter().any(|x| x == "emissiveFactor → ke"), "{m:?}");
-        assert!(i.ignored.iter().any(|x| x.feature.contains("alphaMode")), "{:?}", i.ignored);
+        assert!(!i.ignored.iter().any(|x| x.feature.contains("alphaMode")), "{:?}", i.ignored);
         assert!(inspect_slice(b"not json", Path::new("."), &LoadOptions::default()).is_err());
     }
 }

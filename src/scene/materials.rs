@@ -154,7 +154,14 @@ pub(crate) struct TextureTable<'d> {
     decoded: HashMap<usize, Result<Decoded, Unusable>>,
     /// The warnings, each unusable texture named once.
     pub warnings: Vec<String>,
+    /// The texture uses left unbound because the scene already has [`MAX_SCENE_TEXTURES`].
+    pub over_limit: Vec<String>,
 }
+
+/// How many textures a scene's shaders can bind: the texture array's length less the slot kept white
+/// for "no texture". Beyond it, a material slot keeps its factors (one warning, or under `--strict`
+/// an error), so that a scene with many textures still renders.
+pub const MAX_SCENE_TEXTURES: usize = crate::gpu::interface::MAX_TEXTURES as usize - 1;
 
 impl<'d> TextureTable<'d> {
     pub(crate) fn new(document: &'d gltf::Document, buffers: &'d Buffers, policy: ImagePolicy) -> Self {
@@ -166,7 +173,17 @@ impl<'d> TextureTable<'d> {
             entries: HashMap::new(),
             decoded: HashMap::new(),
             warnings: Vec::new(),
+            over_limit: Vec::new(),
         }
+    }
+
+    /// The one warning for the texture uses beyond [`MAX_SCENE_TEXTURES`], if there were any.
+    pub(crate) fn over_limit_warning(&self) -> Option<String> {
+        let (first, n) = (self.over_limit.first()?, self.over_limit.len());
+        let more = if n > 1 { format!(" and {} more", n - 1) } else { String::new() };
+        Some(format!(
+            "{first}{more}: not bound (a scene binds at most {MAX_SCENE_TEXTURES} textures): the materials' factors are used"
+        ))
     }
 
     /// What became of each glTF texture a drawn material uses (None for the others).
@@ -201,6 +218,13 @@ impl<'d> TextureTable<'d> {
         let key = (use_.texture, use_.slot.color_space());
         if let Some(&e) = self.entries.get(&key) {
             return Ok(Some(e));
+        }
+        // Checked before decoding: an image that cannot be bound is not decoded.
+        if self.textures.len() == MAX_SCENE_TEXTURES {
+            let why = format!("the scene already binds {MAX_SCENE_TEXTURES} textures, the most it can");
+            textures::unusable(&owner, &why, self.policy)?;
+            self.over_limit.push(owner);
+            return Ok(None);
         }
         let first = !self.decoded.contains_key(&use_.texture);
         let (document, buffers) = (self.document, self.buffers);

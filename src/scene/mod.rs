@@ -40,6 +40,7 @@ pub use animation::{AnimationSelection, SceneTime};
 pub use builder::SceneBuilder;
 pub use files::{ImagePolicy, LoadOptions, PathPolicy};
 pub use gltf_load::{load, load_from_slice, load_with};
+pub use materials::MAX_SCENE_TEXTURES;
 pub use surface::{AlphaMode, MaterialInputs, SurfaceVertex, Texture, TextureRef};
 
 /// `text` (a name or URI from a file) safe to print on a terminal: control characters (ESC, CR,
