@@ -53,7 +53,7 @@ impl Named for Aov {
             Aov::Depth => "distance along the camera axis (scene units, +inf where empty)",
             Aov::Normal => "world-space unit normal",
             Aov::Position => "world-space position",
-            Aov::Albedo => "the material's diffuse colour kd, linear",
+            Aov::Albedo => "the surface's diffuse colour: kd × base-colour texture × COLOR_0, linear",
             Aov::Material => "material index (u32, 4294967295 where empty)",
             Aov::Mesh => "mesh primitive instance index (u32, 4294967295 where empty)",
             Aov::Coverage => "1 where a surface covers the pixel centre, else 0",
@@ -124,9 +124,11 @@ pub fn layers(aovs: &[Aov], g: &GBufferReadback, view: &View, scene: &Scene) -> 
             Aov::Normal => xyz(&|i| if material_word::has_normal(g.material[i]) { g.normal[i] } else { [0.0; 3] }),
             Aov::Position => xyz(&|i| (relative(i) + eye).as_vec3().to_array()),
             Aov::Albedo => {
+                // kd, times the pixel's base-colour texel and vertex colour where the scene has them.
                 let mut channels = xyz(&|i| {
                     let m = material_word::material(g.material[i]) as usize;
-                    scene.materials.get(m).map_or([0.0; 3], |m| m.kd.as_vec3().to_array())
+                    let tint = g.tint.as_ref().map_or(glam::Vec3::ONE, |t| glam::Vec3::from(t[i]));
+                    scene.materials.get(m).map_or([0.0; 3], |m| (m.kd.as_vec3() * tint).to_array())
                 });
                 for ((name, _), rgb) in channels.iter_mut().zip(["R", "G", "B"]) {
                     *name = rgb;

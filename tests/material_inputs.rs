@@ -8,6 +8,7 @@
 mod common;
 
 use glam::{DVec3, DVec4};
+use illume::aov::{self, Aov, Samples};
 use illume::camera::{camera_to_world, View};
 use illume::options::{Shading, ShadingMethod};
 use illume::scene::surface::{ColorSpace, Filter, Sampler, Wrap};
@@ -85,15 +86,20 @@ fn scene(m: Material, lit: bool, color: [f32; 4], textured: bool) -> Scene {
     scene
 }
 
-fn render(scene: &Scene, method: ShadingMethod) -> Vec<[f32; 4]> {
-    let ctx = common::gpu::context();
-    let gpu = GpuScene::new(&ctx, scene).expect("upload");
+/// Straight down −Z at the plane, orthographic over [−1, 1]².
+fn view() -> View {
     let camera = Camera {
         name: None,
         camera_to_world: camera_to_world(DVec3::new(0.0, 0.0, 3.0), DVec3::ZERO, DVec3::Y),
         projection: Projection::Orthographic { ymag: 1.0, znear: 0.1, zfar: 10.0 },
     };
-    let view = View::new(&camera, SIDE, SIDE);
+    View::new(&camera, SIDE, SIDE)
+}
+
+fn render(scene: &Scene, method: ShadingMethod) -> Vec<[f32; 4]> {
+    let ctx = common::gpu::context();
+    let gpu = GpuScene::new(&ctx, scene).expect("upload");
+    let view = view();
     let options = RenderOptions { shading: Shading::All(method), ..Default::default() };
     let image = ctx.render(scene, &gpu, &view, &options).expect("render");
     common::gpu::assert_clean(&ctx, &format!("material inputs, {method:?}"));
@@ -122,6 +128,34 @@ fn a_base_color_texture_multiplies_kd_texel_by_texel() {
     for (i, texel) in TEXELS.iter().enumerate() {
         let want = kd * DVec3::new(srgb(texel[0]), srgb(texel[1]), srgb(texel[2]));
         assert_near(&format!("texel {i}"), quadrant(&pixels, i % 2, i / 2), want);
+    }
+}
+
+#[test]
+fn the_albedo_aov_is_kd_times_the_texel() {
+    let inputs = illume::scene::MaterialInputs { base_color: Some(TextureRef::new(0)), ..Default::default() };
+    let m = material(inputs, DVec3::ZERO);
+    let kd = m.kd;
+    let scene = scene(m, true, [1.0; 4], true);
+    let ctx = common::gpu::context();
+    let gpu = GpuScene::new(&ctx, &scene).expect("upload");
+    let view = view();
+    let options = aov::frame_options(&RenderOptions::default(), &[Aov::Albedo]);
+    let out = ctx.render(&scene, &gpu, &view, &options).expect("render");
+    common::gpu::assert_clean(&ctx, "albedo AOV of a textured plane");
+    let layers = aov::layers(&[Aov::Albedo], out.gbuffer.as_ref().expect("G-buffer read back"), &view, &scene).unwrap();
+    let rgb: Vec<&[f32]> = layers[0]
+        .channels
+        .iter()
+        .map(|(_, samples)| match samples {
+            Samples::F32(v) => v.as_slice(),
+            Samples::U32(_) => panic!("albedo is f32"),
+        })
+        .collect();
+    let pixels: Vec<[f32; 4]> = (0..rgb[0].len()).map(|i| [rgb[0][i], rgb[1][i], rgb[2][i], 1.0]).collect();
+    for (i, texel) in TEXELS.iter().enumerate() {
+        let want = kd * DVec3::new(srgb(texel[0]), srgb(texel[1]), srgb(texel[2]));
+        assert_near(&format!("albedo of texel {i}"), quadrant(&pixels, i % 2, i / 2), want);
     }
 }
 

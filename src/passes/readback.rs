@@ -22,6 +22,9 @@ pub struct GBufferReadback {
     /// Mesh primitive instances ([`Scene::meshes`](crate::Scene::meshes) order; `NO_GEOMETRY` where
     /// nothing is hit), when the frame read them back.
     pub mesh: Option<Vec<u32>>,
+    /// Each pixel's tint (baseColorTexture.rgb × COLOR_0.rgb, which multiplies kd), in frames of
+    /// scenes with material inputs; None where the material's factors are the whole story.
+    pub tint: Option<Vec<[f32; 3]>>,
     /// The position and normal images as the GPU stored them (texels of `layout`, row-major).
     pub encoded: EncodedGBuffer,
 }
@@ -36,22 +39,30 @@ pub struct EncodedGBuffer {
 pub struct ReadbackPass<'f> {
     f: &'f FrameInputs<'f>,
     /// (image, buffer) pairs: the lit image first, then the G-buffer's position, normal, material,
-    /// and mesh ids when the frame reads them back.
+    /// then the mesh ids and the tint when the frame has them (at `mesh` and `tint`).
     copies: Vec<(&'f Image, &'f Buffer)>,
+    mesh: Option<usize>,
+    tint: Option<usize>,
 }
 
 impl<'f> ReadbackPass<'f> {
     pub fn new(f: &'f FrameInputs<'f>) -> Self {
         let t = f.targets;
         let mut copies = vec![(&t.output, &t.readback)];
+        let (mut mesh, mut tint) = (None, None);
         if f.options.read_gbuffer != GBufferRead::Nothing && f.lighting.is_some() {
             let [p, n, m] = f.buffers.gbuffer_readback();
             copies.extend([(&t.position, p), (&t.normal, n), (&t.material, m)]);
-            if let (GBufferRead::SurfacesAndMeshes, Some(mesh)) = (f.options.read_gbuffer, &t.mesh) {
-                copies.push((mesh, f.buffers.mesh_id_readback()));
+            if let (GBufferRead::SurfacesAndMeshes, Some(ids)) = (f.options.read_gbuffer, &t.mesh) {
+                mesh = Some(copies.len());
+                copies.push((ids, f.buffers.mesh_id_readback()));
+            }
+            if let Some(material) = f.material_targets {
+                tint = Some(copies.len());
+                copies.push((&material.tint, f.buffers.tint_readback()));
             }
         }
-        ReadbackPass { f, copies }
+        ReadbackPass { f, copies, mesh, tint }
     }
 
     /// What the host reads after the fence: the barrier that makes the copies visible to it.
@@ -66,10 +77,15 @@ impl<'f> ReadbackPass<'f> {
         let n = (view.width * view.height) as usize;
         let pixels = self.copies[0].1.read(n)?;
         let gbuffer = match self.copies.as_slice() {
-            [_, (_, p), (_, nb), (_, m), ids @ ..] => {
+            [_, (_, p), (_, nb), (_, m), ..] => {
                 let mut g = decode(self.f.layout, view, p, nb, m)?;
-                if let [(_, ids)] = ids {
-                    g.mesh = Some(ids.read(n)?);
+                if let Some(i) = self.mesh {
+                    g.mesh = Some(self.copies[i].1.read(n)?);
+                }
+                if let Some(i) = self.tint {
+                    // RGBA16F texels, as half-float bit patterns.
+                    let texels: Vec<[u16; 4]> = self.copies[i].1.read(n)?;
+                    g.tint = Some(texels.iter().map(|t| [0, 1, 2].map(|c| half::f16::from_bits(t[c]).to_f32())).collect());
                 }
                 Some(g)
             }
@@ -120,6 +136,7 @@ fn decode(layout: GBufferLayout, view: &View, position: &Buffer, normal: &Buffer
         normal: nor.chunks_exact(nb as usize).map(|t| decode_normal(layout, t)).collect(),
         material: material.read(n)?,
         mesh: None,
+        tint: None,
         encoded: EncodedGBuffer { layout, position: pos, normal: nor },
     })
 }

@@ -19,8 +19,9 @@ use crate::passes::readback::{GBufferReadback, ReadbackPass};
 use crate::passes::surface_lighting::{self, SurfaceLightingPass};
 use crate::passes::tile_culling::TileCullingPass;
 use crate::passes::{FrameConstants, FrameInputs, MeshPlan, Recorder};
-use crate::resources::{FrameBufferSizes, FrameTargets, GpuScene};
+use crate::resources::{FrameBufferSizes, FrameTargets, GpuScene, MATERIAL_INPUT_FORMAT};
 use crate::scene::Scene;
+use crate::vulkan::capabilities::format_bytes;
 use crate::vulkan::query::{PassStats, TimingSource};
 use std::sync::Arc;
 use std::time::Instant;
@@ -108,7 +109,9 @@ impl Context {
 
         // The frame's buffers, sized for it; the lights written by the host before the submit.
         let mut frame = self.frame();
-        if gpu.surface.is_some() && lighting.is_some() {
+        // Textured frames write the tint and glow images (with the G-buffer, so only when it is drawn).
+        let material_inputs = gpu.surface.is_some() && lighting.is_some();
+        if material_inputs {
             frame.material_targets(&self.device, targets.extent)?;
         }
         let FrameResources { commands, descriptors, timestamps, buffers, material_targets } = &mut *frame;
@@ -126,10 +129,15 @@ impl Context {
                 } else {
                     surface_lighting::color_bytes(gpu.index_count as u64 / 3)
                 },
-                gbuffer_readback: match options.read_gbuffer {
-                    GBufferRead::Nothing => None,
-                    GBufferRead::Surfaces => Some([texels * position, texels * normal, texels * 4, 0]),
-                    GBufferRead::SurfacesAndMeshes => Some([texels * position, texels * normal, texels * 4, texels * 4]),
+                gbuffer_readback: {
+                    let tint = if material_inputs { texels * format_bytes(MATERIAL_INPUT_FORMAT) } else { 0 };
+                    match options.read_gbuffer {
+                        GBufferRead::Nothing => None,
+                        GBufferRead::Surfaces => Some([texels * position, texels * normal, texels * 4, 0, tint]),
+                        GBufferRead::SurfacesAndMeshes => {
+                            Some([texels * position, texels * normal, texels * 4, texels * 4, tint])
+                        }
+                    }
                 },
             },
         )?;
@@ -151,7 +159,7 @@ impl Context {
             features,
             light_kinds,
             lighting: lighting.as_ref(),
-            material_targets: material_targets.as_ref().filter(|_| gpu.surface.is_some() && lighting.is_some()),
+            material_targets: material_targets.as_ref().filter(|_| material_inputs),
         };
         // The passes, in the order their data flows; a pass the frame does not need is None.
         let vertex_lighting = SurfaceLightingPass::new(&f, ShadingMethod::Gouraud)?;

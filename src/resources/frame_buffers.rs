@@ -48,9 +48,9 @@ pub struct FrameBufferSizes {
     pub tile_lists: vk::DeviceSize,
     pub vertex_colors: vk::DeviceSize,
     pub triangle_colors: vk::DeviceSize,
-    /// The G-buffer read-back: (position, normal, material, mesh id) bytes, when the frame reads it
-    /// back (mesh ids 0 unless it reads them too).
-    pub gbuffer_readback: Option<[vk::DeviceSize; 4]>,
+    /// The G-buffer read-back: (position, normal, material, mesh id, tint) bytes, when the frame
+    /// reads it back (mesh ids 0 unless it reads them too; tint 0 unless the frame has one).
+    pub gbuffer_readback: Option<[vk::DeviceSize; 5]>,
 }
 
 pub struct FrameBuffers {
@@ -64,7 +64,7 @@ pub struct FrameBuffers {
     vertex_colors: Grown,
     triangle_colors: Grown,
     /// The G-buffer's images copied for the host: host-visible, cached where the device offers it.
-    gbuffer_readback: [Grown; 4],
+    gbuffer_readback: [Grown; 5],
 }
 
 impl Default for FrameBuffers {
@@ -83,6 +83,7 @@ impl Default for FrameBuffers {
                 readback("gbuffer normal readback"),
                 readback("gbuffer material readback"),
                 readback("gbuffer mesh id readback"),
+                readback("gbuffer tint readback"),
             ],
         }
     }
@@ -129,12 +130,17 @@ impl FrameBuffers {
     /// The (position, normal, material) read-back buffers; prepared only for frames that read the
     /// G-buffer back.
     pub fn gbuffer_readback(&self) -> [&Buffer; 3] {
-        let [p, n, m, _] = &self.gbuffer_readback;
+        let [p, n, m, ..] = &self.gbuffer_readback;
         [p, n, m].map(|g| g.get().buffer)
     }
 
     /// The mesh id read-back buffer; prepared only for frames that read mesh ids back.
     pub fn mesh_id_readback(&self) -> &Buffer {
         self.gbuffer_readback[3].get().buffer
+    }
+
+    /// The tint read-back buffer; prepared only for textured frames that read the G-buffer back.
+    pub fn tint_readback(&self) -> &Buffer {
+        self.gbuffer_readback[4].get().buffer
     }
 }

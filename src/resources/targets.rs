@@ -123,7 +123,8 @@ pub const MATERIAL_INPUT_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
 impl MaterialTargets {
     pub fn new(device: &Arc<Device>, extent: vk::Extent2D) -> Result<Self> {
         use vk::ImageUsageFlags as U;
-        let usage = U::COLOR_ATTACHMENT | U::STORAGE;
+        // TRANSFER_SRC: the tint is read back with the G-buffer (the albedo AOV of textured scenes).
+        let usage = U::COLOR_ATTACHMENT | U::STORAGE | U::TRANSFER_SRC;
         for name in ["gbuffer tint", "gbuffer glow"] {
             check_fits(device, name, extent.width as u64 * extent.height as u64 * format_bytes(MATERIAL_INPUT_FORMAT))?;
         }

@@ -52,14 +52,23 @@ pub(crate) fn generate(
     transform: DMat3,
 ) {
     let uvs = surface.iter().map(|s| transform.transform_point2(DVec2::from(s.uv[set].map(f64::from)))).collect();
-    let mut corners = Corners { positions, normals, uvs, triangles, out: vec![[0.0; 4]; 3 * triangles.len()] };
-    if !mikktspace::generate_tangents(&mut corners) {
+    // Only triangles with area go to MikkTSpace: the crate indexes out of bounds on some degenerate
+    // ones (a repeated corner, all corners at one point), and they are not drawn anyway.
+    let drawn: Vec<usize> = (0..triangles.len()).filter(|&t| has_area(positions, triangles[t])).collect();
+    let faces: Vec<[u32; 3]> = drawn.iter().map(|&t| triangles[t]).collect();
+    let mut corners = Corners { positions, normals, uvs, triangles: &faces, out: vec![[0.0; 4]; 3 * faces.len()] };
+    // A backstop for inputs the filter above does not foresee: a panic in MikkTSpace leaves the
+    // tangents 0 (the unperturbed normal is drawn) rather than ending the process.
+    let generated = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| mikktspace::generate_tangents(&mut corners)));
+    if !matches!(generated, Ok(true)) {
         return;
     }
     let out = corners.out;
     let mut assigned = vec![false; positions.len()];
     let mut copies: std::collections::HashMap<(u32, [u32; 4]), u32> = Default::default();
-    for (k, corner) in triangles.iter_mut().flatten().enumerate() {
+    let drawn_corners = drawn.iter().flat_map(|&t| (0..3).map(move |v| (t, v)));
+    for (k, (t, v)) in drawn_corners.enumerate() {
+        let corner = &mut triangles[t][v];
         let i = *corner as usize;
         let tangent = out[k];
         if !assigned[i] {
@@ -77,6 +86,14 @@ pub(crate) fn generate(
             positions.len() as u32 - 1
         });
     }
+}
+
+/// Whether triangle `t` has three distinct corners spanning a non-zero area (in f32, as MikkTSpace
+/// reads the positions).
+fn has_area(positions: &[DVec3], t: [u32; 3]) -> bool {
+    let [a, b, c] = t.map(|i| positions[i as usize].as_vec3());
+    let area = (b - a).cross(c - a).length_squared();
+    t[0] != t[1] && t[1] != t[2] && t[0] != t[2] && area.is_finite() && area > 0.0
 }
 
 #[cfg(test)]
