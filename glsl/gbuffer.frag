@@ -11,19 +11,13 @@
 layout(location = 0) in vec3 v_position;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) flat in uint v_material;
-#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-layout(location = 3) in vec2 v_uv0;
-layout(location = 4) in vec2 v_uv1;
-layout(location = 5) in vec4 v_color;
-layout(location = 6) in vec4 v_tangent;
-#endif
 #if MESH_IDS == MESH_IDS_ON
 layout(location = 7) flat in uint v_mesh;
 #endif
 
 layout(std430, set = 0, binding = 0) readonly buffer Materials { Material materials[]; };
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-#define MATERIAL_INPUTS_BINDING 1
+#define VARYING in
 #define TEXTURES_BINDING 2
 #include "material_inputs.glsl"
 #endif
@@ -62,13 +56,12 @@ void main() {
     if (!gl_FrontFacing && !two_sided) discard;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
     // Every texture is read before the alpha test discards: implicit derivatives need the whole quad.
-    MaterialInputs mi = material_inputs[v_material];
-    vec4 base = sample_slot(mi.base, v_uv0, v_uv1, vec4(1.0));
-    vec4 glow = sample_slot(mi.emissive, v_uv0, v_uv1, vec4(1.0));
-    vec4 bump = sample_slot(mi.normal, v_uv0, v_uv1, vec4(0.5, 0.5, 1.0, 1.0));
-    if (mi.alpha.x * base.a * v_color.a < mi.alpha.y) discard;
+    vec4 base = sample_texture(v_textures.x, v_uv_base_glow.xy, vec4(1.0));
+    vec4 glow = sample_texture(v_textures.y, v_uv_base_glow.zw, vec4(1.0));
+    vec4 bump = sample_texture(v_textures.z, v_uv_normal, vec4(0.5, 0.5, 1.0, 1.0));
+    if (fragment_alpha(base) < v_alpha.y) discard;
     // Back faces of two-sided materials: the whole tangent frame turns with the normal.
-    n = mapped_normal(mi.normal, bump, n, v_tangent) * (gl_FrontFacing ? 1.0 : -1.0);
+    n = mapped_normal(bump, n) * (gl_FrontFacing ? 1.0 : -1.0);
     out_tint = vec4(base.rgb * v_color.rgb, 1.0);
     out_glow = vec4(glow.rgb, 1.0);
 #else

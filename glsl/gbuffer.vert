@@ -4,7 +4,8 @@
 // camera-relative here, so every later stage works near the origin where f32 is most precise.
 // Compiled with MESH_IDS (MESH_IDS_OFF or MESH_IDS_ON): whether the draw's first instance, the mesh
 // primitive instance's index, goes on to the fragment stage; and with MATERIAL_INPUTS: whether the
-// surface vertex inputs (texture coordinates, COLOR_0, tangent; a second vertex buffer) do.
+// surface vertex inputs (texture coordinates, COLOR_0, tangent; a second vertex buffer) and the
+// material's texture slots do (material_inputs.glsl).
 
 #include "interface.glsl"
 
@@ -28,10 +29,9 @@ layout(location = 0) out vec3 v_position;
 layout(location = 1) out vec3 v_normal;
 layout(location = 2) flat out uint v_material;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-layout(location = 3) out vec2 v_uv0;
-layout(location = 4) out vec2 v_uv1;
-layout(location = 5) out vec4 v_color;
-layout(location = 6) out vec4 v_tangent;
+#define VARYING out
+#define MATERIAL_INPUTS_BINDING 1
+#include "material_inputs.glsl"
 #endif
 #if MESH_IDS == MESH_IDS_ON
 layout(location = 7) flat out uint v_mesh;
@@ -43,11 +43,8 @@ void main() {
     v_normal = in_normal;
     v_material = in_material;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-    v_uv0 = in_uv0;
-    v_uv1 = in_uv1;
-    v_color = in_color;
-    // World space, like the normal (the camera-relative shift does not rotate).
-    v_tangent = in_tangent;
+    // The tangent in world space, like the normal (the camera-relative shift does not rotate).
+    pass_material_inputs(in_material, in_uv0, in_uv1, in_color, in_tangent);
 #endif
 #if MESH_IDS == MESH_IDS_ON
     // One instance per draw, starting at the mesh's index (GBufferPass::record).

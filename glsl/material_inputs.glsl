@@ -1,7 +1,7 @@
 // material_inputs.glsl — what the MATERIAL_INPUTS_ON shaders read of a material beyond its factors:
 // its texture slots (with KHR_texture_transform) and alpha, from the MaterialInputs buffer, sampled
-// from the `textures` array. The including shader defines the two bindings' numbers (its own)
-// as MATERIAL_INPUTS_BINDING and TEXTURES_BINDING before including this file.
+// from the `textures` array: the vertex stage reads the buffer (pass_material_inputs), the fragment
+// stage samples (sample_texture, mapped_normal).
 //
 //   tint  = baseColorTexture.rgb × COLOR_0.rgb    multiplies kd (and ka when ka follows kd)
 //   glow  = emissiveTexture.rgb                   multiplies ke
@@ -27,36 +27,73 @@ struct MaterialInputs {
     vec4 alpha;      // x: baseColorFactor.a; y: the MASK cutoff, or -1 (nothing discarded)
 };
 
+// The stage interface, written per vertex and read per fragment: each slot's uv already through
+// its TEXCOORD set and transform (an affine map, so transforming before interpolation is exact),
+// and, flat, what is the same over a draw. Per-material numbers thus cost a buffer read per vertex,
+// not per fragment (where lavapipe gathers them lane by lane). The including shader defines
+// VARYING as `out` (vertex stage) or `in` (fragment stage).
+#ifdef VARYING
+layout(location = 3) VARYING vec4 v_uv_base_glow;     // xy: the base colour slot's uv; zw: the emissive slot's
+layout(location = 4) VARYING vec2 v_uv_normal;        // the normal map slot's uv
+layout(location = 5) VARYING vec4 v_color;            // COLOR_0
+layout(location = 6) VARYING vec4 v_tangent;          // world space; w: the bitangent's sign
+layout(location = 8) flat VARYING uvec4 v_textures;   // xyz: base, emissive, normal texture index, or NO_TEXTURE
+layout(location = 9) flat VARYING vec4 v_alpha;       // x: baseColorFactor.a; y: the MASK cutoff, or -1; z: the normal map's scale
+#endif
+
+// Vertex stage: the including shader defines MATERIAL_INPUTS_BINDING, its binding's number.
+#ifdef MATERIAL_INPUTS_BINDING
 layout(std430, set = 0, binding = MATERIAL_INPUTS_BINDING) readonly buffer MaterialInputsBuffer { MaterialInputs material_inputs[]; };
-layout(set = 0, binding = TEXTURES_BINDING) uniform sampler2D textures[MAX_TEXTURES];
 
 vec2 slot_uv(TextureSlot slot, vec2 uv0, vec2 uv1) {
     vec3 uv = vec3(slot.which.y == 0u ? uv0 : uv1, 1.0);
     return vec2(dot(slot.s.xyz, uv), dot(slot.t.xyz, uv));
 }
 
-// The slot's texel (filtered as its sampler says), or `none` for an empty slot. The slot is the
-// same for a whole draw (one material per mesh primitive), so the array index is dynamically
-// uniform, as Vulkan requires without descriptor indexing.
-vec4 sample_slot(TextureSlot slot, vec2 uv0, vec2 uv1, vec4 none) {
-    if (slot.which.x == NO_TEXTURE) return none;
-    return texture(textures[slot.which.x], slot_uv(slot, uv0, uv1));
+// Writes the stage interface for a vertex of `material`.
+void pass_material_inputs(uint material, vec2 uv0, vec2 uv1, vec4 color, vec4 tangent) {
+    MaterialInputs mi = material_inputs[material];
+    v_uv_base_glow = vec4(slot_uv(mi.base, uv0, uv1), slot_uv(mi.emissive, uv0, uv1));
+    v_uv_normal = slot_uv(mi.normal, uv0, uv1);
+    v_color = color;
+    v_tangent = tangent;
+    v_textures = uvec4(mi.base.which.x, mi.emissive.which.x, mi.normal.which.x, NO_TEXTURE);
+    v_alpha = vec4(mi.alpha.x, mi.alpha.y, mi.normal.s.w, 0.0);
+}
+#endif
+
+// Fragment stage: the including shader defines TEXTURES_BINDING, its binding's number.
+#ifdef TEXTURES_BINDING
+layout(set = 0, binding = TEXTURES_BINDING) uniform sampler2D textures[MAX_TEXTURES];
+
+// The texel of texture `index` (filtered as its sampler says), or `none` for NO_TEXTURE. The index
+// is the same for a whole draw (one material per mesh primitive), so it is dynamically uniform, as
+// Vulkan requires without descriptor indexing.
+vec4 sample_texture(uint index, vec2 uv, vec4 none) {
+    if (index == NO_TEXTURE) return none;
+    return texture(textures[index], uv);
 }
 
-// The normal map's perturbation of the unit normal `n` (front side) with the vertex tangent
-// (xyz: direction, w: the bitangent's sign); `n` itself where the slot is empty, the tangent is
-// parallel to `n`, or the result has no length. `bump` is the slot's texel.
-vec3 mapped_normal(TextureSlot slot, vec4 bump, vec3 n, vec4 tangent) {
+// The fragment's alpha: baseColorFactor.a × the base texel's alpha × COLOR_0.a.
+float fragment_alpha(vec4 base) {
+    return v_alpha.x * base.a * v_color.a;
+}
+
+// The normal map's perturbation of the unit normal `n` (front side) with the interpolated tangent;
+// `n` itself where there is no map, the tangent is parallel to `n`, or the result has no length.
+// `bump` is the map's texel.
+vec3 mapped_normal(vec4 bump, vec3 n) {
     // Gram-Schmidt: interpolation leaves the tangent off perpendicular to the renormalised normal.
-    vec3 T = tangent.xyz - n * dot(n, tangent.xyz);
+    vec3 T = v_tangent.xyz - n * dot(n, v_tangent.xyz);
     float t2 = dot(T, T);
-    if (slot.which.x == NO_TEXTURE || dot(n, n) == 0.0 || t2 == 0.0) return n;
+    if (v_textures.z == NO_TEXTURE || dot(n, n) == 0.0 || t2 == 0.0) return n;
     T *= inversesqrt(t2);
-    vec3 B = cross(n, T) * tangent.w;
-    vec3 t = (2.0 * bump.xyz - 1.0) * vec3(slot.s.w, slot.s.w, 1.0);
+    vec3 B = cross(n, T) * v_tangent.w;
+    vec3 t = (2.0 * bump.xyz - 1.0) * vec3(v_alpha.z, v_alpha.z, 1.0);
     vec3 perturbed = t.x * T + t.y * B + t.z * n;
     float p2 = dot(perturbed, perturbed);
     return p2 > 0.0 ? perturbed * inversesqrt(p2) : n;
 }
+#endif
 
 #endif

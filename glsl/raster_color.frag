@@ -29,13 +29,7 @@ layout(location = 1) in vec3 v_normal;
 #endif
 layout(location = 2) flat in uint v_material;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-layout(location = 3) in vec2 v_uv0;
-layout(location = 4) in vec2 v_uv1;
-layout(location = 5) in vec4 v_color;
-#if METHOD == METHOD_FORWARD
-layout(location = 6) in vec4 v_tangent;
-#endif
-#define MATERIAL_INPUTS_BINDING 3
+#define VARYING in
 #define TEXTURES_BINDING 4
 #include "material_inputs.glsl"
 #endif
@@ -52,13 +46,12 @@ void main() {
     // glTF: single-sided materials are back-face culled.
     if (!gl_FrontFacing && !two_sided) discard;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-    MaterialInputs mi = material_inputs[v_material];
-    vec4 base = sample_slot(mi.base, v_uv0, v_uv1, vec4(1.0));
-    vec4 glow = sample_slot(mi.emissive, v_uv0, v_uv1, vec4(1.0));
+    vec4 base = sample_texture(v_textures.x, v_uv_base_glow.xy, vec4(1.0));
 #if METHOD == METHOD_FORWARD
-    vec4 bump = sample_slot(mi.normal, v_uv0, v_uv1, vec4(0.5, 0.5, 1.0, 1.0));
+    vec4 glow = sample_texture(v_textures.y, v_uv_base_glow.zw, vec4(1.0));
+    vec4 bump = sample_texture(v_textures.z, v_uv_normal, vec4(0.5, 0.5, 1.0, 1.0));
 #endif
-    if (mi.alpha.x * base.a * v_color.a < mi.alpha.y) discard;
+    if (fragment_alpha(base) < v_alpha.y) discard;
 #if METHOD == METHOD_FORWARD
     vec3 tint = base.rgb * v_color.rgb;
     m.kd.rgb *= tint;
@@ -76,7 +69,7 @@ void main() {
     float len2 = dot(v_normal, v_normal);
     vec3 N = len2 > 0.0 ? v_normal * inversesqrt(len2) : vec3(0.0);
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-    N = mapped_normal(mi.normal, bump, N, v_tangent);
+    N = mapped_normal(bump, N);
 #endif
     if (!gl_FrontFacing) N = -N;
     vec3 color = constant_terms(m, frame.ambient.rgb);
@@ -88,7 +81,7 @@ void main() {
 #endif
     float alpha = 1.0;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-    if (BLENDED) alpha = clamp(mi.alpha.x * base.a * v_color.a, 0.0, 1.0);
+    if (BLENDED) alpha = clamp(fragment_alpha(base), 0.0, 1.0);
 #endif
     out_color = vec4(sanitize(color), alpha);
 }

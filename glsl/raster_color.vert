@@ -2,8 +2,8 @@
 #extension GL_GOOGLE_include_directive : require
 // The colour raster pass's vertex stage, shared by three methods (METHOD): METHOD_FLAT, METHOD_GOURAUD,
 // METHOD_FORWARD (per-fragment lighting in one pass, the baseline the deferred path is compared with);
-// with MATERIAL_INPUTS_ON, texture coordinates and COLOR_0 (and for forward, the tangent) go on to the
-// fragment stage.
+// with MATERIAL_INPUTS_ON, the material's texture slots, COLOR_0 and the tangent go on to the
+// fragment stage (material_inputs.glsl).
 
 #include "interface.glsl"
 
@@ -16,9 +16,7 @@ layout(location = 2) in uint in_material;
 layout(location = 3) in vec2 in_uv0;
 layout(location = 4) in vec2 in_uv1;
 layout(location = 5) in vec4 in_color;
-#if METHOD == METHOD_FORWARD
 layout(location = 6) in vec4 in_tangent;
-#endif
 #endif
 
 layout(push_constant) uniform Frame {
@@ -38,12 +36,9 @@ layout(location = 1) out vec3 v_normal;
 #endif
 layout(location = 2) flat out uint v_material;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-layout(location = 3) out vec2 v_uv0;
-layout(location = 4) out vec2 v_uv1;
-layout(location = 5) out vec4 v_color;
-#if METHOD == METHOD_FORWARD
-layout(location = 6) out vec4 v_tangent;
-#endif
+#define VARYING out
+#define MATERIAL_INPUTS_BINDING 3
+#include "material_inputs.glsl"
 #endif
 
 void main() {
@@ -57,12 +52,7 @@ void main() {
 #endif
     v_material = in_material;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-    v_uv0 = in_uv0;
-    v_uv1 = in_uv1;
-    v_color = in_color;
-#if METHOD == METHOD_FORWARD
-    v_tangent = in_tangent;
-#endif
+    pass_material_inputs(in_material, in_uv0, in_uv1, in_color, in_tangent);
 #endif
     gl_Position = frame.view_proj * vec4(p, 1.0);
 }

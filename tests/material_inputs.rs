@@ -48,6 +48,26 @@ fn material(inputs: illume::scene::MaterialInputs, emissive: DVec3) -> Material 
 /// The plane with `m`, lit from straight above with intensity 1 (N·L = 1), or not lit; the
 /// surface vertices give uv (0, 0) at the top-left corner (−1, 1) and `color` everywhere.
 fn scene(m: Material, lit: bool, color: [f32; 4], textured: bool) -> Scene {
+    let texture = Texture {
+        name: "texture 0".into(),
+        width: 2,
+        height: 2,
+        pixels: TEXELS.concat(),
+        color_space: ColorSpace::Srgb,
+        sampler: Sampler {
+            wrap_s: Wrap::ClampToEdge,
+            wrap_t: Wrap::ClampToEdge,
+            mag: Filter::Nearest,
+            min: Filter::Nearest,
+            mipmap: None,
+        },
+    };
+    scene_with(m, lit, color, if textured { vec![texture] } else { vec![] })
+}
+
+/// [`scene`] with `textures`.
+fn scene_with(m: Material, lit: bool, color: [f32; 4], textures: Vec<Texture>) -> Scene {
+    let textured = !textures.is_empty();
     let mut b = SceneBuilder::new().background(DVec3::new(0.0, 0.0, 0.5));
     let id = b.material(m);
     b.quad(DVec3::new(-1.0, -1.0, 0.0), DVec3::new(2.0, 0.0, 0.0), DVec3::new(0.0, 2.0, 0.0), id);
@@ -61,21 +81,8 @@ fn scene(m: Material, lit: bool, color: [f32; 4], textured: bool) -> Scene {
             attenuation: Attenuation::Khr { range: None },
         });
     }
-    if textured {
-        b.texture(Texture {
-            name: "texture 0".into(),
-            width: 2,
-            height: 2,
-            pixels: TEXELS.concat(),
-            color_space: ColorSpace::Srgb,
-            sampler: Sampler {
-                wrap_s: Wrap::ClampToEdge,
-                wrap_t: Wrap::ClampToEdge,
-                mag: Filter::Nearest,
-                min: Filter::Nearest,
-                mipmap: None,
-            },
-        });
+    for texture in textures {
+        b.texture(texture);
     }
     let mut scene = b.build().expect("valid scene");
     if textured || color != [1.0; 4] {
@@ -156,6 +163,80 @@ fn the_albedo_aov_is_kd_times_the_texel() {
     for (i, texel) in TEXELS.iter().enumerate() {
         let want = kd * DVec3::new(srgb(texel[0]), srgb(texel[1]), srgb(texel[2]));
         assert_near(&format!("albedo of texel {i}"), quadrant(&pixels, i % 2, i / 2), want);
+    }
+}
+
+/// The level of detail on small triangles: the 2 × 2 texture with mipmaps (level 1 is the mean of
+/// the four texels), magnified over a plane tessellated as a 16 × 16 grid of quads, so that most
+/// pixel quads straddle a triangle edge and run helper invocations. Magnified, every pixel reads
+/// level 0: its quadrant's texel. A level of detail computed from texture coordinates that differ
+/// in the helper invocations reads level 1 instead, the mean, which is off by far more than the
+/// tolerance for every texel.
+#[test]
+fn mipmapped_textures_on_small_triangles_keep_their_level_of_detail() {
+    let sampler = Sampler {
+        wrap_s: Wrap::ClampToEdge,
+        wrap_t: Wrap::ClampToEdge,
+        mag: Filter::Nearest,
+        min: Filter::Nearest,
+        mipmap: Some(Filter::Nearest),
+    };
+    let texture =
+        Texture { name: "2 × 2".into(), width: 2, height: 2, pixels: TEXELS.concat(), color_space: ColorSpace::Srgb, sampler };
+    let white = Texture { name: "white".into(), width: 1, height: 1, pixels: vec![255; 4], ..texture.clone() };
+    // Texture 2 of three, so that its index is not 0.
+    let inputs = illume::scene::MaterialInputs { base_color: Some(TextureRef::new(2)), ..Default::default() };
+    let m = material(inputs, DVec3::ZERO);
+    let kd = m.kd;
+    let mut b = SceneBuilder::new().background(DVec3::new(0.0, 0.0, 0.5));
+    let id = b.material(m);
+    let k = 16u32;
+    let at = |i: u32, j: u32| DVec3::new(-1.0 + 2.0 * i as f64 / k as f64, -1.0 + 2.0 * j as f64 / k as f64, 0.0);
+    let positions: Vec<DVec3> = (0..=k).flat_map(|j| (0..=k).map(move |i| at(i, j))).collect();
+    let corner = |i: u32, j: u32| j * (k + 1) + i;
+    let cell = |i: u32, j: u32| {
+        [corner(i, j), corner(i + 1, j), corner(i + 1, j + 1), corner(i, j), corner(i + 1, j + 1), corner(i, j + 1)]
+    };
+    let indices: Vec<u32> = (0..k).flat_map(|j| (0..k).flat_map(move |i| cell(i, j))).collect();
+    b.mesh(&positions, &vec![DVec3::Z; positions.len()], &indices, id);
+    b.light(Light {
+        name: None,
+        kind: LightKind::Directional,
+        position: DVec3::ZERO,
+        direction: DVec3::NEG_Z,
+        intensity: DVec3::ONE,
+        attenuation: Attenuation::Khr { range: None },
+    });
+    for t in [white.clone(), white, texture] {
+        b.texture(t);
+    }
+    let mut scene = b.build().expect("valid scene");
+    scene.surface = positions
+        .iter()
+        .map(|p| {
+            let uv = [((p.x + 1.0) / 2.0) as f32, ((1.0 - p.y) / 2.0) as f32];
+            SurfaceVertex { uv: [uv, uv], color: [1.0; 4], tangent: [1.0, 0.0, 0.0, 1.0] }
+        })
+        .collect();
+    let half = SIDE as usize / 2;
+    for method in [ShadingMethod::Phong, ShadingMethod::Forward] {
+        let pixels = render(&scene, method);
+        let mut off = Vec::new();
+        for (i, p) in pixels.iter().enumerate() {
+            let (x, y) = (i % SIDE as usize, i / SIDE as usize);
+            // Pixels beside the texel boundary may round to either texel.
+            if x.abs_diff(half) <= 1 || y.abs_diff(half) <= 1 {
+                continue;
+            }
+            let t = TEXELS[(y / half) * 2 + x / half];
+            let want = kd * DVec3::new(srgb(t[0]), srgb(t[1]), srgb(t[2]));
+            let got = DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+            let e = (got - want).abs().max_element();
+            if e.is_nan() || e >= 2e-3 {
+                off.push((x, y, got, want));
+            }
+        }
+        assert!(off.is_empty(), "{method:?}: {} pixels off their texel, e.g. {:?}", off.len(), off.first());
     }
 }
 

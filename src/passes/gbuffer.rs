@@ -11,7 +11,7 @@ use crate::error::Result;
 use crate::gbuffer_layout::MATERIAL_FORMAT;
 use crate::gpu::interface;
 use crate::gpu::interface::material_word::NO_GEOMETRY;
-use crate::gpu::reflection::{gbuffer_frag as b, variant};
+use crate::gpu::reflection::{gbuffer_frag as b, gbuffer_vert, variant};
 use crate::gpu::GBufferParams;
 use crate::options::{GBufferRead, ShadingMethod};
 use crate::resources::MATERIAL_INPUT_FORMAT;
@@ -63,7 +63,9 @@ impl<'f> GBufferPass<'f> {
             .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &[], name))?;
         let mut set = f.descriptors.set(&pipeline).storage_buffer(b::MATERIALS, &f.scene.materials);
         if let Some(s) = &f.scene.surface {
-            set = set.storage_buffer(b::MATERIAL_INPUTS_BUFFER, &s.materials).sampled_images(b::TEXTURES, &s.textures.bindings());
+            set = set
+                .storage_buffer(gbuffer_vert::MATERIAL_INPUTS_BUFFER, &s.materials)
+                .sampled_images(b::TEXTURES, &s.textures.bindings());
         }
         let set = set.write("gbuffer set")?;
         let c = f.constants;

@@ -13,7 +13,7 @@ use crate::error::Result;
 use crate::gpu::features::lighting_constants;
 use crate::gpu::interface::variant_name;
 use crate::gpu::reflection::spec;
-use crate::gpu::reflection::{raster_color_frag as b, variant};
+use crate::gpu::reflection::{raster_color_frag as b, raster_color_vert, variant};
 use crate::gpu::RasterParams;
 use crate::options::ShadingMethod;
 use crate::resources::OUTPUT_FORMAT;
@@ -108,7 +108,7 @@ impl<'f> RasterColorPass<'f> {
                     .storage_buffer(b::LIGHTS, f.buffers.lights());
                 let set = match &s.surface {
                     Some(i) => set
-                        .storage_buffer(b::MATERIAL_INPUTS_BUFFER, &i.materials)
+                        .storage_buffer(raster_color_vert::MATERIAL_INPUTS_BUFFER, &i.materials)
                         .sampled_images(b::TEXTURES, &i.textures.bindings()),
                     None => set,
                 }

@@ -147,7 +147,8 @@ mod tests {
     #[test]
     fn degenerate_primitives_keep_zero_or_finite_tangents() {
         // All corners at one point, zero normals, one uv; a triangle repeating a vertex; no triangles.
-        let cases: [(Vec<DVec3>, Vec<DVec3>, Vec<[u32; 3]>); 3] = [
+        type Case = (Vec<DVec3>, Vec<DVec3>, Vec<[u32; 3]>);
+        let cases: [Case; 3] = [
             (vec![DVec3::ONE; 3], vec![DVec3::ZERO; 3], vec![[0, 1, 2]]),
             (vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![DVec3::Z; 3], vec![[0, 0, 1], [0, 1, 2]]),
             (vec![DVec3::ZERO], vec![DVec3::Z], vec![]),
