@@ -67,11 +67,12 @@ fn buffer_structs_match_every_shader_that_declares_them() {
     let (lights, materials) = (9 + 9 + 2 + 1, 9 + 9 + 2 + 3);
     assert!(check_struct("Light", &light, size_of::<GpuLight>()) >= lights);
     assert!(check_struct("Material", &material, size_of::<GpuMaterial>()) >= materials);
-    // The material inputs: the 18 textured G-buffer fragment variants and the 3 textured raster ones.
+    // The material inputs, read per vertex: the 2 textured G-buffer vertex variants (with and without
+    // mesh ids) and the 3 textured raster vertex ones (one per method).
     let slot = fields!(GpuTextureSlot { s, t, which });
-    assert_eq!(check_struct("TextureSlot", &slot, size_of::<GpuTextureSlot>()), 18 + 3);
+    assert_eq!(check_struct("TextureSlot", &slot, size_of::<GpuTextureSlot>()), 2 + 3);
     let inputs = fields!(GpuMaterialInputs { base, emissive, normal, alpha });
-    assert_eq!(check_struct("MaterialInputs", &inputs, size_of::<GpuMaterialInputs>()), 18 + 3);
+    assert_eq!(check_struct("MaterialInputs", &inputs, size_of::<GpuMaterialInputs>()), 2 + 3);
 }
 
 #[test]
