@@ -14,7 +14,7 @@
 //! escape it; the chart and the stability suite measure the methods exactly against the truth.
 
 use crate::camera::View;
-use crate::options::{ShadingMethod, SpecularModel};
+use crate::options::{Named, Shading, ShadingMethod, SpecularModel};
 use crate::reference::lighting::f64 as eq;
 use crate::scene::{MeshRange, Scene};
 use glam::DVec3;
@@ -178,6 +178,37 @@ pub fn choose(scene: &Scene, meshes: &[MeshRange], view: &View, specular: Specul
             Choice { mesh: m.name.clone(), method, flat_error: flat, gouraud_error: gouraud, reason }
         })
         .collect()
+}
+
+/// The warning for meshes that `shading` draws flat or Gouraud although their look varies within
+/// triangles (textures, vertex colours): those methods light with the material's factors
+/// (docs/materials.md), so the image is not what the file shows. None where there are none (always
+/// for auto, which draws such meshes per pixel).
+pub fn unapplied_inputs(scene: &Scene, shading: &Shading) -> Option<String> {
+    let method = |i: usize| match shading {
+        Shading::All(m) => Some(*m),
+        Shading::Plan(plan) => plan.get(i).copied(),
+        Shading::Auto { .. } => None,
+    };
+    let lost: Vec<(usize, ShadingMethod, &str)> = (0..scene.meshes.len())
+        .filter_map(|i| {
+            let m = method(i).filter(|m| matches!(m, ShadingMethod::Flat | ShadingMethod::Gouraud))?;
+            let mesh = &scene.meshes[i];
+            // Blended meshes are drawn forward, per pixel, whatever the method.
+            let material = scene.vertices.get(mesh.first_vertex as usize).and_then(|v| scene.materials.get(v.material as usize));
+            if material.is_some_and(|m| m.inputs.alpha_mode == crate::scene::AlphaMode::Blend) {
+                return None;
+            }
+            Some((i, m, varies_within_triangles(scene, mesh)?))
+        })
+        .collect();
+    let (i, m, why) = *lost.first()?;
+    let more = if lost.len() > 1 { format!(" and {} more meshes", lost.len() - 1) } else { String::new() };
+    Some(format!(
+        "mesh '{}' ({why}){more}: drawn with {} shading, which lights with the material's factors; --shading phong, forward or auto draws textures and vertex colours",
+        scene.meshes[i].name,
+        m.name()
+    ))
 }
 
 /// Why a mesh's look varies within its triangles in ways only per-pixel shading draws (docs/materials.md):

@@ -323,6 +323,20 @@ fn shading_auto_keeps_textured_and_vertex_coloured_meshes_per_pixel() {
     assert!(c.reason.contains("textures"), "{}", c.reason);
     let coloured = scene(material(Default::default(), DVec3::ZERO), true, [0.5, 0.5, 0.5, 1.0], false);
     assert_eq!(choose(&coloured)[0].method, ShadingMethod::Phong, "{}", choose(&coloured)[0].reason);
+    // Asked for explicitly, flat and Gouraud draw such meshes with their factors, and say so.
+    let warning = |scene: &Scene, shading: Shading| illume::auto::unapplied_inputs(scene, &shading);
+    let w = warning(&textured, Shading::All(ShadingMethod::Flat)).expect("a warning for flat shading of a textured mesh");
+    assert!(w.contains("'mesh 0' (its material has textures)") && w.contains("flat shading"), "{w}");
+    let w = warning(&coloured, Shading::Plan(vec![ShadingMethod::Gouraud])).expect("a warning for Gouraud");
+    assert!(w.contains("vertex colours") && w.contains("gouraud"), "{w}");
+    for (scene, shading) in [
+        (&plain, Shading::All(ShadingMethod::Flat)),
+        (&textured, Shading::All(ShadingMethod::Phong)),
+        (&textured, Shading::All(ShadingMethod::Forward)),
+        (&textured, Shading::Auto { tolerance: 1.0 }),
+    ] {
+        assert_eq!(warning(scene, shading.clone()), None, "{shading:?}");
+    }
 }
 
 #[test]

@@ -101,3 +101,24 @@ fn look_at_is_the_long_camera_flags_in_one() {
     assert_eq!(long, short.unwrap());
     assert_ne!(long, framed.unwrap(), "the camera flags changed nothing");
 }
+
+#[test]
+fn flat_or_gouraud_shading_of_a_textured_scene_says_it_draws_the_factors() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/examples/textured.gltf");
+    let out = dir.path().join("out.png");
+    for (shading, warned) in [("flat", true), ("gouraud", true), ("phong", false), ("auto", false)] {
+        let (code, lines, _) = render(&scene, &out, &["--shading", shading, "--force"]);
+        assert_eq!(code, 0, "{shading}: {lines:?}");
+        let warnings: Vec<&String> = lines.iter().filter(|l| l.starts_with("illume: warning:")).collect();
+        if warned {
+            assert_eq!(warnings.len(), 1, "{shading}: {lines:?}");
+            assert!(
+                warnings[0].contains(&format!("drawn with {shading} shading")) && warnings[0].contains("3 more meshes"),
+                "{warnings:?}"
+            );
+        } else {
+            assert!(warnings.is_empty(), "{shading}: {lines:?}");
+        }
+    }
+}

@@ -47,6 +47,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     // Bad lighting or camera flags fail before the scene is read.
     a.scene.lighting.overrides()?;
     let (scene, view) = a.scene.load()?;
+    if let Some(warning) = illume::auto::unapplied_inputs(&scene, &options.shading) {
+        eprintln!("illume: warning: {warning}");
+    }
     let ctx = a.device.context()?;
     let gpu = GpuScene::new(&ctx, &scene)?;
     match options.shading {
