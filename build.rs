@@ -51,7 +51,8 @@ const LIGHTING: &[Axis] = &[
     ("SUBGROUPS", 'g', subgroups::ALL),
     ("MATERIAL_INPUTS", 't', material_inputs::ALL),
 ];
-const SURFACE_METHOD: &[Axis] = &[("METHOD", 'm', method::SURFACE)];
+// With material inputs, the per-vertex and per-triangle lighting multiply kd by COLOR_0.
+const SURFACE_METHOD: &[Axis] = &[("METHOD", 'm', method::SURFACE), ("MATERIAL_INPUTS", 't', material_inputs::ALL)];
 const RASTER_METHOD: &[Axis] = &[("METHOD", 'm', method::RASTER), ("MATERIAL_INPUTS", 't', material_inputs::ALL)];
 const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[
     ("gbuffer.vert", shaderc::ShaderKind::Vertex, GBUFFER_VERTEX),

@@ -7,6 +7,9 @@
 //                       (normalize((b − a) × (c − a)), counter-clockwise front as in glTF).
 // Each element gets two colours: for its front side and, for two-sided materials, its back side
 // (normal flipped). The equation itself is lighting.glsl's, shared with the per-pixel pass.
+// With MATERIAL_INPUTS_ON, COLOR_0 multiplies kd (and ka when ka follows kd): the vertex's colour, or
+// for a triangle the colour at its centroid (the mean of its corners'). Textures vary within a
+// triangle and do not enter (docs/materials.md).
 
 #include "lighting.glsl"
 
@@ -18,6 +21,16 @@ layout(std430, set = 0, binding = 2) readonly buffer Materials { Material materi
 layout(std430, set = 0, binding = 3) readonly buffer Lights { Light lights[]; };
 // COLORS_PER_ELEMENT per element: [2i] front, [2i + 1] back.
 layout(std430, set = 0, binding = 4) writeonly buffer Colors { vec4 colors[]; };
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+// std430, 48 bytes; mirrored by SurfaceVertex in src/scene/surface.rs (checked by tests/shader_interface.rs).
+struct SurfaceVertex {
+    vec2 uv[2];      // TEXCOORD_0, TEXCOORD_1
+    vec4 color;      // COLOR_0
+    vec4 tangent;
+};
+// Indexed like the vertices (the same window of elements).
+layout(std430, set = 0, binding = 5) readonly buffer SurfaceVertices { SurfaceVertex surface[]; };
+#endif
 
 layout(push_constant) uniform Params {
     vec4 eye;        // world-space camera position: positions are made camera-relative first
@@ -50,6 +63,9 @@ void main() {
     float len2 = dot(N, N);
     N = len2 > 0.0 ? N * inversesqrt(len2) : vec3(0.0);
     uint material = vertex_material(e);
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    vec3 tint = surface[e].color.rgb;
+#endif
 #else
     uint i0 = indices[3u * e] - params.counts.w, i1 = indices[3u * e + 1u] - params.counts.w, i2 = indices[3u * e + 2u] - params.counts.w;
     vec3 a = vertex_position(i0) - params.eye.xyz;
@@ -61,8 +77,15 @@ void main() {
     // A zero-area triangle has no face normal: ambient only.
     vec3 N = len2 > 0.0 ? face * inversesqrt(len2) : vec3(0.0);
     uint material = vertex_material(i0);
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    vec3 tint = (surface[i0].color.rgb + surface[i1].color.rgb + surface[i2].color.rgb) / 3.0;
+#endif
 #endif
     Material m = materials[material];
+#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+    m.kd.rgb *= tint;
+    m.ka.rgb *= m.kd.w > 0.5 ? tint : vec3(1.0);
+#endif
     colors[COLORS_PER_ELEMENT * e] = vec4(sanitize(shade(P, N, m)), 1.0);
     colors[COLORS_PER_ELEMENT * e + 1u] = m.ka.w > 0.5 ? vec4(sanitize(shade(P, -N, m)), 1.0) : vec4(0.0);
 }

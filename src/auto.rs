@@ -180,10 +180,10 @@ pub fn choose(scene: &Scene, meshes: &[MeshRange], view: &View, specular: Specul
         .collect()
 }
 
-/// The warning for meshes that `shading` draws flat or Gouraud although their look varies within
-/// triangles (textures, vertex colours): those methods light with the material's factors
-/// (docs/materials.md), so the image is not what the file shows. None where there are none (always
-/// for auto, which draws such meshes per pixel).
+/// The warning for meshes that `shading` draws flat or Gouraud although their materials have
+/// textures: those methods light per vertex or per triangle with the material's factors (and
+/// COLOR_0), so the image is not what the file shows (docs/materials.md). None where there are none
+/// (always for auto, which draws textured meshes per pixel).
 pub fn unapplied_inputs(scene: &Scene, shading: &Shading) -> Option<String> {
     let method = |i: usize| match shading {
         Shading::All(m) => Some(*m),
@@ -199,13 +199,17 @@ pub fn unapplied_inputs(scene: &Scene, shading: &Shading) -> Option<String> {
             if material.is_some_and(|m| m.inputs.alpha_mode == crate::scene::AlphaMode::Blend) {
                 return None;
             }
-            Some((i, m, varies_within_triangles(scene, mesh)?))
+            let textured = material.is_some_and(|m| {
+                let i = &m.inputs;
+                i.base_color.is_some() || i.emissive.is_some() || i.normal.is_some()
+            });
+            textured.then_some((i, m, "its material has textures"))
         })
         .collect();
     let (i, m, why) = *lost.first()?;
     let more = if lost.len() > 1 { format!(" and {} more meshes", lost.len() - 1) } else { String::new() };
     Some(format!(
-        "mesh '{}' ({why}){more}: drawn with {} shading, which lights with the material's factors; --shading phong, forward or auto draws textures and vertex colours",
+        "mesh '{}' ({why}){more}: drawn with {} shading, which does not apply textures; --shading phong, forward or auto does",
         scene.meshes[i].name,
         m.name()
     ))

@@ -277,11 +277,38 @@ fn emission_shows_without_light_and_scales_by_its_texture() {
 }
 
 #[test]
-fn vertex_colours_multiply_kd() {
+fn vertex_colours_multiply_kd_in_every_method() {
     let m = material(Default::default(), DVec3::ZERO);
     let kd = m.kd;
-    let pixels = render(&scene(m, true, [0.5, 0.25, 1.0, 1.0], false), ShadingMethod::Phong);
-    assert_near("COLOR_0", quadrant(&pixels, 0, 1), kd * DVec3::new(0.5, 0.25, 1.0));
+    for method in [ShadingMethod::Phong, ShadingMethod::Forward, ShadingMethod::Gouraud, ShadingMethod::Flat] {
+        let pixels = render(&scene(m.clone(), true, [0.5, 0.25, 1.0, 1.0], false), method);
+        assert_near(&format!("{method:?}: COLOR_0"), quadrant(&pixels, 0, 1), kd * DVec3::new(0.5, 0.25, 1.0));
+    }
+    // Colours varying along x (left edge `left`, right edge `right`), under light that is the same
+    // everywhere: per pixel and per vertex, kd × the colour interpolated at the pixel (the colour is
+    // affine, so per-triangle interpolation is exact); flat, kd × the mean of the triangle's corners.
+    let (left, right) = (DVec3::new(0.2, 0.9, 0.4), DVec3::new(1.0, 0.3, 0.6));
+    let mut coloured = scene(m, true, [1.0; 4], false);
+    // SceneBuilder::quad's corners: (−1, −1), (1, −1), (1, 1), (−1, 1); triangles 0 1 2 and 0 2 3.
+    let corners = [left, right, right, left];
+    coloured.surface = corners
+        .iter()
+        .map(|c| SurfaceVertex { color: [c.x as f32, c.y as f32, c.z as f32, 1.0], ..SurfaceVertex::default() })
+        .collect();
+    for method in [ShadingMethod::Phong, ShadingMethod::Forward, ShadingMethod::Gouraud, ShadingMethod::Flat] {
+        let pixels = render(&coloured, method);
+        for (qx, qy) in [(0, 0), (1, 1)] {
+            let (px, py) = (SIDE as usize / 4 + qx * SIDE as usize / 2, SIDE as usize / 4 + qy * SIDE as usize / 2);
+            let (x, y) = (-1.0 + 2.0 * (px as f64 + 0.5) / SIDE as f64, 1.0 - 2.0 * (py as f64 + 0.5) / SIDE as f64);
+            let want = match method {
+                // Below the diagonal y = x: triangle 0 1 2 (left, right, right), else 0 2 3.
+                ShadingMethod::Flat if y < x => kd * (left + 2.0 * right) / 3.0,
+                ShadingMethod::Flat => kd * (2.0 * left + right) / 3.0,
+                _ => kd * (left + (right - left) * (x + 1.0) / 2.0),
+            };
+            assert_near(&format!("{method:?}: varying COLOR_0 at ({qx}, {qy})"), quadrant(&pixels, qx, qy), want);
+        }
+    }
 }
 
 #[test]
@@ -323,14 +350,16 @@ fn shading_auto_keeps_textured_and_vertex_coloured_meshes_per_pixel() {
     assert!(c.reason.contains("textures"), "{}", c.reason);
     let coloured = scene(material(Default::default(), DVec3::ZERO), true, [0.5, 0.5, 0.5, 1.0], false);
     assert_eq!(choose(&coloured)[0].method, ShadingMethod::Phong, "{}", choose(&coloured)[0].reason);
-    // Asked for explicitly, flat and Gouraud draw such meshes with their factors, and say so.
+    // Asked for explicitly, flat and Gouraud draw textured meshes without their textures, and say
+    // so (vertex colours they apply).
     let warning = |scene: &Scene, shading: Shading| illume::auto::unapplied_inputs(scene, &shading);
     let w = warning(&textured, Shading::All(ShadingMethod::Flat)).expect("a warning for flat shading of a textured mesh");
     assert!(w.contains("'mesh 0' (its material has textures)") && w.contains("flat shading"), "{w}");
-    let w = warning(&coloured, Shading::Plan(vec![ShadingMethod::Gouraud])).expect("a warning for Gouraud");
-    assert!(w.contains("vertex colours") && w.contains("gouraud"), "{w}");
+    let w = warning(&textured, Shading::Plan(vec![ShadingMethod::Gouraud])).expect("a warning for Gouraud");
+    assert!(w.contains("gouraud shading"), "{w}");
     for (scene, shading) in [
         (&plain, Shading::All(ShadingMethod::Flat)),
+        (&coloured, Shading::All(ShadingMethod::Gouraud)),
         (&textured, Shading::All(ShadingMethod::Phong)),
         (&textured, Shading::All(ShadingMethod::Forward)),
         (&textured, Shading::Auto { tolerance: 1.0 }),

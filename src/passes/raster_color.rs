@@ -60,7 +60,7 @@ impl<'f> RasterColorPass<'f> {
             (ShadingMethod::Forward, f.buffers.lights().into(), back_to_front(f), Blending::Over),
         ];
         let (caps, s) = (&f.device.capabilities, f.scene);
-        let fits = windows::scene_fits(caps, s.vertex_count as u64, s.index_count as u64 / 3);
+        let fits = windows::scene_fits(caps, s.vertex_count as u64, s.index_count as u64 / 3, s.surface.is_some());
         for (method, colors, meshes, blending) in methods {
             if meshes.is_empty() {
                 continue;

@@ -32,10 +32,13 @@ pub struct SurfaceLightingPass<'f> {
     sets: Vec<(vk::DescriptorSet, Batch)>,
 }
 
-/// The per-vertex pass's windows: vertices and their colours, element by element.
+/// The per-vertex pass's windows: vertices and their colours (and surface vertices), element by element.
 const GOURAUD_SPACES: &[Space] = &[windows::VERTICES];
-/// The per-triangle pass's: indices and colours by triangle, and the vertices the triangles reference.
+const GOURAUD_SURFACE_SPACES: &[Space] = &[windows::VERTICES_AND_SURFACE];
+/// The per-triangle pass's: indices and colours by triangle, and the vertices (and surface vertices)
+/// the triangles reference.
 const FLAT_SPACES: &[Space] = &[windows::TRIANGLES, Space(&[windows::VERTEX_BYTES])];
+const FLAT_SURFACE_SPACES: &[Space] = &[windows::TRIANGLES, Space(&[windows::VERTEX_BYTES, windows::SURFACE_BYTES])];
 
 impl<'f> SurfaceLightingPass<'f> {
     /// The pass for `method` (Gouraud or flat); None when no mesh uses it.
@@ -49,15 +52,17 @@ impl<'f> SurfaceLightingPass<'f> {
         if meshes.is_empty() {
             return Ok(None);
         }
-        let shader = variant(&variant_name("surface_lighting.comp", &[('m', method_code(method))]))?;
+        let shader = variant(&variant_name("surface_lighting.comp", &[('m', method_code(method)), f.material_inputs()]))?;
         let constants = lighting_constants(f.options.specular, f.features);
         let name = format!("surface lighting {method:?} {:?} {:?}", f.options.specular, f.features);
         let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let (caps, s) = (&f.device.capabilities, f.scene);
-        let fits = windows::scene_fits(caps, s.vertex_count as u64, s.index_count as u64 / 3);
+        let surface = s.surface.as_ref();
+        let fits = windows::scene_fits(caps, s.vertex_count as u64, s.index_count as u64 / 3, surface.is_some());
         let (items, spaces) = if method == ShadingMethod::Gouraud {
             // Each mesh's vertices, in runs that fit a window where the scene does not fit whole.
-            let run = if fits { u32::MAX } else { windows::VERTICES.max_span(caps).min(u32::MAX as u64) as u32 };
+            let vertex_space = windows::vertex_space(surface.is_some());
+            let run = if fits { u32::MAX } else { vertex_space.max_span(caps).min(u32::MAX as u64) as u32 };
             let items = meshes
                 .iter()
                 .flat_map(|&m| {
@@ -69,7 +74,7 @@ impl<'f> SurfaceLightingPass<'f> {
                     })
                 })
                 .collect();
-            (items, GOURAUD_SPACES)
+            (items, if surface.is_some() { GOURAUD_SURFACE_SPACES } else { GOURAUD_SPACES })
         } else {
             let items = meshes
                 .iter()
@@ -79,7 +84,7 @@ impl<'f> SurfaceLightingPass<'f> {
                     Item { first, count, spans: [(first, first + count), p.vertices] }
                 })
                 .collect();
-            (items, FLAT_SPACES)
+            (items, if surface.is_some() { FLAT_SURFACE_SPACES } else { FLAT_SPACES })
         };
         let mut sets = Vec::new();
         for batch in windows::batches(items, spaces, caps, fits) {
@@ -98,15 +103,20 @@ impl<'f> SurfaceLightingPass<'f> {
                 _ => (vertices, elements),
             };
             let whole = |b: &'f crate::vulkan::Buffer| BufferRange::from(b);
-            let set = f
+            let mut set = f
                 .descriptors
                 .set(&pipeline)
                 .storage_buffer(b::VERTICES, vertex_bound.range(&s.vertices, windows::VERTEX_BYTES, whole(&s.vertices)))
                 .storage_buffer(b::INDICES, index_bound.range(&s.indices, windows::TRIANGLE_INDEX_BYTES, whole(&s.indices)))
                 .storage_buffer(b::MATERIALS, &s.materials)
                 .storage_buffer(b::LIGHTS, f.buffers.lights())
-                .storage_buffer(b::COLORS, elements.range(colors.buffer, windows::COLOR_BYTES, colors))
-                .write("surface lighting set")?;
+                .storage_buffer(b::COLORS, elements.range(colors.buffer, windows::COLOR_BYTES, colors));
+            if let Some(inputs) = surface {
+                // The same window of vertices as the vertex buffer's.
+                let v = &inputs.vertices;
+                set = set.storage_buffer(b::SURFACE_VERTICES, vertex_bound.range(v, windows::SURFACE_BYTES, whole(v)));
+            }
+            let set = set.write("surface lighting set")?;
             sets.push((set, batch));
         }
         Ok(Some(SurfaceLightingPass { f, method, colors, pipeline, sets }))
@@ -129,6 +139,9 @@ impl Pass for SurfaceLightingPass<'_> {
             Use::buffer(self.f.buffers.lights(), Access::ComputeShaderRead),
             Use::buffer(self.colors.buffer, Access::ComputeShaderWrite),
         ]
+        .into_iter()
+        .chain(s.surface.as_ref().map(|i| Use::buffer(&i.vertices, Access::ComputeShaderRead)))
+        .collect()
     }
 
     fn record(&self, _device: &Device, cmd: vk::CommandBuffer) {

@@ -20,6 +20,8 @@ pub const VERTEX_BYTES: u64 = std::mem::size_of::<Vertex>() as u64;
 pub const TRIANGLE_INDEX_BYTES: u64 = 3 * 4;
 /// Bytes of the colours of one vertex or triangle (surface_lighting::color_bytes).
 pub const COLOR_BYTES: u64 = 32;
+/// Bytes per vertex of the surface vertex buffer.
+pub const SURFACE_BYTES: u64 = std::mem::size_of::<crate::scene::SurfaceVertex>() as u64;
 
 /// The buffers bound per element of one space: their bytes per element.
 #[derive(Clone, Copy, Debug)]
@@ -154,25 +156,44 @@ pub struct Piece {
 /// per-element buffers of the two spaces).
 pub const TRIANGLES: Space = Space(&[TRIANGLE_INDEX_BYTES, COLOR_BYTES]);
 pub const VERTICES: Space = Space(&[VERTEX_BYTES, COLOR_BYTES]);
+/// The vertices' space in scenes with surface inputs, whose surface vertices the per-vertex and
+/// per-triangle lighting also read.
+pub const VERTICES_AND_SURFACE: Space = Space(&[VERTEX_BYTES, COLOR_BYTES, SURFACE_BYTES]);
+
+/// The vertices' space of a scene with (`surface`) or without surface inputs.
+pub fn vertex_space(surface: bool) -> Space {
+    if surface {
+        VERTICES_AND_SURFACE
+    } else {
+        VERTICES
+    }
+}
 
 /// Whether a scene's buffers are within the device's storage range whole.
-pub fn scene_fits(caps: &Capabilities, vertices: u64, triangles: u64) -> bool {
+pub fn scene_fits(caps: &Capabilities, vertices: u64, triangles: u64, surface: bool) -> bool {
     let max = caps.limits.max_storage_buffer_range as u64;
-    vertices * VERTEX_BYTES.max(COLOR_BYTES) <= max && triangles * TRIANGLE_INDEX_BYTES.max(COLOR_BYTES) <= max
+    let largest = |s: Space| s.0.iter().copied().max().unwrap_or(1);
+    vertices * largest(vertex_space(surface)) <= max && triangles * largest(TRIANGLES) <= max
 }
 
 /// Each mesh as pieces: the whole mesh where the scene fits the device's storage range, else runs
 /// of triangles each within a window of triangles and of vertices.
-pub fn pieces(caps: &Capabilities, meshes: &[MeshRange], indices: &[u32], vertices: usize) -> Result<Vec<Vec<Piece>>> {
+pub fn pieces(
+    caps: &Capabilities,
+    meshes: &[MeshRange],
+    indices: &[u32],
+    vertices: usize,
+    surface: bool,
+) -> Result<Vec<Vec<Piece>>> {
     let whole = |m: &MeshRange| Piece {
         first_index: m.first_index,
         index_count: m.index_count,
         vertices: (m.first_vertex, m.first_vertex + m.vertex_count),
     };
-    if scene_fits(caps, vertices as u64, indices.len() as u64 / 3) {
+    if scene_fits(caps, vertices as u64, indices.len() as u64 / 3, surface) {
         return Ok(meshes.iter().map(|m| vec![whole(m)]).collect());
     }
-    let (max_triangles, max_span) = (TRIANGLES.max_span(caps), VERTICES.max_span(caps));
+    let (max_triangles, max_span) = (TRIANGLES.max_span(caps), vertex_space(surface).max_span(caps));
     meshes
         .iter()
         .map(|m| {

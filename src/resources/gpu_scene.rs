@@ -54,7 +54,8 @@ impl GpuScene {
         } else {
             scene.meshes.clone()
         };
-        let pieces = windows::pieces(&ctx.device.capabilities, &meshes, &scene.indices, scene.vertices.len())?;
+        let pieces =
+            windows::pieces(&ctx.device.capabilities, &meshes, &scene.indices, scene.vertices.len(), scene.has_surface_inputs())?;
         let mut materials: Vec<GpuMaterial> = scene.materials.iter().map(GpuMaterial::new).collect();
         let material_count = materials.len();
         materials.resize(material_count.max(UNIFORM_MATERIALS as usize), bytemuck::Zeroable::zeroed());
@@ -82,7 +83,8 @@ impl GpuScene {
                 vertices: upload(
                     ctx,
                     bytemuck::cast_slice(&scene.surface),
-                    vk::BufferUsageFlags::VERTEX_BUFFER,
+                    // Also read as storage: COLOR_0 in the per-vertex and per-triangle lighting.
+                    vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
                     "scene surface",
                 )?,
                 materials: upload(ctx, bytemuck::cast_slice(&inputs), vk::BufferUsageFlags::STORAGE_BUFFER, "material inputs")?,
