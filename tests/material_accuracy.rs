@@ -19,10 +19,12 @@ use glam::{DMat3, DVec2, DVec3, DVec4};
 use illume::camera::{look_at, View};
 use illume::compare::{compare_in, pixel_error_in, ErrorStats, Levels};
 use illume::options::{Shading, ShadingMethod};
-use illume::reference::{render_truth, Surface, TruthImage};
+use illume::reference::{render_truth, sphere_color, Surface, TruthImage};
 use illume::scene::builtin::{hash01, uv_sphere};
 use illume::scene::surface::{ColorSpace, Filter, Sampler, Wrap};
-use illume::scene::{AlphaMode, Attenuation, Camera, Light, LightKind, Material, Scene, SceneBuilder, Texture, TextureRef};
+use illume::scene::{
+    AlphaMode, Attenuation, Camera, Light, LightKind, Material, Scene, SceneBuilder, SurfaceVertex, Texture, TextureRef,
+};
 use illume::{Context, GpuScene, RenderOptions};
 
 const W: u32 = 256;
@@ -370,9 +372,11 @@ fn emission_from_factors_textures_and_on_a_sphere_matches_the_truth() {
 }
 
 /// (e) Vertex colours (COLOR_0, affine over the plane so per-triangle interpolation equals the
-/// truth's) multiplying kd and ka, with no texture. Tolerance: 2 levels on 99.9 %.
+/// truth's) multiplying kd and ka, with no texture; and on a 128-segment sphere, a colour smooth
+/// over it (`sphere_color` of the normal) at the mesh's vertices against the truth's colour at the
+/// exact hit. Tolerance: 2 levels on 99.9 %.
 #[test]
-fn vertex_colours_on_a_plane_match_the_truth() {
+fn vertex_colours_on_a_plane_and_a_sphere_match_the_truth() {
     let ctx = common::gpu::context();
     let mut b = builder();
     let m = b.material(material(DVec3::new(0.9, 0.9, 0.9)));
@@ -386,4 +390,28 @@ fn vertex_colours_on_a_plane_match_the_truth() {
     let (first, last) = (truth.pixels[0].unwrap(), truth.pixels[truth.pixels.len() - 1].unwrap());
     assert!(pixel_error_in(first, last, Levels::Srgb8) > 20.0 / 255.0, "the colours hardly change the truth: {first} vs {last}");
     assert_within(&stats, "vertex colours on a plane", (W * H) as usize);
+
+    let mut b = builder();
+    let m = b.material(material(DVec3::new(0.9, 0.9, 0.9)));
+    let (center, radius) = (DVec3::new(0.0, 0.0, 0.5), 0.5);
+    let color = [
+        DVec4::new(0.55, 0.55, 0.55, 1.0),
+        DVec4::new(0.4, -0.2, 0.0, 0.0),
+        DVec4::new(0.0, 0.35, -0.2, 0.0),
+        DVec4::new(-0.1, 0.0, 0.4, 0.0),
+    ];
+    uv_sphere(&mut b, center, radius, 128, m);
+    b.light(point_light());
+    let mut scene = b.build().expect("valid scene");
+    scene.surface = scene
+        .vertices
+        .iter()
+        .map(|v| {
+            let c = sphere_color(&color, DVec3::from(v.normal.map(f64::from)));
+            SurfaceVertex { color: c.as_vec4().to_array(), ..SurfaceVertex::default() }
+        })
+        .collect();
+    let surface = Surface::ColouredSphere { center, radius, material: m, color };
+    let (stats, _, _) = measure(&ctx, &scene, &[surface], "vertex colours on a sphere");
+    assert_within(&stats, "vertex colours on a sphere", (W * H) as usize / 10);
 }

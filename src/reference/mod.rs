@@ -8,4 +8,4 @@ pub mod material;
 pub mod texture;
 pub mod truth;
 
-pub use truth::{render_truth, Surface, TruthImage};
+pub use truth::{render_truth, sphere_color, Surface, TruthImage};

@@ -23,6 +23,28 @@ pub enum Surface {
     TexturedQuad { origin: DVec3, a: DVec3, b: DVec3, material: u32, uv: [DVec2; 3], color: [DVec4; 3] },
     /// A sphere: its surface inputs are the defaults (uv 0, colour 1, no tangent).
     Sphere { center: DVec3, radius: f64, material: u32 },
+    /// A sphere whose COLOR_0 is [`sphere_color`] of the unit normal (the other inputs the defaults).
+    ColouredSphere { center: DVec3, radius: f64, material: u32, color: [DVec4; 4] },
+}
+
+/// A coloured sphere's COLOR_0 where its unit normal is `n`: c₀ + n.x·c₁ + n.y·c₂ + n.z·c₃, smooth over
+/// the sphere, so a mesh that carries it at its vertices interpolates it closely.
+pub fn sphere_color(color: &[DVec4; 4], n: DVec3) -> DVec4 {
+    color[0] + n.x * color[1] + n.y * color[2] + n.z * color[3]
+}
+
+/// The hit of the ray o + t·d (t > 0) with the sphere: (t, outward unit normal).
+fn sphere_hit(center: DVec3, radius: f64, o: DVec3, d: DVec3) -> Option<(f64, DVec3)> {
+    let oc = o - center;
+    let half_b = oc.dot(d);
+    let c = oc.dot(oc) - radius * radius;
+    let disc = half_b * half_b - c;
+    if disc < 0.0 {
+        return None;
+    }
+    let s = disc.sqrt();
+    let t = if -half_b - s > 0.0 { -half_b - s } else { -half_b + s };
+    (t > 0.0).then(|| (t, (o + t * d - center) / radius))
 }
 
 /// A ray's hit: distance, outward unit normal, material and the interpolated surface inputs.
@@ -69,17 +91,12 @@ impl Surface {
                 Hit { t, normal, material, point }
             }),
             Surface::Sphere { center, radius, material } => {
-                let oc = o - center;
-                let half_b = oc.dot(d);
-                let c = oc.dot(oc) - radius * radius;
-                let disc = half_b * half_b - c;
-                if disc < 0.0 {
-                    return None;
-                }
-                let s = disc.sqrt();
-                let t = if -half_b - s > 0.0 { -half_b - s } else { -half_b + s };
-                (t > 0.0).then(|| Hit { t, normal: (o + t * d - center) / radius, material, point: SurfacePoint::default() })
+                sphere_hit(center, radius, o, d).map(|(t, normal)| Hit { t, normal, material, point: SurfacePoint::default() })
             }
+            Surface::ColouredSphere { center, radius, material, color } => sphere_hit(center, radius, o, d).map(|(t, normal)| {
+                let point = SurfacePoint { color: sphere_color(&color, normal), ..SurfacePoint::default() };
+                Hit { t, normal, material, point }
+            }),
         }
     }
 }
