@@ -462,8 +462,12 @@ fn render(
     // The job's lights, ambient and background, in place for this image and put back after it (the
     // geometry is not copied).
     let kept = (scene.lights.clone(), scene.ambient, scene.background);
-    let rendered = job.overrides.apply_in_place(scene, view).and_then(|(view, notices)| {
+    let rendered = job.overrides.apply_in_place(scene, view).and_then(|(view, overrides)| {
         let (pixels, layers) = frames(ctx, scene, gpu, &view, job, targets, ms)?;
+        // What is drawn differently from the file, as `illume render` says it: the loader's
+        // warnings, the shading method's, then the overrides' notices.
+        let warnings = scene.warnings.iter().cloned().chain(crate::auto::unapplied_inputs(scene, &job.options.shading));
+        let notices = warnings.map(|w| format!("warning: {w}")).chain(overrides).collect();
         Ok(Rendered { pixels, layers, notices })
     });
     (scene.lights, scene.ambient, scene.background) = kept;

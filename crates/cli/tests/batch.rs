@@ -357,3 +357,23 @@ fn a_trace_has_the_render_thread_gpu_and_worker_rows_for_every_image() {
     assert!(on(worker, "encode ") + on(row("worker 1"), "encode ") == 4);
     assert!(events.iter().all(|e| e["ph"] != "X" || (e["ts"].as_f64().unwrap() >= 0.0 && e["dur"].as_f64().unwrap() >= 0.0)));
 }
+
+#[test]
+fn what_is_drawn_differently_from_the_file_is_said_once_per_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    // The textured example with its first image missing: a loader warning; flat shading: another.
+    let textured = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/examples/textured.gltf");
+    let mut doc: Value = serde_json::from_str(&std::fs::read_to_string(textured).unwrap()).unwrap();
+    doc["images"][0]["uri"] = "missing.png".into();
+    std::fs::write(dir.path().join("scene.gltf"), doc.to_string()).unwrap();
+    let job = serde_json::json!({ "scene": dir.path().join("scene.gltf"), "output": "out/{camera}.png",
+        "orbit": { "count": 3, "elevation": 0.3 }, "width": 64, "height": 48, "shading": "flat" });
+    std::fs::write(dir.path().join("jobs.jsonl"), format!("{job}\n")).unwrap();
+    let out = illume().args(["batch", dir.path().join("jobs.jsonl").to_str().unwrap()]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let warnings: Vec<&str> = stderr.lines().filter(|l| l.contains(": warning: ")).collect();
+    assert_eq!(warnings.len(), 2, "one line each, not one per image: {stderr}");
+    assert!(warnings[0].contains("missing.png") && warnings[0].contains("the material's factors are used"), "{stderr}");
+    assert!(warnings[1].contains("drawn with flat shading"), "{stderr}");
+}

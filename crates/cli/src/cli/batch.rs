@@ -224,7 +224,8 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
     let mut failures = 0;
     let mut told = std::collections::HashSet::new();
     let mut report = |r: &ImageReport| {
-        // A notice once per scene (a scene without lights lit by the default rig), not per image.
+        // A notice once per scene (a loader warning, a scene without lights lit by the default
+        // rig), not per image.
         for notice in &r.notices {
             if !a.json && told.insert((r.scene.clone(), notice.clone())) {
                 let line = format!("illume: {}: {notice}", r.scene.display());
