@@ -190,26 +190,18 @@ pub fn unapplied_inputs(scene: &Scene, shading: &Shading) -> Option<String> {
         Shading::Plan(plan) => plan.get(i).copied(),
         Shading::Auto { .. } => None,
     };
-    let lost: Vec<(usize, ShadingMethod, &str)> = (0..scene.meshes.len())
+    let lost: Vec<(usize, ShadingMethod)> = (0..scene.meshes.len())
         .filter_map(|i| {
             let m = method(i).filter(|m| matches!(m, ShadingMethod::Flat | ShadingMethod::Gouraud))?;
-            let mesh = &scene.meshes[i];
+            let inputs = &scene.mesh_material(&scene.meshes[i])?.inputs;
             // Blended meshes are drawn forward, per pixel, whatever the method.
-            let material = scene.vertices.get(mesh.first_vertex as usize).and_then(|v| scene.materials.get(v.material as usize));
-            if material.is_some_and(|m| m.inputs.alpha_mode == crate::scene::AlphaMode::Blend) {
-                return None;
-            }
-            let textured = material.is_some_and(|m| {
-                let i = &m.inputs;
-                i.base_color.is_some() || i.emissive.is_some() || i.normal.is_some()
-            });
-            textured.then_some((i, m, "its material has textures"))
+            (inputs.has_textures() && inputs.alpha_mode != crate::scene::AlphaMode::Blend).then_some((i, m))
         })
         .collect();
-    let (i, m, why) = *lost.first()?;
+    let (i, m) = *lost.first()?;
     let more = if lost.len() > 1 { format!(" and {} more meshes", lost.len() - 1) } else { String::new() };
     Some(format!(
-        "mesh '{}' ({why}){more}: drawn with {} shading, which does not apply textures; --shading phong, forward or auto does",
+        "mesh '{}' (its material has textures){more}: drawn with {} shading, which does not apply textures; --shading phong, forward or auto does",
         scene.meshes[i].name,
         m.name()
     ))
@@ -219,9 +211,7 @@ pub fn unapplied_inputs(scene: &Scene, shading: &Shading) -> Option<String> {
 /// its material's textures, or vertex colours.
 fn varies_within_triangles(scene: &Scene, m: &MeshRange) -> Option<&'static str> {
     let first = m.first_vertex as usize;
-    let material = scene.vertices.get(first).and_then(|v| scene.materials.get(v.material as usize))?;
-    let i = &material.inputs;
-    if i.base_color.is_some() || i.emissive.is_some() || i.normal.is_some() {
+    if scene.mesh_material(m)?.inputs.has_textures() {
         return Some("its material has textures");
     }
     let surface = scene.surface.get(first..first + m.vertex_count as usize)?;

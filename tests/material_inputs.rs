@@ -45,6 +45,18 @@ fn material(inputs: illume::scene::MaterialInputs, emissive: DVec3) -> Material 
     }
 }
 
+/// A directional light of intensity 1 straight down −Z (N·L = 1 on the plane).
+fn overhead_light() -> Light {
+    Light {
+        name: None,
+        kind: LightKind::Directional,
+        position: DVec3::ZERO,
+        direction: DVec3::NEG_Z,
+        intensity: DVec3::ONE,
+        attenuation: Attenuation::Khr { range: None },
+    }
+}
+
 /// The plane with `m`, lit from straight above with intensity 1 (N·L = 1), or not lit; the
 /// surface vertices give uv (0, 0) at the top-left corner (−1, 1) and `color` everywhere.
 fn scene(m: Material, lit: bool, color: [f32; 4], textured: bool) -> Scene {
@@ -72,14 +84,7 @@ fn scene_with(m: Material, lit: bool, color: [f32; 4], textures: Vec<Texture>) -
     let id = b.material(m);
     b.quad(DVec3::new(-1.0, -1.0, 0.0), DVec3::new(2.0, 0.0, 0.0), DVec3::new(0.0, 2.0, 0.0), id);
     if lit {
-        b.light(Light {
-            name: None,
-            kind: LightKind::Directional,
-            position: DVec3::ZERO,
-            direction: DVec3::NEG_Z,
-            intensity: DVec3::ONE,
-            attenuation: Attenuation::Khr { range: None },
-        });
+        b.light(overhead_light());
     }
     for texture in textures {
         b.texture(texture);
@@ -199,14 +204,7 @@ fn mipmapped_textures_on_small_triangles_keep_their_level_of_detail() {
     };
     let indices: Vec<u32> = (0..k).flat_map(|j| (0..k).flat_map(move |i| cell(i, j))).collect();
     b.mesh(&positions, &vec![DVec3::Z; positions.len()], &indices, id);
-    b.light(Light {
-        name: None,
-        kind: LightKind::Directional,
-        position: DVec3::ZERO,
-        direction: DVec3::NEG_Z,
-        intensity: DVec3::ONE,
-        attenuation: Attenuation::Khr { range: None },
-    });
+    b.light(overhead_light());
     for t in [white.clone(), white, texture] {
         b.texture(t);
     }

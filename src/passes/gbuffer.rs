@@ -56,7 +56,7 @@ impl<'f> GBufferPass<'f> {
             "gbuffer {layout:?} {:?}{}{}",
             f.choices.depth_format,
             if mesh_ids { " with mesh ids" } else { "" },
-            if f.material_targets.is_some() { " with material inputs" } else { "" }
+            f.material_inputs_label()
         );
         let pipeline = f
             .pipelines

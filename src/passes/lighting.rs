@@ -265,7 +265,7 @@ impl<'f> LightingPass<'f> {
             plan.fetch,
             plan.light_fetch,
             f.choices.subgroups,
-            if f.material_targets.is_some() { " with material inputs" } else { "" }
+            f.material_inputs_label()
         );
         let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let (t, lights, materials) = (f.targets, f.buffers.lights(), &f.scene.materials);

@@ -158,6 +158,16 @@ impl FrameInputs<'_> {
         ('t', if self.scene.surface.is_some() { ON } else { OFF })
     }
 
+    /// The MATERIAL_INPUTS axis in a pipeline's name (its cache key): pipelines of the two variants
+    /// must not be taken for each other.
+    pub fn material_inputs_label(&self) -> &'static str {
+        if self.scene.surface.is_some() {
+            " with material inputs"
+        } else {
+            ""
+        }
+    }
+
     pub fn light_count(&self) -> u32 {
         self.light_kinds.iter().sum()
     }

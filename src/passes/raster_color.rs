@@ -82,7 +82,7 @@ impl<'f> RasterColorPass<'f> {
                 f.options.specular,
                 f.features,
                 f.choices.depth_format,
-                if f.scene.surface.is_some() { " with material inputs" } else { "" }
+                f.material_inputs_label()
             );
             let pipeline = f.pipelines.get(name, |cache, name| {
                 Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &constants, name)

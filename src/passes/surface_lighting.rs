@@ -54,12 +54,7 @@ impl<'f> SurfaceLightingPass<'f> {
         }
         let shader = variant(&variant_name("surface_lighting.comp", &[('m', method_code(method)), f.material_inputs()]))?;
         let constants = lighting_constants(f.options.specular, f.features);
-        let name = format!(
-            "surface lighting {method:?} {:?} {:?}{}",
-            f.options.specular,
-            f.features,
-            if f.scene.surface.is_some() { " with material inputs" } else { "" }
-        );
+        let name = format!("surface lighting {method:?} {:?} {:?}{}", f.options.specular, f.features, f.material_inputs_label());
         let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let (caps, s) = (&f.device.capabilities, f.scene);
         let surface = s.surface.as_ref();

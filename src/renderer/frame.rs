@@ -93,8 +93,7 @@ impl Context {
         };
         // Blending needs the material-input shaders (the alpha); a scene without them has no blend material.
         let blended = |m: &crate::scene::MeshRange| {
-            let material = scene.vertices.get(m.first_vertex as usize).and_then(|v| scene.materials.get(v.material as usize));
-            gpu.surface.is_some() && material.is_some_and(|m| m.inputs.alpha_mode == crate::scene::AlphaMode::Blend)
+            gpu.surface.is_some() && scene.mesh_material(m).is_some_and(|m| m.inputs.alpha_mode == crate::scene::AlphaMode::Blend)
         };
         let blend: Vec<bool> = gpu.meshes.iter().map(blended).collect();
         let meshes = MeshPlan::new(&gpu.meshes, &methods, &blend)?;

@@ -207,6 +207,11 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// The material mesh range `m` draws with (one per mesh primitive: its first vertex's).
+    pub fn mesh_material(&self, m: &MeshRange) -> Option<&Material> {
+        self.vertices.get(m.first_vertex as usize).and_then(|v| self.materials.get(v.material as usize))
+    }
+
     /// Whether the scene draws with the material-input pipelines (textures, vertex colours, masks).
     pub fn has_surface_inputs(&self) -> bool {
         !self.surface.is_empty()

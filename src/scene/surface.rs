@@ -150,11 +150,13 @@ impl Default for MaterialInputs {
 }
 
 impl MaterialInputs {
+    /// Whether the material reads any texture (base colour, emissive, normal map).
+    pub fn has_textures(&self) -> bool {
+        self.base_color.is_some() || self.emissive.is_some() || self.normal.is_some()
+    }
+
     /// Whether drawing the material needs the per-vertex [`SurfaceVertex`] inputs and textures.
     pub fn needs_surface_inputs(&self) -> bool {
-        self.base_color.is_some()
-            || self.emissive.is_some()
-            || self.normal.is_some()
-            || matches!(self.alpha_mode, AlphaMode::Mask { .. } | AlphaMode::Blend)
+        self.has_textures() || matches!(self.alpha_mode, AlphaMode::Mask { .. } | AlphaMode::Blend)
     }
 }
