@@ -159,20 +159,7 @@ pub(crate) fn read_vec3(accessor: &Accessor<'_>, buffers: &Buffers, what: &str) 
             accessor.dimensions()
         ));
     }
-    let normalized = accessor.normalized();
-    let step = ty.size();
-    let elements = locate(accessor, buffers, what)?;
-    let mut out = Vec::with_capacity(elements.count);
-    for i in 0..elements.count {
-        let e = elements.get(i);
-        let v = [0, 1, 2].map(|k| component(ty, normalized, &e[k * step..]).unwrap_or(f32::NAN));
-        if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
-            let kind = if bad.is_nan() { "NaN" } else { "infinity" };
-            return Err(format!("{kind} in {what} (element {i})"));
-        }
-        out.push(v);
-    }
-    Ok(out)
+    read_floats(accessor, 3, [0.0; 3], buffers, what)
 }
 
 /// Reads a VEC2, VEC3 or VEC4 vertex attribute (TEXCOORD_n, COLOR_0, TANGENT) of one of the
@@ -192,8 +179,20 @@ pub(crate) fn read_attribute(
             accessor.index()
         ));
     }
-    let n = dims.multiplicity();
-    let normalized = accessor.normalized();
+    read_floats(accessor, dims.multiplicity(), fill, buffers, what)
+}
+
+/// The elements of an accessor whose shape the caller has checked (float, or 8/16-bit integers
+/// normalised when the accessor says so), `n` components each and the rest of `N` from `fill`;
+/// NaN and infinity are errors.
+fn read_floats<const N: usize>(
+    accessor: &Accessor<'_>,
+    n: usize,
+    fill: [f32; N],
+    buffers: &Buffers,
+    what: &str,
+) -> Result<Vec<[f32; N]>, String> {
+    let (ty, normalized) = (accessor.data_type(), accessor.normalized());
     let step = ty.size();
     let elements = locate(accessor, buffers, what)?;
     let mut out = Vec::with_capacity(elements.count);
