@@ -7,8 +7,8 @@ use crate::error::Result;
 use crate::passes::needs::{self, DeviceChoices, Fallback};
 use crate::vulkan::commands::DEFAULT_FENCE_TIMEOUT;
 use crate::vulkan::{
-    CacheLocation, CapabilityFilter, Device, DeviceRequest, DeviceSelector, FaultPlan, Instance, PipelineCache, Pipelines,
-    ValidationLog,
+    CacheLocation, CapabilityFilter, Device, DeviceProfile, DeviceRequest, DeviceSelector, FaultPlan, Instance, PipelineCache,
+    Pipelines, ValidationLog,
 };
 use ash::vk;
 use std::sync::{Arc, Mutex, MutexGuard};
@@ -26,6 +26,10 @@ pub struct ContextOptions {
     /// How long one submission may run before the device counts as hung and the context stops
     /// (default [`DEFAULT_FENCE_TIMEOUT`]).
     pub fence_timeout: Duration,
+    /// The device to run as: its capabilities narrowed to the Vulkan 1.3 minimum
+    /// ([`DeviceProfile::minimum`]) or to a Khronos Vulkan Profiles description, before anything is
+    /// made, so that every choice and check follows the profile's limits. None: the device's own.
+    pub device_profile: Option<DeviceProfile>,
     /// Capabilities to take away from the device before it is made: the engine then runs as on a
     /// lesser device (its fallbacks and "X needs Y" errors). For tests.
     pub restrict: Option<CapabilityFilter>,
@@ -43,6 +47,7 @@ impl Default for ContextOptions {
             device: DeviceSelector::default(),
             pipeline_cache: CacheLocation::default(),
             fence_timeout: DEFAULT_FENCE_TIMEOUT,
+            device_profile: None,
             restrict: None,
             faults: None,
             validation_log: None,
@@ -80,7 +85,11 @@ impl Context {
         let validation = options.validation || std::env::var("ILLUME_VALIDATION").is_ok_and(|v| v == "1");
         let instance = Arc::new(Instance::with_log(validation, options.validation_log.clone().unwrap_or_default())?);
         // Exactly the features the passes may use, where the device has them (passes/needs.rs).
-        let request = DeviceRequest { features: needs::FEATURES.to_vec(), filter: options.restrict.clone() };
+        let request = DeviceRequest {
+            features: needs::FEATURES.to_vec(),
+            profile: options.device_profile.clone(),
+            filter: options.restrict.clone(),
+        };
         let device = Device::with_request(instance, &options.device, &request)?;
         device.faults.set(options.faults);
         let choices = DeviceChoices::new(&device.capabilities)?;

@@ -226,6 +226,11 @@ pub struct Capabilities {
     /// The optimal-tiling features of each of [`FORMATS`].
     pub formats: Vec<(vk::Format, vk::FormatFeatureFlags2)>,
     pub memory: vk::PhysicalDeviceMemoryProperties,
+    /// The real memory type behind each of `memory`'s types: the same index unless a device
+    /// profile describes memory types of its own (src/vulkan/profile.rs).
+    pub memory_type_backing: Vec<u32>,
+    /// The device profile the capabilities were narrowed to, if any.
+    pub profile: Option<String>,
 }
 
 impl fmt::Debug for Capabilities {
@@ -312,7 +317,35 @@ impl Capabilities {
             },
             queue,
             formats,
+            memory_type_backing: (0..memory.memory_type_count).collect(),
             memory,
+            profile: None,
+        }
+    }
+
+    /// Capabilities with `limits` and nothing else: no feature, format, queue or memory (unit tests
+    /// of the checks that read only limits).
+    #[cfg(test)]
+    pub(crate) fn for_tests(name: &str, limits: vk::PhysicalDeviceLimits) -> Self {
+        Capabilities {
+            name: name.into(),
+            device_type: vk::PhysicalDeviceType::OTHER,
+            driver: String::new(),
+            api_version: vk::API_VERSION_1_3,
+            features: Vec::new(),
+            limits,
+            max_memory_allocation_size: 1 << 30,
+            max_buffer_size: 1 << 30,
+            subgroups: Subgroups {
+                size: 1,
+                stages: vk::ShaderStageFlags::COMPUTE,
+                operations: vk::SubgroupFeatureFlags::BASIC,
+            },
+            queue: None,
+            formats: Vec::new(),
+            memory: vk::PhysicalDeviceMemoryProperties::default(),
+            memory_type_backing: Vec::new(),
+            profile: None,
         }
     }
 
@@ -370,19 +403,8 @@ impl Capabilities {
         if let (Some(q), Some(o)) = (&mut self.queue, &other.queue) {
             q.timestamp_valid_bits = q.timestamp_valid_bits.min(o.timestamp_valid_bits);
         }
-        let (l, o) = (&mut self.limits, &other.limits);
-        l.max_image_dimension2_d = l.max_image_dimension2_d.min(o.max_image_dimension2_d);
-        l.max_storage_buffer_range = l.max_storage_buffer_range.min(o.max_storage_buffer_range);
-        l.max_uniform_buffer_range = l.max_uniform_buffer_range.min(o.max_uniform_buffer_range);
-        l.max_draw_indexed_index_value = l.max_draw_indexed_index_value.min(o.max_draw_indexed_index_value);
-        l.max_compute_work_group_invocations = l.max_compute_work_group_invocations.min(o.max_compute_work_group_invocations);
-        for i in 0..3 {
-            l.max_compute_work_group_count[i] = l.max_compute_work_group_count[i].min(o.max_compute_work_group_count[i]);
-            l.max_compute_work_group_size[i] = l.max_compute_work_group_size[i].min(o.max_compute_work_group_size[i]);
-        }
-        // Alignments and atom sizes only grow: a larger one is still a valid one.
-        l.min_storage_buffer_offset_alignment = l.min_storage_buffer_offset_alignment.max(o.min_storage_buffer_offset_alignment);
-        l.non_coherent_atom_size = l.non_coherent_atom_size.max(o.non_coherent_atom_size);
+        // Every limit of the profile table: the smaller maximum, the larger alignment.
+        super::profile::combine_limits(&mut self.limits, &other.limits);
         for (t, ot) in self.memory.memory_types.iter_mut().zip(other.memory.memory_types) {
             t.property_flags &= ot.property_flags;
         }

@@ -7,6 +7,7 @@
 //! timed out) every further submission is refused with the same error.
 
 use super::capabilities::{Capabilities, CapabilityFilter, Feature, Need};
+use super::profile::DeviceProfile;
 use super::faults::{Call, Faults};
 use super::instance::Instance;
 use crate::error::{Error, Result};
@@ -55,7 +56,10 @@ pub const LAYER_FEATURES: [Feature; 3] = [Feature::DynamicRendering, Feature::Sy
 pub struct DeviceRequest {
     /// Features to enable where the device has them, besides [`LAYER_FEATURES`].
     pub features: Vec<Feature>,
-    /// Capabilities to take away first (tests of fallbacks and errors).
+    /// The device to run as (the spec's minimum, or a Khronos Vulkan Profiles file): the real
+    /// capabilities are narrowed to it first.
+    pub profile: Option<DeviceProfile>,
+    /// Capabilities to take away next (tests of fallbacks and errors).
     pub filter: Option<CapabilityFilter>,
 }
 
@@ -207,7 +211,7 @@ pub fn enumerate(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceI
 impl Device {
     /// The device `selector` picks, with every feature of [`Feature::ALL`] it has enabled.
     pub fn new(instance: Arc<Instance>, selector: &DeviceSelector) -> Result<Arc<Self>> {
-        Device::with_request(instance, selector, &DeviceRequest { features: Feature::ALL.to_vec(), filter: None })
+        Device::with_request(instance, selector, &DeviceRequest { features: Feature::ALL.to_vec(), ..Default::default() })
     }
 
     /// The device `selector` picks, with [`LAYER_FEATURES`] and those of `request.features` it has
@@ -235,9 +239,13 @@ impl Device {
             return Err(Error::Unsupported(format!("no usable device matches {selector} (devices: {})", names.join(", "))));
         };
         let pd = *pd;
-        let mut caps = match &request.filter {
-            Some(filter) => filter.apply(real),
+        let profiled = match &request.profile {
+            Some(profile) => profile.apply(real)?,
             None => real.clone(),
+        };
+        let mut caps = match &request.filter {
+            Some(filter) => filter.apply(&profiled),
+            None => profiled,
         };
         if let Some(why) = unusable(&caps) {
             return Err(Error::Unsupported(format!("device {index} '{}' {why}", caps.name)));

@@ -54,12 +54,14 @@ impl MemoryLocation {
     }
 }
 
-/// The memory types of `props` that `type_bits` allows for `location`, best first.
-fn candidates(props: &vk::PhysicalDeviceMemoryProperties, type_bits: u32, location: MemoryLocation) -> Vec<u32> {
+/// The memory types of `props` that `type_bits` allows for `location`, best first. `type_bits` is a
+/// resource's memoryTypeBits, which name the real device's types: `backing[i]` is the real type
+/// behind `props`' type i (they differ under a device profile with memory types of its own).
+fn candidates(props: &vk::PhysicalDeviceMemoryProperties, backing: &[u32], type_bits: u32, location: MemoryLocation) -> Vec<u32> {
     let (required, preferences) = location.rule();
     let flags = |i: u32| props.memory_types[i as usize].property_flags;
-    let mut types: Vec<u32> =
-        (0..props.memory_type_count).filter(|&i| type_bits & (1 << i) != 0 && flags(i).contains(required)).collect();
+    let allowed = |i: u32| backing.get(i as usize).is_some_and(|&real| type_bits & (1 << real) != 0);
+    let mut types: Vec<u32> = (0..props.memory_type_count).filter(|&i| allowed(i) && flags(i).contains(required)).collect();
     // A stable sort: among equals, the driver's order (which the spec asks to be best first).
     types.sort_by_key(|&i| preferences.iter().map(|&(flag, wanted)| flags(i).contains(flag) != wanted).collect::<Vec<_>>());
     types
@@ -97,7 +99,7 @@ fn allocate(device: &Arc<Device>, req: vk::MemoryRequirements, location: MemoryL
         let shortage = Shortage::AllocationLimit(caps.max_memory_allocation_size);
         return Err(Error::OutOfMemory { what: what.to_string(), bytes: req.size, heap: None, shortage });
     }
-    let types = candidates(&caps.memory, req.memory_type_bits, location);
+    let types = candidates(&caps.memory, &caps.memory_type_backing, req.memory_type_bits, location);
     if types.is_empty() {
         return Err(Error::Unsupported(format!(
             "{what} needs {location:?} memory, and {} has no memory type for it (type bits {:#b})",
@@ -105,7 +107,9 @@ fn allocate(device: &Arc<Device>, req: vk::MemoryRequirements, location: MemoryL
         )));
     }
     let (memory_type, raw) = first_that_fits(&caps.memory, &types, req.size, what, |memory_type| {
-        let info = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(memory_type);
+        // A device profile's memory type is backed by one of the real device's.
+        let real_type = caps.memory_type_backing[memory_type as usize];
+        let info = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(real_type);
         match device.faults.injected("vkAllocateMemory", Call::Allocate) {
             Some(injected) => Err(injected),
             // SAFETY: a valid allocate-info for this device; freed by Memory's Drop.
@@ -378,6 +382,7 @@ impl Image {
         mip_levels: u32,
         name: &str,
     ) -> Result<Self> {
+        super::valid_usage::image_extent(&device.capabilities, name, extent, usage)?;
         // The passes choose their formats from the capabilities; this is the backstop.
         for u in format_uses(usage) {
             device.capabilities.require(name, &[Need::Format(format, u.alone())])?;
@@ -517,19 +522,19 @@ mod tests {
         // Staging stays out of the BAR window (last resort); readback prefers cached memory; the
         // per-frame buffers prefer the BAR window; GPU-only resources never take host-visible VRAM
         // first.
-        assert_eq!(candidates(&p, 0b1111, MemoryLocation::Staging), [1, 2, 3]);
-        assert_eq!(candidates(&p, 0b1111, MemoryLocation::GpuToCpu), [2, 1, 3]);
-        assert_eq!(candidates(&p, 0b1111, MemoryLocation::CpuToGpu), [3, 1, 2]);
-        assert_eq!(candidates(&p, 0b1111, MemoryLocation::GpuOnly), [0, 3]);
+        assert_eq!(candidates(&p, &[0, 1, 2, 3], 0b1111, MemoryLocation::Staging), [1, 2, 3]);
+        assert_eq!(candidates(&p, &[0, 1, 2, 3], 0b1111, MemoryLocation::GpuToCpu), [2, 1, 3]);
+        assert_eq!(candidates(&p, &[0, 1, 2, 3], 0b1111, MemoryLocation::CpuToGpu), [3, 1, 2]);
+        assert_eq!(candidates(&p, &[0, 1, 2, 3], 0b1111, MemoryLocation::GpuOnly), [0, 3]);
         // Only the types the resource allows.
-        assert_eq!(candidates(&p, 0b1001, MemoryLocation::Staging), [3]);
-        assert!(candidates(&p, 0b0001, MemoryLocation::Staging).is_empty());
+        assert_eq!(candidates(&p, &[0, 1, 2, 3], 0b1001, MemoryLocation::Staging), [3]);
+        assert!(candidates(&p, &[0, 1, 2, 3], 0b0001, MemoryLocation::Staging).is_empty());
     }
 
     #[test]
     fn a_full_or_too_small_heap_falls_back_to_the_next_type() {
         let p = discrete();
-        let order = candidates(&p, 0b1111, MemoryLocation::CpuToGpu);
+        let order = candidates(&p, &[0, 1, 2, 3], 0b1111, MemoryLocation::CpuToGpu);
         // The BAR window is full: the lights go to system memory.
         let mut tried = Vec::new();
         let full_bar = |t: u32| {

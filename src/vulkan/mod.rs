@@ -16,9 +16,11 @@ pub mod instance;
 pub mod memory;
 pub mod pipeline;
 pub mod pipeline_cache;
+pub mod profile;
 pub mod query;
 pub mod report;
 pub mod sampler;
+pub mod valid_usage;
 
 pub use access::{Access, Tracker, Use};
 pub use capabilities::{Capabilities, CapabilityFilter, Feature, FormatUse, Need};
@@ -31,6 +33,7 @@ pub use instance::Instance;
 pub use memory::{Buffer, BufferRange, Image, MemoryLocation};
 pub use pipeline::{Pipeline, Pipelines};
 pub use pipeline_cache::{CacheLocation, PipelineCache};
+pub use profile::DeviceProfile;
 pub use sampler::Sampler;
 
 /// The result of a Vulkan call made without a device (instance-level calls) as an [`Error`].

@@ -11,6 +11,7 @@
 
 use super::device::Device;
 use super::pipeline_cache::PipelineCache;
+use super::valid_usage::{self, LayoutBinding};
 use crate::error::{Error, Result};
 use crate::gpu::reflection::{BindingInfo, ShaderVariant, SpecId, WorkgroupDim};
 use ash::vk;
@@ -209,6 +210,7 @@ impl Pipeline {
         spec: &[(SpecId, u32)],
         name: &str,
         bind_point: vk::PipelineBindPoint,
+        color_attachments: u32,
     ) -> Result<Self> {
         // The device must support what the modules declare (features, subgroup operations): a
         // module it cannot take is an error naming the shader, never a driver's undefined behaviour.
@@ -225,6 +227,10 @@ impl Pipeline {
             None => [1, 1, 1],
         };
         check_workgroup(device, workgroup, name)?;
+        let layout_bindings: Vec<LayoutBinding> =
+            bindings.iter().map(|(b, stages)| LayoutBinding { ty: b.kind.vk(), count: b.count, stages: *stages }).collect();
+        let used = stages.iter().fold(vk::ShaderStageFlags::empty(), |all, s| all | s.stage);
+        valid_usage::pipeline_layout(&device.capabilities, name, &layout_bindings, push_constants.0, used, color_attachments)?;
         let (set_layout, layout) = layouts(device, &bindings, push_constants, name)?;
         Ok(Pipeline {
             device: device.clone(),
@@ -246,7 +252,7 @@ impl Pipeline {
         spec: &[(SpecId, u32)],
         name: &str,
     ) -> Result<Self> {
-        let mut pipeline = Pipeline::with_layouts(device, &[shader], spec, name, vk::PipelineBindPoint::COMPUTE)?;
+        let mut pipeline = Pipeline::with_layouts(device, &[shader], spec, name, vk::PipelineBindPoint::COMPUTE, 0)?;
         let module = ShaderModule::new(device, shader.spirv, shader.name)?;
         let (entries, data) = specialization(spec);
         let spec_info = vk::SpecializationInfo::default().map_entries(&entries).data(&data);
@@ -320,7 +326,11 @@ impl Pipeline {
             .vertex_binding_descriptions(&vertex_bindings)
             .vertex_attribute_descriptions(&attributes);
 
-        let mut pipeline = Pipeline::with_layouts(device, &[vertex, fragment], spec, name, vk::PipelineBindPoint::GRAPHICS)?;
+        valid_usage::vertex_input(&device.capabilities, name, &attributes, &vertex_bindings)?;
+        let attachments = targets.color_formats.len() as u32;
+        valid_usage::color_attachments(&device.capabilities, name, attachments)?;
+        let mut pipeline =
+            Pipeline::with_layouts(device, &[vertex, fragment], spec, name, vk::PipelineBindPoint::GRAPHICS, attachments)?;
         let vs = ShaderModule::new(device, vertex.spirv, vertex.name)?;
         let fs = ShaderModule::new(device, fragment.spirv, fragment.name)?;
         let (entries, data) = specialization(spec);

@@ -1,16 +1,30 @@
 //! Shared set-up for tests that need Vulkan: a context on lavapipe with validation on, and a check that
 //! fails the test on any validation warning or error. A missing device fails the test, loudly.
 
-use illume::vulkan::{CacheLocation, Capabilities, CapabilityFilter, DeviceSelector};
+use illume::vulkan::{CacheLocation, Capabilities, CapabilityFilter, DeviceProfile, DeviceSelector};
 use illume::{Context, ContextOptions};
 
 /// The options every test context starts from: validation on, lavapipe (ILLUME_TEST_DEVICE
 /// overrides the device choice), no pipeline cache on disk (a test run leaves nothing in the user's
-/// cache directory).
+/// cache directory), and the device profile ILLUME_DEVICE_PROFILE names (`minimum` or a Khronos
+/// profile file), so that a whole test run can run as the spec's minimum device.
 pub fn options() -> ContextOptions {
     let device =
         std::env::var("ILLUME_TEST_DEVICE").map(|s| DeviceSelector::parse(&s)).unwrap_or(DeviceSelector::Name("llvmpipe".into()));
-    ContextOptions { validation: true, device, pipeline_cache: CacheLocation::Disabled, ..Default::default() }
+    ContextOptions {
+        validation: true,
+        device,
+        pipeline_cache: CacheLocation::Disabled,
+        device_profile: profile_from_env(),
+        ..Default::default()
+    }
+}
+
+/// The device profile ILLUME_DEVICE_PROFILE names, if any; a profile that cannot be read fails
+/// the test.
+pub fn profile_from_env() -> Option<DeviceProfile> {
+    let arg = std::env::var("ILLUME_DEVICE_PROFILE").ok().filter(|s| !s.is_empty())?;
+    Some(DeviceProfile::from_arg(&arg).unwrap_or_else(|e| panic!("ILLUME_DEVICE_PROFILE={arg}: {e}")))
 }
 
 /// A validation-enabled context on lavapipe.

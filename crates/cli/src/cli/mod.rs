@@ -17,7 +17,7 @@ pub use lighting_args::LightingArgs;
 pub use named::{named, ShadingArg};
 pub use scene_args::{RenderArgs, SceneArgs};
 
-use illume::vulkan::DeviceSelector;
+use illume::vulkan::{DeviceProfile, DeviceSelector};
 use illume::ContextOptions;
 use std::path::PathBuf;
 
@@ -29,13 +29,22 @@ pub struct DeviceArgs {
     /// Enable the Khronos validation layer (also ILLUME_VALIDATION=1)
     #[arg(long)]
     pub validation: bool,
+    /// Run as another device: `minimum` (every limit at the Vulkan 1.3 required value, no optional
+    /// feature illume can do without) or a Khronos Vulkan Profiles JSON file (docs/device-profiles.md)
+    #[arg(long, value_name = "minimum|FILE.json", env = "ILLUME_DEVICE_PROFILE")]
+    pub device_profile: Option<String>,
 }
 
 impl DeviceArgs {
     pub fn context(&self) -> anyhow::Result<illume::Context> {
+        let device_profile = match self.device_profile.as_deref().filter(|s| !s.is_empty()) {
+            Some(arg) => Some(DeviceProfile::from_arg(arg)?),
+            None => None,
+        };
         illume::Context::new(&ContextOptions {
             validation: self.validation,
             device: self.device.as_deref().map(DeviceSelector::parse).unwrap_or_default(),
+            device_profile,
             ..Default::default()
         })
         .map_err(with_driver_hint)
