@@ -231,6 +231,10 @@ struct ProfileMemory {
 /// Every other optional feature has a fallback, and the minimum takes it away.
 pub const MINIMUM_KEEPS: [Feature; 2] = [Feature::GeometryShader, Feature::SampledImageArrayDynamicIndexing];
 
+/// The features Vulkan 1.3 requires of every device, which no profile takes away (the Vulkan
+/// layer records with them: src/vulkan/device.rs, LAYER_FEATURES).
+pub const REQUIRED_FEATURES: [Feature; 3] = [Feature::DynamicRendering, Feature::Synchronization2, Feature::Maintenance4];
+
 impl DeviceProfile {
     /// The Vulkan 1.3 minimum device: every limit at its required value, the formats' required
     /// features, no optional feature but [`MINIMUM_KEEPS`], basic subgroup operations, no
@@ -416,7 +420,7 @@ impl DeviceProfile {
         caps.limits = stated;
         combine_limits(&mut caps.limits, &real.limits);
         caps.limits.timestamp_period = real.limits.timestamp_period;
-        caps.features.retain(|f| self.features.iter().any(|n| n == f.name()));
+        caps.features.retain(|f| REQUIRED_FEATURES.contains(f) || self.features.iter().any(|n| n == f.name()));
         caps.max_memory_allocation_size =
             self.max_memory_allocation_size.unwrap_or(REQUIRED_MAX_ALLOCATION).min(real.max_memory_allocation_size);
         caps.max_buffer_size = self.max_buffer_size.unwrap_or(REQUIRED_MAX_ALLOCATION).min(real.max_buffer_size);
@@ -717,6 +721,37 @@ mod tests {
         assert_eq!(p.stated(storage).unwrap()[0], 4, "an unstated limit is the required value");
         assert_eq!(p.formats, [(vk::Format::R32_UINT, vk::FormatFeatureFlags2::STORAGE_IMAGE)]);
         assert_eq!(p.memory.as_ref().unwrap().types, [(vk::MemoryPropertyFlags::DEVICE_LOCAL, 0)]);
+    }
+
+    #[test]
+    fn the_minimum_profile_file_is_the_built_in_minimum_written_out() {
+        let file = DeviceProfile::from_json(include_str!("../../assets/device-profiles/minimum.json"), "x").unwrap();
+        let builtin = DeviceProfile::minimum();
+        for limit in LIMITS {
+            assert_eq!(file.stated(limit).unwrap(), builtin.stated(limit).unwrap(), "{}", limit.name);
+        }
+        let mut features = file.features.clone();
+        features.retain(|n| !REQUIRED_FEATURES.iter().any(|f| f.name() == n));
+        assert_eq!(features, builtin.features);
+        assert_eq!(file.max_memory_allocation_size, Some(REQUIRED_MAX_ALLOCATION));
+        assert_eq!(file.max_buffer_size, Some(REQUIRED_MAX_ALLOCATION));
+        assert_eq!(file.subgroup_operations, Some(vk::SubgroupFeatureFlags::BASIC));
+        assert_eq!(file.subgroup_stages, Some(vk::ShaderStageFlags::COMPUTE));
+        assert!(file.formats.is_empty() && file.memory.is_none() && file.timestamp_valid_bits.is_none());
+    }
+
+    #[test]
+    fn the_discrete_gpu_profile_has_non_coherent_memory_and_a_separate_device_local_heap() {
+        let p = DeviceProfile::from_json(include_str!("../../assets/device-profiles/discrete-gpu.json"), "x").unwrap();
+        let memory = p.memory.as_ref().unwrap();
+        assert_eq!(memory.heaps.len(), 3);
+        assert!(memory.heaps[0].1.contains(vk::MemoryHeapFlags::DEVICE_LOCAL) && memory.heaps[1].1.is_empty());
+        use vk::MemoryPropertyFlags as F;
+        assert!(memory.types.iter().any(|(f, _)| f.contains(F::HOST_CACHED) && !f.contains(F::HOST_COHERENT)));
+        assert_eq!(p.timestamp_valid_bits, Some(64));
+        assert_eq!(p.formats.len(), FORMATS.len());
+        let blend = p.formats.iter().find(|(f, _)| *f == vk::Format::R32G32B32A32_SFLOAT).unwrap().1;
+        assert!(blend.contains(vk::FormatFeatureFlags2::COLOR_ATTACHMENT_BLEND));
     }
 
     #[test]
