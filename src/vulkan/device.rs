@@ -14,7 +14,7 @@ use crate::error::{Error, Result};
 use ash::prelude::VkResult;
 use ash::vk;
 use std::fmt;
-use std::sync::atomic::AtomicU64;
+use std::sync::atomic::{AtomicU32, AtomicU64};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -167,6 +167,18 @@ pub struct Device {
     pub faults: Faults,
     /// Flushes and invalidations of mapped memory made so far (non-coherent memory only).
     pub host_cache_operations: HostCacheOperations,
+    /// Memory allocations and samplers alive now, which maxMemoryAllocationCount and
+    /// maxSamplerAllocationCount bound (src/vulkan/memory.rs and sampler.rs count them).
+    pub live: LiveObjects,
+}
+
+/// Objects whose number alive at once the device limits.
+#[derive(Debug, Default)]
+pub struct LiveObjects {
+    /// VkDeviceMemory allocations.
+    pub allocations: AtomicU32,
+    /// VkSampler objects.
+    pub samplers: AtomicU32,
 }
 
 /// How often the host flushed its writes to, or invalidated its cache of, mapped memory that is not
@@ -293,6 +305,7 @@ impl Device {
             loss: Mutex::new(None),
             faults: Faults::default(),
             host_cache_operations: HostCacheOperations::default(),
+            live: LiveObjects::default(),
         };
         device.name(queue, "illume queue (graphics+compute)");
         Ok(Arc::new(device))

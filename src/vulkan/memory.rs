@@ -89,6 +89,7 @@ impl Drop for Memory {
         // SAFETY: the resource bound to it is destroyed first (field order of its owner); freeing
         // also unmaps it.
         unsafe { self.device.raw.free_memory(self.raw, None) };
+        self.device.live.allocations.fetch_sub(1, Ordering::Relaxed);
     }
 }
 
@@ -98,6 +99,17 @@ fn allocate(device: &Arc<Device>, req: vk::MemoryRequirements, location: MemoryL
     if req.size > caps.max_memory_allocation_size {
         let shortage = Shortage::AllocationLimit(caps.max_memory_allocation_size);
         return Err(Error::OutOfMemory { what: what.to_string(), bytes: req.size, heap: None, shortage });
+    }
+    // VUID-vkAllocateMemory-maxMemoryAllocationCount-04101: at most this many allocations alive.
+    let live = device.live.allocations.load(Ordering::Relaxed);
+    if live >= caps.limits.max_memory_allocation_count {
+        return Err(Error::Unsupported(format!(
+            "{what} needs memory allocation {}; {} allows {} at once (maxMemoryAllocationCount, \
+             VUID-vkAllocateMemory-maxMemoryAllocationCount-04101)",
+            live + 1,
+            caps.name,
+            caps.limits.max_memory_allocation_count
+        )));
     }
     let types = candidates(&caps.memory, &caps.memory_type_backing, req.memory_type_bits, location);
     if types.is_empty() {
@@ -120,6 +132,7 @@ fn allocate(device: &Arc<Device>, req: vk::MemoryRequirements, location: MemoryL
         Failure::OutOfMemory(e) => e,
         Failure::Driver(r) => device.error("vkAllocateMemory", r),
     })?;
+    device.live.allocations.fetch_add(1, Ordering::Relaxed);
     device.name(raw, &format!("{what} memory"));
     let flags = caps.memory.memory_types[memory_type as usize].property_flags;
     if Some(&memory_type) != types.first() {
