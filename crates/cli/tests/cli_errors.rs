@@ -368,3 +368,15 @@ fn times_that_cannot_be_sampled_and_unknown_animations_fail_cleanly() {
     expect_failure(s, &["--time", "1", "--animation", "walk"], "out.png", &["animation 'walk' does not exist", "no animations"]);
     expect_failure(s, &["--animation", "0"], "out.png", &["--time"]);
 }
+
+#[test]
+fn bad_device_profiles_fail_cleanly() {
+    let inputs = tempfile::tempdir().unwrap();
+    let missing = inputs.path().join("missing.json");
+    expect_failure(None, &["--device-profile", missing.to_str().unwrap()], "out.png", &["device profile", "no such file"]);
+    let garbage = write(inputs.path(), "garbage.json", b"{\"capabilities\": [1, 2");
+    expect_failure(None, &["--device-profile", garbage.to_str().unwrap()], "out.png", &["device profile", "not valid JSON"]);
+    let no_caps = write(inputs.path(), "empty.json", b"{}");
+    expect_failure(None, &["--device-profile", no_caps.to_str().unwrap()], "out.png", &["no \"capabilities\""]);
+    expect_failure(None, &["--device-profile", inputs.path().to_str().unwrap()], "out.png", &["not a regular file"]);
+}
