@@ -106,7 +106,11 @@ fn a_profile_file_that_cannot_be_used_is_one_plain_line() {
     let dir = tempfile::tempdir().unwrap();
     let missing = DeviceProfile::from_file(&dir.path().join("none.json")).unwrap_err().to_string();
     assert!(missing.contains("none.json: no such file"), "{missing}");
-    std::fs::write(dir.path().join("bad.json"), r#"{"capabilities": {"a": {"properties": {"VkPhysicalDeviceProperties": {"limits": {"maxColorAttachments": "many"}}}}}}"#).unwrap();
+    std::fs::write(
+        dir.path().join("bad.json"),
+        r#"{"capabilities": {"a": {"properties": {"VkPhysicalDeviceProperties": {"limits": {"maxColorAttachments": "many"}}}}}}"#,
+    )
+    .unwrap();
     let ctx_err = Context::new(&ContextOptions {
         device_profile: Some(DeviceProfile::from_file(&dir.path().join("bad.json")).unwrap()),
         ..common::gpu::options()

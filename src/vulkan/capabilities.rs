@@ -336,11 +336,7 @@ impl Capabilities {
             limits,
             max_memory_allocation_size: 1 << 30,
             max_buffer_size: 1 << 30,
-            subgroups: Subgroups {
-                size: 1,
-                stages: vk::ShaderStageFlags::COMPUTE,
-                operations: vk::SubgroupFeatureFlags::BASIC,
-            },
+            subgroups: Subgroups { size: 1, stages: vk::ShaderStageFlags::COMPUTE, operations: vk::SubgroupFeatureFlags::BASIC },
             queue: None,
             formats: Vec::new(),
             memory: vk::PhysicalDeviceMemoryProperties::default(),

@@ -7,9 +7,9 @@
 //! timed out) every further submission is refused with the same error.
 
 use super::capabilities::{Capabilities, CapabilityFilter, Feature, Need};
-use super::profile::DeviceProfile;
 use super::faults::{Call, Faults};
 use super::instance::Instance;
+use super::profile::DeviceProfile;
 use crate::error::{Error, Result};
 use ash::prelude::VkResult;
 use ash::vk;
@@ -91,6 +91,8 @@ pub struct DeviceInfo {
     pub geometry_shader: bool,
     pub storage_image_extended_formats: bool,
     pub storage_image_read_without_format: bool,
+    /// The device profile the values above are narrowed to, if any.
+    pub profile: Option<String>,
     /// Why illume cannot use this device, if it cannot.
     pub unusable: Option<String>,
 }
@@ -125,6 +127,7 @@ impl DeviceInfo {
             geometry_shader: caps.has_feature(Feature::GeometryShader),
             storage_image_extended_formats: caps.has_feature(Feature::ShaderStorageImageExtendedFormats),
             storage_image_read_without_format: read_without_format,
+            profile: caps.profile.clone(),
             unusable: unusable(caps),
         }
     }
@@ -211,13 +214,20 @@ fn read_without_format(instance: &Instance, pd: vk::PhysicalDevice) -> bool {
     unsafe { instance.raw.get_physical_device_features(pd) }.shader_storage_image_read_without_format != 0
 }
 
-/// Describes every physical device (for `illume info` and for choosing one).
-pub fn enumerate(instance: &Instance) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>> {
-    Ok(physical_devices(instance)?
+/// Describes every physical device (for `illume info` and for choosing one), as `profile` narrows
+/// it where one is given.
+pub fn enumerate(instance: &Instance, profile: Option<&DeviceProfile>) -> Result<Vec<(vk::PhysicalDevice, DeviceInfo)>> {
+    physical_devices(instance)?
         .into_iter()
         .enumerate()
-        .map(|(index, (pd, caps))| (pd, DeviceInfo::of(&caps, index, read_without_format(instance, pd))))
-        .collect())
+        .map(|(index, (pd, caps))| {
+            let caps = match profile {
+                Some(p) => p.apply(&caps)?,
+                None => caps,
+            };
+            Ok((pd, DeviceInfo::of(&caps, index, read_without_format(instance, pd))))
+        })
+        .collect()
 }
 
 impl Device {

@@ -281,7 +281,8 @@ impl DeviceProfile {
     /// profile lists (all of them when it lists none), merged. `fallback` names the profile when the
     /// file names none.
     pub fn from_json(text: &str, fallback: &str) -> std::result::Result<Self, String> {
-        let root: Value = serde_json::from_str(text).map_err(|e| format!("not valid JSON (line {}, column {})", e.line(), e.column()))?;
+        let root: Value =
+            serde_json::from_str(text).map_err(|e| format!("not valid JSON (line {}, column {})", e.line(), e.column()))?;
         let caps = root.get("capabilities").and_then(Value::as_object).ok_or("no \"capabilities\" object")?;
         let (name, listed) = match root.get("profiles").and_then(Value::as_object).and_then(|p| p.iter().next()) {
             Some((name, p)) => {
@@ -509,8 +510,8 @@ fn map_memory(caps: &mut Capabilities, real: &Capabilities, memory: &ProfileMemo
         if heap >= props.memory_heap_count {
             return Err(format!("a memory type names heap {heap}, and there are {}", props.memory_heap_count));
         }
-        let found = (0..real.memory.memory_type_count)
-            .find(|&i| real.memory.memory_types[i as usize].property_flags.contains(flags));
+        let found =
+            (0..real.memory.memory_type_count).find(|&i| real.memory.memory_types[i as usize].property_flags.contains(flags));
         let Some(found) = found else {
             log::warn!("device profile memory type {flags:?}: the device has no memory type with those flags; left out");
             continue;
@@ -759,7 +760,10 @@ mod tests {
         for (text, words) in [
             ("{", "not valid JSON"),
             ("[]", "no \"capabilities\""),
-            (r#"{"capabilities":{"a":{"properties":{"VkPhysicalDeviceMemoryProperties":{"memoryHeaps":[{"flags":1}]}}}}}"#, "without a size"),
+            (
+                r#"{"capabilities":{"a":{"properties":{"VkPhysicalDeviceMemoryProperties":{"memoryHeaps":[{"flags":1}]}}}}}"#,
+                "without a size",
+            ),
         ] {
             let e = DeviceProfile::from_json(text, "x").unwrap_err();
             assert!(e.contains(words) && !e.contains('\n'), "{e}");

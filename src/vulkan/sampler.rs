@@ -4,8 +4,8 @@
 
 use super::device::Device;
 use crate::error::{Error, Result};
-use std::sync::atomic::Ordering;
 use ash::vk;
+use std::sync::atomic::Ordering;
 use std::sync::Arc;
 
 pub struct Sampler {

@@ -4,7 +4,7 @@
 use anyhow::Context as _;
 use illume::vulkan::device::{enumerate, DeviceInfo};
 use illume::vulkan::report::{DeviceReport, DriverInUse, InstanceReport};
-use illume::vulkan::{Device as VkDevice, DeviceSelector};
+use illume::vulkan::{Device as VkDevice, DeviceProfile, DeviceSelector};
 use std::sync::Arc;
 
 #[derive(clap::Args)]
@@ -15,6 +15,9 @@ pub struct Args {
     /// Enable the validation layer while querying
     #[arg(long)]
     validation: bool,
+    /// Show each device as this profile narrows it: `minimum` or a Khronos Vulkan Profiles file
+    #[arg(long, value_name = "minimum|FILE.json", env = "ILLUME_DEVICE_PROFILE")]
+    device_profile: Option<String>,
 }
 
 #[derive(serde::Serialize)]
@@ -39,7 +42,8 @@ fn mib(bytes: u64) -> String {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let instance = Arc::new(illume::vulkan::Instance::new(a.validation).map_err(super::with_driver_hint)?);
     let report = InstanceReport::new(&instance)?;
-    let devices: Vec<Device> = enumerate(&instance)?
+    let profile = a.device_profile.as_deref().filter(|s| !s.is_empty()).map(DeviceProfile::from_arg).transpose()?;
+    let devices: Vec<Device> = enumerate(&instance, profile.as_ref())?
         .into_iter()
         .map(|(pd, info)| {
             // A logical device tells which library serves the device's calls; usable devices only.
@@ -85,6 +89,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         let d = &dev.info;
         println!("[{}] {} ({}), Vulkan {}, driver {}", d.index, d.name, d.device_type, d.api_version, d.driver);
         println!("    usable: {}", d.unusable.as_deref().map(|w| format!("no, {w}")).unwrap_or("yes".into()));
+        if let Some(p) = &d.profile {
+            println!(
+                "    as device profile {p} narrows it (the limits and features below; memory and queues are the device's own)"
+            );
+        }
         match &dev.report.driver_in_use {
             Some(u) => println!(
                 "    driver in use: {} ({}; the library holding its vkQueueSubmit)",
