@@ -122,6 +122,59 @@ fn a_lost_device_is_an_error_of_its_class_and_the_context_refuses_all_work_after
     common::gpu::assert_clean_teardown(ctx, "a lost device");
 }
 
+/// A frame whose fence wait fails `fails` times in a row with VK_ERROR_OUT_OF_HOST_MEMORY (the
+/// injected failure returns without waiting: the GPU may still be running the frame), then the next
+/// frame, on the same scene and targets: the validation messages of both, and the images.
+fn failed_waits(fails: u32) -> (illume::Result<Pixels>, Pixels, Vec<String>) {
+    let ctx = common::gpu::context();
+    let built = sphere();
+    let gpu = GpuScene::new(&ctx, &built.scene).unwrap();
+    let view = built.view(64, 48);
+    let targets = FrameTargets::new(&ctx, 64, 48, Default::default()).unwrap();
+    ctx.inject_faults(Some(FaultPlan { target: FaultTarget::FenceWaits, skip: 0, fail: fails }));
+    let first = ctx.render_into(&built.scene, &gpu, &view, &RenderOptions::default(), &targets).map(|f| f.pixels);
+    assert_eq!(ctx.faults_pending(), 0);
+    let next = ctx.render_into(&built.scene, &gpu, &view, &RenderOptions::default(), &targets).unwrap().pixels;
+    let messages = ctx.take_validation_messages();
+    drop((gpu, targets));
+    common::gpu::assert_clean_teardown(ctx, "failed fence waits");
+    (first, next, messages)
+}
+
+#[test]
+fn a_failed_fence_wait_is_waited_again_and_nothing_it_used_is_reset_while_pending() {
+    let reference = frame(&common::gpu::context(), &sphere(), &RenderOptions::default()).unwrap();
+    for fails in [1, 3] {
+        let (first, next, messages) = failed_waits(fails);
+        // Reusing what a pending frame uses would be, among others, VUID-vkResetDescriptorPool-
+        // descriptorPool-00313 and VUID-vkResetCommandPool-commandPool-00040 (the next frame's resets).
+        assert!(messages.is_empty(), "{fails} failed waits:\n{}", messages.join("\n"));
+        assert_eq!(first.unwrap(), reference, "{fails} failed waits");
+        assert_eq!(next, reference);
+    }
+}
+
+#[test]
+fn a_fence_wait_failing_until_the_timeout_stops_the_context_as_a_timeout_does() {
+    let log = ValidationLog::default();
+    let ctx = common::gpu::context_with(ContextOptions {
+        fence_timeout: Duration::from_millis(50),
+        validation_log: Some(log.clone()),
+        ..common::gpu::options()
+    });
+    let built = sphere();
+    let gpu = GpuScene::new(&ctx, &built.scene).unwrap();
+    ctx.inject_faults(Some(FaultPlan { target: FaultTarget::FenceWaits, skip: 0, fail: u32::MAX }));
+    let err = ctx.render(&built.scene, &gpu, &built.view(64, 48), &RenderOptions::default()).err().expect("an error");
+    assert!(matches!(err, Error::Timeout { .. }), "{err:?}");
+    assert_one_line(&err);
+    let again = GpuScene::new(&ctx, &built.scene).err();
+    assert!(matches!(again, Some(Error::Timeout { .. })), "refused after the timeout: {again:?}");
+    drop((gpu, ctx));
+    let messages = log.take();
+    assert!(messages.is_empty(), "{}", messages.join("\n"));
+}
+
 #[test]
 fn a_fence_wait_past_the_timeout_stops_the_context_without_destroying_what_the_gpu_may_still_use() {
     let log = ValidationLog::default();

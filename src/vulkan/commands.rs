@@ -6,6 +6,7 @@
 //! command buffer and fence are made once and reset for each use instead of allocated per frame.
 
 use super::device::Device;
+use super::faults::Call;
 use crate::error::{Error, Result};
 use ash::vk;
 use std::sync::Arc;
@@ -23,9 +24,11 @@ pub struct Commands {
     cmd: vk::CommandBuffer,
     fence: vk::Fence,
     timeout: Duration,
-    /// A submission whose fence was not seen to signal (its wait timed out or failed): the command
-    /// buffer and the fence may still be in use.
-    pending: bool,
+    /// The name of a submission whose fence was not seen to signal (its wait timed out or failed):
+    /// the command buffer and the fence may still be in use, so the pool must not be reset
+    /// (VUID-vkResetCommandPool-commandPool-00040) nor the fence reset or resubmitted until a wait
+    /// sees it signal.
+    pending: Option<String>,
     /// Host time from the last submission to its fence (the timing of last resort).
     last: Duration,
 }
@@ -45,7 +48,7 @@ impl Commands {
             cmd: vk::CommandBuffer::null(),
             fence: vk::Fence::null(),
             timeout,
-            pending: false,
+            pending: None,
             last: Duration::ZERO,
         };
         // TRANSIENT: every recording is short-lived (recorded, submitted once, reset).
@@ -71,15 +74,27 @@ impl Commands {
 
     /// Records commands with `record`, submits them and waits until the GPU has finished. `&mut self`:
     /// the pool and its command buffer need external synchronisation, which the borrow provides
-    /// (the queue's is its mutex in Device). A wait longer than the timeout marks the device hung:
-    /// the submission may still be running, so nothing of it is reused.
+    /// (the queue's is its mutex in Device). `run` returns only once the fence was seen to signal,
+    /// or with the device marked lost or hung: callers drop, reset and reuse what the submission
+    /// used as soon as it returns, Ok or not. A wait that fails otherwise (out of memory) is
+    /// therefore tried again until the timeout; a wait longer than the timeout marks the device
+    /// hung: the submission may still be running, so nothing of it is reused.
     pub fn run<R>(&mut self, name: &str, record: impl FnOnce(vk::CommandBuffer) -> R) -> Result<R> {
         self.device.alive()?;
+        if let Some(before) = &self.pending {
+            // Unreachable while `wait` keeps its promise (a pending submission marks the device
+            // lost or hung, refused above).
+            return Err(Error::Internal(format!(
+                "{name}: {before} was not seen to finish, and resetting its command pool would violate \
+                 VUID-vkResetCommandPool-commandPool-00040"
+            )));
+        }
         let device = &self.device.raw;
         self.device.name(self.cmd, name);
         let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-        // SAFETY: the previous submission has completed (its fence was waited on, or it was never
-        // submitted), so the pool's command buffer is not in use and may be reset.
+        // SAFETY: no submission is pending (checked above: the previous one's fence was seen to
+        // signal, or it was never submitted), so the pool's command buffer is not in use and may
+        // be reset.
         unsafe {
             self.device.vk("vkResetCommandPool", device.reset_command_pool(self.pool, vk::CommandPoolResetFlags::empty()))?;
             self.device.vk("vkBeginCommandBuffer", device.begin_command_buffer(self.cmd, &begin))?;
@@ -91,23 +106,45 @@ impl Commands {
         let submit = vk::SubmitInfo::default().command_buffers(&cmds);
         let start = Instant::now();
         self.device.submit(&[submit], self.fence)?;
-        self.pending = true;
-        let timeout = self.timeout.as_nanos().min(u64::MAX as u128) as u64;
-        // SAFETY: the fence belongs to this device and was submitted with the work.
-        match unsafe { device.wait_for_fences(&[self.fence], true, timeout) } {
-            Ok(()) => {
-                self.last = start.elapsed();
-                log::debug!("{name}: {:.1} ms from submission to fence", self.last.as_secs_f64() * 1e3);
-                self.pending = false;
-                // SAFETY: the fence has signalled and is no longer used by any submission.
-                self.device.vk("vkResetFences", unsafe { device.reset_fences(&[self.fence]) })?;
-                Ok(result)
+        self.pending = Some(name.to_string());
+        self.wait(name, start)?;
+        self.last = start.elapsed();
+        log::debug!("{name}: {:.1} ms from submission to fence", self.last.as_secs_f64() * 1e3);
+        Ok(result)
+    }
+
+    /// Waits for the fence of the submission `name`, made at `start`, until the timeout; once it
+    /// signalled, resets it and clears `pending`. A failed wait (VK_ERROR_OUT_OF_HOST_MEMORY or
+    /// _DEVICE_MEMORY, which say nothing of the GPU's work) is retried, pausing a little longer each
+    /// time; a wait past the timeout marks the device hung, VK_ERROR_DEVICE_LOST lost.
+    fn wait(&mut self, name: &str, start: Instant) -> Result<()> {
+        let deadline = start.checked_add(self.timeout);
+        let mut pause = Duration::from_millis(1);
+        loop {
+            let left = deadline.map_or(u64::MAX, |d| d.saturating_duration_since(Instant::now()).as_nanos() as u64);
+            let waited = match self.device.faults.injected("vkWaitForFences", Call::Wait) {
+                Some(injected) => Err(injected),
+                // SAFETY: the fence belongs to this device and was submitted with the work.
+                None => unsafe { self.device.raw.wait_for_fences(&[self.fence], true, left) },
+            };
+            match waited {
+                Ok(()) => {
+                    self.pending = None;
+                    // SAFETY: the fence has signalled and is no longer used by any submission.
+                    return self.device.vk("vkResetFences", unsafe { self.device.raw.reset_fences(&[self.fence]) });
+                }
+                Err(vk::Result::ERROR_DEVICE_LOST) => return Err(self.device.error("vkWaitForFences", vk::Result::ERROR_DEVICE_LOST)),
+                Err(e) if e != vk::Result::TIMEOUT && deadline.is_none_or(|d| Instant::now() + pause < d) => {
+                    log::warn!("{name}: vkWaitForFences failed with {e:?}; waiting again in {pause:?}");
+                    std::thread::sleep(pause);
+                    pause = (pause * 2).min(Duration::from_millis(100));
+                }
+                // Timed out, or still failing at the timeout: the submission was not seen to finish.
+                Err(_) => {
+                    self.device.set_hung(name, self.timeout);
+                    return Err(Error::Timeout { what: name.to_string(), timeout: self.timeout });
+                }
             }
-            Err(vk::Result::TIMEOUT) => {
-                self.device.set_hung(name, self.timeout);
-                Err(Error::Timeout { what: name.to_string(), timeout: self.timeout })
-            }
-            Err(e) => Err(self.device.error("vkWaitForFences", e)),
         }
     }
 
@@ -121,7 +158,7 @@ impl Drop for Commands {
     fn drop(&mut self) {
         // A submission that timed out may still be running: its command buffer and fence stay
         // (Device::hung). One whose wait failed otherwise (device loss) may be destroyed.
-        if self.pending && self.device.hung() {
+        if self.pending.is_some() && self.device.hung() {
             return;
         }
         // SAFETY: no submission uses the command buffer or the fence any more (waited above, or by

@@ -17,6 +17,9 @@ pub enum FaultTarget {
     Creations,
     /// vkQueueSubmit, failing with VK_ERROR_DEVICE_LOST (nothing is submitted).
     Submissions,
+    /// vkWaitForFences, failing with VK_ERROR_OUT_OF_HOST_MEMORY without waiting: the submission
+    /// may still be running when the wait returns.
+    FenceWaits,
 }
 
 /// Let `skip` calls of `target` through, then fail the next `fail`.
@@ -33,6 +36,7 @@ pub(crate) enum Call {
     Allocate,
     Create,
     Submit,
+    Wait,
 }
 
 /// The plan in force, shared by everything made on one device.
@@ -63,8 +67,9 @@ impl Faults {
         let p = plan.as_mut()?;
         let hit = match p.target {
             FaultTarget::Allocations => kind == Call::Allocate,
-            FaultTarget::Creations => kind != Call::Submit,
+            FaultTarget::Creations => matches!(kind, Call::Allocate | Call::Create),
             FaultTarget::Submissions => kind == Call::Submit,
+            FaultTarget::FenceWaits => kind == Call::Wait,
         };
         if !hit || p.fail == 0 {
             return None;
@@ -76,7 +81,7 @@ impl Faults {
         p.fail -= 1;
         let result = match kind {
             Call::Allocate => vk::Result::ERROR_OUT_OF_DEVICE_MEMORY,
-            Call::Create => vk::Result::ERROR_OUT_OF_HOST_MEMORY,
+            Call::Create | Call::Wait => vk::Result::ERROR_OUT_OF_HOST_MEMORY,
             Call::Submit => vk::Result::ERROR_DEVICE_LOST,
         };
         log::debug!("injected fault: {call} fails with {result:?}");
