@@ -133,7 +133,9 @@ impl Commands {
                     // SAFETY: the fence has signalled and is no longer used by any submission.
                     return self.device.vk("vkResetFences", unsafe { self.device.raw.reset_fences(&[self.fence]) });
                 }
-                Err(vk::Result::ERROR_DEVICE_LOST) => return Err(self.device.error("vkWaitForFences", vk::Result::ERROR_DEVICE_LOST)),
+                Err(vk::Result::ERROR_DEVICE_LOST) => {
+                    return Err(self.device.error("vkWaitForFences", vk::Result::ERROR_DEVICE_LOST))
+                }
                 Err(e) if e != vk::Result::TIMEOUT && deadline.is_none_or(|d| Instant::now() + pause < d) => {
                     log::warn!("{name}: vkWaitForFences failed with {e:?}; waiting again in {pause:?}");
                     std::thread::sleep(pause);
