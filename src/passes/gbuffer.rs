@@ -103,7 +103,8 @@ impl Pass for GBufferPass<'_> {
         if let Some(s) = &self.f.scene.surface {
             uses.extend([
                 Use::buffer(&s.vertices, Access::VertexInput),
-                Use::buffer(&s.materials, Access::FragmentShaderReadStorage),
+                // MaterialInputs: read per vertex (pass_material_inputs in gbuffer.vert), never per fragment.
+                Use::buffer(&s.materials, Access::VertexShaderReadStorage),
             ]);
         }
         uses.extend(mesh.map(|image| Use::image(image, Access::ColorAttachmentWrite)));

@@ -138,7 +138,8 @@ impl Pass for RasterColorPass<'_> {
         uses.push(Use::buffer(&self.f.scene.materials, Access::GraphicsShaderReadStorage));
         uses.push(Use::buffer(self.f.buffers.lights(), Access::GraphicsShaderReadStorage));
         if let Some(s) = &self.f.scene.surface {
-            uses.push(Use::buffer(&s.materials, Access::GraphicsShaderReadStorage));
+            // MaterialInputs: read per vertex (pass_material_inputs in raster_color.vert) only.
+            uses.push(Use::buffer(&s.materials, Access::VertexShaderReadStorage));
         }
         uses
     }

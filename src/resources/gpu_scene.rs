@@ -138,7 +138,12 @@ fn upload(ctx: &Context, bytes: &[u8], usage: vk::BufferUsageFlags, name: &str) 
     staging.write(bytes)?;
     let buffer = Buffer::new(device, size, usage | vk::BufferUsageFlags::TRANSFER_DST, MemoryLocation::GpuOnly, name)?;
     if size > 0 {
-        // The submit waits for completion, which also makes the copy visible to later submissions.
+        // No barrier after the copy: the submission's fence signal is a memory dependency whose
+        // first access scope is every device access (the copy's writes are made available), the
+        // host waits for it before the next vkQueueSubmit, and that submission's implicit memory
+        // dependency on prior host operations has every device access as its second access scope
+        // (the available writes are made visible to vertex input and shader reads alike): one
+        // chain (Vulkan spec, Synchronization: "Fences", "Host Write Ordering Guarantees").
         ctx.submit(&format!("upload {name}"), |cmd| crate::vulkan::commands::copy_buffer(device, cmd, &staging, &buffer, size))?;
     }
     Ok(buffer)
