@@ -6,8 +6,8 @@ use crate::gpu::interface::UNIFORM_MATERIALS;
 use crate::gpu::{GpuMaterial, GpuMaterialInputs};
 use crate::passes::windows::{self, Piece};
 use crate::renderer::Context;
-use crate::resources::GpuTextures;
-use crate::scene::Scene;
+use crate::resources::{AlphaUse, GpuTextures};
+use crate::scene::{AlphaMode, Scene};
 use crate::vulkan::{Buffer, Device, Feature, MemoryLocation};
 use ash::vk;
 use std::sync::Arc;
@@ -88,7 +88,7 @@ impl GpuScene {
                     "scene surface",
                 )?,
                 materials: upload(ctx, bytemuck::cast_slice(&inputs), vk::BufferUsageFlags::STORAGE_BUFFER, "material inputs")?,
-                textures: GpuTextures::new(ctx, &scene.textures)?,
+                textures: GpuTextures::new(ctx, &scene.textures, &alpha_uses(scene))?,
             })
         } else {
             None
@@ -126,6 +126,21 @@ fn check_index_values(device: &Device, vertices: usize) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// How each texture's alpha is averaged into its mip levels: as coverage where a MASK or BLEND
+/// material's base colour is the texture (where an opaque material uses it too, the coverage use
+/// wins: it is the one whose edges show).
+fn alpha_uses(scene: &Scene) -> Vec<AlphaUse> {
+    let mut uses = vec![AlphaUse::Channel; scene.textures.len()];
+    for m in &scene.materials {
+        if let (Some(base), AlphaMode::Mask { .. } | AlphaMode::Blend) = (m.inputs.base_color, m.inputs.alpha_mode) {
+            if let Some(u) = uses.get_mut(base.texture as usize) {
+                *u = AlphaUse::Coverage;
+            }
+        }
+    }
+    uses
 }
 
 /// Creates a device-local buffer holding `bytes`: written into a staging buffer in host memory, then

@@ -11,4 +11,4 @@ mod textures;
 pub use frame_buffers::{FrameBufferSizes, FrameBuffers};
 pub use gpu_scene::{GpuScene, SurfaceInputs};
 pub use targets::{FrameTargets, MaterialTargets, MATERIAL_INPUT_FORMAT, OUTPUT_FORMAT};
-pub use textures::GpuTextures;
+pub use textures::{AlphaUse, GpuTextures};

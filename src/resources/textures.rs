@@ -2,9 +2,13 @@
 //! sampler made from its glTF sampler, uploaded once, and the array the material-input shaders
 //! bind (`textures[MAX_TEXTURES]`, the unused slots filled with one white texel).
 //!
-//! Mip levels are made on the host, each level a 2 × 2 box average of the one above in linear
-//! light (sRGB texels decoded first, so that a checker averages to the grey it looks like from
-//! afar), and copied with the base level in one transfer.
+//! Mip levels are made on the host, each level a box average of the one above in linear light
+//! (sRGB texels decoded first, so that a checker averages to the grey it looks like from afar), and
+//! copied with the base level in one transfer. The box is 2 texels wide along an even side and
+//! n / ⌊n/2⌋ along an odd one (3 for 3, 2.5 for 5: weights 0.4, 0.4, 0.2 | 0.2, 0.4, 0.4), so that
+//! every texel of a level counts in the next, the last row and column of an odd size included, as a
+//! linear blit's would. A texture larger than the device's maxImageDimension2D is halved the same
+//! way until it fits (its first mip levels are skipped), with a warning.
 
 use crate::error::{Error, Result};
 use crate::gpu::interface::MAX_TEXTURES;
@@ -16,6 +20,7 @@ use crate::vulkan::{Access, Buffer, Image, Sampler, Tracker, Use};
 use ash::vk;
 use std::collections::HashMap;
 
+/// A scene's textures as the material-input shaders sample them.
 pub struct GpuTextures {
     /// The scene's textures, in `Scene::textures` order, then the white texel.
     images: Vec<Image>,
@@ -23,10 +28,29 @@ pub struct GpuTextures {
     samplers: Vec<Sampler>,
     /// Each image's sampler (an index into `samplers`).
     sampler_of: Vec<usize>,
+    /// What was uploaded differently from the scene, one line per texture (a texture downscaled to
+    /// the device's maxImageDimension2D); each is logged as a warning too.
+    pub warnings: Vec<String>,
+}
+
+/// How a texture's alpha enters its mip levels.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AlphaUse {
+    /// Alpha is one more channel (opaque materials' textures, emissive textures, normal maps): each
+    /// channel is averaged on its own.
+    Channel,
+    /// Alpha is coverage (the base colour texture of a MASK or BLEND material): alpha is averaged
+    /// on its own, the colour weighted by alpha (premultiplied, then divided again: the texels stay
+    /// straight alpha, as glTF has them). A transparent texel's colour is never seen at the base
+    /// level (MASK discards it, BLEND weighs it by 0), so averaging it in straight would bleed a
+    /// colour no pixel shows into the edges; where the cutoff falls, on alpha, both ways agree.
+    Coverage,
 }
 
 impl GpuTextures {
-    pub fn new(ctx: &Context, textures: &[Texture]) -> Result<Self> {
+    /// Uploads `textures`, the mip levels of texture i made as `alpha[i]` says (Channel where
+    /// `alpha` is short).
+    pub fn new(ctx: &Context, textures: &[Texture], alpha: &[AlphaUse]) -> Result<Self> {
         if textures.len() > MAX_TEXTURES as usize - 1 {
             return Err(Error::InvalidScene(format!(
                 "the scene uses {} textures; illume binds at most {} (MAX_TEXTURES, one slot kept for 'no texture')",
@@ -49,15 +73,29 @@ impl GpuTextures {
         let mut sampler_of = Vec::new();
         let mut images = Vec::new();
         let mut levels = Vec::new();
-        for t in &all {
-            let chain = mip_chain(t);
+        let mut warnings = Vec::new();
+        // The effective limit (VUID-VkImageCreateInfo-extent-02252: an image's width and height are
+        // at most maxImageDimension2D).
+        let max_side = device.capabilities.limits.max_image_dimension2_d;
+        for (i, t) in all.iter().enumerate() {
+            let chain = mip_chain(t, alpha.get(i).copied().unwrap_or(AlphaUse::Channel), max_side);
+            if chain.skipped > 0 {
+                let line = format!(
+                    "{}: {} × {} texels is larger than the device's maxImageDimension2D ({max_side}) allows; \
+                     uploaded at {} × {} (its first {} mip levels left out)",
+                    t.name, t.width, t.height, chain.width, chain.height, chain.skipped
+                );
+                log::warn!("{line}");
+                warnings.push(line);
+            }
             let format = match t.color_space {
                 // The hardware decodes sRGB texels before filtering, as the glTF spec asks.
                 ColorSpace::Srgb => vk::Format::R8G8B8A8_SRGB,
                 ColorSpace::Linear => vk::Format::R8G8B8A8_UNORM,
             };
-            let extent = vk::Extent2D { width: t.width, height: t.height };
+            let extent = vk::Extent2D { width: chain.width, height: chain.height };
             let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+            let chain = chain.levels;
             images.push(Image::with_mips(device, extent, format, usage, chain.len() as u32, &t.name)?);
             let next = samplers.len();
             let index = *known.entry(t.sampler).or_insert(next);
@@ -99,7 +137,7 @@ impl GpuTextures {
             let reads: Vec<Use> = images.iter().map(|i| Use::image(i, Access::FragmentShaderSampledRead)).collect();
             tracker.transition(device, cmd, "texture upload", &reads);
         })?;
-        Ok(GpuTextures { images, samplers, sampler_of })
+        Ok(GpuTextures { images, samplers, sampler_of, warnings })
     }
 
     /// The texture array's descriptors: the scene's textures, then the white texel in every slot left.
@@ -141,48 +179,100 @@ fn sampler_info(s: &SamplerDesc) -> vk::SamplerCreateInfo<'static> {
         .max_lod(max_lod)
 }
 
-/// The texture's RGBA8 levels: the base, then (when its sampler uses mipmaps) each half-size level
-/// down to 1 × 1.
-fn mip_chain(t: &Texture) -> Vec<Vec<u8>> {
-    let mut chain = vec![t.pixels.clone()];
-    if t.sampler.mipmap.is_none() {
-        return chain;
+/// A texture's levels as uploaded.
+struct MipChain {
+    /// The RGBA8 levels, largest first, each half the size of the one before (rounded down).
+    levels: Vec<Vec<u8>>,
+    /// The first level's size.
+    width: u32,
+    height: u32,
+    /// How many halvings of the texture were left out to fit the device.
+    skipped: u32,
+}
+
+/// The texture's levels: its largest level no side of which exceeds `max_side` (the texture itself
+/// where it fits), then, when its sampler uses mipmaps, each half-size level down to 1 × 1.
+fn mip_chain(t: &Texture, alpha: AlphaUse, max_side: u32) -> MipChain {
+    let (mut w, mut h) = (t.width as usize, t.height as usize);
+    let mut level = t.pixels.clone();
+    let mut chain = MipChain { levels: Vec::new(), width: t.width, height: t.height, skipped: 0 };
+    loop {
+        let fits = w <= max_side as usize && h <= max_side as usize;
+        if fits && chain.levels.is_empty() {
+            (chain.width, chain.height) = (w as u32, h as u32);
+        }
+        let last = (w == 1 && h == 1) || (fits && t.sampler.mipmap.is_none());
+        if fits && last {
+            chain.levels.push(level);
+            return chain;
+        }
+        let next = half(&level, w, h, t.color_space, alpha);
+        if fits {
+            chain.levels.push(level);
+        } else {
+            chain.skipped += 1;
+        }
+        level = next;
+        (w, h) = ((w / 2).max(1), (h / 2).max(1));
     }
+}
+
+/// The level below `above` (w × h RGBA8 texels): each texel the weighted mean of its footprint's
+/// along both axes (weight = the product of the two), in linear light.
+fn half(above: &[u8], w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) -> Vec<u8> {
     type Decode = fn(u8) -> f32;
     type Encode = fn(f32) -> u8;
-    let (decode, encode): (Decode, Encode) = match t.color_space {
+    let unorm: Encode = |c| (c * 255.0).round().clamp(0.0, 255.0) as u8;
+    let (decode, encode): (Decode, Encode) = match color_space {
         ColorSpace::Srgb => (srgb_to_linear, linear_to_srgb),
-        ColorSpace::Linear => (|c| c as f32 / 255.0, |c| (c * 255.0).round().clamp(0.0, 255.0) as u8),
+        ColorSpace::Linear => (|c| c as f32 / 255.0, unorm),
     };
-    let (mut w, mut h) = (t.width as usize, t.height as usize);
-    while w > 1 || h > 1 {
-        let above = chain.last().expect("the base level");
-        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
-        let mut level = vec![0u8; nw * nh * 4];
-        for y in 0..nh {
-            for x in 0..nw {
-                // The texels this one covers (one row or column at the 1-texel edge of an odd size).
-                let xs = [(2 * x).min(w - 1), (2 * x + 1).min(w - 1)];
-                let ys = [(2 * y).min(h - 1), (2 * y + 1).min(h - 1)];
-                for c in 0..4 {
-                    let mut sum = 0.0;
-                    for yy in ys {
-                        for xx in xs {
-                            let v = above[(yy * w + xx) * 4 + c];
-                            // Alpha is linear in every colour space.
-                            sum += if c == 3 { v as f32 / 255.0 } else { decode(v) };
-                        }
+    let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+    let mut level = vec![0u8; nw * nh * 4];
+    for y in 0..nh {
+        let ys = footprint(h, nh, y);
+        for x in 0..nw {
+            let xs = footprint(w, nw, x);
+            // Σ weight × colour, Σ weight × alpha × colour, Σ weight × alpha.
+            let (mut straight, mut premultiplied, mut coverage) = ([0.0f32; 3], [0.0f32; 3], 0.0f32);
+            for &(yy, wy) in &ys {
+                for &(xx, wx) in &xs {
+                    let texel = &above[(yy * w + xx) * 4..][..4];
+                    let weight = wx * wy;
+                    // Alpha is linear in every colour space.
+                    let a = texel[3] as f32 / 255.0;
+                    for c in 0..3 {
+                        let v = decode(texel[c]);
+                        straight[c] += weight * v;
+                        premultiplied[c] += weight * a * v;
                     }
-                    let mean = sum / 4.0;
-                    level[(y * nw + x) * 4 + c] =
-                        if c == 3 { (mean * 255.0).round().clamp(0.0, 255.0) as u8 } else { encode(mean) };
+                    coverage += weight * a;
                 }
             }
+            let colour = match alpha {
+                AlphaUse::Coverage if coverage > 0.0 => premultiplied.map(|v| v / coverage),
+                // Nothing covered (or alpha is no coverage): the plain mean.
+                _ => straight,
+            };
+            let out = &mut level[(y * nw + x) * 4..][..4];
+            for c in 0..3 {
+                out[c] = encode(colour[c]);
+            }
+            out[3] = unorm(coverage);
         }
-        chain.push(level);
-        (w, h) = (nw, nh);
     }
-    chain
+    level
+}
+
+/// The source texels that destination texel `x` covers along an axis of `n` source and `m`
+/// destination texels (m = ⌊n/2⌋, or 1), with their weights: the box [x·n/m, (x+1)·n/m), so each
+/// source texel's share of it. Exact in units of 1/m texel; the weights sum to 1.
+fn footprint(n: usize, m: usize, x: usize) -> Vec<(usize, f32)> {
+    let (lo, hi) = (x * n, (x + 1) * n);
+    (lo / m..hi.div_ceil(m))
+        .map(|i| (i, (hi.min((i + 1) * m) - lo.max(i * m)) as f32 / n as f32))
+        .filter(|&(_, weight)| weight > 0.0)
+        .collect()
 }
 
 /// The sRGB transfer function's inverse (IEC 61966-2-1), per 8-bit code.
@@ -208,15 +298,28 @@ mod tests {
         Texture { name: "t".into(), width: w, height: h, pixels, color_space, sampler: SamplerDesc::default() }
     }
 
+    fn levels(t: &Texture) -> Vec<Vec<u8>> {
+        mip_chain(t, AlphaUse::Channel, u32::MAX).levels
+    }
+
+    /// w × h opaque linear texels, white where `white(x, y)`, else black.
+    fn black_and_white(w: u32, h: u32, white: impl Fn(u32, u32) -> bool) -> Texture {
+        let px = (0..h).flat_map(|y| (0..w).map(move |x| (x, y))).flat_map(|(x, y)| {
+            let v = if white(x, y) { 255 } else { 0 };
+            [v, v, v, 255]
+        });
+        texture(w, h, px.collect(), ColorSpace::Linear)
+    }
+
     #[test]
     fn a_mip_chain_halves_to_one_texel_averaging_in_linear_light() {
         // A 4 × 2 black-and-white checker: levels 2 × 1, then 1 × 1.
         let px: Vec<u8> = (0..8).flat_map(|i| if (i + i / 4) % 2 == 0 { [255u8; 4] } else { [0, 0, 0, 255] }).collect();
-        let chain = mip_chain(&texture(4, 2, px, ColorSpace::Srgb));
+        let chain = levels(&texture(4, 2, px, ColorSpace::Srgb));
         assert_eq!(chain.iter().map(Vec::len).collect::<Vec<_>>(), [32, 8, 4]);
         // Half white in linear light is sRGB 188, not 128.
         assert_eq!(&chain[2], &[188, 188, 188, 255]);
-        let linear = mip_chain(&texture(2, 1, vec![255, 255, 255, 255, 0, 0, 0, 255], ColorSpace::Linear));
+        let linear = levels(&texture(2, 1, vec![255, 255, 255, 255, 0, 0, 0, 255], ColorSpace::Linear));
         assert_eq!(&linear[1], &[128, 128, 128, 255]);
     }
 
@@ -224,6 +327,65 @@ mod tests {
     fn without_mipmaps_only_the_base_level() {
         let mut t = texture(4, 4, vec![9; 64], ColorSpace::Srgb);
         t.sampler.mipmap = None;
-        assert_eq!(mip_chain(&t).len(), 1);
+        assert_eq!(levels(&t).len(), 1);
+    }
+
+    #[test]
+    fn the_last_column_and_row_of_an_odd_size_count_in_the_next_level() {
+        // 3 × 1, only the last texel white: level 1 is a third white.
+        let chain = levels(&black_and_white(3, 1, |x, _| x == 2));
+        assert_eq!(&chain[1], &[85, 85, 85, 255]);
+        // 5 × 3, the last column and the last row white: level 1 is 2 × 1. Along x the boxes are
+        // 2.5 texels wide (weights 0.4, 0.4, 0.2 | 0.2, 0.4, 0.4), along y 3 (a third each):
+        // left 1/3 white (the bottom row), right 0.4·2/3 + 1/3 = 0.6.
+        let chain = levels(&black_and_white(5, 3, |x, y| x == 4 || y == 2));
+        assert_eq!(chain[1].len(), 2 * 4);
+        assert_eq!(&chain[1][..4], &[85, 85, 85, 255]);
+        assert_eq!(&chain[1][4..], &[153, 153, 153, 255]);
+        assert_eq!(&chain[2], &[119, 119, 119, 255], "(1/3 + 0.6) / 2 of white");
+    }
+
+    #[test]
+    fn every_source_texel_has_a_share_and_each_box_weighs_one() {
+        for n in 1..40 {
+            let m = (n / 2).max(1);
+            let mut share = vec![0.0f32; n];
+            for x in 0..m {
+                let f = footprint(n, m, x);
+                let total: f32 = f.iter().map(|&(_, w)| w).sum();
+                assert!((total - 1.0).abs() < 1e-6, "n {n}, x {x}: {total}");
+                for (i, w) in f {
+                    share[i] += w;
+                }
+            }
+            // Each texel contributes m / n of one destination texel in all.
+            assert!(share.iter().all(|&s| (s - m as f32 / n as f32).abs() < 1e-6), "n {n}: {share:?}");
+        }
+        assert_eq!(footprint(5, 2, 0), [(0, 0.4), (1, 0.4), (2, 0.2)]);
+    }
+
+    #[test]
+    fn coverage_keeps_transparent_texels_colour_out_and_averages_alpha_alike() {
+        // Opaque red beside transparent green.
+        let t = texture(2, 1, vec![255, 0, 0, 255, 0, 255, 0, 0], ColorSpace::Linear);
+        assert_eq!(&mip_chain(&t, AlphaUse::Coverage, u32::MAX).levels[1], &[255, 0, 0, 128]);
+        assert_eq!(&mip_chain(&t, AlphaUse::Channel, u32::MAX).levels[1], &[128, 128, 0, 128]);
+        // Nothing covered: the plain mean.
+        let t = texture(2, 1, vec![255, 0, 0, 0, 0, 255, 0, 0], ColorSpace::Linear);
+        assert_eq!(&mip_chain(&t, AlphaUse::Coverage, u32::MAX).levels[1], &[128, 128, 0, 0]);
+    }
+
+    #[test]
+    fn a_texture_larger_than_the_device_allows_starts_at_the_level_that_fits() {
+        let t = black_and_white(32, 20, |x, y| (x + y) % 2 == 0);
+        let chain = mip_chain(&t, AlphaUse::Channel, 8);
+        assert_eq!((chain.width, chain.height, chain.skipped), (8, 5, 2));
+        let full = levels(&t);
+        assert_eq!(chain.levels, full[2..]);
+        let mut once = t.clone();
+        once.sampler.mipmap = None;
+        let chain = mip_chain(&once, AlphaUse::Channel, 8);
+        assert_eq!((chain.levels.len(), chain.skipped), (1, 2));
+        assert_eq!(chain.levels[0], full[2]);
     }
 }
