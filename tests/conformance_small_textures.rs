@@ -90,7 +90,10 @@ fn a_texture_larger_than_max_image_dimension_2d_is_halved_until_it_fits_with_one
     let ctx = common::gpu::restricted(|c| c.limits.max_image_dimension2_d = SIDE);
     let large = scene(blocks(32));
     let gpu = GpuScene::new(&ctx, &large).expect("the upload fits the texture to the device");
-    let warnings = &gpu.surface.as_ref().unwrap().textures.warnings;
+    let textures = &gpu.surface.as_ref().unwrap().textures;
+    let sizes: Vec<_> = textures.extents().iter().map(|e| (e.width, e.height)).collect();
+    assert_eq!(sizes, [(SIDE, SIDE), (1, 1)], "the images made");
+    let warnings = &textures.warnings;
     assert_eq!(warnings.len(), 1, "{warnings:?}");
     for part in ["texture 0 `blocks 32`", "32 × 32", "maxImageDimension2D (8)", "8 × 8"] {
         assert!(warnings[0].contains(part), "{part:?} not in {:?}", warnings[0]);

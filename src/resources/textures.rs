@@ -140,6 +140,11 @@ impl GpuTextures {
         Ok(GpuTextures { images, samplers, sampler_of, warnings })
     }
 
+    /// Each texture's base level size as uploaded, in `Scene::textures` order, then the white texel's.
+    pub fn extents(&self) -> Vec<vk::Extent2D> {
+        self.images.iter().map(|i| i.extent).collect()
+    }
+
     /// The texture array's descriptors: the scene's textures, then the white texel in every slot left.
     pub fn bindings(&self) -> Vec<(&Image, &Sampler)> {
         let white = self.images.len() - 1;
