@@ -32,7 +32,14 @@ fn blocks(side: u32) -> Texture {
         min: Filter::Nearest,
         mipmap: None,
     };
-    Texture { name: format!("texture 0 `blocks {side}`"), width: side, height: side, pixels, color_space: ColorSpace::Srgb, sampler: nearest }
+    Texture {
+        name: format!("texture 0 `blocks {side}`"),
+        width: side,
+        height: side,
+        pixels,
+        color_space: ColorSpace::Srgb,
+        sampler: nearest,
+    }
 }
 
 /// A plane over [−1, 1]² with `texture` as its base colour, lit from straight above.
