@@ -121,9 +121,8 @@ impl Commands {
         let deadline = start.checked_add(self.timeout);
         let mut pause = Duration::from_millis(1);
         loop {
-            let left = deadline.map_or(u64::MAX, |d| {
-                d.saturating_duration_since(Instant::now()).as_nanos().min(u64::MAX as u128) as u64
-            });
+            let left = deadline
+                .map_or(u64::MAX, |d| d.saturating_duration_since(Instant::now()).as_nanos().min(u64::MAX as u128) as u64);
             let waited = match self.device.faults.injected("vkWaitForFences", Call::Wait) {
                 Some(injected) => Err(injected),
                 // SAFETY: the fence belongs to this device and was submitted with the work.
