@@ -466,7 +466,12 @@ fn render(
         let (pixels, layers) = frames(ctx, scene, gpu, &view, job, targets, ms)?;
         // What is drawn differently from the file, as `illume render` says it: the loader's
         // warnings, the shading method's, then the overrides' notices.
-        let warnings = scene.warnings.iter().cloned().chain(crate::auto::unapplied_inputs(scene, &job.options.shading));
+        let warnings = scene
+            .warnings
+            .iter()
+            .chain(gpu.warnings())
+            .cloned()
+            .chain(crate::auto::unapplied_inputs(scene, &job.options.shading));
         let notices = warnings.map(|w| format!("warning: {w}")).chain(overrides).collect();
         Ok(Rendered { pixels, layers, notices })
     });

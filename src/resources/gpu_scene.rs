@@ -44,6 +44,12 @@ pub struct SurfaceInputs {
 }
 
 impl GpuScene {
+    /// What the upload drew differently from the scene: textures larger than the device allows,
+    /// uploaded smaller (one line each, in the words of `Scene::warnings`).
+    pub fn warnings(&self) -> &[String] {
+        self.surface.as_ref().map_or(&[], |s| &s.textures.warnings)
+    }
+
     pub fn new(ctx: &Context, scene: &Scene) -> Result<Self> {
         ctx.device.alive()?;
         let index_count = u32::try_from(scene.indices.len()).map_err(|_| Error::InvalidScene("more than 2³² indices".into()))?;

@@ -52,6 +52,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let ctx = a.device.context()?;
     let gpu = GpuScene::new(&ctx, &scene)?;
+    for warning in gpu.warnings() {
+        eprintln!("illume: warning: {warning}");
+    }
     match options.shading {
         Shading::Auto { tolerance } => {
             let choices = illume::auto::choose(&scene, &gpu.meshes, &view, options.specular, tolerance);
