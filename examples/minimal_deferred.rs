@@ -25,6 +25,7 @@ use illume::gpu::{GpuLight, GpuMaterial};
 use illume::output::{to_rgb8, Transfer};
 use illume::scene::{Attenuation, Light, LightKind, Material};
 use illume::vulkan::commands::{copy_buffer, copy_image_to_buffer};
+use illume::vulkan::descriptors::PoolCounts;
 use illume::vulkan::pipeline::{Blending, GraphicsTargets, VertexLayout};
 use illume::vulkan::{Access, Buffer, Commands, DescriptorPool, Device, DeviceSelector, Image, Instance, MemoryLocation};
 use illume::vulkan::{Pipeline, Tracker, Use};
@@ -178,7 +179,7 @@ fn run(path: &Path) -> Result<()> {
         // 6. The lighting pass's descriptor set, bound by the GLSL names (a wrong kind, a storage image
         //    of another format than the shader declares, or a binding left out is an error here). The
         //    G-buffer shaders read only vertices and push constants: they need no set.
-        let pool = DescriptorPool::new(&device, 1, "minimal descriptors")?;
+        let pool = DescriptorPool::new(&device, PoolCounts::of(&lighting), "minimal descriptors")?;
         let set = pool
             .set(&lighting)
             .storage_image(b::G_POSITION, &position)

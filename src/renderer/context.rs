@@ -116,6 +116,13 @@ impl Context {
         self.device.faults.pending()
     }
 
+    /// How many VkDescriptorPools the frame's descriptor sets come from now: 1 while frames take
+    /// no more than frames before them; a frame that outgrows them adds one, and the next frame
+    /// starts from one again, sized for the most a frame took.
+    pub fn descriptor_pools(&self) -> usize {
+        self.frame().descriptors.pool_count()
+    }
+
     /// The frame resources, for one frame at a time.
     pub(crate) fn frame(&self) -> MutexGuard<'_, FrameResources> {
         self.frame.lock().unwrap_or_else(|e| e.into_inner())

@@ -4,15 +4,21 @@
 
 use crate::error::Result;
 use crate::resources::{FrameBuffers, MaterialTargets};
+use crate::vulkan::descriptors::PoolCounts;
 use crate::vulkan::query::TimestampPool;
 use crate::vulkan::{Commands, DescriptorPool, Device};
 use std::sync::Arc;
 use std::time::Duration;
 
 /// The most passes a frame times (vertex and triangle lighting, G-buffer, tile culling, lighting,
-/// raster, readback) and the most descriptor sets it allocates (one per pass and raster method).
+/// raster, readback).
 const MAX_PASSES: u32 = 8;
-const MAX_SETS: u32 = 12;
+/// What the descriptor pool first holds: what one method's frame takes (counted: a textured scene's
+/// Phong frame with a blended mesh takes 3 sets, 6 storage images, 14 storage buffers, 2 uniform
+/// buffers and two texture arrays). A frame that takes more makes the pool grow to what it took
+/// (DescriptorPool), so that frames of several methods, or of a scene split into windows, get a
+/// pool their size after the first of them.
+const FIRST_POOL: PoolCounts = PoolCounts { sets: 4, descriptors: [8, 16, 4, 2 * crate::gpu::interface::MAX_TEXTURES] };
 
 pub(crate) struct FrameResources {
     pub commands: Commands,
@@ -38,7 +44,7 @@ impl FrameResources {
     pub fn new(device: &Arc<Device>, fence_timeout: Duration) -> Result<Self> {
         Ok(FrameResources {
             commands: Commands::with_timeout(device, fence_timeout)?,
-            descriptors: DescriptorPool::new(device, MAX_SETS, "frame descriptors")?,
+            descriptors: DescriptorPool::new(device, FIRST_POOL, "frame descriptors")?,
             timestamps: TimestampPool::new(device, MAX_PASSES)?,
             buffers: FrameBuffers::default(),
             material_targets: None,
