@@ -3,7 +3,7 @@
 //! maxSets or a pool size is VK_ERROR_OUT_OF_POOL_MEMORY (vkAllocateDescriptorSets) everywhere,
 //! lavapipe included, which itself would allocate beyond. A thousand frames of textured and
 //! untextured scenes in changing methods, among them frames of five texture arrays (80 combined
-//! image samplers, more than the first pool's 64), keep at most two pools, and one between frames
+//! image samplers, more than the first pool holds), keep at most two pools, and one between frames
 //! once the pool has grown.
 
 mod common;
@@ -90,10 +90,14 @@ fn a_thousand_frames_of_changing_scenes_and_methods_keep_at_most_two_descriptor_
         most = most.max(pools);
     }
     let took = start.elapsed();
-    eprintln!("{FRAMES} frames of {W} × {H} in {took:.1?}; at most {most} pools, more than one after frames {grew_at:?}");
+    let first: Vec<_> = grew_at.iter().take(8).collect();
+    eprintln!(
+        "{FRAMES} frames of {W} × {H} in {took:.1?}; at most {most} pools; more than one after {} frames, the first {first:?}",
+        grew_at.len()
+    );
     common::gpu::assert_clean(&ctx, "a thousand frames");
-    // The first five-array frame outgrows the first pool (64 samplers) and takes a second; the next
-    // frame starts from one pool that holds it, and no later frame needs more.
+    // The first five-array frame outgrows the first pool and takes a second; the next frame starts
+    // from one pool that holds it, and no later frame needs more.
     assert_eq!(most, 2, "the pools during the frames");
     assert_eq!(grew_at, [6], "the frames after which there were two pools");
     assert_eq!(ctx.descriptor_pools(), 1, "after the frames");

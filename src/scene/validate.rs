@@ -2,7 +2,7 @@
 //! it was loaded from glTF or built in code. The loader checks most of them as it reads (to name the
 //! glTF object at fault); this is the final, format-independent gate.
 
-use super::{AlphaMode, Attenuation, LightKind, Projection, Scene, SpotFalloff};
+use super::{AlphaMode, Attenuation, LightKind, MeshRange, Projection, Scene, SpotFalloff};
 use glam::DVec3;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -76,6 +76,7 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
         inputs(m, scene.textures.len()).map_err(|e| format!("material {i}: {e}"))?;
     }
     surface(scene)?;
+    one_material_per_draw(scene)?;
     lighting(scene)?;
     for (i, c) in scene.cameras.iter().enumerate() {
         camera(c).map_err(|e| format!("camera {i}: {e}"))?;
@@ -137,6 +138,41 @@ fn surface(scene: &Scene) -> Result<(), String> {
         }
         if t.pixels.len() as u64 != 4 * u64::from(t.width) * u64::from(t.height) {
             return Err(format!("texture {i}: {} bytes for {} × {} RGBA8 pixels", t.pixels.len(), t.width, t.height));
+        }
+    }
+    Ok(())
+}
+
+/// With surface inputs, every vertex a mesh range's indices reach has the same material (a scene
+/// without mesh ranges is drawn as one). The material-input shaders index the `textures` array
+/// with the material's texture index, carried per vertex; Vulkan allows such an index only where it
+/// is dynamically uniform, the same for every invocation of a draw (one mesh range's draw), short
+/// of descriptor indexing's non-uniform features. Loaded scenes meet it by construction: a glTF
+/// primitive has one material.
+fn one_material_per_draw(scene: &Scene) -> Result<(), String> {
+    if scene.surface.is_empty() {
+        return Ok(());
+    }
+    let whole = [MeshRange {
+        name: "the scene (no mesh ranges: drawn as one)".into(),
+        first_index: 0,
+        index_count: scene.indices.len() as u32,
+        first_vertex: 0,
+        vertex_count: scene.vertices.len() as u32,
+    }];
+    let draws = if scene.meshes.is_empty() { &whole[..] } else { &scene.meshes[..] };
+    for m in draws {
+        // In range: validate checked the ranges and the index values before.
+        let indices = &scene.indices[m.first_index as usize..][..m.index_count as usize];
+        let mut materials = indices.iter().map(|&i| scene.vertices[i as usize].material);
+        if let Some(first) = materials.next() {
+            if let Some(other) = materials.find(|&x| x != first) {
+                return Err(format!(
+                    "{}: its vertices have materials {first} and {other}; with textures or vertex colours a mesh draws \
+                     with one material (its texture index must be dynamically uniform)",
+                    m.name
+                ));
+            }
         }
     }
     Ok(())
@@ -266,7 +302,7 @@ mod tests {
     fn accepts_a_good_scene_and_names_each_broken_invariant() {
         assert_eq!(validate(&scene()), Ok(()));
         type Breaker = fn(&mut Scene);
-        let cases: [(Breaker, &str); 17] = [
+        let cases: [(Breaker, &str); 19] = [
             (|s| s.surface = vec![Default::default(); 2], "2 surface vertices for 3 vertices"),
             (
                 |s| s.materials[0].inputs.base_color = Some(crate::scene::TextureRef::new(0)),
@@ -300,7 +336,31 @@ mod tests {
             (|s| s.lights[0].direction = DVec3::new(0.0, 0.0, -2.0), "light 0: direction is not a unit vector"),
             (|s| s.lights[0].intensity.x = -1.0, "light 0: intensity"),
             (|s| s.indices.push(0), "whole triangles"),
+            (
+                |s| {
+                    s.materials.push(Material::default());
+                    s.vertices[2].material = 1;
+                    s.surface = vec![Default::default(); 3];
+                },
+                "the scene (no mesh ranges: drawn as one): its vertices have materials 0 and 1;",
+            ),
+            (
+                |s| {
+                    s.materials.push(Material::default());
+                    s.vertices[1].material = 1;
+                    s.surface = vec![Default::default(); 3];
+                    let range =
+                        MeshRange { name: "mixed".into(), first_index: 0, index_count: 3, first_vertex: 0, vertex_count: 3 };
+                    s.meshes = vec![range];
+                },
+                "mixed: its vertices have materials 0 and 1;",
+            ),
         ];
+        // Without surface inputs a mesh may mix materials: only the storage buffer of materials is indexed.
+        let mut mixed = scene();
+        mixed.materials.push(Material::default());
+        mixed.vertices[2].material = 1;
+        assert_eq!(validate(&mixed), Ok(()));
         for (break_it, expected) in cases {
             let mut s = scene();
             break_it(&mut s);
