@@ -66,12 +66,24 @@ void pass_material_inputs(uint material, vec2 uv0, vec2 uv1, vec4 color, vec4 ta
 #ifdef TEXTURES_BINDING
 layout(set = 0, binding = TEXTURES_BINDING) uniform sampler2D textures[MAX_TEXTURES];
 
-// The texel of texture `index` (filtered as its sampler says), or `none` for NO_TEXTURE. The index
-// is the same for a whole draw (one material per mesh primitive), so it is dynamically uniform, as
-// Vulkan requires without descriptor indexing.
+// The texel of texture `index` (filtered as its sampler says), or `none` for NO_TEXTURE. Each case
+// indexes the array with a constant: without shaderSampledImageArrayDynamicIndexing (optional in
+// Vulkan; lavapipe lacks it) an array of samplers may be indexed only by constant integral
+// expressions. The index is the same for a whole draw (one material per mesh range, which scene
+// validation checks), so one case runs per draw and the implicit derivatives stay in uniform
+// control flow.
+#if MAX_TEXTURES != 16
+#error sample_texture has one case per texture slot: MAX_TEXTURES of them
+#endif
+#define TEXTURE_CASE(i) case i: return texture(textures[i], uv);
 vec4 sample_texture(uint index, vec2 uv, vec4 none) {
-    if (index == NO_TEXTURE) return none;
-    return texture(textures[index], uv);
+    switch (index) {
+        TEXTURE_CASE(0u) TEXTURE_CASE(1u) TEXTURE_CASE(2u) TEXTURE_CASE(3u)
+        TEXTURE_CASE(4u) TEXTURE_CASE(5u) TEXTURE_CASE(6u) TEXTURE_CASE(7u)
+        TEXTURE_CASE(8u) TEXTURE_CASE(9u) TEXTURE_CASE(10u) TEXTURE_CASE(11u)
+        TEXTURE_CASE(12u) TEXTURE_CASE(13u) TEXTURE_CASE(14u) TEXTURE_CASE(15u)
+    }
+    return none;
 }
 
 // The fragment's alpha: baseColorFactor.a × the base texel's alpha × COLOR_0.a.

@@ -12,6 +12,7 @@
 //! | subgroup arithmetic + ballot in compute | in-pass culling (its tile-bounds reduction) | "in-pass culling needs subgroup arithmetic …" |
 //! | timestamps on the queue | per-pass GPU times | one host wall-clock time for the frame |
 //! | `pipelineStatisticsQuery` | invocation counts per pass | none reported |
+//! | `shaderSampledImageArrayDynamicIndexing` | none: the material-input shaders pick a texture of their array by a switch of constant indices (material_inputs.glsl) | (not requested) |
 //! | `fullDrawIndexUint32` | index values past maxDrawIndexedIndexValue | "… needs index values up to …" |
 //! | maxStorageBufferRange | the surface lighting and colour raster passes' buffers | bound in windows (passes/windows.rs) |
 //! | maxComputeWorkGroupCount | every dispatch | split into vkCmdDispatchBase pieces (Pipeline::dispatch) |
@@ -178,6 +179,89 @@ mod tests {
         use vk::SubgroupFeatureFlags as S;
         assert_eq!(SUBGROUP_BROADCAST, &[Need::Subgroup(vk::ShaderStageFlags::COMPUTE, S::BASIC | S::BALLOT)]);
         assert_eq!(IN_PASS_CULLING, &[Need::Subgroup(vk::ShaderStageFlags::COMPUTE, S::BASIC | S::ARITHMETIC | S::BALLOT)]);
+    }
+
+    /// Each array of descriptors in `spirv` (a variable whose type is an array) with the access
+    /// chains into it whose first index is not an OpConstant: (its name, how many).
+    fn dynamically_indexed_descriptor_arrays(spirv: &[u8]) -> Vec<(String, usize)> {
+        use std::collections::{HashMap, HashSet};
+        let words: Vec<u32> = spirv.chunks_exact(4).map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]])).collect();
+        let (mut arrays, mut pointers, mut constants) = (HashSet::new(), HashMap::new(), HashSet::new());
+        let (mut variables, mut names, mut dynamic) = (HashSet::new(), HashMap::new(), HashMap::new());
+        let mut at = 5; // past the header
+        while at < words.len() {
+            let (count, op) = ((words[at] >> 16) as usize, words[at] & 0xffff);
+            let w = &words[at + 1..at + count.max(1)];
+            match op {
+                5 => {
+                    // OpName: the id, then its name as NUL-terminated UTF-8 words.
+                    let bytes: Vec<u8> = w[1..].iter().flat_map(|x| x.to_le_bytes()).take_while(|&b| b != 0).collect();
+                    names.insert(w[0], String::from_utf8_lossy(&bytes).into_owned());
+                }
+                // OpTypeArray, OpTypeRuntimeArray: the result id.
+                28 | 29 => {
+                    arrays.insert(w[0]);
+                }
+                // OpTypePointer: result, storage class, pointee.
+                32 => {
+                    pointers.insert(w[0], w[2]);
+                }
+                // OpConstant: result type, result.
+                43 => {
+                    constants.insert(w[1]);
+                }
+                // OpVariable: result type, result, storage class; descriptors are UniformConstant,
+                // Uniform or StorageBuffer ones (not shared memory, private or function arrays).
+                59 if matches!(w[2], 0 | 2 | 12) && pointers.get(&w[0]).is_some_and(|t| arrays.contains(t)) => {
+                    variables.insert(w[1]);
+                }
+                // OpAccessChain, OpInBoundsAccessChain: result type, result, base, indices.
+                65 | 66 if variables.contains(&w[2]) && w.len() > 3 && !constants.contains(&w[3]) => {
+                    *dynamic.entry(w[2]).or_insert(0) += 1;
+                }
+                _ => {}
+            }
+            at += count.max(1);
+        }
+        dynamic.into_iter().map(|(id, n)| (names.get(&id).cloned().unwrap_or(format!("%{id}")), n)).collect()
+    }
+
+    #[test]
+    fn no_shader_indexes_an_array_of_descriptors_dynamically_so_no_array_dynamic_indexing_feature_is_needed() {
+        // Vulkan 1.0 features shader{UniformBuffer,SampledImage,StorageBuffer,StorageImage}ArrayDynamicIndexing:
+        // without them such arrays "must be indexed only by constant integral expressions"; the
+        // engine requests none of them (lavapipe lacks the sampled and storage image ones).
+        let f = Feature::SampledImageArrayDynamicIndexing;
+        assert!(!FEATURES.contains(&f), "{f:?} is requested: then the passes using it must require it");
+        let mut checked = 0;
+        for v in crate::gpu::reflection::VARIANTS {
+            let found = dynamically_indexed_descriptor_arrays(v.spirv);
+            assert!(found.is_empty(), "{} indexes descriptor arrays with non-constant indices: {found:?}", v.name);
+            checked += v.bindings.iter().filter(|b| b.count > 1).count();
+        }
+        assert!(checked > 0, "some variant has a descriptor array (the texture array)");
+    }
+
+    #[test]
+    fn the_descriptor_array_scan_finds_a_dynamic_index() {
+        // An array %3 (of %2, left undeclared: the scan reads only the array), a UniformConstant
+        // variable %9 "textures" of it, a constant %6, and two access chains into %9: one with %6,
+        // one with %7 (any other value).
+        let name = u32::from_le_bytes(*b"text");
+        let name2 = u32::from_le_bytes(*b"ures");
+        #[rustfmt::skip]
+        let module: Vec<u32> = vec![
+            0x0723_0203, 0x0001_0000, 0, 20, 0, // header
+            (5 << 16) | 5, 9, name, name2, 0,   // OpName %9 "textures"
+            (4 << 16) | 28, 3, 2, 4,            // OpTypeArray %3 %2 %4
+            (4 << 16) | 32, 5, 0, 3,            // OpTypePointer %5 UniformConstant %3
+            (4 << 16) | 43, 1, 6, 0,            // OpConstant %1 %6 0
+            (4 << 16) | 59, 5, 9, 0,            // OpVariable %5 %9 UniformConstant
+            (5 << 16) | 65, 8, 10, 9, 6,        // OpAccessChain %8 %10 %9 %6
+            (5 << 16) | 65, 8, 11, 9, 7,        // OpAccessChain %8 %11 %9 %7
+        ];
+        let bytes: Vec<u8> = module.iter().flat_map(|w| w.to_le_bytes()).collect();
+        assert_eq!(dynamically_indexed_descriptor_arrays(&bytes), [("textures".to_string(), 1)]);
     }
 
     #[test]
