@@ -36,7 +36,7 @@ fn render(ctx: &Context, built: &BuiltScene, m: ShadingMethod) -> RenderOutput {
 }
 
 #[test]
-fn the_minimum_profile_clamps_every_limit_to_the_required_value_and_keeps_no_optional_feature_but_two() {
+fn the_minimum_profile_clamps_every_limit_to_the_required_value_and_keeps_one_optional_feature() {
     let real = unprofiled();
     let ctx = profiled(DeviceProfile::minimum());
     let (r, c) = (&real.device.capabilities, &ctx.device.capabilities);

@@ -226,10 +226,10 @@ struct ProfileMemory {
 }
 
 /// The features illume may use that the minimum profile keeps, because without them a part of
-/// illume is not there at all instead of drawn another way: flat shading reads gl_PrimitiveID (the
-/// Geometry capability), and textured materials index their texture array by a draw-uniform value.
-/// Every other optional feature has a fallback, and the minimum takes it away.
-pub const MINIMUM_KEEPS: [Feature; 2] = [Feature::GeometryShader, Feature::SampledImageArrayDynamicIndexing];
+/// illume is not there at all instead of drawn another way: flat shading reads gl_PrimitiveID in its
+/// fragment shader (the SPIR-V Geometry capability). Every other optional feature has a fallback,
+/// and the minimum takes it away.
+pub const MINIMUM_KEEPS: [Feature; 1] = [Feature::GeometryShader];
 
 /// The features Vulkan 1.3 requires of every device, which no profile takes away (the Vulkan
 /// layer records with them: src/vulkan/device.rs, LAYER_FEATURES).
