@@ -116,7 +116,7 @@ Material pixel_material(uint i, ivec2 q) {
 // those of the loop version (shade_loops). Measured in docs/performance.md ("Brute-force lighting",
 // step 5).
 void shade_unrolled() {
-    ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
+    ivec2 px = ivec2(global_id()) + rect_origin();
     ivec2 size = ivec2(params.size.xy);
     bool inside = px.x < size.x && px.y < size.y;
     ivec2 q = min(px, size - 1);
@@ -144,7 +144,7 @@ void shade_unrolled() {
 // Every other loop: over the lights of each kind, or over a tile's lists.
 void shade_loops() {
     // The dispatch covers only the rectangle the deferred meshes can reach (src/renderer/screen_rect.rs).
-    ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
+    ivec2 px = ivec2(global_id()) + rect_origin();
     bool inside = px.x < int(params.size.x) && px.y < int(params.size.y);
     uint word = inside ? imageLoad(g_material, px).x : NO_GEOMETRY;
     bool geometry = word != NO_GEOMETRY;
@@ -153,7 +153,10 @@ void shade_loops() {
     uint first_local = params.counts.x;
     uint first_spot = first_local + params.counts.y;
     // This workgroup's tile and its lists' counts (tiles numbered row by row over the rectangle).
-    uint base = CULLING == CULLING_TILE_PASS ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * params.size.z) : 0u;
+    // From the invocation's pixel, not its workgroup: a workgroup may be part of a tile
+    // (LightLoop::workgroup), never more.
+    uvec2 tile = global_id() / uint(TILE);
+    uint base = CULLING == CULLING_TILE_PASS ? tile_list_base(tile.x + tile.y * params.size.z) : 0u;
     uint tile_points = 0u, tile_spots = 0u, capacity = 0u;
     if (CULLING == CULLING_TILE_PASS) {
         tile_points = tile_word(base);

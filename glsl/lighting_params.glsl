@@ -20,8 +20,20 @@ layout(push_constant) uniform Params {
     vec4 right;
     vec4 up;
     vec4 back;
-    vec4 projection;
+    vec3 projection;
+    // This dispatch's first workgroup in the whole grid, x | y << RECT_ORIGIN_SHIFT: a grid past the
+    // device's maxComputeWorkGroupCount is dispatched in pieces (Pipeline::pieces), each pushing its own.
+    uint first_group;
 } params;
+
+// The invocation's workgroup and place in the whole grid, whichever piece of it was dispatched.
+uvec2 workgroup_id() {
+    uvec2 first = uvec2(params.first_group & ((1u << RECT_ORIGIN_SHIFT) - 1u), params.first_group >> RECT_ORIGIN_SHIFT);
+    return gl_WorkGroupID.xy + first;
+}
+uvec2 global_id() {
+    return workgroup_id() * gl_WorkGroupSize.xy + gl_LocalInvocationID.xy;
+}
 
 // Tiled culling works on TILE × TILE pixel tiles, numbered row by row over the dispatched rectangle
 // (size.z per row).

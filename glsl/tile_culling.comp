@@ -27,7 +27,7 @@ void main() {
     // The rectangle's tiles, row by row; the buffer holds exactly their lists, and the dispatch is
     // rounded up to whole workgroups.
     uint tiles_x = params.size.z;
-    uint tile = gl_GlobalInvocationID.x;
+    uint tile = global_id().x;
     if (tile_list_base(tile + 1u) > uint(tile_words.length())) return;
     ivec2 corner = rect_origin() + ivec2(tile % tiles_x, tile / tiles_x) * TILE;
 

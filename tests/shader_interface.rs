@@ -80,7 +80,7 @@ fn buffer_structs_match_every_shader_that_declares_them() {
 
 #[test]
 fn push_constant_blocks_match_their_rust_structs() {
-    let lighting = fields!(LightingParams { ambient, background, size, counts, right, up, back, projection });
+    let lighting = fields!(LightingParams { ambient, background, size, counts, right, up, back, projection, first_group });
     // 9 layouts, each with and without subgroup operations (and the lighting pass each with and
     // without material inputs).
     assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 36);

@@ -117,11 +117,15 @@ pub struct LightingParams {
     pub right: [f32; 4],
     pub up: [f32; 4],
     pub back: [f32; 4],
-    pub projection: [f32; 4],
+    /// [`CameraParams::projection`]'s x, y, z.
+    pub projection: [f32; 3],
+    /// The dispatch's first workgroup in the whole grid, x | y << RECT_ORIGIN_SHIFT
+    /// (vulkan::pipeline::DispatchPiece).
+    pub first_group: u32,
 }
 
 /// The camera's axes and projection scale, for rebuilding positions from view depth (the last four
-/// vectors of `Params` in glsl/lighting_params.glsl).
+/// members of `Params` in glsl/lighting_params.glsl).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct CameraParams {

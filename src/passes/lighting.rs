@@ -18,7 +18,7 @@ use crate::gpu::reflection::{lighting_comp as b, spec, variant, SpecId};
 use crate::gpu::LightingParams;
 use crate::options::{Culling, RenderOptions, ShadingMethod};
 use crate::resources::GpuScene;
-use crate::vulkan::pipeline::Pipeline;
+use crate::vulkan::pipeline::{DispatchPiece, Pipeline};
 use crate::vulkan::{Access, Device, DeviceInfo, Use};
 use ash::vk;
 use std::sync::Arc;
@@ -199,6 +199,7 @@ impl LightingPlan {
         let [d, p, s, e] = light_kinds;
         let capacity =
             if tiled { tile_culling::list_capacity(p + s + e, tiles.0 * tiles.1, device.max_storage_buffer_range) } else { 0 };
+        let projection = constants.camera.projection;
         let params = LightingParams {
             ambient: constants.ambient,
             background: constants.background,
@@ -207,7 +208,8 @@ impl LightingPlan {
             right: constants.camera.right,
             up: constants.camera.up,
             back: constants.camera.back,
-            projection: constants.camera.projection,
+            projection: [projection[0], projection[1], projection[2]],
+            first_group: 0,
         };
         Some(LightingPlan {
             light_loop,
@@ -237,11 +239,22 @@ pub fn rect_origin(rect: [u32; 4]) -> u32 {
     rect[0] | rect[1] << RECT_ORIGIN_SHIFT
 }
 
+/// `params` for one piece of a dispatch: with its first workgroup, x | y << RECT_ORIGIN_SHIFT
+/// (`first_group` in glsl/lighting_params.glsl). The lighting and tile culling grids are at most
+/// 16384 / 16 × 16384 / 4 workgroups (MAX_SIDE), so each offset fits its 16 bits.
+pub fn piece_params(params: &LightingParams, piece: &DispatchPiece) -> LightingParams {
+    let [x, y] = piece.first;
+    assert!(x < 1 << RECT_ORIGIN_SHIFT && y < 1 << RECT_ORIGIN_SHIFT, "workgroup offset {x}, {y} past 16 bits");
+    LightingParams { first_group: x | y << RECT_ORIGIN_SHIFT, ..*params }
+}
+
 pub struct LightingPass<'f> {
     f: &'f FrameInputs<'f>,
     plan: &'f LightingPlan,
     pipeline: Arc<Pipeline>,
     set: vk::DescriptorSet,
+    /// The lit rectangle's grid, in dispatches within maxComputeWorkGroupCount.
+    pieces: Vec<DispatchPiece>,
 }
 
 impl<'f> LightingPass<'f> {
@@ -286,7 +299,9 @@ impl<'f> LightingPass<'f> {
             None => set,
         }
         .write("lighting set")?;
-        Ok(Some(LightingPass { f, plan, pipeline, set }))
+        let r = plan.rect;
+        let pieces = pipeline.pieces([r[2].saturating_sub(r[0]), r[3].saturating_sub(r[1])]);
+        Ok(Some(LightingPass { f, plan, pipeline, set, pieces }))
     }
 }
 
@@ -317,9 +332,11 @@ impl Pass for LightingPass<'_> {
     }
 
     fn record(&self, _device: &Device, cmd: vk::CommandBuffer) {
-        let r = self.plan.rect;
         self.pipeline.bind(cmd, self.set);
-        self.pipeline.push(cmd, &self.plan.params);
-        self.pipeline.dispatch(cmd, [r[2].saturating_sub(r[0]), r[3].saturating_sub(r[1])]);
+        for piece in &self.pieces {
+            self.pipeline.push(cmd, &piece_params(&self.plan.params, piece));
+            // Each piece is within the limit (Pipeline::pieces): a refusal is a bug.
+            self.pipeline.dispatch(cmd, piece.groups).unwrap_or_else(|e| panic!("{e}"));
+        }
     }
 }

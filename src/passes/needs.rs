@@ -14,7 +14,7 @@
 //! | `pipelineStatisticsQuery` | invocation counts per pass | none reported |
 //! | `fullDrawIndexUint32` | index values past maxDrawIndexedIndexValue | "… needs index values up to …" |
 //! | maxStorageBufferRange | the surface lighting and colour raster passes' buffers | bound in windows (passes/windows.rs) |
-//! | maxComputeWorkGroupCount | every dispatch | split into vkCmdDispatchBase pieces (Pipeline::dispatch) |
+//! | maxComputeWorkGroupCount | every dispatch | the grid in pieces, one vkCmdDispatch each with its offset pushed (Pipeline::pieces) |
 //! | maxMemoryAllocationSize, heap sizes | every image and buffer | "X needs N, the device allows M per allocation" |
 
 use crate::error::Result;

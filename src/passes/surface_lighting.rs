@@ -153,10 +153,17 @@ impl Pass for SurfaceLightingPass<'_> {
             let [elements, vertices] = batch.bounds;
             let first_vertex = if self.method == ShadingMethod::Flat { vertices.base() } else { 0 };
             for item in &batch.items {
-                let first = item.first - elements.base();
-                let counts = [item.count, self.f.light_count(), first, first_vertex];
-                self.pipeline.push(cmd, &SurfaceParams { eye: c.eye, ambient: c.ambient, counts });
-                self.pipeline.dispatch(cmd, [item.count, 1]);
+                // An item of more workgroups than the device dispatches at once goes in pieces,
+                // each with its own first element and count.
+                let wx = self.pipeline.workgroup[0];
+                for piece in self.pipeline.pieces([item.count, 1]) {
+                    let skip = piece.first[0] * wx;
+                    let count = (item.count - skip).min(piece.groups[0].saturating_mul(wx));
+                    let counts = [count, self.f.light_count(), item.first - elements.base() + skip, first_vertex];
+                    self.pipeline.push(cmd, &SurfaceParams { eye: c.eye, ambient: c.ambient, counts });
+                    // Each piece is within the limit (Pipeline::pieces): a refusal is a bug.
+                    self.pipeline.dispatch(cmd, piece.groups).unwrap_or_else(|e| panic!("{e}"));
+                }
             }
         }
     }

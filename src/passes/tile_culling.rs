@@ -2,7 +2,7 @@
 //! rectangle bounds the tile's G-buffer positions and lists the point and spot lights that can reach
 //! them, for the lighting pass (glsl/lighting.comp) to loop over.
 
-use super::lighting::{LightLoop, LightingPlan};
+use super::lighting::{piece_params, LightLoop, LightingPlan};
 use super::plan::FrameInputs;
 use super::Pass;
 use crate::error::Result;
@@ -10,7 +10,7 @@ use crate::gpu::features::lighting_constants;
 use crate::gpu::interface::{variant_name, TILE, TILE_LIST_HEADER_WORDS};
 use crate::gpu::reflection::{tile_culling_comp as b, variant};
 use crate::options::SpecularModel;
-use crate::vulkan::pipeline::Pipeline;
+use crate::vulkan::pipeline::{DispatchPiece, Pipeline};
 use crate::vulkan::{Access, Device, Use};
 use ash::vk;
 use std::sync::Arc;
@@ -46,6 +46,8 @@ pub struct TileCullingPass<'f> {
     plan: &'f LightingPlan,
     pipeline: Arc<Pipeline>,
     set: vk::DescriptorSet,
+    /// One invocation per tile, in dispatches within maxComputeWorkGroupCount.
+    pieces: Vec<DispatchPiece>,
 }
 
 impl<'f> TileCullingPass<'f> {
@@ -67,7 +69,9 @@ impl<'f> TileCullingPass<'f> {
             .storage_buffer(b::LIGHTS, f.buffers.lights())
             .storage_buffer(b::TILE_LISTS, f.buffers.tile_lists())
             .write("tile culling set")?;
-        Ok(Some(TileCullingPass { f, plan, pipeline, set }))
+        let (tx, ty) = plan.tiles;
+        let pieces = pipeline.pieces([tx * ty, 1]);
+        Ok(Some(TileCullingPass { f, plan, pipeline, set, pieces }))
     }
 }
 
@@ -87,10 +91,12 @@ impl Pass for TileCullingPass<'_> {
     }
 
     fn record(&self, _device: &Device, cmd: vk::CommandBuffer) {
-        let (tx, ty) = self.plan.tiles;
         self.pipeline.bind(cmd, self.set);
-        self.pipeline.push(cmd, &self.plan.params);
-        self.pipeline.dispatch(cmd, [tx * ty, 1]);
+        for piece in &self.pieces {
+            self.pipeline.push(cmd, &piece_params(&self.plan.params, piece));
+            // Each piece is within the limit (Pipeline::pieces): a refusal is a bug.
+            self.pipeline.dispatch(cmd, piece.groups).unwrap_or_else(|e| panic!("{e}"));
+        }
     }
 }
 

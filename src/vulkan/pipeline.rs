@@ -255,12 +255,7 @@ impl Pipeline {
             .module(module.raw)
             .name(c"main")
             .specialization_info(&spec_info);
-        // DISPATCH_BASE: `dispatch` splits a grid larger than maxComputeWorkGroupCount into several
-        // vkCmdDispatchBase calls, whose base offsets the shaders see in gl_WorkGroupID.
-        let info = [vk::ComputePipelineCreateInfo::default()
-            .flags(vk::PipelineCreateFlags::DISPATCH_BASE)
-            .stage(stage)
-            .layout(pipeline.layout)];
+        let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(pipeline.layout)];
         // SAFETY: module and layout are live; the create-info points at locals; the cache may be used
         // by several threads at once (it is internally synchronised).
         pipeline.raw = device.create("vkCreateComputePipelines", || {
@@ -407,31 +402,59 @@ impl Pipeline {
         unsafe { self.device.raw.cmd_push_constants(cmd, self.layout, self.push_constants.1, 0, bytemuck::bytes_of(value)) };
     }
 
-    /// Dispatches enough workgroups of this compute pipeline to cover `invocations` (x, y): one
-    /// vkCmdDispatch where the grid is within maxComputeWorkGroupCount, else vkCmdDispatchBase over
-    /// pieces of it (the shaders see the whole grid's gl_WorkGroupID and gl_GlobalInvocationID).
-    pub fn dispatch(&self, cmd: vk::CommandBuffer, invocations: [u32; 2]) {
-        let [wx, wy, _] = self.workgroup;
-        let groups = [invocations[0].div_ceil(wx), invocations[1].div_ceil(wy)];
+    /// The workgroups of this compute pipeline that cover `invocations` (x, y).
+    pub fn groups(&self, invocations: [u32; 2]) -> [u32; 2] {
+        [invocations[0].div_ceil(self.workgroup[0]), invocations[1].div_ceil(self.workgroup[1])]
+    }
+
+    /// The dispatches that cover `invocations` (x, y): the grid of [`Pipeline::groups`] in pieces
+    /// within the device's maxComputeWorkGroupCount, one vkCmdDispatch each. The shader adds its
+    /// piece's `first` (a push constant) to gl_WorkGroupID.
+    pub fn pieces(&self, invocations: [u32; 2]) -> Vec<DispatchPiece> {
         let [max_x, max_y, _] = self.device.capabilities.limits.max_compute_work_group_count;
-        if groups[0] <= max_x && groups[1] <= max_y {
-            // SAFETY: `cmd` is recording outside a rendering instance with this pipeline bound.
-            unsafe { self.device.raw.cmd_dispatch(cmd, groups[0], groups[1], 1) };
-            return;
+        dispatch_pieces(self.groups(invocations), [max_x, max_y])
+    }
+
+    /// Records vkCmdDispatch of `groups` (x, y) workgroups of this compute pipeline. A grid past the
+    /// device's maxComputeWorkGroupCount is refused, nothing recorded: a caller with a larger grid
+    /// dispatches it in [`Pipeline::pieces`].
+    pub fn dispatch(&self, cmd: vk::CommandBuffer, groups: [u32; 2]) -> Result<()> {
+        let max = self.device.capabilities.limits.max_compute_work_group_count;
+        if groups[0] > max[0] || groups[1] > max[1] {
+            return Err(Error::Internal(format!(
+                "{}: a dispatch of {}×{}×1 workgroups passes the device's maxComputeWorkGroupCount {}×{}×{} \
+                 (VUID-vkCmdDispatch-groupCountX-00386, -groupCountY-00387)",
+                self.name, groups[0], groups[1], max[0], max[1], max[2]
+            )));
         }
-        for (y, ny) in pieces(groups[1], max_y) {
-            for (x, nx) in pieces(groups[0], max_x) {
-                // SAFETY: as above; the pipeline was created with DISPATCH_BASE.
-                unsafe { self.device.raw.cmd_dispatch_base(cmd, x, y, 0, nx, ny, 1) };
-            }
-        }
+        // SAFETY: `cmd` is recording outside a rendering instance with this compute pipeline bound;
+        // the counts are within the device's limits (checked above).
+        unsafe { self.device.raw.cmd_dispatch(cmd, groups[0], groups[1], 1) };
+        Ok(())
     }
 }
 
-/// `total` in pieces of at most `max`, as (start, count).
-fn pieces(total: u32, max: u32) -> impl Iterator<Item = (u32, u32)> {
-    let max = max.max(1);
-    (0..total.div_ceil(max)).map(move |i| (i * max, max.min(total - i * max)))
+/// A part of a compute grid that one vkCmdDispatch covers: its first workgroup in the whole grid and
+/// its workgroup counts (x, y).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DispatchPiece {
+    pub first: [u32; 2],
+    pub groups: [u32; 2],
+}
+
+/// The grid of `groups` (x, y) in pieces of at most `max` workgroups each way, row by row, together
+/// covering it once. Each piece is a dispatch of its own with its offset pushed: a dispatch's counts
+/// must be within maxComputeWorkGroupCount (VUID-vkCmdDispatch-groupCountX-00386), and
+/// vkCmdDispatchBase's base offset does not lift that (VUID-vkCmdDispatchBase-groupCountX-00424:
+/// base + count within it too). An empty grid has no pieces.
+pub fn dispatch_pieces(groups: [u32; 2], max: [u32; 2]) -> Vec<DispatchPiece> {
+    let split = |total: u32, max: u32| {
+        let max = max.max(1);
+        (0..total.div_ceil(max)).map(move |i| (i * max, max.min(total - i * max)))
+    };
+    split(groups[1], max[1])
+        .flat_map(|(y, ny)| split(groups[0], max[0]).map(move |(x, nx)| DispatchPiece { first: [x, y], groups: [nx, ny] }))
+        .collect()
 }
 
 impl Drop for Pipeline {
