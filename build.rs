@@ -22,7 +22,7 @@
 #[path = "src/gpu/interface.rs"]
 mod interface;
 
-use interface::{material_inputs, mesh_ids, method, normal_encoding, position_encoding, subgroups};
+use interface::{material_inputs, mesh_ids, method, normal_encoding, position_encoding, subgroups, surface_fetch};
 use spirq::prelude::*;
 use spirq::ty::{DescriptorType, ScalarType, Type};
 use std::collections::BTreeMap;
@@ -52,7 +52,12 @@ const LIGHTING: &[Axis] = &[
     ("MATERIAL_INPUTS", 't', material_inputs::ALL),
 ];
 // With material inputs, the per-vertex and per-triangle lighting multiply kd by COLOR_0.
-const SURFACE_METHOD: &[Axis] = &[("METHOD", 'm', method::SURFACE), ("MATERIAL_INPUTS", 't', material_inputs::ALL)];
+// And they read materials and lights from storage buffers or, on devices of few, uniform blocks.
+const SURFACE_METHOD: &[Axis] = &[
+    ("METHOD", 'm', method::SURFACE),
+    ("MATERIAL_INPUTS", 't', material_inputs::ALL),
+    ("SURFACE_FETCH", 'f', surface_fetch::ALL),
+];
 const RASTER_METHOD: &[Axis] = &[("METHOD", 'm', method::RASTER), ("MATERIAL_INPUTS", 't', material_inputs::ALL)];
 const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[
     ("gbuffer.vert", shaderc::ShaderKind::Vertex, GBUFFER_VERTEX),

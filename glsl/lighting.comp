@@ -163,7 +163,7 @@ void shade_loops() {
         tile_spots = tile_word(base + 1u);
         capacity = params.counts.w;
     } else if (CULLING == CULLING_IN_PASS) {
-        build_shared_tile_lists(geometry, P, first_local, first_spot);
+        build_shared_tile_lists(geometry, P, px, first_local, first_spot);
         tile_points = shared_points;
         tile_spots = shared_spots;
         capacity = SHARED_TILE_LIGHTS;

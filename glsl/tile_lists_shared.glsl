@@ -1,5 +1,5 @@
 // tile_lists_shared.glsl — tiled culling inside the lighting pass (CULLING 2 in lighting.comp), the
-// classic tiled deferred layout (Andersson, GDC 2011): the 256 invocations of a 16×16 tile's
+// classic tiled deferred layout (Andersson, GDC 2011): the invocations of a 16×16 tile's
 // workgroup reduce the tile's bounds and test the lights into a list in shared memory. The default
 // (CULLING 1) is the separate tile culling pass, measured faster on lavapipe, where every one of the
 // 32 SIMD batches of the workgroup runs the light tests, masked or not (docs/performance.md).
@@ -28,8 +28,11 @@ shared uint shared_points;
 shared uint shared_spots;
 shared uint shared_lights[SHARED_TILE_LIGHTS];
 
-// Every invocation of the workgroup calls this (it has barriers): `geometry` and `P` are its pixel's.
-void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first_spot) {
+// Every invocation of the workgroup calls this (it has barriers): `geometry` and `P` are its pixel
+// `px`'s. A workgroup may be part of its tile, fewer rows (LightLoop::workgroup, on a device of fewer
+// than 256 invocations): each invocation then also bounds the pixels of its column in the tile's
+// other rows, so that every workgroup of a tile has the whole tile's bounds and lists the same lights.
+void build_shared_tile_lists(bool geometry, vec3 P, ivec2 px, uint first_local, uint first_spot) {
     // 1. The tile's bounds: min/max of its pixels' positions (pixels without geometry don't count).
     if (gl_LocalInvocationIndex == 0u) {
         for (int i = 0; i < 3; ++i) { tile_lo[i] = 0xFFFFFFFFu; tile_hi[i] = 0u; }
@@ -37,14 +40,26 @@ void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first
         shared_spots = 0u;
     }
     barrier();
-    // Reduce within the subgroup first, then one shared atomic per subgroup (not per pixel).
-    for (int i = 0; i < 3; ++i) {
-        uint lo = subgroupMin(geometry ? ordered(P[i]) : 0xFFFFFFFFu);
-        uint hi = subgroupMax(geometry ? ordered(P[i]) : 0u);
-        if (subgroupElect()) { atomicMin(tile_lo[i], lo); atomicMax(tile_hi[i], hi); }
+    // The workgroup's rows are a band of the tile (TILE divisible by them): this invocation's pixel
+    // and those under and over it a band's height apart. The same count for every invocation.
+    int rows = int(gl_WorkGroupSize.y);
+    for (int band = 0; band < TILE / rows; ++band) {
+        ivec2 q = ivec2(px.x, px.y - px.y % TILE + int(gl_LocalInvocationID.y) + band * rows);
+        bool g = geometry;
+        vec3 p = P;
+        if (q.y != px.y) {
+            g = q.x < int(params.size.x) && q.y < int(params.size.y) && imageLoad(g_material, q).x != NO_GEOMETRY;
+            p = g ? decode_position(imageLoad(g_position, q), q) : vec3(0.0);
+        }
+        // Reduce within the subgroup first, then one shared atomic per subgroup (not per pixel).
+        for (int i = 0; i < 3; ++i) {
+            uint lo = subgroupMin(g ? ordered(p[i]) : 0xFFFFFFFFu);
+            uint hi = subgroupMax(g ? ordered(p[i]) : 0u);
+            if (subgroupElect()) { atomicMin(tile_lo[i], lo); atomicMax(tile_hi[i], hi); }
+        }
     }
     barrier();
-    // 2. Each invocation tests every 256th point or spot light against the bounds and appends the
+    // 2. Each invocation tests every (workgroup size)th point or spot light against the bounds and appends the
     // survivors to its kind's list (the host orders the buffer: directional, point, spot).
     if (tile_hi[0] != 0u) {
         vec3 lo = vec3(unordered(tile_lo[0]), unordered(tile_lo[1]), unordered(tile_lo[2]));
@@ -59,7 +74,7 @@ void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first
                 if (spot) slot = atomicAdd(shared_spots, 1u); else slot = atomicAdd(shared_points, 1u);
                 if (slot < SHARED_TILE_LIGHTS) shared_lights[spot ? SHARED_TILE_LIGHTS - 1u - slot : slot] = i;
             }
-        } while ((i += TILE * TILE) < light_count());
+        } while ((i += gl_WorkGroupSize.x * gl_WorkGroupSize.y) < light_count());
     }
     barrier();
 }
@@ -71,7 +86,7 @@ void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first
 const uint shared_points = 0u;
 const uint shared_spots = 0u;
 const uint shared_lights[1] = uint[1](0u);
-void build_shared_tile_lists(bool geometry, vec3 P, uint first_local, uint first_spot) {}
+void build_shared_tile_lists(bool geometry, vec3 P, ivec2 px, uint first_local, uint first_spot) {}
 #endif
 
 #endif

@@ -228,14 +228,15 @@ fn a_small_workgroup_count_limit_splits_dispatches_and_renders_the_same_image() 
 
 #[test]
 fn a_workgroup_larger_than_the_device_allows_is_an_error_naming_both() {
-    // Vulkan guarantees 128 invocations; the lighting pass's strips and tiles have 256.
-    let ctx = common::gpu::restricted(|c| c.limits.max_compute_work_group_invocations = 128);
-    let err = render(&ctx, &scenes()[1], &RenderOptions::default()).err().expect("an error");
+    // Vulkan guarantees 128 invocations, which every pass fits (tests/conformance_compute_limits.rs);
+    // with 32 (an emulated device) the lighting pass narrows its workgroups further, but the
+    // per-vertex pass's 64 do not fit.
+    let ctx = common::gpu::restricted(|c| c.limits.max_compute_work_group_invocations = 32);
+    let err = render(&ctx, &scenes()[1], &method(ShadingMethod::Gouraud)).err().expect("an error");
     let text = err.to_string();
-    assert!(text.starts_with("lighting ") && text.contains("needs a 64×4×1 workgroup;"), "{text}");
-    assert!(text.ends_with("and 128 invocations (maxComputeWorkGroupSize, maxComputeWorkGroupInvocations)"), "{text}");
-    // The per-vertex pass's 64 fit.
-    render(&ctx, &scenes()[1], &method(ShadingMethod::Gouraud)).unwrap();
+    assert!(text.starts_with("surface lighting ") && text.contains("needs a 64×1×1 workgroup;"), "{text}");
+    assert!(text.ends_with("and 32 invocations (maxComputeWorkGroupSize, maxComputeWorkGroupInvocations)"), "{text}");
+    render(&ctx, &scenes()[1], &RenderOptions::default()).unwrap();
     common::gpu::assert_clean_teardown(ctx, "a workgroup too large");
 }
 

@@ -147,6 +147,15 @@ pub mod method {
     pub const RASTER: &[u32] = &[FLAT, GOURAUD, FORWARD];
 }
 
+/// The SURFACE_FETCH macro of the surface lighting variants: where they read materials and lights.
+pub mod surface_fetch {
+    /// Storage buffers: any number of them.
+    pub const STORAGE: u32 = 0;
+    /// Uniform blocks of the first UNIFORM_MATERIALS and UNIFORM_LIGHTS: two storage buffers fewer.
+    pub const UNIFORM: u32 = 1;
+    pub const ALL: &[u32] = &[STORAGE, UNIFORM];
+}
+
 /// The SUBGROUPS macro of the lighting and tile culling shader variants.
 pub mod subgroups {
     /// No subgroup operations: lights and tile-list words loaded per invocation, in-pass culling
@@ -201,6 +210,8 @@ pub fn glsl_header() -> String {
         ("MATERIAL_INPUTS_OFF", material_inputs::OFF),
         ("MATERIAL_INPUTS_ON", material_inputs::ON),
         ("MAX_TEXTURES", MAX_TEXTURES),
+        ("SURFACE_FETCH_STORAGE", surface_fetch::STORAGE),
+        ("SURFACE_FETCH_UNIFORM", surface_fetch::UNIFORM),
         ("SUBGROUPS_NONE", subgroups::NONE),
         ("SUBGROUPS_USED", subgroups::USED),
         ("METHOD_FLAT", method::FLAT),

@@ -115,17 +115,21 @@ impl LightLoop {
     /// [`NARROW_STRIP`]. Why wide: llvmpipe pays a fixed cost per workgroup (it calls the shader
     /// once per workgroup, which then loops over its 8-wide batches); 4× fewer workgroups measured
     /// 0.86–0.94× the lighting time at 1 light (docs/performance.md, "Wide strips").
+    ///
+    /// A device of fewer than 256 invocations per workgroup (Vulkan guarantees 128) gets narrower
+    /// strips and a tile in several workgroups of fewer rows (passes/needs.rs): each pixel's
+    /// arithmetic is the same, and so is the image.
     pub fn workgroup(self, rect_width: u32, device: &DeviceInfo) -> (u32, u32) {
+        let invocations = device.max_compute_workgroup_invocations;
         if matches!(self, LightLoop::Tiled | LightLoop::TiledShared) {
-            return (TILE, TILE);
+            return (TILE, needs::tile_rows(invocations));
         }
-        let fits = device.max_compute_workgroup_invocations >= WIDE_STRIP * STRIP_ROWS
-            && device.max_compute_workgroup_size_x >= WIDE_STRIP;
+        let fits = invocations >= WIDE_STRIP * STRIP_ROWS && device.max_compute_workgroup_size_x >= WIDE_STRIP;
         let waste = rect_width.div_ceil(WIDE_STRIP) * WIDE_STRIP - rect_width;
         if fits && waste * 8 <= rect_width {
             (WIDE_STRIP, STRIP_ROWS)
         } else {
-            (NARROW_STRIP, STRIP_ROWS)
+            (needs::narrow_strip(invocations), STRIP_ROWS)
         }
     }
 

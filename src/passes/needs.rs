@@ -16,8 +16,13 @@
 //! | maxStorageBufferRange | the surface lighting and colour raster passes' buffers | bound in windows (passes/windows.rs) |
 //! | maxComputeWorkGroupCount | every dispatch | the grid in pieces, one vkCmdDispatch each with its offset pushed (Pipeline::pieces) |
 //! | maxMemoryAllocationSize, heap sizes | every image and buffer | "X needs N, the device allows M per allocation" |
+//! | maxPerStageDescriptorStorageBuffers ≥ 6 | surface lighting (flat with material inputs: 6, Gouraud: 5; the guarantee is 4) | materials and lights from uniform blocks ([`surface_fetch`]); past 256 materials or 170 lights "… needs 6 storage buffers per shader stage …" |
+//! | maxComputeWorkGroupInvocations ≥ 256 | the lighting pass's 64×4 strips and 16×16 tiles | narrower strips, a tile in workgroups of fewer rows ([`narrow_strip`], [`tile_rows`]) |
 
+use super::lighting::{NARROW_STRIP, STRIP_ROWS};
 use crate::error::Result;
+use crate::gpu::interface::TILE;
+use crate::options::ShadingMethod;
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding};
 use crate::vulkan::query::TimingSource;
 use crate::vulkan::{Capabilities, Feature, FormatUse, Need};
@@ -167,6 +172,89 @@ pub fn gbuffer_layout(caps: &Capabilities, requested: GBufferLayout) -> Result<G
     }
     caps.require(&format!("the G-buffer layout {}", layout.describe()), &layout.needs())?;
     Ok(layout)
+}
+
+// ---- The compute passes against the device's limits. Vulkan guarantees 128 invocations per
+// workgroup; the lighting pass's strips and tiles take 256 where the device has them (wider
+// workgroups cost llvmpipe less, LightLoop::workgroup) and fewer rows where not. Each pixel's
+// arithmetic does not depend on its workgroup, so the image is the same.
+
+/// The width of the lighting pass's narrow strips ([`STRIP_ROWS`] rows): [`NARROW_STRIP`], or the
+/// widest power of two whose strip fits `invocations` (maxComputeWorkGroupInvocations; 32 at the
+/// guaranteed 128).
+pub fn narrow_strip(invocations: u32) -> u32 {
+    let mut width = NARROW_STRIP;
+    while width > 1 && width * STRIP_ROWS > invocations {
+        width /= 2;
+    }
+    width
+}
+
+/// The rows of the lighting pass's tiled workgroups, [`TILE`] wide: the whole tile, or the most
+/// rows dividing it that fit `invocations` (8 at the guaranteed 128). The shaders find a pixel's
+/// tile from its position, and in-pass culling bounds the whole tile in each of its workgroups.
+pub fn tile_rows(invocations: u32) -> u32 {
+    let mut rows = TILE;
+    while rows > 1 && TILE * rows > invocations {
+        rows /= 2;
+    }
+    rows
+}
+
+/// Where the surface lighting pass reads materials and lights: its SURFACE_FETCH variant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SurfaceFetch {
+    /// Storage buffers: any number of them.
+    Storage,
+    /// Uniform blocks of the first UNIFORM_MATERIALS materials and UNIFORM_LIGHTS lights: two
+    /// storage buffers fewer, the same values (std140 and std430 agree on these structs).
+    Uniform,
+}
+
+impl SurfaceFetch {
+    /// The SURFACE_FETCH macro value of the variant.
+    pub fn code(self) -> u32 {
+        use crate::gpu::interface::surface_fetch;
+        match self {
+            SurfaceFetch::Storage => surface_fetch::STORAGE,
+            SurfaceFetch::Uniform => surface_fetch::UNIFORM,
+        }
+    }
+}
+
+/// Storage buffers the surface lighting variant takes per stage: vertices and colours, the
+/// indices (flat), the surface vertices (material inputs), and materials and lights (storage fetch).
+pub fn surface_storage_buffers(method: ShadingMethod, inputs: bool, fetch: SurfaceFetch) -> u32 {
+    2 + (method == ShadingMethod::Flat) as u32 + inputs as u32 + 2 * (fetch == SurfaceFetch::Storage) as u32
+}
+
+/// The surface lighting pass's fetch: storage buffers where the device binds enough per stage
+/// (maxPerStageDescriptorStorageBuffers; Vulkan guarantees 4, flat shading with material inputs
+/// takes 6), else uniform blocks where the scene's `materials` and the frame's `lights` fit them.
+pub fn surface_fetch(
+    caps: &Capabilities,
+    method: ShadingMethod,
+    inputs: bool,
+    materials: usize,
+    lights: u32,
+) -> Result<SurfaceFetch> {
+    use crate::gpu::interface::{UNIFORM_LIGHTS, UNIFORM_MATERIALS};
+    let max = caps.limits.max_per_stage_descriptor_storage_buffers;
+    if surface_storage_buffers(method, inputs, SurfaceFetch::Storage) <= max {
+        return Ok(SurfaceFetch::Storage);
+    }
+    if materials <= UNIFORM_MATERIALS as usize && lights <= UNIFORM_LIGHTS && surface_storage_buffers(method, inputs, SurfaceFetch::Uniform) <= max {
+        return Ok(SurfaceFetch::Uniform);
+    }
+    Err(crate::Error::Unsupported(format!(
+        "{method:?} shading{} of {materials} materials and {lights} lights needs {} storage buffers per shader stage \
+         (at most {UNIFORM_MATERIALS} materials and {UNIFORM_LIGHTS} lights take {}); {} has {max} \
+         (maxPerStageDescriptorStorageBuffers)",
+        if inputs { " with material inputs" } else { "" },
+        surface_storage_buffers(method, inputs, SurfaceFetch::Storage),
+        surface_storage_buffers(method, inputs, SurfaceFetch::Uniform),
+        caps.name
+    )))
 }
 
 #[cfg(test)]

@@ -3,7 +3,8 @@
 //! [`COLORS_PER_ELEMENT`] colours per element (front, back side) for the colour raster pass.
 
 use super::plan::FrameInputs;
-use super::windows::{self, Batch, Bound, Item, Space};
+use super::windows::{self, Batch, Item, Space};
+use super::needs::{self, SurfaceFetch};
 use super::{method_code, Pass};
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
@@ -52,12 +53,15 @@ impl<'f> SurfaceLightingPass<'f> {
         if meshes.is_empty() {
             return Ok(None);
         }
-        let shader = variant(&variant_name("surface_lighting.comp", &[('m', method_code(method)), f.material_inputs()]))?;
-        let constants = lighting_constants(f.options.specular, f.features);
-        let name = format!("surface lighting {method:?} {:?} {:?}{}", f.options.specular, f.features, f.material_inputs_label());
-        let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let (caps, s) = (&f.device.capabilities, f.scene);
         let surface = s.surface.as_ref();
+        let fetch = needs::surface_fetch(caps, method, surface.is_some(), s.material_count, f.light_count())?;
+        let axes = [('m', method_code(method)), f.material_inputs(), ('f', fetch.code())];
+        let shader = variant(&variant_name("surface_lighting.comp", &axes))?;
+        let constants = lighting_constants(f.options.specular, f.features);
+        let name =
+            format!("surface lighting {method:?} {:?} {:?} {fetch:?}{}", f.options.specular, f.features, f.material_inputs_label());
+        let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let fits = windows::scene_fits(caps, s.vertex_count as u64, s.index_count as u64 / 3, surface.is_some());
         let (items, spaces) = if method == ShadingMethod::Gouraud {
             // Each mesh's vertices, in runs that fit a window where the scene does not fit whole.
@@ -89,28 +93,25 @@ impl<'f> SurfaceLightingPass<'f> {
         let mut sets = Vec::new();
         for batch in windows::batches(items, spaces, caps, fits) {
             let [elements, vertices] = batch.bounds;
-            let (vertex_bound, index_bound) = match method {
-                // The per-vertex variant declares the indices but does not read them: bound whole,
-                // or as much of them as one binding holds.
-                ShadingMethod::Gouraud if fits => (elements, Bound::Whole),
-                ShadingMethod::Gouraud => (
-                    elements,
-                    Bound::Elements {
-                        base: 0,
-                        count: Space(&[windows::TRIANGLE_INDEX_BYTES]).max_elements(caps).min(u32::MAX as u64) as u32,
-                    },
-                ),
-                _ => (vertices, elements),
-            };
+            // Gouraud's vertices are its elements; flat's, those its triangles reference.
+            let vertex_bound = if method == ShadingMethod::Gouraud { elements } else { vertices };
             let whole = |b: &'f crate::vulkan::Buffer| BufferRange::from(b);
             let mut set = f
                 .descriptors
                 .set(&pipeline)
                 .storage_buffer(b::VERTICES, vertex_bound.range(&s.vertices, windows::VERTEX_BYTES, whole(&s.vertices)))
-                .storage_buffer(b::INDICES, index_bound.range(&s.indices, windows::TRIANGLE_INDEX_BYTES, whole(&s.indices)))
-                .storage_buffer(b::MATERIALS, &s.materials)
-                .storage_buffer(b::LIGHTS, f.buffers.lights())
                 .storage_buffer(b::COLORS, elements.range(colors.buffer, windows::COLOR_BYTES, colors));
+            if method == ShadingMethod::Flat {
+                set = set.storage_buffer(b::INDICES, elements.range(&s.indices, windows::TRIANGLE_INDEX_BYTES, whole(&s.indices)));
+            }
+            set = match fetch {
+                SurfaceFetch::Storage => {
+                    set.storage_buffer(b::MATERIALS, &s.materials).storage_buffer(b::LIGHTS, f.buffers.lights())
+                }
+                SurfaceFetch::Uniform => {
+                    set.uniform_buffer(b::FEW_MATERIALS, &s.materials).uniform_buffer(b::FEW_LIGHTS, f.buffers.lights())
+                }
+            };
             if let Some(inputs) = surface {
                 // The same window of vertices as the vertex buffer's.
                 let v = &inputs.vertices;
@@ -134,12 +135,13 @@ impl Pass for SurfaceLightingPass<'_> {
             // The scene's buffers were uploaded by an earlier, completed submission; the lights
             // were written by the host before this one: reads that need no barrier.
             Use::buffer(&s.vertices, Access::ComputeShaderRead),
-            Use::buffer(&s.indices, Access::ComputeShaderRead),
             Use::buffer(&s.materials, Access::ComputeShaderRead),
             Use::buffer(self.f.buffers.lights(), Access::ComputeShaderRead),
             Use::buffer(self.colors.buffer, Access::ComputeShaderWrite),
         ]
         .into_iter()
+        // Only the per-triangle variant reads the indices.
+        .chain((self.method == ShadingMethod::Flat).then(|| Use::buffer(&s.indices, Access::ComputeShaderRead)))
         .chain(s.surface.as_ref().map(|i| Use::buffer(&i.vertices, Access::ComputeShaderRead)))
         .collect()
     }
