@@ -323,6 +323,7 @@ fn reflect(variant: &str, spirv: &[u8]) -> Result<Reflection, String> {
                         )
                     }
                     DescriptorType::CombinedImageSampler() => ("SampledImages", None, None),
+                    DescriptorType::SampledImage() => ("SampledImage", None, None),
                     other => return Err(format!("{name}: descriptor type {other:?} is not used by illume")),
                 };
                 r.bindings.push(Binding { binding: desc_bind.bind(), kind, name, format, uniform_bytes: bytes, count: *nbind });

@@ -63,10 +63,12 @@ layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNIFOR
 layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words[]; };
 
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+#extension GL_EXT_samplerless_texture_functions : require
 // The G-buffer's material inputs (material_inputs.glsl): what multiplies kd (and ka when ka
-// follows kd), and what multiplies ke, at each pixel.
-layout(set = 0, binding = 9, rgba16f) uniform readonly image2D g_tint;
-layout(set = 0, binding = 10, rgba16f) uniform readonly image2D g_glow;
+// follows kd), and what multiplies ke, at each pixel. Sampled images read with texelFetch (exact,
+// as imageLoad is): the four images above take the 4 storage images per stage Vulkan guarantees.
+layout(set = 0, binding = 9) uniform texture2D g_tint;
+layout(set = 0, binding = 10) uniform texture2D g_glow;
 #endif
 
 #include "lighting_params.glsl"
@@ -100,10 +102,10 @@ Material material_at(uint i) {
 Material pixel_material(uint i, ivec2 q) {
     Material m = material_at(i);
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-    vec3 tint = imageLoad(g_tint, q).rgb;
+    vec3 tint = texelFetch(g_tint, q, 0).rgb;
     m.kd.rgb *= tint;
     m.ka.rgb *= m.kd.w > 0.5 ? tint : vec3(1.0);
-    m.ke.rgb *= imageLoad(g_glow, q).rgb;
+    m.ke.rgb *= texelFetch(g_glow, q, 0).rgb;
 #endif
     return m;
 }

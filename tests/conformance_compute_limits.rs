@@ -6,12 +6,12 @@
 
 mod common;
 
+use illume::camera::View;
 use illume::compare::max_abs_diff;
 use illume::gpu::reflection::{DescriptorKind, WorkgroupDim, VARIANTS};
 use illume::options::{Culling, Shading, ShadingMethod};
 use illume::passes::needs::{self, SurfaceFetch};
 use illume::scene::builtin::Builtin;
-use illume::camera::View;
 use illume::{Context, GpuScene, RenderOptions, Scene};
 
 /// Vulkan 1.3's required minimums of the limits the compute passes take.
@@ -48,11 +48,13 @@ fn every_compute_variant_a_pass_takes_on_the_guaranteed_limits_fits_them() {
     let fits = |v: &illume::gpu::reflection::ShaderVariant| {
         let (sb, si) = (count(v, DescriptorKind::StorageBuffer), count(v, DescriptorKind::StorageImage));
         let (ub, tex) = (count(v, DescriptorKind::UniformBuffer), count(v, DescriptorKind::SampledImages));
+        let sampled = count(v, DescriptorKind::SampledImage);
         assert!(sb <= l.max_per_stage_descriptor_storage_buffers, "{}: {sb} storage buffers", v.name);
         assert!(si <= l.max_per_stage_descriptor_storage_images, "{}: {si} storage images", v.name);
         assert!(ub <= l.max_per_stage_descriptor_uniform_buffers, "{}: {ub} uniform buffers", v.name);
-        assert!(tex <= l.max_per_stage_descriptor_sampled_images.min(l.max_per_stage_descriptor_samplers), "{}", v.name);
-        assert!(sb + si + ub + tex <= l.max_per_stage_resources, "{}", v.name);
+        assert!(tex + sampled <= l.max_per_stage_descriptor_sampled_images, "{}", v.name);
+        assert!(tex <= l.max_per_stage_descriptor_samplers, "{}", v.name);
+        assert!(sb + si + ub + tex + sampled <= l.max_per_stage_resources, "{}", v.name);
         for b in v.bindings {
             assert!(b.uniform_bytes.unwrap_or(0) <= l.max_uniform_buffer_range as usize, "{}: {}", v.name, b.name);
         }
@@ -102,7 +104,10 @@ fn surface_lighting_past_the_uniform_blocks_on_4_storage_buffers_is_an_error_nam
     assert_eq!(needs::surface_fetch(caps, ShadingMethod::Gouraud, false, 1000, 1000).unwrap(), SurfaceFetch::Storage);
     let err = needs::surface_fetch(caps, ShadingMethod::Flat, true, 4, 171).unwrap_err();
     let text = err.to_string();
-    assert!(text.contains("needs 6 storage buffers per shader stage") && text.ends_with("(maxPerStageDescriptorStorageBuffers)"), "{text}");
+    assert!(
+        text.contains("needs 6 storage buffers per shader stage") && text.ends_with("(maxPerStageDescriptorStorageBuffers)"),
+        "{text}"
+    );
     let full = common::gpu::context();
     assert_eq!(needs::surface_fetch(&full.device.capabilities, ShadingMethod::Flat, true, 4, 4).unwrap(), SurfaceFetch::Storage);
     drop(full);
@@ -129,7 +134,8 @@ fn on_the_guaranteed_limits_every_method_renders_the_unrestricted_image() {
     let ctx = common::gpu::restricted(guaranteed);
     assert_eq!(ctx.device.info.max_compute_workgroup_invocations, 128);
     let field = Builtin::LightField { lights: 48, spheres_per_side: 2, segments: 16 }.build().unwrap();
-    let scenes = [asset("assets/default.gltf"), asset("assets/examples/textured.gltf"), (field.scene.clone(), field.view(160, 120))];
+    let scenes =
+        [asset("assets/default.gltf"), asset("assets/examples/textured.gltf"), (field.scene.clone(), field.view(160, 120))];
     for (scene, view) in &scenes {
         for m in [ShadingMethod::Phong, ShadingMethod::Gouraud, ShadingMethod::Flat] {
             for culling in [Culling::TilePass, Culling::Off, Culling::InPass] {

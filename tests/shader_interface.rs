@@ -13,7 +13,7 @@ use illume::gpu::{
 };
 use illume::options::Named;
 use illume::passes::raster::VERTEX_LAYOUT;
-use illume::resources::{MATERIAL_INPUT_FORMAT, OUTPUT_FORMAT};
+use illume::resources::OUTPUT_FORMAT;
 use illume::scene::{SurfaceVertex, Vertex};
 
 type Fields = Vec<(&'static str, usize, usize)>;
@@ -140,9 +140,13 @@ fn gbuffer_formats_are_the_formats_the_shaders_declare() {
                     assert_eq!(image_format(&lighting, "g_normal"), Some(layout.normal_format()), "{lighting}");
                     assert_eq!(image_format(&lighting, "g_material"), Some(MATERIAL_FORMAT), "{lighting}");
                     assert_eq!(image_format(&lighting, "out_color"), Some(OUTPUT_FORMAT), "{lighting}");
-                    let tint = (t == illume::gpu::interface::material_inputs::ON).then_some(MATERIAL_INPUT_FORMAT);
-                    assert_eq!(image_format(&lighting, "g_tint"), tint, "{lighting}");
-                    assert_eq!(image_format(&lighting, "g_glow"), tint, "{lighting}");
+                    // The material inputs are sampled images (read with texelFetch: no format declared).
+                    let v = VARIANTS.iter().find(|v| v.name == lighting).unwrap();
+                    let sampled = (t == illume::gpu::interface::material_inputs::ON)
+                        .then_some(illume::gpu::reflection::DescriptorKind::SampledImage);
+                    for name in ["g_tint", "g_glow"] {
+                        assert_eq!(v.bindings.iter().find(|b| b.name == name).map(|b| b.kind), sampled, "{lighting} {name}");
+                    }
                 }
                 let culling = illume::gpu::interface::variant_name("tile_culling.comp", &[p, n, ('g', g)]);
                 assert_eq!(image_format(&culling, "g_position"), Some(layout.position_format()), "{culling}");

@@ -82,6 +82,8 @@ pub enum DescriptorKind {
     UniformBuffer,
     /// An array of combined image samplers (`uniform sampler2D textures[N]`).
     SampledImages,
+    /// A sampled image without a sampler (`uniform texture2D`), read with texelFetch.
+    SampledImage,
 }
 
 impl DescriptorKind {
@@ -91,6 +93,7 @@ impl DescriptorKind {
             DescriptorKind::StorageBuffer => vk::DescriptorType::STORAGE_BUFFER,
             DescriptorKind::UniformBuffer => vk::DescriptorType::UNIFORM_BUFFER,
             DescriptorKind::SampledImages => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            DescriptorKind::SampledImage => vk::DescriptorType::SAMPLED_IMAGE,
         }
     }
 }
@@ -149,6 +152,12 @@ pub struct StorageBuffer {
 pub struct UniformBuffer {
     pub binding: u32,
     pub bytes: usize,
+}
+
+/// A sampled image (without sampler) binding of some shader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SampledImage {
+    pub binding: u32,
 }
 
 /// An array of combined image samplers of some shader, with its length.

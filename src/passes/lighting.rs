@@ -299,7 +299,7 @@ impl<'f> LightingPass<'f> {
             .uniform_buffer(b::FEW_MATERIALS, materials)
             .storage_buffer(b::TILE_LISTS, f.buffers.tile_lists());
         let set = match f.material_targets {
-            Some(m) => set.storage_image(b::G_TINT, &m.tint).storage_image(b::G_GLOW, &m.glow),
+            Some(m) => set.sampled_image(b::G_TINT, &m.tint).sampled_image(b::G_GLOW, &m.glow),
             None => set,
         }
         .write("lighting set")?;

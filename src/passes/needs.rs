@@ -21,9 +21,9 @@
 
 use super::lighting::{NARROW_STRIP, STRIP_ROWS};
 use crate::error::Result;
+use crate::gbuffer_layout::{GBufferLayout, NormalEncoding};
 use crate::gpu::interface::TILE;
 use crate::options::ShadingMethod;
-use crate::gbuffer_layout::{GBufferLayout, NormalEncoding};
 use crate::vulkan::query::TimingSource;
 use crate::vulkan::{Capabilities, Feature, FormatUse, Need};
 use ash::vk;
@@ -243,7 +243,10 @@ pub fn surface_fetch(
     if surface_storage_buffers(method, inputs, SurfaceFetch::Storage) <= max {
         return Ok(SurfaceFetch::Storage);
     }
-    if materials <= UNIFORM_MATERIALS as usize && lights <= UNIFORM_LIGHTS && surface_storage_buffers(method, inputs, SurfaceFetch::Uniform) <= max {
+    if materials <= UNIFORM_MATERIALS as usize
+        && lights <= UNIFORM_LIGHTS
+        && surface_storage_buffers(method, inputs, SurfaceFetch::Uniform) <= max
+    {
         return Ok(SurfaceFetch::Uniform);
     }
     Err(crate::Error::Unsupported(format!(

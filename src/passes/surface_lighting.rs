@@ -2,9 +2,9 @@
 //! per triangle (flat), before rasterisation; one dispatch per mesh. Writes
 //! [`COLORS_PER_ELEMENT`] colours per element (front, back side) for the colour raster pass.
 
+use super::needs::{self, SurfaceFetch};
 use super::plan::FrameInputs;
 use super::windows::{self, Batch, Item, Space};
-use super::needs::{self, SurfaceFetch};
 use super::{method_code, Pass};
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
@@ -59,8 +59,12 @@ impl<'f> SurfaceLightingPass<'f> {
         let axes = [('m', method_code(method)), f.material_inputs(), ('f', fetch.code())];
         let shader = variant(&variant_name("surface_lighting.comp", &axes))?;
         let constants = lighting_constants(f.options.specular, f.features);
-        let name =
-            format!("surface lighting {method:?} {:?} {:?} {fetch:?}{}", f.options.specular, f.features, f.material_inputs_label());
+        let name = format!(
+            "surface lighting {method:?} {:?} {:?} {fetch:?}{}",
+            f.options.specular,
+            f.features,
+            f.material_inputs_label()
+        );
         let pipeline = f.pipelines.get(name, |cache, name| Pipeline::compute(f.device, cache, shader, &constants, name))?;
         let fits = windows::scene_fits(caps, s.vertex_count as u64, s.index_count as u64 / 3, surface.is_some());
         let (items, spaces) = if method == ShadingMethod::Gouraud {
@@ -102,7 +106,8 @@ impl<'f> SurfaceLightingPass<'f> {
                 .storage_buffer(b::VERTICES, vertex_bound.range(&s.vertices, windows::VERTEX_BYTES, whole(&s.vertices)))
                 .storage_buffer(b::COLORS, elements.range(colors.buffer, windows::COLOR_BYTES, colors));
             if method == ShadingMethod::Flat {
-                set = set.storage_buffer(b::INDICES, elements.range(&s.indices, windows::TRIANGLE_INDEX_BYTES, whole(&s.indices)));
+                set =
+                    set.storage_buffer(b::INDICES, elements.range(&s.indices, windows::TRIANGLE_INDEX_BYTES, whole(&s.indices)));
             }
             set = match fetch {
                 SurfaceFetch::Storage => {

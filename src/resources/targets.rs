@@ -124,7 +124,8 @@ impl MaterialTargets {
     pub fn new(device: &Arc<Device>, extent: vk::Extent2D) -> Result<Self> {
         use vk::ImageUsageFlags as U;
         // TRANSFER_SRC: the tint is read back with the G-buffer (the albedo AOV of textured scenes).
-        let usage = U::COLOR_ATTACHMENT | U::STORAGE | U::TRANSFER_SRC;
+        // SAMPLED: the lighting pass reads them with texelFetch (glsl/lighting.comp).
+        let usage = U::COLOR_ATTACHMENT | U::SAMPLED | U::TRANSFER_SRC;
         for name in ["gbuffer tint", "gbuffer glow"] {
             check_fits(device, name, extent.width as u64 * extent.height as u64 * format_bytes(MATERIAL_INPUT_FORMAT))?;
         }

@@ -96,7 +96,8 @@ impl Access {
             ),
             Access::FragmentShaderSampledRead => (S::FRAGMENT_SHADER, A::SHADER_SAMPLED_READ, L::SHADER_READ_ONLY_OPTIMAL),
             Access::ComputeShaderRead => {
-                (S::COMPUTE_SHADER, A::from_raw(A::SHADER_STORAGE_READ.as_raw() | A::UNIFORM_READ.as_raw()), L::GENERAL)
+                let reads = A::SHADER_STORAGE_READ.as_raw() | A::UNIFORM_READ.as_raw() | A::SHADER_SAMPLED_READ.as_raw();
+                (S::COMPUTE_SHADER, A::from_raw(reads), L::GENERAL)
             }
             Access::ComputeShaderWrite => (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE, L::GENERAL),
             Access::TransferRead => (S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL),

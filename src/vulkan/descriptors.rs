@@ -14,7 +14,7 @@ use super::memory::{Buffer, BufferRange, Image};
 use super::pipeline::Pipeline;
 use super::sampler::Sampler;
 use crate::error::{Error, Result};
-use crate::gpu::reflection::{DescriptorKind, SampledImages, StorageBuffer, StorageImage, UniformBuffer};
+use crate::gpu::reflection::{DescriptorKind, SampledImage, SampledImages, StorageBuffer, StorageImage, UniformBuffer};
 use ash::vk;
 use std::cell::RefCell;
 use std::sync::Arc;
@@ -47,6 +47,7 @@ impl DescriptorPool {
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_IMAGE, descriptor_count: 16 * sets },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 16 * sets },
             vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_BUFFER, descriptor_count: 4 * sets },
+            vk::DescriptorPoolSize { ty: vk::DescriptorType::SAMPLED_IMAGE, descriptor_count: 4 * sets },
             vk::DescriptorPoolSize {
                 ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
                 descriptor_count: 4 * crate::gpu::interface::MAX_TEXTURES,
@@ -208,6 +209,11 @@ impl<'a> SetWriter<'a> {
         };
         let d = Descriptor::Textures(textures.iter().map(|(image, sampler)| (image.view, sampler.raw)).collect());
         self.add(binding.binding, DescriptorKind::SampledImages, "textures", check, d)
+    }
+
+    /// `image` as a sampled image read with texelFetch (no sampler), in GENERAL.
+    pub fn sampled_image(self, binding: SampledImage, image: &Image) -> Self {
+        self.add(binding.binding, DescriptorKind::SampledImage, &image.name.clone(), |_| None, Descriptor::Image(image.view))
     }
 
     /// The first `binding.bytes` bytes of `buffer`: the uniform block's size, as the shader declares it.
