@@ -283,7 +283,9 @@ fn run(path: &Path) -> Result<()> {
             );
             lighting.bind(cmd, set);
             lighting.push(cmd, &shading);
-            lighting.dispatch(cmd, [SIZE, SIZE]);
+            // One dispatch: a 255² image is far within the 65535 workgroups a side every device takes
+            // (a larger grid would go in Pipeline::pieces, each piece's offset pushed).
+            lighting.dispatch(cmd, lighting.groups([SIZE, SIZE])).expect("255² is within every device's workgroup count");
 
             // 9. Readback: the copy waits for the compute writes and reads in TRANSFER_SRC_OPTIMAL; the
             //    last barrier makes its writes visible to the host, which reads them after the fence.
