@@ -16,7 +16,7 @@
 //! | maxStorageBufferRange | the surface lighting and colour raster passes' buffers | bound in windows (passes/windows.rs) |
 //! | maxComputeWorkGroupCount | every dispatch | the grid in pieces, one vkCmdDispatch each with its offset pushed (Pipeline::pieces) |
 //! | maxMemoryAllocationSize, heap sizes | every image and buffer | "X needs N, the device allows M per allocation" |
-//! | maxPerStageDescriptorStorageBuffers ≥ 6 | surface lighting (flat with material inputs: 6, Gouraud: 5; the guarantee is 4) | materials and lights from uniform blocks ([`surface_fetch`]); past 256 materials or 170 lights "… needs 6 storage buffers per shader stage …" |
+//! | maxPerStageDescriptorStorageBuffers ≥ 6 | surface lighting (flat: 5, Gouraud: 4, one more with material inputs; the guarantee is 4) | materials and lights from uniform blocks ([`surface_fetch`]); past 256 materials or 170 lights "… needs 6 storage buffers per shader stage …" |
 //! | maxComputeWorkGroupInvocations ≥ 256 | the lighting pass's 64×4 strips and 16×16 tiles | narrower strips, a tile in workgroups of fewer rows ([`narrow_strip`], [`tile_rows`]) |
 
 use super::lighting::{NARROW_STRIP, STRIP_ROWS};
@@ -174,10 +174,16 @@ pub fn gbuffer_layout(caps: &Capabilities, requested: GBufferLayout) -> Result<G
     Ok(layout)
 }
 
-// ---- The compute passes against the device's limits. Vulkan guarantees 128 invocations per
-// workgroup; the lighting pass's strips and tiles take 256 where the device has them (wider
-// workgroups cost llvmpipe less, LightLoop::workgroup) and fewer rows where not. Each pixel's
-// arithmetic does not depend on its workgroup, so the image is the same.
+// ---- The compute passes against the device's limits (Vulkan's guarantees in brackets). Per stage,
+// the lighting pass binds 3 storage buffers, 4 storage images [4] (its material inputs, tint and
+// glow, are sampled images read with texelFetch), 2 uniform blocks of at most 16 KiB [12, 16384
+// bytes] and 128 bytes of push constants [128]; in-pass culling 4 128 bytes of shared memory
+// [16384]; tile culling 2 storage buffers and 2 storage images. Two choices depend on the device:
+// - workgroups: the lighting pass's strips and tiles take 256 invocations where the device has them
+//   (wider workgroups cost llvmpipe less, LightLoop::workgroup), fewer rows where not [128]. Each
+//   pixel's arithmetic does not depend on its workgroup, so the image is the same;
+// - surface lighting reads materials and lights from storage buffers where the device binds enough
+//   [4; flat with material inputs takes 6], else from uniform blocks: the same values.
 
 /// The width of the lighting pass's narrow strips ([`STRIP_ROWS`] rows): [`NARROW_STRIP`], or the
 /// widest power of two whose strip fits `invocations` (maxComputeWorkGroupInvocations; 32 at the
