@@ -19,16 +19,21 @@ layout(std430, set = 0, binding = 0) readonly buffer Vertices { float vertex_dat
 #if METHOD == METHOD_FLAT
 layout(std430, set = 0, binding = 1) readonly buffer Indices { uint indices[]; };
 #endif
+// Materials and lights from storage buffers (SURFACE_FETCH_STORAGE) or, for devices of fewer
+// storage buffers per stage than that takes (Vulkan guarantees 4; src/passes/needs.rs), the first
+// UNIFORM_MATERIALS materials (SURFACE_FETCH_UNIFORM_MATERIALS) and also the first UNIFORM_LIGHTS
+// lights (SURFACE_FETCH_UNIFORM) of the same buffers as uniform blocks (the host pads the buffers to
+// that many), as lighting.comp's FewMaterials and FewLights. std140 lays these vec4-only structs out
+// as std430 does: the same values.
 #if SURFACE_FETCH == SURFACE_FETCH_STORAGE
 layout(std430, set = 0, binding = 2) readonly buffer Materials { Material materials[]; };
-layout(std430, set = 0, binding = 3) readonly buffer Lights { Light lights[]; };
 #else
-// SURFACE_FETCH_UNIFORM, for devices of fewer storage buffers per stage than the variant above
-// takes (Vulkan guarantees 4; src/passes/needs.rs): the first UNIFORM_MATERIALS materials and
-// UNIFORM_LIGHTS lights of the same buffers (the host pads them to that many), as uniform blocks,
-// as lighting.comp's FewMaterials and FewLights. std140 lays these vec4-only structs out as std430 does.
 layout(std140, set = 0, binding = 6) uniform FewMaterials { Material materials[UNIFORM_MATERIALS]; };
+#endif
+#if SURFACE_FETCH == SURFACE_FETCH_UNIFORM
 layout(std140, set = 0, binding = 7) uniform FewLights { Light lights[UNIFORM_LIGHTS]; };
+#else
+layout(std430, set = 0, binding = 3) readonly buffer Lights { Light lights[]; };
 #endif
 // COLORS_PER_ELEMENT per element: [2i] front, [2i + 1] back.
 layout(std430, set = 0, binding = 4) writeonly buffer Colors { vec4 colors[]; };

@@ -72,7 +72,12 @@ fn every_compute_variant_a_pass_takes_on_the_guaranteed_limits_fits_them() {
     for v in compute_variants("surface_lighting.comp") {
         let method = if v.name.contains(".m0") { ShadingMethod::Flat } else { ShadingMethod::Gouraud };
         let inputs = v.name.contains("t1");
-        let fetch = if v.name.ends_with("f1") { SurfaceFetch::Uniform } else { SurfaceFetch::Storage };
+        let fetch = match &v.name[v.name.len() - 2..] {
+            "f0" => SurfaceFetch::Storage,
+            "f1" => SurfaceFetch::Uniform,
+            "f2" => SurfaceFetch::UniformMaterials,
+            other => panic!("{}: {other}", v.name),
+        };
         assert_eq!(count(v, DescriptorKind::StorageBuffer), needs::surface_storage_buffers(method, inputs, fetch), "{}", v.name);
         if needs::surface_fetch(caps, method, inputs, 4, 4).unwrap() == fetch {
             fits(v);
@@ -102,6 +107,11 @@ fn surface_lighting_past_the_uniform_blocks_on_4_storage_buffers_is_an_error_nam
     let caps = &ctx.device.capabilities;
     assert_eq!(needs::surface_fetch(caps, ShadingMethod::Flat, true, 256, 170).unwrap(), SurfaceFetch::Uniform);
     assert_eq!(needs::surface_fetch(caps, ShadingMethod::Gouraud, false, 1000, 1000).unwrap(), SurfaceFetch::Storage);
+    // Any number of lights where only the materials need a uniform block.
+    for (method, inputs) in [(ShadingMethod::Flat, false), (ShadingMethod::Gouraud, true)] {
+        assert_eq!(needs::surface_fetch(caps, method, inputs, 256, 5000).unwrap(), SurfaceFetch::UniformMaterials);
+        assert!(needs::surface_fetch(caps, method, inputs, 257, 1).is_err());
+    }
     let err = needs::surface_fetch(caps, ShadingMethod::Flat, true, 4, 171).unwrap_err();
     let text = err.to_string();
     assert!(
@@ -136,6 +146,14 @@ fn on_the_guaranteed_limits_every_method_renders_the_unrestricted_image() {
     let field = Builtin::LightField { lights: 48, spheres_per_side: 2, segments: 16 }.build().unwrap();
     let scenes =
         [asset("assets/default.gltf"), asset("assets/examples/textured.gltf"), (field.scene.clone(), field.view(160, 120))];
+    // The variants these renders take: materials from a uniform block, and for flat shading with
+    // material inputs the lights too.
+    let caps = &ctx.device.capabilities;
+    let fetch = |m, inputs| needs::surface_fetch(caps, m, inputs, 4, 4).unwrap();
+    assert_eq!(fetch(ShadingMethod::Flat, true), SurfaceFetch::Uniform);
+    assert_eq!(fetch(ShadingMethod::Flat, false), SurfaceFetch::UniformMaterials);
+    assert_eq!(fetch(ShadingMethod::Gouraud, true), SurfaceFetch::UniformMaterials);
+    assert!(scenes[1].0.has_surface_inputs() && !scenes[0].0.has_surface_inputs());
     for (scene, view) in &scenes {
         for m in [ShadingMethod::Phong, ShadingMethod::Gouraud, ShadingMethod::Flat] {
             for culling in [Culling::TilePass, Culling::Off, Culling::InPass] {

@@ -73,9 +73,9 @@ fn buffer_structs_match_every_shader_that_declares_them() {
     assert_eq!(check_struct("TextureSlot", &slot, size_of::<GpuTextureSlot>()), 2 + 3);
     let inputs = fields!(GpuMaterialInputs { base, emissive, normal, alpha });
     assert_eq!(check_struct("MaterialInputs", &inputs, size_of::<GpuMaterialInputs>()), 2 + 3);
-    // The surface vertices, read as storage by the four textured surface lighting variants.
+    // The surface vertices, read as storage by the six textured surface lighting variants.
     let surface = fields!(SurfaceVertex { uv, color, tangent });
-    assert_eq!(check_struct("SurfaceVertex", &surface, size_of::<SurfaceVertex>()), 4);
+    assert_eq!(check_struct("SurfaceVertex", &surface, size_of::<SurfaceVertex>()), 6);
 }
 
 #[test]
@@ -94,8 +94,8 @@ fn push_constant_blocks_match_their_rust_structs() {
     assert_eq!(check_push("raster_color.frag", &raster, size_of::<RasterParams>()), 6);
     let surface = fields!(SurfaceParams { eye, ambient, counts });
     // Two methods, each without and with material inputs (COLOR_0), each reading materials and
-    // lights from storage buffers or uniform blocks.
-    assert_eq!(check_push("surface_lighting.comp", &surface, size_of::<SurfaceParams>()), 8);
+    // lights from storage buffers, uniform blocks, or materials only from a uniform block.
+    assert_eq!(check_push("surface_lighting.comp", &surface, size_of::<SurfaceParams>()), 12);
 }
 
 #[test]

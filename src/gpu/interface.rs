@@ -153,7 +153,9 @@ pub mod surface_fetch {
     pub const STORAGE: u32 = 0;
     /// Uniform blocks of the first UNIFORM_MATERIALS and UNIFORM_LIGHTS: two storage buffers fewer.
     pub const UNIFORM: u32 = 1;
-    pub const ALL: &[u32] = &[STORAGE, UNIFORM];
+    /// A uniform block of the first UNIFORM_MATERIALS, the lights from a storage buffer.
+    pub const UNIFORM_MATERIALS: u32 = 2;
+    pub const ALL: &[u32] = &[STORAGE, UNIFORM, UNIFORM_MATERIALS];
 }
 
 /// The SUBGROUPS macro of the lighting and tile culling shader variants.
@@ -212,6 +214,7 @@ pub fn glsl_header() -> String {
         ("MAX_TEXTURES", MAX_TEXTURES),
         ("SURFACE_FETCH_STORAGE", surface_fetch::STORAGE),
         ("SURFACE_FETCH_UNIFORM", surface_fetch::UNIFORM),
+        ("SURFACE_FETCH_UNIFORM_MATERIALS", surface_fetch::UNIFORM_MATERIALS),
         ("SUBGROUPS_NONE", subgroups::NONE),
         ("SUBGROUPS_USED", subgroups::USED),
         ("METHOD_FLAT", method::FLAT),

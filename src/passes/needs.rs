@@ -16,7 +16,7 @@
 //! | maxStorageBufferRange | the surface lighting and colour raster passes' buffers | bound in windows (passes/windows.rs) |
 //! | maxComputeWorkGroupCount | every dispatch | the grid in pieces, one vkCmdDispatch each with its offset pushed (Pipeline::pieces) |
 //! | maxMemoryAllocationSize, heap sizes | every image and buffer | "X needs N, the device allows M per allocation" |
-//! | maxPerStageDescriptorStorageBuffers ≥ 6 | surface lighting (flat: 5, Gouraud: 4, one more with material inputs; the guarantee is 4) | materials and lights from uniform blocks ([`surface_fetch`]); past 256 materials or 170 lights "… needs 6 storage buffers per shader stage …" |
+//! | maxPerStageDescriptorStorageBuffers ≥ 6 | surface lighting (flat: 5, Gouraud: 4, one more with material inputs; the guarantee is 4) | materials (and lights) from uniform blocks ([`surface_fetch`]); past 256 materials, or flat with material inputs past 170 lights: "… needs 6 storage buffers per shader stage …" |
 //! | maxComputeWorkGroupInvocations ≥ 256 | the lighting pass's 64×4 strips and 16×16 tiles | narrower strips, a tile in workgroups of fewer rows ([`narrow_strip`], [`tile_rows`]) |
 
 use super::lighting::{NARROW_STRIP, STRIP_ROWS};
@@ -215,6 +215,8 @@ pub enum SurfaceFetch {
     /// Uniform blocks of the first UNIFORM_MATERIALS materials and UNIFORM_LIGHTS lights: two
     /// storage buffers fewer, the same values (std140 and std430 agree on these structs).
     Uniform,
+    /// A uniform block of the materials, the lights from a storage buffer: one fewer, any number of lights.
+    UniformMaterials,
 }
 
 impl SurfaceFetch {
@@ -224,19 +226,26 @@ impl SurfaceFetch {
         match self {
             SurfaceFetch::Storage => surface_fetch::STORAGE,
             SurfaceFetch::Uniform => surface_fetch::UNIFORM,
+            SurfaceFetch::UniformMaterials => surface_fetch::UNIFORM_MATERIALS,
         }
     }
 }
 
 /// Storage buffers the surface lighting variant takes per stage: vertices and colours, the
-/// indices (flat), the surface vertices (material inputs), and materials and lights (storage fetch).
+/// indices (flat), the surface vertices (material inputs), and materials and lights unless `fetch`
+/// reads them from uniform blocks.
 pub fn surface_storage_buffers(method: ShadingMethod, inputs: bool, fetch: SurfaceFetch) -> u32 {
-    2 + (method == ShadingMethod::Flat) as u32 + inputs as u32 + 2 * (fetch == SurfaceFetch::Storage) as u32
+    let (materials, lights) = match fetch {
+        SurfaceFetch::Storage => (1, 1),
+        SurfaceFetch::UniformMaterials => (0, 1),
+        SurfaceFetch::Uniform => (0, 0),
+    };
+    2 + (method == ShadingMethod::Flat) as u32 + inputs as u32 + materials + lights
 }
 
 /// The surface lighting pass's fetch: storage buffers where the device binds enough per stage
 /// (maxPerStageDescriptorStorageBuffers; Vulkan guarantees 4, flat shading with material inputs
-/// takes 6), else uniform blocks where the scene's `materials` and the frame's `lights` fit them.
+/// takes 6), else uniform blocks where the scene's `materials` (and the frame's `lights`) fit them.
 pub fn surface_fetch(
     caps: &Capabilities,
     method: ShadingMethod,
@@ -249,10 +258,11 @@ pub fn surface_fetch(
     if surface_storage_buffers(method, inputs, SurfaceFetch::Storage) <= max {
         return Ok(SurfaceFetch::Storage);
     }
-    if materials <= UNIFORM_MATERIALS as usize
-        && lights <= UNIFORM_LIGHTS
-        && surface_storage_buffers(method, inputs, SurfaceFetch::Uniform) <= max
-    {
+    let few_materials = materials <= UNIFORM_MATERIALS as usize;
+    if few_materials && surface_storage_buffers(method, inputs, SurfaceFetch::UniformMaterials) <= max {
+        return Ok(SurfaceFetch::UniformMaterials);
+    }
+    if few_materials && lights <= UNIFORM_LIGHTS && surface_storage_buffers(method, inputs, SurfaceFetch::Uniform) <= max {
         return Ok(SurfaceFetch::Uniform);
     }
     Err(crate::Error::Unsupported(format!(

@@ -110,12 +110,12 @@ impl<'f> SurfaceLightingPass<'f> {
                     set.storage_buffer(b::INDICES, elements.range(&s.indices, windows::TRIANGLE_INDEX_BYTES, whole(&s.indices)));
             }
             set = match fetch {
-                SurfaceFetch::Storage => {
-                    set.storage_buffer(b::MATERIALS, &s.materials).storage_buffer(b::LIGHTS, f.buffers.lights())
-                }
-                SurfaceFetch::Uniform => {
-                    set.uniform_buffer(b::FEW_MATERIALS, &s.materials).uniform_buffer(b::FEW_LIGHTS, f.buffers.lights())
-                }
+                SurfaceFetch::Storage => set.storage_buffer(b::MATERIALS, &s.materials),
+                SurfaceFetch::Uniform | SurfaceFetch::UniformMaterials => set.uniform_buffer(b::FEW_MATERIALS, &s.materials),
+            };
+            set = match fetch {
+                SurfaceFetch::Uniform => set.uniform_buffer(b::FEW_LIGHTS, f.buffers.lights()),
+                SurfaceFetch::Storage | SurfaceFetch::UniformMaterials => set.storage_buffer(b::LIGHTS, f.buffers.lights()),
             };
             if let Some(inputs) = surface {
                 // The same window of vertices as the vertex buffer's.
