@@ -113,10 +113,13 @@ fn surface_lighting_past_the_uniform_blocks_on_4_storage_buffers_is_an_error_nam
         assert!(needs::surface_fetch(caps, method, inputs, 257, 1).is_err());
     }
     let err = needs::surface_fetch(caps, ShadingMethod::Flat, true, 4, 171).unwrap_err();
-    let text = err.to_string();
-    assert!(
-        text.contains("needs 6 storage buffers per shader stage") && text.ends_with("(maxPerStageDescriptorStorageBuffers)"),
-        "{text}"
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "Flat shading with material inputs of 4 materials and 171 lights needs 6 storage buffers per shader stage \
+             (5 with at most 256 materials, 4 with at most 170 lights too); {} has 4 (maxPerStageDescriptorStorageBuffers)",
+            caps.name
+        )
     );
     let full = common::gpu::context();
     assert_eq!(needs::surface_fetch(&full.device.capabilities, ShadingMethod::Flat, true, 4, 4).unwrap(), SurfaceFetch::Storage);

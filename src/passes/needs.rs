@@ -265,13 +265,15 @@ pub fn surface_fetch(
     if few_materials && lights <= UNIFORM_LIGHTS && surface_storage_buffers(method, inputs, SurfaceFetch::Uniform) <= max {
         return Ok(SurfaceFetch::Uniform);
     }
+    let needs = |fetch| surface_storage_buffers(method, inputs, fetch);
     Err(crate::Error::Unsupported(format!(
         "{method:?} shading{} of {materials} materials and {lights} lights needs {} storage buffers per shader stage \
-         (at most {UNIFORM_MATERIALS} materials and {UNIFORM_LIGHTS} lights take {}); {} has {max} \
+         ({} with at most {UNIFORM_MATERIALS} materials, {} with at most {UNIFORM_LIGHTS} lights too); {} has {max} \
          (maxPerStageDescriptorStorageBuffers)",
         if inputs { " with material inputs" } else { "" },
-        surface_storage_buffers(method, inputs, SurfaceFetch::Storage),
-        surface_storage_buffers(method, inputs, SurfaceFetch::Uniform),
+        needs(SurfaceFetch::Storage),
+        needs(SurfaceFetch::UniformMaterials),
+        needs(SurfaceFetch::Uniform),
         caps.name
     )))
 }
