@@ -31,7 +31,9 @@ layout(constant_id = 10) const uint UNROLLED_SMOOTH_SPOT = 0u;
 // the tile's list entries are subgroup-uniform; else a strip of 4 rows, 256 or 64 pixels wide
 // (specialisation constants 6 and 7, set by the host, LightLoop::workgroup): wide rows stream
 // through the images better than tiles (~20 % less time than 16×16 at 1 light, 1920×1080), and
-// llvmpipe pays a fixed cost per workgroup, so 256 wide beats 64 where the rectangle allows.
+// llvmpipe pays a fixed cost per workgroup, so 256 wide beats 64 where the rectangle allows. On a
+// device of fewer than 256 invocations per workgroup, narrower strips and tiles of several
+// workgroups of fewer rows (each still inside one tile).
 layout(local_size_x_id = 6, local_size_y_id = 7, local_size_z = 1) in;
 
 // Storage images declare their formats: lavapipe has no shaderStorageImageReadWithoutFormat.
