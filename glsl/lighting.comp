@@ -31,7 +31,9 @@ layout(constant_id = 10) const uint UNROLLED_SMOOTH_SPOT = 0u;
 // the tile's list entries are subgroup-uniform; else a strip of 4 rows, 256 or 64 pixels wide
 // (specialisation constants 6 and 7, set by the host, LightLoop::workgroup): wide rows stream
 // through the images better than tiles (~20 % less time than 16×16 at 1 light, 1920×1080), and
-// llvmpipe pays a fixed cost per workgroup, so 256 wide beats 64 where the rectangle allows.
+// llvmpipe pays a fixed cost per workgroup, so 256 wide beats 64 where the rectangle allows. On a
+// device of fewer than 256 invocations per workgroup, narrower strips and tiles of several
+// workgroups of fewer rows (each still inside one tile).
 layout(local_size_x_id = 6, local_size_y_id = 7, local_size_z = 1) in;
 
 // Storage images declare their formats: lavapipe has no shaderStorageImageReadWithoutFormat.
@@ -63,10 +65,12 @@ layout(std140, set = 0, binding = 6) uniform FewLights { Light few_lights[UNIFOR
 layout(std430, set = 0, binding = 7) readonly buffer TileLists { uint tile_words[]; };
 
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
+#extension GL_EXT_samplerless_texture_functions : require
 // The G-buffer's material inputs (material_inputs.glsl): what multiplies kd (and ka when ka
-// follows kd), and what multiplies ke, at each pixel.
-layout(set = 0, binding = 9, rgba16f) uniform readonly image2D g_tint;
-layout(set = 0, binding = 10, rgba16f) uniform readonly image2D g_glow;
+// follows kd), and what multiplies ke, at each pixel. Sampled images read with texelFetch (exact,
+// as imageLoad is): the four images above take the 4 storage images per stage Vulkan guarantees.
+layout(set = 0, binding = 9) uniform texture2D g_tint;
+layout(set = 0, binding = 10) uniform texture2D g_glow;
 #endif
 
 #include "lighting_params.glsl"
@@ -100,10 +104,10 @@ Material material_at(uint i) {
 Material pixel_material(uint i, ivec2 q) {
     Material m = material_at(i);
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-    vec3 tint = imageLoad(g_tint, q).rgb;
+    vec3 tint = texelFetch(g_tint, q, 0).rgb;
     m.kd.rgb *= tint;
     m.ka.rgb *= m.kd.w > 0.5 ? tint : vec3(1.0);
-    m.ke.rgb *= imageLoad(g_glow, q).rgb;
+    m.ke.rgb *= texelFetch(g_glow, q, 0).rgb;
 #endif
     return m;
 }
@@ -116,7 +120,7 @@ Material pixel_material(uint i, ivec2 q) {
 // those of the loop version (shade_loops). Measured in docs/performance.md ("Brute-force lighting",
 // step 5).
 void shade_unrolled() {
-    ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
+    ivec2 px = ivec2(global_id()) + rect_origin();
     ivec2 size = ivec2(params.size.xy);
     bool inside = px.x < size.x && px.y < size.y;
     ivec2 q = min(px, size - 1);
@@ -144,7 +148,7 @@ void shade_unrolled() {
 // Every other loop: over the lights of each kind, or over a tile's lists.
 void shade_loops() {
     // The dispatch covers only the rectangle the deferred meshes can reach (src/renderer/screen_rect.rs).
-    ivec2 px = ivec2(gl_GlobalInvocationID.xy) + rect_origin();
+    ivec2 px = ivec2(global_id()) + rect_origin();
     bool inside = px.x < int(params.size.x) && px.y < int(params.size.y);
     uint word = inside ? imageLoad(g_material, px).x : NO_GEOMETRY;
     bool geometry = word != NO_GEOMETRY;
@@ -153,14 +157,17 @@ void shade_loops() {
     uint first_local = params.counts.x;
     uint first_spot = first_local + params.counts.y;
     // This workgroup's tile and its lists' counts (tiles numbered row by row over the rectangle).
-    uint base = CULLING == CULLING_TILE_PASS ? tile_list_base(gl_WorkGroupID.x + gl_WorkGroupID.y * params.size.z) : 0u;
+    // From the invocation's pixel, not its workgroup: a workgroup may be part of a tile
+    // (LightLoop::workgroup), never more.
+    uvec2 tile = global_id() / uint(TILE);
+    uint base = CULLING == CULLING_TILE_PASS ? tile_list_base(tile.x + tile.y * params.size.z) : 0u;
     uint tile_points = 0u, tile_spots = 0u, capacity = 0u;
     if (CULLING == CULLING_TILE_PASS) {
         tile_points = tile_word(base);
         tile_spots = tile_word(base + 1u);
         capacity = params.counts.w;
     } else if (CULLING == CULLING_IN_PASS) {
-        build_shared_tile_lists(geometry, P, first_local, first_spot);
+        build_shared_tile_lists(geometry, P, px, first_local, first_spot);
         tile_points = shared_points;
         tile_spots = shared_spots;
         capacity = SHARED_TILE_LIGHTS;

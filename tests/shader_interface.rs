@@ -13,7 +13,7 @@ use illume::gpu::{
 };
 use illume::options::Named;
 use illume::passes::raster::VERTEX_LAYOUT;
-use illume::resources::{MATERIAL_INPUT_FORMAT, OUTPUT_FORMAT};
+use illume::resources::OUTPUT_FORMAT;
 use illume::scene::{SurfaceVertex, Vertex};
 
 type Fields = Vec<(&'static str, usize, usize)>;
@@ -73,14 +73,14 @@ fn buffer_structs_match_every_shader_that_declares_them() {
     assert_eq!(check_struct("TextureSlot", &slot, size_of::<GpuTextureSlot>()), 2 + 3);
     let inputs = fields!(GpuMaterialInputs { base, emissive, normal, alpha });
     assert_eq!(check_struct("MaterialInputs", &inputs, size_of::<GpuMaterialInputs>()), 2 + 3);
-    // The surface vertices, read as storage by the two textured surface lighting variants.
+    // The surface vertices, read as storage by the six textured surface lighting variants.
     let surface = fields!(SurfaceVertex { uv, color, tangent });
-    assert_eq!(check_struct("SurfaceVertex", &surface, size_of::<SurfaceVertex>()), 2);
+    assert_eq!(check_struct("SurfaceVertex", &surface, size_of::<SurfaceVertex>()), 6);
 }
 
 #[test]
 fn push_constant_blocks_match_their_rust_structs() {
-    let lighting = fields!(LightingParams { ambient, background, size, counts, right, up, back, projection });
+    let lighting = fields!(LightingParams { ambient, background, size, counts, right, up, back, projection, first_group });
     // 9 layouts, each with and without subgroup operations (and the lighting pass each with and
     // without material inputs).
     assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 36);
@@ -93,8 +93,9 @@ fn push_constant_blocks_match_their_rust_structs() {
     assert_eq!(check_push("raster_color.vert", &raster, size_of::<RasterParams>()), 6);
     assert_eq!(check_push("raster_color.frag", &raster, size_of::<RasterParams>()), 6);
     let surface = fields!(SurfaceParams { eye, ambient, counts });
-    // Two methods, each without and with material inputs (COLOR_0).
-    assert_eq!(check_push("surface_lighting.comp", &surface, size_of::<SurfaceParams>()), 4);
+    // Two methods, each without and with material inputs (COLOR_0), each reading materials and
+    // lights from storage buffers, uniform blocks, or materials only from a uniform block.
+    assert_eq!(check_push("surface_lighting.comp", &surface, size_of::<SurfaceParams>()), 12);
 }
 
 #[test]
@@ -139,9 +140,13 @@ fn gbuffer_formats_are_the_formats_the_shaders_declare() {
                     assert_eq!(image_format(&lighting, "g_normal"), Some(layout.normal_format()), "{lighting}");
                     assert_eq!(image_format(&lighting, "g_material"), Some(MATERIAL_FORMAT), "{lighting}");
                     assert_eq!(image_format(&lighting, "out_color"), Some(OUTPUT_FORMAT), "{lighting}");
-                    let tint = (t == illume::gpu::interface::material_inputs::ON).then_some(MATERIAL_INPUT_FORMAT);
-                    assert_eq!(image_format(&lighting, "g_tint"), tint, "{lighting}");
-                    assert_eq!(image_format(&lighting, "g_glow"), tint, "{lighting}");
+                    // The material inputs are sampled images (read with texelFetch: no format declared).
+                    let v = VARIANTS.iter().find(|v| v.name == lighting).unwrap();
+                    let sampled = (t == illume::gpu::interface::material_inputs::ON)
+                        .then_some(illume::gpu::reflection::DescriptorKind::SampledImage);
+                    for name in ["g_tint", "g_glow"] {
+                        assert_eq!(v.bindings.iter().find(|b| b.name == name).map(|b| b.kind), sampled, "{lighting} {name}");
+                    }
                 }
                 let culling = illume::gpu::interface::variant_name("tile_culling.comp", &[p, n, ('g', g)]);
                 assert_eq!(image_format(&culling, "g_position"), Some(layout.position_format()), "{culling}");

@@ -15,11 +15,16 @@
 //! | `shaderSampledImageArrayDynamicIndexing` | none: the material-input shaders pick a texture of their array by a switch of constant indices (material_inputs.glsl) | (not requested) |
 //! | `fullDrawIndexUint32` | index values past maxDrawIndexedIndexValue | "… needs index values up to …" |
 //! | maxStorageBufferRange | the surface lighting and colour raster passes' buffers | bound in windows (passes/windows.rs) |
-//! | maxComputeWorkGroupCount | every dispatch | split into vkCmdDispatchBase pieces (Pipeline::dispatch) |
+//! | maxComputeWorkGroupCount | every dispatch | the grid in pieces, one vkCmdDispatch each with its offset pushed (Pipeline::pieces) |
 //! | maxMemoryAllocationSize, heap sizes | every image and buffer | "X needs N, the device allows M per allocation" |
+//! | maxPerStageDescriptorStorageBuffers ≥ 6 | surface lighting (flat: 5, Gouraud: 4, one more with material inputs; the guarantee is 4) | materials (and lights) from uniform blocks ([`surface_fetch`]); past 256 materials, or flat with material inputs past 170 lights: "… needs 6 storage buffers per shader stage …" |
+//! | maxComputeWorkGroupInvocations ≥ 256 | the lighting pass's 64×4 strips and 16×16 tiles | narrower strips, a tile in workgroups of fewer rows ([`narrow_strip`], [`tile_rows`]) |
 
+use super::lighting::{NARROW_STRIP, STRIP_ROWS};
 use crate::error::Result;
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding};
+use crate::gpu::interface::TILE;
+use crate::options::ShadingMethod;
 use crate::vulkan::query::TimingSource;
 use crate::vulkan::{Capabilities, Feature, FormatUse, Need};
 use ash::vk;
@@ -168,6 +173,110 @@ pub fn gbuffer_layout(caps: &Capabilities, requested: GBufferLayout) -> Result<G
     }
     caps.require(&format!("the G-buffer layout {}", layout.describe()), &layout.needs())?;
     Ok(layout)
+}
+
+// ---- The compute passes against the device's limits (Vulkan's guarantees in brackets). Per stage,
+// the lighting pass binds 3 storage buffers, 4 storage images [4] (its material inputs, tint and
+// glow, are sampled images read with texelFetch), 2 uniform blocks of at most 16 KiB [12, 16384
+// bytes] and 128 bytes of push constants [128]; in-pass culling 4 128 bytes of shared memory
+// [16384]; tile culling 2 storage buffers and 2 storage images. Two choices depend on the device:
+// - workgroups: the lighting pass's strips and tiles take 256 invocations where the device has them
+//   (wider workgroups cost llvmpipe less, LightLoop::workgroup), fewer rows where not [128]. Each
+//   pixel's arithmetic does not depend on its workgroup, so the image is the same;
+// - surface lighting reads materials and lights from storage buffers where the device binds enough
+//   [4; flat with material inputs takes 6], else from uniform blocks: the same values.
+
+/// The width of the lighting pass's narrow strips ([`STRIP_ROWS`] rows): [`NARROW_STRIP`], or the
+/// widest power of two whose strip fits `invocations` (maxComputeWorkGroupInvocations; 32 at the
+/// guaranteed 128).
+pub fn narrow_strip(invocations: u32) -> u32 {
+    let mut width = NARROW_STRIP;
+    while width > 1 && width * STRIP_ROWS > invocations {
+        width /= 2;
+    }
+    width
+}
+
+/// The rows of the lighting pass's tiled workgroups, [`TILE`] wide: the whole tile, or the most
+/// rows dividing it that fit `invocations` (8 at the guaranteed 128). The shaders find a pixel's
+/// tile from its position, and in-pass culling bounds the whole tile in each of its workgroups.
+pub fn tile_rows(invocations: u32) -> u32 {
+    let mut rows = TILE;
+    while rows > 1 && TILE * rows > invocations {
+        rows /= 2;
+    }
+    rows
+}
+
+/// Where the surface lighting pass reads materials and lights: its SURFACE_FETCH variant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SurfaceFetch {
+    /// Storage buffers: any number of them.
+    Storage,
+    /// Uniform blocks of the first UNIFORM_MATERIALS materials and UNIFORM_LIGHTS lights: two
+    /// storage buffers fewer, the same values (std140 and std430 agree on these structs).
+    Uniform,
+    /// A uniform block of the materials, the lights from a storage buffer: one fewer, any number of lights.
+    UniformMaterials,
+}
+
+impl SurfaceFetch {
+    /// The SURFACE_FETCH macro value of the variant.
+    pub fn code(self) -> u32 {
+        use crate::gpu::interface::surface_fetch;
+        match self {
+            SurfaceFetch::Storage => surface_fetch::STORAGE,
+            SurfaceFetch::Uniform => surface_fetch::UNIFORM,
+            SurfaceFetch::UniformMaterials => surface_fetch::UNIFORM_MATERIALS,
+        }
+    }
+}
+
+/// Storage buffers the surface lighting variant takes per stage: vertices and colours, the
+/// indices (flat), the surface vertices (material inputs), and materials and lights unless `fetch`
+/// reads them from uniform blocks.
+pub fn surface_storage_buffers(method: ShadingMethod, inputs: bool, fetch: SurfaceFetch) -> u32 {
+    let (materials, lights) = match fetch {
+        SurfaceFetch::Storage => (1, 1),
+        SurfaceFetch::UniformMaterials => (0, 1),
+        SurfaceFetch::Uniform => (0, 0),
+    };
+    2 + (method == ShadingMethod::Flat) as u32 + inputs as u32 + materials + lights
+}
+
+/// The surface lighting pass's fetch: storage buffers where the device binds enough per stage
+/// (maxPerStageDescriptorStorageBuffers; Vulkan guarantees 4, flat shading with material inputs
+/// takes 6), else uniform blocks where the scene's `materials` (and the frame's `lights`) fit them.
+pub fn surface_fetch(
+    caps: &Capabilities,
+    method: ShadingMethod,
+    inputs: bool,
+    materials: usize,
+    lights: u32,
+) -> Result<SurfaceFetch> {
+    use crate::gpu::interface::{UNIFORM_LIGHTS, UNIFORM_MATERIALS};
+    let max = caps.limits.max_per_stage_descriptor_storage_buffers;
+    if surface_storage_buffers(method, inputs, SurfaceFetch::Storage) <= max {
+        return Ok(SurfaceFetch::Storage);
+    }
+    let few_materials = materials <= UNIFORM_MATERIALS as usize;
+    if few_materials && surface_storage_buffers(method, inputs, SurfaceFetch::UniformMaterials) <= max {
+        return Ok(SurfaceFetch::UniformMaterials);
+    }
+    if few_materials && lights <= UNIFORM_LIGHTS && surface_storage_buffers(method, inputs, SurfaceFetch::Uniform) <= max {
+        return Ok(SurfaceFetch::Uniform);
+    }
+    let needs = |fetch| surface_storage_buffers(method, inputs, fetch);
+    Err(crate::Error::Unsupported(format!(
+        "{method:?} shading{} of {materials} materials and {lights} lights needs {} storage buffers per shader stage \
+         ({} with at most {UNIFORM_MATERIALS} materials, {} with at most {UNIFORM_LIGHTS} lights too); {} has {max} \
+         (maxPerStageDescriptorStorageBuffers)",
+        if inputs { " with material inputs" } else { "" },
+        needs(SurfaceFetch::Storage),
+        needs(SurfaceFetch::UniformMaterials),
+        needs(SurfaceFetch::Uniform),
+        caps.name
+    )))
 }
 
 #[cfg(test)]

@@ -18,7 +18,7 @@ const MAX_PASSES: u32 = 8;
 /// buffers and two texture arrays). A frame that takes more makes the pool grow to what it took
 /// (DescriptorPool), so that frames of several methods, or of a scene split into windows, get a
 /// pool their size after the first of them.
-const FIRST_POOL: PoolCounts = PoolCounts { sets: 4, descriptors: [8, 16, 4, 2 * crate::gpu::interface::MAX_TEXTURES] };
+const FIRST_POOL: PoolCounts = PoolCounts { sets: 4, descriptors: [8, 16, 4, 2 * crate::gpu::interface::MAX_TEXTURES, 4] };
 
 pub(crate) struct FrameResources {
     pub commands: Commands,

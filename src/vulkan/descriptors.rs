@@ -14,14 +14,19 @@ use super::memory::{Buffer, BufferRange, Image};
 use super::pipeline::Pipeline;
 use super::sampler::Sampler;
 use crate::error::{Error, Result};
-use crate::gpu::reflection::{BindingInfo, DescriptorKind, SampledImages, StorageBuffer, StorageImage, UniformBuffer};
+use crate::gpu::reflection::{BindingInfo, DescriptorKind, SampledImage, SampledImages, StorageBuffer, StorageImage, UniformBuffer};
 use ash::vk;
 use std::cell::RefCell;
 use std::sync::Arc;
 
 /// The descriptor types the engine's shaders declare, in [`PoolCounts::descriptors`] order.
-const KINDS: [DescriptorKind; 4] =
-    [DescriptorKind::StorageImage, DescriptorKind::StorageBuffer, DescriptorKind::UniformBuffer, DescriptorKind::SampledImages];
+const KINDS: [DescriptorKind; 5] = [
+    DescriptorKind::StorageImage,
+    DescriptorKind::StorageBuffer,
+    DescriptorKind::UniformBuffer,
+    DescriptorKind::SampledImages,
+    DescriptorKind::SampledImage,
+];
 
 /// Sets, and descriptors of each type: what a set layout takes from a pool, what a pool holds
 /// (its VkDescriptorPoolCreateInfo's maxSets and pool sizes), or what a frame took.
@@ -29,7 +34,7 @@ const KINDS: [DescriptorKind; 4] =
 pub struct PoolCounts {
     pub sets: u32,
     /// Descriptors of each type in `KINDS` order (a texture array of 16 counts 16).
-    pub descriptors: [u32; 4],
+    pub descriptors: [u32; 5],
 }
 
 impl PoolCounts {
@@ -41,7 +46,7 @@ impl PoolCounts {
     /// What one set of a layout with `bindings` takes: a set, and each binding's descriptorCount
     /// of its type.
     pub fn of_set<'b>(bindings: impl IntoIterator<Item = &'b BindingInfo>) -> Self {
-        let mut counts = PoolCounts { sets: 1, descriptors: [0; 4] };
+        let mut counts = PoolCounts { sets: 1, descriptors: [0; 5] };
         for b in bindings {
             let kind = KINDS.iter().position(|&k| k == b.kind).expect("KINDS lists every DescriptorKind");
             counts.descriptors[kind] += b.count;
@@ -345,6 +350,11 @@ impl<'a> SetWriter<'a> {
         self.add(binding.binding, DescriptorKind::SampledImages, "textures", check, d)
     }
 
+    /// `image` as a sampled image read with texelFetch (no sampler), in GENERAL.
+    pub fn sampled_image(self, binding: SampledImage, image: &Image) -> Self {
+        self.add(binding.binding, DescriptorKind::SampledImage, &image.name.clone(), |_| None, Descriptor::Image(image.view))
+    }
+
     /// The first `binding.bytes` bytes of `buffer`: the uniform block's size, as the shader declares it.
     pub fn uniform_buffer(self, binding: UniformBuffer, buffer: &Buffer) -> Self {
         let (size, bytes) = (buffer.size, binding.bytes as vk::DeviceSize);
@@ -451,14 +461,14 @@ mod tests {
 
     #[test]
     fn a_set_takes_one_set_and_each_bindings_count_of_its_type() {
-        assert_eq!(textured(), PoolCounts { sets: 1, descriptors: [0, 2, 0, 16] });
+        assert_eq!(textured(), PoolCounts { sets: 1, descriptors: [0, 2, 0, 16, 0] });
     }
 
     #[test]
     fn a_set_whose_samplers_exceed_a_pools_remaining_count_goes_to_another_pool() {
-        let capacity = PoolCounts { sets: 8, descriptors: [8, 8, 8, 24] };
+        let capacity = PoolCounts { sets: 8, descriptors: [8, 8, 8, 24, 0] };
         // Sets and buffers to spare, but 8 of its 24 samplers left: a 16-texture set does not fit.
-        let first = Space { capacity, used: PoolCounts { sets: 1, descriptors: [0, 2, 0, 16] } };
+        let first = Space { capacity, used: PoolCounts { sets: 1, descriptors: [0, 2, 0, 16, 0] } };
         let second = Space { capacity, used: PoolCounts::default() };
         assert!(!first.fits(textured()));
         assert_eq!(place([first, second], textured()), Some(1));
@@ -466,22 +476,22 @@ mod tests {
         let buffers = PoolCounts::of_set(&[binding(0, DescriptorKind::StorageBuffer, 1)]);
         assert_eq!(place([first, second], buffers), Some(0));
         // Exactly full is allowed; one more is not (then a new pool is made).
-        let full = Space { capacity, used: PoolCounts { sets: 7, descriptors: [0, 6, 0, 8] } };
+        let full = Space { capacity, used: PoolCounts { sets: 7, descriptors: [0, 6, 0, 8, 0] } };
         assert!(full.fits(textured()));
         assert_eq!(place([first, Space { used: capacity, ..second }], textured()), None);
     }
 
     #[test]
     fn a_pool_at_its_max_sets_takes_no_set_even_without_descriptors() {
-        let capacity = PoolCounts { sets: 2, descriptors: [4, 4, 4, 4] };
-        let space = Space { capacity, used: PoolCounts { sets: 2, descriptors: [0; 4] } };
+        let capacity = PoolCounts { sets: 2, descriptors: [4, 4, 4, 4, 0] };
+        let space = Space { capacity, used: PoolCounts { sets: 2, descriptors: [0; 5] } };
         assert!(!space.fits(PoolCounts::of_set(&[])));
     }
 
     #[test]
     fn growth_rounds_up_to_powers_of_two_and_pool_sizes_leave_out_empty_types() {
-        let counts = PoolCounts { sets: 5, descriptors: [0, 9, 1, 80] };
-        assert_eq!(counts.rounded_up(), PoolCounts { sets: 8, descriptors: [0, 16, 1, 128] });
+        let counts = PoolCounts { sets: 5, descriptors: [0, 9, 1, 80, 0] };
+        assert_eq!(counts.rounded_up(), PoolCounts { sets: 8, descriptors: [0, 16, 1, 128, 0] });
         let sizes: Vec<_> = counts.pool_sizes().iter().map(|s| (s.ty, s.descriptor_count)).collect();
         use vk::DescriptorType as T;
         assert_eq!(sizes, [(T::STORAGE_BUFFER, 9), (T::UNIFORM_BUFFER, 1), (T::COMBINED_IMAGE_SAMPLER, 80)]);
