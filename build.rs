@@ -22,7 +22,7 @@
 #[path = "src/gpu/interface.rs"]
 mod interface;
 
-use interface::{material_inputs, mesh_ids, method, normal_encoding, position_encoding, subgroups};
+use interface::{gbuffer_outputs, material_inputs, mesh_ids, method, normal_encoding, position_encoding, subgroups};
 use spirq::prelude::*;
 use spirq::ty::{DescriptorType, ScalarType, Type};
 use std::collections::BTreeMap;
@@ -37,7 +37,19 @@ const GBUFFER_FRAGMENT: &[Axis] = &[
     ("NORMAL_ENCODING", 'n', normal_encoding::ALL),
     ("MESH_IDS", 'i', mesh_ids::ALL),
     ("MATERIAL_INPUTS", 't', material_inputs::ALL),
+    ("GBUFFER_OUTPUTS", 'o', &[gbuffer_outputs::ALL]),
 ];
+// The G-buffer in two passes (too few colour attachments for one), which exist only with material
+// inputs: the first per layout, the second (tint and glow) for every layout alike.
+const GBUFFER_GEOMETRY: &[Axis] = &[
+    ("POSITION_ENCODING", 'p', position_encoding::ALL),
+    ("NORMAL_ENCODING", 'n', normal_encoding::ALL),
+    ("MESH_IDS", 'i', mesh_ids::ALL),
+    ("MATERIAL_INPUTS", 't', &[material_inputs::ON]),
+    ("GBUFFER_OUTPUTS", 'o', &[gbuffer_outputs::GEOMETRY]),
+];
+const GBUFFER_SURFACE: &[Axis] =
+    &[("MATERIAL_INPUTS", 't', &[material_inputs::ON]), ("GBUFFER_OUTPUTS", 'o', &[gbuffer_outputs::SURFACE])];
 // The compute passes that may use subgroup operations also come without them (src/passes/needs.rs).
 const LAYOUT_SUBGROUPS: &[Axis] = &[
     ("POSITION_ENCODING", 'p', position_encoding::ALL),
@@ -57,11 +69,14 @@ const RASTER_METHOD: &[Axis] = &[("METHOD", 'm', method::RASTER), ("MATERIAL_INP
 const SHADERS: &[(&str, shaderc::ShaderKind, &[Axis])] = &[
     ("gbuffer.vert", shaderc::ShaderKind::Vertex, GBUFFER_VERTEX),
     ("gbuffer.frag", shaderc::ShaderKind::Fragment, GBUFFER_FRAGMENT),
+    ("gbuffer.frag", shaderc::ShaderKind::Fragment, GBUFFER_GEOMETRY),
+    ("gbuffer.frag", shaderc::ShaderKind::Fragment, GBUFFER_SURFACE),
     ("lighting.comp", shaderc::ShaderKind::Compute, LIGHTING),
     ("tile_culling.comp", shaderc::ShaderKind::Compute, LAYOUT_SUBGROUPS),
     ("surface_lighting.comp", shaderc::ShaderKind::Compute, SURFACE_METHOD),
     ("raster_color.vert", shaderc::ShaderKind::Vertex, RASTER_METHOD),
     ("raster_color.frag", shaderc::ShaderKind::Fragment, RASTER_METHOD),
+    ("blend_composite.comp", shaderc::ShaderKind::Compute, &[]),
     // examples/minimal_deferred.rs
     ("examples/minimal.vert", shaderc::ShaderKind::Vertex, &[]),
     ("examples/minimal.frag", shaderc::ShaderKind::Fragment, &[]),

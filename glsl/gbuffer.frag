@@ -3,10 +3,21 @@
 // G-buffer pass, fragment stage: store what the lighting pass needs and nothing else — the
 // camera-relative position, the renormalised interpolated normal, and the material index; with
 // MATERIAL_INPUTS_ON also the pixel's tint and glow (material_inputs.glsl), the normal perturbed by
-// the normal map, and MASK materials' cut-outs.
+// the normal map, and MASK materials' cut-outs. GBUFFER_OUTPUTS says which attachments this draw
+// writes: all of them, or (a device with too few colour attachments for one draw) the first of two
+// passes (position, normal, material, mesh ids) or the second (tint and glow), which discards
+// exactly the fragments the first does.
 
 #include "lighting.glsl"
+#if GBUFFER_OUTPUTS == GBUFFER_OUTPUTS_SURFACE
+// The second pass has no position or normal encoding and writes no mesh ids.
+#define MESH_IDS MESH_IDS_OFF
+#define WRITES_GEOMETRY 0
+#else
 #include "gbuffer_encoding.glsl"
+#define WRITES_GEOMETRY 1
+#endif
+#define WRITES_SURFACE (MATERIAL_INPUTS == MATERIAL_INPUTS_ON && GBUFFER_OUTPUTS != GBUFFER_OUTPUTS_GEOMETRY)
 
 layout(location = 0) in vec3 v_position;
 layout(location = 1) in vec3 v_normal;
@@ -29,17 +40,22 @@ layout(push_constant) uniform Frame {
 } frame;
 
 // The colour attachments, in the order GBufferPass::record lists them.
-#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-#define MESH_IDS_LOCATION 5
-#else
-#define MESH_IDS_LOCATION 3
-#endif
+#if WRITES_GEOMETRY
 layout(location = 0) out vec4 out_position;
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out uint out_material;
-#if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-layout(location = 3) out vec4 out_tint;
-layout(location = 4) out vec4 out_glow;
+#endif
+#if WRITES_SURFACE
+#if WRITES_GEOMETRY
+#define SURFACE_LOCATION 3
+#else
+#define SURFACE_LOCATION 0
+#endif
+layout(location = SURFACE_LOCATION) out vec4 out_tint;
+layout(location = SURFACE_LOCATION + 1) out vec4 out_glow;
+#define MESH_IDS_LOCATION (SURFACE_LOCATION + 2)
+#else
+#define MESH_IDS_LOCATION 3
 #endif
 #if MESH_IDS == MESH_IDS_ON
 // The mesh AOV's attachment (cleared to NO_GEOMETRY like the material word), after the others.
@@ -62,16 +78,20 @@ void main() {
     if (fragment_alpha(base) < v_alpha.y) discard;
     // Back faces of two-sided materials: the whole tangent frame turns with the normal.
     n = mapped_normal(bump, n) * (gl_FrontFacing ? 1.0 : -1.0);
+#if WRITES_SURFACE
     out_tint = vec4(base.rgb * v_color.rgb, 1.0);
     out_glow = vec4(glow.rgb, 1.0);
+#endif
 #else
     if (!gl_FrontFacing) n = -n;
 #endif
+#if WRITES_GEOMETRY
     out_position = encode_position(v_position, frame.forward.xyz);
     out_normal = encode_normal(n);
     // NO_NORMAL_BIT: no usable normal (zero-length or missing), so the lighting pass gives the surface
     // the constant terms only. The clear value NO_GEOMETRY marks pixels without geometry.
     out_material = v_material | (len2 > 0.0 ? 0u : NO_NORMAL_BIT);
+#endif
 #if MESH_IDS == MESH_IDS_ON
     out_mesh = v_mesh;
 #endif

@@ -50,5 +50,11 @@ void main() {
     // One instance per draw, starting at the mesh's index (GBufferPass::record).
     v_mesh = uint(gl_InstanceIndex);
 #endif
-    gl_Position = frame.view_proj * vec4(p, 1.0);
+    // precise (no contraction into fused multiply-adds, no reassociation): the G-buffer in two
+    // draws (a device with too few colour attachments for one) draws the same meshes with two
+    // variants of this shader, and its second draw keeps the fragments whose depth EQUALS the
+    // first's, so both must compute every position bit for bit alike. (Not `invariant
+    // gl_Position`: glslang puts that on a member of gl_PerVertex, where Mesa refuses it.)
+    precise vec4 clip = frame.view_proj * vec4(p, 1.0);
+    gl_Position = clip;
 }

@@ -128,6 +128,18 @@ pub mod mesh_ids {
     pub const ALL: &[u32] = &[OFF, ON];
 }
 
+/// The GBUFFER_OUTPUTS macro of the G-buffer fragment variants: which attachments one draw writes.
+/// A device that allows fewer colour attachments than the G-buffer has draws it in two passes
+/// (src/passes/gbuffer.rs).
+pub mod gbuffer_outputs {
+    /// Every attachment, in one pass.
+    pub const ALL: u32 = 0;
+    /// Position, normal, material word (and mesh ids), with depth: the first of two passes.
+    pub const GEOMETRY: u32 = 1;
+    /// Tint and glow: the second pass, at the depth the first wrote.
+    pub const SURFACE: u32 = 2;
+}
+
 /// The METHOD macro of the surface lighting and colour raster shader variants.
 /// `MATERIAL_INPUTS`: whether the G-buffer, lighting and colour raster shaders read the scene's
 /// per-vertex surface inputs and textures (`Scene::surface`). Scenes of factors alone use OFF, the
@@ -198,6 +210,9 @@ pub fn glsl_header() -> String {
         ("NORMAL_OCT16", normal_encoding::OCT16),
         ("MESH_IDS_OFF", mesh_ids::OFF),
         ("MESH_IDS_ON", mesh_ids::ON),
+        ("GBUFFER_OUTPUTS_ALL", gbuffer_outputs::ALL),
+        ("GBUFFER_OUTPUTS_GEOMETRY", gbuffer_outputs::GEOMETRY),
+        ("GBUFFER_OUTPUTS_SURFACE", gbuffer_outputs::SURFACE),
         ("MATERIAL_INPUTS_OFF", material_inputs::OFF),
         ("MATERIAL_INPUTS_ON", material_inputs::ON),
         ("MAX_TEXTURES", MAX_TEXTURES),

@@ -3,22 +3,68 @@
 //! for a scene with surface inputs also each pixel's tint and glow (textures and COLOR_0, normal
 //! maps applied to the normal, masks cut out), and in frames that read mesh ids back, each pixel's
 //! mesh (the draw's first instance).
+//!
+//! All of that is up to six colour attachments; every device allows a draw four
+//! (maxColorAttachments, maxFragmentOutputAttachments). A device with too few for one draw gets the
+//! G-buffer in two ([`GBufferDraws::Two`]): this pass writes position, normal, material word, mesh
+//! ids and depth, and [`GBufferSurfacePass`] draws the same meshes again at EQUAL depth for the tint
+//! and glow — the same images as one draw, since both compute the same positions (invariant) and
+//! discard the same fragments. Only where two surfaces have the same depth at a pixel can they
+//! differ: one draw keeps the first surface drawn there, the second pass's EQUAL the last.
 
 use super::plan::FrameInputs;
 use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
 use super::Pass;
+use crate::error::Error;
 use crate::error::Result;
 use crate::gbuffer_layout::MATERIAL_FORMAT;
 use crate::gpu::interface;
+use crate::gpu::interface::gbuffer_outputs;
 use crate::gpu::interface::material_word::NO_GEOMETRY;
 use crate::gpu::reflection::{gbuffer_frag as b, gbuffer_vert, variant};
 use crate::gpu::GBufferParams;
 use crate::options::{GBufferRead, ShadingMethod};
-use crate::resources::MATERIAL_INPUT_FORMAT;
+use crate::resources::{MaterialTargets, MATERIAL_INPUT_FORMAT};
 use crate::vulkan::pipeline::{Blending, GraphicsTargets, Pipeline};
-use crate::vulkan::{Access, Device, Use};
+use crate::vulkan::{Access, Capabilities, Device, Use};
 use ash::vk;
 use std::sync::Arc;
+
+/// How many draws of the Phong meshes write the G-buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GBufferDraws {
+    /// One draw writes every attachment.
+    One,
+    /// The first draw writes position, normal, material word (and mesh ids) and depth; the second
+    /// draws the same meshes at EQUAL depth, writing the tint and glow.
+    Two,
+}
+
+impl GBufferDraws {
+    /// The fewest draws whose attachments the device's maxColorAttachments and
+    /// maxFragmentOutputAttachments allow: chosen here only. `surface`: the frame writes tint and
+    /// glow; `mesh_ids`: and mesh ids.
+    pub fn choose(caps: &Capabilities, surface: bool, mesh_ids: bool) -> Result<Self> {
+        let max = caps.limits.max_color_attachments.min(caps.limits.max_fragment_output_attachments);
+        let (geometry, surface) = (3 + mesh_ids as u32, if surface { 2 } else { 0 });
+        if geometry + surface <= max {
+            Ok(GBufferDraws::One)
+        } else if surface > 0 && geometry <= max && surface <= max {
+            Ok(GBufferDraws::Two)
+        } else {
+            Err(Error::Unsupported(format!(
+                "the G-buffer needs {geometry} colour attachments in one draw; {} allows {max} \
+                 (maxColorAttachments, maxFragmentOutputAttachments)",
+                caps.name
+            )))
+        }
+    }
+
+    fn of(f: &FrameInputs<'_>) -> Result<Self> {
+        let mesh_ids = f.options.read_gbuffer == GBufferRead::SurfacesAndMeshes;
+        GBufferDraws::choose(&f.device.capabilities, f.material_targets.is_some(), mesh_ids)
+    }
+}
 
 pub struct GBufferPass<'f> {
     f: &'f FrameInputs<'f>,
@@ -27,6 +73,10 @@ pub struct GBufferPass<'f> {
     params: GBufferParams,
     /// Writes mesh ids into the targets' mesh image.
     mesh_ids: bool,
+    /// Writes the tint and glow too (else [`GBufferSurfacePass`] does, or the frame has none).
+    surface: bool,
+    /// [`GBufferSurfacePass`] follows and depth-tests against this pass's depth.
+    surface_follows: bool,
 }
 
 impl<'f> GBufferPass<'f> {
@@ -40,11 +90,14 @@ impl<'f> GBufferPass<'f> {
         let ids = ('i', if mesh_ids { interface::mesh_ids::ON } else { interface::mesh_ids::OFF });
         let inputs = f.material_inputs();
         let [p, n] = layout.axes();
+        let two = GBufferDraws::of(f)? == GBufferDraws::Two;
+        let outputs = ('o', if two { gbuffer_outputs::GEOMETRY } else { gbuffer_outputs::ALL });
+        let surface = f.material_targets.is_some() && !two;
         let vs = variant(&interface::variant_name("gbuffer.vert", &[ids, inputs]))?;
-        let fs = variant(&interface::variant_name("gbuffer.frag", &[p, n, ids, inputs]))?;
+        let fs = variant(&interface::variant_name("gbuffer.frag", &[p, n, ids, inputs, outputs]))?;
         // The attachments in location order: gbuffer.frag's outputs.
         let mut formats = vec![layout.position_format(), layout.normal_format(), MATERIAL_FORMAT];
-        if f.material_targets.is_some() {
+        if surface {
             formats.extend([MATERIAL_INPUT_FORMAT; 2]);
         }
         if mesh_ids {
@@ -53,10 +106,11 @@ impl<'f> GBufferPass<'f> {
         let targets =
             GraphicsTargets { color_formats: &formats, depth_format: f.choices.depth_format, blending: Blending::Opaque };
         let name = format!(
-            "gbuffer {layout:?} {:?}{}{}",
+            "gbuffer {layout:?} {:?}{}{}{}",
             f.choices.depth_format,
             if mesh_ids { " with mesh ids" } else { "" },
-            f.material_inputs_label()
+            f.material_inputs_label(),
+            if two { ", first of two draws" } else { "" }
         );
         let pipeline = f
             .pipelines
@@ -75,6 +129,8 @@ impl<'f> GBufferPass<'f> {
             set,
             params: GBufferParams { view_proj: c.view_proj, eye: c.eye, forward: c.forward },
             mesh_ids,
+            surface,
+            surface_follows: two,
         }))
     }
 }
@@ -117,24 +173,120 @@ impl Pass for GBufferPass<'_> {
         let no_geometry = Load::Clear(vk::ClearValue { color: vk::ClearColorValue { uint32: [NO_GEOMETRY; 4] } });
         let color = |image, load| raster::attachment(image, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, load, Store::Keep);
         let mut colors = vec![color(&t.position, zero), color(&t.normal, zero), color(&t.material, no_geometry)];
-        if let Some(m) = self.f.material_targets {
-            // Pixels without geometry are never read (the material word says so): they need no clear value of meaning.
-            colors.extend([color(&m.tint, zero), color(&m.glow, zero)]);
+        if let Some(m) = self.f.material_targets.filter(|_| self.surface) {
+            colors.extend(surface_attachments(m));
         }
         if let Some(mesh) = t.mesh.as_ref().filter(|_| self.mesh_ids) {
             colors.push(color(mesh, no_geometry));
         }
-        // Depth is kept for the colour raster pass when the frame has one (it depth-tests against it).
-        let store = if self.f.meshes.rastered() { Store::Keep } else { Store::Discard };
+        // Depth is kept for the passes that depth-test against it: the G-buffer's second draw and
+        // the colour raster pass, when the frame has them.
+        let store = if self.surface_follows || self.f.meshes.rastered() { Store::Keep } else { Store::Discard };
         let depth = raster::attachment(&t.depth, Access::DepthAttachmentReadWrite.info().layout, DEPTH_CLEAR, store);
         raster::begin_rendering(device, cmd, t.extent, &colors, &depth);
         self.pipeline.bind(cmd, self.set);
         self.pipeline.push(cmd, &self.params);
-        raster::bind_scene(device, cmd, t.extent, self.f.scene);
-        // The first instance is the mesh's index: the mesh-id variant writes it (gl_InstanceIndex).
-        for (range, mesh) in self.f.meshes.phong.iter().zip(self.f.meshes.indices(ShadingMethod::Phong)) {
-            raster::draw(device, cmd, range, mesh as u32);
+        draw_phong(self.f, device, cmd);
+        raster::end_rendering(device, cmd);
+    }
+}
+
+/// The tint and glow attachments, cleared. Pixels without geometry are never read (the material
+/// word says so): they need no clear value of meaning.
+fn surface_attachments(m: &MaterialTargets) -> [vk::RenderingAttachmentInfo<'static>; 2] {
+    let zero = Load::Clear(vk::ClearValue { color: vk::ClearColorValue { float32: [0.0; 4] } });
+    let color = |image, load| raster::attachment(image, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, load, Store::Keep);
+    [color(&m.tint, zero), color(&m.glow, zero)]
+}
+
+/// Binds the scene and draws the Phong meshes, one draw per mesh, in the frame's order. The first
+/// instance is the mesh's index: the mesh-id variant writes it (gl_InstanceIndex).
+fn draw_phong(f: &FrameInputs<'_>, device: &Device, cmd: vk::CommandBuffer) {
+    raster::bind_scene(device, cmd, f.targets.extent, f.scene);
+    for (range, mesh) in f.meshes.phong.iter().zip(f.meshes.indices(ShadingMethod::Phong)) {
+        raster::draw(device, cmd, range, mesh as u32);
+    }
+}
+
+/// The G-buffer's second draw ([`GBufferDraws::Two`]): the Phong meshes again, depth-tested EQUAL
+/// against the first draw's depth and not writing it, so that exactly the fragments the first kept
+/// write their tint and glow.
+pub struct GBufferSurfacePass<'f> {
+    f: &'f FrameInputs<'f>,
+    targets: &'f MaterialTargets,
+    pipeline: Arc<Pipeline>,
+    set: vk::DescriptorSet,
+    params: GBufferParams,
+}
+
+impl<'f> GBufferSurfacePass<'f> {
+    /// None unless the frame's G-buffer is drawn in two.
+    pub fn new(f: &'f FrameInputs<'f>) -> Result<Option<Self>> {
+        let (Some(targets), Some(_)) = (f.material_targets, f.lighting) else { return Ok(None) };
+        if GBufferDraws::of(f)? != GBufferDraws::Two {
+            return Ok(None);
         }
+        let inputs = f.material_inputs();
+        let vs = variant(&interface::variant_name("gbuffer.vert", &[('i', interface::mesh_ids::OFF), inputs]))?;
+        let fs = variant(&interface::variant_name("gbuffer.frag", &[inputs, ('o', gbuffer_outputs::SURFACE)]))?;
+        let formats = [MATERIAL_INPUT_FORMAT; 2];
+        let targets_info = GraphicsTargets {
+            color_formats: &formats,
+            depth_format: f.choices.depth_format,
+            blending: Blending::OpaqueAtEqualDepth,
+        };
+        let name = format!("gbuffer {:?}{}, second of two draws", f.choices.depth_format, f.material_inputs_label());
+        let pipeline = f
+            .pipelines
+            .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets_info, &[], name))?;
+        let s = f.scene.surface.as_ref().ok_or_else(|| Error::Internal("material targets without surface inputs".into()))?;
+        let set = f
+            .descriptors
+            .set(&pipeline)
+            .storage_buffer(b::MATERIALS, &f.scene.materials)
+            .storage_buffer(gbuffer_vert::MATERIAL_INPUTS_BUFFER, &s.materials)
+            .sampled_images(b::TEXTURES, &s.textures.bindings())
+            .write("gbuffer surface set")?;
+        let c = f.constants;
+        let params = GBufferParams { view_proj: c.view_proj, eye: c.eye, forward: c.forward };
+        Ok(Some(GBufferSurfacePass { f, targets, pipeline, set, params }))
+    }
+}
+
+impl Pass for GBufferSurfacePass<'_> {
+    fn timestamp(&self) -> Option<&'static str> {
+        None
+    }
+
+    fn uses(&self) -> Vec<Use<'_>> {
+        let f = self.f;
+        let mut uses = vec![
+            Use::image(&self.targets.tint, Access::ColorAttachmentWrite),
+            Use::image(&self.targets.glow, Access::ColorAttachmentWrite),
+            // Tested against the first draw's depth (not written: the pipeline tests EQUAL only).
+            Use::image(&f.targets.depth, Access::DepthAttachmentReadWrite),
+            // Two-sidedness, in the fragment shader.
+            Use::buffer(&f.scene.materials, Access::FragmentShaderReadStorage),
+        ];
+        if let Some(s) = &f.scene.surface {
+            // The material inputs are read per vertex (gbuffer.vert).
+            uses.extend([
+                Use::buffer(&s.vertices, Access::VertexInput),
+                Use::buffer(&s.materials, Access::VertexShaderReadStorage),
+            ]);
+        }
+        uses
+    }
+
+    fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
+        let t = self.f.targets;
+        let colors = surface_attachments(self.targets);
+        let store = if self.f.meshes.rastered() { Store::Keep } else { Store::Discard };
+        let depth = raster::attachment(&t.depth, Access::DepthAttachmentReadWrite.info().layout, Load::Keep, store);
+        raster::begin_rendering(device, cmd, t.extent, &colors, &depth);
+        self.pipeline.bind(cmd, self.set);
+        self.pipeline.push(cmd, &self.params);
+        draw_phong(self.f, device, cmd);
         raster::end_rendering(device, cmd);
     }
 }

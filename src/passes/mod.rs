@@ -5,6 +5,7 @@
 //! commands ([`Pass::record`]). A frame is a list of passes (src/renderer/frame.rs).
 
 pub mod background;
+pub mod blend_composite;
 pub mod gbuffer;
 pub mod lighting;
 pub mod lit_rect;

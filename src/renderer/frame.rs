@@ -12,14 +12,15 @@ use crate::gpu::lights::{kind_counts, lights_for_view};
 use crate::gpu::SceneFeatures;
 use crate::options::{GBufferRead, RenderOptions, Shading, ShadingMethod};
 use crate::passes::background::BackgroundClear;
-use crate::passes::gbuffer::GBufferPass;
+use crate::passes::blend_composite::BlendCompositePass;
+use crate::passes::gbuffer::{GBufferPass, GBufferSurfacePass};
 use crate::passes::lighting::{LightingPass, LightingPlan};
-use crate::passes::raster_color::RasterColorPass;
+use crate::passes::raster_color::{BlendLayerPass, BlendTarget, RasterColorPass};
 use crate::passes::readback::{GBufferReadback, ReadbackPass};
 use crate::passes::surface_lighting::{self, SurfaceLightingPass};
 use crate::passes::tile_culling::TileCullingPass;
 use crate::passes::{FrameConstants, FrameInputs, MeshPlan, Recorder};
-use crate::resources::{FrameBufferSizes, FrameTargets, GpuScene, MATERIAL_INPUT_FORMAT};
+use crate::resources::{blend_layer, FrameBufferSizes, FrameTargets, GpuScene, MATERIAL_INPUT_FORMAT};
 use crate::scene::Scene;
 use crate::vulkan::capabilities::format_bytes;
 use crate::vulkan::query::{PassStats, TimingSource};
@@ -113,6 +114,13 @@ impl Context {
         if material_inputs {
             frame.material_targets(&self.device, targets.extent)?;
         }
+        // A device that cannot blend into the lit image blends into a layer of its own, made for
+        // the frames with blended meshes; it lives until the frame's fence (render_into waits).
+        let layer = if !meshes.blended.is_empty() && BlendTarget::choose(&self.device.capabilities)? == BlendTarget::Layer {
+            Some(blend_layer(&self.device, targets.extent)?)
+        } else {
+            None
+        };
         let FrameResources { commands, descriptors, timestamps, buffers, material_targets } = &mut *frame;
         descriptors.reset()?;
         let texels = view.width as u64 * view.height as u64;
@@ -164,10 +172,13 @@ impl Context {
         let vertex_lighting = SurfaceLightingPass::new(&f, ShadingMethod::Gouraud)?;
         let triangle_lighting = SurfaceLightingPass::new(&f, ShadingMethod::Flat)?;
         let gbuffer = GBufferPass::new(&f)?;
+        let gbuffer_surface = GBufferSurfacePass::new(&f)?;
         let background = BackgroundClear::new(&f);
         let tile_culling = TileCullingPass::new(&f)?;
         let lighting = LightingPass::new(&f)?;
         let raster = RasterColorPass::new(&f)?;
+        let blend_layer = BlendLayerPass::new(&f, layer.as_ref())?;
+        let blend_composite = BlendCompositePass::new(&f, layer.as_ref())?;
         let readback = ReadbackPass::new(&f);
         let prepared = Instant::now();
         let recorded = commands.run("frame", |cmd| {
@@ -175,10 +186,13 @@ impl Context {
             r.run(&vertex_lighting);
             r.run(&triangle_lighting);
             r.run(&gbuffer);
+            r.run(&gbuffer_surface);
             r.run(&background);
             r.run(&tile_culling);
             r.run(&lighting);
             r.run(&raster);
+            r.run(&blend_layer);
+            r.run(&blend_composite);
             r.run(&readback);
             r.finish(&readback.host_reads());
             Instant::now()

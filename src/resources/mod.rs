@@ -10,5 +10,5 @@ mod textures;
 
 pub use frame_buffers::{FrameBufferSizes, FrameBuffers};
 pub use gpu_scene::{GpuScene, SurfaceInputs};
-pub use targets::{FrameTargets, MaterialTargets, MATERIAL_INPUT_FORMAT, OUTPUT_FORMAT};
+pub use targets::{blend_layer, FrameTargets, MaterialTargets, BLEND_LAYER_FORMAT, MATERIAL_INPUT_FORMAT, OUTPUT_FORMAT};
 pub use textures::GpuTextures;

@@ -134,3 +134,16 @@ impl MaterialTargets {
         })
     }
 }
+
+/// The blend layer's format: RGBA16F, which every device can blend into (COLOR_ATTACHMENT_BLEND is
+/// mandatory for it, not for the lit image's RGBA32F) and use as a storage image.
+pub const BLEND_LAYER_FORMAT: vk::Format = vk::Format::R16G16B16A16_SFLOAT;
+
+/// The image the alpha-blended meshes are blended into on a device whose lit image format cannot
+/// blend (passes/raster_color.rs `BlendTarget::Layer`), made for the frames that need it only.
+pub fn blend_layer(device: &Arc<Device>, extent: vk::Extent2D) -> Result<Image> {
+    use vk::ImageUsageFlags as U;
+    check_fits(device, "blend layer", extent.width as u64 * extent.height as u64 * format_bytes(BLEND_LAYER_FORMAT))?;
+    // Blended into as a colour attachment, read by the composite as a storage image.
+    Image::new_2d(device, extent, BLEND_LAYER_FORMAT, U::COLOR_ATTACHMENT | U::STORAGE, "blend layer")
+}

@@ -46,6 +46,8 @@ pub enum Access {
     ComputeShaderRead,
     /// Written by a compute shader as a storage image or buffer.
     ComputeShaderWrite,
+    /// Read and written by a compute shader as a storage image (each invocation its own texel).
+    ComputeShaderReadWrite,
     /// The source of a copy.
     TransferRead,
     /// The destination of a copy.
@@ -99,6 +101,9 @@ impl Access {
                 (S::COMPUTE_SHADER, A::from_raw(A::SHADER_STORAGE_READ.as_raw() | A::UNIFORM_READ.as_raw()), L::GENERAL)
             }
             Access::ComputeShaderWrite => (S::COMPUTE_SHADER, A::SHADER_STORAGE_WRITE, L::GENERAL),
+            Access::ComputeShaderReadWrite => {
+                (S::COMPUTE_SHADER, A::from_raw(A::SHADER_STORAGE_READ.as_raw() | A::SHADER_STORAGE_WRITE.as_raw()), L::GENERAL)
+            }
             Access::TransferRead => (S::COPY, A::TRANSFER_READ, L::TRANSFER_SRC_OPTIMAL),
             Access::TransferWrite => (S::COPY, A::TRANSFER_WRITE, L::TRANSFER_DST_OPTIMAL),
             Access::ClearGeneral => (S::CLEAR, A::TRANSFER_WRITE, L::GENERAL),

@@ -70,6 +70,9 @@ impl Feature {
 pub enum FormatUse {
     StorageImage,
     ColorAttachment,
+    /// A colour attachment that fixed-function blending writes (COLOR_ATTACHMENT_BLEND: mandatory
+    /// for RGBA16F, not for RGBA32F).
+    BlendedColorAttachment,
     DepthAttachment,
     TransferSrc,
     TransferDst,
@@ -83,6 +86,7 @@ impl FormatUse {
         match self {
             FormatUse::StorageImage => F::STORAGE_IMAGE,
             FormatUse::ColorAttachment => F::COLOR_ATTACHMENT,
+            FormatUse::BlendedColorAttachment => F::COLOR_ATTACHMENT_BLEND,
             FormatUse::DepthAttachment => F::DEPTH_STENCIL_ATTACHMENT,
             FormatUse::TransferSrc => F::TRANSFER_SRC,
             FormatUse::TransferDst => F::TRANSFER_DST,
@@ -95,6 +99,7 @@ impl FormatUse {
         match self {
             FormatUse::StorageImage => &[FormatUse::StorageImage],
             FormatUse::ColorAttachment => &[FormatUse::ColorAttachment],
+            FormatUse::BlendedColorAttachment => &[FormatUse::BlendedColorAttachment],
             FormatUse::DepthAttachment => &[FormatUse::DepthAttachment],
             FormatUse::TransferSrc => &[FormatUse::TransferSrc],
             FormatUse::TransferDst => &[FormatUse::TransferDst],
@@ -106,6 +111,7 @@ impl FormatUse {
         match self {
             FormatUse::StorageImage => "storage image",
             FormatUse::ColorAttachment => "colour attachment",
+            FormatUse::BlendedColorAttachment => "blended colour attachment",
             FormatUse::DepthAttachment => "depth attachment",
             FormatUse::TransferSrc => "copy source",
             FormatUse::TransferDst => "copy destination",

@@ -59,15 +59,24 @@ pub struct GraphicsTargets<'a> {
     pub blending: Blending,
 }
 
-/// How a fragment combines with the colour already in the attachment.
+/// How a fragment combines with the colour already in the attachment, and what it does to depth.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Blending {
     /// It replaces it, and writes depth.
     Opaque,
-    /// Porter–Duff "over" with straight alpha, c = α·src + (1 − α)·dst, depth-tested but not
-    /// written, so that surfaces behind, drawn later, are not hidden (back-to-front order is the
-    /// caller's).
+    /// It replaces it where its depth equals the stored depth, which it does not write: a second
+    /// draw of the geometry an earlier `Opaque` draw wrote depth for (the same vertex shader
+    /// arithmetic, `invariant gl_Position`) reaches exactly the fragments that draw kept.
+    OpaqueAtEqualDepth,
+    /// Porter–Duff "over" with straight alpha, c = α·src + (1 − α)·dst, a = α + (1 − α)·dst.a,
+    /// depth-tested but not written, so that surfaces behind, drawn later, are not hidden
+    /// (back-to-front order is the caller's).
     Over,
+    /// "Over" into a layer of its own, cleared to (0, 0, 0, 1) and composited over the image
+    /// later: the colour accumulates as `Over`'s does, c = α·src + (1 − α)·c, and alpha keeps what
+    /// shows through, t = (1 − α)·t; then image = c + t·image (for a target whose format cannot
+    /// blend). Depth as `Over`.
+    OverLayer,
 }
 
 /// A pipeline with its own layout (one descriptor-set layout and one push-constant range).
@@ -319,6 +328,65 @@ impl Pipeline {
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&vertex_bindings)
             .vertex_attribute_descriptions(&attributes);
+        // What the device must allow of this pipeline, checked here so that a pass asking for more
+        // is an error naming the limit, never invalid usage that a lenient driver lets through.
+        let caps = &device.capabilities;
+        let l = &caps.limits;
+        let unsupported =
+            |what: String, allows: String| Err(Error::Unsupported(format!("{name} needs {what}; {} {allows}", caps.name)));
+        let outputs = targets.color_formats.len() as u32;
+        if outputs > l.max_color_attachments || outputs > l.max_fragment_output_attachments {
+            return unsupported(
+                format!("{outputs} colour attachments"),
+                format!(
+                    "allows {} (maxColorAttachments, VUID-VkPipelineRenderingCreateInfo-colorAttachmentCount-06106) and \
+                     {} fragment outputs (maxFragmentOutputAttachments)",
+                    l.max_color_attachments, l.max_fragment_output_attachments
+                ),
+            );
+        }
+        let blends = matches!(targets.blending, Blending::Over | Blending::OverLayer);
+        for &format in targets.color_formats {
+            let features = caps.format_features(format);
+            if !features.contains(vk::FormatFeatureFlags2::COLOR_ATTACHMENT) {
+                let vuid = "VUID-VkGraphicsPipelineCreateInfo-renderPass-06582";
+                return unsupported(format!("{format:?} as a colour attachment ({vuid})"), "lacks it".into());
+            }
+            if blends && !features.contains(vk::FormatFeatureFlags2::COLOR_ATTACHMENT_BLEND) {
+                let vuid = "VUID-VkGraphicsPipelineCreateInfo-renderPass-06062";
+                return unsupported(format!("to blend into {format:?} ({vuid})"), "cannot blend it".into());
+            }
+        }
+        if !caps.format_features(targets.depth_format).contains(vk::FormatFeatureFlags2::DEPTH_STENCIL_ATTACHMENT) {
+            let vuid = "VUID-VkGraphicsPipelineCreateInfo-renderPass-06587";
+            return unsupported(format!("{:?} as a depth attachment ({vuid})", targets.depth_format), "lacks it".into());
+        }
+        let last_location = attributes.iter().map(|a| a.location + 1).max().unwrap_or(0);
+        if attributes.len() as u32 > l.max_vertex_input_attributes || last_location > l.max_vertex_input_attributes {
+            return unsupported(
+                format!("{} vertex attributes up to location {}", attributes.len(), last_location.saturating_sub(1)),
+                format!("allows {} (maxVertexInputAttributes)", l.max_vertex_input_attributes),
+            );
+        }
+        let last_binding = vertex_bindings.iter().map(|b| b.binding + 1).max().unwrap_or(0);
+        if last_binding > l.max_vertex_input_bindings {
+            return unsupported(
+                format!("vertex buffer bindings 0..{last_binding}"),
+                format!("allows {} (maxVertexInputBindings)", l.max_vertex_input_bindings),
+            );
+        }
+        if let Some(a) = attributes.iter().find(|a| a.offset > l.max_vertex_input_attribute_offset) {
+            return unsupported(
+                format!("a vertex attribute at offset {}", a.offset),
+                format!("allows {} (maxVertexInputAttributeOffset)", l.max_vertex_input_attribute_offset),
+            );
+        }
+        if let Some(b) = vertex_bindings.iter().find(|b| b.stride > l.max_vertex_input_binding_stride) {
+            return unsupported(
+                format!("a vertex stride of {} bytes", b.stride),
+                format!("allows {} (maxVertexInputBindingStride)", l.max_vertex_input_binding_stride),
+            );
+        }
 
         let mut pipeline = Pipeline::with_layouts(device, &[vertex, fragment], spec, name, vk::PipelineBindPoint::GRAPHICS)?;
         let vs = ShaderModule::new(device, vertex.spirv, vertex.name)?;
@@ -348,18 +416,22 @@ impl Pipeline {
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
             .depth_write_enable(targets.blending == Blending::Opaque)
-            .depth_compare_op(vk::CompareOp::GREATER);
+            .depth_compare_op(match targets.blending {
+                Blending::OpaqueAtEqualDepth => vk::CompareOp::EQUAL,
+                _ => vk::CompareOp::GREATER,
+            });
         let attachment = vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA);
+        let over = attachment
+            .blend_enable(true)
+            .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+            .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .color_blend_op(vk::BlendOp::ADD)
+            .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .alpha_blend_op(vk::BlendOp::ADD);
         let attachment = match targets.blending {
-            Blending::Opaque => attachment,
-            Blending::Over => attachment
-                .blend_enable(true)
-                .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
-                .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .color_blend_op(vk::BlendOp::ADD)
-                .src_alpha_blend_factor(vk::BlendFactor::ONE)
-                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .alpha_blend_op(vk::BlendOp::ADD),
+            Blending::Opaque | Blending::OpaqueAtEqualDepth => attachment,
+            Blending::Over => over.src_alpha_blend_factor(vk::BlendFactor::ONE),
+            Blending::OverLayer => over.src_alpha_blend_factor(vk::BlendFactor::ZERO),
         };
         let blend_attachments = vec![attachment; targets.color_formats.len()];
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
