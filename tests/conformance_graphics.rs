@@ -64,9 +64,7 @@ fn max_code_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> u8 {
 #[test]
 fn blended_meshes_blend_into_a_layer_where_the_lit_image_cannot_blend() {
     let restricted = common::gpu::restricted(no_float32_blend);
-    assert_eq!(BlendTarget::choose(&restricted.device.capabilities).unwrap(), BlendTarget::Layer);
     let full = common::gpu::context();
-    assert_eq!(BlendTarget::choose(&full.device.capabilities).unwrap(), BlendTarget::LitImage);
     // The textured example with its red and blue objects half transparent over the opaque rest,
     // deferred and forward underneath.
     let mut scene = textured();
@@ -99,6 +97,8 @@ fn blended_meshes_blend_into_a_layer_where_the_lit_image_cannot_blend() {
         let d = max_code_difference(&want.pixels, &got.pixels);
         assert!(d <= 1, "{method:?}: the layer's image is {d} codes off the lit-image blend");
     }
+    assert_eq!(BlendTarget::choose(&restricted.device.capabilities).unwrap(), BlendTarget::Layer);
+    assert_eq!(BlendTarget::choose(&full.device.capabilities).unwrap(), BlendTarget::LitImage);
 }
 
 #[test]
@@ -186,11 +186,7 @@ fn a_pipeline_refuses_blending_and_attachments_the_device_lacks() {
 #[test]
 fn the_gbuffer_in_two_draws_is_the_gbuffer_of_one() {
     let restricted = common::gpu::restricted(required_minimum);
-    let caps = &restricted.device.capabilities;
-    assert_eq!(GBufferDraws::choose(caps, true, true).unwrap(), GBufferDraws::Two);
-    assert_eq!(GBufferDraws::choose(caps, false, true).unwrap(), GBufferDraws::One);
     let full = common::gpu::context();
-    assert_eq!(GBufferDraws::choose(&full.device.capabilities, true, true).unwrap(), GBufferDraws::One);
     let scene = textured();
     assert!(scene.has_surface_inputs());
     let view = View::new(&scene.cameras[0], 160, 120);
@@ -206,6 +202,10 @@ fn the_gbuffer_in_two_draws_is_the_gbuffer_of_one() {
         assert!(w.tint == g.tint, "{read_gbuffer:?}: tints differ");
         assert!(w.encoded.position == g.encoded.position && w.encoded.normal == g.encoded.normal);
     }
+    let caps = &restricted.device.capabilities;
+    assert_eq!(GBufferDraws::choose(caps, true, true).unwrap(), GBufferDraws::Two);
+    assert_eq!(GBufferDraws::choose(caps, false, true).unwrap(), GBufferDraws::One);
+    assert_eq!(GBufferDraws::choose(&full.device.capabilities, true, true).unwrap(), GBufferDraws::One);
 }
 
 #[test]
