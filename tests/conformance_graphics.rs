@@ -221,3 +221,31 @@ fn a_gbuffer_that_fits_no_draw_is_an_error_naming_the_limit() {
     }
     assert_eq!(GBufferDraws::choose(&caps, true, false).unwrap(), GBufferDraws::Two);
 }
+
+#[test]
+fn a_pipeline_refuses_more_descriptors_per_stage_than_the_device_allows() {
+    // The forward fragment shader reads colours, materials and lights (3 storage buffers) and, with
+    // material inputs, samples the 16-texture array.
+    let variant = |name: &str| illume::gpu::reflection::variant(name).unwrap();
+    let (vs, fs) = (variant("raster_color.vert.m2t1"), variant("raster_color.frag.m2t1"));
+    let targets = GraphicsTargets {
+        color_formats: &[vk::Format::R32G32B32A32_SFLOAT],
+        depth_format: vk::Format::D32_SFLOAT,
+        blending: Blending::Opaque,
+    };
+    let restrictions: [(fn(&mut Capabilities), &str); 3] = [
+        (|c| c.limits.max_per_stage_descriptor_storage_buffers = 2, "3 storage buffers in its fragment shader"),
+        (|c| c.limits.max_per_stage_descriptor_samplers = 8, "16 samplers in its fragment shader"),
+        (|c| c.limits.max_per_stage_resources = 16, "20 resources in its fragment shader"),
+    ];
+    for (restrict, want) in restrictions {
+        let ctx = common::gpu::restricted(restrict);
+        let made =
+            Pipeline::graphics(&ctx.device, ctx.pipelines.cache.raw, vs, fs, &VERTEX_LAYOUT, &targets, &[], "test pipeline");
+        match made.map(|_| ()) {
+            Err(Error::Unsupported(m)) => assert!(m.contains(want) && m.contains("maxPerStage") && !m.contains('\n'), "{m}"),
+            other => panic!("{want}: expected Unsupported, got {other:?}"),
+        }
+        common::gpu::assert_clean(&ctx, want);
+    }
+}

@@ -108,8 +108,11 @@ impl<'f> RasterColorPass<'f> {
                 Blending::Over,
             )?);
         }
-        // Without opaque draws the pass still runs where the deferred half does not: its rendering
+        // Without draws the pass still runs where the deferred half does not: its rendering
         // instance clears the lit image and depth for the blend layer pass.
+        if draws.is_empty() && f.lighting.is_some() {
+            return Ok(None);
+        }
         Ok(Some(RasterColorPass { f, draws, over_deferred: f.lighting.is_some(), layer_follows }))
     }
 }

@@ -177,8 +177,8 @@ impl Context {
         let tile_culling = TileCullingPass::new(&f)?;
         let lighting = LightingPass::new(&f)?;
         let raster = RasterColorPass::new(&f)?;
-        let blend_layer = BlendLayerPass::new(&f, layer.as_ref())?;
-        let blend_composite = BlendCompositePass::new(&f, layer.as_ref())?;
+        let blended = BlendLayerPass::new(&f, layer.as_ref())?;
+        let composite = BlendCompositePass::new(&f, layer.as_ref())?;
         let readback = ReadbackPass::new(&f);
         let prepared = Instant::now();
         let recorded = commands.run("frame", |cmd| {
@@ -191,8 +191,8 @@ impl Context {
             r.run(&tile_culling);
             r.run(&lighting);
             r.run(&raster);
-            r.run(&blend_layer);
-            r.run(&blend_composite);
+            r.run(&blended);
+            r.run(&composite);
             r.run(&readback);
             r.finish(&readback.host_reads());
             Instant::now()

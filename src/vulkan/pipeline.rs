@@ -388,6 +388,52 @@ impl Pipeline {
             );
         }
 
+        // Descriptors each stage can reach, before the layouts are made (vkCreatePipelineLayout
+        // refuses more than the per-stage limits: VUID-VkPipelineLayoutCreateInfo-descriptorType-03016,
+        // -03017, -03018 and the like); the fragment stage's colour attachments count as resources.
+        let (bindings, _) = interface(&[vertex, fragment], name)?;
+        for (stage, stage_name, attachments) in
+            [(vk::ShaderStageFlags::VERTEX, "vertex", 0), (vk::ShaderStageFlags::FRAGMENT, "fragment", outputs)]
+        {
+            use crate::gpu::reflection::DescriptorKind as K;
+            let count = |kinds: &[K]| -> u32 {
+                bindings.iter().filter(|(b, s)| s.contains(stage) && kinds.contains(&b.kind)).map(|(b, _)| b.count).sum()
+            };
+            let all = [K::StorageBuffer, K::UniformBuffer, K::StorageImage, K::SampledImages];
+            let limits = [
+                (
+                    count(&[K::StorageBuffer]),
+                    l.max_per_stage_descriptor_storage_buffers,
+                    "storage buffers",
+                    "maxPerStageDescriptorStorageBuffers",
+                ),
+                (
+                    count(&[K::UniformBuffer]),
+                    l.max_per_stage_descriptor_uniform_buffers,
+                    "uniform buffers",
+                    "maxPerStageDescriptorUniformBuffers",
+                ),
+                (
+                    count(&[K::StorageImage]),
+                    l.max_per_stage_descriptor_storage_images,
+                    "storage images",
+                    "maxPerStageDescriptorStorageImages",
+                ),
+                // A combined image sampler is a sampled image and a sampler.
+                (
+                    count(&[K::SampledImages]),
+                    l.max_per_stage_descriptor_sampled_images,
+                    "sampled images",
+                    "maxPerStageDescriptorSampledImages",
+                ),
+                (count(&[K::SampledImages]), l.max_per_stage_descriptor_samplers, "samplers", "maxPerStageDescriptorSamplers"),
+                (count(&all) + attachments, l.max_per_stage_resources, "resources", "maxPerStageResources"),
+            ];
+            if let Some((n, max, what, limit)) = limits.into_iter().find(|(n, max, ..)| n > max) {
+                return unsupported(format!("{n} {what} in its {stage_name} shader"), format!("allows {max} ({limit})"));
+            }
+        }
+
         let mut pipeline = Pipeline::with_layouts(device, &[vertex, fragment], spec, name, vk::PipelineBindPoint::GRAPHICS)?;
         let vs = ShaderModule::new(device, vertex.spirv, vertex.name)?;
         let fs = ShaderModule::new(device, fragment.spirv, fragment.name)?;
