@@ -92,9 +92,9 @@ fn blended_meshes_blend_into_a_layer_where_the_lit_image_cannot_blend() {
                 blended += 1;
             }
         }
-        println!("{method:?}: {blended} pixels differ in f32, {same} are bit-identical");
         // f16 layers: within one 8-bit code of the lit-image blend.
         let d = max_code_difference(&want.pixels, &got.pixels);
+        println!("{method:?}: {blended} pixels differ in f32, {same} are bit-identical; 8-bit codes differ by at most {d}");
         assert!(d <= 1, "{method:?}: the layer's image is {d} codes off the lit-image blend");
     }
     assert_eq!(BlendTarget::choose(&restricted.device.capabilities).unwrap(), BlendTarget::Layer);
@@ -222,6 +222,9 @@ fn a_gbuffer_that_fits_no_draw_is_an_error_naming_the_limit() {
     assert_eq!(GBufferDraws::choose(&caps, true, false).unwrap(), GBufferDraws::Two);
 }
 
+/// What a test takes away from the device.
+type Restriction = fn(&mut Capabilities);
+
 #[test]
 fn a_pipeline_refuses_more_descriptors_per_stage_than_the_device_allows() {
     // The forward fragment shader reads colours, materials and lights (3 storage buffers) and, with
@@ -233,7 +236,7 @@ fn a_pipeline_refuses_more_descriptors_per_stage_than_the_device_allows() {
         depth_format: vk::Format::D32_SFLOAT,
         blending: Blending::Opaque,
     };
-    let restrictions: [(fn(&mut Capabilities), &str); 3] = [
+    let restrictions: [(Restriction, &str); 3] = [
         (|c| c.limits.max_per_stage_descriptor_storage_buffers = 2, "3 storage buffers in its fragment shader"),
         (|c| c.limits.max_per_stage_descriptor_samplers = 8, "16 samplers in its fragment shader"),
         (|c| c.limits.max_per_stage_resources = 16, "20 resources in its fragment shader"),
