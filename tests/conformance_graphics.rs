@@ -10,6 +10,7 @@ mod common;
 use ash::vk;
 use glam::{DVec3, DVec4};
 use illume::camera::View;
+use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::options::{GBufferRead, Shading, ShadingMethod};
 use illume::output::{to_rgb8, Transfer};
 use illume::passes::gbuffer::GBufferDraws;
@@ -63,7 +64,11 @@ fn max_code_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> u8 {
 
 #[test]
 fn blended_meshes_blend_into_a_layer_where_the_lit_image_cannot_blend() {
-    let restricted = common::gpu::restricted(no_float32_blend);
+    // With the required-minimum limits too: under Phong meshes, the G-buffer is drawn in two.
+    let restricted = common::gpu::restricted(|c| {
+        no_float32_blend(c);
+        required_minimum(c);
+    });
     let full = common::gpu::context();
     // The textured example with its red and blue objects half transparent over the opaque rest,
     // deferred and forward underneath.
@@ -190,8 +195,15 @@ fn the_gbuffer_in_two_draws_is_the_gbuffer_of_one() {
     let scene = textured();
     assert!(scene.has_surface_inputs());
     let view = View::new(&scene.cameras[0], 160, 120);
-    for read_gbuffer in [GBufferRead::SurfacesAndMeshes, GBufferRead::Surfaces] {
-        let options = RenderOptions { shading: Shading::All(ShadingMethod::Phong), read_gbuffer, ..Default::default() };
+    // The default layout with and without mesh ids, and the widest layout (every first-draw variant
+    // is per layout).
+    let wide = GBufferLayout { position: PositionEncoding::F32, normal: NormalEncoding::F32 };
+    for (read_gbuffer, layout) in [
+        (GBufferRead::SurfacesAndMeshes, GBufferLayout::default()),
+        (GBufferRead::Surfaces, GBufferLayout::default()),
+        (GBufferRead::SurfacesAndMeshes, wide),
+    ] {
+        let options = RenderOptions { shading: Shading::All(ShadingMethod::Phong), read_gbuffer, layout, ..Default::default() };
         let want = render(&full, &scene, &view, &options, "G-buffer in one draw");
         let got = render(&restricted, &scene, &view, &options, "G-buffer in two draws");
         assert!(want.pixels == got.pixels, "{read_gbuffer:?}: the lit image differs");
