@@ -11,6 +11,7 @@ use crate::vulkan::{Access, Device, Image, Use};
 use ash::vk;
 use std::sync::Arc;
 
+/// The composite of one frame's blend layer over its lit image.
 pub struct BlendCompositePass<'f> {
     f: &'f FrameInputs<'f>,
     layer: &'f Image,

@@ -54,6 +54,8 @@ pub enum BlendTarget {
 }
 
 impl BlendTarget {
+    /// The lit image where its format blends; else the layer, where RGBA16F blends and is a
+    /// storage image (both mandatory), else an error naming the missing format use.
     pub fn choose(caps: &Capabilities) -> Result<Self> {
         const BLEND: &[FormatUse] = &[FormatUse::ColorAttachment, FormatUse::BlendedColorAttachment];
         if caps.has(&Need::Format(OUTPUT_FORMAT, BLEND)) {

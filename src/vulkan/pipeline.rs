@@ -66,7 +66,7 @@ pub enum Blending {
     Opaque,
     /// It replaces it where its depth equals the stored depth, which it does not write: a second
     /// draw of the geometry an earlier `Opaque` draw wrote depth for (the same vertex shader
-    /// arithmetic, `invariant gl_Position`) reaches exactly the fragments that draw kept.
+    /// arithmetic, its clip position `precise`) reaches exactly the fragments that draw kept.
     OpaqueAtEqualDepth,
     /// Porter–Duff "over" with straight alpha, c = α·src + (1 − α)·dst, a = α + (1 − α)·dst.a,
     /// depth-tested but not written, so that surfaces behind, drawn later, are not hidden
@@ -281,8 +281,10 @@ impl Pipeline {
 
     /// A graphics pipeline for dynamic rendering (no VkRenderPass): triangle lists, no culling in
     /// fixed function (the fragment shader culls single-sided back faces, per material), reversed-Z
-    /// depth test GREATER with depth writes, viewport and scissor dynamic. The vertex input is the
-    /// vertex shader's declared inputs, looked up in `vertices` by name.
+    /// depth test GREATER with depth writes (or as `targets.blending` says), viewport and scissor
+    /// dynamic. The vertex input is the vertex shader's declared inputs, looked up in `vertices` by
+    /// name. What the device does not allow — attachments, formats, blending, vertex input,
+    /// descriptors per stage past its limits — is an `Unsupported` error naming the limit or VUID.
     #[allow(clippy::too_many_arguments)]
     pub fn graphics(
         device: &Arc<Device>,
