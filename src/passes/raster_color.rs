@@ -294,7 +294,8 @@ impl Pass for BlendLayerPass<'_> {
             Use::buffer(f.buffers.lights(), Access::GraphicsShaderReadStorage),
         ];
         if let Some(s) = &f.scene.surface {
-            uses.push(Use::buffer(&s.materials, Access::GraphicsShaderReadStorage));
+            // MaterialInputs: read per vertex (pass_material_inputs in raster_color.vert) only.
+            uses.push(Use::buffer(&s.materials, Access::VertexShaderReadStorage));
         }
         uses
     }
