@@ -38,6 +38,7 @@ fn required_minimum(c: &mut Capabilities) {
     let l = &mut c.limits;
     l.max_color_attachments = 4;
     l.max_fragment_output_attachments = 4;
+    l.max_fragment_combined_output_resources = 4;
     l.max_per_stage_descriptor_storage_buffers = 4;
     l.max_per_stage_descriptor_sampled_images = 16;
     l.max_per_stage_descriptor_samplers = 16;
@@ -232,6 +233,13 @@ fn a_gbuffer_that_fits_no_draw_is_an_error_naming_the_limit() {
         other => panic!("expected Unsupported, got {other:?}"),
     }
     assert_eq!(GBufferDraws::choose(&caps, true, false).unwrap(), GBufferDraws::Two);
+    // The same from the fragment stage's combined output resources alone.
+    let mut caps = ctx.device.capabilities.clone();
+    caps.limits.max_fragment_combined_output_resources = 3;
+    match GBufferDraws::choose(&caps, true, true) {
+        Err(Error::Unsupported(m)) => assert!(m.contains("maxFragmentCombinedOutputResources"), "{m}"),
+        other => panic!("expected Unsupported, got {other:?}"),
+    }
 }
 
 /// What a test takes away from the device.

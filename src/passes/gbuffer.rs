@@ -41,11 +41,13 @@ pub enum GBufferDraws {
 }
 
 impl GBufferDraws {
-    /// The fewest draws whose attachments the device's maxColorAttachments and
-    /// maxFragmentOutputAttachments allow: chosen here only. `surface`: the frame writes tint and
-    /// glow; `mesh_ids`: and mesh ids.
+    /// The fewest draws whose attachments the device's maxColorAttachments,
+    /// maxFragmentOutputAttachments and maxFragmentCombinedOutputResources allow (gbuffer.frag writes
+    /// no storage buffer or image, so only its attachments count against the last): chosen here
+    /// only. `surface`: the frame writes tint and glow; `mesh_ids`: and mesh ids.
     pub fn choose(caps: &Capabilities, surface: bool, mesh_ids: bool) -> Result<Self> {
-        let max = caps.limits.max_color_attachments.min(caps.limits.max_fragment_output_attachments);
+        let l = &caps.limits;
+        let max = l.max_color_attachments.min(l.max_fragment_output_attachments).min(l.max_fragment_combined_output_resources);
         let (geometry, surface) = (3 + mesh_ids as u32, if surface { 2 } else { 0 });
         if geometry + surface <= max {
             Ok(GBufferDraws::One)
@@ -54,7 +56,7 @@ impl GBufferDraws {
         } else {
             Err(Error::Unsupported(format!(
                 "the G-buffer needs {geometry} colour attachments in one draw; {} allows {max} \
-                 (maxColorAttachments, maxFragmentOutputAttachments)",
+                 (maxColorAttachments, maxFragmentOutputAttachments, maxFragmentCombinedOutputResources)",
                 caps.name
             )))
         }

@@ -347,6 +347,18 @@ impl Pipeline {
                 ),
             );
         }
+        // illume's fragment shaders write no storage buffer or image (they only read them), so the
+        // attachments are all that counts against maxFragmentCombinedOutputResources.
+        if outputs > l.max_fragment_combined_output_resources {
+            return unsupported(
+                format!("{outputs} colour attachments"),
+                format!(
+                    "allows {} resources written by a fragment shader (maxFragmentCombinedOutputResources, \
+                     VUID-RuntimeSpirv-Location-06428)",
+                    l.max_fragment_combined_output_resources
+                ),
+            );
+        }
         let blends = matches!(targets.blending, Blending::Over | Blending::OverLayer);
         for &format in targets.color_formats {
             let features = caps.format_features(format);
