@@ -39,17 +39,20 @@ const GBUFFER_FRAGMENT: &[Axis] = &[
     ("MATERIAL_INPUTS", 't', material_inputs::ALL),
     ("GBUFFER_OUTPUTS", 'o', &[gbuffer_outputs::ALL]),
 ];
-// The G-buffer in two passes (too few colour attachments for one), which exist only with material
-// inputs: the first per layout, the second (tint and glow) for every layout alike.
+// The G-buffer in two draws (too few colour attachments for one): the first (position, normal,
+// material word) per layout, the second (tint and glow, mesh ids) for every layout alike.
 const GBUFFER_GEOMETRY: &[Axis] = &[
     ("POSITION_ENCODING", 'p', position_encoding::ALL),
     ("NORMAL_ENCODING", 'n', normal_encoding::ALL),
-    ("MESH_IDS", 'i', mesh_ids::ALL),
-    ("MATERIAL_INPUTS", 't', &[material_inputs::ON]),
+    ("MESH_IDS", 'i', &[mesh_ids::OFF]),
+    ("MATERIAL_INPUTS", 't', material_inputs::ALL),
     ("GBUFFER_OUTPUTS", 'o', &[gbuffer_outputs::GEOMETRY]),
 ];
-const GBUFFER_SURFACE: &[Axis] =
-    &[("MATERIAL_INPUTS", 't', &[material_inputs::ON]), ("GBUFFER_OUTPUTS", 'o', &[gbuffer_outputs::SURFACE])];
+const GBUFFER_SURFACE: &[Axis] = &[
+    ("MESH_IDS", 'i', mesh_ids::ALL),
+    ("MATERIAL_INPUTS", 't', material_inputs::ALL),
+    ("GBUFFER_OUTPUTS", 'o', &[gbuffer_outputs::SURFACE]),
+];
 // The compute passes that may use subgroup operations also come without them (src/passes/needs.rs).
 const LAYOUT_SUBGROUPS: &[Axis] = &[
     ("POSITION_ENCODING", 'p', position_encoding::ALL),

@@ -5,13 +5,12 @@
 // MATERIAL_INPUTS_ON also the pixel's tint and glow (material_inputs.glsl), the normal perturbed by
 // the normal map, and MASK materials' cut-outs. GBUFFER_OUTPUTS says which attachments this draw
 // writes: all of them, or (a device with too few colour attachments for one draw) the first of two
-// passes (position, normal, material, mesh ids) or the second (tint and glow), which discards
+// passes (position, normal, material) or the second (tint and glow, mesh ids), which discards
 // exactly the fragments the first does.
 
 #include "lighting.glsl"
 #if GBUFFER_OUTPUTS == GBUFFER_OUTPUTS_SURFACE
-// The second pass has no position or normal encoding and writes no mesh ids.
-#define MESH_IDS MESH_IDS_OFF
+// The second pass has no position or normal encoding.
 #define WRITES_GEOMETRY 0
 #else
 #include "gbuffer_encoding.glsl"
@@ -45,17 +44,17 @@ layout(location = 0) out vec4 out_position;
 layout(location = 1) out vec4 out_normal;
 layout(location = 2) out uint out_material;
 #endif
-#if WRITES_SURFACE
 #if WRITES_GEOMETRY
 #define SURFACE_LOCATION 3
 #else
 #define SURFACE_LOCATION 0
 #endif
+#if WRITES_SURFACE
 layout(location = SURFACE_LOCATION) out vec4 out_tint;
 layout(location = SURFACE_LOCATION + 1) out vec4 out_glow;
 #define MESH_IDS_LOCATION (SURFACE_LOCATION + 2)
 #else
-#define MESH_IDS_LOCATION 3
+#define MESH_IDS_LOCATION SURFACE_LOCATION
 #endif
 #if MESH_IDS == MESH_IDS_ON
 // The mesh AOV's attachment (cleared to NO_GEOMETRY like the material word), after the others.

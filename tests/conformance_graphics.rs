@@ -215,28 +215,50 @@ fn the_gbuffer_in_two_draws_is_the_gbuffer_of_one() {
         assert!(w.tint == g.tint, "{read_gbuffer:?}: tints differ");
         assert!(w.encoded.position == g.encoded.position && w.encoded.normal == g.encoded.normal);
     }
+    // Untextured, with mesh ids: four attachments, one more than a draw may write beside the
+    // Materials buffer on such a device.
+    let mut plain = scene.clone();
+    plain.surface.clear();
+    plain.textures.clear();
+    plain.materials.iter_mut().for_each(|m| m.inputs = MaterialInputs::default());
+    assert!(!plain.has_surface_inputs());
+    let options = RenderOptions {
+        shading: Shading::All(ShadingMethod::Phong),
+        read_gbuffer: GBufferRead::SurfacesAndMeshes,
+        ..Default::default()
+    };
+    let want = render(&full, &plain, &view, &options, "untextured G-buffer in one draw");
+    let got = render(&restricted, &plain, &view, &options, "untextured G-buffer in two draws");
+    let (w, g) = (want.gbuffer.as_ref().unwrap(), got.gbuffer.as_ref().unwrap());
+    assert!(want.pixels == got.pixels && w.mesh.is_some() && w.tint.is_none(), "untextured: the lit image differs");
+    assert!(w.position == g.position && w.normal == g.normal && w.material == g.material && w.mesh == g.mesh);
     let caps = &restricted.device.capabilities;
     assert_eq!(GBufferDraws::choose(caps, true, true).unwrap(), GBufferDraws::Two);
-    assert_eq!(GBufferDraws::choose(caps, false, true).unwrap(), GBufferDraws::One);
+    assert_eq!(GBufferDraws::choose(caps, false, true).unwrap(), GBufferDraws::Two);
+    assert_eq!(GBufferDraws::choose(caps, true, false).unwrap(), GBufferDraws::Two);
+    assert_eq!(GBufferDraws::choose(caps, false, false).unwrap(), GBufferDraws::One);
     assert_eq!(GBufferDraws::choose(&full.device.capabilities, true, true).unwrap(), GBufferDraws::One);
 }
 
 #[test]
 fn a_gbuffer_that_fits_no_draw_is_an_error_naming_the_limit() {
     let ctx = common::gpu::context();
+    // Three attachments a draw: position, normal, material word; then tint, glow, mesh ids.
     let mut caps = ctx.device.capabilities.clone();
     caps.limits.max_color_attachments = 3;
+    assert_eq!(GBufferDraws::choose(&caps, true, true).unwrap(), GBufferDraws::Two);
+    // Two: the first draw alone is too much.
+    caps.limits.max_color_attachments = 2;
     match GBufferDraws::choose(&caps, true, true) {
         Err(Error::Unsupported(m)) => {
-            assert!(m.contains("needs 4 colour attachments") && m.contains("maxColorAttachments"), "{m}")
+            assert!(m.contains("needs 3 colour attachments") && m.contains("maxColorAttachments"), "{m}")
         }
         other => panic!("expected Unsupported, got {other:?}"),
     }
-    assert_eq!(GBufferDraws::choose(&caps, true, false).unwrap(), GBufferDraws::Two);
-    // The same from the fragment stage's combined output resources alone.
+    // The combined output resources count the Materials buffer the fragment shader reads too.
     let mut caps = ctx.device.capabilities.clone();
     caps.limits.max_fragment_combined_output_resources = 3;
-    match GBufferDraws::choose(&caps, true, true) {
+    match GBufferDraws::choose(&caps, false, false) {
         Err(Error::Unsupported(m)) => assert!(m.contains("maxFragmentCombinedOutputResources"), "{m}"),
         other => panic!("expected Unsupported, got {other:?}"),
     }
@@ -256,17 +278,21 @@ fn a_pipeline_refuses_more_descriptors_per_stage_than_the_device_allows() {
         depth_format: vk::Format::D32_SFLOAT,
         blending: Blending::Opaque,
     };
-    let restrictions: [(Restriction, &str); 3] = [
+    let restrictions: [(Restriction, &str); 4] = [
         (|c| c.limits.max_per_stage_descriptor_storage_buffers = 2, "3 storage buffers in its fragment shader"),
         (|c| c.limits.max_per_stage_descriptor_samplers = 8, "16 samplers in its fragment shader"),
         (|c| c.limits.max_per_stage_resources = 16, "20 resources in its fragment shader"),
+        (
+            |c| c.limits.max_fragment_combined_output_resources = 3,
+            "4 colour attachments, storage buffers and storage images in its fragment shader",
+        ),
     ];
     for (restrict, want) in restrictions {
         let ctx = common::gpu::restricted(restrict);
         let made =
             Pipeline::graphics(&ctx.device, ctx.pipelines.cache.raw, vs, fs, &VERTEX_LAYOUT, &targets, &[], "test pipeline");
         match made.map(|_| ()) {
-            Err(Error::Unsupported(m)) => assert!(m.contains(want) && m.contains("maxPerStage") && !m.contains('\n'), "{m}"),
+            Err(Error::Unsupported(m)) => assert!(m.contains(want) && m.contains("max") && !m.contains('\n'), "{m}"),
             other => panic!("{want}: expected Unsupported, got {other:?}"),
         }
         common::gpu::assert_clean(&ctx, want);

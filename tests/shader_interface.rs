@@ -87,9 +87,10 @@ fn push_constant_blocks_match_their_rust_structs() {
     assert_eq!(check_push("tile_culling.comp", &lighting, size_of::<LightingParams>()), 18);
     let gbuffer = fields!(GBufferParams { view_proj, eye, forward });
     // Without and with mesh ids and material inputs; the fragment shader also per G-buffer layout,
-    // and for the G-buffer in two draws the first per layout (with material inputs) and the second.
+    // and for the G-buffer in two draws the first per layout and the second per mesh ids, each
+    // without and with material inputs.
     assert_eq!(check_push("gbuffer.vert", &gbuffer, size_of::<GBufferParams>()), 4);
-    assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 36 + 18 + 1);
+    assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 36 + 18 + 4);
     let raster = fields!(RasterParams { view_proj, eye, ambient, counts });
     assert_eq!(check_push("raster_color.vert", &raster, size_of::<RasterParams>()), 6);
     assert_eq!(check_push("raster_color.frag", &raster, size_of::<RasterParams>()), 6);

@@ -134,9 +134,10 @@ pub mod mesh_ids {
 pub mod gbuffer_outputs {
     /// Every attachment, in one pass.
     pub const ALL: u32 = 0;
-    /// Position, normal, material word (and mesh ids), with depth: the first of two passes.
+    /// Position, normal, material word, with depth: the first of two passes.
     pub const GEOMETRY: u32 = 1;
-    /// Tint and glow: the second pass, at the depth the first wrote.
+    /// Tint and glow (with material inputs) and mesh ids (with MESH_IDS_ON): the second pass, at
+    /// the depth the first wrote.
     pub const SURFACE: u32 = 2;
 }
 

@@ -5,12 +5,13 @@
 //! mesh (the draw's first instance).
 //!
 //! All of that is up to six colour attachments; every device allows a draw four
-//! (maxColorAttachments, maxFragmentOutputAttachments). A device with too few for one draw gets the
-//! G-buffer in two ([`GBufferDraws::Two`]): this pass writes position, normal, material word, mesh
-//! ids and depth, and [`GBufferSurfacePass`] draws the same meshes again at EQUAL depth for the tint
-//! and glow — the same images as one draw, since both compute the same positions (invariant) and
-//! discard the same fragments. Only where two surfaces have the same depth at a pixel can they
-//! differ: one draw keeps the first surface drawn there, the second pass's EQUAL the last.
+//! (maxColorAttachments, maxFragmentOutputAttachments, maxFragmentCombinedOutputResources). A
+//! device with too few for one draw gets the G-buffer in two ([`GBufferDraws::Two`]): this pass
+//! writes position, normal, material word and depth, and [`GBufferSurfacePass`] draws the same
+//! meshes again at EQUAL depth for the tint, glow and mesh ids — the same images as one draw, since
+//! both compute the same positions (gbuffer.vert's `precise` clip position) and discard the same
+//! fragments. Only where two surfaces have exactly the same depth at a pixel can they differ: one
+//! draw keeps the first surface drawn there, the second draw's EQUAL the last.
 
 use super::plan::FrameInputs;
 use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
@@ -26,7 +27,7 @@ use crate::gpu::GBufferParams;
 use crate::options::{GBufferRead, ShadingMethod};
 use crate::resources::{MaterialTargets, MATERIAL_INPUT_FORMAT};
 use crate::vulkan::pipeline::{Blending, GraphicsTargets, Pipeline};
-use crate::vulkan::{Access, Capabilities, Device, Use};
+use crate::vulkan::{Access, Capabilities, Device, Image, Use};
 use ash::vk;
 use std::sync::Arc;
 
@@ -35,28 +36,31 @@ use std::sync::Arc;
 pub enum GBufferDraws {
     /// One draw writes every attachment.
     One,
-    /// The first draw writes position, normal, material word (and mesh ids) and depth; the second
-    /// draws the same meshes at EQUAL depth, writing the tint and glow.
+    /// The first draw writes position, normal, material word and depth; the second draws the same
+    /// meshes at EQUAL depth, writing the tint and glow and the mesh ids.
     Two,
 }
 
 impl GBufferDraws {
-    /// The fewest draws whose attachments the device's maxColorAttachments,
-    /// maxFragmentOutputAttachments and maxFragmentCombinedOutputResources allow (gbuffer.frag writes
-    /// no storage buffer or image, so only its attachments count against the last): chosen here
-    /// only. `surface`: the frame writes tint and glow; `mesh_ids`: and mesh ids.
+    /// The fewest draws whose colour attachments the device allows, chosen here only:
+    /// maxColorAttachments, maxFragmentOutputAttachments, and maxFragmentCombinedOutputResources
+    /// less the Materials storage buffer gbuffer.frag reads (the spec counts written resources only,
+    /// the validation layer every one the shader accesses: counted, so that both agree). `surface`:
+    /// the frame writes tint and glow; `mesh_ids`: mesh ids.
     pub fn choose(caps: &Capabilities, surface: bool, mesh_ids: bool) -> Result<Self> {
         let l = &caps.limits;
-        let max = l.max_color_attachments.min(l.max_fragment_output_attachments).min(l.max_fragment_combined_output_resources);
-        let (geometry, surface) = (3 + mesh_ids as u32, if surface { 2 } else { 0 });
-        if geometry + surface <= max {
+        let combined = l.max_fragment_combined_output_resources.saturating_sub(1);
+        let max = l.max_color_attachments.min(l.max_fragment_output_attachments).min(combined);
+        let (geometry, rest) = (3, if surface { 2 } else { 0 } + mesh_ids as u32);
+        if geometry + rest <= max {
             Ok(GBufferDraws::One)
-        } else if surface > 0 && geometry <= max && surface <= max {
+        } else if geometry <= max && rest <= max {
             Ok(GBufferDraws::Two)
         } else {
             Err(Error::Unsupported(format!(
-                "the G-buffer needs {geometry} colour attachments in one draw; {} allows {max} \
-                 (maxColorAttachments, maxFragmentOutputAttachments, maxFragmentCombinedOutputResources)",
+                "the G-buffer needs {} colour attachments in one draw; {} allows {max} (maxColorAttachments, \
+                 maxFragmentOutputAttachments, maxFragmentCombinedOutputResources less one storage buffer)",
+                geometry.max(rest),
                 caps.name
             )))
         }
@@ -73,9 +77,10 @@ pub struct GBufferPass<'f> {
     pipeline: Arc<Pipeline>,
     set: vk::DescriptorSet,
     params: GBufferParams,
-    /// Writes mesh ids into the targets' mesh image.
+    /// Writes mesh ids into the targets' mesh image (else [`GBufferSurfacePass`] does, or the frame
+    /// has none).
     mesh_ids: bool,
-    /// Writes the tint and glow too (else [`GBufferSurfacePass`] does, or the frame has none).
+    /// Writes the tint and glow (likewise).
     surface: bool,
     /// [`GBufferSurfacePass`] follows and depth-tests against this pass's depth.
     surface_follows: bool,
@@ -88,11 +93,11 @@ impl<'f> GBufferPass<'f> {
             return Ok(None);
         }
         let layout = f.layout;
-        let mesh_ids = f.options.read_gbuffer == GBufferRead::SurfacesAndMeshes;
+        let two = GBufferDraws::of(f)? == GBufferDraws::Two;
+        let mesh_ids = f.options.read_gbuffer == GBufferRead::SurfacesAndMeshes && !two;
         let ids = ('i', if mesh_ids { interface::mesh_ids::ON } else { interface::mesh_ids::OFF });
         let inputs = f.material_inputs();
         let [p, n] = layout.axes();
-        let two = GBufferDraws::of(f)? == GBufferDraws::Two;
         let outputs = ('o', if two { gbuffer_outputs::GEOMETRY } else { gbuffer_outputs::ALL });
         let surface = f.material_targets.is_some() && !two;
         let vs = variant(&interface::variant_name("gbuffer.vert", &[ids, inputs]))?;
@@ -179,7 +184,7 @@ impl Pass for GBufferPass<'_> {
             colors.extend(surface_attachments(m));
         }
         if let Some(mesh) = t.mesh.as_ref().filter(|_| self.mesh_ids) {
-            colors.push(color(mesh, no_geometry));
+            colors.push(mesh_attachment(mesh));
         }
         // Depth is kept for the passes that depth-test against it: the G-buffer's second draw and
         // the colour raster pass, when the frame has them.
@@ -201,6 +206,12 @@ fn surface_attachments(m: &MaterialTargets) -> [vk::RenderingAttachmentInfo<'sta
     [color(&m.tint, zero), color(&m.glow, zero)]
 }
 
+/// The mesh id attachment, cleared to NO_GEOMETRY (like the material word: no mesh there).
+fn mesh_attachment(image: &Image) -> vk::RenderingAttachmentInfo<'static> {
+    let no_geometry = Load::Clear(vk::ClearValue { color: vk::ClearColorValue { uint32: [NO_GEOMETRY; 4] } });
+    raster::attachment(image, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, no_geometry, Store::Keep)
+}
+
 /// Binds the scene and draws the Phong meshes, one draw per mesh, in the frame's order. The first
 /// instance is the mesh's index: the mesh-id variant writes it (gl_InstanceIndex).
 fn draw_phong(f: &FrameInputs<'_>, device: &Device, cmd: vk::CommandBuffer) {
@@ -212,10 +223,13 @@ fn draw_phong(f: &FrameInputs<'_>, device: &Device, cmd: vk::CommandBuffer) {
 
 /// The G-buffer's second draw ([`GBufferDraws::Two`]): the Phong meshes again, depth-tested EQUAL
 /// against the first draw's depth and not writing it, so that exactly the fragments the first kept
-/// write their tint and glow.
+/// write their tint and glow and their mesh ids.
 pub struct GBufferSurfacePass<'f> {
     f: &'f FrameInputs<'f>,
-    targets: &'f MaterialTargets,
+    /// The tint and glow images, in frames with material inputs.
+    targets: Option<&'f MaterialTargets>,
+    /// The mesh id image, in frames that read mesh ids back.
+    mesh: Option<&'f Image>,
     pipeline: Arc<Pipeline>,
     set: vk::DescriptorSet,
     params: GBufferParams,
@@ -224,34 +238,47 @@ pub struct GBufferSurfacePass<'f> {
 impl<'f> GBufferSurfacePass<'f> {
     /// None unless the frame's G-buffer is drawn in two.
     pub fn new(f: &'f FrameInputs<'f>) -> Result<Option<Self>> {
-        let (Some(targets), Some(_)) = (f.material_targets, f.lighting) else { return Ok(None) };
-        if GBufferDraws::of(f)? != GBufferDraws::Two {
+        if f.lighting.is_none() || GBufferDraws::of(f)? != GBufferDraws::Two {
             return Ok(None);
         }
+        let targets = f.material_targets;
+        let mesh = f.targets.mesh.as_ref().filter(|_| f.options.read_gbuffer == GBufferRead::SurfacesAndMeshes);
+        let ids = ('i', if mesh.is_some() { interface::mesh_ids::ON } else { interface::mesh_ids::OFF });
         let inputs = f.material_inputs();
-        let vs = variant(&interface::variant_name("gbuffer.vert", &[('i', interface::mesh_ids::OFF), inputs]))?;
-        let fs = variant(&interface::variant_name("gbuffer.frag", &[inputs, ('o', gbuffer_outputs::SURFACE)]))?;
-        let formats = [MATERIAL_INPUT_FORMAT; 2];
+        let vs = variant(&interface::variant_name("gbuffer.vert", &[ids, inputs]))?;
+        let fs = variant(&interface::variant_name("gbuffer.frag", &[ids, inputs, ('o', gbuffer_outputs::SURFACE)]))?;
+        // The attachments in location order: gbuffer.frag's outputs.
+        let mut formats = Vec::new();
+        if targets.is_some() {
+            formats.extend([MATERIAL_INPUT_FORMAT; 2]);
+        }
+        if mesh.is_some() {
+            formats.push(MATERIAL_FORMAT);
+        }
         let targets_info = GraphicsTargets {
             color_formats: &formats,
             depth_format: f.choices.depth_format,
             blending: Blending::OpaqueAtEqualDepth,
         };
-        let name = format!("gbuffer {:?}{}, second of two draws", f.choices.depth_format, f.material_inputs_label());
+        let name = format!(
+            "gbuffer {:?}{}{}, second of two draws",
+            f.choices.depth_format,
+            if mesh.is_some() { " with mesh ids" } else { "" },
+            f.material_inputs_label()
+        );
         let pipeline = f
             .pipelines
             .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets_info, &[], name))?;
-        let s = f.scene.surface.as_ref().ok_or_else(|| Error::Internal("material targets without surface inputs".into()))?;
-        let set = f
-            .descriptors
-            .set(&pipeline)
-            .storage_buffer(b::MATERIALS, &f.scene.materials)
-            .storage_buffer(gbuffer_vert::MATERIAL_INPUTS_BUFFER, &s.materials)
-            .sampled_images(b::TEXTURES, &s.textures.bindings())
-            .write("gbuffer surface set")?;
+        let mut set = f.descriptors.set(&pipeline).storage_buffer(b::MATERIALS, &f.scene.materials);
+        if let Some(s) = &f.scene.surface {
+            set = set
+                .storage_buffer(gbuffer_vert::MATERIAL_INPUTS_BUFFER, &s.materials)
+                .sampled_images(b::TEXTURES, &s.textures.bindings());
+        }
+        let set = set.write("gbuffer second draw set")?;
         let c = f.constants;
         let params = GBufferParams { view_proj: c.view_proj, eye: c.eye, forward: c.forward };
-        Ok(Some(GBufferSurfacePass { f, targets, pipeline, set, params }))
+        Ok(Some(GBufferSurfacePass { f, targets, mesh, pipeline, set, params }))
     }
 }
 
@@ -263,13 +290,15 @@ impl Pass for GBufferSurfacePass<'_> {
     fn uses(&self) -> Vec<Use<'_>> {
         let f = self.f;
         let mut uses = vec![
-            Use::image(&self.targets.tint, Access::ColorAttachmentWrite),
-            Use::image(&self.targets.glow, Access::ColorAttachmentWrite),
             // Tested against the first draw's depth (not written: the pipeline tests EQUAL only).
             Use::image(&f.targets.depth, Access::DepthAttachmentReadWrite),
             // Two-sidedness, in the fragment shader.
             Use::buffer(&f.scene.materials, Access::FragmentShaderReadStorage),
         ];
+        if let Some(m) = self.targets {
+            uses.extend([Use::image(&m.tint, Access::ColorAttachmentWrite), Use::image(&m.glow, Access::ColorAttachmentWrite)]);
+        }
+        uses.extend(self.mesh.map(|image| Use::image(image, Access::ColorAttachmentWrite)));
         if let Some(s) = &f.scene.surface {
             // The material inputs are read per vertex (gbuffer.vert).
             uses.extend([
@@ -282,7 +311,13 @@ impl Pass for GBufferSurfacePass<'_> {
 
     fn record(&self, device: &Device, cmd: vk::CommandBuffer) {
         let t = self.f.targets;
-        let colors = surface_attachments(self.targets);
+        let mut colors = Vec::new();
+        if let Some(m) = self.targets {
+            colors.extend(surface_attachments(m));
+        }
+        if let Some(mesh) = self.mesh {
+            colors.push(mesh_attachment(mesh));
+        }
         let store = if self.f.meshes.rastered() { Store::Keep } else { Store::Discard };
         let depth = raster::attachment(&t.depth, Access::DepthAttachmentReadWrite.info().layout, Load::Keep, store);
         raster::begin_rendering(device, cmd, t.extent, &colors, &depth);

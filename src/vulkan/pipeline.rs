@@ -347,18 +347,6 @@ impl Pipeline {
                 ),
             );
         }
-        // illume's fragment shaders write no storage buffer or image (they only read them), so the
-        // attachments are all that counts against maxFragmentCombinedOutputResources.
-        if outputs > l.max_fragment_combined_output_resources {
-            return unsupported(
-                format!("{outputs} colour attachments"),
-                format!(
-                    "allows {} resources written by a fragment shader (maxFragmentCombinedOutputResources, \
-                     VUID-RuntimeSpirv-Location-06428)",
-                    l.max_fragment_combined_output_resources
-                ),
-            );
-        }
         let blends = matches!(targets.blending, Blending::Over | Blending::OverLayer);
         for &format in targets.color_formats {
             let features = caps.format_features(format);
@@ -406,9 +394,13 @@ impl Pipeline {
         // refuses more than the per-stage limits: VUID-VkPipelineLayoutCreateInfo-descriptorType-03016,
         // -03017, -03018 and the like); the fragment stage's colour attachments count as resources.
         let (bindings, _) = interface(&[vertex, fragment], name)?;
-        for (stage, stage_name, attachments) in
-            [(vk::ShaderStageFlags::VERTEX, "vertex", 0), (vk::ShaderStageFlags::FRAGMENT, "fragment", outputs)]
-        {
+        // The fragment stage's colour attachments, and its limit on attachments and storage
+        // resources together (the vertex stage has neither).
+        let stages = [
+            (vk::ShaderStageFlags::VERTEX, "vertex", 0, u32::MAX),
+            (vk::ShaderStageFlags::FRAGMENT, "fragment", outputs, l.max_fragment_combined_output_resources),
+        ];
+        for (stage, stage_name, attachments, combined) in stages {
             use crate::gpu::reflection::DescriptorKind as K;
             let count = |kinds: &[K]| -> u32 {
                 bindings.iter().filter(|(b, s)| s.contains(stage) && kinds.contains(&b.kind)).map(|(b, _)| b.count).sum()
@@ -442,6 +434,14 @@ impl Pipeline {
                 ),
                 (count(&[K::SampledImages]), l.max_per_stage_descriptor_samplers, "samplers", "maxPerStageDescriptorSamplers"),
                 (count(&all) + attachments, l.max_per_stage_resources, "resources", "maxPerStageResources"),
+                // The spec counts the storage resources a fragment shader writes; the validation
+                // layer every one it accesses (VUID-RuntimeSpirv-Location-06428): counted as the layer does.
+                (
+                    count(&[K::StorageBuffer, K::StorageImage]) + attachments,
+                    combined,
+                    "colour attachments, storage buffers and storage images",
+                    "maxFragmentCombinedOutputResources",
+                ),
             ];
             if let Some((n, max, what, limit)) = limits.into_iter().find(|(n, max, ..)| n > max) {
                 return unsupported(format!("{n} {what} in its {stage_name} shader"), format!("allows {max} ({limit})"));
