@@ -9,7 +9,8 @@ use illume::fields;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding, MATERIAL_FORMAT};
 use illume::gpu::reflection::{BlockInfo, VARIANTS};
 use illume::gpu::{
-    GBufferParams, GpuLight, GpuMaterial, GpuMaterialInputs, GpuTextureSlot, LightingParams, RasterParams, SurfaceParams,
+    CompositeParams, GBufferParams, GpuLight, GpuMaterial, GpuMaterialInputs, GpuTextureSlot, LightingParams, RasterParams,
+    SurfaceParams,
 };
 use illume::options::Named;
 use illume::passes::raster::VERTEX_LAYOUT;
@@ -86,9 +87,11 @@ fn push_constant_blocks_match_their_rust_structs() {
     assert_eq!(check_push("lighting.comp", &lighting, size_of::<LightingParams>()), 36);
     assert_eq!(check_push("tile_culling.comp", &lighting, size_of::<LightingParams>()), 18);
     let gbuffer = fields!(GBufferParams { view_proj, eye, forward });
-    // Without and with mesh ids and material inputs; the fragment shader also per G-buffer layout.
+    // Without and with mesh ids and material inputs; the fragment shader also per G-buffer layout,
+    // and for the G-buffer in two draws the first per layout and the second per mesh ids, each
+    // without and with material inputs.
     assert_eq!(check_push("gbuffer.vert", &gbuffer, size_of::<GBufferParams>()), 4);
-    assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 36);
+    assert_eq!(check_push("gbuffer.frag", &gbuffer, size_of::<GBufferParams>()), 36 + 18 + 4);
     let raster = fields!(RasterParams { view_proj, eye, ambient, counts });
     assert_eq!(check_push("raster_color.vert", &raster, size_of::<RasterParams>()), 6);
     assert_eq!(check_push("raster_color.frag", &raster, size_of::<RasterParams>()), 6);
@@ -96,6 +99,8 @@ fn push_constant_blocks_match_their_rust_structs() {
     // Two methods, each without and with material inputs (COLOR_0), each reading materials and
     // lights from storage buffers, uniform blocks, or materials only from a uniform block.
     assert_eq!(check_push("surface_lighting.comp", &surface, size_of::<SurfaceParams>()), 12);
+    let composite = fields!(CompositeParams { first_group });
+    assert_eq!(check_push("blend_composite.comp", &composite, size_of::<CompositeParams>()), 1);
 }
 
 #[test]

@@ -15,6 +15,6 @@ pub mod types;
 
 pub use features::SceneFeatures;
 pub use types::{
-    CameraParams, GBufferParams, GpuLight, GpuMaterial, GpuMaterialInputs, GpuTextureSlot, LightingParams, RasterParams,
-    SurfaceParams,
+    CameraParams, CompositeParams, GBufferParams, GpuLight, GpuMaterial, GpuMaterialInputs, GpuTextureSlot, LightingParams,
+    RasterParams, SurfaceParams,
 };

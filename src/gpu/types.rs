@@ -182,6 +182,14 @@ pub struct SurfaceParams {
     pub counts: [u32; 4],
 }
 
+/// Push constants of the blend composite pass (`Params` in blend_composite.comp): 8 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct CompositeParams {
+    /// The dispatch piece's first workgroup (x, y).
+    pub first_group: [u32; 2],
+}
+
 /// A struct's fields as (name, offset, bytes), for comparing with the shaders' reflection
 /// (tests/shader_interface.rs).
 #[macro_export]

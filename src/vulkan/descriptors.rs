@@ -14,7 +14,9 @@ use super::memory::{Buffer, BufferRange, Image};
 use super::pipeline::Pipeline;
 use super::sampler::Sampler;
 use crate::error::{Error, Result};
-use crate::gpu::reflection::{BindingInfo, DescriptorKind, SampledImage, SampledImages, StorageBuffer, StorageImage, UniformBuffer};
+use crate::gpu::reflection::{
+    BindingInfo, DescriptorKind, SampledImage, SampledImages, StorageBuffer, StorageImage, UniformBuffer,
+};
 use ash::vk;
 use std::cell::RefCell;
 use std::sync::Arc;

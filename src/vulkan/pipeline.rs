@@ -60,15 +60,24 @@ pub struct GraphicsTargets<'a> {
     pub blending: Blending,
 }
 
-/// How a fragment combines with the colour already in the attachment.
+/// How a fragment combines with the colour already in the attachment, and what it does to depth.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Blending {
     /// It replaces it, and writes depth.
     Opaque,
-    /// Porter–Duff "over" with straight alpha, c = α·src + (1 − α)·dst, depth-tested but not
-    /// written, so that surfaces behind, drawn later, are not hidden (back-to-front order is the
-    /// caller's).
+    /// It replaces it where its depth equals the stored depth, which it does not write: a second
+    /// draw of the geometry an earlier `Opaque` draw wrote depth for (the same vertex shader
+    /// arithmetic, its clip position `precise`) reaches exactly the fragments that draw kept.
+    OpaqueAtEqualDepth,
+    /// Porter–Duff "over" with straight alpha, c = α·src + (1 − α)·dst, a = α + (1 − α)·dst.a,
+    /// depth-tested but not written, so that surfaces behind, drawn later, are not hidden
+    /// (back-to-front order is the caller's).
     Over,
+    /// "Over" into a layer of its own, cleared to (0, 0, 0, 1) and composited over the image
+    /// later: the colour accumulates as `Over`'s does, c = α·src + (1 − α)·c, and alpha keeps what
+    /// shows through, t = (1 − α)·t; then image = c + t·image (for a target whose format cannot
+    /// blend). Depth as `Over`.
+    OverLayer,
 }
 
 /// A pipeline with its own layout (one descriptor-set layout and one push-constant range).
@@ -273,8 +282,10 @@ impl Pipeline {
 
     /// A graphics pipeline for dynamic rendering (no VkRenderPass): triangle lists, no culling in
     /// fixed function (the fragment shader culls single-sided back faces, per material), reversed-Z
-    /// depth test GREATER with depth writes, viewport and scissor dynamic. The vertex input is the
-    /// vertex shader's declared inputs, looked up in `vertices` by name.
+    /// depth test GREATER with depth writes (or as `targets.blending` says), viewport and scissor
+    /// dynamic. The vertex input is the vertex shader's declared inputs, looked up in `vertices` by
+    /// name. What the device does not allow — attachments, formats, blending, vertex input,
+    /// descriptors per stage past its limits — is an `Unsupported` error naming the limit or VUID.
     #[allow(clippy::too_many_arguments)]
     pub fn graphics(
         device: &Arc<Device>,
@@ -320,10 +331,15 @@ impl Pipeline {
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&vertex_bindings)
             .vertex_attribute_descriptions(&attributes);
-
-        valid_usage::vertex_input(&device.capabilities, name, &attributes, &vertex_bindings)?;
+        // What the device must allow of this pipeline, checked here so that a pass asking for more
+        // is an error naming the limit, never invalid usage that a lenient driver lets through (the
+        // descriptors each stage reaches are checked with the layout, in with_layouts).
+        let caps = &device.capabilities;
+        let blends = matches!(targets.blending, Blending::Over | Blending::OverLayer);
+        valid_usage::attachment_formats(caps, name, targets.color_formats, targets.depth_format, blends)?;
+        valid_usage::vertex_input(caps, name, &attributes, &vertex_bindings)?;
         let attachments = targets.color_formats.len() as u32;
-        valid_usage::color_attachments(&device.capabilities, name, attachments)?;
+        valid_usage::color_attachments(caps, name, attachments)?;
         let mut pipeline =
             Pipeline::with_layouts(device, &[vertex, fragment], spec, name, vk::PipelineBindPoint::GRAPHICS, attachments)?;
         let vs = ShaderModule::new(device, vertex.spirv, vertex.name)?;
@@ -353,18 +369,22 @@ impl Pipeline {
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
             .depth_write_enable(targets.blending == Blending::Opaque)
-            .depth_compare_op(vk::CompareOp::GREATER);
+            .depth_compare_op(match targets.blending {
+                Blending::OpaqueAtEqualDepth => vk::CompareOp::EQUAL,
+                _ => vk::CompareOp::GREATER,
+            });
         let attachment = vk::PipelineColorBlendAttachmentState::default().color_write_mask(vk::ColorComponentFlags::RGBA);
+        let over = attachment
+            .blend_enable(true)
+            .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
+            .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .color_blend_op(vk::BlendOp::ADD)
+            .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
+            .alpha_blend_op(vk::BlendOp::ADD);
         let attachment = match targets.blending {
-            Blending::Opaque => attachment,
-            Blending::Over => attachment
-                .blend_enable(true)
-                .src_color_blend_factor(vk::BlendFactor::SRC_ALPHA)
-                .dst_color_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .color_blend_op(vk::BlendOp::ADD)
-                .src_alpha_blend_factor(vk::BlendFactor::ONE)
-                .dst_alpha_blend_factor(vk::BlendFactor::ONE_MINUS_SRC_ALPHA)
-                .alpha_blend_op(vk::BlendOp::ADD),
+            Blending::Opaque | Blending::OpaqueAtEqualDepth => attachment,
+            Blending::Over => over.src_alpha_blend_factor(vk::BlendFactor::ONE),
+            Blending::OverLayer => over.src_alpha_blend_factor(vk::BlendFactor::ZERO),
         };
         let blend_attachments = vec![attachment; targets.color_formats.len()];
         let blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);

@@ -175,6 +175,25 @@ pub fn pipeline_layout(
                 let needs = format!("{n} resources in the {stage_name} stage");
                 return Err(exceeded(caps, what, needs, l.max_per_stage_resources as u64, "maxPerStageResources", vuid));
             }
+            if stage == vk::ShaderStageFlags::FRAGMENT {
+                // The spec counts the storage resources a fragment shader writes with its colour
+                // attachments; the validation layer every storage resource it accesses
+                // (VUID-RuntimeSpirv-Location-06428). Counted as the layer does: the stricter.
+                let storage = count(&[T::STORAGE_BUFFER, T::STORAGE_BUFFER_DYNAMIC, T::STORAGE_IMAGE], Some(stage));
+                let n = storage + color_attachments as u64;
+                let max = l.max_fragment_combined_output_resources as u64;
+                if n > max {
+                    let needs = format!("{n} colour attachments, storage buffers and storage images in the fragment stage");
+                    return Err(exceeded(
+                        caps,
+                        what,
+                        needs,
+                        max,
+                        "maxFragmentCombinedOutputResources",
+                        "VUID-RuntimeSpirv-Location-06428",
+                    ));
+                }
+            }
         }
     }
     for limit in &PER_SET {
@@ -225,7 +244,48 @@ pub fn color_attachments(caps: &Capabilities, what: &str, count: u32) -> Result<
     Ok(())
 }
 
-/// A graphics pipeline's vertex input: its attributes (offsets) and bindings (strides).
+/// A graphics pipeline's attachment formats: each colour format a colour attachment, one it
+/// blends into blendable, the depth format a depth attachment.
+pub fn attachment_formats(
+    caps: &Capabilities,
+    what: &str,
+    color_formats: &[vk::Format],
+    depth_format: vk::Format,
+    blends: bool,
+) -> Result<()> {
+    use vk::FormatFeatureFlags2 as F;
+    let lacks = |needs: String, vuid: &str, words: &str| {
+        Err(Error::Unsupported(format!("{what} needs {needs} ({vuid}); {} {words}", caps.name)))
+    };
+    for &format in color_formats {
+        let features = caps.format_features(format);
+        if !features.contains(F::COLOR_ATTACHMENT) {
+            return lacks(
+                format!("{format:?} as a colour attachment"),
+                "VUID-VkGraphicsPipelineCreateInfo-renderPass-06582",
+                "lacks it",
+            );
+        }
+        if blends && !features.contains(F::COLOR_ATTACHMENT_BLEND) {
+            return lacks(
+                format!("to blend into {format:?}"),
+                "VUID-VkGraphicsPipelineCreateInfo-renderPass-06062",
+                "cannot blend it",
+            );
+        }
+    }
+    if !caps.format_features(depth_format).contains(F::DEPTH_STENCIL_ATTACHMENT) {
+        return lacks(
+            format!("{depth_format:?} as a depth attachment"),
+            "VUID-VkGraphicsPipelineCreateInfo-renderPass-06587",
+            "lacks it",
+        );
+    }
+    Ok(())
+}
+
+/// A graphics pipeline's vertex input: its attributes (locations, offsets) and bindings (numbers,
+/// strides).
 pub fn vertex_input(
     caps: &Capabilities,
     what: &str,
@@ -247,6 +307,20 @@ pub fn vertex_input(
             "vertex buffer bindings",
             "maxVertexInputBindings",
             "VUID-VkPipelineVertexInputStateCreateInfo-vertexBindingDescriptionCount-00613",
+        ),
+        (
+            attributes.iter().map(|a| a.location as u64 + 1).max().unwrap_or(0),
+            l.max_vertex_input_attributes,
+            "vertex attribute locations up to",
+            "maxVertexInputAttributes",
+            "VUID-VkVertexInputAttributeDescription-location-00620",
+        ),
+        (
+            bindings.iter().map(|b| b.binding as u64 + 1).max().unwrap_or(0),
+            l.max_vertex_input_bindings,
+            "vertex buffer bindings up to",
+            "maxVertexInputBindings",
+            "VUID-VkVertexInputBindingDescription-binding-00618",
         ),
         (
             attributes.iter().map(|a| a.offset as u64).max().unwrap_or(0),
