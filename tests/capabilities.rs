@@ -58,8 +58,8 @@ fn largest_difference(full: &Context, restricted: &Context, options: impl Fn(Sha
 
 #[test]
 fn without_subgroup_operations_the_variants_without_them_render_the_same_image() {
-    let full = common::gpu::context();
-    let ctx = common::gpu::restricted(|c| c.subgroups.operations = vk::SubgroupFeatureFlags::BASIC);
+    let full = common::gpu::real_context();
+    let ctx = common::gpu::real_restricted(|c| c.subgroups.operations = vk::SubgroupFeatureFlags::BASIC);
     assert!(ctx.fallbacks().contains(&Fallback::NoSubgroupOps), "{:?}", ctx.fallbacks());
     // The same loads, without the broadcast: the same light, the same arithmetic, the same pixel.
     assert_eq!(largest_difference(&full, &ctx, method), 0.0);
@@ -76,13 +76,13 @@ fn without_subgroup_operations_the_variants_without_them_render_the_same_image()
 
 #[test]
 fn without_d32_depth_the_g_buffer_uses_d24_and_only_visibility_may_differ() {
-    let full = common::gpu::context();
+    let full = common::gpu::real_context();
     for (taken, expected) in [
         (vec![vk::Format::D32_SFLOAT], vk::Format::X8_D24_UNORM_PACK32),
         (vec![vk::Format::D32_SFLOAT, vk::Format::X8_D24_UNORM_PACK32], vk::Format::D24_UNORM_S8_UINT),
     ] {
         let gone = taken.clone();
-        let ctx = common::gpu::restricted(move |c| {
+        let ctx = common::gpu::real_restricted(move |c| {
             for &f in &gone {
                 c.remove_format_uses(f, &[FormatUse::DepthAttachment]);
             }
@@ -111,7 +111,7 @@ fn without_d32_depth_the_g_buffer_uses_d24_and_only_visibility_may_differ() {
                 c.remove_format_uses(f, &[FormatUse::DepthAttachment]);
             }
         })),
-        ..common::gpu::options()
+        ..common::gpu::real_options()
     });
     let err = none.err().expect("no depth format is an error");
     assert!(err.to_string().contains("the G-buffer needs a depth attachment format"), "{err}");
@@ -119,9 +119,9 @@ fn without_d32_depth_the_g_buffer_uses_d24_and_only_visibility_may_differ() {
 
 #[test]
 fn without_rg16_snorm_storage_normals_fall_back_to_f16_and_render_as_f16_does() {
-    let full = common::gpu::context();
+    let full = common::gpu::real_context();
     for restrict in [0, 1] {
-        let ctx = common::gpu::restricted(move |c| match restrict {
+        let ctx = common::gpu::real_restricted(move |c| match restrict {
             0 => c.remove_format_uses(vk::Format::R16G16_SNORM, &[FormatUse::StorageImage]),
             _ => c.features.retain(|&f| f != Feature::ShaderStorageImageExtendedFormats),
         });
@@ -144,8 +144,8 @@ fn without_rg16_snorm_storage_normals_fall_back_to_f16_and_render_as_f16_does() 
 
 #[test]
 fn without_timestamps_the_frame_is_timed_by_the_host_and_says_so() {
-    let full = common::gpu::context();
-    let ctx = common::gpu::restricted(|c| {
+    let full = common::gpu::real_context();
+    let ctx = common::gpu::real_restricted(|c| {
         if let Some(q) = &mut c.queue {
             q.timestamp_valid_bits = 0;
         }
@@ -169,7 +169,7 @@ fn without_timestamps_the_frame_is_timed_by_the_host_and_says_so() {
 
 #[test]
 fn flat_shading_without_geometry_shader_is_an_error_naming_both_and_the_rest_renders() {
-    let ctx = common::gpu::restricted(|c| c.features.retain(|&f| f != Feature::GeometryShader));
+    let ctx = common::gpu::real_restricted(|c| c.features.retain(|&f| f != Feature::GeometryShader));
     assert!(!ctx.device.capabilities.has_feature(Feature::GeometryShader), "the feature is not enabled");
     let built = &scenes()[1];
     let err = render(&ctx, built, &method(ShadingMethod::Flat)).err().expect("an error");
@@ -182,7 +182,7 @@ fn flat_shading_without_geometry_shader_is_an_error_naming_both_and_the_rest_ren
 
 #[test]
 fn the_device_is_created_with_exactly_the_features_the_passes_may_use() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let wanted = illume::vulkan::device::LAYER_FEATURES.iter().chain(&illume::passes::needs::FEATURES);
     let mut expected: Vec<Feature> = wanted.copied().collect();
     expected.sort();
@@ -190,7 +190,7 @@ fn the_device_is_created_with_exactly_the_features_the_passes_may_use() {
     enabled.sort();
     assert_eq!(enabled, expected, "lavapipe has all of them");
     // Taken away, a feature is not enabled (and what needs it says so).
-    let ctx = common::gpu::restricted(|c| c.features.retain(|&f| f != Feature::PipelineStatisticsQuery));
+    let ctx = common::gpu::real_restricted(|c| c.features.retain(|&f| f != Feature::PipelineStatisticsQuery));
     assert!(!ctx.device.info.pipeline_statistics_query);
     let out = render(&ctx, &scenes()[1], &RenderOptions::default()).unwrap();
     assert!(out.passes.iter().all(|p| p.compute_invocations.is_none()));
@@ -199,10 +199,10 @@ fn the_device_is_created_with_exactly_the_features_the_passes_may_use() {
 
 #[test]
 fn a_small_storage_buffer_range_is_bound_in_windows_and_renders_the_same_image() {
-    let full = common::gpu::context();
+    let full = common::gpu::real_context();
     // 24 KiB bindings with 256-byte offset alignment: the field's ~2,000 vertices take several
     // windows; the tile lists and lights still fit.
-    let ctx = common::gpu::restricted(|c| {
+    let ctx = common::gpu::real_restricted(|c| {
         c.limits.max_storage_buffer_range = 24 << 10;
         c.limits.min_storage_buffer_offset_alignment = 256;
     });
@@ -215,8 +215,8 @@ fn a_small_storage_buffer_range_is_bound_in_windows_and_renders_the_same_image()
 
 #[test]
 fn a_small_workgroup_count_limit_splits_dispatches_and_renders_the_same_image() {
-    let full = common::gpu::context();
-    let ctx = common::gpu::restricted(|c| c.limits.max_compute_work_group_count = [3, 2, 1]);
+    let full = common::gpu::real_context();
+    let ctx = common::gpu::real_restricted(|c| c.limits.max_compute_work_group_count = [3, 2, 1]);
     assert_eq!(largest_difference(&full, &ctx, method), 0.0);
     // Culling off and in the pass too (other dispatch shapes).
     for culling in [Culling::Off, Culling::InPass] {
@@ -231,7 +231,7 @@ fn a_workgroup_larger_than_the_device_allows_is_an_error_naming_both() {
     // Vulkan guarantees 128 invocations, which every pass fits (tests/conformance_compute_limits.rs);
     // with 32 (an emulated device) the lighting pass narrows its workgroups further, but the
     // per-vertex pass's 64 do not fit.
-    let ctx = common::gpu::restricted(|c| c.limits.max_compute_work_group_invocations = 32);
+    let ctx = common::gpu::real_restricted(|c| c.limits.max_compute_work_group_invocations = 32);
     let err = render(&ctx, &scenes()[1], &method(ShadingMethod::Gouraud)).err().expect("an error");
     let text = err.to_string();
     assert!(text.starts_with("surface lighting ") && text.contains("needs a 64×1×1 workgroup;"), "{text}");
@@ -242,7 +242,7 @@ fn a_workgroup_larger_than_the_device_allows_is_an_error_naming_both() {
 
 #[test]
 fn images_too_large_for_one_allocation_or_the_heap_are_named_before_allocating() {
-    let ctx = common::gpu::restricted(|c| c.max_memory_allocation_size = 1 << 20);
+    let ctx = common::gpu::real_restricted(|c| c.max_memory_allocation_size = 1 << 20);
     let built = &scenes()[1];
     let gpu = GpuScene::new(&ctx, &built.scene).unwrap();
     // 512²: the 4-byte G-buffer images are exactly 1 MiB; the RGBA32F lit image is 4 MiB.
@@ -252,7 +252,7 @@ fn images_too_large_for_one_allocation_or_the_heap_are_named_before_allocating()
     drop(gpu);
     common::gpu::assert_clean_teardown(ctx, "a frame too large");
 
-    let ctx = common::gpu::restricted(|c| {
+    let ctx = common::gpu::real_restricted(|c| {
         for h in &mut c.memory.memory_heaps {
             h.size = 3 << 20;
         }
@@ -267,7 +267,7 @@ fn images_too_large_for_one_allocation_or_the_heap_are_named_before_allocating()
 #[test]
 fn a_side_past_the_allocation_limit_fails_before_anything_is_allocated_and_names_the_limit() {
     // lavapipe allows 2 GiB per allocation: an 11,600² RGBA32F lit image needs 2.0 GiB and a bit.
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let max = ctx.device.capabilities.max_memory_allocation_size;
     let side = ((max / 16) as f64).sqrt().ceil() as u32 + 1;
     assert!(side <= ctx.device.capabilities.limits.max_image_dimension2_d, "{side}");
@@ -286,7 +286,7 @@ fn a_side_past_the_allocation_limit_fails_before_anything_is_allocated_and_names
 
 #[test]
 fn the_largest_side_is_the_devices_not_a_constant() {
-    let ctx = common::gpu::restricted(|c| c.limits.max_image_dimension2_d = 1000);
+    let ctx = common::gpu::real_restricted(|c| c.limits.max_image_dimension2_d = 1000);
     let built = &scenes()[1];
     let gpu = GpuScene::new(&ctx, &built.scene).unwrap();
     let err = ctx.render(&built.scene, &gpu, &built.view(1001, 8), &RenderOptions::default()).err().expect("an error");
@@ -301,7 +301,7 @@ fn the_largest_side_is_the_devices_not_a_constant() {
 
 #[test]
 fn index_values_past_the_device_limit_are_an_error_naming_the_limit() {
-    let ctx = common::gpu::restricted(|c| {
+    let ctx = common::gpu::real_restricted(|c| {
         c.features.retain(|&f| f != Feature::FullDrawIndexUint32);
         c.limits.max_draw_indexed_index_value = 100;
     });
@@ -313,8 +313,8 @@ fn index_values_past_the_device_limit_are_an_error_naming_the_limit() {
 
 #[test]
 fn host_memory_that_is_not_coherent_is_flushed_and_invalidated_and_renders_the_same_image() {
-    let full = common::gpu::context();
-    let ctx = common::gpu::restricted(|c: &mut Capabilities| {
+    let full = common::gpu::real_context();
+    let ctx = common::gpu::real_restricted(|c: &mut Capabilities| {
         for t in &mut c.memory.memory_types {
             t.property_flags &= !vk::MemoryPropertyFlags::HOST_COHERENT;
         }

@@ -42,7 +42,7 @@ fn compute_variants(file: &str) -> impl Iterator<Item = &'static illume::gpu::re
 
 #[test]
 fn every_compute_variant_a_pass_takes_on_the_guaranteed_limits_fits_them() {
-    let ctx = common::gpu::restricted(guaranteed);
+    let ctx = common::gpu::real_restricted(guaranteed);
     let caps = &ctx.device.capabilities;
     let l = caps.limits;
     let fits = |v: &illume::gpu::reflection::ShaderVariant| {
@@ -103,7 +103,7 @@ fn every_compute_variant_a_pass_takes_on_the_guaranteed_limits_fits_them() {
 /// storage buffers: an error naming the limit.
 #[test]
 fn surface_lighting_past_the_uniform_blocks_on_4_storage_buffers_is_an_error_naming_the_limit() {
-    let ctx = common::gpu::restricted(guaranteed);
+    let ctx = common::gpu::real_restricted(guaranteed);
     let caps = &ctx.device.capabilities;
     assert_eq!(needs::surface_fetch(caps, ShadingMethod::Flat, true, 256, 170).unwrap(), SurfaceFetch::Uniform);
     assert_eq!(needs::surface_fetch(caps, ShadingMethod::Gouraud, false, 1000, 1000).unwrap(), SurfaceFetch::Storage);
@@ -121,7 +121,7 @@ fn surface_lighting_past_the_uniform_blocks_on_4_storage_buffers_is_an_error_nam
             caps.name
         )
     );
-    let full = common::gpu::context();
+    let full = common::gpu::real_context();
     assert_eq!(needs::surface_fetch(&full.device.capabilities, ShadingMethod::Flat, true, 4, 4).unwrap(), SurfaceFetch::Storage);
     drop(full);
     common::gpu::assert_clean_teardown(ctx, "no render");
@@ -143,8 +143,8 @@ fn render(ctx: &Context, scene: &Scene, view: &View, options: &RenderOptions) ->
 /// off (strips) and in the lighting pass.
 #[test]
 fn on_the_guaranteed_limits_every_method_renders_the_unrestricted_image() {
-    let full = common::gpu::context();
-    let ctx = common::gpu::restricted(guaranteed);
+    let full = common::gpu::real_context();
+    let ctx = common::gpu::real_restricted(guaranteed);
     assert_eq!(ctx.device.info.max_compute_workgroup_invocations, 128);
     let field = Builtin::LightField { lights: 48, spheres_per_side: 2, segments: 16 }.build().unwrap();
     let scenes =

@@ -66,11 +66,11 @@ fn max_code_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> u8 {
 #[test]
 fn blended_meshes_blend_into_a_layer_where_the_lit_image_cannot_blend() {
     // With the required-minimum limits too: under Phong meshes, the G-buffer is drawn in two.
-    let restricted = common::gpu::restricted(|c| {
+    let restricted = common::gpu::real_restricted(|c| {
         no_float32_blend(c);
         required_minimum(c);
     });
-    let full = common::gpu::context();
+    let full = common::gpu::real_context();
     // The textured example with its red and blue objects half transparent over the opaque rest,
     // deferred and forward underneath.
     let mut scene = textured();
@@ -128,7 +128,7 @@ fn the_layer_blends_half_transparent_planes_as_computed_by_hand() {
     let mut scene = b.build().expect("valid scene");
     scene.surface = vec![SurfaceVertex::default(); scene.vertices.len()];
     let view = View::new(&illume::camera::look_at(DVec3::new(0.0, 0.0, 4.0), DVec3::ZERO, DVec3::Y, 0.5, 0.1), 32, 32);
-    let ctx = common::gpu::restricted(no_float32_blend);
+    let ctx = common::gpu::real_restricted(no_float32_blend);
     for method in [ShadingMethod::Phong, ShadingMethod::Gouraud] {
         let options = RenderOptions { shading: Shading::All(method), ..Default::default() };
         let out = render(&ctx, &scene, &view, &options, "hand-computed blend");
@@ -140,7 +140,7 @@ fn the_layer_blends_half_transparent_planes_as_computed_by_hand() {
 
 #[test]
 fn without_a_blendable_format_blending_is_an_error_naming_the_format() {
-    let ctx = common::gpu::restricted(|c| {
+    let ctx = common::gpu::real_restricted(|c| {
         no_float32_blend(c);
         c.remove_format_uses(vk::Format::R16G16B16A16_SFLOAT, &[FormatUse::BlendedColorAttachment]);
     });
@@ -160,7 +160,7 @@ fn without_a_blendable_format_blending_is_an_error_naming_the_format() {
 
 #[test]
 fn a_pipeline_refuses_blending_and_attachments_the_device_lacks() {
-    let ctx = common::gpu::restricted(|c| {
+    let ctx = common::gpu::real_restricted(|c| {
         no_float32_blend(c);
         required_minimum(c);
     });
@@ -191,8 +191,8 @@ fn a_pipeline_refuses_blending_and_attachments_the_device_lacks() {
 
 #[test]
 fn the_gbuffer_in_two_draws_is_the_gbuffer_of_one() {
-    let restricted = common::gpu::restricted(required_minimum);
-    let full = common::gpu::context();
+    let restricted = common::gpu::real_restricted(required_minimum);
+    let full = common::gpu::real_context();
     let scene = textured();
     assert!(scene.has_surface_inputs());
     let view = View::new(&scene.cameras[0], 160, 120);
@@ -242,7 +242,7 @@ fn the_gbuffer_in_two_draws_is_the_gbuffer_of_one() {
 
 #[test]
 fn a_gbuffer_that_fits_no_draw_is_an_error_naming_the_limit() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     // Three attachments a draw: position, normal, material word; then tint, glow, mesh ids.
     let mut caps = ctx.device.capabilities.clone();
     caps.limits.max_color_attachments = 3;
@@ -288,7 +288,7 @@ fn a_pipeline_refuses_more_descriptors_per_stage_than_the_device_allows() {
         ),
     ];
     for (restrict, want) in restrictions {
-        let ctx = common::gpu::restricted(restrict);
+        let ctx = common::gpu::real_restricted(restrict);
         let made =
             Pipeline::graphics(&ctx.device, ctx.pipelines.cache.raw, vs, fs, &VERTEX_LAYOUT, &targets, &[], "test pipeline");
         match made.map(|_| ()) {

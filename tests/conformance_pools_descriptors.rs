@@ -58,7 +58,7 @@ fn textured() -> Scene {
 
 #[test]
 fn a_thousand_frames_of_changing_scenes_and_methods_keep_at_most_two_descriptor_pools() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let textured = textured();
     let plain = Builtin::SphereOnGround { segments: 16 }.build().unwrap().scene;
     let scenes = [(&textured, GpuScene::new(&ctx, &textured).unwrap()), (&plain, GpuScene::new(&ctx, &plain).unwrap())];

@@ -21,7 +21,7 @@ fn profiled(profile: DeviceProfile) -> Context {
 
 /// A context on the device's own capabilities, whatever ILLUME_DEVICE_PROFILE says.
 fn unprofiled() -> Context {
-    common::gpu::context_with(ContextOptions { device_profile: None, ..common::gpu::options() })
+    common::gpu::real_context()
 }
 
 fn discrete_gpu() -> DeviceProfile {
@@ -119,4 +119,60 @@ fn a_profile_file_that_cannot_be_used_is_one_plain_line() {
     .expect("a limit that is not a number is refused")
     .to_string();
     assert!(ctx_err.contains("maxColorAttachments is not a non-negative number") && !ctx_err.contains('\n'), "{ctx_err}");
+}
+
+/// The largest difference of two 8-bit sRGB encodings of the same frame, in codes.
+fn max_code_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> u8 {
+    use illume::output::{to_rgb8, Transfer};
+    let (a, b) = (to_rgb8(a, Transfer::Srgb), to_rgb8(b, Transfer::Srgb));
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(&b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
+}
+
+#[test]
+fn the_minimum_device_draws_the_images_of_the_real_one_within_one_code() {
+    // Every method on the default scene (glTF, four light kinds), the textured example (material
+    // inputs: the G-buffer in two draws there, tint and glow as sampled images), a 48-light field
+    // (tiled culling, and culling off) and a sphere on a ground plane. The minimum's fallbacks that
+    // change arithmetic are f16 normals (RG16_SNORM storage is optional) and, for blended meshes,
+    // the RGBA16F blend layer; everything else draws bit-identical images.
+    let real = unprofiled();
+    let minimum = profiled(DeviceProfile::minimum());
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets");
+    let mut scenes: Vec<(String, illume::scene::Scene, illume::camera::View)> = Vec::new();
+    for file in ["default.gltf", "examples/textured.gltf"] {
+        let scene = illume::scene::load(&assets.join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
+        let view = illume::camera::View::new(&scene.cameras[0], 160, 120);
+        scenes.push((file.to_string(), scene, view));
+    }
+    for builtin in
+        [Builtin::LightField { lights: 48, spheres_per_side: 2, segments: 16 }, Builtin::SphereOnGround { segments: 24 }]
+    {
+        let built = builtin.build().unwrap();
+        let view = built.view(160, 120);
+        scenes.push((format!("{builtin:?}"), built.scene, view));
+    }
+    let mut worst = 0u8;
+    let mut identical = 0;
+    let mut renders = 0;
+    for (name, scene, view) in &scenes {
+        let (gpu_real, gpu_min) = (GpuScene::new(&real, scene).unwrap(), GpuScene::new(&minimum, scene).unwrap());
+        for m in [ShadingMethod::Phong, ShadingMethod::Gouraud, ShadingMethod::Flat, ShadingMethod::Forward] {
+            for culling in [illume::options::Culling::default(), illume::options::Culling::Off] {
+                let options = RenderOptions { shading: Shading::All(m), culling, ..Default::default() };
+                let a = real.render(scene, &gpu_real, view, &options).unwrap_or_else(|e| panic!("{name} {m:?}: {e}"));
+                let b = minimum.render(scene, &gpu_min, view, &options).unwrap_or_else(|e| panic!("{name} {m:?} minimum: {e}"));
+                assert!(max_abs_diff(&a.pixels, &b.pixels, 4).is_finite(), "{name} {m:?}: a non-finite pixel");
+                let d = max_code_difference(&a.pixels, &b.pixels);
+                println!("{name} {m:?} {culling:?}: {d} codes");
+                worst = worst.max(d);
+                identical += (a.pixels == b.pixels) as usize;
+                renders += 1;
+            }
+        }
+    }
+    println!("{identical} of {renders} renders bit-identical; the largest difference {worst} codes");
+    assert!(worst <= 1, "the minimum device's images are {worst} codes off the real device's");
+    common::gpu::assert_clean(&real, "the real device's renders");
+    common::gpu::assert_clean_teardown(minimum, "the minimum device's renders");
 }

@@ -12,7 +12,7 @@ use illume::{GpuScene, RenderOptions};
 
 #[test]
 fn gbuffer_normals_are_unit_and_positions_match_the_geometry() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     // A tilted quad: normal (0, −sin, cos) after rotating about X, so no component is trivially 0 or 1.
     let tilt = 0.4f64;
     let a = DVec3::new(6.0, 0.0, 0.0);

@@ -65,7 +65,7 @@ fn view(w: u32, h: u32) -> View {
 
 #[test]
 fn culling_matches_brute_force_and_the_truth() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let (w, h) = (256, 192);
     let view = view(w, h);
     for (lights, with_range) in [(300, true), (300, false)] {
@@ -101,7 +101,7 @@ fn the_unrolled_loop_for_few_lights_matches_the_general_loop_and_the_truth() {
     // 1 to 8 lights take a pipeline specialised to the count (unrolled, lights from a uniform
     // buffer); `specialize: false` takes the general loop over the storage buffer. Same equation,
     // same order of summation: the images agree to f32 rounding, and both match the f64 truth.
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let (w, h) = (128, 96);
     let view = view(w, h);
     for (lights, with_range) in [(1, false), (3, true), (8, false), (9, false)] {
@@ -175,7 +175,7 @@ fn per_kind_loops_and_a_full_tile_array_match_brute_force_and_the_truth() {
     // together pass 1024 lights loops over every light of each kind instead. Both must give brute
     // force's image, to the culling bound, and the f64 truth's. 500 dim lights of long range
     // are culled at the radius where they add under (0.5/255)/n each, not at their range.
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let (w, h) = (96, 72);
     let view = view(w, h);
     for (lights, range, intensity) in [(40, 2.5, 0.05), (500, 60.0, 2e-3), (1100, 60.0, 2e-4)] {

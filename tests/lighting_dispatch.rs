@@ -89,7 +89,7 @@ fn materials_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
     assert_eq!(MaterialFetch::choose(UNIFORM_MATERIALS as usize, true), MaterialFetch::Uniform);
     assert_eq!(MaterialFetch::choose(UNIFORM_MATERIALS as usize + 1, true), MaterialFetch::Storage);
     assert_eq!(MaterialFetch::choose(1, false), MaterialFetch::Storage);
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let (w, h) = (128, 96);
     let view = view(w, h);
     // 16² = 256 materials (the uniform buffer's last slot in use), 17² = 289 (the storage buffer);
@@ -133,7 +133,7 @@ fn lights_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
     assert_eq!(LightFetch::choose(UNIFORM_LIGHTS, true), LightFetch::Uniform);
     assert_eq!(LightFetch::choose(UNIFORM_LIGHTS + 1, true), LightFetch::Storage);
     assert_eq!(LightFetch::choose(1, false), LightFetch::Storage);
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let (w, h) = (128, 96);
     let view = view(w, h);
     let storage = Specialization { uniform_lights: false, ..Specialization::ALL };
@@ -164,7 +164,7 @@ fn lights_from_the_uniform_and_the_storage_buffer_give_the_same_image() {
 
 #[test]
 fn strips_and_tiles_light_every_pixel_at_sizes_that_are_not_whole_workgroups() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     // The grid covers the image, so the lit rectangle is the whole image. 480 × 102: 1.9 × 25.5 wide
     // strips (256×4; the last strip wastes 32 of 256 columns), 30 × 6.4 tiles; 330 × 290: 5.2 × 72.5
     // narrow strips (64×4: a wide one would waste more than an eighth), 20.6 × 18.1 tiles;
@@ -212,7 +212,7 @@ fn the_unrolled_loop_without_culling_gives_the_loops_image() {
     assert_eq!(LightLoop::choose(kinds(CULL_MIN_LIGHTS), Culling::TilePass, true), LightLoop::Unrolled(kinds(CULL_MIN_LIGHTS)));
     assert_eq!(LightLoop::choose(kinds(CULL_MIN_LIGHTS + 1), Culling::TilePass, true), LightLoop::Tiled);
     assert_eq!(LightLoop::choose(kinds(9), Culling::Off, false), LightLoop::All);
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     // 330 × 250: the strips (64×4, narrow) do not tile it, and the grid leaves background around it.
     let (w, h) = (330, 250);
     let view = view(w, h);

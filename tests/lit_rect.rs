@@ -14,7 +14,7 @@ use illume::{GpuScene, RenderOptions};
 
 #[test]
 fn lighting_only_the_phong_meshes_rectangle_leaves_the_image_unchanged() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let built = Builtin::Auto { segments: 32 }.build().unwrap();
     let (view, few) = (built.view(480, 320), built.scene);
     // The scene's own few lights take the unrolled pipeline; with 12 more point lights around it

@@ -19,6 +19,13 @@
 //! | maxMemoryAllocationSize, heap sizes | every image and buffer | "X needs N, the device allows M per allocation" |
 //! | maxPerStageDescriptorStorageBuffers ≥ 6 | surface lighting (flat: 5, Gouraud: 4, one more with material inputs; the guarantee is 4) | materials (and lights) from uniform blocks ([`surface_fetch`]); past 256 materials, or flat with material inputs past 170 lights: "… needs 6 storage buffers per shader stage …" |
 //! | maxComputeWorkGroupInvocations ≥ 256 | the lighting pass's 64×4 strips and 16×16 tiles | narrower strips, a tile in workgroups of fewer rows ([`narrow_strip`], [`tile_rows`]) |
+//! | maxPerStageDescriptorStorageImages ≥ 6 | the lighting pass with material inputs (G-buffer, lit image, tint, glow) | none needed: tint and glow are always read as sampled images (texelFetch), 4 storage images |
+//! | maxColorAttachments, maxFragmentOutputAttachments ≥ 6 (5 without mesh ids), maxFragmentCombinedOutputResources | the G-buffer with material inputs and mesh ids | the G-buffer in two draws, the second at EQUAL depth for tint, glow and mesh ids (`GBufferDraws`, passes/gbuffer.rs) |
+//! | COLOR_ATTACHMENT_BLEND on R32G32B32A32_SFLOAT | alpha-blended meshes drawn into the lit image | blended into an RGBA16F layer, composited by a compute pass (`BlendTarget`, passes/raster_color.rs); within 1/255 |
+//! | maxImageDimension2D ≥ a texture's side | textures | halved on upload until they fit, one warning (resources/textures.rs) |
+//! | maxImageDimension2D, maxFramebufferWidth/Height ≥ the image size | every frame | "resolution W×H exceeds the device's maximum image side" |
+//! | maxMemoryAllocationCount, maxSamplerAllocationCount | every allocation and sampler | "X needs allocation N; … allows M at once" (vulkan/memory.rs, sampler.rs) |
+//! | descriptor pool sizes | every frame's sets | pools counted as a strict driver counts them, grown to the largest frame (vulkan/descriptors.rs) |
 
 use super::lighting::{NARROW_STRIP, STRIP_ROWS};
 use crate::error::Result;

@@ -32,6 +32,24 @@ pub fn context() -> Context {
     context_with(options())
 }
 
+/// The options of a test about the device as it is, whatever ILLUME_DEVICE_PROFILE says: tests of
+/// what only the real device has (timestamps and pipeline statistics for profiling, subgroup
+/// arithmetic for in-pass culling, RG16_SNORM storage for one G-buffer encoding's precision, its
+/// own limits and features), and the unprofiled side of a comparison with a profile.
+pub fn real_options() -> ContextOptions {
+    ContextOptions { device_profile: None, ..options() }
+}
+
+/// A context on the device as it is ([`real_options`]).
+pub fn real_context() -> Context {
+    context_with(real_options())
+}
+
+/// A context on the device as it is, less what `restrict` takes away.
+pub fn real_restricted(restrict: impl Fn(&mut Capabilities) + Send + Sync + 'static) -> Context {
+    context_with(ContextOptions { restrict: Some(CapabilityFilter::new(restrict)), ..real_options() })
+}
+
 /// A context made with `options`; fails the test, saying what to install, if there is no device.
 pub fn context_with(options: ContextOptions) -> Context {
     match Context::new(&options) {

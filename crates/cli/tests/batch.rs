@@ -338,7 +338,8 @@ fn a_trace_has_the_render_thread_gpu_and_worker_rows_for_every_image() {
     let dir = tempfile::tempdir().unwrap();
     let jobs = manifest(dir.path(), 1, 4);
     let trace = dir.path().join("run.trace.json");
-    let out = illume().arg("batch").arg(&jobs).arg("--trace").arg(&trace).output().unwrap();
+    // Per-pass GPU rows need timestamps: the device as it is, whatever ILLUME_DEVICE_PROFILE says.
+    let out = illume().env_remove("ILLUME_DEVICE_PROFILE").arg("batch").arg(&jobs).arg("--trace").arg(&trace).output().unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let t: Value = serde_json::from_str(&std::fs::read_to_string(&trace).unwrap()).unwrap();
     let events = t["traceEvents"].as_array().unwrap();

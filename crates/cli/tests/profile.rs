@@ -19,6 +19,9 @@ fn illume(args: &[&str], env: &[(&str, &str)]) -> Run {
     let out = Command::new(env!("CARGO_BIN_EXE_illume"))
         .args(args)
         .env("ILLUME_VALIDATION", "1")
+        // The profiler's per-pass times need timestamps: the device as it is, whatever
+        // ILLUME_DEVICE_PROFILE says.
+        .env_remove("ILLUME_DEVICE_PROFILE")
         .envs(env.iter().copied())
         .output()
         .expect("run illume");

@@ -10,7 +10,7 @@ use illume_lab::bench::perf::{self, PerfConfig, VARIANTS};
 
 #[test]
 fn perf_sweep_produces_a_row_per_variant_and_point() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let config = PerfConfig {
         resolutions: vec![(160, 90)],
         light_counts: vec![1, 16],
@@ -54,7 +54,7 @@ fn perf_sweep_produces_a_row_per_variant_and_point() {
 #[test]
 fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
     // Same equation over the same G-buffer: the f32 CPU image equals the GPU's to f32 rounding.
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let built = Builtin::LightField { lights: 32, spheres_per_side: 2, segments: 16 }.build().unwrap();
     let (view, scene) = (built.view(160, 90), built.scene);
     let gpu = illume::GpuScene::new(&ctx, &scene).unwrap();
@@ -76,7 +76,7 @@ fn the_cpu_baseline_matches_the_gpu_lighting_pass() {
 
 #[test]
 fn the_wall_fills_the_view_and_every_light_reaches_every_pixel() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let config = illume_lab::bench::wall::WallConfig { width: 160, height: 90, lights: 12, frames: 2, compare_loop: true };
     let r = illume_lab::bench::wall::run(&ctx, &config).unwrap();
     common::gpu::assert_clean(&ctx, "wall bench");

@@ -15,7 +15,7 @@ fn rows_of<'a>(rows: &'a [Row], scene: &str, method: &str) -> Vec<&'a Row> {
 
 #[test]
 fn quick_sweep_writes_a_readable_chart_and_orders_the_methods() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let config = SweepConfig::quick();
     let rows = chart::run_sweep(&ctx, &config, &mut |_| {}).expect("sweep");
     common::gpu::assert_clean(&ctx, "chart sweep");

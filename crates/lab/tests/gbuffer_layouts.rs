@@ -10,7 +10,7 @@ use illume_lab::bench::gbuffer::{all_layouts, measure, DEFAULT_BOUND};
 
 #[test]
 fn the_default_layout_is_the_smallest_within_half_a_step() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let results = measure(&ctx, 320, 200).unwrap();
     common::gpu::assert_clean(&ctx, "G-buffer layouts");
     for r in &results {

@@ -17,7 +17,7 @@ use std::time::Instant;
 
 #[test]
 fn a_profile_reports_every_frame_and_shares_that_add_up() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let built = Builtin::LightField { lights: 16, spheres_per_side: 2, segments: 12 }.build().unwrap();
     let (view, scene) = (built.view(96, 64), built.scene);
     let gpu = GpuScene::new(&ctx, &scene).unwrap();
@@ -78,7 +78,7 @@ fn a_profile_reports_every_frame_and_shares_that_add_up() {
 
 #[test]
 fn paired_frames_alternate_on_one_context_and_trace_on_their_tracks() {
-    let ctx = common::gpu::context();
+    let ctx = common::gpu::real_context();
     let built = Builtin::LightField { lights: 4, spheres_per_side: 2, segments: 12 }.build().unwrap();
     let (view, scene) = (built.view(80, 48), built.scene);
     let gpu = GpuScene::new(&ctx, &scene).unwrap();
