@@ -176,3 +176,40 @@ fn the_minimum_device_draws_the_images_of_the_real_one_within_one_code() {
     common::gpu::assert_clean(&real, "the real device's renders");
     common::gpu::assert_clean_teardown(minimum, "the minimum device's renders");
 }
+
+#[test]
+fn live_allocations_samplers_and_attachment_sizes_are_checked_against_the_effective_limits() {
+    let built = Builtin::SphereOnGround { segments: 8 }.build().unwrap();
+    let options = RenderOptions::default();
+    // A frame needs more than a handful of allocations alive at once (scene buffers, G-buffer
+    // images, the lit image, readback): the one past the limit is refused before the driver sees it.
+    let ctx = common::gpu::real_restricted(|c| c.limits.max_memory_allocation_count = 6);
+    let err = GpuScene::new(&ctx, &built.scene)
+        .and_then(|gpu| ctx.render(&built.scene, &gpu, &built.view(32, 24), &options).map(|_| ()))
+        .expect_err("more allocations than the device allows");
+    let text = err.to_string();
+    assert!(
+        text.contains("allows 6 at once (maxMemoryAllocationCount, VUID-vkAllocateMemory-maxMemoryAllocationCount-04101)"),
+        "{text}"
+    );
+    assert_eq!(ctx.device.live.allocations.load(Ordering::Relaxed) as usize, 0, "every allocation freed again");
+    common::gpu::assert_clean_teardown(ctx, "an allocation count limit");
+    // The textured example makes a sampler per glTF sampler and one for the white texel.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/examples/textured.gltf");
+    let scene = illume::scene::load(&path).unwrap();
+    let ctx = common::gpu::real_restricted(|c| c.limits.max_sampler_allocation_count = 1);
+    let err = GpuScene::new(&ctx, &scene).err().expect("more samplers than the device allows").to_string();
+    assert!(
+        err.contains("allows 1 at once (maxSamplerAllocationCount, VUID-vkCreateSampler-maxSamplerAllocationCount-04110)"),
+        "{err}"
+    );
+    common::gpu::assert_clean_teardown(ctx, "a sampler count limit");
+    // Attachments wider than maxFramebufferWidth, though within maxImageDimension2D.
+    let ctx = common::gpu::real_restricted(|c| c.limits.max_framebuffer_width = 100);
+    let gpu = GpuScene::new(&ctx, &built.scene).unwrap();
+    let err = ctx.render(&built.scene, &gpu, &built.view(160, 24), &options).err().expect("too wide an attachment").to_string();
+    assert!(err.contains("an attachment 160 pixels wide") && err.contains("VUID-VkImageCreateInfo-usage-00964"), "{err}");
+    ctx.render(&built.scene, &gpu, &built.view(100, 24), &options).unwrap();
+    drop(gpu);
+    common::gpu::assert_clean_teardown(ctx, "a framebuffer width limit");
+}
