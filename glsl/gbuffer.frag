@@ -71,9 +71,9 @@ void main() {
     if (!gl_FrontFacing && !two_sided) discard;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
     // Every texture is read before the alpha test discards: implicit derivatives need the whole quad.
-    vec4 base = sample_texture(v_textures.x, v_uv_base_glow.xy, vec4(1.0));
-    vec4 glow = sample_texture(v_textures.y, v_uv_base_glow.zw, vec4(1.0));
-    vec4 bump = sample_texture(v_textures.z, v_uv_normal, vec4(0.5, 0.5, 1.0, 1.0));
+    vec4 base = SLOT_TEXEL(SLOT_BASE, v_uv_base_glow.xy, vec4(1.0));
+    vec4 glow = SLOT_TEXEL(SLOT_EMISSIVE, v_uv_base_glow.zw, vec4(1.0));
+    vec4 bump = SLOT_TEXEL(SLOT_NORMAL, v_uv_normal, vec4(0.5, 0.5, 1.0, 1.0));
     if (fragment_alpha(base) < v_alpha.y) discard;
     // Back faces of two-sided materials: the whole tangent frame turns with the normal.
     n = mapped_normal(bump, n) * (gl_FrontFacing ? 1.0 : -1.0);

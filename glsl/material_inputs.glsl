@@ -1,7 +1,7 @@
 // material_inputs.glsl — what the MATERIAL_INPUTS_ON shaders read of a material beyond its factors:
 // its texture slots (with KHR_texture_transform) and alpha, from the MaterialInputs buffer, sampled
-// from the `textures` array: the vertex stage reads the buffer (pass_material_inputs), the fragment
-// stage samples (sample_texture, mapped_normal).
+// from the draw's `material_textures`: the vertex stage reads the buffer (pass_material_inputs), the
+// fragment stage samples (SLOT_TEXEL, mapped_normal).
 //
 //   tint  = baseColorTexture.rgb × COLOR_0.rgb    multiplies kd (and ka when ka follows kd)
 //   glow  = emissiveTexture.rgb                   multiplies ke
@@ -16,7 +16,7 @@
 struct TextureSlot {
     vec4 s;          // xyz: the transform's first row, u' = s.x·u + s.y·v + s.z; w: a normal map's scale
     vec4 t;          // xyz: its second row (v')
-    uvec4 which;     // x: index into textures[], or NO_TEXTURE; y: the TEXCOORD set (0 or 1)
+    uvec4 which;     // x: the scene's texture, or NO_TEXTURE; y: the TEXCOORD set (0 or 1)
 };
 
 // std430, 160 bytes; mirrored by GpuMaterialInputs in src/gpu/types.rs.
@@ -37,7 +37,7 @@ layout(location = 3) VARYING vec4 v_uv_base_glow;     // xy: the base colour slo
 layout(location = 4) VARYING vec2 v_uv_normal;        // the normal map slot's uv
 layout(location = 5) VARYING vec4 v_color;            // COLOR_0
 layout(location = 6) VARYING vec4 v_tangent;          // world space; w: the bitangent's sign
-layout(location = 8) flat VARYING uvec4 v_textures;   // xyz: base, emissive, normal texture index, or NO_TEXTURE
+layout(location = 8) flat VARYING uvec4 v_textures;   // xyz: base, emissive, normal texture, or NO_TEXTURE
 layout(location = 9) flat VARYING vec4 v_alpha;       // x: baseColorFactor.a; y: the MASK cutoff, or -1; z: the normal map's scale
 #endif
 
@@ -64,27 +64,21 @@ void pass_material_inputs(uint material, vec2 uv0, vec2 uv1, vec4 color, vec4 ta
 
 // Fragment stage: the including shader defines TEXTURES_BINDING, its binding's number.
 #ifdef TEXTURES_BINDING
-layout(set = 0, binding = TEXTURES_BINDING) uniform sampler2D textures[MAX_TEXTURES];
+// The draw's material's textures (MATERIAL_TEXTURES of them): each draw binds the set of its
+// mesh's material, the white texel in a slot without a texture. Indexed by the constant slot
+// numbers below only: without shaderSampledImageArrayDynamicIndexing (optional in Vulkan; lavapipe
+// lacks it) an array of samplers may be indexed only by constant integral expressions.
+layout(set = 0, binding = TEXTURES_BINDING) uniform sampler2D material_textures[MATERIAL_TEXTURES];
+#define SLOT_BASE 0
+#define SLOT_EMISSIVE 1
+#define SLOT_NORMAL 2
 
-// The texel of texture `index` (filtered as its sampler says), or `none` for NO_TEXTURE. Each case
-// indexes the array with a constant: without shaderSampledImageArrayDynamicIndexing (optional in
-// Vulkan; lavapipe lacks it) an array of samplers may be indexed only by constant integral
-// expressions. The index is the same for a whole draw (one material per mesh range, which scene
-// validation checks), so one case runs per draw and the implicit derivatives stay in uniform
-// control flow.
-#if MAX_TEXTURES != 16
-#error sample_texture has one case per texture slot: MAX_TEXTURES of them
-#endif
-#define TEXTURE_CASE(i) case i: return texture(textures[i], uv);
-vec4 sample_texture(uint index, vec2 uv, vec4 none) {
-    switch (index) {
-        TEXTURE_CASE(0u) TEXTURE_CASE(1u) TEXTURE_CASE(2u) TEXTURE_CASE(3u)
-        TEXTURE_CASE(4u) TEXTURE_CASE(5u) TEXTURE_CASE(6u) TEXTURE_CASE(7u)
-        TEXTURE_CASE(8u) TEXTURE_CASE(9u) TEXTURE_CASE(10u) TEXTURE_CASE(11u)
-        TEXTURE_CASE(12u) TEXTURE_CASE(13u) TEXTURE_CASE(14u) TEXTURE_CASE(15u)
-    }
-    return none;
-}
+// The texel of slot `slot` (SLOT_BASE, SLOT_EMISSIVE, SLOT_NORMAL) at `uv`, filtered as its sampler
+// says, or `none` where the material has no texture there. Whether it has is the same for a whole
+// draw (one material per mesh range, which scene validation checks), so the implicit derivatives
+// stay in uniform control flow.
+#define SLOT_TEXEL(slot, uv, none) \
+    (v_textures[slot] == NO_TEXTURE ? (none) : texture(material_textures[slot], (uv)))
 
 // The fragment's alpha: baseColorFactor.a × the base texel's alpha × COLOR_0.a.
 float fragment_alpha(vec4 base) {

@@ -46,10 +46,10 @@ void main() {
     // glTF: single-sided materials are back-face culled.
     if (!gl_FrontFacing && !two_sided) discard;
 #if MATERIAL_INPUTS == MATERIAL_INPUTS_ON
-    vec4 base = sample_texture(v_textures.x, v_uv_base_glow.xy, vec4(1.0));
+    vec4 base = SLOT_TEXEL(SLOT_BASE, v_uv_base_glow.xy, vec4(1.0));
 #if METHOD == METHOD_FORWARD
-    vec4 glow = sample_texture(v_textures.y, v_uv_base_glow.zw, vec4(1.0));
-    vec4 bump = sample_texture(v_textures.z, v_uv_normal, vec4(0.5, 0.5, 1.0, 1.0));
+    vec4 glow = SLOT_TEXEL(SLOT_EMISSIVE, v_uv_base_glow.zw, vec4(1.0));
+    vec4 bump = SLOT_TEXEL(SLOT_NORMAL, v_uv_normal, vec4(0.5, 0.5, 1.0, 1.0));
 #endif
     if (fragment_alpha(base) < v_alpha.y) discard;
 #if METHOD == METHOD_FORWARD

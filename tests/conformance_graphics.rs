@@ -270,7 +270,7 @@ type Restriction = fn(&mut Capabilities);
 #[test]
 fn a_pipeline_refuses_more_descriptors_per_stage_than_the_device_allows() {
     // The forward fragment shader reads colours, materials and lights (3 storage buffers) and, with
-    // material inputs, samples the 16-texture array.
+    // material inputs, samples its material's 3 textures.
     let variant = |name: &str| illume::gpu::reflection::variant(name).unwrap();
     let (vs, fs) = (variant("raster_color.vert.m2t1"), variant("raster_color.frag.m2t1"));
     let targets = GraphicsTargets {
@@ -280,8 +280,8 @@ fn a_pipeline_refuses_more_descriptors_per_stage_than_the_device_allows() {
     };
     let restrictions: [(Restriction, &str); 4] = [
         (|c| c.limits.max_per_stage_descriptor_storage_buffers = 2, "3 storage buffer descriptors in the fragment stage"),
-        (|c| c.limits.max_per_stage_descriptor_samplers = 8, "16 sampler descriptors in the fragment stage"),
-        (|c| c.limits.max_per_stage_resources = 16, "20 resources in the fragment stage"),
+        (|c| c.limits.max_per_stage_descriptor_samplers = 2, "3 sampler descriptors in the fragment stage"),
+        (|c| c.limits.max_per_stage_resources = 6, "7 resources in the fragment stage"),
         (
             |c| c.limits.max_fragment_combined_output_resources = 3,
             "4 colour attachments, storage buffers and storage images in the fragment stage",

@@ -2,8 +2,8 @@
 //! VkDescriptorPool's sets and descriptors of each type are counted, and a set that would exceed its
 //! maxSets or a pool size is VK_ERROR_OUT_OF_POOL_MEMORY (vkAllocateDescriptorSets) everywhere,
 //! lavapipe included, which itself would allocate beyond. A thousand frames of textured and
-//! untextured scenes in changing methods, among them frames of five texture arrays (80 combined
-//! image samplers, more than the first pool holds), keep at most two pools, and one between frames
+//! untextured scenes in changing methods, among them frames of five methods' sets (8 sets and 32
+//! storage buffers, more than the first pool holds), keep at most two pools, and one between frames
 //! once the pool has grown.
 
 mod common;

@@ -22,10 +22,16 @@ pub const UNIFORM_LIGHTS: u32 = 170;
 /// (its `few_materials` array: 256 × 64 bytes = 16 KiB, the maxUniformBufferRange every device allows).
 pub const UNIFORM_MATERIALS: u32 = 256;
 
-/// The texture array's length in the material-input shaders (`textures[MAX_TEXTURES]`): a scene may
-/// use one fewer textures (each a glTF texture in one colour space; one slot stays white). 16 is
-/// the maxPerStageDescriptorSamplers every Vulkan device allows (lavapipe allows 32).
+/// The most textures a scene uploads, the white texel included: a scene may use one fewer (each a
+/// glTF texture in one colour space). A draw binds only its material's [`MATERIAL_TEXTURES`], so
+/// no device limit depends on this number.
 pub const MAX_TEXTURES: u32 = 16;
+
+/// The texture array a material-input draw samples (`material_textures[MATERIAL_TEXTURES]` in
+/// material_inputs.glsl): its material's base colour, emissive and normal map textures, in that
+/// order, the white texel in a slot without one. Indexed by constants only: an array of samplers
+/// indexed otherwise needs shaderSampledImageArrayDynamicIndexing, which not every device has.
+pub const MATERIAL_TEXTURES: u32 = 3;
 
 /// A material's texture slot without a texture (`TextureSlot.which.x`).
 pub const NO_TEXTURE: u32 = u32::MAX;
@@ -227,7 +233,7 @@ pub fn glsl_header() -> String {
         ("GBUFFER_OUTPUTS_SURFACE", gbuffer_outputs::SURFACE),
         ("MATERIAL_INPUTS_OFF", material_inputs::OFF),
         ("MATERIAL_INPUTS_ON", material_inputs::ON),
-        ("MAX_TEXTURES", MAX_TEXTURES),
+        ("MATERIAL_TEXTURES", MATERIAL_TEXTURES),
         ("SURFACE_FETCH_STORAGE", surface_fetch::STORAGE),
         ("SURFACE_FETCH_UNIFORM", surface_fetch::UNIFORM),
         ("SURFACE_FETCH_UNIFORM_MATERIALS", surface_fetch::UNIFORM_MATERIALS),

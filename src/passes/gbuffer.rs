@@ -14,7 +14,7 @@
 //! draw keeps the first surface drawn there, the second draw's EQUAL the last.
 
 use super::plan::FrameInputs;
-use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
+use super::raster::{self, Load, MaterialSets, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
 use super::Pass;
 use crate::error::Error;
 use crate::error::Result;
@@ -75,7 +75,8 @@ impl GBufferDraws {
 pub struct GBufferPass<'f> {
     f: &'f FrameInputs<'f>,
     pipeline: Arc<Pipeline>,
-    set: vk::DescriptorSet,
+    /// The draws' sets: one per distinct material texture array among the Phong meshes.
+    sets: MaterialSets,
     params: GBufferParams,
     /// Writes mesh ids into the targets' mesh image (else [`GBufferSurfacePass`] does, or the frame
     /// has none).
@@ -122,18 +123,12 @@ impl<'f> GBufferPass<'f> {
         let pipeline = f
             .pipelines
             .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &[], name))?;
-        let mut set = f.descriptors.set(&pipeline).storage_buffer(b::MATERIALS, &f.scene.materials);
-        if let Some(s) = &f.scene.surface {
-            set = set
-                .storage_buffer(gbuffer_vert::MATERIAL_INPUTS_BUFFER, &s.materials)
-                .sampled_images(b::TEXTURES, &s.textures.bindings());
-        }
-        let set = set.write("gbuffer set")?;
+        let sets = phong_sets(f, &pipeline, "gbuffer set")?;
         let c = f.constants;
         Ok(Some(GBufferPass {
             f,
             pipeline,
-            set,
+            sets,
             params: GBufferParams { view_proj: c.view_proj, eye: c.eye, forward: c.forward },
             mesh_ids,
             surface,
@@ -192,9 +187,9 @@ impl Pass for GBufferPass<'_> {
         let store = if self.surface_follows || self.f.meshes.rastered() { Store::Keep } else { Store::Discard };
         let depth = raster::attachment(&t.depth, Access::DepthAttachmentReadWrite.info().layout, DEPTH_CLEAR, store);
         raster::begin_rendering(device, cmd, t.extent, &colors, &depth);
-        self.pipeline.bind(cmd, self.set);
+        self.pipeline.bind(cmd, self.sets.first());
         self.pipeline.push(cmd, &self.params);
-        draw_phong(self.f, device, cmd);
+        draw_phong(self.f, device, cmd, &self.pipeline, &self.sets);
         raster::end_rendering(device, cmd);
     }
 }
@@ -213,11 +208,30 @@ fn mesh_attachment(image: &Image) -> vk::RenderingAttachmentInfo<'static> {
     raster::attachment(image, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, no_geometry, Store::Keep)
 }
 
-/// Binds the scene and draws the Phong meshes, one draw per mesh, in the frame's order. The first
-/// instance is the mesh's index: the mesh-id variant writes it (gl_InstanceIndex).
-fn draw_phong(f: &FrameInputs<'_>, device: &Device, cmd: vk::CommandBuffer) {
+/// The G-buffer sets of `pipeline` (either draw's), one per material texture array among the
+/// Phong meshes ([`MaterialSets`]), in [`draw_phong`]'s order.
+fn phong_sets(f: &FrameInputs<'_>, pipeline: &Pipeline, name: &str) -> Result<MaterialSets> {
+    let meshes: Vec<usize> = f.meshes.indices(ShadingMethod::Phong).collect();
+    MaterialSets::new(f.scene, &meshes, |textures| {
+        let set = f.descriptors.set(pipeline).storage_buffer(b::MATERIALS, &f.scene.materials);
+        match (&f.scene.surface, textures) {
+            (Some(s), Some(textures)) => set
+                .storage_buffer(gbuffer_vert::MATERIAL_INPUTS_BUFFER, &s.materials)
+                .sampled_images(b::MATERIAL_TEXTURES, &textures),
+            _ => set,
+        }
+        .write(name)
+    })
+}
+
+/// Binds the scene and draws the Phong meshes, one draw per mesh, in the frame's order, each with
+/// its set of `sets` (`pipeline` bound with the first). The first instance is the mesh's index:
+/// the mesh-id variant writes it (gl_InstanceIndex).
+fn draw_phong(f: &FrameInputs<'_>, device: &Device, cmd: vk::CommandBuffer, pipeline: &Pipeline, sets: &MaterialSets) {
     raster::bind_scene(device, cmd, f.targets.extent, f.scene);
-    for (range, mesh) in f.meshes.phong.iter().zip(f.meshes.indices(ShadingMethod::Phong)) {
+    let mut bound = sets.first();
+    for (draw, (range, mesh)) in f.meshes.phong.iter().zip(f.meshes.indices(ShadingMethod::Phong)).enumerate() {
+        sets.bind_for(device, cmd, pipeline, draw, &mut bound);
         raster::draw(device, cmd, range, mesh as u32);
     }
 }
@@ -232,7 +246,8 @@ pub struct GBufferSurfacePass<'f> {
     /// The mesh id image, in frames that read mesh ids back.
     mesh: Option<&'f Image>,
     pipeline: Arc<Pipeline>,
-    set: vk::DescriptorSet,
+    /// The draws' sets: one per distinct material texture array among the Phong meshes.
+    sets: MaterialSets,
     params: GBufferParams,
 }
 
@@ -270,16 +285,10 @@ impl<'f> GBufferSurfacePass<'f> {
         let pipeline = f
             .pipelines
             .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets_info, &[], name))?;
-        let mut set = f.descriptors.set(&pipeline).storage_buffer(b::MATERIALS, &f.scene.materials);
-        if let Some(s) = &f.scene.surface {
-            set = set
-                .storage_buffer(gbuffer_vert::MATERIAL_INPUTS_BUFFER, &s.materials)
-                .sampled_images(b::TEXTURES, &s.textures.bindings());
-        }
-        let set = set.write("gbuffer second draw set")?;
+        let sets = phong_sets(f, &pipeline, "gbuffer second draw set")?;
         let c = f.constants;
         let params = GBufferParams { view_proj: c.view_proj, eye: c.eye, forward: c.forward };
-        Ok(Some(GBufferSurfacePass { f, targets, mesh, pipeline, set, params }))
+        Ok(Some(GBufferSurfacePass { f, targets, mesh, pipeline, sets, params }))
     }
 }
 
@@ -322,9 +331,9 @@ impl Pass for GBufferSurfacePass<'_> {
         let store = if self.f.meshes.rastered() { Store::Keep } else { Store::Discard };
         let depth = raster::attachment(&t.depth, Access::DepthAttachmentReadWrite.info().layout, Load::Keep, store);
         raster::begin_rendering(device, cmd, t.extent, &colors, &depth);
-        self.pipeline.bind(cmd, self.set);
+        self.pipeline.bind(cmd, self.sets.first());
         self.pipeline.push(cmd, &self.params);
-        draw_phong(self.f, device, cmd);
+        draw_phong(self.f, device, cmd, &self.pipeline, &self.sets);
         raster::end_rendering(device, cmd);
     }
 }

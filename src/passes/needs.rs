@@ -12,7 +12,7 @@
 //! | subgroup arithmetic + ballot in compute | in-pass culling (its tile-bounds reduction) | "in-pass culling needs subgroup arithmetic …" |
 //! | timestamps on the queue | per-pass GPU times | one host wall-clock time for the frame |
 //! | `pipelineStatisticsQuery` | invocation counts per pass | none reported |
-//! | `shaderSampledImageArrayDynamicIndexing` | none: the material-input shaders pick a texture of their array by a switch of constant indices (material_inputs.glsl) | (not requested) |
+//! | `shaderSampledImageArrayDynamicIndexing` | none: each material-input draw binds its material's own textures, indexed by constants (material_inputs.glsl) | (not requested) |
 //! | `fullDrawIndexUint32` | index values past maxDrawIndexedIndexValue | "… needs index values up to …" |
 //! | maxStorageBufferRange | the surface lighting and colour raster passes' buffers | bound in windows (passes/windows.rs) |
 //! | maxComputeWorkGroupCount | every dispatch | the grid in pieces, one vkCmdDispatch each with its offset pushed (Pipeline::pieces) |

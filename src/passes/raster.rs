@@ -1,10 +1,13 @@
 //! What the two raster passes (G-buffer, colour raster) share: the scene's vertex layout, the depth
-//! attachment's convention, attachment load/store choices, and binding and drawing the scene.
+//! attachment's convention, attachment load/store choices, binding and drawing the scene, and each
+//! draw's descriptor set with its material's textures.
 
+use crate::error::Result;
+use crate::gpu::interface::{MATERIAL_TEXTURES, NO_TEXTURE};
 use crate::resources::GpuScene;
 use crate::scene::{MeshRange, SurfaceVertex, Vertex};
-use crate::vulkan::pipeline::VertexLayout;
-use crate::vulkan::{Device, Image};
+use crate::vulkan::pipeline::{Pipeline, VertexLayout};
+use crate::vulkan::{Device, Image, Sampler};
 use ash::vk;
 use std::mem::{offset_of, size_of};
 
@@ -129,4 +132,77 @@ pub fn draw_indexed(device: &Device, cmd: vk::CommandBuffer, first: u32, count: 
     // bound; the range was validated against the index buffer, and the offset keeps every vertex
     // within the bound vertex buffer (raster_color.rs).
     unsafe { device.raw.cmd_draw_indexed(cmd, count, 1, first, vertex_offset, first_instance) };
+}
+
+/// A material's texture array as a set binds it (`material_textures` in material_inputs.glsl).
+pub type MaterialTextures<'s> = [(&'s Image, &'s Sampler); MATERIAL_TEXTURES as usize];
+
+/// One pipeline's descriptor sets for a sequence of draws, alike but for the material textures:
+/// one set per distinct texture array among the draws' meshes, so that no shader picks a texture
+/// by a dynamic index into a descriptor array (that needs shaderSampledImageArrayDynamicIndexing).
+/// A scene without surface inputs binds no textures: one set serves every draw.
+pub struct MaterialSets {
+    sets: Vec<vk::DescriptorSet>,
+    /// Each draw's set (an index into `sets`), in draw order.
+    of_draw: Vec<usize>,
+}
+
+impl MaterialSets {
+    /// The sets for draws of `meshes` (each draw's mesh, in draw order), each written by `write`
+    /// with its material's textures (None for a scene without surface inputs). At least one set,
+    /// with white texels where there are no draws, so that a pass can bind one before drawing.
+    pub fn new<'s>(
+        scene: &'s GpuScene,
+        meshes: &[usize],
+        mut write: impl FnMut(Option<MaterialTextures<'s>>) -> Result<vk::DescriptorSet>,
+    ) -> Result<Self> {
+        let Some(surface) = &scene.surface else {
+            return Ok(MaterialSets { sets: vec![write(None)?], of_draw: vec![0; meshes.len()] });
+        };
+        let none = [NO_TEXTURE; MATERIAL_TEXTURES as usize];
+        let mut keys = Vec::new();
+        let mut of_draw = Vec::with_capacity(meshes.len());
+        for &m in meshes {
+            let key = surface.mesh_textures.get(m).copied().unwrap_or(none);
+            let at = keys.iter().position(|&k| k == key).unwrap_or_else(|| {
+                keys.push(key);
+                keys.len() - 1
+            });
+            of_draw.push(at);
+        }
+        if keys.is_empty() {
+            keys.push(none);
+        }
+        let sets = keys.iter().map(|&k| write(Some(surface.textures.material_bindings(k)))).collect::<Result<_>>()?;
+        Ok(MaterialSets { sets, of_draw })
+    }
+
+    /// The set to bind with the pipeline, before the first draw.
+    pub fn first(&self) -> vk::DescriptorSet {
+        self.of_draw.first().map_or(self.sets[0], |&i| self.sets[i])
+    }
+
+    /// Draw `draw`'s set.
+    pub fn of(&self, draw: usize) -> vk::DescriptorSet {
+        self.sets[self.of_draw[draw]]
+    }
+
+    /// Binds draw `draw`'s set where `bound`, the set bound now, is another, and makes it `bound`.
+    pub fn bind_for(
+        &self,
+        device: &Device,
+        cmd: vk::CommandBuffer,
+        pipeline: &Pipeline,
+        draw: usize,
+        bound: &mut vk::DescriptorSet,
+    ) {
+        let set = self.of(draw);
+        if set != *bound {
+            // SAFETY: `cmd` is recording with `pipeline` bound; the set was allocated for its
+            // layout and lives until the frame's fence signals. The push constants stay: the
+            // layout is the same.
+            unsafe { device.raw.cmd_bind_descriptor_sets(cmd, pipeline.bind_point, pipeline.layout, 0, &[set], &[]) };
+            *bound = set;
+        }
+    }
 }

@@ -10,8 +10,8 @@
 
 use super::needs;
 use super::plan::FrameInputs;
-use super::raster::{self, Load, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
-use super::windows::{self, Batch, Item, Space};
+use super::raster::{self, Load, MaterialSets, Store, DEPTH_CLEAR, VERTEX_LAYOUT};
+use super::windows::{self, Batch, Item, Piece, Space};
 use super::{method_code, Pass};
 use crate::error::Result;
 use crate::gpu::features::lighting_constants;
@@ -33,9 +33,10 @@ struct Draws<'f> {
     /// fills the binding, which its shaders do not read).
     colors: BufferRange<'f>,
     pipeline: Arc<Pipeline>,
-    /// One set per window of the colours (passes/windows.rs; one set where they fit whole), with
-    /// the draws (index ranges) that read through it.
-    sets: Vec<(vk::DescriptorSet, Batch)>,
+    /// The sets of each window of the colours (passes/windows.rs; one window where they fit
+    /// whole): one per distinct material texture array among its draws (index ranges), which
+    /// read through the window.
+    sets: Vec<(MaterialSets, Batch)>,
 }
 
 /// The colours a draw reads: flat's by triangle, Gouraud's by vertex.
@@ -154,31 +155,36 @@ fn method_draws<'f>(
         .get(name, |cache, name| Pipeline::graphics(f.device, cache, vs, fs, &VERTEX_LAYOUT, &targets, &constants, name))?;
     // Each piece's index range, and the colours it reads: its triangles (flat) or the
     // vertices its indices reference (Gouraud). Forward reads no colours.
-    let items = meshes
+    let pieces: Vec<(usize, &Piece)> = meshes.iter().flat_map(|&m| s.pieces[m].iter().map(move |p| (m, p))).collect();
+    let items = pieces
         .iter()
-        .flat_map(|&m| &s.pieces[m])
-        .map(|p| {
+        .map(|&(_, p)| {
             let triangles = (p.first_index / 3, (p.first_index + p.index_count) / 3);
             let span = if method == ShadingMethod::Gouraud { p.vertices } else { triangles };
             Item { first: p.first_index, count: p.index_count, spans: [span, (0, 0)] }
         })
         .collect();
+    // Batches keep the items' order: each batch's draws are the next pieces.
+    let mut piece_meshes = pieces.iter().map(|&(m, _)| m);
     let mut sets = Vec::new();
     for batch in windows::batches(items, COLOR_SPACE, caps, fits || method == ShadingMethod::Forward) {
-        let set = f
-            .descriptors
-            .set(&pipeline)
-            .storage_buffer(b::COLORS, batch.bounds[0].range(colors.buffer, windows::COLOR_BYTES, colors))
-            .storage_buffer(b::MATERIALS, &s.materials)
-            .storage_buffer(b::LIGHTS, f.buffers.lights());
-        let set = match &s.surface {
-            Some(i) => set
-                .storage_buffer(raster_color_vert::MATERIAL_INPUTS_BUFFER, &i.materials)
-                .sampled_images(b::TEXTURES, &i.textures.bindings()),
-            None => set,
-        }
-        .write("raster colour set")?;
-        sets.push((set, batch));
+        let draw_meshes: Vec<usize> = piece_meshes.by_ref().take(batch.items.len()).collect();
+        let batch_sets = MaterialSets::new(s, &draw_meshes, |textures| {
+            let set = f
+                .descriptors
+                .set(&pipeline)
+                .storage_buffer(b::COLORS, batch.bounds[0].range(colors.buffer, windows::COLOR_BYTES, colors))
+                .storage_buffer(b::MATERIALS, &s.materials)
+                .storage_buffer(b::LIGHTS, f.buffers.lights());
+            match (&s.surface, textures) {
+                (Some(i), Some(textures)) => set
+                    .storage_buffer(raster_color_vert::MATERIAL_INPUTS_BUFFER, &i.materials)
+                    .sampled_images(b::MATERIAL_TEXTURES, &textures),
+                _ => set,
+            }
+            .write("raster colour set")
+        })?;
+        sets.push((batch_sets, batch));
     }
     Ok(Draws { method, colors, pipeline, sets })
 }
@@ -188,8 +194,9 @@ fn record_draws(f: &FrameInputs<'_>, device: &Device, cmd: vk::CommandBuffer, dr
     let c = f.constants;
     let params = RasterParams { view_proj: c.view_proj, eye: c.eye, ambient: c.ambient, counts: [0, f.light_count(), 0, 0] };
     for d in draws {
-        for (set, batch) in &d.sets {
-            d.pipeline.bind(cmd, *set);
+        for (sets, batch) in &d.sets {
+            let mut bound = sets.first();
+            d.pipeline.bind(cmd, bound);
             let base = batch.bounds[0].base();
             // Gouraud reads its vertices' colours at gl_VertexIndex: a window from vertex `base`
             // is read with the vertex buffer bound from `base` too and the draw's vertex offset
@@ -200,7 +207,8 @@ fn record_draws(f: &FrameInputs<'_>, device: &Device, cmd: vk::CommandBuffer, dr
             } else {
                 0
             };
-            for item in &batch.items {
+            for (draw, item) in batch.items.iter().enumerate() {
+                sets.bind_for(device, cmd, &d.pipeline, draw, &mut bound);
                 // Flat reads its triangle's colour at (the draw's first triangle + gl_PrimitiveID),
                 // counted from the window.
                 let first_triangle = if d.method == ShadingMethod::Flat { item.first / 3 - base } else { 0 };

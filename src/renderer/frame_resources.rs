@@ -13,12 +13,13 @@ use std::time::Duration;
 /// The most passes a frame times (vertex and triangle lighting, G-buffer, tile culling, lighting,
 /// raster, readback).
 const MAX_PASSES: u32 = 8;
-/// What the descriptor pool first holds: what one method's frame takes (counted: a textured scene's
-/// Phong frame with a blended mesh takes 3 sets, 6 storage images, 14 storage buffers, 2 uniform
-/// buffers and two texture arrays). A frame that takes more makes the pool grow to what it took
-/// (DescriptorPool), so that frames of several methods, or of a scene split into windows, get a
-/// pool their size after the first of them.
-const FIRST_POOL: PoolCounts = PoolCounts { sets: 4, descriptors: [8, 16, 4, 2 * crate::gpu::interface::MAX_TEXTURES, 4] };
+/// What the descriptor pool first holds: what one method's frame of the textured example takes
+/// (counted: its Phong frame with a blended mesh takes 6 sets, one per material for the G-buffer's
+/// draws, 4 storage images, 15 storage buffers, 2 uniform buffers and five 3-texture arrays; its flat
+/// frame 26 storage buffers). A frame that takes more makes the pool grow to what it took
+/// (DescriptorPool), so that frames of several methods, of more materials, or of a scene split into
+/// windows, get a pool their size after the first of them.
+const FIRST_POOL: PoolCounts = PoolCounts { sets: 6, descriptors: [8, 26, 4, 15, 4] };
 
 pub(crate) struct FrameResources {
     pub commands: Commands,

@@ -2,12 +2,12 @@
 //! through a staging buffer. Lights are per frame (they are made camera-relative for each view).
 
 use crate::error::{Error, Result};
-use crate::gpu::interface::UNIFORM_MATERIALS;
+use crate::gpu::interface::{MATERIAL_TEXTURES, NO_TEXTURE, UNIFORM_MATERIALS};
 use crate::gpu::{GpuMaterial, GpuMaterialInputs};
 use crate::passes::windows::{self, Piece};
 use crate::renderer::Context;
 use crate::resources::{AlphaUse, GpuTextures};
-use crate::scene::{AlphaMode, Scene};
+use crate::scene::{AlphaMode, MeshRange, Scene};
 use crate::vulkan::{Buffer, Device, Feature, MemoryLocation};
 use ash::vk;
 use std::sync::Arc;
@@ -41,6 +41,11 @@ pub struct SurfaceInputs {
     /// Each material's texture slots and alpha (`MaterialInputs` in material_inputs.glsl).
     pub materials: Buffer,
     pub textures: GpuTextures,
+    /// Each mesh's material's base colour, emissive and normal map textures (`Scene::textures`
+    /// indices, NO_TEXTURE where a slot has none; all NO_TEXTURE for a mesh without indices): the
+    /// `material_textures` its draws bind (GpuTextures::material_bindings). One material per mesh
+    /// is what scene validation checks of a scene with surface inputs.
+    pub mesh_textures: Vec<[u32; MATERIAL_TEXTURES as usize]>,
 }
 
 impl GpuScene {
@@ -85,6 +90,7 @@ impl GpuScene {
         )?;
         let surface = if scene.has_surface_inputs() {
             let inputs: Vec<GpuMaterialInputs> = scene.materials.iter().map(GpuMaterialInputs::new).collect();
+            let mesh_textures = meshes.iter().map(|m| mesh_textures(scene, &inputs, m)).collect();
             Some(SurfaceInputs {
                 vertices: upload(
                     ctx,
@@ -95,6 +101,7 @@ impl GpuScene {
                 )?,
                 materials: upload(ctx, bytemuck::cast_slice(&inputs), vk::BufferUsageFlags::STORAGE_BUFFER, "material inputs")?,
                 textures: GpuTextures::new(ctx, &scene.textures, &alpha_uses(scene))?,
+                mesh_textures,
             })
         } else {
             None
@@ -132,6 +139,15 @@ fn check_index_values(device: &Device, vertices: usize) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+/// The textures of `mesh`'s material, slot by slot as the shaders read them (`inputs`, the
+/// MaterialInputs buffer's contents): the material of its first index's vertex, which every vertex
+/// its indices reach shares (scene validation).
+fn mesh_textures(scene: &Scene, inputs: &[GpuMaterialInputs], mesh: &MeshRange) -> [u32; MATERIAL_TEXTURES as usize] {
+    let first = (mesh.index_count > 0).then(|| scene.indices.get(mesh.first_index as usize)).flatten();
+    let material = first.and_then(|&i| scene.vertices.get(i as usize)).and_then(|v| inputs.get(v.material as usize));
+    material.map_or([NO_TEXTURE; MATERIAL_TEXTURES as usize], |m| [m.base.which[0], m.emissive.which[0], m.normal.which[0]])
 }
 
 /// How each texture's alpha is averaged into its mip levels: as coverage where a MASK or BLEND

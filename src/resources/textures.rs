@@ -1,6 +1,6 @@
 //! A scene's textures on the GPU: each [`Texture`] as a sampled image with its mip chain and a
-//! sampler made from its glTF sampler, uploaded once, and the array the material-input shaders
-//! bind (`textures[MAX_TEXTURES]`, the unused slots filled with one white texel).
+//! sampler made from its glTF sampler, uploaded once, and each material's array of them that the
+//! material-input shaders bind (`material_textures`, the white texel in a slot without a texture).
 //!
 //! Mip levels are made on the host, each level a box average of the one above in linear light
 //! (sRGB texels decoded first, so that a checker averages to the grey it looks like from afar), and
@@ -11,7 +11,7 @@
 //! way until it fits (its first mip levels are skipped), with a warning.
 
 use crate::error::{Error, Result};
-use crate::gpu::interface::MAX_TEXTURES;
+use crate::gpu::interface::{MATERIAL_TEXTURES, MAX_TEXTURES};
 use crate::renderer::Context;
 use crate::scene::surface::{ColorSpace, Filter, Sampler as SamplerDesc, Wrap};
 use crate::scene::Texture;
@@ -53,7 +53,7 @@ impl GpuTextures {
     pub fn new(ctx: &Context, textures: &[Texture], alpha: &[AlphaUse]) -> Result<Self> {
         if textures.len() > MAX_TEXTURES as usize - 1 {
             return Err(Error::InvalidScene(format!(
-                "the scene uses {} textures; illume binds at most {} (MAX_TEXTURES, one slot kept for 'no texture')",
+                "the scene uses {} textures; illume uploads at most {} (MAX_TEXTURES less the white texel)",
                 textures.len(),
                 MAX_TEXTURES - 1
             )));
@@ -145,15 +145,19 @@ impl GpuTextures {
         self.images.iter().map(|i| i.extent).collect()
     }
 
-    /// The texture array's descriptors: the scene's textures, then the white texel in every slot left.
-    pub fn bindings(&self) -> Vec<(&Image, &Sampler)> {
+    /// A material's texture array (`material_textures` in material_inputs.glsl): the textures of
+    /// its base colour, emissive and normal map slots (`Scene::textures` indices), the white texel
+    /// for NO_TEXTURE.
+    pub fn material_bindings(
+        &self,
+        slots: [u32; MATERIAL_TEXTURES as usize],
+    ) -> [(&Image, &Sampler); MATERIAL_TEXTURES as usize] {
         let white = self.images.len() - 1;
-        (0..MAX_TEXTURES as usize)
-            .map(|slot| {
-                let i = slot.min(white);
-                (&self.images[i], &self.samplers[self.sampler_of[i]])
-            })
-            .collect()
+        slots.map(|t| {
+            // NO_TEXTURE is past every texture: the white texel.
+            let i = (t as usize).min(white);
+            (&self.images[i], &self.samplers[self.sampler_of[i]])
+        })
     }
 }
 

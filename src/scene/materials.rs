@@ -158,8 +158,7 @@ pub(crate) struct TextureTable<'d> {
     pub over_limit: Vec<String>,
 }
 
-/// How many textures a scene's shaders can bind: the texture array's length less the slot kept white
-/// for "no texture". Beyond it, a material slot keeps its factors (one warning, or under `--strict`
+/// How many textures a scene uploads: MAX_TEXTURES less the white texel kept for "no texture". Beyond it, a material slot keeps its factors (one warning, or under `--strict`
 /// an error), so that a scene with many textures still renders.
 pub const MAX_SCENE_TEXTURES: usize = crate::gpu::interface::MAX_TEXTURES as usize - 1;
 
