@@ -1,7 +1,8 @@
 //! The GPU's material inputs against hand-computed answers, in every shading method where they
 //! apply: a 2 × 2 nearest-filtered texture on a plane seen square-on under a light from straight
 //! above (each quadrant's colour is its texel's linear value × kd), emission with no light at all,
-//! COLOR_0, and an alpha mask that shows the background in flat, Gouraud, Phong and forward alike.
+//! COLOR_0, an alpha mask that shows the background in flat, Gouraud, Phong and forward alike, and
+//! meshes of different materials each sampling its own material's textures.
 //! The orthographic camera looks down −Z at the plane z = 0 over [−1, 1]², so the image's four
 //! quadrants are the texture's four texels (uv (0, 0) at the top-left, as glTF has it).
 
@@ -390,5 +391,60 @@ fn blended_surfaces_are_drawn_over_the_opaque_image_back_to_front() {
         scene.surface = vec![SurfaceVertex::default(); scene.vertices.len()];
         let pixels = render(&scene, method);
         assert_near(&format!("{method:?}: blended"), quadrant(&pixels, 0, 0), DVec3::new(0.5, 0.25, 0.25));
+    }
+}
+
+#[test]
+fn each_mesh_samples_its_own_materials_textures() {
+    // Four quads, one per image quadrant, each with its own material: base colour textures 0, 1
+    // and 2 (1 × 1 texels, so the uv does not matter) in scene order reversed, the third also
+    // glowing through texture 0, the fourth without textures (the white texel). Each draw binds
+    // its material's textures: a quadrant showing another mesh's texel is a wrong binding. In the
+    // G-buffer of one draw and of two (a device with 4 colour attachments: the second draw samples
+    // too) and forward.
+    let one = |texel: [u8; 4]| Texture {
+        name: format!("{texel:?}"),
+        width: 1,
+        height: 1,
+        pixels: texel.to_vec(),
+        color_space: ColorSpace::Srgb,
+        sampler: Sampler { mipmap: None, ..Sampler::default() },
+    };
+    let linear = |t: [u8; 4]| DVec3::new(srgb(t[0]), srgb(t[1]), srgb(t[2]));
+    let ke = DVec3::splat(0.25);
+    let base = |t: u32| Some(TextureRef::new(t));
+    let quads = [
+        (illume::scene::MaterialInputs { base_color: base(2), ..Default::default() }, DVec3::ZERO),
+        (illume::scene::MaterialInputs { base_color: base(1), ..Default::default() }, DVec3::ZERO),
+        (illume::scene::MaterialInputs { base_color: base(0), emissive: base(2), ..Default::default() }, ke),
+        (illume::scene::MaterialInputs::default(), DVec3::ZERO),
+    ];
+    let kd = material(Default::default(), DVec3::ZERO).kd;
+    let want = [kd * linear(TEXELS[2]), kd * linear(TEXELS[1]), kd * linear(TEXELS[0]) + ke * linear(TEXELS[2]), kd];
+    let mut b = SceneBuilder::new().background(DVec3::new(0.0, 0.0, 0.5));
+    for (i, (inputs, emissive)) in quads.into_iter().enumerate() {
+        let id = b.material(material(inputs, emissive));
+        let (qx, qy) = ((i % 2) as f64, (i / 2) as f64);
+        b.quad(DVec3::new(-1.0 + qx, -qy, 0.0), DVec3::new(1.0, 0.0, 0.0), DVec3::new(0.0, 1.0, 0.0), id);
+    }
+    b.light(overhead_light());
+    for t in [TEXELS[0], TEXELS[1], [20, 50, 220, 255]] {
+        b.texture(one(t));
+    }
+    let mut scene = b.build().expect("valid scene");
+    scene.surface = vec![SurfaceVertex { uv: [[0.5; 2]; 2], color: [1.0; 4], tangent: [1.0, 0.0, 0.0, 1.0] }; 16];
+    let two_draws = common::gpu::restricted(|c| c.limits.max_color_attachments = 4);
+    for (ctx, method, what) in [
+        (common::gpu::context(), ShadingMethod::Phong, "G-buffer in one draw"),
+        (two_draws, ShadingMethod::Phong, "G-buffer in two draws"),
+        (common::gpu::context(), ShadingMethod::Forward, "forward"),
+    ] {
+        let gpu = GpuScene::new(&ctx, &scene).expect("upload");
+        let options = RenderOptions { shading: Shading::All(method), ..Default::default() };
+        let pixels = ctx.render(&scene, &gpu, &view(), &options).expect("render").pixels;
+        common::gpu::assert_clean(&ctx, what);
+        for (i, want) in want.iter().enumerate() {
+            assert_near(&format!("{what}: quad {i}"), quadrant(&pixels, i % 2, i / 2), *want);
+        }
     }
 }
