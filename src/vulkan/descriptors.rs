@@ -35,7 +35,7 @@ const KINDS: [DescriptorKind; 5] = [
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct PoolCounts {
     pub sets: u32,
-    /// Descriptors of each type in `KINDS` order (a texture array of 16 counts 16).
+    /// Descriptors of each type in `KINDS` order (an array of N textures counts N).
     pub descriptors: [u32; 5],
 }
 
@@ -452,7 +452,7 @@ mod tests {
         BindingInfo { binding, kind, name: "b", image_format: None, uniform_bytes: None, count }
     }
 
-    /// A textured set: two storage buffers and a 16-texture array (the G-buffer's).
+    /// A set of two storage buffers and an array of 16 textures.
     fn textured() -> PoolCounts {
         PoolCounts::of_set(&[
             binding(0, DescriptorKind::StorageBuffer, 1),
