@@ -65,10 +65,20 @@ fn the_minimum_profile_clamps_every_limit_to_the_required_value_and_keeps_one_op
         assert!(c.has_feature(f), "the minimum lost {f:?}");
     }
     // The fallbacks a minimum device makes the context take.
-    for fallback in [Fallback::F16Normals, Fallback::NoSubgroupOps, Fallback::HostTiming] {
+    for fallback in [
+        Fallback::F16Normals,
+        Fallback::NoSubgroupOps,
+        Fallback::HostTiming,
+        Fallback::NarrowWorkgroups,
+        Fallback::SurfaceUniformFetch,
+        Fallback::GBufferTwoDraws,
+        Fallback::BlendLayer,
+    ] {
         assert!(ctx.fallbacks().contains(&fallback), "{fallback:?} not taken: {:?}", ctx.fallbacks());
     }
     assert!(!ctx.device.info.pipeline_statistics_query);
+    // lavapipe itself takes none of the passes' fallbacks.
+    assert!(real.fallbacks().is_empty(), "lavapipe takes {:?}", real.fallbacks());
     common::gpu::assert_clean_teardown(ctx, "a minimum-profile context");
 }
 

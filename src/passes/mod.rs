@@ -22,8 +22,32 @@ pub mod windows;
 pub use plan::{FrameConstants, FrameInputs, MeshPlan};
 pub use recorder::Recorder;
 
-use crate::vulkan::{Device, Use};
+use crate::vulkan::{Capabilities, Device, Use};
 use ash::vk;
+
+/// The fallbacks the passes take on a device with `caps` in the frames that need them (material
+/// inputs with mesh ids, blended meshes, per-pixel lighting, surface lighting with material inputs),
+/// for the context to list beside its own ([`needs::DeviceChoices`]).
+pub fn frame_fallbacks(caps: &Capabilities) -> Vec<needs::Fallback> {
+    use crate::options::ShadingMethod;
+    use needs::{Fallback, SurfaceFetch};
+    let mut fallbacks = Vec::new();
+    let invocations = caps.limits.max_compute_work_group_invocations;
+    if needs::narrow_strip(invocations) < lighting::NARROW_STRIP || needs::tile_rows(invocations) < crate::gpu::interface::TILE {
+        fallbacks.push(Fallback::NarrowWorkgroups);
+    }
+    let storage = needs::surface_storage_buffers(ShadingMethod::Flat, true, SurfaceFetch::Storage);
+    if storage > caps.limits.max_per_stage_descriptor_storage_buffers {
+        fallbacks.push(Fallback::SurfaceUniformFetch);
+    }
+    if gbuffer::GBufferDraws::choose(caps, true, true).is_ok_and(|d| d == gbuffer::GBufferDraws::Two) {
+        fallbacks.push(Fallback::GBufferTwoDraws);
+    }
+    if raster_color::BlendTarget::choose(caps).is_ok_and(|t| t == raster_color::BlendTarget::Layer) {
+        fallbacks.push(Fallback::BlendLayer);
+    }
+    fallbacks
+}
 
 pub trait Pass {
     /// The name its timestamps carry (`illume profile` prints it); None: not timed on its own.

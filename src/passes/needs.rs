@@ -109,6 +109,16 @@ pub enum Fallback {
     NoSubgroupOps,
     /// The frame timed by the host's clock, as one group.
     HostTiming,
+    /// The lighting pass in narrower strips and tiles in workgroups of fewer rows: the device runs
+    /// fewer than 256 invocations per workgroup.
+    NarrowWorkgroups,
+    /// Surface lighting reads materials (and lights) from uniform blocks where a frame's storage
+    /// buffers would be more than the device binds per stage.
+    SurfaceUniformFetch,
+    /// The G-buffer in two draws where a frame's attachments are more than one draw may have.
+    GBufferTwoDraws,
+    /// Alpha-blended meshes blended into an RGBA16F layer: the lit image's format cannot blend.
+    BlendLayer,
 }
 
 fn format_name<S: serde::Serializer>(format: &vk::Format, s: S) -> std::result::Result<S::Ok, S::Error> {
@@ -122,6 +132,18 @@ impl std::fmt::Display for Fallback {
             Fallback::F16Normals => write!(f, "f16 normals: the device cannot store RG16_SNORM (octahedral) normals"),
             Fallback::NoSubgroupOps => write!(f, "lighting without subgroup operations: the device lacks subgroup ballot"),
             Fallback::HostTiming => write!(f, "host wall-clock timing of the whole frame: the queue writes no timestamps"),
+            Fallback::NarrowWorkgroups => {
+                write!(f, "narrower lighting workgroups: the device runs fewer than 256 invocations per workgroup")
+            }
+            Fallback::SurfaceUniformFetch => write!(
+                f,
+                "surface lighting's materials and lights from uniform blocks where its storage buffers are more than \
+                 the device binds per stage"
+            ),
+            Fallback::GBufferTwoDraws => {
+                write!(f, "the G-buffer in two draws where its colour attachments are more than the device allows in one")
+            }
+            Fallback::BlendLayer => write!(f, "alpha blending through an RGBA16F layer: the lit image's format cannot blend"),
         }
     }
 }

@@ -92,7 +92,11 @@ impl Context {
         };
         let device = Device::with_request(instance, &options.device, &request)?;
         device.faults.set(options.faults);
-        let choices = DeviceChoices::new(&device.capabilities)?;
+        let mut choices = DeviceChoices::new(&device.capabilities)?;
+        for fallback in crate::passes::frame_fallbacks(&device.capabilities) {
+            log::info!("{}: {fallback}", device.capabilities.name);
+            choices.fallbacks.push(fallback);
+        }
         let cache = PipelineCache::open(&device, &options.pipeline_cache)?;
         log::debug!("{cache}");
         let frame = FrameResources::new(&device, options.fence_timeout)?;
