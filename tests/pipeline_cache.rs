@@ -203,3 +203,45 @@ fn disabled_reads_and_writes_nothing() {
     drop(cache);
     assert_clean(&device, "a disabled cache");
 }
+
+#[cfg(unix)]
+#[test]
+fn a_symbolic_link_or_another_users_folder_is_never_read_or_written_through() {
+    use std::os::unix::fs::{MetadataExt, PermissionsExt};
+    let device = device();
+    let tmp = tempfile::tempdir().unwrap();
+    // A link at the cache's path to a file of someone else's making: the save leaves both alone.
+    let target = tmp.path().join("precious.conf");
+    fs::write(&target, b"keep me").unwrap();
+    fs::set_permissions(&target, fs::Permissions::from_mode(0o644)).unwrap();
+    let link = tmp.path().join("pipelines.bin");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let cache = PipelineCache::open(&device, &CacheLocation::File(link.clone())).unwrap();
+    cache.save();
+    drop(cache);
+    assert_eq!(fs::read(&target).unwrap(), b"keep me", "the save wrote through the link");
+    assert_eq!(fs::metadata(&target).unwrap().mode() & 0o777, 0o644, "the link's target changed mode");
+    assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink(), "the link was replaced");
+    // A link to a valid cache file is not read either.
+    let real = tmp.path().join("real.bin");
+    drop(PipelineCache::open(&device, &CacheLocation::File(real.clone())).unwrap());
+    assert_valid_file(&device, &real);
+    let to_real = tmp.path().join("to-real.bin");
+    std::os::unix::fs::symlink(&real, &to_real).unwrap();
+    assert_eq!(PipelineCache::open(&device, &CacheLocation::File(to_real)).unwrap().loaded_bytes(), 0);
+    // A folder another user owns: as root, one given to nobody; otherwise root's /tmp itself.
+    let theirs = if rustix::process::geteuid().is_root() {
+        let dir = tmp.path().join("nobodys");
+        fs::create_dir(&dir).unwrap();
+        fs::set_permissions(&dir, fs::Permissions::from_mode(0o777)).unwrap();
+        std::os::unix::fs::chown(&dir, Some(65534), Some(65534)).unwrap();
+        dir
+    } else {
+        std::env::temp_dir()
+    };
+    assert_ne!(fs::metadata(&theirs).unwrap().uid(), rustix::process::geteuid().as_raw());
+    let path = theirs.join(format!("illume-test-{}-pipelines.bin", std::process::id()));
+    drop(PipelineCache::open(&device, &CacheLocation::File(path.clone())).unwrap());
+    assert!(!path.exists(), "a cache was written into another user's folder");
+    assert_clean(&device, "links and another user's folder");
+}

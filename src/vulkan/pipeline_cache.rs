@@ -131,13 +131,49 @@ fn check_header(data: &[u8], this: &Identity) -> std::result::Result<(), Rejecte
     Ok(())
 }
 
+/// Why the cache file at `path` is not to be read or written, if it is not: a symbolic link (it
+/// could name any file; as root, a system file that a save would replace), anything but a regular
+/// file (a FIFO would block the read, a rename would replace a device node), or a file in a folder
+/// another user owns (who could swap it for a link between the check and the use). None where
+/// there is no file yet, in a folder of the user's.
+fn refused(path: &Path) -> Option<String> {
+    let meta = match fs::symlink_metadata(path) {
+        Ok(meta) => Some(meta),
+        Err(e) if e.kind() == ErrorKind::NotFound => None,
+        Err(e) => return Some(e.to_string()),
+    };
+    if let Some(meta) = &meta {
+        if meta.file_type().is_symlink() {
+            return Some("a symbolic link".into());
+        }
+        if !meta.is_file() {
+            return Some("not a regular file".into());
+        }
+    }
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    match fs::metadata(dir) {
+        Ok(d) if !d.is_dir() => Some(format!("{} is not a folder", dir.display())),
+        Ok(d) if !owned_by_us(&d) => Some(format!("the folder {} belongs to another user", dir.display())),
+        _ => None,
+    }
+}
+
+/// Whether the effective user owns what `meta` describes.
+fn owned_by_us(meta: &fs::Metadata) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    meta.uid() == rustix::process::geteuid().as_raw()
+}
+
 /// The file's bytes when it is a regular file under the cap with a header for this device; None,
 /// logged, otherwise.
 fn read_seed(path: &Path, this: &Identity) -> Option<Vec<u8>> {
     let shown = path.display();
-    // metadata() follows a symlink to what it names. Checking the kind before opening keeps a FIFO
-    // or device file from blocking the open (short of one being swapped in between the two calls).
-    let meta = match fs::metadata(path) {
+    // The kind is checked before opening, so that a FIFO or device file cannot block the open, and
+    // the open refuses a link swapped in since (O_NOFOLLOW) and does not wait for a FIFO's writer.
+    let meta = match fs::symlink_metadata(path) {
         Ok(meta) => meta,
         Err(e) if e.kind() == ErrorKind::NotFound => {
             log::debug!("pipeline cache {shown}: no file yet, starting empty");
@@ -148,8 +184,8 @@ fn read_seed(path: &Path, this: &Identity) -> Option<Vec<u8>> {
             return None;
         }
     };
-    if !meta.is_file() {
-        log::warn!("pipeline cache {shown}: not a regular file; ignored");
+    if let Some(why) = refused(path) {
+        log::warn!("pipeline cache {shown}: {why}; ignored");
         return None;
     }
     if meta.len() > MAX_FILE_BYTES {
@@ -157,8 +193,13 @@ fn read_seed(path: &Path, this: &Identity) -> Option<Vec<u8>> {
         return None;
     }
     let mut data = Vec::new();
+    let open = || {
+        use std::os::unix::fs::OpenOptionsExt;
+        let flags = rustix::fs::OFlags::NOFOLLOW | rustix::fs::OFlags::NONBLOCK;
+        fs::OpenOptions::new().read(true).custom_flags(flags.bits() as i32).open(path)
+    };
     // One byte past the cap, in case the file grew after the check.
-    if let Err(e) = fs::File::open(path).and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_end(&mut data)) {
+    if let Err(e) = open().and_then(|f| f.take(MAX_FILE_BYTES + 1).read_to_end(&mut data)) {
         log::debug!("pipeline cache {shown}: cannot read: {e}; starting empty");
         return None;
     }
@@ -180,27 +221,26 @@ fn read_seed(path: &Path, this: &Identity) -> Option<Vec<u8>> {
 }
 
 /// Writes through a temporary file in the same directory and a rename, so the file is always either
-/// the old contents or the new.
+/// the old contents or the new. Never through a symbolic link, never over anything but a regular
+/// file, and only in a folder of the user's (see [`refused`]).
 fn write_atomically(path: &Path, data: &[u8]) -> std::result::Result<(), String> {
-    // Through a symlink to the file it names, so a cache linked onto another disk stays there.
-    let target = fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
-    // Renaming over a FIFO or device file would replace it: leave those alone.
-    if fs::metadata(&target).is_ok_and(|meta| !meta.is_file()) {
-        return Err("not a regular file; left alone".into());
-    }
-    let dir = match target.parent() {
+    let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
     fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    if let Some(why) = refused(path) {
+        return Err(format!("{why}; left alone"));
+    }
     let mut tmp = tempfile::Builder::new()
         .prefix(".pipelines-")
         .suffix(".tmp")
         .tempfile_in(dir)
         .map_err(|e| format!("cannot create a file in {}: {e}", dir.display()))?;
-    // Synced before the rename, so a crash cannot leave a short file under the real name.
+    // Synced before the rename, so a crash cannot leave a short file under the real name. A rename
+    // replaces a link swapped in since the check, not the file it names.
     tmp.write_all(data).and_then(|()| tmp.as_file().sync_all()).map_err(|e| format!("write failed: {e}"))?;
-    tmp.persist(&target).map_err(|e| format!("cannot move the file into place: {}", e.error))?;
+    tmp.persist(path).map_err(|e| format!("cannot move the file into place: {}", e.error))?;
     Ok(())
 }
 
