@@ -536,3 +536,47 @@ fn inspect_says_which_inputs_each_material_uses_and_what_each_texture_decoded_to
     assert_eq!(v["textures"][0]["status"], "decoded");
     assert_eq!(v["textures"][0]["decoded"]["width"], 2);
 }
+
+#[test]
+fn images_the_gltf_crate_would_panic_on_leave_their_textures_without_an_image_and_say_why() {
+    // An image in a buffer view without its mimeType, and one with neither a uri nor a buffer view:
+    // the gltf crate's Image::source unwraps both. Each leaves its texture's factor drawn, with a
+    // warning (an error under the strict policy), in load and in inspect; an unused one is harmless.
+    type Make = fn(&mut GltfWriter) -> usize;
+    let cases: [(Make, &str); 2] = [
+        (
+            |w| {
+                let image = w.image_in_view(&png_2x2(), "image/png");
+                w.json["images"][image].as_object_mut().unwrap().remove("mimeType");
+                image
+            },
+            "is in buffer view 0 and has no mimeType",
+        ),
+        (|w| w.push("images", json!({"name": "nowhere"})), "has neither a uri nor a bufferView"),
+    ];
+    for (make, words) in cases {
+        let mut w = GltfWriter::new();
+        let image = make(&mut w);
+        let t = w.texture(image, None);
+        let m = w.material(json!({"pbrMetallicRoughness": {"baseColorTexture": {"index": t}}}));
+        let prims = vec![quad(&mut w, Some(m))];
+        scene_of(&mut w, prims);
+        let s = load(&w);
+        assert!(s.warnings.iter().any(|l| l.contains(words) && !l.contains('\n')), "{words}: {:?}", s.warnings);
+        let e = load_with(&w, &strict()).expect_err("the strict policy refuses a texture without its image");
+        assert!(e.contains(words) && !e.contains('\n'), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let path = w.write(dir.path(), "scene", Container::Glb);
+        let report = scene::inspect::inspect(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        let text = serde_json::to_string(&report).unwrap();
+        assert!(text.contains(words), "inspect: {text}");
+        // The same image, used by no texture.
+        let mut w = GltfWriter::new();
+        make(&mut w);
+        let prims = vec![quad(&mut w, None)];
+        scene_of(&mut w, prims);
+        load(&w);
+        let path = w.write(dir.path(), "unused", Container::Glb);
+        scene::inspect::inspect(&path, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    }
+}

@@ -253,6 +253,15 @@ fn check_schema(root: &gltf::json::Root) -> Result<(), String> {
             }
         }
     }
+    // gltf-json does not check an animation channel's target node, and gltf's Target::node unwraps
+    // it: an out-of-range node is this file's error, not a panic when the scene is posed.
+    for (a, animation) in root.animations.iter().enumerate() {
+        for (c, channel) in animation.channels.iter().enumerate() {
+            if channel.target.node.value() >= root.nodes.len() {
+                return Err(format!("invalid glTF: animations[{a}].channels[{c}].target.node: Index out of range"));
+            }
+        }
+    }
     let referenced = lenient::referenced_accessors(root);
     let mut problems = Vec::new();
     root.validate(root, gltf::json::Path::new, &mut |path: &dyn Fn() -> gltf::json::Path, error| {

@@ -453,11 +453,11 @@ fn sampler_text(s: &Sampler) -> String {
 
 /// Where image `i` is: "image 2, file 'a.png'", "image 2, embedded (buffer view 3)".
 fn image_place(document: &gltf::Document, i: usize) -> String {
-    match document.images().nth(i).map(|image| image.source()) {
-        Some(gltf::image::Source::Uri { uri, .. }) if uri.starts_with("data:") => format!("image {i}, a data URI"),
-        Some(gltf::image::Source::Uri { uri, .. }) => format!("image {i}, file '{}'", super::printable(uri)),
-        Some(gltf::image::Source::View { view, .. }) => format!("image {i}, embedded (buffer view {})", view.index()),
-        None => format!("image {i}"),
+    match super::textures::image_source(document, i) {
+        Ok(gltf::image::Source::Uri { uri, .. }) if uri.starts_with("data:") => format!("image {i}, a data URI"),
+        Ok(gltf::image::Source::Uri { uri, .. }) => format!("image {i}, file '{}'", super::printable(uri)),
+        Ok(gltf::image::Source::View { view, .. }) => format!("image {i}, embedded (buffer view {})", view.index()),
+        Err(_) => format!("image {i}"),
     }
 }
 

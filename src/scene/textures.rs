@@ -53,6 +53,22 @@ pub fn source(document: &gltf::Document, t: usize) -> TextureSource {
     TextureSource::None
 }
 
+/// Image `i`'s source, or why the file leaves it without one, as the end of a sentence naming the
+/// texture. The gltf crate's `Image::source` unwraps a buffer view image's mimeType and a missing
+/// uri, and so panics on such an image: those are checked on the JSON first (references in range
+/// are the schema check's).
+pub(crate) fn image_source<'a>(document: &'a gltf::Document, i: usize) -> Result<gltf::image::Source<'a>, String> {
+    let json = document.as_json().images.get(i).ok_or_else(|| format!("its image {i} does not exist"))?;
+    match (&json.buffer_view, &json.uri) {
+        (Some(view), _) if json.mime_type.is_none() => {
+            return Err(format!("its image {i} is in buffer view {} and has no mimeType", view.value()))
+        }
+        (None, None) => return Err(format!("its image {i} has neither a uri nor a bufferView")),
+        _ => {}
+    }
+    document.images().nth(i).map(|image| image.source()).ok_or_else(|| format!("its image {i} does not exist"))
+}
+
 /// Whether a texture's image is there to read (without decoding it: for `illume inspect`).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Availability {
@@ -65,12 +81,13 @@ pub enum Availability {
 /// Texture `t`'s [`Availability`]: its source, and for an external image, whether the file is there.
 pub(crate) fn availability(document: &gltf::Document, buffers: &Buffers, t: usize) -> Availability {
     match source(document, t) {
-        TextureSource::Image(i) => match document.images().nth(i).map(|image| image.source()) {
-            Some(gltf::image::Source::Uri { uri, .. }) if !uri.starts_with("data:") => match buffers.image_file(uri) {
+        TextureSource::Image(i) => match image_source(document, i) {
+            Ok(gltf::image::Source::Uri { uri, .. }) if !uri.starts_with("data:") => match buffers.image_file(uri) {
                 Ok(_) => Availability::Present,
                 Err(e) => Availability::Unusable(format!("its image {i}: {e}")),
             },
-            _ => Availability::Present,
+            Ok(_) => Availability::Present,
+            Err(why) => Availability::Unusable(why),
         },
         TextureSource::Extension { extension, format, .. } => {
             Availability::Unusable(format!("its image is {format} ({extension}), which illume does not decode"))
@@ -96,8 +113,7 @@ pub(crate) fn decode(
         }
         TextureSource::None => return Err(Unusable::Missing("has no image".into())),
     };
-    let image = document.images().nth(i).ok_or_else(|| Unusable::Missing(format!("its image {i} does not exist")))?;
-    let bytes: std::borrow::Cow<'_, [u8]> = match image.source() {
+    let bytes: std::borrow::Cow<'_, [u8]> = match image_source(document, i).map_err(Unusable::Missing)? {
         gltf::image::Source::View { view, .. } => {
             let what = format!("image {i}");
             view_bytes(&view, buffers, &what).map_err(|e| Unusable::Missing(format!("its image {i}: {e}")))?.into()

@@ -346,3 +346,16 @@ fn positions_and_near_planes_f32_cannot_use_are_errors_naming_the_value() {
     });
     check(&w, Container::Embedded, &["camera 0", "znear 1", "e-38", "smallest normal f32"]);
 }
+
+#[test]
+fn an_animation_channel_aimed_at_a_node_that_does_not_exist_is_an_error_not_a_panic() {
+    let w = triangle(TRI, None, |w| {
+        let times = w.floats(&[[0.0f32], [1.0]]);
+        let values = w.floats(&[[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0]]);
+        w.push(
+            "animations",
+            json!({"samplers": [{"input": times, "output": values}], "channels": [{"sampler": 0, "target": {"node": 7, "path": "translation"}}]}),
+        );
+    });
+    check(&w, Container::Embedded, &["animations[0].channels[0].target.node: Index out of range"]);
+}
