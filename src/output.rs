@@ -359,26 +359,79 @@ pub fn remove_stale_once(dir: &Path) {
 
 /// Whether `path` holds a complete image of its format. Images are renamed into place only when
 /// finished, so this is a check that the file is one of ours and intact at both ends: the PNG
-/// signature and the final IEND chunk; the EXR magic number and a header's worth of bytes.
+/// signature and the final IEND chunk; the EXR magic number and a header's worth of bytes. Only a
+/// regular file is opened, and without waiting (a FIFO swapped in after the check does not block).
 pub fn is_complete(path: &Path) -> bool {
+    complete_image_size(path).is_some()
+}
+
+/// Whether `path` holds a complete image ([`is_complete`]) of `width` × `height` pixels: a
+/// resumed run does not keep an image of another size under a job's name.
+pub fn is_complete_of_size(path: &Path, width: u32, height: u32) -> bool {
+    complete_image_size(path).is_some_and(|size| size == Some((width, height)))
+}
+
+/// The complete image at `path` and its size where the header says it (None inside: complete, size
+/// unread); None for anything else.
+fn complete_image_size(path: &Path) -> Option<Option<(u32, u32)>> {
     use std::io::{Read, Seek, SeekFrom};
-    let (Ok(format), Ok(meta)) = (format_of(path), std::fs::metadata(path)) else { return false };
-    let Ok(mut f) = std::fs::File::open(path) else { return false };
-    let mut head = [0u8; 8];
-    if !meta.is_file() || f.read_exact(&mut head).is_err() {
-        return false;
+    use std::os::unix::fs::OpenOptionsExt;
+    let format = format_of(path).ok()?;
+    if !std::fs::metadata(path).ok()?.is_file() {
+        return None;
     }
+    let flags = rustix::fs::OFlags::NONBLOCK.bits() as i32;
+    let mut f = std::fs::OpenOptions::new().read(true).custom_flags(flags).open(path).ok()?;
+    let meta = f.metadata().ok()?;
+    if !meta.is_file() {
+        return None;
+    }
+    let mut head = [0u8; 24];
     match format {
         Format::Png => {
             const IEND: [u8; 12] = [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82];
             let mut tail = [0u8; 12];
-            head == *b"\x89PNG\r\n\x1a\n"
-                && meta.len() >= 8 + 25 + 12
+            let whole = meta.len() >= 8 + 25 + 12
+                && f.read_exact(&mut head).is_ok()
+                && head[..8] == *b"\x89PNG\r\n\x1a\n"
+                && head[12..16] == *b"IHDR"
                 && f.seek(SeekFrom::End(-12)).is_ok()
                 && f.read_exact(&mut tail).is_ok()
-                && tail == IEND
+                && tail == IEND;
+            let word = |i: usize| u32::from_be_bytes([head[i], head[i + 1], head[i + 2], head[i + 3]]);
+            whole.then(|| Some((word(16), word(20))))
         }
-        Format::Exr => head[..4] == [0x76, 0x2f, 0x31, 0x01] && meta.len() > 64,
+        Format::Exr => {
+            if meta.len() <= 64 || f.read_exact(&mut head[..8]).is_err() || head[..4] != [0x76, 0x2f, 0x31, 0x01] {
+                return None;
+            }
+            let mut header = Vec::new();
+            f.take(64 << 10).read_to_end(&mut header).ok()?;
+            Some(exr_data_window(&header))
+        }
+    }
+}
+
+/// The size an EXR header's `dataWindow` (box2i) gives, from the attributes after the version.
+fn exr_data_window(mut h: &[u8]) -> Option<(u32, u32)> {
+    let cstr = |b: &[u8]| b.iter().position(|&c| c == 0);
+    loop {
+        let name_end = cstr(h)?;
+        if name_end == 0 {
+            return None;
+        }
+        let name = &h[..name_end];
+        let rest = &h[name_end + 1..];
+        let type_end = cstr(rest)?;
+        let rest = &rest[type_end + 1..];
+        let size = u32::from_le_bytes(rest.get(..4)?.try_into().ok()?) as usize;
+        let value = rest.get(4..4 + size)?;
+        if name == b"dataWindow" && size == 16 {
+            let int = |i: usize| i32::from_le_bytes(value[i..i + 4].try_into().unwrap_or([0; 4]));
+            let (w, h) = (int(8) - int(0) + 1, int(12) - int(4) + 1);
+            return (w > 0 && h > 0).then_some((w as u32, h as u32));
+        }
+        h = &rest[4 + size..];
     }
 }
 
@@ -511,6 +564,34 @@ mod tests {
         let exr = dir.path().join("a.exr");
         write(&exr, 4, 2, &[[0.5, 0.2, 0.1, 1.0]; 8], Transfer::Linear).unwrap();
         assert!(is_complete(&exr));
+    }
+
+    #[test]
+    fn a_complete_image_of_another_size_is_not_the_jobs() {
+        let dir = tempfile::tempdir().unwrap();
+        for name in ["a.png", "a.exr"] {
+            let path = dir.path().join(name);
+            let transfer = if name.ends_with("png") { Transfer::Srgb } else { Transfer::Linear };
+            write(&path, 4, 2, &[[0.5, 0.2, 0.1, 1.0]; 8], transfer).unwrap();
+            assert!(is_complete_of_size(&path, 4, 2), "{name}");
+            assert!(!is_complete_of_size(&path, 2, 4), "{name}");
+            assert!(!is_complete_of_size(&path, 4, 3), "{name}");
+        }
+    }
+
+    #[test]
+    fn a_fifo_at_the_path_is_not_complete_and_does_not_block() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("a.png");
+        rustix::fs::mknodat(rustix::fs::CWD, &fifo, rustix::fs::FileType::Fifo, rustix::fs::Mode::from_raw_mode(0o644), 0)
+            .unwrap();
+        let (send, receive) = std::sync::mpsc::channel();
+        let path = fifo.clone();
+        std::thread::spawn(move || {
+            let _ = send.send(is_complete(&path));
+        });
+        let complete = receive.recv_timeout(std::time::Duration::from_secs(10)).expect("is_complete blocked on a FIFO");
+        assert!(!complete);
     }
 
     #[test]

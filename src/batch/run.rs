@@ -234,7 +234,10 @@ pub fn run(
         let mine: Vec<(&Image, bool)> = images
             .iter()
             .filter(|i| shard.takes(i.index))
-            .map(|i| (i, options.skip_existing && i.files().all(output::is_complete)))
+            .map(|i| {
+                let job = &jobs[i.job];
+                (i, options.skip_existing && i.files().all(|f| output::is_complete_of_size(f, job.width, job.height)))
+            })
             .collect();
         for (k, &(image, skipped)) in mine.iter().enumerate() {
             let job = &jobs[image.job];
