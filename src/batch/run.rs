@@ -37,6 +37,8 @@ pub struct RunOptions {
     /// Scenes kept loaded and uploaded at once.
     pub resident_scenes: usize,
     pub load: LoadOptions,
+    /// Files no image may replace besides each job's scene: the manifest the jobs came from.
+    pub protected: Vec<PathBuf>,
 }
 
 impl Default for RunOptions {
@@ -48,6 +50,7 @@ impl Default for RunOptions {
             workers: 2,
             resident_scenes: 2,
             load: LoadOptions::default(),
+            protected: Vec::new(),
         }
     }
 }
@@ -413,8 +416,10 @@ fn render(
     ms: &mut Phases,
 ) -> std::result::Result<Rendered, Failure> {
     let Held { scenes, targets, prefetch } = held;
+    let inputs: Vec<&std::path::Path> =
+        std::iter::once(job.scene.as_path()).chain(options.protected.iter().map(PathBuf::as_path)).collect();
     for path in image.files() {
-        output::check_target(path, &WriteOptions { replace: options.replace, inputs: &[&job.scene], ..Default::default() })?;
+        output::check_target(path, &WriteOptions { replace: options.replace, inputs: &inputs, ..Default::default() })?;
     }
     let key = SceneKey::new(job, image);
     let resident = match scenes.iter().position(|s| s.key == key) {

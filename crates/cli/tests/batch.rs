@@ -378,3 +378,28 @@ fn what_is_drawn_differently_from_the_file_is_said_once_per_scene() {
     assert!(warnings[0].contains("missing.png") && warnings[0].contains("the material's factors are used"), "{stderr}");
     assert!(warnings[1].contains("drawn with flat shading"), "{stderr}");
 }
+
+#[test]
+fn no_output_replaces_the_manifest_even_with_force() {
+    let dir = tempfile::tempdir().unwrap();
+    // Manifests whose own names are an image's and an AOV file's, with a job writing there.
+    let image = serde_json::json!({"scene": scene(), "output": "jobs.png", "width": 32, "height": 24});
+    let aov = serde_json::json!({"scene": scene(), "output": "ok.png", "aov": ["depth"], "aov-output": "jobs.exr", "width": 32, "height": 24});
+    for (name, job) in [("jobs.png", image), ("jobs.exr", aov)] {
+        let path = dir.path().join(name);
+        let text = format!("{job}\n");
+        std::fs::write(&path, &text).unwrap();
+        for force in [false, true] {
+            let mut c = illume();
+            c.arg("batch").arg(&path).arg("--json");
+            if force {
+                c.arg("--force");
+            }
+            let out = c.output().unwrap();
+            assert_eq!(out.status.code(), Some(1), "{name}: a job writing over its manifest did not fail alone");
+            assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "{name}: the manifest was replaced (force {force})");
+            let stdout = String::from_utf8_lossy(&out.stdout);
+            assert!(stdout.contains("illume never replaces its input"), "{stdout}");
+        }
+    }
+}

@@ -144,11 +144,14 @@ fn defaults(a: &Args) -> anyhow::Result<JobSpec> {
 
 /// Parses the manifest (or the scene list), expands it into images and picks the shard, before
 /// any device is touched: every error here is a usage or manifest error.
+/// Whether `p` names a scene (a `.gltf` or `.glb`), not a manifest.
+fn is_scene_path(p: &Path) -> bool {
+    matches!(p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(), Some("gltf" | "glb"))
+}
+
 fn prepare(a: &Args) -> anyhow::Result<(Vec<Job>, Vec<illume::batch::expand::Image>, Shard)> {
     let defaults = defaults(a)?;
-    let is_scene =
-        |p: &Path| matches!(p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(), Some("gltf" | "glb"));
-    let jobs = if a.inputs.iter().all(|p| is_scene(p)) {
+    let jobs = if a.inputs.iter().all(|p| is_scene_path(p)) {
         anyhow::ensure!(
             a.output.is_some(),
             "scenes given without -o/--output (a path or a template such as 'out/{{scene}}.png')"
@@ -217,6 +220,8 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         workers: a.workers.max(1),
         resident_scenes: a.resident_scenes.max(1),
         load: a.render.load_options(),
+        // The manifest is an input too: no job's output may replace it.
+        protected: a.inputs.iter().filter(|p| !is_scene_path(p) && p.as_path() != Path::new("-")).cloned().collect(),
     };
     let start = Instant::now();
     let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.workers));
