@@ -32,13 +32,22 @@ pub struct RunOptions {
     pub skip_existing: bool,
     pub replace: Replace,
     pub png: PngCompression,
-    /// Encode-and-write threads; also the most finished frames waiting for one.
+    /// Encode-and-write threads (at most one per hardware thread); also the most finished frames
+    /// waiting for one.
     pub workers: usize,
     /// Scenes kept loaded and uploaded at once.
     pub resident_scenes: usize,
     pub load: LoadOptions,
     /// Files no image may replace besides each job's scene: the manifest the jobs came from.
     pub protected: Vec<PathBuf>,
+}
+
+impl RunOptions {
+    /// The encode-and-write threads a run starts: `workers`, at least one and at most one per
+    /// hardware thread (more only take memory: each holds a frame).
+    pub fn worker_threads(&self) -> usize {
+        self.workers.clamp(1, std::thread::available_parallelism().map_or(1, |n| n.get()))
+    }
 }
 
 impl Default for RunOptions {
@@ -216,7 +225,7 @@ pub fn run(
         Status::Skipped => summary.skipped += 1,
         Status::Failed { .. } => summary.failed += 1,
     };
-    let workers = options.workers.max(1);
+    let workers = options.worker_threads();
     let (work_tx, work_rx) = mpsc::sync_channel::<Work>(workers);
     let work_rx = std::sync::Mutex::new(work_rx);
     let (done_tx, done_rx) = mpsc::channel::<ImageReport>();

@@ -403,3 +403,12 @@ fn no_output_replaces_the_manifest_even_with_force() {
         }
     }
 }
+
+#[test]
+fn an_absurd_worker_count_runs_on_the_threads_the_machine_has() {
+    let dir = tempfile::tempdir().unwrap();
+    let jobs = manifest(dir.path(), 1, 2);
+    let out = illume().arg("batch").arg(&jobs).arg("--workers").arg("100000").arg("--json").output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("\"ok\":2"), "{}", String::from_utf8_lossy(&out.stdout));
+}

@@ -74,7 +74,7 @@ pub struct Args {
     /// A Kubernetes Indexed Job's completion count (also ILLUME_SHARD_COUNT)
     #[arg(long)]
     shard_count: Option<u32>,
-    /// Threads that encode and write images while the next renders
+    /// Threads that encode and write images while the next renders (at most one per hardware thread)
     #[arg(long, default_value_t = 2)]
     workers: usize,
     /// Scenes kept loaded and uploaded at once
@@ -224,7 +224,7 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         protected: a.inputs.iter().filter(|p| !is_scene_path(p) && p.as_path() != Path::new("-")).cloned().collect(),
     };
     let start = Instant::now();
-    let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.workers));
+    let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.worker_threads()));
     let bar = progress(total, a.json);
     let mut failures = 0;
     let mut told = std::collections::HashSet::new();
