@@ -142,7 +142,7 @@ pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>
                 aov_files,
             };
             for path in image.files() {
-                if let Some(other) = seen.insert(path.to_path_buf(), job.line) {
+                if let Some(other) = seen.insert(resolved(path), job.line) {
                     return Err(Error::Options(format!("line {}: output {} is also line {other}'s", job.line, path.display())));
                 }
             }
@@ -150,6 +150,32 @@ pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>
         }
     }
     Ok(images)
+}
+
+/// The file an output path names, for telling outputs apart: its folder with links resolved where
+/// it exists, else with `.` and `..` taken out as written, then its name. So `o/s.png`,
+/// `o/x/../s.png` and the same name through a linked folder are one output.
+fn resolved(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let lexical = |p: &Path| {
+        let mut out = PathBuf::new();
+        for c in p.components() {
+            match c {
+                Component::CurDir => {}
+                Component::ParentDir if matches!(out.components().next_back(), Some(Component::Normal(_))) => {
+                    out.pop();
+                }
+                c => out.push(c),
+            }
+        }
+        out
+    };
+    let (Some(parent), Some(name)) = (path.parent(), path.file_name()) else { return lexical(path) };
+    let parent = if parent.as_os_str().is_empty() { Path::new(".") } else { parent };
+    match std::fs::canonicalize(parent) {
+        Ok(folder) => folder.join(name),
+        Err(_) => lexical(path),
+    }
 }
 
 /// Where an image's AOVs go: the job's `aov-output` template (one file per AOV when it has
@@ -238,5 +264,26 @@ mod tests {
         assert!(e("{\"scene\": \"a.gltf\", \"output\": \"x.png\"}\n{\"scene\": \"b.gltf\", \"output\": \"x.png\"}")
             .contains("line 2: output /j/x.png is also line 1's"));
         assert!(e("{\"scene\": \"a.gltf\", \"output\": \"{time}.png\"}").contains("unknown placeholder {time}"));
+    }
+
+    #[test]
+    fn outputs_are_compared_as_the_files_they_name() {
+        let e = |text: &str| expand(&jobs(text), |_| Ok(1)).unwrap_err().to_string();
+        // Through `..` in a folder that does not exist yet.
+        let text = "{\"scene\": \"a.gltf\", \"output\": \"o/s.png\"}\n{\"scene\": \"b.gltf\", \"output\": \"o/x/../s.png\"}";
+        assert!(e(text).contains("line 2: output /j/o/x/../s.png is also line 1's"), "{}", e(text));
+        // Through a linked folder that exists.
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real");
+        std::fs::create_dir(&real).unwrap();
+        std::os::unix::fs::symlink(&real, dir.path().join("alias")).unwrap();
+        let text = format!(
+            "{{\"scene\": \"a.gltf\", \"output\": \"{0}/real/s.png\"}}\n{{\"scene\": \"b.gltf\", \"output\": \"{0}/alias/s.png\"}}",
+            dir.path().display()
+        );
+        assert!(e(&text).contains("is also line 1's"), "{}", e(&text));
+        // Different files stay apart.
+        let text = "{\"scene\": \"a.gltf\", \"output\": \"o/s.png\"}\n{\"scene\": \"b.gltf\", \"output\": \"o/x/s.png\"}";
+        assert_eq!(expand(&jobs(text), |_| Ok(1)).unwrap().len(), 2);
     }
 }
