@@ -14,21 +14,9 @@ use illume::passes::needs::{self, SurfaceFetch};
 use illume::scene::builtin::Builtin;
 use illume::{Context, GpuScene, RenderOptions, Scene};
 
-/// Vulkan 1.3's required minimums of the limits the compute passes take.
+/// Vulkan 1.3's required value of every limit (the compute passes' among them).
 fn guaranteed(c: &mut illume::vulkan::Capabilities) {
-    let l = &mut c.limits;
-    l.max_per_stage_descriptor_storage_buffers = 4;
-    l.max_per_stage_descriptor_storage_images = 4;
-    l.max_per_stage_descriptor_uniform_buffers = 12;
-    l.max_per_stage_descriptor_sampled_images = 16;
-    l.max_per_stage_descriptor_samplers = 16;
-    l.max_per_stage_resources = 128;
-    l.max_compute_shared_memory_size = 16384;
-    l.max_compute_work_group_invocations = 128;
-    l.max_compute_work_group_size = [128, 128, 64];
-    l.max_compute_work_group_count = [65535; 3];
-    l.max_push_constants_size = 128;
-    l.max_uniform_buffer_range = 16384;
+    illume::vulkan::profile::set_required_limits(&mut c.limits);
 }
 
 /// Descriptors of `kind` a variant declares.

@@ -33,22 +33,9 @@ fn render(ctx: &Context, scene: &Scene, view: &View, options: &RenderOptions, wh
     out
 }
 
-/// The limits the graphics passes meet, lowered to the least Vulkan 1.3 requires of a device.
+/// Every limit lowered to the least Vulkan 1.3 requires of a device (the graphics passes' among them).
 fn required_minimum(c: &mut Capabilities) {
-    let l = &mut c.limits;
-    l.max_color_attachments = 4;
-    l.max_fragment_output_attachments = 4;
-    l.max_fragment_combined_output_resources = 4;
-    l.max_per_stage_descriptor_storage_buffers = 4;
-    l.max_per_stage_descriptor_sampled_images = 16;
-    l.max_per_stage_descriptor_samplers = 16;
-    l.max_per_stage_resources = 128;
-    l.max_vertex_input_attributes = 16;
-    l.max_vertex_input_bindings = 16;
-    l.max_vertex_input_attribute_offset = 2047;
-    l.max_vertex_input_binding_stride = 2048;
-    l.max_vertex_output_components = 64;
-    l.max_fragment_input_components = 64;
+    illume::vulkan::profile::set_required_limits(&mut c.limits);
 }
 
 /// RGBA32F without COLOR_ATTACHMENT_BLEND (which the spec does not require of it).

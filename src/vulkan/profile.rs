@@ -457,10 +457,12 @@ fn write(limits: &mut Limits, limit: &LimitSpec, values: [u64; 3]) {
     }
 }
 
-/// Sets `limit` in `limits` to the value the spec requires.
-#[cfg(test)]
-pub(crate) fn write_required(limits: &mut Limits, limit: &LimitSpec) {
-    write(limits, limit, limit.required);
+/// Sets every limit of [`LIMITS`] in `limits` to the value the spec requires of every device
+/// (what a [`crate::vulkan::CapabilityFilter`] takes to run as the minimum device's limits alone).
+pub fn set_required_limits(limits: &mut Limits) {
+    for limit in LIMITS {
+        write(limits, limit, limit.required);
+    }
 }
 
 /// Reads `limit` from `limits`.
@@ -680,9 +682,7 @@ mod tests {
             write(&mut big, limit, v);
         }
         let mut minimum = Limits::default();
-        for limit in LIMITS {
-            write(&mut minimum, limit, limit.required);
-        }
+        set_required_limits(&mut minimum);
         combine_limits(&mut minimum, &big);
         assert_eq!(minimum.max_color_attachments, 4);
         assert_eq!(minimum.max_per_stage_descriptor_storage_buffers, 4);

@@ -399,9 +399,7 @@ mod tests {
 
     fn caps() -> Capabilities {
         let mut limits = vk::PhysicalDeviceLimits::default();
-        for limit in super::super::profile::LIMITS {
-            super::super::profile::write_required(&mut limits, limit);
-        }
+        super::super::profile::set_required_limits(&mut limits);
         Capabilities::for_tests("minimum device", limits)
     }
 
