@@ -412,3 +412,17 @@ fn an_absurd_worker_count_runs_on_the_threads_the_machine_has() {
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stdout).contains("\"ok\":2"), "{}", String::from_utf8_lossy(&out.stdout));
 }
+
+#[test]
+fn a_bad_device_profile_is_a_usage_error_before_anything_renders() {
+    let dir = tempfile::tempdir().unwrap();
+    let jobs = manifest(dir.path(), 1, 1);
+    let profile = dir.path().join("bad.json");
+    std::fs::write(&profile, "{\"capabilities\":").unwrap();
+    let out = illume().arg("batch").arg(&jobs).arg("--device-profile").arg(&profile).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("device profile") && stderr.contains("not valid JSON"), "{stderr}");
+    assert!(!dir.path().join("out").exists(), "output folders made for a run that cannot start");
+}

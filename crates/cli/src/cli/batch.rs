@@ -15,6 +15,7 @@ use illume::batch::shard::Shard;
 use illume::options::{Culling, Named};
 use illume::output::{PngCompression, Replace, Transfer};
 use illume::scene::overrides::LightSource;
+use illume::vulkan::DeviceProfile;
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -94,7 +95,7 @@ pub struct Args {
 /// The exit status of the run (see the module's documentation).
 pub fn run(a: Args) -> i32 {
     match prepare(&a) {
-        Ok((jobs, images, shard)) => render(&a, &jobs, &images, shard),
+        Ok((jobs, images, shard, profile)) => render(&a, &jobs, &images, shard, profile),
         Err(e) => {
             eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
             EXIT_USAGE
@@ -149,7 +150,12 @@ fn is_scene_path(p: &Path) -> bool {
     matches!(p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(), Some("gltf" | "glb"))
 }
 
-fn prepare(a: &Args) -> anyhow::Result<(Vec<Job>, Vec<illume::batch::expand::Image>, Shard)> {
+/// What a run needs before its device: the jobs, their images, this shard, and the device profile
+/// (read first, so that a bad one is a usage error before any scene is read).
+type Prepared = (Vec<Job>, Vec<illume::batch::expand::Image>, Shard, Option<DeviceProfile>);
+
+fn prepare(a: &Args) -> anyhow::Result<Prepared> {
+    let profile = a.device.profile()?;
     let defaults = defaults(a)?;
     let jobs = if a.inputs.iter().all(|p| is_scene_path(p)) {
         anyhow::ensure!(
@@ -190,10 +196,10 @@ fn prepare(a: &Args) -> anyhow::Result<(Vec<Job>, Vec<illume::batch::expand::Ima
             illume::output::remove_stale_once(dir);
         }
     }
-    Ok((jobs, images, shard))
+    Ok((jobs, images, shard, profile))
 }
 
-fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard: Shard) -> i32 {
+fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard: Shard, profile: Option<DeviceProfile>) -> i32 {
     let total = images.iter().filter(|i| shard.takes(i.index)).count();
     let first = format!("{}: {total} of {} images", shard.describe(), images.len());
     let mut stdout = std::io::stdout().lock();
@@ -206,7 +212,7 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
     } else {
         eprintln!("illume batch: {first}");
     }
-    let ctx = match a.device.context() {
+    let ctx = match a.device.context_as(profile) {
         Ok(ctx) => ctx,
         Err(e) => {
             eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));

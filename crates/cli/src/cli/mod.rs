@@ -37,10 +37,17 @@ pub struct DeviceArgs {
 
 impl DeviceArgs {
     pub fn context(&self) -> anyhow::Result<illume::Context> {
-        let device_profile = match self.device_profile.as_deref().filter(|s| !s.is_empty()) {
-            Some(arg) => Some(DeviceProfile::from_arg(arg)?),
-            None => None,
-        };
+        self.context_as(self.profile()?)
+    }
+
+    /// The device profile asked for, read now: a command reads it before its scene, so that a bad
+    /// profile costs nothing.
+    pub fn profile(&self) -> anyhow::Result<Option<DeviceProfile>> {
+        Ok(self.device_profile.as_deref().filter(|s| !s.is_empty()).map(DeviceProfile::from_arg).transpose()?)
+    }
+
+    /// The context on the device asked for, run as `device_profile`.
+    pub fn context_as(&self, device_profile: Option<DeviceProfile>) -> anyhow::Result<illume::Context> {
         illume::Context::new(&ContextOptions {
             validation: self.validation,
             device: self.device.as_deref().map(DeviceSelector::parse).unwrap_or_default(),

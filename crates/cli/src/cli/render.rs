@@ -44,13 +44,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     // Before any loading or rendering: a refused output costs nothing.
     output::check_target(&a.output, &write_options)?;
     let mut options = a.scene.options()?;
-    // Bad lighting or camera flags fail before the scene is read.
+    // Bad lighting or camera flags, or a bad device profile, fail before the scene is read.
     a.scene.lighting.overrides()?;
+    let device_profile = a.device.profile()?;
     let (scene, view) = a.scene.load()?;
     if let Some(warning) = illume::auto::unapplied_inputs(&scene, &options.shading) {
         eprintln!("illume: warning: {warning}");
     }
-    let ctx = a.device.context()?;
+    let ctx = a.device.context_as(device_profile)?;
     let gpu = GpuScene::new(&ctx, &scene)?;
     for warning in gpu.warnings() {
         eprintln!("illume: warning: {warning}");
