@@ -12,7 +12,6 @@ use glam::{DVec3, DVec4};
 use illume::camera::View;
 use illume::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use illume::options::{GBufferRead, Shading, ShadingMethod};
-use illume::output::{to_rgb8, Transfer};
 use illume::passes::gbuffer::GBufferDraws;
 use illume::passes::raster::VERTEX_LAYOUT;
 use illume::passes::raster_color::BlendTarget;
@@ -43,13 +42,6 @@ fn no_float32_blend(c: &mut Capabilities) {
     c.remove_format_uses(vk::Format::R32G32B32A32_SFLOAT, &[FormatUse::BlendedColorAttachment]);
 }
 
-/// The largest difference of two 8-bit sRGB encodings of the same frame, in codes.
-fn max_code_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> u8 {
-    let (a, b) = (to_rgb8(a, Transfer::Srgb), to_rgb8(b, Transfer::Srgb));
-    assert_eq!(a.len(), b.len());
-    a.iter().zip(&b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
-}
-
 #[test]
 fn blended_meshes_blend_into_a_layer_where_the_lit_image_cannot_blend() {
     // With the required-minimum limits too: under Phong meshes, the G-buffer is drawn in two.
@@ -76,7 +68,7 @@ fn blended_meshes_blend_into_a_layer_where_the_lit_image_cannot_blend() {
             render(&full, &opaque, &view, &options, "opaque")
         };
         // The frame blends something at all, and the layer changes only what the blend covers.
-        assert!(max_code_difference(&want.pixels, &unblended.pixels) > 10, "{method:?}: nothing blended");
+        assert!(common::images::max_code_difference(&want.pixels, &unblended.pixels) > 10, "{method:?}: nothing blended");
         let (mut blended, mut same) = (0, 0);
         for (w, g) in want.pixels.iter().zip(&got.pixels) {
             if w == g {
@@ -86,7 +78,7 @@ fn blended_meshes_blend_into_a_layer_where_the_lit_image_cannot_blend() {
             }
         }
         // f16 layers: within one 8-bit code of the lit-image blend.
-        let d = max_code_difference(&want.pixels, &got.pixels);
+        let d = common::images::max_code_difference(&want.pixels, &got.pixels);
         println!("{method:?}: {blended} pixels differ in f32, {same} are bit-identical; 8-bit codes differ by at most {d}");
         assert!(d <= 1, "{method:?}: the layer's image is {d} codes off the lit-image blend");
     }

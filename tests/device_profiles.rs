@@ -131,14 +131,6 @@ fn a_profile_file_that_cannot_be_used_is_one_plain_line() {
     assert!(ctx_err.contains("maxColorAttachments is not a non-negative number") && !ctx_err.contains('\n'), "{ctx_err}");
 }
 
-/// The largest difference of two 8-bit sRGB encodings of the same frame, in codes.
-fn max_code_difference(a: &[[f32; 4]], b: &[[f32; 4]]) -> u8 {
-    use illume::output::{to_rgb8, Transfer};
-    let (a, b) = (to_rgb8(a, Transfer::Srgb), to_rgb8(b, Transfer::Srgb));
-    assert_eq!(a.len(), b.len());
-    a.iter().zip(&b).map(|(x, y)| x.abs_diff(*y)).max().unwrap_or(0)
-}
-
 #[test]
 fn the_minimum_device_draws_the_images_of_the_real_one_within_one_code() {
     // Every method on the default scene (glTF, four light kinds), the textured example (material
@@ -173,7 +165,7 @@ fn the_minimum_device_draws_the_images_of_the_real_one_within_one_code() {
                 let a = real.render(scene, &gpu_real, view, &options).unwrap_or_else(|e| panic!("{name} {m:?}: {e}"));
                 let b = minimum.render(scene, &gpu_min, view, &options).unwrap_or_else(|e| panic!("{name} {m:?} minimum: {e}"));
                 assert!(max_abs_diff(&a.pixels, &b.pixels, 4).is_finite(), "{name} {m:?}: a non-finite pixel");
-                let d = max_code_difference(&a.pixels, &b.pixels);
+                let d = common::images::max_code_difference(&a.pixels, &b.pixels);
                 println!("{name} {m:?} {culling:?}: {d} codes");
                 worst = worst.max(d);
                 identical += (a.pixels == b.pixels) as usize;
