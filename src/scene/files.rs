@@ -49,12 +49,27 @@ pub struct LoadOptions {
     pub time: super::SceneTime,
     /// What a texture whose image illume cannot use does.
     pub images: ImagePolicy,
+    /// The texture budget: the most pixels the scene's textures may decode to, summed over the
+    /// images its drawn materials read (once per colour space and sampler an image is read with),
+    /// checked against the images' headers before any pixel is decoded.
+    pub max_texture_pixels: u64,
+    /// The triangle budget: the most triangles the drawn scene's mesh instances may expand to (and
+    /// three vertices per triangle of it), counted from the node tree before any mesh is copied.
+    pub max_triangles: u64,
 }
 
 impl LoadOptions {
     /// 2 GiB: above any buffer a GPU scene of [`super::validate::MAX_VERTICES`]-sized meshes needs
     /// in practice, far below what would exhaust a batch machine's memory.
     pub const DEFAULT_MAX_FILE_SIZE: u64 = 2 << 30;
+    /// 2^28 pixels: 1 GiB of RGBA8 texels, one 16384² texture (the largest side Vulkan devices
+    /// commonly allow, and the per-image limit) or 256 textures of 1024².
+    pub const DEFAULT_MAX_TEXTURE_PIXELS: u64 = 1 << 28;
+    /// 2^25 (33.5 M) triangles: about 1.3 GiB of flattened 28-byte vertices and 12-byte triangles
+    /// for a mesh with normals (half a vertex per triangle), 3.1 GiB at most (a vertex per corner),
+    /// held once on the host and once on the device; far above the scenes illume renders (a
+    /// 4.5 M-vertex sphere is its largest test).
+    pub const DEFAULT_MAX_TRIANGLES: u64 = 1 << 25;
 }
 
 impl Default for LoadOptions {
@@ -64,6 +79,8 @@ impl Default for LoadOptions {
             max_file_size: Self::DEFAULT_MAX_FILE_SIZE,
             time: Default::default(),
             images: ImagePolicy::default(),
+            max_texture_pixels: Self::DEFAULT_MAX_TEXTURE_PIXELS,
+            max_triangles: Self::DEFAULT_MAX_TRIANGLES,
         }
     }
 }

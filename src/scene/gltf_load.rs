@@ -20,7 +20,7 @@ use super::conventions::{label, material_from_gltf, scene_lighting};
 use super::files::{read_capped, Buffers, LoadOptions};
 use super::materials::{resolve, Outcome, TextureTable};
 use super::meshes::{append_mesh, Target};
-use super::{cameras, extensions, glb, lenient, lights, validate, Material, Scene};
+use super::{budgets, cameras, extensions, glb, lenient, lights, validate, Material, Scene};
 use crate::error::{Error, Result};
 use glam::{DMat4, DQuat, DVec3};
 use gltf::json::mesh::Semantic;
@@ -99,7 +99,10 @@ pub(crate) fn build_with_outcomes(
     // The materials the scene's primitives use get their textures (decoded here, before the meshes,
     // which need to know which materials read textures and normal maps).
     let (drawn, colors) = drawn_materials(document, &gltf_scene);
-    let mut table = TextureTable::new(document, buffers, options.images);
+    // What the meshes and textures will cost, counted before either is paid.
+    budgets::geometry(document, &gltf_scene, options.max_triangles)?;
+    let mut table = TextureTable::new(document, buffers, options.images, options.max_texture_pixels);
+    table.plan(&drawn)?;
     let root = document.as_json();
     for (m, material) in materials.iter_mut().enumerate().filter(|(m, _)| drawn[*m]) {
         resolve(&root.materials[m], m, material, &mut table)?;
@@ -133,7 +136,7 @@ pub(crate) fn build_with_outcomes(
     warnings.append(&mut table.warnings);
     warnings.extend(table.over_limit_warning());
     *outcomes = table.outcomes();
-    scene.textures = std::mem::take(&mut table.textures);
+    scene.textures = table.finish();
     scene.materials = materials;
     scene.warnings = warnings;
     validate::validate(&scene)?;

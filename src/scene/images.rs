@@ -21,6 +21,22 @@ impl Default for DecodeLimits {
     }
 }
 
+/// The width and height an image's header declares, read without decoding a pixel (what the
+/// texture budget is checked against before anything is decoded).
+pub fn dimensions(bytes: &[u8]) -> Result<(u32, u32), String> {
+    let reader =
+        ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| format!("cannot read the image: {e}"))?;
+    if reader.format().is_none() {
+        return Err("not an image in a supported format (PNG, JPEG, EXR)".into());
+    }
+    reader.into_dimensions().map_err(|e| format!("cannot read the image's header: {}", one_line(&e.to_string())))
+}
+
+/// A decoder's message on one line (some span several): lines joined with "; ".
+pub(crate) fn one_line(message: &str) -> String {
+    message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ")
+}
+
 /// Decodes a PNG, JPEG or EXR (the formats the `image` crate is built with here), guessing the format from
 /// the bytes. The error is one line naming the rule broken, never the bytes.
 pub fn decode(bytes: &[u8], limits: DecodeLimits) -> Result<DynamicImage, String> {
@@ -38,7 +54,7 @@ pub fn decode(bytes: &[u8], limits: DecodeLimits) -> Result<DynamicImage, String
         image::ImageError::Limits(_) => {
             format!("the image is larger than allowed ({0} × {0} pixels, {1} bytes decoded)", limits.max_side, limits.max_bytes)
         }
-        e => format!("cannot decode the image: {e}"),
+        e => format!("cannot decode the image: {}", one_line(&e.to_string())),
     })
 }
 
@@ -93,6 +109,14 @@ mod tests {
         assert!(err.contains("larger than allowed"), "{err}");
         let err = decode(&png(64, 8), DecodeLimits { max_side: 32, max_bytes: 1 << 30 }).unwrap_err();
         assert!(err.contains("larger than allowed"), "{err}");
+    }
+
+    #[test]
+    fn dimensions_come_from_the_header_alone() {
+        // The forged header declares 100000² and has one pixel's data: no decoder could fill it.
+        assert_eq!(dimensions(&forge_size(png(1, 1), 100_000, 30_000)), Ok((100_000, 30_000)));
+        assert_eq!(dimensions(&png(8, 4)), Ok((8, 4)));
+        assert!(dimensions(b"not an image").is_err());
     }
 
     #[test]

@@ -6,7 +6,8 @@
 use super::conventions::label;
 use super::files::{Buffers, ImagePolicy};
 use super::images::DecodeLimits;
-use super::surface::{ColorSpace, Texture, TextureRef};
+use super::budgets::{self, ImageCost};
+use super::surface::{ColorSpace, Sampler, Texture, TextureRef};
 use super::textures::{self, Unusable};
 use super::Material;
 use glam::{DMat3, DVec2, DVec3};
@@ -143,15 +144,26 @@ pub(crate) enum Outcome {
 /// A decoded image: width, height, RGBA8 texels.
 pub(crate) type Decoded = (u32, u32, Vec<u8>);
 
-/// The scene's textures, each (glTF texture, colour space) pair once, each image decoded once.
+/// The scene's textures: each (image, colour space, sampler) once, however many glTF textures
+/// name it, and each image decoded once, however many textures read it.
 pub(crate) struct TextureTable<'d> {
     document: &'d gltf::Document,
     buffers: &'d Buffers,
     policy: ImagePolicy,
-    pub textures: Vec<Texture>,
+    /// [`LoadOptions::max_texture_pixels`](super::LoadOptions::max_texture_pixels).
+    max_pixels: u64,
+    /// The scene's textures; their pixels are filled in by [`TextureTable::finish`].
+    textures: Vec<Texture>,
+    /// The image each of `textures` holds.
+    image_of: Vec<usize>,
+    /// (glTF texture, colour space) → scene texture.
     entries: HashMap<(usize, ColorSpace), u32>,
-    /// Per glTF texture: its decoded image or why not.
-    decoded: HashMap<usize, Result<Decoded, Unusable>>,
+    /// (image, colour space, sampler) → scene texture: what the GPU is given, once.
+    shared: HashMap<(usize, ColorSpace, Sampler), u32>,
+    /// Per image: its decoded pixels or why not.
+    images: HashMap<usize, Result<Decoded, Unusable>>,
+    /// Per glTF texture a drawn material reads: its image's size or why it is not used.
+    tried: HashMap<usize, Result<(u32, u32), Unusable>>,
     /// The warnings, each unusable texture named once.
     pub warnings: Vec<String>,
     /// The texture uses left unbound because the scene already has [`MAX_SCENE_TEXTURES`].
@@ -163,17 +175,58 @@ pub(crate) struct TextureTable<'d> {
 pub const MAX_SCENE_TEXTURES: usize = crate::gpu::interface::MAX_TEXTURES as usize - 1;
 
 impl<'d> TextureTable<'d> {
-    pub(crate) fn new(document: &'d gltf::Document, buffers: &'d Buffers, policy: ImagePolicy) -> Self {
+    pub(crate) fn new(document: &'d gltf::Document, buffers: &'d Buffers, policy: ImagePolicy, max_pixels: u64) -> Self {
         TextureTable {
             document,
             buffers,
             policy,
+            max_pixels,
             textures: Vec::new(),
+            image_of: Vec::new(),
             entries: HashMap::new(),
-            decoded: HashMap::new(),
+            shared: HashMap::new(),
+            images: HashMap::new(),
+            tried: HashMap::new(),
             warnings: Vec::new(),
             over_limit: Vec::new(),
         }
+    }
+
+    /// Checks the pixels the textures of the `drawn` materials will decode to against the texture
+    /// budget, from the images' headers, before any is decoded. Every (image, colour space,
+    /// sampler) a slot reads counts (also those past [`MAX_SCENE_TEXTURES`], which are not
+    /// decoded); an image whose header cannot be read, or that is over the per-image limit, is not
+    /// decoded either, and is the slot's warning when it is resolved.
+    pub(crate) fn plan(&self, drawn: &[bool]) -> Result<(), String> {
+        let root = self.document.as_json();
+        let mut keys: Vec<(usize, ColorSpace, Sampler)> = Vec::new();
+        for (_, json) in root.materials.iter().enumerate().filter(|(m, _)| drawn.get(*m).copied().unwrap_or(false)) {
+            // A material whose slots are malformed is resolve's error.
+            let Ok(uses) = slots(json, "") else { continue };
+            for use_ in uses.iter().filter(|u| u.tex_coord <= 1) {
+                let Ok(image) = textures::image_of(self.document, use_.texture) else { continue };
+                let key = (image, use_.slot.color_space(), textures::sampler(self.document, use_.texture));
+                if !keys.contains(&key) {
+                    keys.push(key);
+                }
+            }
+        }
+        let limits = DecodeLimits::default();
+        let mut costs: Vec<ImageCost> = Vec::new();
+        let mut images: Vec<usize> = keys.iter().map(|k| k.0).collect();
+        images.dedup();
+        images.sort_unstable();
+        images.dedup();
+        for i in images {
+            let Ok(bytes) = textures::image_bytes(self.document, self.buffers, i) else { continue };
+            let Ok((width, height)) = super::images::dimensions(&bytes) else { continue };
+            if width > limits.max_side || height > limits.max_side {
+                continue;
+            }
+            let copies = keys.iter().filter(|k| k.0 == i).count() as u64;
+            costs.push(ImageCost { name: textures::image_label(self.document, i), width, height, copies });
+        }
+        budgets::textures(&costs, self.max_pixels)
     }
 
     /// The one warning for the texture uses beyond [`MAX_SCENE_TEXTURES`], if there were any.
@@ -190,11 +243,12 @@ impl<'d> TextureTable<'d> {
         let n = self.document.as_json().textures.len();
         (0..n)
             .map(|t| {
-                Some(match self.decoded.get(&t)? {
-                    Ok((width, height, _)) => {
+                Some(match self.tried.get(&t)? {
+                    Ok((width, height)) => {
                         let mut entries: Vec<u32> =
                             self.entries.iter().filter(|((tt, _), _)| *tt == t).map(|(_, &e)| e).collect();
                         entries.sort_unstable();
+                        entries.dedup();
                         Outcome::Decoded { width: *width, height: *height, entries }
                     }
                     Err(why) => Outcome::Unusable(why.clone()),
@@ -203,19 +257,57 @@ impl<'d> TextureTable<'d> {
             .collect()
     }
 
+    /// The scene's textures with their pixels: each decoded image moved into the last texture
+    /// that holds it and copied into the others, so no image is held twice on the way.
+    pub(crate) fn finish(&mut self) -> Vec<Texture> {
+        let mut textures = std::mem::take(&mut self.textures);
+        let mut last: HashMap<usize, usize> = HashMap::new();
+        for (e, &i) in self.image_of.iter().enumerate() {
+            last.insert(i, e);
+        }
+        for (e, texture) in textures.iter_mut().enumerate() {
+            let i = self.image_of[e];
+            if let Some(Ok((_, _, pixels))) = self.images.get_mut(&i) {
+                texture.pixels = if last[&i] == e { std::mem::take(pixels) } else { pixels.clone() };
+            }
+        }
+        textures
+    }
+
+    /// Records that texture `t` is not used (`why`): its warning the first time, or under
+    /// `--strict` the error.
+    fn refuse(&mut self, t: usize, owner: &str, why: Unusable) -> Result<Option<u32>, String> {
+        let line = textures::unusable(owner, why.why(), self.policy)?;
+        if !self.tried.contains_key(&t) {
+            self.warnings.push(line);
+            self.tried.insert(t, Err(why));
+        }
+        Ok(None)
+    }
+
     /// The scene texture for `use_` of material `m`, decoding its image on first use; None (with a
     /// warning, or under `--strict` an error) when it cannot be used.
     fn get(&mut self, use_: &SlotUse, m: usize) -> Result<Option<u32>, String> {
         let owner = textures::owner(self.document, use_.texture, use_.slot.name(), m);
         if use_.tex_coord > 1 {
-            self.warnings.push(format!(
-                "{owner}: texCoord {} is not read (illume reads TEXCOORD_0 and TEXCOORD_1): the material's factors are used",
-                use_.tex_coord
-            ));
+            let why = format!("texCoord {} is not read (illume reads TEXCOORD_0 and TEXCOORD_1)", use_.tex_coord);
+            self.warnings.push(textures::unusable(&owner, &why, self.policy)?);
             return Ok(None);
         }
         let key = (use_.texture, use_.slot.color_space());
         if let Some(&e) = self.entries.get(&key) {
+            return Ok(Some(e));
+        }
+        let (document, buffers) = (self.document, self.buffers);
+        let image = match textures::image_of(document, use_.texture) {
+            Ok(i) => i,
+            Err(why) => return self.refuse(use_.texture, &owner, why),
+        };
+        let sampler = textures::sampler(document, use_.texture);
+        if let Some(&e) = self.shared.get(&(image, key.1, sampler)) {
+            let size = (self.textures[e as usize].width, self.textures[e as usize].height);
+            self.tried.insert(use_.texture, Ok(size));
+            self.entries.insert(key, e);
             return Ok(Some(e));
         }
         // Checked before decoding: an image that cannot be bound is not decoded.
@@ -225,34 +317,23 @@ impl<'d> TextureTable<'d> {
             self.over_limit.push(owner);
             return Ok(None);
         }
-        let first = !self.decoded.contains_key(&use_.texture);
-        let (document, buffers) = (self.document, self.buffers);
-        let decoded = self
-            .decoded
-            .entry(use_.texture)
-            .or_insert_with(|| textures::decode(document, buffers, use_.texture, DecodeLimits::default()));
-        let (width, height, pixels) = match decoded {
-            Ok(d) => d.clone(),
+        let decoded =
+            self.images.entry(image).or_insert_with(|| textures::decode(document, buffers, image, DecodeLimits::default()));
+        let (width, height) = match decoded {
+            Ok((w, h, _)) => (*w, *h),
             Err(why) => {
-                let line = textures::unusable(&owner, why.why(), self.policy)?;
-                if first {
-                    self.warnings.push(line);
-                }
-                return Ok(None);
+                let why = why.clone();
+                return self.refuse(use_.texture, &owner, why);
             }
         };
         let root = document.as_json();
         let name = label("texture", use_.texture, root.textures.get(use_.texture).and_then(|t| t.name.as_deref()));
-        self.textures.push(Texture {
-            name,
-            width,
-            height,
-            pixels,
-            color_space: key.1,
-            sampler: textures::sampler(document, use_.texture),
-        });
+        self.textures.push(Texture { name, width, height, pixels: Vec::new(), color_space: key.1, sampler });
+        self.image_of.push(image);
         let e = self.textures.len() as u32 - 1;
         self.entries.insert(key, e);
+        self.shared.insert((image, key.1, sampler), e);
+        self.tried.insert(use_.texture, Ok((width, height)));
         Ok(Some(e))
     }
 }

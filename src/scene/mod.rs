@@ -25,6 +25,7 @@ pub mod validate;
 
 // Parts of the glTF loader, split by topic; `gltf_load` is the entry point.
 mod accessors;
+mod budgets;
 mod cameras;
 mod glb;
 mod lenient;

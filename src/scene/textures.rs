@@ -96,23 +96,25 @@ pub(crate) fn availability(document: &gltf::Document, buffers: &Buffers, t: usiz
     }
 }
 
-/// Texture `t`'s image decoded to RGBA8 (rows from the top), read from its buffer view, data URI
-/// or file (under the path policy and the size cap) and decoded within `limits`. Only PNG and JPEG
-/// are decoded (the image formats glTF 2.0 allows without an extension). The error is the end of
-/// a sentence naming the texture, and says whether the image is missing or not decodable.
-pub(crate) fn decode(
-    document: &gltf::Document,
-    buffers: &Buffers,
-    t: usize,
-    limits: DecodeLimits,
-) -> Result<super::materials::Decoded, Unusable> {
-    let i = match source(document, t) {
-        TextureSource::Image(i) => i,
+/// Why texture `t` has no image to decode (an extension's format, none at all), or its image index.
+pub(crate) fn image_of(document: &gltf::Document, t: usize) -> Result<usize, Unusable> {
+    match source(document, t) {
+        TextureSource::Image(i) => Ok(i),
         TextureSource::Extension { extension, format, .. } => {
-            return Err(Unusable::Fallback(format!("its image is {format} ({extension}), which illume does not decode")))
+            Err(Unusable::Fallback(format!("its image is {format} ({extension}), which illume does not decode")))
         }
-        TextureSource::None => return Err(Unusable::Missing("has no image".into())),
-    };
+        TextureSource::None => Err(Unusable::Missing("has no image".into())),
+    }
+}
+
+/// Image `i`'s bytes, read from its buffer view, data URI or file (under the path policy and the
+/// size cap), if they are PNG or JPEG (the image formats glTF 2.0 allows without an extension).
+/// The error is the end of a sentence naming a texture that reads the image.
+pub(crate) fn image_bytes<'b>(
+    document: &'b gltf::Document,
+    buffers: &'b Buffers,
+    i: usize,
+) -> Result<std::borrow::Cow<'b, [u8]>, Unusable> {
     let bytes: std::borrow::Cow<'_, [u8]> = match image_source(document, i).map_err(Unusable::Missing)? {
         gltf::image::Source::View { view, .. } => {
             let what = format!("image {i}");
@@ -129,17 +131,36 @@ pub(crate) fn decode(
         }
     };
     match image::guess_format(&bytes) {
-        Ok(image::ImageFormat::Png | image::ImageFormat::Jpeg) => {}
+        Ok(image::ImageFormat::Png | image::ImageFormat::Jpeg) => Ok(bytes),
         Ok(other) => {
             let name = other.extensions_str().first().copied().unwrap_or("?").to_uppercase();
-            return Err(Unusable::Fallback(format!(
-                "its image {i} is {name}, which illume does not decode (PNG and JPEG it does)"
-            )));
+            Err(Unusable::Fallback(format!("its image {i} is {name}, which illume does not decode (PNG and JPEG it does)")))
         }
-        Err(_) => return Err(Unusable::Fallback(format!("its image {i} is not PNG or JPEG"))),
+        Err(_) => Err(Unusable::Fallback(format!("its image {i} is not PNG or JPEG"))),
     }
+}
+
+/// How the loader names image `i`: "image 3 'wood.png'" (its name, else its file's URI).
+pub(crate) fn image_label(document: &gltf::Document, i: usize) -> String {
+    let json = document.as_json().images.get(i);
+    let uri = json.and_then(|j| j.uri.as_deref()).filter(|u| !u.starts_with("data:"));
+    label("image", i, json.and_then(|j| j.name.as_deref()).or(uri))
+}
+
+/// Image `i` decoded to RGBA8 (rows from the top) within `limits`, from [`image_bytes`]. The
+/// decoder's own image is converted in place where it is RGBA8 already, and dropped as soon as
+/// the copy is made otherwise. The error is the end of a sentence naming a texture that reads the
+/// image, and says whether the image is missing or not decodable.
+pub(crate) fn decode(
+    document: &gltf::Document,
+    buffers: &Buffers,
+    i: usize,
+    limits: DecodeLimits,
+) -> Result<super::materials::Decoded, Unusable> {
+    let bytes = image_bytes(document, buffers, i)?;
     let decoded = images::decode(&bytes, limits).map_err(|e| Unusable::Fallback(format!("its image {i}: {e}")))?;
-    let rgba = decoded.to_rgba8();
+    drop(bytes);
+    let rgba = decoded.into_rgba8();
     let (w, h) = rgba.dimensions();
     if w == 0 || h == 0 {
         return Err(Unusable::Fallback(format!("its image {i} has no pixels")));

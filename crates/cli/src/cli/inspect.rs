@@ -1,7 +1,7 @@
 //! `illume inspect SCENE`: what a glTF scene holds and what illume will do with it, as text or
 //! `--json`. Needs no Vulkan device.
 
-use super::scene_args::{byte_size, load_options};
+use super::scene_args::{byte_size, load_options, BudgetArgs};
 use anyhow::Context as _;
 use illume::scene::inspect::{inspect, Inspection};
 use std::fmt::Write as _;
@@ -23,10 +23,12 @@ pub struct Args {
     /// Load as `render --strict` would (an unusable texture image makes the render verdict an error)
     #[arg(long)]
     strict: bool,
+    #[command(flatten)]
+    budgets: BudgetArgs,
 }
 
 pub fn run(a: Args) -> anyhow::Result<()> {
-    let i = inspect(&a.scene, &load_options(a.allow_outside_paths, a.max_file_size, a.strict))?;
+    let i = inspect(&a.scene, &load_options(a.allow_outside_paths, a.max_file_size, a.strict, a.budgets))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&i).context("serialising the inspection")?);
     } else {

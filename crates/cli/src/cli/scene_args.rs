@@ -64,6 +64,8 @@ pub struct RenderArgs {
     /// warning with the material's factors used instead
     #[arg(long)]
     pub strict: bool,
+    #[command(flatten)]
+    pub budgets: BudgetArgs,
     /// Draw the scene at this time of its animations, in seconds (skins and morph targets applied;
     /// before the first key the first value holds, after the last the last); without it, the rest pose
     #[arg(long, value_name = "SECONDS", value_parser = seconds)]
@@ -71,6 +73,32 @@ pub struct RenderArgs {
     /// The animation --time samples, by index or name (default: all of them together)
     #[arg(long, value_name = "NAME|INDEX", requires = "time")]
     pub animation: Option<String>,
+}
+
+/// The scene's memory budgets, checked before any pixel is decoded or mesh copied (`render`,
+/// `profile`, `batch`, `inspect`).
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct BudgetArgs {
+    /// The texture budget: most pixels the scene's textures may decode to, over all its images
+    /// (suffixes K, M, G: powers of 1024; the default, 256M, is 1 GiB of RGBA8)
+    #[arg(long, value_name = "PIXELS", value_parser = count, default_value = "256M")]
+    pub max_texture_pixels: u64,
+    /// The triangle budget: most triangles the scene's mesh instances may expand to, with three
+    /// vertices per triangle (suffixes K, M, G: powers of 1024)
+    #[arg(long, value_name = "TRIANGLES", value_parser = count, default_value = "32M")]
+    pub max_triangles: u64,
+}
+
+impl BudgetArgs {
+    /// `options` with these budgets.
+    pub fn apply(self, options: LoadOptions) -> LoadOptions {
+        LoadOptions { max_texture_pixels: self.max_texture_pixels, max_triangles: self.max_triangles, ..options }
+    }
+}
+
+/// "256M", "32M", "4K" or a plain number.
+fn count(s: &str) -> Result<u64, String> {
+    byte_size(s).map_err(|_| "expected a number, optionally with K, M or G".into())
 }
 
 /// A time in seconds the animations can be sampled at (finite, >= 0).
@@ -133,7 +161,7 @@ impl RenderArgs {
                 time: self.time,
                 animation: self.animation.as_deref().map(AnimationSelection::parse).unwrap_or_default(),
             },
-            ..load_options(self.allow_outside_paths, self.max_file_size, self.strict)
+            ..load_options(self.allow_outside_paths, self.max_file_size, self.strict, self.budgets)
         }
     }
 }
@@ -166,11 +194,31 @@ impl SceneArgs {
 }
 
 /// The engine's load options from the flags that set them (`render`, `inspect`, ...).
-pub(super) fn load_options(allow_outside_paths: bool, max_file_size: u64, strict: bool) -> LoadOptions {
-    LoadOptions {
+pub(super) fn load_options(allow_outside_paths: bool, max_file_size: u64, strict: bool, budgets: BudgetArgs) -> LoadOptions {
+    budgets.apply(LoadOptions {
         paths: if allow_outside_paths { PathPolicy::Anywhere } else { PathPolicy::SceneFolder },
         max_file_size,
         images: if strict { ImagePolicy::Strict } else { ImagePolicy::Fallback },
         ..LoadOptions::default()
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_budget_flags_default_to_the_engines_budgets() {
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            budgets: BudgetArgs,
+        }
+        let cli = <Cli as clap::Parser>::parse_from(["illume"]);
+        assert_eq!(cli.budgets.max_texture_pixels, LoadOptions::DEFAULT_MAX_TEXTURE_PIXELS);
+        assert_eq!(cli.budgets.max_triangles, LoadOptions::DEFAULT_MAX_TRIANGLES);
+        let cli = <Cli as clap::Parser>::parse_from(["illume", "--max-texture-pixels", "1G", "--max-triangles", "1000"]);
+        assert_eq!((cli.budgets.max_texture_pixels, cli.budgets.max_triangles), (1 << 30, 1000));
+        assert!(<Cli as clap::Parser>::try_parse_from(["illume", "--max-triangles", "lots"]).is_err());
     }
 }
