@@ -189,7 +189,7 @@ fn samplers_map_to_filters_and_wraps() {
 }
 
 #[test]
-fn each_texture_and_colour_space_pair_is_decoded_once() {
+fn each_image_colour_space_and_sampler_is_one_texture() {
     let mut w = GltfWriter::new();
     let image = w.image_in_view(&png_2x2(), "image/png");
     let a = w.texture(image, None);
@@ -201,20 +201,21 @@ fn each_texture_and_colour_space_pair_is_decoded_once() {
     scene_of(&mut w, prims.to_vec());
     let s = load(&w);
     let spaces: Vec<(&str, ColorSpace)> = s.textures.iter().map(|t| (t.name.as_str(), t.color_space)).collect();
-    assert_eq!(spaces, [("texture 0", ColorSpace::Srgb), ("texture 0", ColorSpace::Linear), ("texture 1", ColorSpace::Srgb)]);
+    // Texture 1 reads the image as texture 0 does (sRGB, the same sampler): it is texture 0's.
+    assert_eq!(spaces, [("texture 0", ColorSpace::Srgb), ("texture 0", ColorSpace::Linear)]);
     let base = |m: usize| s.materials[m].inputs.base_color.map(|r| r.texture);
     assert_eq!((base(0), base(1)), (Some(0), Some(0)));
     assert_eq!(s.materials[1].inputs.normal.map(|(r, _)| r.texture), Some(1));
-    assert_eq!(s.materials[2].inputs.emissive.map(|r| r.texture), Some(2));
+    assert_eq!(s.materials[2].inputs.emissive.map(|r| r.texture), Some(0));
 }
 
 #[test]
 fn textures_beyond_what_a_scene_binds_keep_their_factors_with_one_warning() {
     let mut w = GltfWriter::new();
-    let image = w.image_in_view(&png_2x2(), "image/png");
-    // 17 materials, each with its own glTF texture: one too many, and one more.
+    // 17 materials, each with its own glTF texture of its own image: one too many, and one more.
     let materials: Vec<usize> = (0..17)
         .map(|i| {
+            let image = w.image_in_view(&png(1, 1, &[i as u8, 0, 0, 255]), "image/png");
             let t = w.texture(image, None);
             w.material(json!({"name": format!("m{i}"), "pbrMetallicRoughness": {"baseColorTexture": {"index": t}}}))
         })
