@@ -133,28 +133,32 @@ fn instanced(nodes: usize) -> GltfWriter {
 
 #[test]
 fn the_triangle_budget_is_checked_from_the_node_tree_before_meshes_are_copied() {
+    // 1000 instances of 2 triangles over 4 vertices: 2000 triangles, 4000 vertices.
     let w = instanced(1000);
     let small = LoadOptions { max_triangles: 1999, ..LoadOptions::default() };
     let err = load_with(&w, &small).expect_err("2000 triangles over a budget of 1999");
     assert!(
         err.contains(
             "the scene's mesh instances expand to 2,000 triangles and 4,000 vertices (the most from mesh 0 'tile' drawn by \
-             1,000 nodes, 2 triangles each), more than the triangle budget of 1,999 (and 5,997 vertices)"
+             1,000 nodes, 2 triangles each), more than the triangle budget of 1,999 (triangles, and as many vertices)"
         ),
         "{err}"
     );
     assert!(!err.contains('\n'), "{err}");
-    let s = load_with(&w, &LoadOptions { max_triangles: 2000, ..LoadOptions::default() }).expect("at the budget");
+    let err = load_with(&w, &LoadOptions { max_triangles: 3999, ..LoadOptions::default() }).expect_err("4000 vertices");
+    assert!(err.contains("4,000 vertices") && err.contains("budget of 3,999"), "{err}");
+    let s = load_with(&w, &LoadOptions { max_triangles: 4000, ..LoadOptions::default() }).expect("at the budget");
     assert_eq!((s.triangle_count(), s.vertices.len()), (2000, 4000));
-    // Vertices count too: one triangle over 3000 vertices, drawn by 2 nodes, is 6000 vertices.
+    // Vertices count alone: one triangle over 3000 vertices, drawn by 2 nodes, is 6000 vertices.
     let mut w = GltfWriter::new();
     let many: Vec<[f32; 3]> = (0..3000).map(|i| [i as f32, (i % 2) as f32, 0.0]).collect();
     let p = w.primitive(&many, Some(&vec![[0.0, 0.0, 1.0]; 3000]), Some(&[0, 1, 2]));
     let mesh = w.mesh(vec![p]);
     w.root(json!({"mesh": mesh}));
     w.root(json!({"mesh": mesh}));
-    let err = load_with(&w, &LoadOptions { max_triangles: 1000, ..LoadOptions::default() }).expect_err("6000 vertices");
-    assert!(err.contains("expand to 2 triangles and 6,000 vertices") && err.contains("(and 3,000 vertices)"), "{err}");
+    let err = load_with(&w, &LoadOptions { max_triangles: 5999, ..LoadOptions::default() }).expect_err("6000 vertices");
+    assert!(err.contains("expand to 2 triangles and 6,000 vertices") && err.contains("budget of 5,999"), "{err}");
+    assert!(load_with(&w, &LoadOptions { max_triangles: 6000, ..LoadOptions::default() }).is_ok());
 }
 
 #[test]

@@ -56,7 +56,7 @@ pub(crate) fn textures(images: &[ImageCost], max_pixels: u64) -> Result<(), Stri
     Err(format!(
         "the scene's textures decode to {} pixels ({}{more}), more than the texture budget of {} pixels ({} MiB of RGBA8)",
         count(total),
-        shown.join(", "),
+        shown.join("; "),
         count(max_pixels),
         max_pixels.saturating_mul(4) >> 20
     ))
@@ -95,8 +95,10 @@ pub(crate) fn mesh_instances(document: &gltf::Document, scene: &gltf::Scene<'_>)
     uses
 }
 
-/// Checks the triangles and vertices `scene`'s mesh instances expand to against `max_triangles`
-/// (and three vertices per triangle of it), counted from the node tree before any mesh is read.
+/// Checks the triangles and the vertices `scene`'s mesh instances expand to, each against
+/// `max_triangles`, counted from the node tree before any mesh is read. Vertices count as much as
+/// triangles: a mesh with normals has about half a vertex per triangle, one with face normals three,
+/// and a vertex (28 bytes, 76 with surface inputs) costs more than a triangle (12).
 pub(crate) fn geometry(document: &gltf::Document, scene: &gltf::Scene<'_>, max_triangles: u64) -> Result<(), String> {
     let uses = mesh_instances(document, scene);
     let (mut triangles, mut vertices) = (0u64, 0u64);
@@ -111,8 +113,7 @@ pub(crate) fn geometry(document: &gltf::Document, scene: &gltf::Scene<'_>, max_t
             largest = Some((t.saturating_mul(n), mesh, t));
         }
     }
-    let max_vertices = max_triangles.saturating_mul(3);
-    if triangles <= max_triangles && vertices <= max_vertices {
+    if triangles <= max_triangles && vertices <= max_triangles {
         return Ok(());
     }
     let biggest = largest
@@ -124,11 +125,10 @@ pub(crate) fn geometry(document: &gltf::Document, scene: &gltf::Scene<'_>, max_t
         .unwrap_or_default();
     Err(format!(
         "the scene's mesh instances expand to {} triangles and {} vertices{biggest}, more than the triangle budget of {} \
-         (and {} vertices)",
+         (triangles, and as many vertices)",
         count(triangles),
         count(vertices),
-        count(max_triangles),
-        count(max_vertices)
+        count(max_triangles)
     ))
 }
 
@@ -147,12 +147,13 @@ mod tests {
 
     #[test]
     fn the_texture_budget_names_the_largest_images() {
-        let image = |i: usize, side: u32, copies: u64| ImageCost { name: format!("image {i}"), width: side, height: side, copies };
+        let image =
+            |i: usize, side: u32, copies: u64| ImageCost { name: format!("image {i}"), width: side, height: side, copies };
         assert!(textures(&[image(0, 16384, 1)], 1 << 28).is_ok(), "exactly the budget is allowed");
         let err = textures(&[image(0, 4, 1), image(1, 16384, 2), image(2, 8, 1), image(3, 2, 1)], 1 << 28).unwrap_err();
         assert_eq!(
             err,
-            "the scene's textures decode to 536,871,004 pixels (image 1 16384 × 16384, held 2 times, image 2 8 × 8, \
+            "the scene's textures decode to 536,870,996 pixels (image 1 16384 × 16384, held 2 times; image 2 8 × 8; \
              image 0 4 × 4 and 1 more), more than the texture budget of 268,435,456 pixels (1024 MiB of RGBA8)"
         );
     }

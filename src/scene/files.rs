@@ -53,8 +53,8 @@ pub struct LoadOptions {
     /// images its drawn materials read (once per colour space and sampler an image is read with),
     /// checked against the images' headers before any pixel is decoded.
     pub max_texture_pixels: u64,
-    /// The triangle budget: the most triangles the drawn scene's mesh instances may expand to (and
-    /// three vertices per triangle of it), counted from the node tree before any mesh is copied.
+    /// The triangle budget: the most triangles, and the most vertices, the drawn scene's mesh
+    /// instances may expand to, counted from the node tree before any mesh is copied.
     pub max_triangles: u64,
 }
 
@@ -65,9 +65,10 @@ impl LoadOptions {
     /// 2^28 pixels: 1 GiB of RGBA8 texels, one 16384² texture (the largest side Vulkan devices
     /// commonly allow, and the per-image limit) or 256 textures of 1024².
     pub const DEFAULT_MAX_TEXTURE_PIXELS: u64 = 1 << 28;
-    /// 2^25 (33.5 M) triangles: about 1.3 GiB of flattened 28-byte vertices and 12-byte triangles
-    /// for a mesh with normals (half a vertex per triangle), 3.1 GiB at most (a vertex per corner),
-    /// held once on the host and once on the device; far above the scenes illume renders (a
+    /// 2^25 (33.5 M) triangles and as many vertices: 0.8 GiB of flattened 28-byte vertices and
+    /// 12-byte triangles for a mesh with normals (half a vertex per triangle), 2.8 GiB at most (as
+    /// many vertices with surface inputs, 76 bytes each); a render on lavapipe holds about 2.6 times
+    /// that at its peak (measured: 13 M triangles, 0.9 GB). Far above the scenes illume renders (a
     /// 4.5 M-vertex sphere is its largest test).
     pub const DEFAULT_MAX_TRIANGLES: u64 = 1 << 25;
 }

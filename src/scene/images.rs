@@ -24,8 +24,7 @@ impl Default for DecodeLimits {
 /// The width and height an image's header declares, read without decoding a pixel (what the
 /// texture budget is checked against before anything is decoded).
 pub fn dimensions(bytes: &[u8]) -> Result<(u32, u32), String> {
-    let reader =
-        ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| format!("cannot read the image: {e}"))?;
+    let reader = ImageReader::new(Cursor::new(bytes)).with_guessed_format().map_err(|e| format!("cannot read the image: {e}"))?;
     if reader.format().is_none() {
         return Err("not an image in a supported format (PNG, JPEG, EXR)".into());
     }

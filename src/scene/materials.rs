@@ -3,10 +3,10 @@
 //! (glTF texture, colour space) pair is decoded once. The factors, alpha mode and emission are
 //! [`super::conventions`]'.
 
+use super::budgets::{self, ImageCost};
 use super::conventions::label;
 use super::files::{Buffers, ImagePolicy};
 use super::images::DecodeLimits;
-use super::budgets::{self, ImageCost};
 use super::surface::{ColorSpace, Sampler, Texture, TextureRef};
 use super::textures::{self, Unusable};
 use super::Material;

@@ -83,8 +83,8 @@ pub struct BudgetArgs {
     /// (suffixes K, M, G: powers of 1024; the default, 256M, is 1 GiB of RGBA8)
     #[arg(long, value_name = "PIXELS", value_parser = count, default_value = "256M")]
     pub max_texture_pixels: u64,
-    /// The triangle budget: most triangles the scene's mesh instances may expand to, with three
-    /// vertices per triangle (suffixes K, M, G: powers of 1024)
+    /// The triangle budget: most triangles, and most vertices, the scene's mesh instances may expand
+    /// to (suffixes K, M, G: powers of 1024)
     #[arg(long, value_name = "TRIANGLES", value_parser = count, default_value = "32M")]
     pub max_triangles: u64,
 }
