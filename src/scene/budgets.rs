@@ -32,7 +32,7 @@ pub(crate) struct ImageCost {
 
 impl ImageCost {
     fn pixels(&self) -> u64 {
-        u64::from(self.width) * u64::from(self.height) * self.copies
+        (u64::from(self.width) * u64::from(self.height)).saturating_mul(self.copies)
     }
 }
 
@@ -73,7 +73,8 @@ pub(crate) fn primitive_size(p: &gltf::Primitive<'_>) -> (u64, u64) {
         Mode::TriangleStrip | Mode::TriangleFan => n.saturating_sub(2),
         _ => 0,
     };
-    let vertices = if p.get(&Semantic::Normals).is_some() { positions } else { 3 * triangles };
+    // Counts are the file's: saturating, so a count near u64::MAX is over any budget, not an overflow.
+    let vertices = if p.get(&Semantic::Normals).is_some() { positions } else { triangles.saturating_mul(3) };
     (triangles, vertices)
 }
 
@@ -106,7 +107,10 @@ pub(crate) fn geometry(document: &gltf::Document, scene: &gltf::Scene<'_>, max_t
     let mut largest: Option<(u64, gltf::Mesh<'_>, u64)> = None;
     for mesh in document.meshes() {
         let n = uses[mesh.index()];
-        let (t, v) = mesh.primitives().map(|p| primitive_size(&p)).fold((0u64, 0u64), |a, b| (a.0 + b.0, a.1 + b.1));
+        let (t, v) = mesh
+            .primitives()
+            .map(|p| primitive_size(&p))
+            .fold((0u64, 0u64), |a, b| (a.0.saturating_add(b.0), a.1.saturating_add(b.1)));
         triangles = triangles.saturating_add(t.saturating_mul(n));
         vertices = vertices.saturating_add(v.saturating_mul(n));
         if n > 0 && largest.as_ref().is_none_or(|(most, _, _)| t.saturating_mul(n) > *most) {
