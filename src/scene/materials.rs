@@ -214,7 +214,6 @@ impl<'d> TextureTable<'d> {
         let limits = DecodeLimits::default();
         let mut costs: Vec<ImageCost> = Vec::new();
         let mut images: Vec<usize> = keys.iter().map(|k| k.0).collect();
-        images.dedup();
         images.sort_unstable();
         images.dedup();
         for i in images {
