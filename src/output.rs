@@ -1,9 +1,10 @@
 //! Image output: 8-bit PNG (sRGB-encoded by default, or linear) and float32 linear EXR. No tone
-//! mapping: PNG values are clamped to [0, 1].
+//! mapping: PNG values are clamped to [0, 1]. Also the one write policy every file illume writes
+//! follows — images, AOVs, reports, CSVs, traces, the pipeline cache ([`write_bytes`], [`stage`]).
 //!
-//! The output policy (docs/robustness.md): the image is encoded into a temporary file beside the
+//! The output policy (docs/robustness.md): the file is written into a temporary file beside the
 //! target (`.illume-<pid>-<random>.tmp`) and renamed into place, so a failed write never leaves a
-//! half-written image. What is already at the target is replaced only if it is a regular file the
+//! half-written file. What is already at the target is replaced only if it is a regular file the
 //! user could open for writing ([`Replace::Writable`]), or also when it is read-only, someone
 //! else's or a symbolic link with [`Replace::Force`]; never when it is one of the inputs, a
 //! directory, a device or a FIFO. A new file gets the mode the process umask gives; a replaced
@@ -152,6 +153,18 @@ impl crate::options::Named for PngCompression {
     }
 }
 
+/// What a write may replace: the policy of every file illume writes, whatever its format.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Policy<'a> {
+    pub replace: Replace,
+    /// Files that are never replaced, whatever `replace` says: what the run reads (the scene, the
+    /// manifest).
+    pub inputs: &'a [&'a Path],
+    /// The run's other outputs, never replaced by this one (a batch's images, for its trace): compared
+    /// by device and inode where they exist, else as the files they will be.
+    pub outputs: &'a [&'a Path],
+}
+
 /// How [`write_with`] writes and what it may replace at the output path.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct WriteOptions<'a> {
@@ -162,6 +175,13 @@ pub struct WriteOptions<'a> {
     /// EV: linear values are multiplied by 2^exposure before encoding, in every format (0, the
     /// default, leaves them untouched).
     pub exposure: f64,
+}
+
+impl<'a> WriteOptions<'a> {
+    /// The write policy of these options (an image's inputs, nothing else).
+    pub fn policy(&self) -> Policy<'a> {
+        Policy { replace: self.replace, inputs: self.inputs, outputs: &[] }
+    }
 }
 
 /// `pixels` with their colour multiplied by 2^`exposure` (alpha kept); the pixels themselves, not
@@ -209,28 +229,71 @@ fn kind(t: std::fs::FileType) -> &'static str {
     }
 }
 
-/// Checks what is at `path` against the policy (before rendering, so a refused target costs
-/// nothing; [`write_with`] checks again).
+/// Checks an image's output path: its format from the extension, then [`check_path`] (before
+/// rendering, so a refused target costs nothing; [`write_with`] checks again).
 pub fn check_target(path: &Path, options: &WriteOptions<'_>) -> Result<()> {
-    use std::os::unix::fs::MetadataExt;
     format_of(path)?;
+    check_path(path, &options.policy())
+}
+
+/// A path as a message shows it (control and bidirectional characters escaped).
+fn shown(path: &Path) -> String {
+    crate::scene::printable(&path.display().to_string()).into_owned()
+}
+
+/// The folder a file at `path` goes in (`.` for a bare name).
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Whether `a` and `b` name one file: the same device and inode where both exist, else the same
+/// name in the same folder (links in the folders resolved), for a file not written yet.
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => (x.dev(), x.ino()) == (y.dev(), y.ino()),
+        _ => {
+            let folder = |p: &Path| std::fs::canonicalize(folder_of(p)).ok();
+            a.file_name() == b.file_name() && a.file_name().is_some() && folder(a).is_some() && folder(a) == folder(b)
+        }
+    }
+}
+
+/// Checks what is at `path`, and its folder, against `policy`: any file illume writes, of any
+/// format. Call it before the work that produces the file, so that a refused target costs nothing;
+/// [`stage`] checks again at write time.
+pub fn check_path(path: &Path, policy: &Policy<'_>) -> Result<()> {
     let err = |message: String| Error::Output { path: path.into(), message };
+    let dir = folder_of(path);
+    match std::fs::metadata(dir) {
+        Ok(d) if d.is_dir() => {}
+        Ok(_) => return Err(err(format!("{} is not a folder", shown(dir)))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(err(format!("the folder {} does not exist", shown(dir))))
+        }
+        Err(e) => return Err(err(format!("cannot inspect the folder {}: {e}", shown(dir)))),
+    }
+    // Through a link too: never the scene, also not by way of a link to it.
+    for input in policy.inputs {
+        if same_file(path, input) {
+            return Err(err(format!("is the input {}; illume never replaces its input", shown(input))));
+        }
+    }
+    for other in policy.outputs {
+        if same_file(path, other) {
+            return Err(err(format!("is also this run's output {}; each file is written once", shown(other))));
+        }
+    }
     let meta = match std::fs::symlink_metadata(path) {
         Ok(meta) => meta,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
         Err(e) => return Err(err(format!("cannot inspect the output path: {e}"))),
     };
-    // Through a link too: never the scene, also not by way of a link to it.
-    let target = std::fs::metadata(path).ok();
-    for input in options.inputs {
-        if let (Some(t), Ok(i)) = (&target, std::fs::metadata(input)) {
-            if (t.dev(), t.ino()) == (i.dev(), i.ino()) {
-                return Err(err(format!("is the input {}; illume never replaces its input", input.display())));
-            }
-        }
-    }
     if meta.file_type().is_symlink() {
-        if options.replace == Replace::Force {
+        if policy.replace == Replace::Force {
             return Ok(());
         }
         return Err(err("is a symbolic link; illume does not write through links (--force replaces the link itself)".into()));
@@ -238,7 +301,7 @@ pub fn check_target(path: &Path, options: &WriteOptions<'_>) -> Result<()> {
     if !meta.is_file() {
         return Err(err(format!("is {}; illume replaces only regular files", kind(meta.file_type()))));
     }
-    if options.replace == Replace::Writable {
+    if policy.replace == Replace::Writable {
         // access(2) with the effective ids: what open(O_WRONLY) would decide (mode bits, owner,
         // ACLs, a read-only mount), not the mode bits alone.
         use rustix::fs::{accessat, Access, AtFlags, CWD};
@@ -484,7 +547,18 @@ pub fn encode_for(
 
 /// Writes encoded bytes atomically under `options` (as [`write_with`] writes).
 pub fn write_encoded(path: &Path, bytes: &[u8], options: &WriteOptions<'_>) -> Result<()> {
-    write_atomically(path, options, |mut file| {
+    write_bytes(path, bytes, &options.policy())
+}
+
+/// Writes `bytes` to `path` under `policy`: checked, into a temporary beside it, renamed into place.
+/// The one way illume writes a file that is not an image (reports, CSVs, traces).
+pub fn write_bytes(path: &Path, bytes: &[u8], policy: &Policy<'_>) -> Result<()> {
+    stage_bytes(path, bytes, policy)?.commit()
+}
+
+/// [`stage`] with `bytes` as the content.
+pub fn stage_bytes(path: &Path, bytes: &[u8], policy: &Policy<'_>) -> Result<Staged> {
+    stage(path, policy, |mut file| {
         file.write_all(bytes).and_then(|()| file.flush()).map_err(|e| format!("write failed: {e}"))
     })
 }
@@ -495,17 +569,34 @@ fn write_atomically(
     options: &WriteOptions<'_>,
     fill: impl FnOnce(&std::fs::File) -> Result<(), String>,
 ) -> Result<()> {
+    stage(path, &options.policy(), fill)?.commit()
+}
+
+/// A file written in full under the policy, waiting in its temporary beside the target to be renamed
+/// into place ([`Staged::commit`], or [`commit_all`] for the files of one job together). Dropped
+/// uncommitted, the temporary is removed and whatever was at the target stays.
+pub struct Staged {
+    path: PathBuf,
+    tmp: tempfile::NamedTempFile,
+    /// Whether something was at the target when the file was staged (a replaced file is never
+    /// removed on a failure).
+    existed: bool,
+    _registered: Registered,
+}
+
+/// Writes a file under `policy` into a temporary beside `path`, through `fill`, and keeps it there:
+/// checked ([`check_path`]) first, with the mode a new file gets (0666 less the umask) or the mode of
+/// the file it will replace.
+pub fn stage(path: &Path, policy: &Policy<'_>, fill: impl FnOnce(&std::fs::File) -> Result<(), String>) -> Result<Staged> {
     use std::os::unix::fs::PermissionsExt;
-    check_target(path, options)?;
+    check_path(path, policy)?;
     let err = |message: String| Error::Output { path: path.into(), message };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
+    let dir = folder_of(path);
     remove_stale_once(dir);
+    let present = std::fs::symlink_metadata(path).ok();
     // The mode a replaced regular file has now; a new file gets 0666 less the umask, as any
     // program's output does.
-    let existing = std::fs::symlink_metadata(path).ok().filter(|m| m.is_file()).map(|m| m.permissions());
+    let existing = present.as_ref().filter(|m| m.is_file()).map(|m| m.permissions());
     let prefix = format!("{TEMP_PREFIX}{}-", std::process::id());
     let tmp = tempfile::Builder::new()
         .prefix(&prefix)
@@ -513,20 +604,54 @@ fn write_atomically(
         .rand_bytes(6)
         .permissions(std::fs::Permissions::from_mode(0o666))
         .tempfile_in(dir)
-        .map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))?;
+        .map_err(|e| err(format!("cannot create a file in {}: {e}", shown(dir))))?;
     PENDING.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.path().to_owned());
     let registered = Registered(tmp.path().to_owned());
     fill(tmp.as_file()).map_err(err)?;
     if let Some(mode) = existing {
         tmp.as_file().set_permissions(mode).map_err(|e| err(format!("cannot keep the existing file's mode: {e}")))?;
     }
-    // Renamed under the lock, so a signal-handling thread either removes the temporary before the
-    // rename or finds it gone after: never a removed finished image.
-    let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
-    let persisted = tmp.persist(path);
-    drop(pending);
-    drop(registered);
-    persisted.map_err(|e| err(format!("cannot move the finished image into place: {}", e.error)))?;
+    Ok(Staged { path: path.to_owned(), tmp, existed: present.is_some(), _registered: registered })
+}
+
+impl Staged {
+    /// The file's final path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Renames the file into place.
+    pub fn commit(self) -> Result<()> {
+        // Renamed under the lock, so a signal-handling thread either removes the temporary before
+        // the rename or finds it gone after: never a removed finished file.
+        let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+        let persisted = self.tmp.persist(&self.path);
+        drop(pending);
+        persisted.map(drop).map_err(|e| Error::Output {
+            path: self.path.clone(),
+            message: format!("cannot move the finished file into place: {}", e.error),
+        })
+    }
+}
+
+/// Renames the files of one job into place together, once all of them are written: a job whose
+/// file failed to write commits none, so what was at its paths stays. Should a rename fail, the
+/// files this call already put where nothing was before are removed again (a replaced file cannot
+/// be had back: it keeps the new content) and the rest are not committed.
+pub fn commit_all(staged: Vec<Staged>) -> Result<()> {
+    let mut placed: Vec<(PathBuf, bool)> = Vec::new();
+    for file in staged {
+        let (path, existed) = (file.path.clone(), file.existed);
+        if let Err(e) = file.commit() {
+            for (path, existed) in placed {
+                if !existed {
+                    let _ = std::fs::remove_file(path);
+                }
+            }
+            return Err(e);
+        }
+        placed.push((path, existed));
+    }
     Ok(())
 }
 

@@ -207,6 +207,8 @@ struct Work {
     aov_files: Vec<AovFile>,
     transfer: Transfer,
     exposure: f64,
+    /// The files none of its outputs may replace (its scene, the manifest), checked again at write time.
+    inputs: Vec<PathBuf>,
 }
 
 /// Renders `images` of `jobs` that `shard` takes, reporting each as it finishes (in the order the
@@ -284,6 +286,7 @@ pub fn run(
                             aov_files: image.aov_files.clone(),
                             transfer: job.transfer,
                             exposure: job.overrides.exposure,
+                            inputs: std::iter::once(&job.scene).chain(&options.protected).cloned().collect(),
                         };
                         // Blocks while every worker is busy and the queue is full: bounded memory.
                         if work_tx.send(work).is_err() {
@@ -566,29 +569,32 @@ fn upload(ctx: &Context, scene: Scene, ms: &mut Phases) -> Result<(Scene, GpuSce
     Ok((scene, gpu))
 }
 
-/// On a worker: quantises and encodes one frame, then writes it (atomically: a temporary, then a
-/// rename), timing each step.
+/// On a worker: quantises and encodes one frame, then writes its files (each into a temporary
+/// beside it), timing each step, and renames them into place together once every one is written: a
+/// job whose file fails leaves none of its files, and what was at their paths stays.
 fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> ImageReport {
-    let options = &WriteOptions { exposure: work.exposure, ..*options };
+    let inputs: Vec<&std::path::Path> = work.inputs.iter().map(PathBuf::as_path).collect();
+    let options = &WriteOptions { exposure: work.exposure, inputs: &inputs, ..*options };
     let mut r = work.report;
     let (w, h) = (work.width, work.height);
-    let mut timed = |encode: &dyn Fn() -> Result<Vec<u8>>, path: &std::path::Path| -> Result<()> {
+    let mut timed = |encode: &dyn Fn() -> Result<Vec<u8>>, path: &std::path::Path| -> Result<output::Staged> {
         let start = Instant::now();
         let bytes = encode()?;
         let encoded = Instant::now();
         r.ms.encode += (encoded - start).as_secs_f64() * 1e3;
         r.ms.spans.encode.push((worker, start, encoded));
-        let written = output::write_encoded(path, &bytes, options);
+        let written = output::stage_bytes(path, &bytes, &options.policy());
         let end = Instant::now();
         r.ms.write += (end - encoded).as_secs_f64() * 1e3;
         r.ms.spans.write.push((worker, encoded, end));
         written
     };
     let output = r.output.clone();
+    let mut staged = Vec::new();
     let mut written = Ok(());
     // The output, unless it is one of the AOV files (an EXR whose first layer is the lit image).
     if !work.aov_files.iter().any(|f| f.beauty) {
-        written = timed(&|| output::encode_for(&output, w, h, &work.pixels, work.transfer, options), &output);
+        written = timed(&|| output::encode_for(&output, w, h, &work.pixels, work.transfer, options), &output).map(|f| staged.push(f));
     }
     for file in &work.aov_files {
         if written.is_err() {
@@ -599,8 +605,15 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         let beauty = file.beauty.then_some(&*exposed);
         let encode =
             || aov::encode_exr(w, h, beauty, &layers).map_err(|message| Error::Output { path: file.path.clone(), message });
-        written = timed(&encode, &file.path);
+        written = timed(&encode, &file.path).map(|f| staged.push(f));
     }
+    // Dropped uncommitted on a failure: the temporaries go, nothing of the job is renamed.
+    let written = written.and_then(|()| {
+        let start = Instant::now();
+        let committed = output::commit_all(staged);
+        r.ms.write += start.elapsed().as_secs_f64() * 1e3;
+        committed
+    });
     if let Err(e) = written {
         r.status = Status::Failed { class: ErrorClass::of(&e), message: crate::scene::printable(&e.to_string()).into_owned() };
     }

@@ -134,8 +134,8 @@ fn check_header(data: &[u8], this: &Identity) -> std::result::Result<(), Rejecte
 /// Why the cache file at `path` is not to be read or written, if it is not: a symbolic link (it
 /// could name any file; as root, a system file that a save would replace), anything but a regular
 /// file (a FIFO would block the read, a rename would replace a device node), or a file in a folder
-/// another user owns (who could swap it for a link between the check and the use). None where
-/// there is no file yet, in a folder of the user's.
+/// that is not the user's own ([`refused_folder`]). None where there is no file yet, in a folder of
+/// the user's.
 fn refused(path: &Path) -> Option<String> {
     let meta = match fs::symlink_metadata(path) {
         Ok(meta) => Some(meta),
@@ -150,14 +150,36 @@ fn refused(path: &Path) -> Option<String> {
             return Some("not a regular file".into());
         }
     }
-    let dir = match path.parent() {
+    refused_folder(path)
+}
+
+/// The folder the cache file at `path` lives in.
+fn folder(path: &Path) -> &Path {
+    match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
-    };
-    match fs::metadata(dir) {
-        Ok(d) if !d.is_dir() => Some(format!("{} is not a folder", dir.display())),
-        Ok(d) if !owned_by_us(&d) => Some(format!("the folder {} belongs to another user", dir.display())),
-        _ => None,
+    }
+}
+
+/// Why the folder of the cache file at `path` is not one to keep a cache in, if it is not: it must
+/// be a folder itself (not a symbolic link to one), owned by the effective user, and writable by
+/// nobody else — another user who may write there could swap the file for a link between the check
+/// and the use, or plant a cache the driver would be handed. None also where it does not exist yet
+/// (a save creates it, then checks it).
+fn refused_folder(path: &Path) -> Option<String> {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = folder(path);
+    let shown = dir.display();
+    match fs::symlink_metadata(dir) {
+        Err(e) if e.kind() == ErrorKind::NotFound => None,
+        Err(e) => Some(format!("cannot inspect the folder {shown}: {e}")),
+        Ok(d) if d.file_type().is_symlink() => Some(format!("the folder {shown} is a symbolic link")),
+        Ok(d) if !d.is_dir() => Some(format!("{shown} is not a folder")),
+        Ok(d) if !owned_by_us(&d) => Some(format!("the folder {shown} belongs to another user")),
+        Ok(d) if d.permissions().mode() & 0o022 != 0 => {
+            Some(format!("the folder {shown} is writable by other users (mode {:o})", d.permissions().mode() & 0o7777))
+        }
+        Ok(_) => None,
     }
 }
 
@@ -220,28 +242,23 @@ fn read_seed(path: &Path, this: &Identity) -> Option<Vec<u8>> {
     }
 }
 
-/// Writes through a temporary file in the same directory and a rename, so the file is always either
-/// the old contents or the new. Never through a symbolic link, never over anything but a regular
-/// file, and only in a folder of the user's (see [`refused`]).
+/// Writes through the output policy ([`crate::output::stage`]: a temporary file in the same folder
+/// and a rename, so the file is always either the old contents or the new; never through a symbolic
+/// link, never over anything but a regular file), only in a folder of the user's (see [`refused`]).
 fn write_atomically(path: &Path, data: &[u8]) -> std::result::Result<(), String> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
+    let dir = folder(path);
     fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     if let Some(why) = refused(path) {
         return Err(format!("{why}; left alone"));
     }
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".pipelines-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| format!("cannot create a file in {}: {e}", dir.display()))?;
     // Synced before the rename, so a crash cannot leave a short file under the real name. A rename
     // replaces a link swapped in since the check, not the file it names.
-    tmp.write_all(data).and_then(|()| tmp.as_file().sync_all()).map_err(|e| format!("write failed: {e}"))?;
-    tmp.persist(path).map_err(|e| format!("cannot move the file into place: {}", e.error))?;
-    Ok(())
+    let fill = |mut file: &fs::File| file.write_all(data).and_then(|()| file.sync_all()).map_err(|e| format!("write failed: {e}"));
+    let message = |e: crate::Error| match e {
+        crate::Error::Output { message, .. } => message,
+        e => e.to_string(),
+    };
+    crate::output::stage(path, &crate::output::Policy::default(), fill).and_then(|f| f.commit()).map_err(message)
 }
 
 /// Length and hash of a blob: enough to tell whether the file already holds it.
@@ -291,7 +308,14 @@ impl PipelineCache {
     /// driver build, else empty. Fails only when vkCreatePipelineCache does.
     pub fn open(device: &Arc<Device>, location: &CacheLocation) -> Result<Self> {
         let identity = Identity::of(device);
-        let path = location.file(&identity);
+        // A folder that is not the user's own is not used at all (the render goes on without it).
+        let path = location.file(&identity).filter(|p| match refused_folder(p) {
+            Some(why) => {
+                log::warn!("pipeline cache not used: {why}");
+                false
+            }
+            None => true,
+        });
         let seed = path.as_deref().and_then(|p| read_seed(p, &identity));
         let (raw, seeded) = match create(device, seed.as_deref()) {
             Ok(raw) => (raw, seed),
