@@ -3,6 +3,7 @@
 //! text as text; PNGs rasterise it with DejaVu Sans (assets/fonts/, with its licence), compiled in
 //! and registered with plotters' ab_glyph backend, so no system font library is needed.
 
+use illume::output::Policy;
 use illume::{Error, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -39,13 +40,19 @@ fn output_error(path: &Path, message: impl Into<String>) -> Error {
     Error::Output { path: path.to_path_buf(), message: message.into() }
 }
 
-pub fn write_svg(path: &Path, figure: &impl Figure) -> Result<()> {
+/// Draws `figure` as SVG and writes it to `path` under `policy`.
+pub fn write_svg(path: &Path, figure: &impl Figure, policy: &Policy<'_>) -> Result<()> {
     register_font();
-    let root = SVGBackend::new(path, figure.size()).into_drawing_area();
-    figure.draw(&root).and_then(|_| root.present().map_err(draw_error)).map_err(|m| output_error(path, m))
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, figure.size()).into_drawing_area();
+        figure.draw(&root).and_then(|_| root.present().map_err(draw_error)).map_err(|m| output_error(path, m))?;
+    }
+    crate::out_file::write(path, text.as_bytes(), policy)
 }
 
-pub fn write_png(path: &Path, figure: &impl Figure) -> Result<()> {
+/// Draws `figure` as a PNG and writes it to `path` under `policy`.
+pub fn write_png(path: &Path, figure: &impl Figure, policy: &Policy<'_>) -> Result<()> {
     register_font();
     let (w, h) = figure.size();
     let mut buffer = vec![0u8; (w * h * 3) as usize];
@@ -53,8 +60,10 @@ pub fn write_png(path: &Path, figure: &impl Figure) -> Result<()> {
         let root = BitMapBackend::with_buffer(&mut buffer, (w, h)).into_drawing_area();
         figure.draw(&root).and_then(|_| root.present().map_err(draw_error)).map_err(|m| output_error(path, m))?;
     }
+    let mut png = std::io::Cursor::new(Vec::new());
     image::RgbImage::from_raw(w, h, buffer)
         .ok_or_else(|| output_error(path, "the figure's buffer has the wrong size"))?
-        .save(path)
-        .map_err(|e| output_error(path, e.to_string()))
+        .write_to(&mut png, image::ImageFormat::Png)
+        .map_err(|e| output_error(path, e.to_string()))?;
+    crate::out_file::write(path, &png.into_inner(), policy)
 }

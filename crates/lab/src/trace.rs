@@ -27,7 +27,7 @@
 //! let (t0, t1, t2) = (Instant::now(), Instant::now(), Instant::now()); // around encoding, writing
 //! trace.host_phase(encoder, HostPhase::Encode, t0, t1);
 //! trace.host_phase(encoder, HostPhase::Write, t1, t2);
-//! trace.write(std::path::Path::new("run.trace.json"))?;
+//! trace.write(std::path::Path::new("run.trace.json"), &illume::output::Policy::default())?;
 //! # Ok(()) }
 //! ```
 
@@ -228,9 +228,9 @@ impl Trace {
         serde_json::json!({ "traceEvents": self.events, "displayTimeUnit": "ms" })
     }
 
-    /// Writes the trace to `path` (replaced whole: a failed write leaves no partial file).
-    pub fn write(&self, path: &Path) -> Result<()> {
-        crate::out_file::write_json(path, &self.to_json())
+    /// Writes the trace to `path` under `policy` (replaced whole: a failed write leaves no partial file).
+    pub fn write(&self, path: &Path, policy: &illume::output::Policy<'_>) -> Result<()> {
+        crate::out_file::write_json(path, &self.to_json(), policy)
     }
 }
 

@@ -6,6 +6,7 @@ mod common;
 
 use illume::compare::max_abs_diff;
 use illume::scene::builtin::Builtin;
+use illume::output::Policy;
 use illume_lab::bench::perf::{self, PerfConfig, VARIANTS};
 
 #[test]
@@ -45,8 +46,8 @@ fn perf_sweep_produces_a_row_per_variant_and_point() {
         assert!(r.lighting_vs_cpu.is_none_or(|x| x.is_finite() && x > 0.0), "{r:?}");
     }
     let dir = tempfile::tempdir().unwrap();
-    illume_lab::bench::plot::write_png(&dir.path().join("perf.png"), &rows).unwrap();
-    illume_lab::bench::plot::write_svg(&dir.path().join("perf.svg"), &rows).unwrap();
+    illume_lab::bench::plot::write_png(&dir.path().join("perf.png"), &rows, &Policy::default()).unwrap();
+    illume_lab::bench::plot::write_svg(&dir.path().join("perf.svg"), &rows, &Policy::default()).unwrap();
     assert!(std::fs::metadata(dir.path().join("perf.png")).unwrap().len() > 10_000);
     assert!(std::fs::read_to_string(dir.path().join("perf.svg")).unwrap().contains("Frame time vs light count"));
 }

@@ -5,6 +5,7 @@
 #[path = "../../../tests/common/mod.rs"]
 mod common;
 
+use illume::output::Policy;
 use illume_lab::chart::{self, Row, Summary, SweepConfig};
 
 fn rows_of<'a>(rows: &'a [Row], scene: &str, method: &str) -> Vec<&'a Row> {
@@ -59,9 +60,9 @@ fn quick_sweep_writes_a_readable_chart_and_orders_the_methods() {
 
     let dir = tempfile::tempdir().expect("temp dir");
     let path = |name: &str| dir.path().join(name);
-    chart::write_csv(&path("chart.csv"), &rows).expect("csv");
-    chart::write_svg(&path("chart.svg"), &rows).expect("svg");
-    chart::write_png(&path("chart.png"), &rows).expect("png");
+    chart::write_csv(&path("chart.csv"), &rows, &Policy::default()).expect("csv");
+    chart::write_svg(&path("chart.svg"), &rows, &Policy::default()).expect("svg");
+    chart::write_png(&path("chart.png"), &rows, &Policy::default()).expect("png");
     chart::write_summary(dir.path(), &Summary::new(&rows, config.repeats, 1.0)).expect("summary");
 
     let csv = std::fs::read_to_string(path("chart.csv")).expect("read csv");
@@ -89,5 +90,5 @@ fn quick_sweep_writes_a_readable_chart_and_orders_the_methods() {
 
 #[test]
 fn the_chart_refuses_an_empty_sweep() {
-    assert!(chart::write_svg(std::path::Path::new("/nonexistent-dir/x.svg"), &[]).is_err());
+    assert!(chart::write_svg(std::path::Path::new("/nonexistent-dir/x.svg"), &[], &Policy::default()).is_err());
 }

@@ -6,14 +6,14 @@
 //! Exit status: 0 every image done (or skipped), 1 some images failed, 2 a usage or manifest error
 //! (nothing rendered), 3 the device failed (the run stopped; every image written is complete).
 
-use super::{named, DeviceArgs, RenderArgs};
+use super::{named, DeviceArgs, ForceArg, RenderArgs};
 use illume::aov::Aov;
 use illume::batch::expand::expand;
 use illume::batch::manifest::{self, CameraSpec, Job, JobSpec};
 use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
 use illume::batch::shard::Shard;
 use illume::options::{Culling, Named};
-use illume::output::{PngCompression, Replace, Transfer};
+use illume::output::{PngCompression, Transfer};
 use illume::scene::overrides::LightSource;
 use illume::vulkan::DeviceProfile;
 use std::io::{IsTerminal, Read, Write};
@@ -65,9 +65,8 @@ pub struct Args {
     /// Skip jobs whose output already holds a complete image (resumes a killed run)
     #[arg(long)]
     skip_existing: bool,
-    /// Replace outputs this user may not write, and symbolic links (never an input)
-    #[arg(long)]
-    force: bool,
+    #[command(flatten)]
+    force: ForceArg,
     /// Render only the images whose index ≡ K (mod N), counted after expansion; without it, a Slurm
     /// job array's or a Kubernetes Indexed Job's environment gives the shard
     #[arg(long)]
@@ -181,6 +180,14 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
         };
         manifest::parse(&text, &defaults, &base, &name)?
     };
+    // Before any scene is read (expanding `camera: "all"` reads them): the folders the outputs name
+    // up to their first placeholder, and the trace's path (again below with the images' paths).
+    for job in &jobs {
+        create_folder(&fixed_folder(&job.output))?;
+    }
+    if let Some(path) = &a.trace {
+        trace_files(a, &jobs, &[]).check(path)?;
+    }
     let load = a.render.load_options();
     let images = expand(&jobs, |scene| Ok(illume::scene::load_with(scene, &load)?.cameras.len()))?;
     let shard = match &a.shard {
@@ -191,12 +198,44 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
     // found now rather than after the frame is rendered.
     for image in images.iter().filter(|i| shard.takes(i.index)) {
         if let Some(dir) = image.output.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| anyhow::anyhow!("{}: cannot create the output folder: {e}", dir.display()))?;
+            create_folder(dir)?;
             illume::output::remove_stale_once(dir);
         }
     }
+    if let Some(path) = &a.trace {
+        trace_files(a, &jobs, &images).check(path)?;
+    }
     Ok((jobs, images, shard, profile))
+}
+
+/// The folder of an output template up to its first placeholder: what every image of the job has.
+fn fixed_folder(template: &Path) -> PathBuf {
+    let folder = template.parent().unwrap_or(Path::new(""));
+    folder.components().take_while(|c| !c.as_os_str().to_string_lossy().contains('{')).collect()
+}
+
+/// Creates an output folder (and those above it) if it is missing.
+fn create_folder(dir: &Path) -> anyhow::Result<()> {
+    if dir.as_os_str().is_empty() {
+        return Ok(());
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        anyhow::anyhow!("{}: cannot create the output folder: {e}", illume::scene::printable(&dir.display().to_string()))
+    })
+}
+
+/// The manifest: a file no output of the run may replace.
+fn manifest_of(a: &Args) -> Vec<PathBuf> {
+    a.inputs.iter().filter(|p| !is_scene_path(p) && p.as_path() != Path::new("-")).cloned().collect()
+}
+
+/// What `--trace` may not replace: the manifest, the scenes and every image's files.
+fn trace_files(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image]) -> super::batch_trace::TraceFiles {
+    let mut inputs = manifest_of(a);
+    inputs.extend(jobs.iter().map(|j| j.scene.clone()));
+    inputs.dedup();
+    let outputs = images.iter().flat_map(|i| i.files().map(Path::to_path_buf)).collect();
+    super::batch_trace::TraceFiles { replace: a.force.replace(), inputs, outputs }
 }
 
 fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard: Shard, profile: Option<DeviceProfile>) -> i32 {
@@ -221,13 +260,13 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
     };
     let options = RunOptions {
         skip_existing: a.skip_existing,
-        replace: if a.force { Replace::Force } else { Replace::Writable },
+        replace: a.force.replace(),
         png: a.png_compression,
         workers: a.workers.max(1),
         resident_scenes: a.resident_scenes.max(1),
         load: a.render.load_options(),
         // The manifest is an input too: no job's output may replace it.
-        protected: a.inputs.iter().filter(|p| !is_scene_path(p) && p.as_path() != Path::new("-")).cloned().collect(),
+        protected: manifest_of(a),
     };
     let start = Instant::now();
     let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.worker_threads()));
@@ -272,7 +311,7 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         bar.finish_and_clear();
     }
     if let (Some(path), Some(t)) = (&a.trace, &trace) {
-        if let Err(e) = t.write(path) {
+        if let Err(e) = t.write(path, &trace_files(a, jobs, images)) {
             eprintln!("illume: {e}");
         }
     }

@@ -6,7 +6,8 @@
 use illume::batch::run::ImageReport;
 use illume_lab::profile::FrameSample;
 use illume_lab::trace::{FrameTracks, HostPhase, Trace, Track};
-use std::path::Path;
+use illume::output::Policy;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 pub struct BatchTrace {
@@ -54,7 +55,29 @@ impl BatchTrace {
         }
     }
 
-    pub fn write(&self, path: &Path) -> illume::Result<()> {
-        self.trace.write(path)
+    /// Writes the trace under the output policy: never one of `files`' inputs or the batch's images.
+    pub fn write(&self, path: &Path, files: &TraceFiles) -> illume::Result<()> {
+        files.with_policy(|policy| self.trace.write(path, policy))
+    }
+}
+
+/// What a batch's trace may not replace: the files the batch reads (the manifest, the scenes) and
+/// the images it writes (all shards', another shard may be writing them now), and `--force`.
+pub struct TraceFiles {
+    pub replace: illume::output::Replace,
+    pub inputs: Vec<PathBuf>,
+    pub outputs: Vec<PathBuf>,
+}
+
+impl TraceFiles {
+    fn with_policy<T>(&self, f: impl FnOnce(&Policy<'_>) -> T) -> T {
+        let inputs: Vec<&Path> = self.inputs.iter().map(PathBuf::as_path).collect();
+        let outputs: Vec<&Path> = self.outputs.iter().map(PathBuf::as_path).collect();
+        f(&Policy { replace: self.replace, inputs: &inputs, outputs: &outputs })
+    }
+
+    /// Checks the trace's path before the run (a refused trace costs nothing).
+    pub fn check(&self, path: &Path) -> illume::Result<()> {
+        self.with_policy(|policy| illume::output::check_path(path, policy))
     }
 }

@@ -1,6 +1,6 @@
 //! `illume bench perf`: the performance sweep, as CSV, chart and a summary table.
 
-use super::DeviceArgs;
+use super::{DeviceArgs, ForceArg};
 use anyhow::Context as _;
 use illume_lab::bench::perf::{self, PerfConfig, PerfRow, VARIANTS};
 use std::path::{Path, PathBuf};
@@ -96,6 +96,8 @@ pub struct BatchArgs {
     /// Also write the rows as JSON here
     #[arg(long)]
     json: Option<PathBuf>,
+    #[command(flatten)]
+    force: ForceArg,
 }
 
 fn run_batch(a: BatchArgs) -> anyhow::Result<()> {
@@ -111,6 +113,11 @@ fn run_batch(a: BatchArgs) -> anyhow::Result<()> {
             Ok((w, h))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
+    let policy = illume::output::Policy { replace: a.force.replace(), ..Default::default() };
+    // Before the runs: a JSON path that may not be replaced costs nothing.
+    if let Some(path) = &a.json {
+        illume::output::check_path(path, &policy)?;
+    }
     let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets");
     let scenes =
         if a.scenes.is_empty() { vec![assets.join("default.gltf"), assets.join("examples/conventions.gltf")] } else { a.scenes };
@@ -161,7 +168,7 @@ fn run_batch(a: BatchArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(path) = &a.json {
-        std::fs::write(path, serde_json::to_string_pretty(&rows)?).with_context(|| format!("writing {}", path.display()))?;
+        illume_lab::out_file::write(path, serde_json::to_string_pretty(&rows)?.as_bytes(), &policy)?;
     }
     Ok(())
 }
@@ -248,6 +255,8 @@ pub struct PerfArgs {
     #[arg(long)]
     max_brute_evaluations: Option<f64>,
     #[command(flatten)]
+    force: ForceArg,
+    #[command(flatten)]
     device: DeviceArgs,
 }
 
@@ -301,16 +310,21 @@ fn run_perf(a: PerfArgs) -> anyhow::Result<()> {
         config.max_brute_evaluations = m;
     }
     std::fs::create_dir_all(&a.out_dir).with_context(|| format!("{}: cannot create", a.out_dir.display()))?;
+    let policy = illume::output::Policy { replace: a.force.replace(), ..Default::default() };
+    // Before the sweep: a file that may not be replaced costs nothing.
+    for name in ["perf.csv", "perf.png", "perf.svg", "perf.md"] {
+        illume::output::check_path(&a.out_dir.join(name), &policy)?;
+    }
     let ctx = a.device.context()?;
     if ctx.device.is_lavapipe() {
         eprintln!("bench: lavapipe threads: {}", illume_lab::profile::LavapipeThreads::current());
     }
     let rows = perf::run(&ctx, &config, |done, total| eprintln!("bench: {done}/{total} points"))?;
-    perf::write_csv(&a.out_dir.join("perf.csv"), &rows)?;
-    illume_lab::bench::plot::write_png(&a.out_dir.join("perf.png"), &rows)?;
-    illume_lab::bench::plot::write_svg(&a.out_dir.join("perf.svg"), &rows)?;
+    perf::write_csv(&a.out_dir.join("perf.csv"), &rows, &policy)?;
+    illume_lab::bench::plot::write_png(&a.out_dir.join("perf.png"), &rows, &policy)?;
+    illume_lab::bench::plot::write_svg(&a.out_dir.join("perf.svg"), &rows, &policy)?;
     let md = summary(&rows);
-    std::fs::write(a.out_dir.join("perf.md"), &md)?;
+    illume_lab::out_file::write(&a.out_dir.join("perf.md"), md.as_bytes(), &policy)?;
     println!("{md}");
     Ok(())
 }

@@ -1,13 +1,16 @@
 //! `illume chart`: the speed-vs-accuracy sweep (crates/lab/src/chart/) and its files: chart.csv,
 //! chart.png, chart.svg, summary.json and summary.md in --out-dir.
 
-use super::{named, DeviceArgs};
+use super::{named, DeviceArgs, ForceArg};
 use anyhow::{bail, Context as _};
 use illume::options::ShadingMethod;
 use illume::SpecularModel;
 use illume_lab::chart::{self, ChartScene, Summary, SweepConfig};
 use std::path::PathBuf;
 use std::time::Instant;
+
+/// The files the chart writes into its folder.
+const FILES: [&str; 5] = ["chart.csv", "chart.svg", "chart.png", "summary.json", "summary.md"];
 
 /// Largest tessellation accepted: 4096 segments is already ~33 M sphere triangles.
 const MAX_SEGMENTS: u32 = 4096;
@@ -41,6 +44,8 @@ pub struct Args {
     /// Built-in scenes (default both)
     #[arg(long, value_parser = named::<ChartScene>(), value_delimiter = ',')]
     scenes: Vec<ChartScene>,
+    #[command(flatten)]
+    force: ForceArg,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -77,6 +82,11 @@ fn config(a: &Args) -> anyhow::Result<SweepConfig> {
 pub fn run(a: Args) -> anyhow::Result<()> {
     let config = config(&a)?;
     std::fs::create_dir_all(&a.out_dir).with_context(|| format!("{}: cannot create the output folder", a.out_dir.display()))?;
+    let policy = illume::output::Policy { replace: a.force.replace(), ..Default::default() };
+    // Before the sweep: a file that may not be replaced costs nothing.
+    for name in FILES {
+        illume::output::check_path(&a.out_dir.join(name), &policy)?;
+    }
     let ctx = a.device.context()?;
     let total = config.point_count();
     eprintln!(
@@ -107,11 +117,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     })?;
     let wall_s = start.elapsed().as_secs_f64();
     let dir = &a.out_dir;
-    chart::write_csv(&dir.join("chart.csv"), &rows)?;
-    chart::write_svg(&dir.join("chart.svg"), &rows)?;
-    chart::write_png(&dir.join("chart.png"), &rows)?;
+    chart::write_csv(&dir.join("chart.csv"), &rows, &policy)?;
+    chart::write_svg(&dir.join("chart.svg"), &rows, &policy)?;
+    chart::write_png(&dir.join("chart.png"), &rows, &policy)?;
     let summary = Summary::new(&rows, config.repeats, wall_s);
-    chart::write_summary(dir, &summary)?;
+    chart::write_summary(dir, &summary, &policy)?;
     println!("{}", summary.markdown());
     eprintln!(
         "illume chart: wrote chart.csv, chart.png, chart.svg, summary.json, summary.md to {} in {wall_s:.0} s",

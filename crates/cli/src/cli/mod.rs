@@ -4,6 +4,7 @@ pub mod batch;
 mod batch_trace;
 pub mod bench;
 pub mod chart;
+mod force_arg;
 pub mod info;
 pub mod inspect;
 mod lighting_args;
@@ -13,6 +14,7 @@ pub mod render;
 mod scene_args;
 pub mod stability;
 
+pub use force_arg::ForceArg;
 pub use lighting_args::LightingArgs;
 pub use named::{named, ShadingArg};
 pub use scene_args::{RenderArgs, SceneArgs};

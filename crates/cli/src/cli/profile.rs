@@ -8,10 +8,11 @@ mod argv;
 mod table;
 mod threads;
 
-use super::{DeviceArgs, SceneArgs, ShadingArg};
+use super::{DeviceArgs, ForceArg, SceneArgs, ShadingArg};
 use anyhow::Context as _;
 use illume::camera::View;
 use illume::options::Named;
+use illume::output::Policy;
 use illume::{FrameTargets, GpuScene, RenderOptions, Scene};
 use illume_lab::profile::{
     self, CsvFrame, FrameCounts, FrameKind, FrameSetup, Frames, LavapipeThreads, Measure, OptionsReport, ProfileReport,
@@ -57,6 +58,8 @@ pub struct Args {
     /// Unpaired comparison of two reports saved with --json
     #[arg(long, num_args = 2, value_names = ["A_JSON", "B_JSON"])]
     compare_json: Option<Vec<PathBuf>>,
+    #[command(flatten)]
+    force: ForceArg,
     /// Serve frames on stdin/stdout for --compare-binary (lab::profile::serve's protocol)
     #[arg(long, hide = true)]
     serve: bool,
@@ -131,16 +134,34 @@ impl Args {
         Ok(FrameCounts { warmup: self.warmup, measure })
     }
 
-    /// Fails before anything is measured if an output could not be written.
+    /// The files this run writes (`-` left out: standard output).
+    fn outputs(&self) -> impl Iterator<Item = &Path> {
+        [&self.json, &self.csv, &self.trace].into_iter().flatten().map(PathBuf::as_path).filter(|p| p.as_os_str() != "-")
+    }
+
+    /// Calls `f` with the write policy of the output `path`: never the scene or a report this run
+    /// reads, never another of its outputs, links and other users' files only with `--force`.
+    fn with_policy<T>(&self, path: &Path, f: impl FnOnce(&Policy<'_>) -> T) -> T {
+        let scene = self.scene.path();
+        let mut inputs = vec![scene.as_path()];
+        inputs.extend(self.compare_json.iter().flatten().map(PathBuf::as_path));
+        inputs.extend(self.compare_binary.as_deref());
+        let others: Vec<&Path> = self.outputs().filter(|p| *p != path).collect();
+        f(&Policy { replace: self.force.replace(), inputs: &inputs, outputs: &others })
+    }
+
+    /// Fails before anything is read or measured if an output could not be written.
     fn check_outputs(&self) -> anyhow::Result<()> {
         for path in [&self.json, &self.csv, &self.trace].into_iter().flatten() {
             if path.as_os_str() == "-" {
                 anyhow::ensure!(Some(path) == self.json.as_ref(), "only --json writes to standard output (`-`)");
-                continue;
             }
-            let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-            anyhow::ensure!(dir.is_dir(), "{}: cannot write: no directory {}", path.display(), dir.display());
-            anyhow::ensure!(!path.is_dir(), "{}: cannot write: it is a directory", path.display());
+        }
+        let mut seen: Vec<&Path> = Vec::new();
+        for path in self.outputs() {
+            anyhow::ensure!(!seen.contains(&path), "{}: named for two outputs; give each its own file", path.display());
+            seen.push(path);
+            self.with_policy(path, |policy| illume::output::check_path(path, policy))?;
         }
         Ok(())
     }
@@ -152,12 +173,12 @@ fn table_to_stderr(a: &Args) -> bool {
 }
 
 /// Writes `value` as the `--json` output.
-fn write_json(path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
+fn write_json(a: &Args, path: &Path, value: &impl serde::Serialize) -> anyhow::Result<()> {
     if path.as_os_str() == "-" {
         println!("{}", serde_json::to_string_pretty(value).context("serialising the report")?);
         Ok(())
     } else {
-        Ok(illume_lab::out_file::write_json(path, value)?)
+        Ok(a.with_policy(path, |policy| illume_lab::out_file::write_json(path, value, policy))?)
     }
 }
 
@@ -295,15 +316,15 @@ fn single(a: &Args, counts: FrameCounts) -> anyhow::Result<()> {
         print!("{table}");
     }
     if let Some(path) = &a.json {
-        write_json(path, &report)?;
+        write_json(a, path, &report)?;
     }
     if let Some(path) = &a.csv {
-        profile::write_csv(path, &csv_frames("", &frames))?;
+        a.with_policy(path, |policy| profile::write_csv(path, &csv_frames("", &frames), policy))?;
     }
     if let (Some(path), Some((mut t, tracks))) = (&a.trace, trace) {
         let origin_us = t.us(frames_origin);
         trace_frames(&mut t, tracks, origin_us, &frames);
-        t.write(path)?;
+        a.with_policy(path, |policy| t.write(path, policy))?;
     }
     super::check_validation(&ctx)?;
     Ok(())

@@ -1,6 +1,6 @@
 //! `illume render`: one scene, one image.
 
-use super::{named, DeviceArgs, SceneArgs};
+use super::{named, DeviceArgs, ForceArg, SceneArgs};
 use illume::options::{Named, Shading};
 use illume::output::{self, Transfer};
 use illume::GpuScene;
@@ -20,10 +20,8 @@ pub struct Args {
     /// Print which shading method each mesh gets and why (--shading auto decides per mesh)
     #[arg(long)]
     explain: bool,
-    /// Replace the output even if it is read-only, another user's or a symbolic link (never the
-    /// input scene, a directory or a device)
-    #[arg(long)]
-    force: bool,
+    #[command(flatten)]
+    force: ForceArg,
     /// PNG compression (EXR is uncompressed)
     #[arg(long, value_parser = named::<output::PngCompression>(), default_value = output::PngCompression::Default.name())]
     png_compression: output::PngCompression,
@@ -36,12 +34,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let scene_path = a.scene.path();
     let inputs = [scene_path.as_path()];
     let write_options = output::WriteOptions {
-        replace: if a.force { output::Replace::Force } else { output::Replace::Writable },
+        replace: a.force.replace(),
         inputs: &inputs,
         png: a.png_compression,
         exposure: a.scene.lighting.exposure,
     };
-    // Before any loading or rendering: a refused output costs nothing.
+    // Before any loading or rendering: a refused output (or a missing folder) costs nothing.
     output::check_target(&a.output, &write_options)?;
     let mut options = a.scene.options()?;
     // Bad lighting or camera flags, or a bad device profile, fail before the scene is read.

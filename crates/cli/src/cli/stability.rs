@@ -1,7 +1,7 @@
 //! `illume stability`: runs the stability suite (crates/lab/src/stability/), prints the table, writes
 //! stability.csv and stability.json, and exits non-zero if any measurement is outside its bound.
 
-use super::DeviceArgs;
+use super::{DeviceArgs, ForceArg};
 use anyhow::Context as _;
 use illume_lab::stability::{self, report};
 use std::path::PathBuf;
@@ -19,6 +19,8 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     case: Vec<u32>,
     #[command(flatten)]
+    force: ForceArg,
+    #[command(flatten)]
     device: DeviceArgs,
 }
 
@@ -26,6 +28,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let start = Instant::now();
     if let Some(bad) = a.case.iter().find(|&&id| stability::case(id).is_none()) {
         anyhow::bail!("there is no case {bad} (cases are 1-{})", stability::CASES.len());
+    }
+    std::fs::create_dir_all(&a.out_dir).with_context(|| format!("creating {}", a.out_dir.display()))?;
+    let (csv, json) = (a.out_dir.join("stability.csv"), a.out_dir.join("stability.json"));
+    let policy = illume::output::Policy { replace: a.force.replace(), ..Default::default() };
+    // Before the cases run: a file that may not be replaced costs nothing.
+    for path in [&csv, &json] {
+        illume::output::check_path(path, &policy)?;
     }
     let ctx = a.device.context()?;
     let mut reports = Vec::new();
@@ -45,10 +54,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
         reports.push(r);
     }
-    std::fs::create_dir_all(&a.out_dir).with_context(|| format!("creating {}", a.out_dir.display()))?;
-    let (csv, json) = (a.out_dir.join("stability.csv"), a.out_dir.join("stability.json"));
-    report::write_csv(&csv, &reports)?;
-    std::fs::write(&json, report::json(&reports)).with_context(|| format!("writing {}", json.display()))?;
+    report::write_csv(&csv, &reports, &policy)?;
+    illume_lab::out_file::write(&json, report::json(&reports).as_bytes(), &policy)?;
     if a.json {
         println!("{}", report::json(&reports));
     } else {

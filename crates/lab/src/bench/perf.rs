@@ -275,8 +275,8 @@ impl Bench<'_> {
 }
 
 /// Writes the rows as CSV, one line per row, headers from [`PerfRow`]'s field names.
-pub fn write_csv(path: &std::path::Path, rows: &[PerfRow]) -> Result<()> {
-    crate::csv_file::write(path, rows)
+pub fn write_csv(path: &std::path::Path, rows: &[PerfRow], policy: &illume::output::Policy<'_>) -> Result<()> {
+    crate::csv_file::write(path, rows, policy)
 }
 
 /// Runs the sweep. `progress` is called after each point with (done, total).

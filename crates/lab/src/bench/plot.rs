@@ -81,10 +81,10 @@ impl Figure for Plot<'_> {
     }
 }
 
-pub fn write_svg(path: &Path, rows: &[PerfRow]) -> Result<()> {
-    crate::plot::write_svg(path, &Plot(rows))
+pub fn write_svg(path: &Path, rows: &[PerfRow], policy: &illume::output::Policy<'_>) -> Result<()> {
+    crate::plot::write_svg(path, &Plot(rows), policy)
 }
 
-pub fn write_png(path: &Path, rows: &[PerfRow]) -> Result<()> {
-    crate::plot::write_png(path, &Plot(rows))
+pub fn write_png(path: &Path, rows: &[PerfRow], policy: &illume::output::Policy<'_>) -> Result<()> {
+    crate::plot::write_png(path, &Plot(rows), policy)
 }

@@ -47,12 +47,12 @@ impl Figure for Chart<'_> {
     }
 }
 
-pub fn write_svg(path: &Path, rows: &[Row]) -> Result<()> {
-    crate::plot::write_svg(path, &Chart(rows))
+pub fn write_svg(path: &Path, rows: &[Row], policy: &illume::output::Policy<'_>) -> Result<()> {
+    crate::plot::write_svg(path, &Chart(rows), policy)
 }
 
-pub fn write_png(path: &Path, rows: &[Row]) -> Result<()> {
-    crate::plot::write_png(path, &Chart(rows))
+pub fn write_png(path: &Path, rows: &[Row], policy: &illume::output::Policy<'_>) -> Result<()> {
+    crate::plot::write_png(path, &Chart(rows), policy)
 }
 
 /// Colour of a series: one hue per method; Phong's layouts are shades of blue.

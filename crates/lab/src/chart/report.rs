@@ -12,8 +12,8 @@ fn output_error(path: &Path, e: impl std::fmt::Display) -> Error {
 }
 
 /// Writes every row, headers from the field names.
-pub fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
-    crate::csv_file::write(path, rows)
+pub fn write_csv(path: &Path, rows: &[Row], policy: &illume::output::Policy<'_>) -> Result<()> {
+    crate::csv_file::write(path, rows, policy)
 }
 
 /// One headline line, flattened for JSON.
@@ -146,11 +146,10 @@ impl Summary {
     }
 }
 
-/// Writes summary.json and summary.md into `dir`.
-pub fn write_summary(dir: &Path, summary: &Summary) -> Result<()> {
+/// Writes summary.json and summary.md into `dir` under `policy`.
+pub fn write_summary(dir: &Path, summary: &Summary, policy: &illume::output::Policy<'_>) -> Result<()> {
     let json = dir.join("summary.json");
     let text = serde_json::to_string_pretty(summary).map_err(|e| output_error(&json, e))?;
-    std::fs::write(&json, text + "\n").map_err(|e| output_error(&json, e))?;
-    let md = dir.join("summary.md");
-    std::fs::write(&md, summary.markdown()).map_err(|e| output_error(&md, e))
+    crate::out_file::write(&json, (text + "\n").as_bytes(), policy)?;
+    crate::out_file::write(&dir.join("summary.md"), summary.markdown().as_bytes(), policy)
 }

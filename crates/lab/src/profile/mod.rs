@@ -212,7 +212,7 @@ pub struct CsvFrame<'a> {
 
 /// Writes per-frame samples as CSV: side, kind, index, the frame's times, then one column per
 /// pass (GPU ms; empty in a frame without the pass).
-pub fn write_csv(path: &std::path::Path, frames: &[CsvFrame]) -> Result<()> {
+pub fn write_csv(path: &std::path::Path, frames: &[CsvFrame], policy: &illume::output::Policy<'_>) -> Result<()> {
     let mut passes: Vec<&str> = Vec::new();
     for p in frames.iter().flat_map(|f| &f.sample.passes) {
         if !passes.contains(&p.name.as_str()) {
@@ -234,7 +234,7 @@ pub fn write_csv(path: &std::path::Path, frames: &[CsvFrame]) -> Result<()> {
             row
         })
         .collect();
-    crate::csv_file::write_records(path, &header, &rows)
+    crate::csv_file::write_records(path, &header, &rows, policy)
 }
 
 /// The light loop's name (`illume profile`'s `light_loop`).

@@ -96,7 +96,7 @@ struct CsvRow<'a> {
 }
 
 /// Writes the CSV: case_id, case, method, quantity, value (full precision), bound, ok.
-pub fn write_csv(path: &Path, reports: &[CaseReport]) -> Result<()> {
+pub fn write_csv(path: &Path, reports: &[CaseReport], policy: &illume::output::Policy<'_>) -> Result<()> {
     let rows = reports.iter().flat_map(|r| {
         r.measurements.iter().map(|m| CsvRow {
             case_id: r.id,
@@ -108,7 +108,7 @@ pub fn write_csv(path: &Path, reports: &[CaseReport]) -> Result<()> {
             ok: m.ok,
         })
     });
-    crate::csv_file::write(path, rows)
+    crate::csv_file::write(path, rows, policy)
 }
 
 /// The reports as pretty JSON (non-finite values become null).

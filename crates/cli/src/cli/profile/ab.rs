@@ -61,14 +61,14 @@ fn finish(
         print!("{text}");
     }
     if let Some(path) = &a.json {
-        write_json(path, report)?;
+        write_json(a, path, report)?;
     }
     if let Some(path) = &a.csv {
         let rows: Vec<_> = sides.iter().flat_map(|(side, f)| csv_frames(side, f)).collect();
-        illume_lab::profile::write_csv(path, &rows)?;
+        a.with_policy(path, |policy| illume_lab::profile::write_csv(path, &rows, policy))?;
     }
     if let (Some(path), Some(t)) = (&a.trace, trace) {
-        t.write(path)?;
+        a.with_policy(path, |policy| t.write(path, policy))?;
     }
     Ok(())
 }
@@ -296,7 +296,7 @@ pub fn saved(a: &Args, x: &Path, y: &Path) -> anyhow::Result<()> {
         print!("{text}");
     }
     if let Some(path) = &a.json {
-        write_json(path, &comparison)?;
+        write_json(a, path, &comparison)?;
     }
     Ok(())
 }

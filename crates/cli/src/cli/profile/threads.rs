@@ -8,9 +8,9 @@ use clap::CommandFactory as _;
 use illume_lab::profile::ProfileReport;
 use std::fmt::Write as _;
 
-/// The profile's own flags that a child must not get: the thread list, and the outputs (the
-/// parent writes them).
-const PARENT_ONLY: [&str; 4] = ["threads", "json", "csv", "trace"];
+/// The profile's own flags that a child must not get: the thread list, and the outputs and what
+/// they may replace (the parent writes them).
+const PARENT_ONLY: [&str; 5] = ["threads", "json", "csv", "trace", "force"];
 
 pub fn run(a: &Args, counts: &[usize]) -> anyhow::Result<()> {
     let matches = argv::profile_matches()?;
@@ -50,7 +50,7 @@ pub fn run(a: &Args, counts: &[usize]) -> anyhow::Result<()> {
             report: &'a ProfileReport,
         }
         let all: Vec<AtThreads> = reports.iter().map(|(n, report)| AtThreads { lp_num_threads: *n, report }).collect();
-        write_json(path, &serde_json::json!({ "threads": all }))?;
+        write_json(a, path, &serde_json::json!({ "threads": all }))?;
     }
     Ok(())
 }
