@@ -558,9 +558,7 @@ pub fn write_bytes(path: &Path, bytes: &[u8], policy: &Policy<'_>) -> Result<()>
 
 /// [`stage`] with `bytes` as the content.
 pub fn stage_bytes(path: &Path, bytes: &[u8], policy: &Policy<'_>) -> Result<Staged> {
-    stage(path, policy, |mut file| {
-        file.write_all(bytes).and_then(|()| file.flush()).map_err(|e| format!("write failed: {e}"))
-    })
+    stage(path, policy, |mut file| file.write_all(bytes).and_then(|()| file.flush()).map_err(|e| format!("write failed: {e}")))
 }
 
 /// The policy and the temporary-then-rename around `fill`, which writes the image into the file.

@@ -594,7 +594,8 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
     let mut written = Ok(());
     // The output, unless it is one of the AOV files (an EXR whose first layer is the lit image).
     if !work.aov_files.iter().any(|f| f.beauty) {
-        written = timed(&|| output::encode_for(&output, w, h, &work.pixels, work.transfer, options), &output).map(|f| staged.push(f));
+        written =
+            timed(&|| output::encode_for(&output, w, h, &work.pixels, work.transfer, options), &output).map(|f| staged.push(f));
     }
     for file in &work.aov_files {
         if written.is_err() {

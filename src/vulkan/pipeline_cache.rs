@@ -253,7 +253,8 @@ fn write_atomically(path: &Path, data: &[u8]) -> std::result::Result<(), String>
     }
     // Synced before the rename, so a crash cannot leave a short file under the real name. A rename
     // replaces a link swapped in since the check, not the file it names.
-    let fill = |mut file: &fs::File| file.write_all(data).and_then(|()| file.sync_all()).map_err(|e| format!("write failed: {e}"));
+    let fill =
+        |mut file: &fs::File| file.write_all(data).and_then(|()| file.sync_all()).map_err(|e| format!("write failed: {e}"));
     let message = |e: crate::Error| match e {
         crate::Error::Output { message, .. } => message,
         e => e.to_string(),

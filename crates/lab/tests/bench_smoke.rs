@@ -5,8 +5,8 @@
 mod common;
 
 use illume::compare::max_abs_diff;
-use illume::scene::builtin::Builtin;
 use illume::output::Policy;
+use illume::scene::builtin::Builtin;
 use illume_lab::bench::perf::{self, PerfConfig, VARIANTS};
 
 #[test]

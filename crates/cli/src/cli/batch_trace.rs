@@ -4,9 +4,9 @@
 //! and each worker's encoding and writing on a row of its own.
 
 use illume::batch::run::ImageReport;
+use illume::output::Policy;
 use illume_lab::profile::FrameSample;
 use illume_lab::trace::{FrameTracks, HostPhase, Trace, Track};
-use illume::output::Policy;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
