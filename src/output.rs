@@ -892,4 +892,102 @@ mod tests {
         assert!(alive.exists(), "a live process's temporary was removed");
         assert!(other.exists(), "a file that is not illume's was removed");
     }
+
+    #[test]
+    fn any_file_follows_the_policy_not_only_images() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let scene = d.join("scene.gltf");
+        std::fs::write(&scene, b"{}").unwrap();
+        let inputs = [scene.as_path()];
+        let policy = Policy { inputs: &inputs, ..Default::default() };
+        // A report of any format: written whole, mode 0666 less the umask (the test's umask is
+        // read back from a file it makes itself).
+        let report = d.join("report.json");
+        write_bytes(&report, b"{\"a\": 1}", &policy).unwrap();
+        assert_eq!(std::fs::read(&report).unwrap(), b"{\"a\": 1}");
+        let probe = d.join("probe");
+        std::fs::File::create(&probe).unwrap();
+        let umask_mode = std::fs::metadata(&probe).unwrap().permissions().mode() & 0o777;
+        assert_eq!(std::fs::metadata(&report).unwrap().permissions().mode() & 0o777, umask_mode);
+        // Never the input, also with Force; a link only with Force; never a FIFO.
+        for replace in [Replace::Writable, Replace::Force] {
+            let e = write_bytes(&scene, b"x", &Policy { replace, ..policy }).unwrap_err().to_string();
+            assert!(e.contains("never replaces its input"), "{e}");
+        }
+        assert_eq!(std::fs::read(&scene).unwrap(), b"{}");
+        let link = d.join("link.csv");
+        std::os::unix::fs::symlink(&report, &link).unwrap();
+        assert!(write_bytes(&link, b"x", &policy).unwrap_err().to_string().contains("symbolic link"));
+        let fifo = d.join("fifo.csv");
+        rustix::fs::mknodat(rustix::fs::CWD, &fifo, rustix::fs::FileType::Fifo, rustix::fs::Mode::from_raw_mode(0o600), 0)
+            .unwrap();
+        let force = Policy { replace: Replace::Force, ..policy };
+        assert!(write_bytes(&fifo, b"x", &force).unwrap_err().to_string().contains("a FIFO"));
+        // A missing folder is said before anything is written.
+        let e = check_path(&d.join("no/such/r.json"), &policy).unwrap_err().to_string();
+        assert!(e.contains("the folder") && e.contains("does not exist"), "{e}");
+        let e = check_path(&report.join("r.json"), &policy).unwrap_err().to_string();
+        assert!(e.contains("is not a folder"), "{e}");
+    }
+
+    #[test]
+    fn another_output_of_the_run_is_refused_before_it_exists() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::create_dir(d.join("out")).unwrap();
+        let image = d.join("out/a.png");
+        let outputs = [image.as_path()];
+        let policy = Policy { replace: Replace::Force, outputs: &outputs, ..Default::default() };
+        for spelling in [d.join("out/a.png"), d.join("out/../out/a.png")] {
+            let e = check_path(&spelling, &policy).unwrap_err().to_string();
+            assert!(e.contains("this run's output"), "{e}");
+        }
+        assert!(check_path(&d.join("out/b.png"), &policy).is_ok());
+    }
+
+    #[test]
+    fn a_job_whose_file_fails_commits_none_and_keeps_what_was_there() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let (png, exr) = (d.join("a.png"), d.join("a.aov.exr"));
+        std::fs::write(&png, b"previous").unwrap();
+        let policy = Policy::default();
+        let first = stage_bytes(&png, b"new image", &policy).unwrap();
+        let second = stage(&exr, &policy, |_| Err("write failed: No space left on device".into()));
+        assert!(second.is_err());
+        drop(first);
+        assert_eq!(std::fs::read(&png).unwrap(), b"previous", "the earlier file was replaced");
+        assert!(!exr.exists());
+        let names: Vec<_> = std::fs::read_dir(d).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert_eq!(names, ["a.png"], "temporaries left");
+        // Both written: both committed.
+        let files = vec![stage_bytes(&png, b"new image", &policy).unwrap(), stage_bytes(&exr, b"layers", &policy).unwrap()];
+        commit_all(files).unwrap();
+        assert_eq!(std::fs::read(&png).unwrap(), b"new image");
+        assert_eq!(std::fs::read(&exr).unwrap(), b"layers");
+    }
+
+    #[test]
+    fn a_rename_that_fails_takes_back_the_new_files_of_the_job() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let (fresh, kept, blocked) = (d.join("fresh.png"), d.join("kept.png"), d.join("blocked.exr"));
+        std::fs::write(&kept, b"before").unwrap();
+        let policy = Policy::default();
+        let files = vec![
+            stage_bytes(&fresh, b"new", &policy).unwrap(),
+            stage_bytes(&kept, b"new", &policy).unwrap(),
+            stage_bytes(&blocked, b"new", &policy).unwrap(),
+        ];
+        // A folder with a file in it, put where the last one goes after it was staged: its rename fails.
+        std::fs::create_dir(&blocked).unwrap();
+        std::fs::write(blocked.join("x"), b"").unwrap();
+        assert!(commit_all(files).is_err());
+        assert!(!fresh.exists(), "a file the job put where nothing was stays after its failure");
+        assert!(kept.exists(), "a file that was there before the run was removed");
+        let left: Vec<_> = std::fs::read_dir(d).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert!(!left.iter().any(|n| n.to_string_lossy().starts_with(TEMP_PREFIX)), "{left:?}");
+    }
 }
