@@ -245,3 +245,20 @@ fn a_symbolic_link_or_another_users_folder_is_never_read_or_written_through() {
     assert!(!path.exists(), "a cache was written into another user's folder");
     assert_clean(&device, "links and another user's folder");
 }
+
+#[cfg(unix)]
+#[test]
+fn a_folder_others_may_write_is_not_used() {
+    use std::os::unix::fs::PermissionsExt;
+    let device = device();
+    let tmp = tempfile::tempdir().unwrap();
+    let open = tmp.path().join("world-writable");
+    fs::create_dir(&open).unwrap();
+    fs::set_permissions(&open, fs::Permissions::from_mode(0o777)).unwrap();
+    let path = open.join("pipelines.bin");
+    let cache = PipelineCache::open(&device, &CacheLocation::File(path.clone())).unwrap();
+    assert_eq!(cache.path(), None, "a cache in a folder anyone may write is used");
+    drop(cache);
+    assert!(!path.exists(), "a cache was written into a folder anyone may write");
+    assert_clean(&device, "a world-writable folder");
+}

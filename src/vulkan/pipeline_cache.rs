@@ -507,6 +507,37 @@ mod tests {
     }
 
     #[test]
+    fn only_a_folder_of_the_users_own_that_no_one_else_may_write_holds_a_cache() {
+        use std::os::unix::fs::PermissionsExt;
+        let tmp = tempfile::tempdir().unwrap();
+        let mine = tmp.path().join("mine");
+        fs::create_dir(&mine).unwrap();
+        fs::set_permissions(&mine, fs::Permissions::from_mode(0o755)).unwrap();
+        assert_eq!(refused_folder(&mine.join("p.bin")), None);
+        assert_eq!(refused_folder(&tmp.path().join("not-yet/p.bin")), None, "a save creates it, then checks it");
+        for mode in [0o777, 0o775, 0o757, 0o1777] {
+            fs::set_permissions(&mine, fs::Permissions::from_mode(mode)).unwrap();
+            let why = refused_folder(&mine.join("p.bin")).unwrap_or_else(|| panic!("mode {mode:o} accepted"));
+            assert!(why.contains("writable by other users"), "{why}");
+        }
+        fs::set_permissions(&mine, fs::Permissions::from_mode(0o700)).unwrap();
+        let link = tmp.path().join("link");
+        std::os::unix::fs::symlink(&mine, &link).unwrap();
+        assert!(refused_folder(&link.join("p.bin")).is_some_and(|w| w.contains("symbolic link")));
+        // Another user's folder: as root, one given to nobody; otherwise root's /.
+        let theirs = if rustix::process::geteuid().is_root() {
+            let dir = tmp.path().join("nobodys");
+            fs::create_dir(&dir).unwrap();
+            fs::set_permissions(&dir, fs::Permissions::from_mode(0o700)).unwrap();
+            std::os::unix::fs::chown(&dir, Some(65534), Some(65534)).unwrap();
+            dir
+        } else {
+            PathBuf::from("/")
+        };
+        assert!(refused_folder(&theirs.join("p.bin")).is_some_and(|w| w.contains("another user")));
+    }
+
+    #[test]
     fn the_cache_can_be_shared_between_threads() {
         fn send_sync<T: Send + Sync>() {}
         send_sync::<PipelineCache>();
