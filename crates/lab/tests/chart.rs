@@ -63,7 +63,7 @@ fn quick_sweep_writes_a_readable_chart_and_orders_the_methods() {
     chart::write_csv(&path("chart.csv"), &rows, &Policy::default()).expect("csv");
     chart::write_svg(&path("chart.svg"), &rows, &Policy::default()).expect("svg");
     chart::write_png(&path("chart.png"), &rows, &Policy::default()).expect("png");
-    chart::write_summary(dir.path(), &Summary::new(&rows, config.repeats, 1.0)).expect("summary");
+    chart::write_summary(dir.path(), &Summary::new(&rows, config.repeats, 1.0), &Policy::default()).expect("summary");
 
     let csv = std::fs::read_to_string(path("chart.csv")).expect("read csv");
     let lines: Vec<&str> = csv.lines().collect();
