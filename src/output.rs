@@ -249,15 +249,35 @@ fn folder_of(path: &Path) -> &Path {
     }
 }
 
-/// Whether `a` and `b` name one file: the same device and inode where both exist, else the same
-/// name in the same folder (links in the folders resolved), for a file not written yet.
-fn same_file(a: &Path, b: &Path) -> bool {
-    use std::os::unix::fs::MetadataExt;
-    match (std::fs::metadata(a), std::fs::metadata(b)) {
-        (Ok(x), Ok(y)) => (x.dev(), x.ino()) == (y.dev(), y.ino()),
-        _ => {
-            let folder = |p: &Path| std::fs::canonicalize(folder_of(p)).ok();
-            a.file_name() == b.file_name() && a.file_name().is_some() && folder(a).is_some() && folder(a) == folder(b)
+/// What `path` names, to tell whether another path names the same file: its device and inode where
+/// it exists (through links), else its name in its folder (links in the folder resolved).
+enum Identity<'p> {
+    Inode(u64, u64),
+    Name(&'p std::ffi::OsStr, Option<PathBuf>),
+}
+
+impl<'p> Identity<'p> {
+    fn of(path: &'p Path) -> Self {
+        use std::os::unix::fs::MetadataExt;
+        match std::fs::metadata(path) {
+            Ok(m) => Identity::Inode(m.dev(), m.ino()),
+            Err(_) => Identity::Name(path.file_name().unwrap_or_default(), None),
+        }
+    }
+
+    /// Whether `other` is this file: one stat for an existing file; for one not written yet, a
+    /// name compared first, and the folders resolved only when the names agree (a batch has many).
+    fn is(&mut self, other: &Path) -> bool {
+        use std::os::unix::fs::MetadataExt;
+        match self {
+            Identity::Inode(dev, ino) => std::fs::metadata(other).is_ok_and(|m| (m.dev(), m.ino()) == (*dev, *ino)),
+            Identity::Name(name, folder) => {
+                if name.is_empty() || other.file_name() != Some(*name) || std::fs::symlink_metadata(other).is_ok() {
+                    return false;
+                }
+                let resolve = |p: &Path| std::fs::canonicalize(folder_of(p)).ok();
+                folder.is_some() && *folder == resolve(other)
+            }
         }
     }
 }
@@ -277,13 +297,17 @@ pub fn check_path(path: &Path, policy: &Policy<'_>) -> Result<()> {
         Err(e) => return Err(err(format!("cannot inspect the folder {}: {e}", shown(dir)))),
     }
     // Through a link too: never the scene, also not by way of a link to it.
+    let mut identity = Identity::of(path);
+    if let Identity::Name(_, folder) = &mut identity {
+        *folder = std::fs::canonicalize(dir).ok();
+    }
     for input in policy.inputs {
-        if same_file(path, input) {
+        if identity.is(input) {
             return Err(err(format!("is the input {}; illume never replaces its input", shown(input))));
         }
     }
     for other in policy.outputs {
-        if same_file(path, other) {
+        if identity.is(other) {
             return Err(err(format!("is also this run's output {}; each file is written once", shown(other))));
         }
     }
