@@ -237,6 +237,11 @@ fn batch_trace_refuses_fifos_links_and_devices_before_rendering() {
     }
     assert_specials_kept(dir.path(), &specials);
     assert!(!dir.path().join("out/a.png").exists(), "rendered although the trace was refused");
+    // A trace in a folder the batch makes, as it makes its output folders.
+    let trace = dir.path().join("traces/run.trace.json");
+    let out = run(&mut batch(&manifest, &trace, false));
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(std::fs::read_to_string(&trace).unwrap().contains("traceEvents"));
 }
 
 #[test]

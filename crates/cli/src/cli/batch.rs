@@ -181,12 +181,17 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
         manifest::parse(&text, &defaults, &base, &name)?
     };
     // Before any scene is read (expanding `camera: "all"` reads them): the folders the outputs name
-    // up to their first placeholder, and the trace's path (again below with the images' paths).
+    // up to their first placeholder can be made, and the trace's path (again below with the images'
+    // paths). Nothing is made yet: a manifest error below leaves no folder behind.
     for job in &jobs {
-        create_folder(&fixed_folder(&job.output))?;
+        check_creatable(&fixed_folder(&job.output))?;
     }
     if let Some(path) = &a.trace {
-        trace_files(a, &jobs, &[]).check(path)?;
+        let dir = path.parent().unwrap_or(Path::new(""));
+        check_creatable(dir)?;
+        if dir.as_os_str().is_empty() || dir.is_dir() {
+            trace_files(a, &jobs, &[]).check(path)?;
+        }
     }
     let load = a.render.load_options();
     let images = expand(&jobs, |scene| Ok(illume::scene::load_with(scene, &load)?.cameras.len()))?;
@@ -203,6 +208,7 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
         }
     }
     if let Some(path) = &a.trace {
+        create_folder(path.parent().unwrap_or(Path::new("")))?;
         trace_files(a, &jobs, &images).check(path)?;
     }
     Ok((jobs, images, shard, profile))
@@ -214,14 +220,27 @@ fn fixed_folder(template: &Path) -> PathBuf {
     folder.components().take_while(|c| !c.as_os_str().to_string_lossy().contains('{')).collect()
 }
 
+/// `dir` for a message (control and bidirectional characters escaped).
+fn shown(dir: &Path) -> String {
+    illume::scene::printable(&dir.display().to_string()).into_owned()
+}
+
 /// Creates an output folder (and those above it) if it is missing.
 fn create_folder(dir: &Path) -> anyhow::Result<()> {
     if dir.as_os_str().is_empty() {
         return Ok(());
     }
-    std::fs::create_dir_all(dir).map_err(|e| {
-        anyhow::anyhow!("{}: cannot create the output folder: {e}", illume::scene::printable(&dir.display().to_string()))
-    })
+    std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("{}: cannot create the output folder: {e}", shown(dir)))
+}
+
+/// Fails where `dir` could not be made: the nearest part of it that exists is not a folder.
+fn check_creatable(dir: &Path) -> anyhow::Result<()> {
+    let Some(existing) = dir.ancestors().filter(|p| !p.as_os_str().is_empty()).find(|p| std::fs::symlink_metadata(p).is_ok())
+    else {
+        return Ok(());
+    };
+    anyhow::ensure!(existing.is_dir(), "{}: cannot create the output folder: {} is not a folder", shown(dir), shown(existing));
+    Ok(())
 }
 
 /// The manifest: a file no output of the run may replace.
