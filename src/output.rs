@@ -1,9 +1,10 @@
 //! Image output: 8-bit PNG (sRGB-encoded by default, or linear) and float32 linear EXR. No tone
-//! mapping: PNG values are clamped to [0, 1].
+//! mapping: PNG values are clamped to [0, 1]. Also the one write policy every file illume writes
+//! follows — images, AOVs, reports, CSVs, traces, the pipeline cache ([`write_bytes`], [`stage`]).
 //!
-//! The output policy (docs/robustness.md): the image is encoded into a temporary file beside the
+//! The output policy (docs/robustness.md): the file is written into a temporary file beside the
 //! target (`.illume-<pid>-<random>.tmp`) and renamed into place, so a failed write never leaves a
-//! half-written image. What is already at the target is replaced only if it is a regular file the
+//! half-written file. What is already at the target is replaced only if it is a regular file the
 //! user could open for writing ([`Replace::Writable`]), or also when it is read-only, someone
 //! else's or a symbolic link with [`Replace::Force`]; never when it is one of the inputs, a
 //! directory, a device or a FIFO. A new file gets the mode the process umask gives; a replaced
@@ -152,6 +153,18 @@ impl crate::options::Named for PngCompression {
     }
 }
 
+/// What a write may replace: the policy of every file illume writes, whatever its format.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Policy<'a> {
+    pub replace: Replace,
+    /// Files that are never replaced, whatever `replace` says: what the run reads (the scene, the
+    /// manifest).
+    pub inputs: &'a [&'a Path],
+    /// The run's other outputs, never replaced by this one (a batch's images, for its trace): compared
+    /// by device and inode where they exist, else as the files they will be.
+    pub outputs: &'a [&'a Path],
+}
+
 /// How [`write_with`] writes and what it may replace at the output path.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct WriteOptions<'a> {
@@ -162,6 +175,13 @@ pub struct WriteOptions<'a> {
     /// EV: linear values are multiplied by 2^exposure before encoding, in every format (0, the
     /// default, leaves them untouched).
     pub exposure: f64,
+}
+
+impl<'a> WriteOptions<'a> {
+    /// The write policy of these options (an image's inputs, nothing else).
+    pub fn policy(&self) -> Policy<'a> {
+        Policy { replace: self.replace, inputs: self.inputs, outputs: &[] }
+    }
 }
 
 /// `pixels` with their colour multiplied by 2^`exposure` (alpha kept); the pixels themselves, not
@@ -209,28 +229,95 @@ fn kind(t: std::fs::FileType) -> &'static str {
     }
 }
 
-/// Checks what is at `path` against the policy (before rendering, so a refused target costs
-/// nothing; [`write_with`] checks again).
+/// Checks an image's output path: its format from the extension, then [`check_path`] (before
+/// rendering, so a refused target costs nothing; [`write_with`] checks again).
 pub fn check_target(path: &Path, options: &WriteOptions<'_>) -> Result<()> {
-    use std::os::unix::fs::MetadataExt;
     format_of(path)?;
+    check_path(path, &options.policy())
+}
+
+/// A path as a message shows it (control and bidirectional characters escaped).
+fn shown(path: &Path) -> String {
+    crate::scene::printable(&path.display().to_string()).into_owned()
+}
+
+/// The folder a file at `path` goes in (`.` for a bare name).
+fn folder_of(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// What `path` names, to tell whether another path names the same file: its device and inode where
+/// it exists (through links), else its name in its folder (links in the folder resolved).
+enum Identity<'p> {
+    Inode(u64, u64),
+    Name(&'p std::ffi::OsStr, Option<PathBuf>),
+}
+
+impl<'p> Identity<'p> {
+    fn of(path: &'p Path) -> Self {
+        use std::os::unix::fs::MetadataExt;
+        match std::fs::metadata(path) {
+            Ok(m) => Identity::Inode(m.dev(), m.ino()),
+            Err(_) => Identity::Name(path.file_name().unwrap_or_default(), None),
+        }
+    }
+
+    /// Whether `other` is this file: one stat for an existing file; for one not written yet, a
+    /// name compared first, and the folders resolved only when the names agree (a batch has many).
+    fn is(&mut self, other: &Path) -> bool {
+        use std::os::unix::fs::MetadataExt;
+        match self {
+            Identity::Inode(dev, ino) => std::fs::metadata(other).is_ok_and(|m| (m.dev(), m.ino()) == (*dev, *ino)),
+            Identity::Name(name, folder) => {
+                if name.is_empty() || other.file_name() != Some(*name) || std::fs::symlink_metadata(other).is_ok() {
+                    return false;
+                }
+                let resolve = |p: &Path| std::fs::canonicalize(folder_of(p)).ok();
+                folder.is_some() && *folder == resolve(other)
+            }
+        }
+    }
+}
+
+/// Checks what is at `path`, and its folder, against `policy`: any file illume writes, of any
+/// format. Call it before the work that produces the file, so that a refused target costs nothing;
+/// [`stage`] checks again at write time.
+pub fn check_path(path: &Path, policy: &Policy<'_>) -> Result<()> {
     let err = |message: String| Error::Output { path: path.into(), message };
+    let dir = folder_of(path);
+    match std::fs::metadata(dir) {
+        Ok(d) if d.is_dir() => {}
+        Ok(_) => return Err(err(format!("{} is not a folder", shown(dir)))),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(err(format!("the folder {} does not exist", shown(dir))))
+        }
+        Err(e) => return Err(err(format!("cannot inspect the folder {}: {e}", shown(dir)))),
+    }
+    // Through a link too: never the scene, also not by way of a link to it.
+    let mut identity = Identity::of(path);
+    if let Identity::Name(_, folder) = &mut identity {
+        *folder = std::fs::canonicalize(dir).ok();
+    }
+    for input in policy.inputs {
+        if identity.is(input) {
+            return Err(err(format!("is the input {}; illume never replaces its input", shown(input))));
+        }
+    }
+    for other in policy.outputs {
+        if identity.is(other) {
+            return Err(err(format!("is also this run's output {}; each file is written once", shown(other))));
+        }
+    }
     let meta = match std::fs::symlink_metadata(path) {
         Ok(meta) => meta,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
         Err(e) => return Err(err(format!("cannot inspect the output path: {e}"))),
     };
-    // Through a link too: never the scene, also not by way of a link to it.
-    let target = std::fs::metadata(path).ok();
-    for input in options.inputs {
-        if let (Some(t), Ok(i)) = (&target, std::fs::metadata(input)) {
-            if (t.dev(), t.ino()) == (i.dev(), i.ino()) {
-                return Err(err(format!("is the input {}; illume never replaces its input", input.display())));
-            }
-        }
-    }
     if meta.file_type().is_symlink() {
-        if options.replace == Replace::Force {
+        if policy.replace == Replace::Force {
             return Ok(());
         }
         return Err(err("is a symbolic link; illume does not write through links (--force replaces the link itself)".into()));
@@ -238,7 +325,7 @@ pub fn check_target(path: &Path, options: &WriteOptions<'_>) -> Result<()> {
     if !meta.is_file() {
         return Err(err(format!("is {}; illume replaces only regular files", kind(meta.file_type()))));
     }
-    if options.replace == Replace::Writable {
+    if policy.replace == Replace::Writable {
         // access(2) with the effective ids: what open(O_WRONLY) would decide (mode bits, owner,
         // ACLs, a read-only mount), not the mode bits alone.
         use rustix::fs::{accessat, Access, AtFlags, CWD};
@@ -484,9 +571,18 @@ pub fn encode_for(
 
 /// Writes encoded bytes atomically under `options` (as [`write_with`] writes).
 pub fn write_encoded(path: &Path, bytes: &[u8], options: &WriteOptions<'_>) -> Result<()> {
-    write_atomically(path, options, |mut file| {
-        file.write_all(bytes).and_then(|()| file.flush()).map_err(|e| format!("write failed: {e}"))
-    })
+    write_bytes(path, bytes, &options.policy())
+}
+
+/// Writes `bytes` to `path` under `policy`: checked, into a temporary beside it, renamed into place.
+/// The one way illume writes a file that is not an image (reports, CSVs, traces).
+pub fn write_bytes(path: &Path, bytes: &[u8], policy: &Policy<'_>) -> Result<()> {
+    stage_bytes(path, bytes, policy)?.commit()
+}
+
+/// [`stage`] with `bytes` as the content.
+pub fn stage_bytes(path: &Path, bytes: &[u8], policy: &Policy<'_>) -> Result<Staged> {
+    stage(path, policy, |mut file| file.write_all(bytes).and_then(|()| file.flush()).map_err(|e| format!("write failed: {e}")))
 }
 
 /// The policy and the temporary-then-rename around `fill`, which writes the image into the file.
@@ -495,17 +591,34 @@ fn write_atomically(
     options: &WriteOptions<'_>,
     fill: impl FnOnce(&std::fs::File) -> Result<(), String>,
 ) -> Result<()> {
+    stage(path, &options.policy(), fill)?.commit()
+}
+
+/// A file written in full under the policy, waiting in its temporary beside the target to be renamed
+/// into place ([`Staged::commit`], or [`commit_all`] for the files of one job together). Dropped
+/// uncommitted, the temporary is removed and whatever was at the target stays.
+pub struct Staged {
+    path: PathBuf,
+    tmp: tempfile::NamedTempFile,
+    /// Whether something was at the target when the file was staged (a replaced file is never
+    /// removed on a failure).
+    existed: bool,
+    _registered: Registered,
+}
+
+/// Writes a file under `policy` into a temporary beside `path`, through `fill`, and keeps it there:
+/// checked ([`check_path`]) first, with the mode a new file gets (0666 less the umask) or the mode of
+/// the file it will replace.
+pub fn stage(path: &Path, policy: &Policy<'_>, fill: impl FnOnce(&std::fs::File) -> Result<(), String>) -> Result<Staged> {
     use std::os::unix::fs::PermissionsExt;
-    check_target(path, options)?;
+    check_path(path, policy)?;
     let err = |message: String| Error::Output { path: path.into(), message };
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
+    let dir = folder_of(path);
     remove_stale_once(dir);
+    let present = std::fs::symlink_metadata(path).ok();
     // The mode a replaced regular file has now; a new file gets 0666 less the umask, as any
     // program's output does.
-    let existing = std::fs::symlink_metadata(path).ok().filter(|m| m.is_file()).map(|m| m.permissions());
+    let existing = present.as_ref().filter(|m| m.is_file()).map(|m| m.permissions());
     let prefix = format!("{TEMP_PREFIX}{}-", std::process::id());
     let tmp = tempfile::Builder::new()
         .prefix(&prefix)
@@ -513,20 +626,54 @@ fn write_atomically(
         .rand_bytes(6)
         .permissions(std::fs::Permissions::from_mode(0o666))
         .tempfile_in(dir)
-        .map_err(|e| err(format!("cannot create a file in {}: {e}", dir.display())))?;
+        .map_err(|e| err(format!("cannot create a file in {}: {e}", shown(dir))))?;
     PENDING.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.path().to_owned());
     let registered = Registered(tmp.path().to_owned());
     fill(tmp.as_file()).map_err(err)?;
     if let Some(mode) = existing {
         tmp.as_file().set_permissions(mode).map_err(|e| err(format!("cannot keep the existing file's mode: {e}")))?;
     }
-    // Renamed under the lock, so a signal-handling thread either removes the temporary before the
-    // rename or finds it gone after: never a removed finished image.
-    let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
-    let persisted = tmp.persist(path);
-    drop(pending);
-    drop(registered);
-    persisted.map_err(|e| err(format!("cannot move the finished image into place: {}", e.error)))?;
+    Ok(Staged { path: path.to_owned(), tmp, existed: present.is_some(), _registered: registered })
+}
+
+impl Staged {
+    /// The file's final path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Renames the file into place.
+    pub fn commit(self) -> Result<()> {
+        // Renamed under the lock, so a signal-handling thread either removes the temporary before
+        // the rename or finds it gone after: never a removed finished file.
+        let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
+        let persisted = self.tmp.persist(&self.path);
+        drop(pending);
+        persisted.map(drop).map_err(|e| Error::Output {
+            path: self.path.clone(),
+            message: format!("cannot move the finished file into place: {}", e.error),
+        })
+    }
+}
+
+/// Renames the files of one job into place together, once all of them are written: a job whose
+/// file failed to write commits none, so what was at its paths stays. Should a rename fail, the
+/// files this call already put where nothing was before are removed again (a replaced file cannot
+/// be had back: it keeps the new content) and the rest are not committed.
+pub fn commit_all(staged: Vec<Staged>) -> Result<()> {
+    let mut placed: Vec<(PathBuf, bool)> = Vec::new();
+    for file in staged {
+        let (path, existed) = (file.path.clone(), file.existed);
+        if let Err(e) = file.commit() {
+            for (path, existed) in placed {
+                if !existed {
+                    let _ = std::fs::remove_file(path);
+                }
+            }
+            return Err(e);
+        }
+        placed.push((path, existed));
+    }
     Ok(())
 }
 
@@ -768,5 +915,103 @@ mod tests {
         assert!(!stale.exists(), "a dead process's temporary stays");
         assert!(alive.exists(), "a live process's temporary was removed");
         assert!(other.exists(), "a file that is not illume's was removed");
+    }
+
+    #[test]
+    fn any_file_follows_the_policy_not_only_images() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let scene = d.join("scene.gltf");
+        std::fs::write(&scene, b"{}").unwrap();
+        let inputs = [scene.as_path()];
+        let policy = Policy { inputs: &inputs, ..Default::default() };
+        // A report of any format: written whole, mode 0666 less the umask (the test's umask is
+        // read back from a file it makes itself).
+        let report = d.join("report.json");
+        write_bytes(&report, b"{\"a\": 1}", &policy).unwrap();
+        assert_eq!(std::fs::read(&report).unwrap(), b"{\"a\": 1}");
+        let probe = d.join("probe");
+        std::fs::File::create(&probe).unwrap();
+        let umask_mode = std::fs::metadata(&probe).unwrap().permissions().mode() & 0o777;
+        assert_eq!(std::fs::metadata(&report).unwrap().permissions().mode() & 0o777, umask_mode);
+        // Never the input, also with Force; a link only with Force; never a FIFO.
+        for replace in [Replace::Writable, Replace::Force] {
+            let e = write_bytes(&scene, b"x", &Policy { replace, ..policy }).unwrap_err().to_string();
+            assert!(e.contains("never replaces its input"), "{e}");
+        }
+        assert_eq!(std::fs::read(&scene).unwrap(), b"{}");
+        let link = d.join("link.csv");
+        std::os::unix::fs::symlink(&report, &link).unwrap();
+        assert!(write_bytes(&link, b"x", &policy).unwrap_err().to_string().contains("symbolic link"));
+        let fifo = d.join("fifo.csv");
+        rustix::fs::mknodat(rustix::fs::CWD, &fifo, rustix::fs::FileType::Fifo, rustix::fs::Mode::from_raw_mode(0o600), 0)
+            .unwrap();
+        let force = Policy { replace: Replace::Force, ..policy };
+        assert!(write_bytes(&fifo, b"x", &force).unwrap_err().to_string().contains("a FIFO"));
+        // A missing folder is said before anything is written.
+        let e = check_path(&d.join("no/such/r.json"), &policy).unwrap_err().to_string();
+        assert!(e.contains("the folder") && e.contains("does not exist"), "{e}");
+        let e = check_path(&report.join("r.json"), &policy).unwrap_err().to_string();
+        assert!(e.contains("is not a folder"), "{e}");
+    }
+
+    #[test]
+    fn another_output_of_the_run_is_refused_before_it_exists() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::create_dir(d.join("out")).unwrap();
+        let image = d.join("out/a.png");
+        let outputs = [image.as_path()];
+        let policy = Policy { replace: Replace::Force, outputs: &outputs, ..Default::default() };
+        for spelling in [d.join("out/a.png"), d.join("out/../out/a.png")] {
+            let e = check_path(&spelling, &policy).unwrap_err().to_string();
+            assert!(e.contains("this run's output"), "{e}");
+        }
+        assert!(check_path(&d.join("out/b.png"), &policy).is_ok());
+    }
+
+    #[test]
+    fn a_job_whose_file_fails_commits_none_and_keeps_what_was_there() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let (png, exr) = (d.join("a.png"), d.join("a.aov.exr"));
+        std::fs::write(&png, b"previous").unwrap();
+        let policy = Policy::default();
+        let first = stage_bytes(&png, b"new image", &policy).unwrap();
+        let second = stage(&exr, &policy, |_| Err("write failed: No space left on device".into()));
+        assert!(second.is_err());
+        drop(first);
+        assert_eq!(std::fs::read(&png).unwrap(), b"previous", "the earlier file was replaced");
+        assert!(!exr.exists());
+        let names: Vec<_> = std::fs::read_dir(d).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert_eq!(names, ["a.png"], "temporaries left");
+        // Both written: both committed.
+        let files = vec![stage_bytes(&png, b"new image", &policy).unwrap(), stage_bytes(&exr, b"layers", &policy).unwrap()];
+        commit_all(files).unwrap();
+        assert_eq!(std::fs::read(&png).unwrap(), b"new image");
+        assert_eq!(std::fs::read(&exr).unwrap(), b"layers");
+    }
+
+    #[test]
+    fn a_rename_that_fails_takes_back_the_new_files_of_the_job() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let (fresh, kept, blocked) = (d.join("fresh.png"), d.join("kept.png"), d.join("blocked.exr"));
+        std::fs::write(&kept, b"before").unwrap();
+        let policy = Policy::default();
+        let files = vec![
+            stage_bytes(&fresh, b"new", &policy).unwrap(),
+            stage_bytes(&kept, b"new", &policy).unwrap(),
+            stage_bytes(&blocked, b"new", &policy).unwrap(),
+        ];
+        // A folder with a file in it, put where the last one goes after it was staged: its rename fails.
+        std::fs::create_dir(&blocked).unwrap();
+        std::fs::write(blocked.join("x"), b"").unwrap();
+        assert!(commit_all(files).is_err());
+        assert!(!fresh.exists(), "a file the job put where nothing was stays after its failure");
+        assert!(kept.exists(), "a file that was there before the run was removed");
+        let left: Vec<_> = std::fs::read_dir(d).unwrap().flatten().map(|e| e.file_name()).collect();
+        assert!(!left.iter().any(|n| n.to_string_lossy().starts_with(TEMP_PREFIX)), "{left:?}");
     }
 }
