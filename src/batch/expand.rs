@@ -2,7 +2,8 @@
 //! Each image gets its output path from the job's template and a global index (its place in the
 //! expanded list), which is what shards split.
 
-use super::manifest::{Cameras, Job, Times};
+use super::manifest::{Cameras, Job};
+use super::shard::Shard;
 use crate::aov::Aov;
 use crate::error::{Error, Result};
 use crate::options::Named;
@@ -70,20 +71,58 @@ impl Image {
     }
 }
 
-/// Expands `jobs` into images. `camera_count` gives a scene's number of cameras (for `"all"`; it
-/// is asked once per scene).
-pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>) -> Result<Vec<Image>> {
+/// The most images a batch expands into unless the caller allows more: a million images hold about
+/// 300 MB of paths and cameras before the first renders (measured; docs/batch.md), and take most
+/// of a day at the tens of images a second a CPU renders small frames at. Counted before any image
+/// is made, so that a count of 10⁹ is an error, not an allocation.
+pub const DEFAULT_MAX_IMAGES: usize = 1_000_000;
+
+/// How a manifest is expanded.
+#[derive(Clone, Copy, Debug)]
+pub struct ExpandOptions {
+    /// The most images the whole manifest may expand into (every shard's together).
+    pub max_images: usize,
+    /// The images made: only this shard's (the others' outputs are still compared with them).
+    pub shard: Shard,
+}
+
+impl Default for ExpandOptions {
+    fn default() -> Self {
+        ExpandOptions { max_images: DEFAULT_MAX_IMAGES, shard: Shard::WHOLE }
+    }
+}
+
+/// A manifest expanded: the shard's images, and how many the whole manifest has.
+#[derive(Clone, Debug)]
+pub struct Expansion {
+    /// The shard's images, in index order.
+    pub images: Vec<Image>,
+    /// Every shard's images together.
+    pub total: usize,
+}
+
+/// Expands `jobs` into images, every shard's. `camera_count` gives a scene's number of cameras (for
+/// `"all"`; it is asked once per scene).
+pub fn expand(jobs: &[Job], camera_count: impl FnMut(&Path) -> Result<usize>) -> Result<Vec<Image>> {
+    Ok(expand_with(jobs, camera_count, &ExpandOptions::default())?.images)
+}
+
+/// Expands `jobs` into the images of `options.shard`: the images are counted first (an error
+/// naming the job at which the count passes `options.max_images`), then every image's files are
+/// compared with every other's, and only the shard's images are made.
+pub fn expand_with(
+    jobs: &[Job],
+    mut camera_count: impl FnMut(&Path) -> Result<usize>,
+    options: &ExpandOptions,
+) -> Result<Expansion> {
     let mut counts: HashMap<PathBuf, usize> = HashMap::new();
-    let mut images = Vec::new();
-    let mut seen: HashMap<PathBuf, usize> = HashMap::new();
-    for (j, job) in jobs.iter().enumerate() {
-        let picks: Vec<(CameraPick, String)> = match &job.cameras {
-            Cameras::Default => vec![(CameraPick::Default, "default".into())],
-            Cameras::Index(i) => vec![(CameraPick::Index(*i), i.to_string())],
-            Cameras::Name(n) => vec![(CameraPick::Name(n.clone()), file_safe(n))],
-            Cameras::Pose { eye, target, up, yfov } => {
-                vec![(CameraPick::Pose { eye: *eye, target: *target, up: *up, yfov: *yfov }, "pose".into())]
-            }
+    // Each job's number of cameras, then the whole count, before any image is made.
+    let mut cameras = Vec::with_capacity(jobs.len());
+    let mut total: u128 = 0;
+    for job in jobs {
+        let n = match &job.cameras {
+            Cameras::Default | Cameras::Index(_) | Cameras::Name(_) | Cameras::Pose { .. } => 1,
+            Cameras::Orbit(o) => o.count as usize,
             Cameras::All => {
                 let n = match counts.get(&job.scene) {
                     Some(&n) => n,
@@ -100,23 +139,30 @@ pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>
                         job.scene.display()
                     )));
                 }
-                (0..n).map(|i| (CameraPick::Index(i), i.to_string())).collect()
-            }
-            Cameras::Orbit(o) => {
-                let digits = o.count.to_string().len();
-                (0..o.count)
-                    .map(|k| (CameraPick::Orbit { k, count: o.count, elevation: o.elevation }, format!("{k:0digits$}")))
-                    .collect()
+                n
             }
         };
-        let times: Vec<(Option<f64>, Option<usize>)> = match &job.times {
-            Times::Rest => vec![(None, None)],
-            Times::At(t) => vec![(Some(*t), None)],
-            Times::Frames(f) => f.times().into_iter().enumerate().map(|(k, t)| (Some(t), Some(k))).collect(),
-        };
+        let images = (n as u128).checked_mul(job.times.count() as u128);
+        total = images.and_then(|i| total.checked_add(i)).unwrap_or(u128::MAX);
+        if total > options.max_images as u128 {
+            let count = |n: Option<u128>| n.filter(|&n| n != u128::MAX).map_or_else(|| "uncountably many".into(), |n| n.to_string());
+            return Err(Error::Options(format!(
+                "line {}: the batch reaches {} images at this job ({} of its own), more than the limit of {}",
+                job.line,
+                count(Some(total)),
+                count(images),
+                options.max_images
+            )));
+        }
+        cameras.push(n);
+    }
+    let mut images = Vec::new();
+    let mut seen = Seen::default();
+    let mut index = 0;
+    for (j, (job, &picks)) in jobs.iter().zip(&cameras).enumerate() {
+        let frames = job.times.count();
         let template = job.output.to_string_lossy().into_owned();
-        for (many, placeholder, count) in [(picks.len() > 1, "{camera}", picks.len()), (times.len() > 1, "{frame}", times.len())]
-        {
+        for (many, placeholder, count) in [(picks > 1, "{camera}", picks), (frames > 1, "{frame}", frames)] {
             if many && !template.contains(placeholder) {
                 return Err(Error::Options(format!(
                     "line {}: `output` {template} names one file for {count} images: put {placeholder} in it",
@@ -124,38 +170,94 @@ pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>
                 )));
             }
         }
-        let digits = times.len().to_string().len();
-        for ((camera, label), &(time, frame)) in picks.iter().flat_map(|p| times.iter().map(move |t| (p, t))) {
-            let frame_label = frame.map(|k| format!("{k:0digits$}"));
-            let filled =
-                |t: &str| fill(&t.replace("{frame}", frame_label.as_deref().unwrap_or("0")), &job.scene, label, job.line);
-            let output = PathBuf::from(filled(&template)?);
-            let aov_files = aov_files(job, &output, &|t: &str| filled(t))?;
-            let image = Image {
-                index: images.len(),
-                job: j,
-                camera: camera.clone(),
-                camera_label: label.clone(),
-                time,
-                frame,
-                output,
-                aov_files,
-            };
-            for path in image.files() {
-                if let Some(other) = seen.insert(resolved(path), job.line) {
-                    return Err(Error::Options(format!("line {}: output {} is also line {other}'s", job.line, path.display())));
+        let digits = frames.to_string().len();
+        for p in 0..picks {
+            let (camera, label) = pick(job, p, picks);
+            for f in 0..frames {
+                let (time, frame) = job.times.at(f);
+                let frame_label = frame.map(|k| format!("{k:0digits$}"));
+                let filled = |t: &str| {
+                    fill(&t.replace("{frame}", frame_label.as_deref().unwrap_or("0")), &job.scene, &label, job.line)
+                };
+                let output = PathBuf::from(filled(&template)?);
+                let aov_files = aov_files(job, &output, &|t: &str| filled(t))?;
+                let image = Image {
+                    index,
+                    job: j,
+                    camera: camera.clone(),
+                    camera_label: label.clone(),
+                    time,
+                    frame,
+                    output,
+                    aov_files,
+                };
+                for path in image.files() {
+                    if let Some(other) = seen.insert(path, job.line) {
+                        return Err(Error::Options(format!(
+                            "line {}: output {} is also line {other}'s",
+                            job.line,
+                            path.display()
+                        )));
+                    }
                 }
+                if options.shard.takes(index) {
+                    images.push(image);
+                }
+                index += 1;
             }
-            images.push(image);
         }
     }
-    Ok(images)
+    Ok(Expansion { images, total: index })
+}
+
+/// Camera `p` of a job's `count`, and what `{camera}` becomes for it.
+fn pick(job: &Job, p: usize, count: usize) -> (CameraPick, String) {
+    match &job.cameras {
+        Cameras::Default => (CameraPick::Default, "default".into()),
+        Cameras::Index(i) => (CameraPick::Index(*i), i.to_string()),
+        Cameras::Name(n) => (CameraPick::Name(n.clone()), file_safe(n)),
+        Cameras::Pose { eye, target, up, yfov } => {
+            (CameraPick::Pose { eye: *eye, target: *target, up: *up, yfov: *yfov }, "pose".into())
+        }
+        Cameras::All => (CameraPick::Index(p), p.to_string()),
+        Cameras::Orbit(o) => {
+            let digits = count.to_string().len();
+            (CameraPick::Orbit { k: p as u32, count: o.count, elevation: o.elevation }, format!("{p:0digits$}"))
+        }
+    }
+}
+
+/// The files the images so far write, as the files they name ([`resolved`]), each with its job's
+/// line. Kept as 128-bit hashes (two independent keys), so that comparing a million images' files
+/// costs tens of megabytes, not their paths.
+struct Seen {
+    files: HashMap<u128, usize>,
+    keys: (std::hash::RandomState, std::hash::RandomState),
+    /// The last folder resolved and what it resolved to: a job's images share folders.
+    folder: Option<(PathBuf, Option<PathBuf>)>,
+}
+
+impl Default for Seen {
+    fn default() -> Self {
+        Seen { files: HashMap::new(), keys: Default::default(), folder: None }
+    }
+}
+
+impl Seen {
+    /// Records `path` for `line`; the line that wrote it before, if one did.
+    fn insert(&mut self, path: &Path, line: usize) -> Option<usize> {
+        use std::hash::BuildHasher;
+        let file = resolved(path, &mut self.folder);
+        let key = (u128::from(self.keys.0.hash_one(&file)) << 64) | u128::from(self.keys.1.hash_one(&file));
+        self.files.insert(key, line)
+    }
 }
 
 /// The file an output path names, for telling outputs apart: its folder with links resolved where
 /// it exists, else with `.` and `..` taken out as written, then its name. So `o/s.png`,
 /// `o/x/../s.png` and the same name through a linked folder are one output.
-fn resolved(path: &Path) -> PathBuf {
+/// `folder` caches the last folder canonicalised.
+fn resolved(path: &Path, folder: &mut Option<(PathBuf, Option<PathBuf>)>) -> PathBuf {
     use std::path::Component;
     let lexical = |p: &Path| {
         let mut out = PathBuf::new();
@@ -172,9 +274,17 @@ fn resolved(path: &Path) -> PathBuf {
     };
     let (Some(parent), Some(name)) = (path.parent(), path.file_name()) else { return lexical(path) };
     let parent = if parent.as_os_str().is_empty() { Path::new(".") } else { parent };
-    match std::fs::canonicalize(parent) {
-        Ok(folder) => folder.join(name),
-        Err(_) => lexical(path),
+    let canonical = match folder {
+        Some((p, c)) if p == parent => c.clone(),
+        _ => {
+            let c = std::fs::canonicalize(parent).ok();
+            *folder = Some((parent.to_path_buf(), c.clone()));
+            c
+        }
+    };
+    match canonical {
+        Some(folder) => folder.join(name),
+        None => lexical(path),
     }
 }
 

@@ -76,8 +76,17 @@ impl FrameRange {
     /// Frame k's time: start + k / fps, for every k with that time ≤ end (within a millionth of a
     /// frame, so that 0 to 1 s at 24 fps is 25 frames, not 24 from rounding).
     pub fn times(&self) -> Vec<f64> {
-        let count = ((self.end - self.start) * self.fps + 1e-6).floor() as usize + 1;
-        (0..count).map(|k| self.start + k as f64 / self.fps).collect()
+        (0..self.count()).map(|k| self.time(k)).collect()
+    }
+
+    /// How many frames [`FrameRange::times`] has, without making them.
+    pub fn count(&self) -> usize {
+        ((self.end - self.start) * self.fps + 1e-6).floor() as usize + 1
+    }
+
+    /// Frame `k`'s time.
+    pub fn time(&self, k: usize) -> f64 {
+        self.start + k as f64 / self.fps
     }
 }
 
@@ -88,6 +97,25 @@ pub enum Times {
     Rest,
     At(f64),
     Frames(FrameRange),
+}
+
+impl Times {
+    /// How many images each camera of a job with these times gives.
+    pub fn count(&self) -> usize {
+        match self {
+            Times::Rest | Times::At(_) => 1,
+            Times::Frames(f) => f.count(),
+        }
+    }
+
+    /// The time of image `k` (< [`Times::count`]), and its frame number for `frames`.
+    pub fn at(&self, k: usize) -> (Option<f64>, Option<usize>) {
+        match self {
+            Times::Rest => (None, None),
+            Times::At(t) => (Some(*t), None),
+            Times::Frames(f) => (Some(f.time(k)), Some(k)),
+        }
+    }
 }
 
 /// `camera`: an index, a name, `"all"`, or a camera given by its pose.

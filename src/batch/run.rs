@@ -92,6 +92,8 @@ pub enum ErrorClass {
     Output,
     /// The device was lost or hung, or failed in a way illume cannot place: the run stops.
     Device,
+    /// illume itself failed (a panic: a bug) on this image: it fails alone.
+    Internal,
 }
 
 impl ErrorClass {
@@ -113,6 +115,7 @@ impl ErrorClass {
             ErrorClass::Memory => "memory",
             ErrorClass::Output => "output",
             ErrorClass::Device => "device",
+            ErrorClass::Internal => "internal",
         }
     }
 }
@@ -236,7 +239,12 @@ pub fn run(
             scope.spawn(move || loop {
                 let next = rx.lock().unwrap_or_else(|e| e.into_inner()).recv();
                 let Ok(work) = next else { break };
-                let _ = done.send(encode_and_write(work, &write_options, worker));
+                let report = work.report.clone();
+                let written = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| encode_and_write(work, &write_options, worker)));
+                let _ = done.send(written.unwrap_or_else(|panic| ImageReport {
+                    status: Status::Failed { class: ErrorClass::Internal, message: internal_error(&*panic) },
+                    ..report
+                }));
             });
         }
         drop(done_tx);
@@ -272,7 +280,12 @@ pub fn run(
             if skipped {
                 r.status = Status::Skipped;
             } else {
-                match render(ctx, job, image, options, &mut held, &mut r.ms) {
+                // A panic (a bug) fails this image alone: what it held is dropped, the run goes on.
+                let rendered = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    render(ctx, job, image, options, &mut held, &mut r.ms)
+                }))
+                .unwrap_or_else(|panic| Err(Failure::Known((ErrorClass::Internal, internal_error(&*panic)))));
+                match rendered {
                     Ok(Rendered { pixels, layers, notices }) => {
                         r.notices = notices;
                         let work = Work {
@@ -324,6 +337,14 @@ pub fn run(
         }
     });
     Ok(summary)
+}
+
+/// The one-line message of an image whose rendering panicked (its class, [`ErrorClass::Internal`],
+/// says "internal error"): the panic's message, made printable.
+fn internal_error(panic: &(dyn std::any::Any + Send)) -> String {
+    let what = panic.downcast_ref::<&str>().copied().or_else(|| panic.downcast_ref::<String>().map(String::as_str));
+    let what = what.unwrap_or("a panic without a message").replace('\n', " ");
+    crate::scene::printable(&what).into_owned()
 }
 
 /// What the run keeps between images: resident scenes (least recently used first), frame targets

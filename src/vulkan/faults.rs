@@ -20,6 +20,9 @@ pub enum FaultTarget {
     /// vkWaitForFences, failing with VK_ERROR_OUT_OF_HOST_MEMORY without waiting: the submission
     /// may still be running when the wait returns.
     FenceWaits,
+    /// vkQueueSubmit panics instead of being called (nothing is submitted): a bug's stand-in, for
+    /// testing the code that contains one.
+    Panics,
 }
 
 /// Let `skip` calls of `target` through, then fail the next `fail`.
@@ -68,7 +71,7 @@ impl Faults {
         let hit = match p.target {
             FaultTarget::Allocations => kind == Call::Allocate,
             FaultTarget::Creations => matches!(kind, Call::Allocate | Call::Create),
-            FaultTarget::Submissions => kind == Call::Submit,
+            FaultTarget::Submissions | FaultTarget::Panics => kind == Call::Submit,
             FaultTarget::FenceWaits => kind == Call::Wait,
         };
         if !hit || p.fail == 0 {
@@ -79,6 +82,10 @@ impl Faults {
             return None;
         }
         p.fail -= 1;
+        if p.target == FaultTarget::Panics {
+            drop(plan);
+            panic!("injected panic before {call}");
+        }
         let result = match kind {
             Call::Allocate => vk::Result::ERROR_OUT_OF_DEVICE_MEMORY,
             Call::Create | Call::Wait => vk::Result::ERROR_OUT_OF_HOST_MEMORY,

@@ -8,7 +8,7 @@
 
 use super::{named, DeviceArgs, RenderArgs};
 use illume::aov::Aov;
-use illume::batch::expand::expand;
+use illume::batch::expand::{expand_with, ExpandOptions, Expansion, DEFAULT_MAX_IMAGES};
 use illume::batch::manifest::{self, CameraSpec, Job, JobSpec};
 use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
 use illume::batch::shard::Shard;
@@ -75,6 +75,9 @@ pub struct Args {
     /// A Kubernetes Indexed Job's completion count (also ILLUME_SHARD_COUNT)
     #[arg(long)]
     shard_count: Option<u32>,
+    /// The most images the manifest may expand into, every shard's together (counted before any is made)
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_IMAGES)]
+    max_images: usize,
     /// Threads that encode and write images while the next renders (at most one per hardware thread)
     #[arg(long, default_value_t = 2)]
     workers: usize,
@@ -94,8 +97,14 @@ pub struct Args {
 
 /// The exit status of the run (see the module's documentation).
 pub fn run(a: Args) -> i32 {
+    // A panic (a bug) in one image fails that image, which its report says; the hook keeps what
+    // Rust prints of it to one line.
+    std::panic::set_hook(Box::new(|info| {
+        let text = info.to_string().replace('\n', " ");
+        eprintln!("illume: internal error (a bug): {}", illume::scene::printable(&text));
+    }));
     match prepare(&a) {
-        Ok((jobs, images, shard, profile)) => render(&a, &jobs, &images, shard, profile),
+        Ok((jobs, expansion, shard, profile)) => render(&a, &jobs, &expansion, shard, profile),
         Err(e) => {
             eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
             EXIT_USAGE
@@ -152,19 +161,20 @@ fn is_scene_path(p: &Path) -> bool {
 
 /// What a run needs before its device: the jobs, their images, this shard, and the device profile
 /// (read first, so that a bad one is a usage error before any scene is read).
-type Prepared = (Vec<Job>, Vec<illume::batch::expand::Image>, Shard, Option<DeviceProfile>);
+type Prepared = (Vec<Job>, Expansion, Shard, Option<DeviceProfile>);
 
 fn prepare(a: &Args) -> anyhow::Result<Prepared> {
     let profile = a.device.profile()?;
     let defaults = defaults(a)?;
-    let jobs = if a.inputs.iter().all(|p| is_scene_path(p)) {
+    let (jobs, name) = if a.inputs.iter().all(|p| is_scene_path(p)) {
         anyhow::ensure!(
             a.output.is_some(),
             "scenes given without -o/--output (a path or a template such as 'out/{{scene}}.png')"
         );
         let cwd = Path::new(".");
         let lines: Vec<String> = a.inputs.iter().map(|p| serde_json::json!({ "scene": p }).to_string()).collect();
-        manifest::parse(&lines.join("\n"), &defaults, cwd, "the command line's scene")?
+        let name = "the command line's scene".to_string();
+        (manifest::parse(&lines.join("\n"), &defaults, cwd, &name)?, name)
     } else {
         let [path] = a.inputs.as_slice() else {
             anyhow::bail!("give one manifest (.jsonl, or - for standard input) or only scenes (.gltf, .glb)");
@@ -179,14 +189,21 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
             let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
             (text, base, path.display().to_string())
         };
-        manifest::parse(&text, &defaults, &base, &name)?
+        (manifest::parse(&text, &defaults, &base, &name)?, name)
     };
-    let load = a.render.load_options();
-    let images = expand(&jobs, |scene| Ok(illume::scene::load_with(scene, &load)?.cameras.len()))?;
     let shard = match &a.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::from_env(|k| std::env::var(k).ok(), a.shard_count)?,
     };
+    let load = a.render.load_options();
+    let options = ExpandOptions { max_images: a.max_images, shard };
+    let expansion = expand_with(&jobs, |scene| Ok(illume::scene::load_with(scene, &load)?.cameras.len()), &options)
+        .map_err(|e| {
+            let e = e.to_string();
+            let hint = if e.contains("more than the limit of") { " (--max-images raises it)" } else { "" };
+            anyhow::anyhow!("{} {e}{hint}", illume::scene::printable(&name))
+        })?;
+    let images = &expansion.images;
     // Output folders are created before rendering, so that an output that cannot be written is
     // found now rather than after the frame is rendered.
     for image in images.iter().filter(|i| shard.takes(i.index)) {
@@ -196,18 +213,19 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
             illume::output::remove_stale_once(dir);
         }
     }
-    Ok((jobs, images, shard, profile))
+    Ok((jobs, expansion, shard, profile))
 }
 
-fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard: Shard, profile: Option<DeviceProfile>) -> i32 {
-    let total = images.iter().filter(|i| shard.takes(i.index)).count();
-    let first = format!("{}: {total} of {} images", shard.describe(), images.len());
+fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: Option<DeviceProfile>) -> i32 {
+    let images = &expansion.images;
+    let total = images.len();
+    let first = format!("{}: {total} of {} images", shard.describe(), expansion.total);
     let mut stdout = std::io::stdout().lock();
     if a.json {
         let _ = writeln!(
             stdout,
             "{}",
-            serde_json::json!({ "shard": { "index": shard.index, "count": shard.count, "from": shard.describe() }, "images": total, "all_images": images.len() })
+            serde_json::json!({ "shard": { "index": shard.index, "count": shard.count, "from": shard.describe() }, "images": total, "all_images": expansion.total })
         );
     } else {
         eprintln!("illume batch: {first}");
