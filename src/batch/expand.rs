@@ -396,4 +396,42 @@ mod tests {
         let text = "{\"scene\": \"a.gltf\", \"output\": \"o/s.png\"}\n{\"scene\": \"b.gltf\", \"output\": \"o/x/s.png\"}";
         assert_eq!(expand(&jobs(text), |_| Ok(1)).unwrap().len(), 2);
     }
+
+    #[test]
+    fn images_are_counted_against_the_cap_before_any_is_made() {
+        let options = |max_images| ExpandOptions { max_images, shard: Shard::WHOLE };
+        // 10⁹ views would be 10⁹ images in memory: the count alone is an error.
+        let j = jobs(concat!(
+            "{\"scene\": \"a.gltf\", \"output\": \"a.png\"}\n",
+            "{\"scene\": \"b.gltf\", \"output\": \"{camera}.png\", \"orbit\": {\"count\": 1000000000}}\n",
+        ));
+        let e = expand_with(&j, |_| Ok(1), &options(DEFAULT_MAX_IMAGES)).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "line 2: the batch reaches 1000000001 images at this job (1000000000 of its own), more than the limit of 1000000"
+        );
+        // Cameras times frames, summed over the jobs: 3 × 5 + 1 = 16.
+        let j = jobs(concat!(
+            "{\"scene\": \"a.gltf\", \"output\": \"{camera}-{frame}.png\", \"camera\": \"all\", \"frames\": {\"start\": 0, \"end\": 1, \"fps\": 4}}\n",
+            "{\"scene\": \"b.gltf\", \"output\": \"b.png\"}\n",
+        ));
+        assert_eq!(expand_with(&j, |_| Ok(3), &options(16)).unwrap().images.len(), 16);
+        let e = expand_with(&j, |_| Ok(3), &options(15)).unwrap_err().to_string();
+        assert!(e.starts_with("line 2: the batch reaches 16 images at this job (1 of its own)"), "{e}");
+    }
+
+    #[test]
+    fn a_shard_makes_only_its_images_and_still_compares_every_output() {
+        let text = "{\"scene\": \"a.gltf\", \"output\": \"{camera}.png\", \"orbit\": {\"count\": 100}}\n";
+        let whole = expand(&jobs(text), |_| Ok(1)).unwrap();
+        let shard = Shard::parse("3/7").unwrap();
+        let part = expand_with(&jobs(text), |_| Ok(1), &ExpandOptions { max_images: 100, shard }).unwrap();
+        assert_eq!(part.total, 100);
+        let wanted: Vec<_> = whole.iter().filter(|i| i.index % 7 == 3).map(|i| (i.index, i.output.clone())).collect();
+        assert_eq!(part.images.iter().map(|i| (i.index, i.output.clone())).collect::<Vec<_>>(), wanted);
+        // An output of another shard's image that collides is an error in every shard.
+        let clash = format!("{text}{{\"scene\": \"b.gltf\", \"output\": \"00.png\"}}");
+        let e = expand_with(&jobs(&clash), |_| Ok(1), &ExpandOptions { max_images: 101, shard }).unwrap_err();
+        assert!(e.to_string().contains("line 2: output /j/00.png is also line 1's"), "{e}");
+    }
 }
