@@ -152,6 +152,34 @@ pub fn layers(aovs: &[Aov], g: &GBufferReadback, view: &View, scene: &Scene) -> 
     Ok(out)
 }
 
+/// About how many bytes of host memory one image with `aovs` holds at its peak at `width` ×
+/// `height`, for checking before its frame renders: the larger of its two phases, measured (with
+/// all seven AOVs at 4096², [`tests/aov.rs`] and docs/aov.md give the figures).
+/// - The frame: its targets, the lit image and the G-buffer read back (each as staged and as decoded, with the
+///   material inputs' tint and the mesh ids), and the layers made from them.
+/// - The encoding ([`encode_exr_owned`]): the lit image, the layers, the encoder's copy of the lit
+///   image's RGB and the encoded file (at most the samples' size: ZIP falls back to storing).
+pub fn host_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
+    let layers: u64 = aovs
+        .iter()
+        .map(|a| match a {
+            Aov::Depth | Aov::Material | Aov::Mesh | Aov::Coverage => 4,
+            Aov::Normal | Aov::Position | Aov::Albedo => 12,
+        })
+        .sum();
+    let mesh = if aovs.contains(&Aov::Mesh) { 4 } else { 0 };
+    // Staged: RGBA32F lit, R32F depth, RGBA32F normal, material word, tint, mesh ids.
+    let staged = 16 + 4 + 16 + 4 + 16 + mesh;
+    // Decoded: lit RGBA, position and normal xyz, material word, tint xyz, mesh ids.
+    let decoded = 16 + 12 + 12 + 4 + 12 + mesh;
+    // The frame's targets (G-buffer, lit and depth images): device memory, but host memory on a
+    // CPU device such as lavapipe.
+    let targets = 64 + mesh;
+    let frame = targets + staged + decoded + layers;
+    let encoding = 16 + layers + 12 + (layers + 12);
+    u64::from(width) * u64::from(height) * frame.max(encoding)
+}
+
 /// One EXR file of `layers` (and first the lit image as layer `beauty`, channels R, G, B, when
 /// given): each layer its own part, named as the AOV, f32 or u32 samples, lossless (ZIP).
 pub fn encode_exr(
@@ -159,6 +187,16 @@ pub fn encode_exr(
     height: u32,
     beauty: Option<&[[f32; 4]]>,
     layers: &[&Layer],
+) -> std::result::Result<Vec<u8>, String> {
+    encode_exr_owned(width, height, beauty, layers.iter().map(|l| (*l).clone()).collect())
+}
+
+/// [`encode_exr`] of layers the caller gives up: their samples become the file's without a copy.
+pub fn encode_exr_owned(
+    width: u32,
+    height: u32,
+    beauty: Option<&[[f32; 4]]>,
+    layers: Vec<Layer>,
 ) -> std::result::Result<Vec<u8>, String> {
     use exr::prelude::{
         AnyChannel, AnyChannels, Encoding, FlatSamples, ImageAttributes, IntegerBounds, LayerAttributes, WritableImage,
@@ -169,30 +207,36 @@ pub fn encode_exr(
         exr::prelude::Layer::new(size, LayerAttributes::named(name), Encoding::FAST_LOSSLESS, AnyChannels::sort(channels.into()))
     };
     let mut parts = Vec::with_capacity(layers.len() + 1);
+    let mut samples = 0;
     if let Some(pixels) = beauty {
         if pixels.len() != n {
             return Err("pixel count does not match the image size".into());
         }
         let channel = |name: &str, c: usize| AnyChannel::new(name, FlatSamples::F32(pixels.iter().map(|p| p[c]).collect()));
         parts.push(part("beauty", vec![channel("R", 0), channel("G", 1), channel("B", 2)]));
+        samples += 3 * n;
     }
     for layer in layers {
         let channels = layer
             .channels
-            .iter()
+            .into_iter()
             .map(|(name, samples)| {
                 let samples = match samples {
-                    Samples::F32(v) if v.len() == n => FlatSamples::F32(v.clone()),
-                    Samples::U32(v) if v.len() == n => FlatSamples::U32(v.clone()),
+                    Samples::F32(v) if v.len() == n => FlatSamples::F32(v),
+                    Samples::U32(v) if v.len() == n => FlatSamples::U32(v),
                     _ => return Err(format!("the {} layer's size does not match the image", layer.name)),
                 };
-                Ok(AnyChannel::new(*name, samples))
+                Ok(AnyChannel::new(name, samples))
             })
             .collect::<std::result::Result<Vec<_>, String>>()?;
+        samples += channels.len() * n;
         parts.push(part(layer.name, channels));
     }
+    // Room for the samples stored as they are (what ZIP falls back to), the headers and the chunk
+    // offsets: the file never grows by doubling, and pages not written take no memory.
+    let room = samples * 4 + (size.1 + 1) * 8 * parts.len() + (1 << 16);
     let image = exr::prelude::Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(size)), parts);
-    let mut bytes = std::io::Cursor::new(Vec::new());
+    let mut bytes = std::io::Cursor::new(Vec::with_capacity(room));
     image.write().to_buffered(&mut bytes).map_err(|e| format!("encoding failed: {e}"))?;
     Ok(bytes.into_inner())
 }

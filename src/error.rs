@@ -64,6 +64,9 @@ pub enum Shortage {
     HeapSize,
     /// The driver returned VK_ERROR_OUT_OF_DEVICE_MEMORY or _HOST_MEMORY: the heap is full now.
     Exhausted(vk::Result),
+    /// More host memory than the caller's budget (this many bytes) allows, by an estimate made
+    /// before allocating.
+    HostBudget(u64),
 }
 
 /// What a batch runner can do about an error.
@@ -155,6 +158,10 @@ fn out_of_memory(what: &str, need: u64, heap: &Option<Heap>, shortage: Shortage)
         (Shortage::BufferLimit(limit), _) => {
             let (need, limit) = compared(need, limit);
             format!("{what} needs {need}, the device allows {limit} per buffer (maxBufferSize)")
+        }
+        (Shortage::HostBudget(budget), _) => {
+            let (need, budget) = compared(need, budget);
+            format!("out of memory: {what} needs about {need} of host memory, more than the {budget} available")
         }
         (Shortage::HeapSize, Some(h)) => {
             let (need, size) = compared(need, h.bytes);

@@ -40,6 +40,9 @@ pub struct RunOptions {
     pub load: LoadOptions,
     /// Files no image may replace besides each job's scene: the manifest the jobs came from.
     pub protected: Vec<PathBuf>,
+    /// The host memory, in bytes, one image with AOVs may take ([`aov::host_bytes`], checked before
+    /// its frame renders: above it the image fails with class memory); None: not checked.
+    pub host_memory: Option<u64>,
 }
 
 impl RunOptions {
@@ -60,6 +63,7 @@ impl Default for RunOptions {
             resident_scenes: 2,
             load: LoadOptions::default(),
             protected: Vec::new(),
+            host_memory: None,
         }
     }
 }
@@ -451,6 +455,13 @@ fn render(
     for path in image.files() {
         output::check_target(path, &WriteOptions { replace: options.replace, inputs: &inputs, ..Default::default() })?;
     }
+    if let Some(budget) = options.host_memory.filter(|_| !job.aovs.is_empty()) {
+        let need = aov::host_bytes(job.width, job.height, &job.aovs);
+        if need > budget {
+            let what = format!("a {}×{} image with {} AOVs (its frame, layers and EXR)", job.width, job.height, job.aovs.len());
+            return Err(Error::OutOfMemory { what, bytes: need, heap: None, shortage: crate::error::Shortage::HostBudget(budget) }.into());
+        }
+    }
     let key = SceneKey::new(job, image);
     let resident = match scenes.iter().position(|s| s.key == key) {
         Some(i) => scenes.remove(i),
@@ -611,15 +622,22 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
     if !work.aov_files.iter().any(|f| f.beauty) {
         written = timed(&|| output::encode_for(&output, w, h, &work.pixels, work.transfer, options), &output);
     }
+    // Each layer goes to one file: it is moved into the encoder, not copied.
+    let mut layers = work.layers;
     for file in &work.aov_files {
         if written.is_err() {
             break;
         }
-        let layers: Vec<&Layer> = work.layers.iter().filter(|l| file.aovs.iter().any(|a| a.name() == l.name)).collect();
+        let (mine, rest): (Vec<Layer>, Vec<Layer>) =
+            layers.into_iter().partition(|l| file.aovs.iter().any(|a| a.name() == l.name));
+        layers = rest;
+        let mine = std::cell::Cell::new(Some(mine));
         let exposed = output::expose(&work.pixels, work.exposure);
         let beauty = file.beauty.then_some(&*exposed);
-        let encode =
-            || aov::encode_exr(w, h, beauty, &layers).map_err(|message| Error::Output { path: file.path.clone(), message });
+        let encode = || {
+            aov::encode_exr_owned(w, h, beauty, mine.take().unwrap_or_default())
+                .map_err(|message| Error::Output { path: file.path.clone(), message })
+        };
         written = timed(&encode, &file.path);
     }
     if let Err(e) = written {

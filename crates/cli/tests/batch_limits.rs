@@ -73,3 +73,35 @@ fn a_shard_of_a_million_frames_makes_only_its_own_images() {
     names.sort();
     assert_eq!(names, ["000000.png", "200000.png", "400000.png", "600000.png", "800000.png"]);
 }
+
+/// An image with AOVs whose estimated host memory (frame, layers, EXR encoding) is more than the
+/// process may take fails alone with class memory, before its frame renders and with no file left:
+/// here 4096² with all seven AOVs (about 4 GiB) under a 3 GB address-space limit.
+#[test]
+fn an_exr_with_aovs_larger_than_the_memory_left_fails_before_rendering() {
+    let dir = tempfile::tempdir().unwrap();
+    let aovs = ["depth", "normal", "position", "albedo", "material", "mesh", "coverage"];
+    let big = serde_json::json!({ "scene": scene(), "output": "out/big.exr", "width": 4096, "height": 4096, "aov": aovs });
+    let small = serde_json::json!({ "scene": scene(), "output": "out/small.exr", "width": 32, "height": 32, "aov": aovs });
+    let jobs = manifest(dir.path(), &[big, small]);
+    let start = Instant::now();
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 3000000 && exec \"$0\" batch \"$1\"")
+        .arg(env!("CARGO_BIN_EXE_illume"))
+        .arg(&jobs)
+        .env("ILLUME_VALIDATION", "1")
+        .env("ILLUME_PIPELINE_CACHE", "off")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let failed: Vec<&str> = stderr.lines().filter(|l| l.contains("error")).collect();
+    assert_eq!(failed.len(), 1, "{stderr}");
+    assert!(failed[0].contains("(line 1, ") && failed[0].contains("memory error: out of memory: a 4096×4096 image with 7 AOVs"), "{stderr}");
+    assert!(failed[0].contains("of host memory, more than the"), "{stderr}");
+    assert!(stderr.contains("1 ok, 0 skipped, 1 failed"), "{stderr}");
+    assert!(!dir.path().join("out/big.exr").exists());
+    assert!(dir.path().join("out/small.exr").exists());
+    assert!(start.elapsed() < Duration::from_secs(60), "{:?}", start.elapsed());
+}

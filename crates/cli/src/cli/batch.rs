@@ -246,6 +246,7 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
         load: a.render.load_options(),
         // The manifest is an input too: no job's output may replace it.
         protected: a.inputs.iter().filter(|p| !is_scene_path(p) && p.as_path() != Path::new("-")).cloned().collect(),
+        host_memory: mem_available(),
     };
     let start = Instant::now();
     let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.worker_threads()));
@@ -329,6 +330,26 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
         EXIT_SOME_FAILED
     } else {
         0
+    }
+}
+
+/// The memory this process may still take now, the budget of one image with AOVs: the machine's
+/// available memory (MemAvailable in /proc/meminfo), and under an address-space limit (`ulimit -v`,
+/// `prlimit --as`) what is left of it. None where neither can be read (then nothing is checked).
+fn mem_available() -> Option<u64> {
+    let field = |file: &str, key: &str| -> Option<u64> {
+        let text = std::fs::read_to_string(file).ok()?;
+        let rest = text.lines().find_map(|l| l.strip_prefix(key))?;
+        rest.split_whitespace().next()?.parse().ok()
+    };
+    let available = field("/proc/meminfo", "MemAvailable:").and_then(|kib| kib.checked_mul(1024));
+    // "Max address space  <soft> <hard> bytes", the soft limit "unlimited" when there is none.
+    let limit = field("/proc/self/limits", "Max address space");
+    let used = field("/proc/self/status", "VmSize:").and_then(|kib| kib.checked_mul(1024));
+    let left = limit.zip(used).map(|(limit, used)| limit.saturating_sub(used));
+    match (available, left) {
+        (Some(a), Some(l)) => Some(a.min(l)),
+        (a, l) => a.or(l),
     }
 }
 
