@@ -105,3 +105,17 @@ fn an_exr_with_aovs_larger_than_the_memory_left_fails_before_rendering() {
     assert!(dir.path().join("out/small.exr").exists());
     assert!(start.elapsed() < Duration::from_secs(60), "{:?}", start.elapsed());
 }
+
+/// `--workers` beyond the hardware threads is capped at them, with a one-line note.
+#[test]
+fn workers_beyond_the_hardware_threads_are_capped_with_a_note() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = serde_json::json!({ "scene": scene(), "output": "out/a.png", "width": 16, "height": 16 });
+    let jobs = manifest(dir.path(), &[job]);
+    let out = illume().arg("batch").arg(&jobs).args(["--workers", "100000"]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    let cores = std::thread::available_parallelism().unwrap().get();
+    let note = format!("illume: --workers 100000: {cores} encode-and-write threads, one per hardware thread");
+    assert_eq!(stderr.lines().filter(|l| *l == note).count(), 1, "{stderr}");
+}

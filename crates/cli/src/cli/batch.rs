@@ -248,6 +248,9 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
         protected: a.inputs.iter().filter(|p| !is_scene_path(p) && p.as_path() != Path::new("-")).cloned().collect(),
         host_memory: mem_available(),
     };
+    if options.worker_threads() < a.workers {
+        eprintln!("illume: --workers {}: {} encode-and-write threads, one per hardware thread", a.workers, options.worker_threads());
+    }
     let start = Instant::now();
     let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.worker_threads()));
     let bar = progress(total, a.json);
