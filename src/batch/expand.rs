@@ -157,7 +157,8 @@ pub fn expand_with(
         cameras.push(n);
     }
     let mut images = Vec::new();
-    let mut seen = Seen::default();
+    // Each image writes its output and usually nothing else.
+    let mut seen = Seen::with_capacity(total as usize);
     let mut index = 0;
     for (j, (job, &picks)) in jobs.iter().zip(&cameras).enumerate() {
         let frames = job.times.count();
@@ -231,25 +232,23 @@ fn pick(job: &Job, p: usize, count: usize) -> (CameraPick, String) {
 /// line. Kept as 128-bit hashes (two independent keys), so that comparing a million images' files
 /// costs tens of megabytes, not their paths.
 struct Seen {
-    files: HashMap<u128, usize>,
+    files: HashMap<[u64; 2], usize>,
     keys: (std::hash::RandomState, std::hash::RandomState),
     /// The last folder resolved and what it resolved to: a job's images share folders.
     folder: Option<(PathBuf, Option<PathBuf>)>,
 }
 
-impl Default for Seen {
-    fn default() -> Self {
-        Seen { files: HashMap::new(), keys: Default::default(), folder: None }
-    }
-}
-
 impl Seen {
+    /// Room for `files` files, made once.
+    fn with_capacity(files: usize) -> Self {
+        Seen { files: HashMap::with_capacity(files), keys: Default::default(), folder: None }
+    }
+
     /// Records `path` for `line`; the line that wrote it before, if one did.
     fn insert(&mut self, path: &Path, line: usize) -> Option<usize> {
         use std::hash::BuildHasher;
         let file = resolved(path, &mut self.folder);
-        let key = (u128::from(self.keys.0.hash_one(&file)) << 64) | u128::from(self.keys.1.hash_one(&file));
-        self.files.insert(key, line)
+        self.files.insert([self.keys.0.hash_one(&file), self.keys.1.hash_one(&file)], line)
     }
 }
 
@@ -430,8 +429,8 @@ mod tests {
         let wanted: Vec<_> = whole.iter().filter(|i| i.index % 7 == 3).map(|i| (i.index, i.output.clone())).collect();
         assert_eq!(part.images.iter().map(|i| (i.index, i.output.clone())).collect::<Vec<_>>(), wanted);
         // An output of another shard's image that collides is an error in every shard.
-        let clash = format!("{text}{{\"scene\": \"b.gltf\", \"output\": \"00.png\"}}");
+        let clash = format!("{text}{{\"scene\": \"b.gltf\", \"output\": \"000.png\"}}");
         let e = expand_with(&jobs(&clash), |_| Ok(1), &ExpandOptions { max_images: 101, shard }).unwrap_err();
-        assert!(e.to_string().contains("line 2: output /j/00.png is also line 1's"), "{e}");
+        assert!(e.to_string().contains("line 2: output /j/000.png is also line 1's"), "{e}");
     }
 }
