@@ -156,7 +156,7 @@ pub fn expand_with(
         }
         cameras.push(n);
     }
-    let mut images = Vec::new();
+    let mut images = Vec::with_capacity((total as usize).div_ceil(options.shard.count as usize));
     // Each image writes its output and usually nothing else.
     let mut seen = Seen::with_capacity(total as usize);
     let mut index = 0;
