@@ -67,6 +67,8 @@ pub enum Shortage {
     /// More host memory than the caller's budget (this many bytes) allows, by an estimate made
     /// before allocating.
     HostBudget(u64),
+    /// The host's allocator could not give it.
+    HostAllocation,
 }
 
 /// What a batch runner can do about an error.
@@ -162,6 +164,9 @@ fn out_of_memory(what: &str, need: u64, heap: &Option<Heap>, shortage: Shortage)
         (Shortage::HostBudget(budget), _) => {
             let (need, budget) = compared(need, budget);
             format!("out of memory: {what} needs about {need} of host memory, more than the {budget} available")
+        }
+        (Shortage::HostAllocation, _) => {
+            format!("out of memory: {what} needs {} of host memory, which could not be had", bytes(need))
         }
         (Shortage::HeapSize, Some(h)) => {
             let (need, size) = compared(need, h.bytes);

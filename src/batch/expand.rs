@@ -5,7 +5,7 @@
 use super::manifest::{Cameras, Job};
 use super::shard::Shard;
 use crate::aov::Aov;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Shortage};
 use crate::options::Named;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -84,11 +84,13 @@ pub struct ExpandOptions {
     pub max_images: usize,
     /// The images made: only this shard's (the others' outputs are still compared with them).
     pub shard: Shard,
+    /// The host memory, in bytes, the expansion may take (None: what the allocator gives).
+    pub host_memory: Option<u64>,
 }
 
 impl Default for ExpandOptions {
     fn default() -> Self {
-        ExpandOptions { max_images: DEFAULT_MAX_IMAGES, shard: Shard::WHOLE }
+        ExpandOptions { max_images: DEFAULT_MAX_IMAGES, shard: Shard::WHOLE, host_memory: None }
     }
 }
 
@@ -145,7 +147,8 @@ pub fn expand_with(
         let images = (n as u128).checked_mul(job.times.count() as u128);
         total = images.and_then(|i| total.checked_add(i)).unwrap_or(u128::MAX);
         if total > options.max_images as u128 {
-            let count = |n: Option<u128>| n.filter(|&n| n != u128::MAX).map_or_else(|| "uncountably many".into(), |n| n.to_string());
+            let count =
+                |n: Option<u128>| n.filter(|&n| n != u128::MAX).map_or_else(|| "uncountably many".into(), |n| n.to_string());
             return Err(Error::Options(format!(
                 "line {}: the batch reaches {} images at this job ({} of its own), more than the limit of {}",
                 job.line,
@@ -156,9 +159,21 @@ pub fn expand_with(
         }
         cameras.push(n);
     }
-    let mut images = Vec::with_capacity((total as usize).div_ceil(options.shard.count as usize));
-    // Each image writes its output and usually nothing else.
-    let mut seen = Seen::with_capacity(total as usize);
+    // Room made once, for the shard's images and every image's output (an image usually writes
+    // nothing else); a cap raised beyond the memory there is is an error, not an abort.
+    let total = total as usize;
+    let mut images = Vec::new();
+    let mine = total.div_ceil(options.shard.count as usize);
+    let mut seen = Seen::default();
+    // An image's own paths and labels come to about as much again as its struct.
+    let need = (mine as u64 * 2 * std::mem::size_of::<Image>() as u64).saturating_add(total as u64 * 50);
+    let what = || format!("expanding the batch's {total} images");
+    if let Some(budget) = options.host_memory.filter(|&b| need > b) {
+        return Err(Error::OutOfMemory { what: what(), bytes: need, heap: None, shortage: Shortage::HostBudget(budget) });
+    }
+    if images.try_reserve_exact(mine).is_err() || seen.files.try_reserve(total).is_err() {
+        return Err(Error::OutOfMemory { what: what(), bytes: need, heap: None, shortage: Shortage::HostAllocation });
+    }
     let mut index = 0;
     for (j, (job, &picks)) in jobs.iter().zip(&cameras).enumerate() {
         let frames = job.times.count();
@@ -177,21 +192,12 @@ pub fn expand_with(
             for f in 0..frames {
                 let (time, frame) = job.times.at(f);
                 let frame_label = frame.map(|k| format!("{k:0digits$}"));
-                let filled = |t: &str| {
-                    fill(&t.replace("{frame}", frame_label.as_deref().unwrap_or("0")), &job.scene, &label, job.line)
-                };
+                let filled =
+                    |t: &str| fill(&t.replace("{frame}", frame_label.as_deref().unwrap_or("0")), &job.scene, &label, job.line);
                 let output = PathBuf::from(filled(&template)?);
                 let aov_files = aov_files(job, &output, &|t: &str| filled(t))?;
-                let image = Image {
-                    index,
-                    job: j,
-                    camera: camera.clone(),
-                    camera_label: label.clone(),
-                    time,
-                    frame,
-                    output,
-                    aov_files,
-                };
+                let image =
+                    Image { index, job: j, camera: camera.clone(), camera_label: label.clone(), time, frame, output, aov_files };
                 for path in image.files() {
                     if let Some(other) = seen.insert(path, job.line) {
                         return Err(Error::Options(format!(
@@ -238,12 +244,13 @@ struct Seen {
     folder: Option<(PathBuf, Option<PathBuf>)>,
 }
 
-impl Seen {
-    /// Room for `files` files, made once.
-    fn with_capacity(files: usize) -> Self {
-        Seen { files: HashMap::with_capacity(files), keys: Default::default(), folder: None }
+impl Default for Seen {
+    fn default() -> Self {
+        Seen { files: HashMap::new(), keys: Default::default(), folder: None }
     }
+}
 
+impl Seen {
     /// Records `path` for `line`; the line that wrote it before, if one did.
     fn insert(&mut self, path: &Path, line: usize) -> Option<usize> {
         use std::hash::BuildHasher;
@@ -398,7 +405,7 @@ mod tests {
 
     #[test]
     fn images_are_counted_against_the_cap_before_any_is_made() {
-        let options = |max_images| ExpandOptions { max_images, shard: Shard::WHOLE };
+        let options = |max_images| ExpandOptions { max_images, ..Default::default() };
         // 10⁹ views would be 10⁹ images in memory: the count alone is an error.
         let j = jobs(concat!(
             "{\"scene\": \"a.gltf\", \"output\": \"a.png\"}\n",
@@ -424,13 +431,13 @@ mod tests {
         let text = "{\"scene\": \"a.gltf\", \"output\": \"{camera}.png\", \"orbit\": {\"count\": 100}}\n";
         let whole = expand(&jobs(text), |_| Ok(1)).unwrap();
         let shard = Shard::parse("3/7").unwrap();
-        let part = expand_with(&jobs(text), |_| Ok(1), &ExpandOptions { max_images: 100, shard }).unwrap();
+        let part = expand_with(&jobs(text), |_| Ok(1), &ExpandOptions { max_images: 100, shard, host_memory: None }).unwrap();
         assert_eq!(part.total, 100);
         let wanted: Vec<_> = whole.iter().filter(|i| i.index % 7 == 3).map(|i| (i.index, i.output.clone())).collect();
         assert_eq!(part.images.iter().map(|i| (i.index, i.output.clone())).collect::<Vec<_>>(), wanted);
         // An output of another shard's image that collides is an error in every shard.
         let clash = format!("{text}{{\"scene\": \"b.gltf\", \"output\": \"000.png\"}}");
-        let e = expand_with(&jobs(&clash), |_| Ok(1), &ExpandOptions { max_images: 101, shard }).unwrap_err();
+        let e = expand_with(&jobs(&clash), |_| Ok(1), &ExpandOptions { max_images: 101, shard, host_memory: None }).unwrap_err();
         assert!(e.to_string().contains("line 2: output /j/000.png is also line 1's"), "{e}");
     }
 }

@@ -244,7 +244,8 @@ pub fn run(
                 let next = rx.lock().unwrap_or_else(|e| e.into_inner()).recv();
                 let Ok(work) = next else { break };
                 let report = work.report.clone();
-                let written = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| encode_and_write(work, &write_options, worker)));
+                let written =
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| encode_and_write(work, &write_options, worker)));
                 let _ = done.send(written.unwrap_or_else(|panic| ImageReport {
                     status: Status::Failed { class: ErrorClass::Internal, message: internal_error(&*panic) },
                     ..report
@@ -459,7 +460,13 @@ fn render(
         let need = aov::host_bytes(job.width, job.height, &job.aovs);
         if need > budget {
             let what = format!("a {}×{} image with {} AOVs (its frame, layers and EXR)", job.width, job.height, job.aovs.len());
-            return Err(Error::OutOfMemory { what, bytes: need, heap: None, shortage: crate::error::Shortage::HostBudget(budget) }.into());
+            return Err(Error::OutOfMemory {
+                what,
+                bytes: need,
+                heap: None,
+                shortage: crate::error::Shortage::HostBudget(budget),
+            }
+            .into());
         }
     }
     let key = SceneKey::new(job, image);

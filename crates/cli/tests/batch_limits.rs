@@ -44,12 +44,16 @@ fn an_orbit_of_a_billion_views_is_a_manifest_error_naming_the_line_and_the_count
 #[test]
 fn max_images_raises_the_cap() {
     let dir = tempfile::tempdir().unwrap();
-    let orbit = serde_json::json!({ "scene": scene(), "output": "out/{camera}.png", "orbit": { "count": 3 }, "width": 16, "height": 16 });
+    let orbit =
+        serde_json::json!({ "scene": scene(), "output": "out/{camera}.png", "orbit": { "count": 3 }, "width": 16, "height": 16 });
     let jobs = manifest(dir.path(), &[orbit]);
     let out = illume().arg("batch").arg(&jobs).args(["--max-images", "2"]).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("line 1: the batch reaches 3 images at this job (3 of its own), more than the limit of 2"), "{stderr}");
+    assert!(
+        stderr.contains("line 1: the batch reaches 3 images at this job (3 of its own), more than the limit of 2"),
+        "{stderr}"
+    );
     let out = illume().arg("batch").arg(&jobs).args(["--max-images", "3"]).output().unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     assert_eq!(std::fs::read_dir(dir.path().join("out")).unwrap().count(), 3);
@@ -68,8 +72,10 @@ fn a_shard_of_a_million_frames_makes_only_its_own_images() {
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let first: serde_json::Value = serde_json::from_slice(out.stdout.split(|&b| b == b'\n').next().unwrap()).unwrap();
     assert_eq!((first["images"].as_u64(), first["all_images"].as_u64()), (Some(5), Some(999_985)), "{first}");
-    let mut names: Vec<String> =
-        std::fs::read_dir(dir.path().join("out")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> = std::fs::read_dir(dir.path().join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
     names.sort();
     assert_eq!(names, ["000000.png", "200000.png", "400000.png", "600000.png", "800000.png"]);
 }
@@ -98,7 +104,10 @@ fn an_exr_with_aovs_larger_than_the_memory_left_fails_before_rendering() {
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     let failed: Vec<&str> = stderr.lines().filter(|l| l.contains("error")).collect();
     assert_eq!(failed.len(), 1, "{stderr}");
-    assert!(failed[0].contains("(line 1, ") && failed[0].contains("memory error: out of memory: a 4096×4096 image with 7 AOVs"), "{stderr}");
+    assert!(
+        failed[0].contains("(line 1, ") && failed[0].contains("memory error: out of memory: a 4096×4096 image with 7 AOVs"),
+        "{stderr}"
+    );
     assert!(failed[0].contains("of host memory, more than the"), "{stderr}");
     assert!(stderr.contains("1 ok, 0 skipped, 1 failed"), "{stderr}");
     assert!(!dir.path().join("out/big.exr").exists());

@@ -196,12 +196,13 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
         None => Shard::from_env(|k| std::env::var(k).ok(), a.shard_count)?,
     };
     let load = a.render.load_options();
-    let options = ExpandOptions { max_images: a.max_images, shard };
-    let expansion = expand_with(&jobs, |scene| Ok(illume::scene::load_with(scene, &load)?.cameras.len()), &options)
-        .map_err(|e| {
+    let options = ExpandOptions { max_images: a.max_images, shard, host_memory: mem_available() };
+    let expansion =
+        expand_with(&jobs, |scene| Ok(illume::scene::load_with(scene, &load)?.cameras.len()), &options).map_err(|e| {
             let e = e.to_string();
             let hint = if e.contains("more than the limit of") { " (--max-images raises it)" } else { "" };
-            anyhow::anyhow!("{} {e}{hint}", illume::scene::printable(&name))
+            let sep = if e.starts_with("line ") { " " } else { ": " };
+            anyhow::anyhow!("{}{sep}{e}{hint}", illume::scene::printable(&name))
         })?;
     let images = &expansion.images;
     // Output folders are created before rendering, so that an output that cannot be written is
@@ -249,7 +250,11 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
         host_memory: mem_available(),
     };
     if options.worker_threads() < a.workers {
-        eprintln!("illume: --workers {}: {} encode-and-write threads, one per hardware thread", a.workers, options.worker_threads());
+        eprintln!(
+            "illume: --workers {}: {} encode-and-write threads, one per hardware thread",
+            a.workers,
+            options.worker_threads()
+        );
     }
     let start = Instant::now();
     let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.worker_threads()));
