@@ -237,17 +237,12 @@ fn pick(job: &Job, p: usize, count: usize) -> (CameraPick, String) {
 /// The files the images so far write, as the files they name ([`resolved`]), each with its job's
 /// line. Kept as 128-bit hashes (two independent keys), so that comparing a million images' files
 /// costs tens of megabytes, not their paths.
+#[derive(Default)]
 struct Seen {
     files: HashMap<[u64; 2], usize>,
     keys: (std::hash::RandomState, std::hash::RandomState),
     /// The last folder resolved and what it resolved to: a job's images share folders.
     folder: Option<(PathBuf, Option<PathBuf>)>,
-}
-
-impl Default for Seen {
-    fn default() -> Self {
-        Seen { files: HashMap::new(), keys: Default::default(), folder: None }
-    }
 }
 
 impl Seen {
