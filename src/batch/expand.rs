@@ -2,9 +2,10 @@
 //! Each image gets its output path from the job's template and a global index (its place in the
 //! expanded list), which is what shards split.
 
-use super::manifest::{Cameras, Job, Times};
+use super::manifest::{Cameras, Job};
+use super::shard::Shard;
 use crate::aov::Aov;
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Shortage};
 use crate::options::Named;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -70,20 +71,70 @@ impl Image {
     }
 }
 
-/// Expands `jobs` into images. `camera_count` gives a scene's number of cameras (for `"all"`; it
-/// is asked once per scene).
-pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>) -> Result<Vec<Image>> {
+/// The most images a batch expands into unless the caller allows more: a million images hold about
+/// 300 MB of paths and cameras before the first renders (measured; docs/batch.md), and take most
+/// of a day at the tens of images a second a CPU renders small frames at. Counted before any image
+/// is made, so that a count of 10⁹ is an error, not an allocation.
+pub const DEFAULT_MAX_IMAGES: usize = 1_000_000;
+
+/// How a manifest is expanded.
+#[derive(Clone, Copy, Debug)]
+pub struct ExpandOptions {
+    /// The most images the whole manifest may expand into (every shard's together).
+    pub max_images: usize,
+    /// The images made: only this shard's (the others' outputs are still compared with them).
+    pub shard: Shard,
+    /// The host memory, in bytes, the expansion may take (None: what the allocator gives).
+    pub host_memory: Option<u64>,
+}
+
+impl Default for ExpandOptions {
+    fn default() -> Self {
+        ExpandOptions { max_images: DEFAULT_MAX_IMAGES, shard: Shard::WHOLE, host_memory: None }
+    }
+}
+
+/// A manifest expanded: the shard's images, and how many the whole manifest has.
+#[derive(Clone, Debug)]
+pub struct Expansion {
+    /// The shard's images, in index order.
+    pub images: Vec<Image>,
+    /// Every shard's images together.
+    pub total: usize,
+    /// Every shard's files, for [`Expansion::writes`].
+    seen: Seen,
+}
+
+impl Expansion {
+    /// The manifest line of the job whose image (of any shard) writes `path`, if one does: a file
+    /// the run's other outputs (its trace) must not replace.
+    pub fn writes(&self, path: &Path) -> Option<usize> {
+        self.seen.get(path)
+    }
+}
+
+/// Expands `jobs` into images, every shard's. `camera_count` gives a scene's number of cameras (for
+/// `"all"`; it is asked once per scene).
+pub fn expand(jobs: &[Job], camera_count: impl FnMut(&Path) -> Result<usize>) -> Result<Vec<Image>> {
+    Ok(expand_with(jobs, camera_count, &ExpandOptions::default())?.images)
+}
+
+/// Expands `jobs` into the images of `options.shard`: the images are counted first (an error
+/// naming the job at which the count passes `options.max_images`), then every image's files are
+/// compared with every other's, and only the shard's images are made.
+pub fn expand_with(
+    jobs: &[Job],
+    mut camera_count: impl FnMut(&Path) -> Result<usize>,
+    options: &ExpandOptions,
+) -> Result<Expansion> {
     let mut counts: HashMap<PathBuf, usize> = HashMap::new();
-    let mut images = Vec::new();
-    let mut seen: HashMap<PathBuf, usize> = HashMap::new();
-    for (j, job) in jobs.iter().enumerate() {
-        let picks: Vec<(CameraPick, String)> = match &job.cameras {
-            Cameras::Default => vec![(CameraPick::Default, "default".into())],
-            Cameras::Index(i) => vec![(CameraPick::Index(*i), i.to_string())],
-            Cameras::Name(n) => vec![(CameraPick::Name(n.clone()), file_safe(n))],
-            Cameras::Pose { eye, target, up, yfov } => {
-                vec![(CameraPick::Pose { eye: *eye, target: *target, up: *up, yfov: *yfov }, "pose".into())]
-            }
+    // Each job's number of cameras, then the whole count, before any image is made.
+    let mut cameras = Vec::with_capacity(jobs.len());
+    let mut total: u128 = 0;
+    for job in jobs {
+        let n = match &job.cameras {
+            Cameras::Default | Cameras::Index(_) | Cameras::Name(_) | Cameras::Pose { .. } => 1,
+            Cameras::Orbit(o) => o.count as usize,
             Cameras::All => {
                 let n = match counts.get(&job.scene) {
                     Some(&n) => n,
@@ -100,23 +151,44 @@ pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>
                         job.scene.display()
                     )));
                 }
-                (0..n).map(|i| (CameraPick::Index(i), i.to_string())).collect()
-            }
-            Cameras::Orbit(o) => {
-                let digits = o.count.to_string().len();
-                (0..o.count)
-                    .map(|k| (CameraPick::Orbit { k, count: o.count, elevation: o.elevation }, format!("{k:0digits$}")))
-                    .collect()
+                n
             }
         };
-        let times: Vec<(Option<f64>, Option<usize>)> = match &job.times {
-            Times::Rest => vec![(None, None)],
-            Times::At(t) => vec![(Some(*t), None)],
-            Times::Frames(f) => f.times().into_iter().enumerate().map(|(k, t)| (Some(t), Some(k))).collect(),
-        };
+        let images = (n as u128).checked_mul(job.times.count() as u128);
+        total = images.and_then(|i| total.checked_add(i)).unwrap_or(u128::MAX);
+        if total > options.max_images as u128 {
+            let count =
+                |n: Option<u128>| n.filter(|&n| n != u128::MAX).map_or_else(|| "uncountably many".into(), |n| n.to_string());
+            return Err(Error::Options(format!(
+                "line {}: the batch reaches {} images at this job ({} of its own), more than the limit of {}",
+                job.line,
+                count(Some(total)),
+                count(images),
+                options.max_images
+            )));
+        }
+        cameras.push(n);
+    }
+    // Room made once, for the shard's images and every image's output (an image usually writes
+    // nothing else); a cap raised beyond the memory there is is an error, not an abort.
+    let total = total as usize;
+    let mut images = Vec::new();
+    let mine = total.div_ceil(options.shard.count as usize);
+    let mut seen = Seen::default();
+    // An image's own paths and labels come to about as much again as its struct.
+    let need = (mine as u64 * 2 * std::mem::size_of::<Image>() as u64).saturating_add(total as u64 * 50);
+    let what = || format!("expanding the batch's {total} images");
+    if let Some(budget) = options.host_memory.filter(|&b| need > b) {
+        return Err(Error::OutOfMemory { what: what(), bytes: need, heap: None, shortage: Shortage::HostBudget(budget) });
+    }
+    if images.try_reserve_exact(mine).is_err() || seen.files.try_reserve(total).is_err() {
+        return Err(Error::OutOfMemory { what: what(), bytes: need, heap: None, shortage: Shortage::HostAllocation });
+    }
+    let mut index = 0;
+    for (j, (job, &picks)) in jobs.iter().zip(&cameras).enumerate() {
+        let frames = job.times.count();
         let template = job.output.to_string_lossy().into_owned();
-        for (many, placeholder, count) in [(picks.len() > 1, "{camera}", picks.len()), (times.len() > 1, "{frame}", times.len())]
-        {
+        for (many, placeholder, count) in [(picks > 1, "{camera}", picks), (frames > 1, "{frame}", frames)] {
             if many && !template.contains(placeholder) {
                 return Err(Error::Options(format!(
                     "line {}: `output` {template} names one file for {count} images: put {placeholder} in it",
@@ -124,38 +196,86 @@ pub fn expand(jobs: &[Job], mut camera_count: impl FnMut(&Path) -> Result<usize>
                 )));
             }
         }
-        let digits = times.len().to_string().len();
-        for ((camera, label), &(time, frame)) in picks.iter().flat_map(|p| times.iter().map(move |t| (p, t))) {
-            let frame_label = frame.map(|k| format!("{k:0digits$}"));
-            let filled =
-                |t: &str| fill(&t.replace("{frame}", frame_label.as_deref().unwrap_or("0")), &job.scene, label, job.line);
-            let output = PathBuf::from(filled(&template)?);
-            let aov_files = aov_files(job, &output, &|t: &str| filled(t))?;
-            let image = Image {
-                index: images.len(),
-                job: j,
-                camera: camera.clone(),
-                camera_label: label.clone(),
-                time,
-                frame,
-                output,
-                aov_files,
-            };
-            for path in image.files() {
-                if let Some(other) = seen.insert(resolved(path), job.line) {
-                    return Err(Error::Options(format!("line {}: output {} is also line {other}'s", job.line, path.display())));
+        let digits = frames.to_string().len();
+        for p in 0..picks {
+            let (camera, label) = pick(job, p, picks);
+            for f in 0..frames {
+                let (time, frame) = job.times.at(f);
+                let frame_label = frame.map(|k| format!("{k:0digits$}"));
+                let filled =
+                    |t: &str| fill(&t.replace("{frame}", frame_label.as_deref().unwrap_or("0")), &job.scene, &label, job.line);
+                let output = PathBuf::from(filled(&template)?);
+                let aov_files = aov_files(job, &output, &|t: &str| filled(t))?;
+                let image =
+                    Image { index, job: j, camera: camera.clone(), camera_label: label.clone(), time, frame, output, aov_files };
+                for path in image.files() {
+                    if let Some(other) = seen.insert(path, job.line) {
+                        return Err(Error::Options(format!(
+                            "line {}: output {} is also line {other}'s",
+                            job.line,
+                            path.display()
+                        )));
+                    }
                 }
+                if options.shard.takes(index) {
+                    images.push(image);
+                }
+                index += 1;
             }
-            images.push(image);
         }
     }
-    Ok(images)
+    Ok(Expansion { images, total: index, seen })
+}
+
+/// Camera `p` of a job's `count`, and what `{camera}` becomes for it.
+fn pick(job: &Job, p: usize, count: usize) -> (CameraPick, String) {
+    match &job.cameras {
+        Cameras::Default => (CameraPick::Default, "default".into()),
+        Cameras::Index(i) => (CameraPick::Index(*i), i.to_string()),
+        Cameras::Name(n) => (CameraPick::Name(n.clone()), file_safe(n)),
+        Cameras::Pose { eye, target, up, yfov } => {
+            (CameraPick::Pose { eye: *eye, target: *target, up: *up, yfov: *yfov }, "pose".into())
+        }
+        Cameras::All => (CameraPick::Index(p), p.to_string()),
+        Cameras::Orbit(o) => {
+            let digits = count.to_string().len();
+            (CameraPick::Orbit { k: p as u32, count: o.count, elevation: o.elevation }, format!("{p:0digits$}"))
+        }
+    }
+}
+
+/// The files the images so far write, as the files they name ([`resolved`]), each with its job's
+/// line. Kept as 128-bit hashes (two independent keys), so that comparing a million images' files
+/// costs tens of megabytes, not their paths.
+#[derive(Clone, Debug, Default)]
+struct Seen {
+    files: HashMap<[u64; 2], usize>,
+    keys: (std::hash::RandomState, std::hash::RandomState),
+    /// The last folder resolved and what it resolved to: a job's images share folders.
+    folder: Option<(PathBuf, Option<PathBuf>)>,
+}
+
+impl Seen {
+    /// The line that writes `path`, if one does.
+    fn get(&self, path: &Path) -> Option<usize> {
+        use std::hash::BuildHasher;
+        let file = resolved(path, &mut None);
+        self.files.get(&[self.keys.0.hash_one(&file), self.keys.1.hash_one(&file)]).copied()
+    }
+
+    /// Records `path` for `line`; the line that wrote it before, if one did.
+    fn insert(&mut self, path: &Path, line: usize) -> Option<usize> {
+        use std::hash::BuildHasher;
+        let file = resolved(path, &mut self.folder);
+        self.files.insert([self.keys.0.hash_one(&file), self.keys.1.hash_one(&file)], line)
+    }
 }
 
 /// The file an output path names, for telling outputs apart: its folder with links resolved where
 /// it exists, else with `.` and `..` taken out as written, then its name. So `o/s.png`,
 /// `o/x/../s.png` and the same name through a linked folder are one output.
-fn resolved(path: &Path) -> PathBuf {
+/// `folder` caches the last folder canonicalised.
+fn resolved(path: &Path, folder: &mut Option<(PathBuf, Option<PathBuf>)>) -> PathBuf {
     use std::path::Component;
     let lexical = |p: &Path| {
         let mut out = PathBuf::new();
@@ -172,9 +292,17 @@ fn resolved(path: &Path) -> PathBuf {
     };
     let (Some(parent), Some(name)) = (path.parent(), path.file_name()) else { return lexical(path) };
     let parent = if parent.as_os_str().is_empty() { Path::new(".") } else { parent };
-    match std::fs::canonicalize(parent) {
-        Ok(folder) => folder.join(name),
-        Err(_) => lexical(path),
+    let canonical = match folder {
+        Some((p, c)) if p == parent => c.clone(),
+        _ => {
+            let c = std::fs::canonicalize(parent).ok();
+            *folder = Some((parent.to_path_buf(), c.clone()));
+            c
+        }
+    };
+    match canonical {
+        Some(folder) => folder.join(name),
+        None => lexical(path),
     }
 }
 
@@ -285,5 +413,43 @@ mod tests {
         // Different files stay apart.
         let text = "{\"scene\": \"a.gltf\", \"output\": \"o/s.png\"}\n{\"scene\": \"b.gltf\", \"output\": \"o/x/s.png\"}";
         assert_eq!(expand(&jobs(text), |_| Ok(1)).unwrap().len(), 2);
+    }
+
+    #[test]
+    fn images_are_counted_against_the_cap_before_any_is_made() {
+        let options = |max_images| ExpandOptions { max_images, ..Default::default() };
+        // 10⁹ views would be 10⁹ images in memory: the count alone is an error.
+        let j = jobs(concat!(
+            "{\"scene\": \"a.gltf\", \"output\": \"a.png\"}\n",
+            "{\"scene\": \"b.gltf\", \"output\": \"{camera}.png\", \"orbit\": {\"count\": 1000000000}}\n",
+        ));
+        let e = expand_with(&j, |_| Ok(1), &options(DEFAULT_MAX_IMAGES)).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "line 2: the batch reaches 1000000001 images at this job (1000000000 of its own), more than the limit of 1000000"
+        );
+        // Cameras times frames, summed over the jobs: 3 × 5 + 1 = 16.
+        let j = jobs(concat!(
+            "{\"scene\": \"a.gltf\", \"output\": \"{camera}-{frame}.png\", \"camera\": \"all\", \"frames\": {\"start\": 0, \"end\": 1, \"fps\": 4}}\n",
+            "{\"scene\": \"b.gltf\", \"output\": \"b.png\"}\n",
+        ));
+        assert_eq!(expand_with(&j, |_| Ok(3), &options(16)).unwrap().images.len(), 16);
+        let e = expand_with(&j, |_| Ok(3), &options(15)).unwrap_err().to_string();
+        assert!(e.starts_with("line 2: the batch reaches 16 images at this job (1 of its own)"), "{e}");
+    }
+
+    #[test]
+    fn a_shard_makes_only_its_images_and_still_compares_every_output() {
+        let text = "{\"scene\": \"a.gltf\", \"output\": \"{camera}.png\", \"orbit\": {\"count\": 100}}\n";
+        let whole = expand(&jobs(text), |_| Ok(1)).unwrap();
+        let shard = Shard::parse("3/7").unwrap();
+        let part = expand_with(&jobs(text), |_| Ok(1), &ExpandOptions { max_images: 100, shard, host_memory: None }).unwrap();
+        assert_eq!(part.total, 100);
+        let wanted: Vec<_> = whole.iter().filter(|i| i.index % 7 == 3).map(|i| (i.index, i.output.clone())).collect();
+        assert_eq!(part.images.iter().map(|i| (i.index, i.output.clone())).collect::<Vec<_>>(), wanted);
+        // An output of another shard's image that collides is an error in every shard.
+        let clash = format!("{text}{{\"scene\": \"b.gltf\", \"output\": \"000.png\"}}");
+        let e = expand_with(&jobs(&clash), |_| Ok(1), &ExpandOptions { max_images: 101, shard, host_memory: None }).unwrap_err();
+        assert!(e.to_string().contains("line 2: output /j/000.png is also line 1's"), "{e}");
     }
 }

@@ -40,6 +40,9 @@ pub struct RunOptions {
     pub load: LoadOptions,
     /// Files no image may replace besides each job's scene: the manifest the jobs came from.
     pub protected: Vec<PathBuf>,
+    /// The host memory, in bytes, one image with AOVs may take ([`aov::host_bytes`], checked before
+    /// its frame renders: above it the image fails with class memory); None: not checked.
+    pub host_memory: Option<u64>,
 }
 
 impl RunOptions {
@@ -60,6 +63,7 @@ impl Default for RunOptions {
             resident_scenes: 2,
             load: LoadOptions::default(),
             protected: Vec::new(),
+            host_memory: None,
         }
     }
 }
@@ -92,6 +96,8 @@ pub enum ErrorClass {
     Output,
     /// The device was lost or hung, or failed in a way illume cannot place: the run stops.
     Device,
+    /// illume itself failed (a panic: a bug) on this image: it fails alone.
+    Internal,
 }
 
 impl ErrorClass {
@@ -113,6 +119,7 @@ impl ErrorClass {
             ErrorClass::Memory => "memory",
             ErrorClass::Output => "output",
             ErrorClass::Device => "device",
+            ErrorClass::Internal => "internal",
         }
     }
 }
@@ -238,7 +245,13 @@ pub fn run(
             scope.spawn(move || loop {
                 let next = rx.lock().unwrap_or_else(|e| e.into_inner()).recv();
                 let Ok(work) = next else { break };
-                let _ = done.send(encode_and_write(work, &write_options, worker));
+                let report = work.report.clone();
+                let written =
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| encode_and_write(work, &write_options, worker)));
+                let _ = done.send(written.unwrap_or_else(|panic| ImageReport {
+                    status: Status::Failed { class: ErrorClass::Internal, message: internal_error(&*panic) },
+                    ..report
+                }));
             });
         }
         drop(done_tx);
@@ -274,7 +287,12 @@ pub fn run(
             if skipped {
                 r.status = Status::Skipped;
             } else {
-                match render(ctx, job, image, options, &mut held, &mut r.ms) {
+                // A panic (a bug) fails this image alone: what it held is dropped, the run goes on.
+                let rendered = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    render(ctx, job, image, options, &mut held, &mut r.ms)
+                }))
+                .unwrap_or_else(|panic| Err(Failure::Known((ErrorClass::Internal, internal_error(&*panic)))));
+                match rendered {
                     Ok(Rendered { pixels, layers, notices }) => {
                         r.notices = notices;
                         let work = Work {
@@ -327,6 +345,14 @@ pub fn run(
         }
     });
     Ok(summary)
+}
+
+/// The one-line message of an image whose rendering panicked (its class, [`ErrorClass::Internal`],
+/// says "internal error"): the panic's message, made printable.
+fn internal_error(panic: &(dyn std::any::Any + Send)) -> String {
+    let what = panic.downcast_ref::<&str>().copied().or_else(|| panic.downcast_ref::<String>().map(String::as_str));
+    let what = what.unwrap_or("a panic without a message").replace('\n', " ");
+    crate::scene::printable(&what).into_owned()
 }
 
 /// What the run keeps between images: resident scenes (least recently used first), frame targets
@@ -432,6 +458,19 @@ fn render(
         std::iter::once(job.scene.as_path()).chain(options.protected.iter().map(PathBuf::as_path)).collect();
     for path in image.files() {
         output::check_target(path, &WriteOptions { replace: options.replace, inputs: &inputs, ..Default::default() })?;
+    }
+    if let Some(budget) = options.host_memory.filter(|_| !job.aovs.is_empty()) {
+        let need = aov::host_bytes(job.width, job.height, &job.aovs);
+        if need > budget {
+            let what = format!("a {}×{} image with {} AOVs (its frame, layers and EXR)", job.width, job.height, job.aovs.len());
+            return Err(Error::OutOfMemory {
+                what,
+                bytes: need,
+                heap: None,
+                shortage: crate::error::Shortage::HostBudget(budget),
+            }
+            .into());
+        }
     }
     let key = SceneKey::new(job, image);
     let resident = match scenes.iter().position(|s| s.key == key) {
@@ -597,15 +636,22 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         written =
             timed(&|| output::encode_for(&output, w, h, &work.pixels, work.transfer, options), &output).map(|f| staged.push(f));
     }
+    // Each layer goes to one file: it is moved into the encoder, not copied.
+    let mut layers = work.layers;
     for file in &work.aov_files {
         if written.is_err() {
             break;
         }
-        let layers: Vec<&Layer> = work.layers.iter().filter(|l| file.aovs.iter().any(|a| a.name() == l.name)).collect();
+        let (mine, rest): (Vec<Layer>, Vec<Layer>) =
+            layers.into_iter().partition(|l| file.aovs.iter().any(|a| a.name() == l.name));
+        layers = rest;
+        let mine = std::cell::Cell::new(Some(mine));
         let exposed = output::expose(&work.pixels, work.exposure);
         let beauty = file.beauty.then_some(&*exposed);
-        let encode =
-            || aov::encode_exr(w, h, beauty, &layers).map_err(|message| Error::Output { path: file.path.clone(), message });
+        let encode = || {
+            aov::encode_exr_owned(w, h, beauty, mine.take().unwrap_or_default())
+                .map_err(|message| Error::Output { path: file.path.clone(), message })
+        };
         written = timed(&encode, &file.path).map(|f| staged.push(f));
     }
     // Dropped uncommitted on a failure: the temporaries go, nothing of the job is renamed.

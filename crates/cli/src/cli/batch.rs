@@ -8,7 +8,7 @@
 
 use super::{named, DeviceArgs, ForceArg, RenderArgs};
 use illume::aov::Aov;
-use illume::batch::expand::expand;
+use illume::batch::expand::{expand_with, ExpandOptions, Expansion, DEFAULT_MAX_IMAGES};
 use illume::batch::manifest::{self, CameraSpec, Job, JobSpec};
 use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
 use illume::batch::shard::Shard;
@@ -74,6 +74,9 @@ pub struct Args {
     /// A Kubernetes Indexed Job's completion count (also ILLUME_SHARD_COUNT)
     #[arg(long)]
     shard_count: Option<u32>,
+    /// The most images the manifest may expand into, every shard's together (counted before any is made)
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_IMAGES)]
+    max_images: usize,
     /// Threads that encode and write images while the next renders (at most one per hardware thread)
     #[arg(long, default_value_t = 2)]
     workers: usize,
@@ -93,8 +96,14 @@ pub struct Args {
 
 /// The exit status of the run (see the module's documentation).
 pub fn run(a: Args) -> i32 {
+    // A panic (a bug) in one image fails that image, which its report says; the hook keeps what
+    // Rust prints of it to one line.
+    std::panic::set_hook(Box::new(|info| {
+        let text = info.to_string().replace('\n', " ");
+        eprintln!("illume: internal error (a bug): {}", illume::scene::printable(&text));
+    }));
     match prepare(&a) {
-        Ok((jobs, images, shard, profile)) => render(&a, &jobs, &images, shard, profile),
+        Ok((jobs, expansion, shard, profile)) => render(&a, &jobs, &expansion, shard, profile),
         Err(e) => {
             eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
             EXIT_USAGE
@@ -151,19 +160,20 @@ fn is_scene_path(p: &Path) -> bool {
 
 /// What a run needs before its device: the jobs, their images, this shard, and the device profile
 /// (read first, so that a bad one is a usage error before any scene is read).
-type Prepared = (Vec<Job>, Vec<illume::batch::expand::Image>, Shard, Option<DeviceProfile>);
+type Prepared = (Vec<Job>, Expansion, Shard, Option<DeviceProfile>);
 
 fn prepare(a: &Args) -> anyhow::Result<Prepared> {
     let profile = a.device.profile()?;
     let defaults = defaults(a)?;
-    let jobs = if a.inputs.iter().all(|p| is_scene_path(p)) {
+    let (jobs, name) = if a.inputs.iter().all(|p| is_scene_path(p)) {
         anyhow::ensure!(
             a.output.is_some(),
             "scenes given without -o/--output (a path or a template such as 'out/{{scene}}.png')"
         );
         let cwd = Path::new(".");
         let lines: Vec<String> = a.inputs.iter().map(|p| serde_json::json!({ "scene": p }).to_string()).collect();
-        manifest::parse(&lines.join("\n"), &defaults, cwd, "the command line's scene")?
+        let name = "the command line's scene".to_string();
+        (manifest::parse(&lines.join("\n"), &defaults, cwd, &name)?, name)
     } else {
         let [path] = a.inputs.as_slice() else {
             anyhow::bail!("give one manifest (.jsonl, or - for standard input) or only scenes (.gltf, .glb)");
@@ -178,7 +188,7 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
             let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
             (text, base, path.display().to_string())
         };
-        manifest::parse(&text, &defaults, &base, &name)?
+        (manifest::parse(&text, &defaults, &base, &name)?, name)
     };
     // Before any scene is read (expanding `camera: "all"` reads them): the folders the outputs name
     // up to their first placeholder can be made, and the trace's path (again below with the images'
@@ -190,15 +200,23 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
         let dir = path.parent().unwrap_or(Path::new(""));
         check_creatable(dir)?;
         if dir.as_os_str().is_empty() || dir.is_dir() {
-            trace_files(a, &jobs, &[]).check(path)?;
+            trace_files(a, &jobs, None).check(path)?;
         }
     }
-    let load = a.render.load_options();
-    let images = expand(&jobs, |scene| Ok(illume::scene::load_with(scene, &load)?.cameras.len()))?;
     let shard = match &a.shard {
         Some(s) => Shard::parse(s)?,
         None => Shard::from_env(|k| std::env::var(k).ok(), a.shard_count)?,
     };
+    let load = a.render.load_options();
+    let options = ExpandOptions { max_images: a.max_images, shard, host_memory: mem_available() };
+    let expansion =
+        expand_with(&jobs, |scene| Ok(illume::scene::load_with(scene, &load)?.cameras.len()), &options).map_err(|e| {
+            let e = e.to_string();
+            let hint = if e.contains("more than the limit of") { " (--max-images raises it)" } else { "" };
+            let sep = if e.starts_with("line ") { " " } else { ": " };
+            anyhow::anyhow!("{}{sep}{e}{hint}", illume::scene::printable(&name))
+        })?;
+    let images = &expansion.images;
     // Output folders are created before rendering, so that an output that cannot be written is
     // found now rather than after the frame is rendered.
     for image in images.iter().filter(|i| shard.takes(i.index)) {
@@ -209,9 +227,12 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
     }
     if let Some(path) = &a.trace {
         create_folder(path.parent().unwrap_or(Path::new("")))?;
-        trace_files(a, &jobs, &images).check(path)?;
+        if let Some(line) = expansion.writes(path) {
+            anyhow::bail!("{}: is an image of the job on line {line}; the trace never replaces the batch's images", shown(path));
+        }
+        trace_files(a, &jobs, Some(&expansion)).check(path)?;
     }
-    Ok((jobs, images, shard, profile))
+    Ok((jobs, expansion, shard, profile))
 }
 
 /// The folder of an output template up to its first placeholder: what every image of the job has.
@@ -249,23 +270,25 @@ fn manifest_of(a: &Args) -> Vec<PathBuf> {
 }
 
 /// What `--trace` may not replace: the manifest, the scenes and every image's files.
-fn trace_files(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image]) -> super::batch_trace::TraceFiles {
+fn trace_files(a: &Args, jobs: &[Job], expansion: Option<&Expansion>) -> super::batch_trace::TraceFiles {
     let mut inputs = manifest_of(a);
     inputs.extend(jobs.iter().map(|j| j.scene.clone()));
     inputs.dedup();
+    let images = expansion.map(|e| e.images.as_slice()).unwrap_or_default();
     let outputs = images.iter().flat_map(|i| i.files().map(Path::to_path_buf)).collect();
     super::batch_trace::TraceFiles { replace: a.force.replace(), inputs, outputs }
 }
 
-fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard: Shard, profile: Option<DeviceProfile>) -> i32 {
-    let total = images.iter().filter(|i| shard.takes(i.index)).count();
-    let first = format!("{}: {total} of {} images", shard.describe(), images.len());
+fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: Option<DeviceProfile>) -> i32 {
+    let images = &expansion.images;
+    let total = images.len();
+    let first = format!("{}: {total} of {} images", shard.describe(), expansion.total);
     let mut stdout = std::io::stdout().lock();
     if a.json {
         let _ = writeln!(
             stdout,
             "{}",
-            serde_json::json!({ "shard": { "index": shard.index, "count": shard.count, "from": shard.describe() }, "images": total, "all_images": images.len() })
+            serde_json::json!({ "shard": { "index": shard.index, "count": shard.count, "from": shard.describe() }, "images": total, "all_images": expansion.total })
         );
     } else {
         eprintln!("illume batch: {first}");
@@ -286,7 +309,15 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         load: a.render.load_options(),
         // The manifest is an input too: no job's output may replace it.
         protected: manifest_of(a),
+        host_memory: mem_available(),
     };
+    if options.worker_threads() < a.workers {
+        eprintln!(
+            "illume: --workers {}: {} encode-and-write threads, one per hardware thread",
+            a.workers,
+            options.worker_threads()
+        );
+    }
     let start = Instant::now();
     let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.worker_threads()));
     let bar = progress(total, a.json);
@@ -330,7 +361,7 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         bar.finish_and_clear();
     }
     if let (Some(path), Some(t)) = (&a.trace, &trace) {
-        if let Err(e) = t.write(path, &trace_files(a, jobs, images)) {
+        if let Err(e) = t.write(path, &trace_files(a, jobs, Some(expansion))) {
             eprintln!("illume: {e}");
         }
     }
@@ -369,6 +400,26 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         EXIT_SOME_FAILED
     } else {
         0
+    }
+}
+
+/// The memory this process may still take now, the budget of one image with AOVs: the machine's
+/// available memory (MemAvailable in /proc/meminfo), and under an address-space limit (`ulimit -v`,
+/// `prlimit --as`) what is left of it. None where neither can be read (then nothing is checked).
+fn mem_available() -> Option<u64> {
+    let field = |file: &str, key: &str| -> Option<u64> {
+        let text = std::fs::read_to_string(file).ok()?;
+        let rest = text.lines().find_map(|l| l.strip_prefix(key))?;
+        rest.split_whitespace().next()?.parse().ok()
+    };
+    let available = field("/proc/meminfo", "MemAvailable:").and_then(|kib| kib.checked_mul(1024));
+    // "Max address space  <soft> <hard> bytes", the soft limit "unlimited" when there is none.
+    let limit = field("/proc/self/limits", "Max address space");
+    let used = field("/proc/self/status", "VmSize:").and_then(|kib| kib.checked_mul(1024));
+    let left = limit.zip(used).map(|(limit, used)| limit.saturating_sub(used));
+    match (available, left) {
+        (Some(a), Some(l)) => Some(a.min(l)),
+        (a, l) => a.or(l),
     }
 }
 
