@@ -228,7 +228,10 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
     if let Some(path) = &a.trace {
         create_folder(path.parent().unwrap_or(Path::new("")))?;
         if let Some(line) = expansion.writes(path) {
-            anyhow::bail!("{}: is an image of the job on line {line}; the trace never replaces the batch's images", shown(path));
+            anyhow::bail!(
+                "{}: is also this run's output (an image of the job on line {line}); each file is written once",
+                shown(path)
+            );
         }
         trace_files(a, &jobs, Some(&expansion)).check(path)?;
     }
