@@ -14,6 +14,7 @@ use glam::{DMat4, DQuat, DVec3};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::animation::util::ReadOutputs;
 use gltf::animation::{Interpolation, Property};
+use gltf::json::validation::Checked;
 use serde::{Deserialize, Serialize};
 
 /// Which of a file's animations are sampled.
@@ -83,8 +84,17 @@ pub(crate) fn sample(
     time: f64,
 ) -> Result<Vec<NodePose>, String> {
     let mut poses = vec![NodePose::default(); document.nodes().len()];
+    let root = document.as_json();
     for animation in selected(document, selection)? {
+        let json = &root.animations[animation.index()];
         for channel in animation.channels() {
+            // A path or interpolation glTF does not define is tolerated by the schema check (as
+            // glTF-Validator does) and animates nothing: gltf's accessors for them unwrap.
+            let c = &json.channels[channel.index()];
+            let interpolation = json.samplers.get(c.sampler.value()).map(|s| &s.interpolation);
+            if matches!(c.target.path, Checked::Invalid) || !matches!(interpolation, Some(Checked::Valid(_))) {
+                continue;
+            }
             let owner = format!("{} channel {}", label("animation", animation.index(), animation.name()), channel.index());
             let (times, values, width) = read_channel(&channel, buffers, &owner)?;
             let interpolation = channel.sampler().interpolation();
