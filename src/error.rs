@@ -2,46 +2,52 @@
 //! line prints it as-is (`illume: <message>`) and exits non-zero. Each error also has a class
 //! ([`Error::class`]) that a batch runner can act on without reading the message: fix the job,
 //! try another device, retry with less memory, or start a new context.
+//!
+//! Messages carry names from files and the environment (paths, manifest values, scene names):
+//! every variant's text is shown through [`printable`], so no control or bidirectional character
+//! from them reaches a terminal, whichever site built the message. Numbers from the input are
+//! printed with [`number`], never with hundreds of digits.
 
 use ash::vk;
-use std::path::PathBuf;
+use crate::scene::printable;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// The scene file could not be read, parsed or validated.
-    #[error("{path}: {message}")]
+    #[error("{}: {}", shown(path), printable(message))]
     Scene { path: PathBuf, message: String },
     /// A scene built in code (or a loaded one) breaks an invariant the renderer needs.
-    #[error("invalid scene: {0}")]
+    #[error("invalid scene: {}", printable(.0))]
     InvalidScene(String),
     /// A render option is out of range (resolution, camera, ...).
-    #[error("{0}")]
+    #[error("{}", printable(.0))]
     Options(String),
     /// Writing the output image failed.
-    #[error("{path}: {message}")]
+    #[error("{}: {}", shown(path), printable(message))]
     Output { path: PathBuf, message: String },
     /// Vulkan, the driver or the device cannot do what was asked: the loader or a driver is
     /// missing, or a device lacks a feature, format or limit ("flat shading needs the
     /// geometryShader feature; <device> lacks it").
-    #[error("{0}")]
+    #[error("{}", printable(.0))]
     Unsupported(String),
     /// A Vulkan call failed with a result no other variant describes.
-    #[error("vulkan: {call} failed: {result:?}")]
+    #[error("vulkan: {call} failed: {}", result_name(*result))]
     Vk { call: &'static str, result: vk::Result },
     /// The device was lost (a driver reset, a GPU fault): its context renders no more.
     #[error("vulkan: the device was lost ({call}); this context renders no more, make a new one")]
     DeviceLost { call: &'static str },
     /// A submission did not finish within the context's fence timeout. The device may be hung;
     /// its context renders no more.
-    #[error("vulkan: {what} did not finish within {:.0} s (ContextOptions::fence_timeout); this context renders no more", timeout.as_secs_f64())]
+    #[error("vulkan: {} did not finish within {:.0} s (ContextOptions::fence_timeout); this context renders no more", printable(what), timeout.as_secs_f64())]
     Timeout { what: String, timeout: Duration },
     /// Memory for `what` could not be had, found before allocating (a limit) or by the driver.
-    #[error("{}", out_of_memory(what, *bytes, heap, *shortage))]
+    #[error("{}", printable(&out_of_memory(what, *bytes, heap, *shortage)))]
     OutOfMemory { what: String, bytes: u64, heap: Option<Heap>, shortage: Shortage },
     /// A contradiction inside illume (a shader interface mismatch, resources of another context):
     /// a bug in the caller or in illume, not in the input.
-    #[error("{0}")]
+    #[error("{}", printable(.0))]
     Internal(String),
 }
 
@@ -125,6 +131,39 @@ impl Error {
     }
 }
 
+/// A path as a message shows it: lossy UTF-8, control and bidirectional characters escaped.
+pub fn shown(path: &Path) -> String {
+    printable(&path.to_string_lossy()).into_owned()
+}
+
+/// A number from the input as a message shows it: as written for ordinary magnitudes (`0.25`,
+/// `1500`), in exponent form beyond them (`-1e-300`, `1e300`), so no message runs to hundreds of
+/// digits. Rust's `{}` writes every digit of an f64.
+pub fn number(x: f64) -> String {
+    let magnitude = x.abs();
+    if !x.is_finite() || magnitude == 0.0 || (1e-4..1e16).contains(&magnitude) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// Numbers from the input as a list, each as [`number`] shows it: `[1, -1e-300, 0.5]`.
+pub fn numbers(values: &[f64]) -> String {
+    format!("[{}]", values.iter().map(|&x| number(x)).collect::<Vec<_>>().join(", "))
+}
+
+/// A Vulkan result by its name in the specification (`ERROR_OUT_OF_DEVICE_MEMORY`), or its number
+/// when the name is not known to illume.
+fn result_name(result: vk::Result) -> String {
+    let name = format!("{result:?}");
+    if name.starts_with(|c: char| c.is_ascii_uppercase()) && !name.contains('(') {
+        name
+    } else {
+        format!("VkResult {}", result.as_raw())
+    }
+}
+
 /// Bytes as people read them: 2.0 GiB, 512.0 MiB, 300 bytes.
 pub fn bytes(n: u64) -> String {
     const UNITS: [(&str, u64); 3] = [("GiB", 1 << 30), ("MiB", 1 << 20), ("KiB", 1 << 10)];
@@ -162,9 +201,9 @@ fn out_of_memory(what: &str, need: u64, heap: &Option<Heap>, shortage: Shortage)
         }
         (Shortage::HeapSize, None) => format!("{what} needs {}, more than its memory heap holds", bytes(need)),
         (Shortage::Exhausted(result), Some(h)) => {
-            format!("out of memory: {what} needs {}, and {} has no room for it ({result:?})", bytes(need), heap_name(h))
+            format!("out of memory: {what} needs {}, and {} has no room for it ({})", bytes(need), heap_name(h), result_name(result))
         }
-        (Shortage::Exhausted(result), None) => format!("out of memory: {what} needs {} ({result:?})", bytes(need)),
+        (Shortage::Exhausted(result), None) => format!("out of memory: {what} needs {} ({})", bytes(need), result_name(result)),
     }
 }
 
@@ -198,6 +237,18 @@ mod tests {
             assert!(!e.to_string().contains('\n'), "{e}");
         }
         assert_eq!(bytes(300), "300 bytes");
+        assert_eq!(Error::vk("vkCreateImage", vk::Result::from_raw(-77)).to_string(), "vulkan: vkCreateImage failed: VkResult -77");
+    }
+
+    #[test]
+    fn names_from_the_input_are_escaped_and_numbers_short() {
+        let e = Error::scene("o/\u{1b}[2J\u{202e}x.gltf", "camera '\u{1b}]0;t\u{7}' is unknown");
+        assert_eq!(e.to_string(), "o/\\u{1b}[2J\\u{202e}x.gltf: camera '\\u{1b}]0;t\\u{7}' is unknown");
+        assert_eq!(Error::Options("a\nb\rc".into()).to_string(), "a\\u{a}b\\u{d}c");
+        assert_eq!(Error::Output { path: "\u{1b}".into(), message: "x".into() }.to_string(), "\\u{1b}: x");
+        assert_eq!([number(-1e-300), number(0.25), number(1500.0), number(1e300), number(0.0)], ["-1e-300", "0.25", "1500", "1e300", "0"]);
+        assert_eq!([number(f64::NAN), number(f64::INFINITY), number(1e-5), number(2e16)], ["NaN", "inf", "1e-5", "2e16"]);
+        assert_eq!(numbers(&[1.0, -1e-300, 0.5]), "[1, -1e-300, 0.5]");
         assert_eq!(bytes(3 << 29), "1.5 GiB");
     }
 }

@@ -222,7 +222,7 @@ impl JobSpec {
         }
         let tolerance = self.tolerance.unwrap_or(Shading::DEFAULT_TOLERANCE);
         if !(tolerance.is_finite() && tolerance >= 0.0) {
-            return Err(err("tolerance", format!("{tolerance} must be a finite number ≥ 0")));
+            return Err(err("tolerance", format!("{} must be a finite number ≥ 0", crate::error::number(tolerance))));
         }
         let shading = match self.shading.as_deref() {
             Some("auto") => Shading::Auto { tolerance },
@@ -246,7 +246,7 @@ impl JobSpec {
         let times = match (self.time, self.frames) {
             (Some(_), Some(_)) => return Err(err("frames", "a job has either `time` or `frames`".into())),
             (Some(t), None) if !(t.is_finite() && t >= 0.0) => {
-                return Err(err("time", format!("{t} must be a finite number of seconds >= 0")))
+                return Err(err("time", format!("{} must be a finite number of seconds >= 0", crate::error::number(t))))
             }
             (Some(t), None) => Times::At(t),
             (None, Some(f)) => {
@@ -313,7 +313,7 @@ impl JobSpec {
                     return Err(err("camera", "eye, target and up must be finite and eye ≠ target".into()));
                 }
                 if !(yfov > 0.0 && yfov < std::f64::consts::PI) {
-                    return Err(err("camera", format!("yfov {yfov} must be between 0 and π radians")));
+                    return Err(err("camera", format!("yfov {} must be between 0 and π radians", crate::error::number(yfov))));
                 }
                 Cameras::Pose { eye, target, up, yfov }
             }

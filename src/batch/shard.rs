@@ -3,6 +3,7 @@
 //! job (Slurm job arrays, Kubernetes Indexed Jobs); illume only needs to know which shard it is.
 
 use crate::error::{Error, Result};
+use crate::scene::printable;
 
 /// Shard `index` of `count` (0 ≤ index < count).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,7 +35,7 @@ impl Shard {
 
     /// Parses `--shard K/N`.
     pub fn parse(text: &str) -> Result<Self> {
-        let bad = || Error::Options(format!("--shard {text}: expected K/N with 0 ≤ K < N, e.g. 0/4"));
+        let bad = || Error::Options(format!("--shard {}: expected K/N with 0 ≤ K < N, e.g. 0/4", printable(text)));
         let (k, n) = text.split_once('/').ok_or_else(bad)?;
         let (index, count): (u32, u32) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
         if count == 0 || index >= count {
@@ -48,7 +49,7 @@ impl Shard {
     pub fn from_env(env: impl Fn(&str) -> Option<String>, count: Option<u32>) -> Result<Self> {
         let number = |name: &str| -> Result<Option<u32>> {
             env(name)
-                .map(|v| v.trim().parse::<u32>().map_err(|_| Error::Options(format!("{name}={v} is not a non-negative integer"))))
+                .map(|v| v.trim().parse::<u32>().map_err(|_| Error::Options(format!("{name}={} is not a non-negative integer", printable(&v)))))
                 .transpose()
         };
         if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {

@@ -149,7 +149,7 @@ impl std::str::FromStr for LightSpec {
 
         let intensity = scalar("intensity", 1.0)?;
         if intensity < 0.0 {
-            return Err(format!("intensity={intensity}: must be >= 0"));
+            return Err(format!("intensity={}: must be >= 0", crate::error::number(intensity)));
         }
         let color = vector("color")?.unwrap_or(DVec3::ONE);
         if color.min_element() < 0.0 {
@@ -320,10 +320,10 @@ impl CameraOverride {
             let up = up.unwrap_or(DVec3::Y);
             let forward = new_target - new_eye;
             if forward.length_squared() == 0.0 {
-                return Err(err(format!("the camera's eye {new_eye} and target {new_target} are the same point")));
+                return Err(err(format!("the camera's eye {} and target {} are the same point", crate::error::numbers(&new_eye.to_array()), crate::error::numbers(&new_target.to_array()))));
             }
             if up.try_normalize().is_none_or(|u| forward.normalize().cross(u).length() < 1e-9) {
-                return Err(err(format!("--camera-up {up} is zero or parallel to the view direction {}", forward.normalize())));
+                return Err(err(format!("--camera-up {} is zero or parallel to the view direction {}", crate::error::numbers(&up.to_array()), crate::error::numbers(&forward.normalize().to_array()))));
             }
             camera.camera_to_world = camera_to_world(new_eye, new_target, up);
             camera.name = Some("camera from the command line".into());
@@ -393,13 +393,13 @@ impl SceneOverrides {
             if let Some(c) = c {
                 let c = DVec3::from(c);
                 if !(c.as_vec3().is_finite() && c.min_element() >= 0.0) {
-                    return err(format!("--{name} {c}: each channel must be finite and >= 0"));
+                    return err(format!("--{name} {}: each channel must be finite and >= 0", crate::error::numbers(&c.to_array())));
                 }
             }
         }
         if let Some(degrees) = self.camera.yfov {
             if !(degrees > 0.0 && degrees < 180.0) {
-                return err(format!("--yfov {degrees}: must be between 0 and 180 degrees"));
+                return err(format!("--yfov {}: must be between 0 and 180 degrees", crate::error::number(degrees)));
             }
         }
         if self.camera.look_at.is_some()
@@ -408,7 +408,7 @@ impl SceneOverrides {
             return err("--look-at and --camera-eye/--camera-target/--camera-up contradict each other".into());
         }
         if !(self.exposure.is_finite() && self.exposure.abs() <= MAX_EXPOSURE) {
-            return err(format!("--exposure {}: must be a finite number of stops within ±{MAX_EXPOSURE}", self.exposure));
+            return err(format!("--exposure {}: must be a finite number of stops within ±{MAX_EXPOSURE}", crate::error::number(self.exposure)));
         }
         Ok(())
     }

@@ -392,7 +392,8 @@ impl<'a> SetWriter<'a> {
         match self.error.or(missing) {
             Some(Mistake::Bug(error)) => return Err(Error::Internal(format!("descriptor set {name} for {}: {error}", p.name))),
             Some(Mistake::Limit(error)) => {
-                return Err(Error::Unsupported(format!("descriptor set {name} for {}: {error}", p.name)))
+                // The set's name, not the pipeline's (whose key lists its variant's internals).
+                return Err(Error::Unsupported(format!("{name}: {error}")));
             }
             None => {}
         }
