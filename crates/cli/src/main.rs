@@ -98,7 +98,7 @@ fn main() {
     };
     if let Err(e) = result {
         // One line: the chain of causes joined, so scripts can grep it.
-        eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+        eprintln!("illume: {}", illume::scene::printable(&format!("{e:#}").replace('\n', " ")));
         std::process::exit(1);
     }
 }

@@ -380,3 +380,107 @@ fn bad_device_profiles_fail_cleanly() {
     expect_failure(None, &["--device-profile", no_caps.to_str().unwrap()], "out.png", &["no \"capabilities\""]);
     expect_failure(None, &["--device-profile", inputs.path().to_str().unwrap()], "out.png", &["not a regular file"]);
 }
+
+/// `illume ARGS` with `env` set, in `dir`: (exit code, stderr).
+fn illume_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_illume"))
+        .args(args)
+        .current_dir(dir)
+        .envs(env.iter().copied())
+        .env_remove("SLURM_ARRAY_TASK_ID")
+        .env_remove("JOB_COMPLETION_INDEX")
+        .output()
+        .expect("run the illume binary");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+/// One line, exit `code`, no raw ESC or bidirectional override, and `shown` (the escaped name) in it.
+fn assert_escaped(what: &str, (code, stderr): (i32, String), expected_code: i32, shown: &str) {
+    assert_eq!(code, expected_code, "{what}: {stderr}");
+    assert!(!stderr.contains('\u{1b}') && !stderr.contains('\u{202e}'), "{what}: a raw control character in {stderr:?}");
+    assert_eq!(stderr.lines().count(), 1, "{what}: {stderr:?}");
+    assert!(stderr.contains(shown), "{what}: {stderr:?} does not show {shown}");
+}
+
+#[test]
+fn manifest_output_paths_are_escaped() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = default_scene();
+    // Two orbit images into one file: the error quotes the output template.
+    let job = serde_json::json!({"scene": scene, "output": "out/\u{1b}[2J\u{202e}gnp.png", "orbit": {"count": 2}});
+    std::fs::write(dir.path().join("jobs.jsonl"), job.to_string()).unwrap();
+    let result = illume_in(dir.path(), &["batch", "jobs.jsonl"], &[]);
+    assert_escaped("an output template with ESC", result, 2, r"out/\u{1b}[2J\u{202e}gnp.png");
+    assert!(!dir.path().join("out").exists(), "nothing is made");
+}
+
+#[test]
+fn shard_variables_are_escaped() {
+    let dir = tempfile::tempdir().unwrap();
+    let job = serde_json::json!({"scene": default_scene(), "output": "out/a.png"});
+    std::fs::write(dir.path().join("jobs.jsonl"), job.to_string()).unwrap();
+    for (name, env) in [
+        ("SLURM_ARRAY_TASK_ID", vec![("SLURM_ARRAY_TASK_ID", "\u{1b}]0;owned\u{7}"), ("SLURM_ARRAY_TASK_COUNT", "2")]),
+        ("JOB_COMPLETION_INDEX", vec![("JOB_COMPLETION_INDEX", "\u{1b}]0;owned\u{7}"), ("ILLUME_SHARD_COUNT", "2")]),
+        ("ILLUME_SHARD_COUNT", vec![("JOB_COMPLETION_INDEX", "0"), ("ILLUME_SHARD_COUNT", "\u{1b}]0;owned\u{7}")]),
+    ] {
+        let result = illume_in(dir.path(), &["batch", "jobs.jsonl"], &env);
+        assert_escaped(name, result, 2, r"\u{1b}]0;owned\u{7}");
+    }
+    let result = illume_in(dir.path(), &["batch", "jobs.jsonl", "--shard", "\u{1b}[2J1/2"], &[]);
+    assert_escaped("--shard", result, 2, r"\u{1b}[2J1/2");
+}
+
+#[test]
+fn numbers_from_the_input_print_short() {
+    let s = default_scene();
+    let s = Some(s.as_path());
+    expect_failure(s, &["--time=-1e-300"], "out.png", &["time -1e-300 must be"]);
+    expect_failure(s, &["--exposure=-1e300"], "out.png", &["--exposure -1e300: must be"]);
+    let dir = tempfile::tempdir().unwrap();
+    let job = serde_json::json!({"scene": default_scene(), "output": "a.png", "tolerance": -1e-300});
+    std::fs::write(dir.path().join("jobs.jsonl"), job.to_string()).unwrap();
+    let (code, stderr) = illume_in(dir.path(), &["batch", "jobs.jsonl"], &[]);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("`tolerance` -1e-300 must be") && stderr.len() < 200, "{stderr:?}");
+}
+
+#[test]
+fn a_device_limit_is_told_in_plain_words() {
+    // 3000 point lights (288 KB of light data) on a profile that binds 64 KiB per storage buffer.
+    let dir = tempfile::tempdir().unwrap();
+    let mut profile: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/device-profiles/minimum.json")).unwrap())
+            .unwrap();
+    profile["capabilities"]["vulkan13_minimum"]["properties"]["VkPhysicalDeviceProperties"]["limits"]["maxStorageBufferRange"] =
+        serde_json::json!(65536);
+    let profile_path = write(dir.path(), "small.json", profile.to_string().as_bytes());
+    let mut scene: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(default_scene()).unwrap()).unwrap();
+    let lights: Vec<_> = (0..3000).map(|_| serde_json::json!({"type": "point", "intensity": 1})).collect();
+    scene["extensionsUsed"] = serde_json::json!(["KHR_lights_punctual"]);
+    scene["extensions"] = serde_json::json!({"KHR_lights_punctual": {"lights": lights}});
+    let first = scene["nodes"].as_array().unwrap().len();
+    for i in 0..3000 {
+        let node = serde_json::json!({"translation": [i % 10, 2, i / 10], "extensions": {"KHR_lights_punctual": {"light": i}}});
+        scene["nodes"].as_array_mut().unwrap().push(node);
+        scene["scenes"][0]["nodes"].as_array_mut().unwrap().push(serde_json::json!(first + i));
+    }
+    let scene_path = write(dir.path(), "lights.gltf", scene.to_string().as_bytes());
+    let (code, stderr) = illume(&[
+        "render",
+        scene_path.to_str().unwrap(),
+        "-o",
+        dir.path().join("out.png").to_str().unwrap(),
+        "--width",
+        "64",
+        "--height",
+        "48",
+        "--device-profile",
+        profile_path.to_str().unwrap(),
+    ]);
+    assert_ne!(code, 0, "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
+    assert!(stderr.contains("maxStorageBufferRange") && stderr.contains("frame lights"), "{stderr:?}");
+    assert!(!stderr.contains(" { ") && !stderr.contains(": false"), "internal structures in {stderr:?}");
+    assert!(!dir.path().join("out.png").exists());
+}

@@ -14,7 +14,9 @@ use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
 use illume::batch::shard::Shard;
 use illume::options::{Culling, Named};
 use illume::output::{PngCompression, Replace, Transfer};
+use illume::error::shown;
 use illume::scene::overrides::LightSource;
+use illume::scene::printable;
 use illume::vulkan::DeviceProfile;
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
@@ -97,7 +99,7 @@ pub fn run(a: Args) -> i32 {
     match prepare(&a) {
         Ok((jobs, images, shard, profile)) => render(&a, &jobs, &images, shard, profile),
         Err(e) => {
-            eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("illume: {}", printable(&format!("{e:#}").replace('\n', " ")));
             EXIT_USAGE
         }
     }
@@ -215,7 +217,7 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
     let ctx = match a.device.context_as(profile) {
         Ok(ctx) => ctx,
         Err(e) => {
-            eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("illume: {}", printable(&format!("{e:#}").replace('\n', " ")));
             return EXIT_DEVICE;
         }
     };
@@ -239,7 +241,7 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         // rig), not per image.
         for notice in &r.notices {
             if !a.json && told.insert((r.scene.clone(), notice.clone())) {
-                let line = format!("illume: {}: {notice}", r.scene.display());
+                let line = format!("illume: {}: {}", shown(&r.scene), printable(notice));
                 match &bar {
                     Some(bar) => bar.suspend(|| eprintln!("{line}")),
                     None => eprintln!("{line}"),
@@ -256,7 +258,7 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
             let _ = writeln!(stdout, "{}", json_line(r));
         } else if let Status::Failed { class, message } = &r.status {
             let line =
-                format!("illume: image {} (line {}, {}): {} error: {message}", r.index, r.line, r.output.display(), class.name());
+                format!("illume: image {} (line {}, {}): {} error: {}", r.index, r.line, shown(&r.output), class.name(), printable(message));
             match &bar {
                 Some(bar) => bar.suspend(|| eprintln!("{line}")),
                 None => eprintln!("{line}"),
@@ -273,14 +275,14 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
     }
     if let (Some(path), Some(t)) = (&a.trace, &trace) {
         if let Err(e) = t.write(path) {
-            eprintln!("illume: {e}");
+            eprintln!("illume: {}", printable(&e.to_string()));
         }
     }
     let seconds = start.elapsed().as_secs_f64();
     let summary = match summary {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("illume: {}", printable(&format!("{e:#}").replace('\n', " ")));
             return EXIT_DEVICE;
         }
     };
@@ -303,7 +305,7 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
     }
     let validation = super::check_validation(&ctx);
     if let Err(e) = &validation {
-        eprintln!("illume: {e}");
+        eprintln!("illume: {}", printable(&e.to_string()));
     }
     if summary.device_failed {
         EXIT_DEVICE

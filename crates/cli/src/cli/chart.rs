@@ -85,7 +85,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         config.width,
         config.height,
         config.repeats,
-        std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "unset".into())
+        std::env::var("LP_NUM_THREADS").map(|v| illume::scene::printable(&v).into_owned()).unwrap_or_else(|_| "unset".into())
     );
     let start = Instant::now();
     let mut done = 0;
