@@ -386,9 +386,9 @@ fn illume_in(dir: &Path, args: &[&str], env: &[(&str, &str)]) -> (i32, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_illume"))
         .args(args)
         .current_dir(dir)
-        .envs(env.iter().copied())
         .env_remove("SLURM_ARRAY_TASK_ID")
         .env_remove("JOB_COMPLETION_INDEX")
+        .envs(env.iter().copied())
         .output()
         .expect("run the illume binary");
     (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
