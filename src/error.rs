@@ -8,8 +8,8 @@
 //! from them reaches a terminal, whichever site built the message. Numbers from the input are
 //! printed with [`number`], never with hundreds of digits.
 
-use ash::vk;
 use crate::scene::printable;
+use ash::vk;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -201,7 +201,12 @@ fn out_of_memory(what: &str, need: u64, heap: &Option<Heap>, shortage: Shortage)
         }
         (Shortage::HeapSize, None) => format!("{what} needs {}, more than its memory heap holds", bytes(need)),
         (Shortage::Exhausted(result), Some(h)) => {
-            format!("out of memory: {what} needs {}, and {} has no room for it ({})", bytes(need), heap_name(h), result_name(result))
+            format!(
+                "out of memory: {what} needs {}, and {} has no room for it ({})",
+                bytes(need),
+                heap_name(h),
+                result_name(result)
+            )
         }
         (Shortage::Exhausted(result), None) => format!("out of memory: {what} needs {} ({})", bytes(need), result_name(result)),
     }
@@ -237,7 +242,10 @@ mod tests {
             assert!(!e.to_string().contains('\n'), "{e}");
         }
         assert_eq!(bytes(300), "300 bytes");
-        assert_eq!(Error::vk("vkCreateImage", vk::Result::from_raw(-77)).to_string(), "vulkan: vkCreateImage failed: VkResult -77");
+        assert_eq!(
+            Error::vk("vkCreateImage", vk::Result::from_raw(-77)).to_string(),
+            "vulkan: vkCreateImage failed: VkResult -77"
+        );
     }
 
     #[test]
@@ -246,7 +254,10 @@ mod tests {
         assert_eq!(e.to_string(), "o/\\u{1b}[2J\\u{202e}x.gltf: camera '\\u{1b}]0;t\\u{7}' is unknown");
         assert_eq!(Error::Options("a\nb\rc".into()).to_string(), "a\\u{a}b\\u{d}c");
         assert_eq!(Error::Output { path: "\u{1b}".into(), message: "x".into() }.to_string(), "\\u{1b}: x");
-        assert_eq!([number(-1e-300), number(0.25), number(1500.0), number(1e300), number(0.0)], ["-1e-300", "0.25", "1500", "1e300", "0"]);
+        assert_eq!(
+            [number(-1e-300), number(0.25), number(1500.0), number(1e300), number(0.0)],
+            ["-1e-300", "0.25", "1500", "1e300", "0"]
+        );
         assert_eq!([number(f64::NAN), number(f64::INFINITY), number(1e-5), number(2e16)], ["NaN", "inf", "1e-5", "2e16"]);
         assert_eq!(numbers(&[1.0, -1e-300, 0.5]), "[1, -1e-300, 0.5]");
         assert_eq!(bytes(3 << 29), "1.5 GiB");

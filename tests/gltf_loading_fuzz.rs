@@ -14,9 +14,9 @@ mod gltf_writer;
 #[path = "common/mutation.rs"]
 mod mutation;
 
-use mutation::{mutate, Rng};
 use gltf_writer::{encode, png, Container, GltfWriter, FLOAT, U16, U8};
 use illume::scene::{load_from_slice, LoadOptions, SceneTime};
+use mutation::{mutate, Rng};
 use serde_json::json;
 use std::f64::consts::FRAC_1_SQRT_2 as S;
 use std::path::Path;
@@ -102,7 +102,8 @@ fn external_image() -> Vec<u8> {
 fn textured() -> GltfWriter {
     let quad = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]];
     let mut w = GltfWriter::new();
-    let checker: Vec<u8> = (0..8 * 8).flat_map(|i| if (i % 8 + i / 8) % 2 == 0 { [255, 255, 255, 255] } else { [0, 0, 0, 128] }).collect();
+    let checker: Vec<u8> =
+        (0..8 * 8).flat_map(|i| if (i % 8 + i / 8) % 2 == 0 { [255, 255, 255, 255] } else { [0, 0, 0, 128] }).collect();
     let data_uri = w.image_data_uri(&png(8, 8, &checker), "image/png");
     let jpeg = encode(
         image::DynamicImage::ImageRgb8(image::RgbImage::from_fn(16, 16, |x, y| image::Rgb([(x * 16) as u8, (y * 16) as u8, 60]))),
@@ -134,7 +135,8 @@ fn textured() -> GltfWriter {
     // The second primitive has no tangents (MikkTSpace's) and u8 colours.
     let mut blend = w.primitive(&quad, Some(&[[0.0, 0.0, 1.0]; 4]), Some(&[0, 1, 2, 0, 2, 3]));
     blend["attributes"]["TEXCOORD_0"] = json!(w.floats(&[[0.0f32, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]));
-    blend["attributes"]["COLOR_0"] = json!(w.accessor(&[255, 128, 0, 0, 255, 128, 128, 0, 255, 255, 255, 255], 5121, "VEC3", 4, true));
+    blend["attributes"]["COLOR_0"] =
+        json!(w.accessor(&[255, 128, 0, 0, 255, 128, 128, 0, 255, 255, 255, 255], 5121, "VEC3", 4, true));
     blend["material"] = json!(m1);
     let mesh = w.mesh(vec![prim, blend]);
     w.root(json!({"mesh": mesh, "translation": [0, 0, -2]}));
@@ -200,10 +202,12 @@ fn animated() -> GltfWriter {
     // A two-bone skin, vertex 2's influences split over two sets.
     let mut skinned = w.primitive(&[[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 2.0, 0.0]], Some(&[[1.0, 0.0, 0.0]; 3]), None);
     skinned["attributes"]["JOINTS_0"] = json!(w.accessor(&[0, 0, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0], U8, "VEC4", 3, false));
-    skinned["attributes"]["WEIGHTS_0"] = json!(scalars(&mut w, &[1.0, 0.0, 0.0, 0.0, 0.5, 0.5, 0.0, 0.0, 0.25, 0.0, 0.0, 0.0], "VEC4", 3));
+    skinned["attributes"]["WEIGHTS_0"] =
+        json!(scalars(&mut w, &[1.0, 0.0, 0.0, 0.0, 0.5, 0.5, 0.0, 0.0, 0.25, 0.0, 0.0, 0.0], "VEC4", 3));
     let joints1: Vec<u8> = [0u16, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0].iter().flat_map(|v| v.to_le_bytes()).collect();
     skinned["attributes"]["JOINTS_1"] = json!(w.accessor(&joints1, U16, "VEC4", 3, false));
-    skinned["attributes"]["WEIGHTS_1"] = json!(scalars(&mut w, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.75, 0.0, 0.0, 0.0], "VEC4", 3));
+    skinned["attributes"]["WEIGHTS_1"] =
+        json!(scalars(&mut w, &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.75, 0.0, 0.0, 0.0], "VEC4", 3));
     let skinned_mesh = w.mesh(vec![skinned]);
     #[rustfmt::skip]
     let ibm = scalars(&mut w, &[1.0, 0.0, 0.0, 0.0,  0.0, 1.0, 0.0, 0.0,  0.0, 0.0, 1.0, 0.0,  0.0, 0.0, 0.0, 1.0,

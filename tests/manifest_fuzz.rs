@@ -68,7 +68,8 @@ fn images_of(job: &Job) -> u128 {
 
 /// A terminal-safe one-line message: no control or bidirectional character, no 40-digit number.
 fn check_message(message: &str) -> Result<(), String> {
-    let hidden = |c: char| c.is_control() || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}');
+    let hidden =
+        |c: char| c.is_control() || matches!(c, '\u{200e}' | '\u{200f}' | '\u{202a}'..='\u{202e}' | '\u{2066}'..='\u{2069}');
     if let Some(c) = message.chars().find(|&c| hidden(c)) {
         return Err(format!("raw {c:?}"));
     }

@@ -33,7 +33,8 @@ fuzz_target!(|data: &[u8]| {
                 }
                 let _ = FrameConstants::new(&scene, &view);
                 if scene.triangle_count() <= 64 {
-                    let _ = illume::auto::choose(&scene, &scene.meshes, &view, SpecularModel::default(), Shading::DEFAULT_TOLERANCE);
+                    let _ =
+                        illume::auto::choose(&scene, &scene.meshes, &view, SpecularModel::default(), Shading::DEFAULT_TOLERANCE);
                 }
             }
             if let Some(warning) = illume::auto::unapplied_inputs(&scene, &Shading::Auto { tolerance: 2.0 }) {

@@ -49,7 +49,11 @@ impl Shard {
     pub fn from_env(env: impl Fn(&str) -> Option<String>, count: Option<u32>) -> Result<Self> {
         let number = |name: &str| -> Result<Option<u32>> {
             env(name)
-                .map(|v| v.trim().parse::<u32>().map_err(|_| Error::Options(format!("{name}={} is not a non-negative integer", printable(&v)))))
+                .map(|v| {
+                    v.trim()
+                        .parse::<u32>()
+                        .map_err(|_| Error::Options(format!("{name}={} is not a non-negative integer", printable(&v))))
+                })
                 .transpose()
         };
         if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {

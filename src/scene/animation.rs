@@ -51,7 +51,9 @@ impl SceneTime {
     /// The time, when it is one the animations can be sampled at: finite and ≥ 0.
     pub fn check(&self) -> Result<Option<f64>, String> {
         match self.time {
-            Some(t) if !(t.is_finite() && t >= 0.0) => Err(format!("time {} must be a finite number of seconds >= 0", crate::error::number(t))),
+            Some(t) if !(t.is_finite() && t >= 0.0) => {
+                Err(format!("time {} must be a finite number of seconds >= 0", crate::error::number(t)))
+            }
             time => Ok(time),
         }
     }

@@ -320,10 +320,18 @@ impl CameraOverride {
             let up = up.unwrap_or(DVec3::Y);
             let forward = new_target - new_eye;
             if forward.length_squared() == 0.0 {
-                return Err(err(format!("the camera's eye {} and target {} are the same point", crate::error::numbers(&new_eye.to_array()), crate::error::numbers(&new_target.to_array()))));
+                return Err(err(format!(
+                    "the camera's eye {} and target {} are the same point",
+                    crate::error::numbers(&new_eye.to_array()),
+                    crate::error::numbers(&new_target.to_array())
+                )));
             }
             if up.try_normalize().is_none_or(|u| forward.normalize().cross(u).length() < 1e-9) {
-                return Err(err(format!("--camera-up {} is zero or parallel to the view direction {}", crate::error::numbers(&up.to_array()), crate::error::numbers(&forward.normalize().to_array()))));
+                return Err(err(format!(
+                    "--camera-up {} is zero or parallel to the view direction {}",
+                    crate::error::numbers(&up.to_array()),
+                    crate::error::numbers(&forward.normalize().to_array())
+                )));
             }
             camera.camera_to_world = camera_to_world(new_eye, new_target, up);
             camera.name = Some("camera from the command line".into());
@@ -393,7 +401,10 @@ impl SceneOverrides {
             if let Some(c) = c {
                 let c = DVec3::from(c);
                 if !(c.as_vec3().is_finite() && c.min_element() >= 0.0) {
-                    return err(format!("--{name} {}: each channel must be finite and >= 0", crate::error::numbers(&c.to_array())));
+                    return err(format!(
+                        "--{name} {}: each channel must be finite and >= 0",
+                        crate::error::numbers(&c.to_array())
+                    ));
                 }
             }
         }
@@ -408,7 +419,10 @@ impl SceneOverrides {
             return err("--look-at and --camera-eye/--camera-target/--camera-up contradict each other".into());
         }
         if !(self.exposure.is_finite() && self.exposure.abs() <= MAX_EXPOSURE) {
-            return err(format!("--exposure {}: must be a finite number of stops within ±{MAX_EXPOSURE}", crate::error::number(self.exposure)));
+            return err(format!(
+                "--exposure {}: must be a finite number of stops within ±{MAX_EXPOSURE}",
+                crate::error::number(self.exposure)
+            ));
         }
         Ok(())
     }

@@ -449,9 +449,11 @@ fn numbers_from_the_input_print_short() {
 fn a_device_limit_is_told_in_plain_words() {
     // 3000 point lights (288 KB of light data) on a profile that binds 64 KiB per storage buffer.
     let dir = tempfile::tempdir().unwrap();
-    let mut profile: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/device-profiles/minimum.json")).unwrap())
-            .unwrap();
+    let mut profile: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/device-profiles/minimum.json"))
+            .unwrap(),
+    )
+    .unwrap();
     profile["capabilities"]["vulkan13_minimum"]["properties"]["VkPhysicalDeviceProperties"]["limits"]["maxStorageBufferRange"] =
         serde_json::json!(65536);
     let profile_path = write(dir.path(), "small.json", profile.to_string().as_bytes());

@@ -12,9 +12,9 @@ use illume::batch::expand::expand;
 use illume::batch::manifest::{self, CameraSpec, Job, JobSpec};
 use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
 use illume::batch::shard::Shard;
+use illume::error::shown;
 use illume::options::{Culling, Named};
 use illume::output::{PngCompression, Replace, Transfer};
-use illume::error::shown;
 use illume::scene::overrides::LightSource;
 use illume::scene::printable;
 use illume::vulkan::DeviceProfile;
@@ -257,8 +257,14 @@ fn render(a: &Args, jobs: &[Job], images: &[illume::batch::expand::Image], shard
         if a.json {
             let _ = writeln!(stdout, "{}", json_line(r));
         } else if let Status::Failed { class, message } = &r.status {
-            let line =
-                format!("illume: image {} (line {}, {}): {} error: {}", r.index, r.line, shown(&r.output), class.name(), printable(message));
+            let line = format!(
+                "illume: image {} (line {}, {}): {} error: {}",
+                r.index,
+                r.line,
+                shown(&r.output),
+                class.name(),
+                printable(message)
+            );
             match &bar {
                 Some(bar) => bar.suspend(|| eprintln!("{line}")),
                 None => eprintln!("{line}"),

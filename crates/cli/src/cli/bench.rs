@@ -122,7 +122,9 @@ fn run_batch(a: BatchArgs) -> anyhow::Result<()> {
         rss_jobs: a.rss_jobs,
         workers: a.workers,
     };
-    let threads = std::env::var("LP_NUM_THREADS").map(|v| illume::scene::printable(&v).into_owned()).unwrap_or_else(|_| "lavapipe's default".into());
+    let threads = std::env::var("LP_NUM_THREADS")
+        .map(|v| illume::scene::printable(&v).into_owned())
+        .unwrap_or_else(|_| "lavapipe's default".into());
     let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
     println!("illume bench batch: {} jobs over {} scenes; {cores} CPU cores, LP_NUM_THREADS {threads}", a.jobs, cfg.scenes.len());
     println!("| size | mode | images | wall s | images/s | steady ms/image | render ms | encode ms | steady / (render + encode) | peak RSS MiB |");
