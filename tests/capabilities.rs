@@ -235,6 +235,7 @@ fn a_workgroup_larger_than_the_device_allows_is_an_error_naming_both() {
     let err = render(&ctx, &scenes()[1], &method(ShadingMethod::Gouraud)).err().expect("an error");
     let text = err.to_string();
     assert!(text.starts_with("surface lighting ") && text.contains("needs a 64×1×1 workgroup;"), "{text}");
+    assert!(!text.contains(" { ") && !text.contains(": true"), "internal structures in {text}");
     assert!(text.ends_with("and 32 invocations (maxComputeWorkGroupSize, maxComputeWorkGroupInvocations)"), "{text}");
     render(&ctx, &scenes()[1], &RenderOptions::default()).unwrap();
     common::gpu::assert_clean_teardown(ctx, "a workgroup too large");

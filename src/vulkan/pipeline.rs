@@ -141,6 +141,17 @@ fn check_spec(stages: &[&ShaderVariant], spec: &[(SpecId, u32)], name: &str) -> 
     Ok(())
 }
 
+/// The pass a pipeline's name is for: its words before the variant's internals (`lighting` of
+/// "lighting GBufferLayout { .. } BlinnPhong ..."), which a message shows instead of the whole key.
+pub(crate) fn pass_name(name: &str) -> String {
+    let words: Vec<&str> = name.split(' ').take_while(|w| !w.starts_with(|c: char| c.is_ascii_uppercase() || c == '{')).collect();
+    if words.is_empty() {
+        name.into()
+    } else {
+        words.join(" ")
+    }
+}
+
 /// Checks a compute workgroup against maxComputeWorkGroupSize and maxComputeWorkGroupInvocations
 /// (the spec guarantees only 128 invocations; illume's passes use up to 256).
 fn check_workgroup(device: &Device, [x, y, z]: [u32; 3], name: &str) -> Result<()> {
@@ -148,9 +159,13 @@ fn check_workgroup(device: &Device, [x, y, z]: [u32; 3], name: &str) -> Result<(
     let (size, invocations) = (caps.limits.max_compute_work_group_size, caps.limits.max_compute_work_group_invocations);
     if x > size[0] || y > size[1] || z > size[2] || x as u64 * y as u64 * z as u64 > invocations as u64 {
         return Err(Error::Unsupported(format!(
-            "{name} needs a {x}×{y}×{z} workgroup; {} allows {}×{}×{} and {invocations} invocations \
+            "{} needs a {x}×{y}×{z} workgroup; {} allows {}×{}×{} and {invocations} invocations \
              (maxComputeWorkGroupSize, maxComputeWorkGroupInvocations)",
-            caps.name, size[0], size[1], size[2]
+            pass_name(name),
+            caps.name,
+            size[0],
+            size[1],
+            size[2]
         )));
     }
     Ok(())
@@ -534,5 +549,19 @@ impl Pipelines {
 
     pub fn is_empty(&self) -> bool {
         self.len() == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::pass_name;
+
+    #[test]
+    fn a_pipeline_is_named_by_its_pass_in_messages() {
+        let key = "lighting GBufferLayout { position: Depth, normal: F16 } BlinnPhong SceneFeatures { spot: true } Tiled 16x16";
+        assert_eq!(pass_name(key), "lighting");
+        assert_eq!(pass_name("tile culling GBufferLayout { position: F32 } None"), "tile culling");
+        assert_eq!(pass_name("blend composite"), "blend composite");
+        assert_eq!(pass_name("Odd"), "Odd");
     }
 }
