@@ -281,7 +281,12 @@ fn mutated_scenes_never_panic() {
             let options = if m % 2 == 1 { &timed } else { &rest };
             let result = std::panic::catch_unwind(|| load_from_slice(&mutant, folder.path(), options));
             match result {
-                Ok(Ok(_)) => loaded += 1,
+                Ok(Ok(scene)) => {
+                    for w in &scene.warnings {
+                        assert!(!w.contains('\u{1b}'), "seed {name}, mutant {m}: raw ESC in the warning {w:?}");
+                    }
+                    loaded += 1
+                }
                 Ok(Err(e)) => {
                     let message = e.to_string();
                     assert!(!message.contains('\n'), "seed {name}, mutant {m}: error not one line: {message:?}");
