@@ -486,3 +486,30 @@ fn a_device_limit_is_told_in_plain_words() {
     assert!(!stderr.contains(" { ") && !stderr.contains(": false"), "internal structures in {stderr:?}");
     assert!(!dir.path().join("out.png").exists());
 }
+
+#[test]
+fn driver_paths_from_the_environment_are_escaped_in_info() {
+    // Lavapipe's manifest, copied into a folder whose name holds an escape sequence.
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("\u{1b}[2Jicd");
+    std::fs::create_dir(&folder).unwrap();
+    let system = Path::new("/usr/share/vulkan/icd.d");
+    let lavapipe = std::fs::read_dir(system)
+        .ok()
+        .and_then(|d| {
+            d.map(|e| e.unwrap().path()).find(|p| p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("lvp_icd")))
+        })
+        .unwrap_or_else(|| panic!("no lavapipe manifest (lvp_icd*.json) in {}: install mesa-vulkan-drivers", system.display()));
+    let icd = folder.join(lavapipe.file_name().unwrap());
+    std::fs::copy(&lavapipe, &icd).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_illume"))
+        .arg("info")
+        .env("VK_DRIVER_FILES", &icd)
+        .env_remove("VK_ICD_FILENAMES")
+        .output()
+        .expect("run the illume binary");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stdout.contains('\u{1b}') && !stderr.contains('\u{1b}'), "raw ESC in {stdout:?} {stderr:?}");
+    assert!(stdout.contains(r"\u{1b}[2Jicd/lvp_icd"), "{stdout:?}");
+}

@@ -2,6 +2,8 @@
 //! features, memory and queue families — what a profiler needs to know about the machine.
 
 use anyhow::Context as _;
+use illume::error::shown;
+use illume::scene::printable;
 use illume::vulkan::device::{enumerate, DeviceInfo};
 use illume::vulkan::report::{DeviceReport, DriverInUse, InstanceReport};
 use illume::vulkan::{Device as VkDevice, DeviceProfile, DeviceSelector};
@@ -72,13 +74,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         if d.source == "search path" { "the loader's search path".into() } else { format!("from {}", d.source) }
     );
     if d.manifests.is_empty() {
-        println!("    none found in {}", d.searched.iter().map(|p| p.display().to_string()).collect::<Vec<_>>().join(", "));
+        println!("    none found in {}", d.searched.iter().map(|p| shown(p)).collect::<Vec<_>>().join(", "));
     }
     for m in &d.manifests {
         println!(
             "    {} → {} (API {})",
-            m.path.display(),
-            m.library_path.as_deref().unwrap_or("no library_path"),
+            shown(&m.path),
+            printable(m.library_path.as_deref().unwrap_or("no library_path")),
             m.api_version.as_deref().unwrap_or("?")
         );
     }
@@ -97,10 +99,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         match &dev.report.driver_in_use {
             Some(u) => println!(
                 "    driver in use: {} ({}; the library holding its vkQueueSubmit)",
-                u.library.display(),
+                shown(&u.library),
                 u.manifest.as_ref().map_or(
                     "no manifest names it: a layer intercepts the call (without --validation the driver shows)".into(),
-                    |m| format!("manifest {}", m.display())
+                    |m| format!("manifest {}", shown(m))
                 )
             ),
             None => println!("    driver in use: unknown (no logical device on it, or no /proc/self/maps)"),
