@@ -12,7 +12,7 @@
 //! command line calls it on SIGINT/SIGTERM); those a killed process left behind are removed by the
 //! next write into the same folder once their process is gone.
 
-use crate::error::{Error, Result};
+use crate::error::{shown, Error, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -234,11 +234,6 @@ fn kind(t: std::fs::FileType) -> &'static str {
 pub fn check_target(path: &Path, options: &WriteOptions<'_>) -> Result<()> {
     format_of(path)?;
     check_path(path, &options.policy())
-}
-
-/// A path as a message shows it (control and bidirectional characters escaped).
-fn shown(path: &Path) -> String {
-    crate::scene::printable(&path.display().to_string()).into_owned()
 }
 
 /// The folder a file at `path` goes in (`.` for a bare name).

@@ -12,9 +12,11 @@ use illume::batch::expand::{expand_with, ExpandOptions, Expansion, DEFAULT_MAX_I
 use illume::batch::manifest::{self, CameraSpec, Job, JobSpec};
 use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
 use illume::batch::shard::Shard;
+use illume::error::shown;
 use illume::options::{Culling, Named};
 use illume::output::{PngCompression, Transfer};
 use illume::scene::overrides::LightSource;
+use illume::scene::printable;
 use illume::vulkan::DeviceProfile;
 use std::io::{IsTerminal, Read, Write};
 use std::path::{Path, PathBuf};
@@ -105,7 +107,7 @@ pub fn run(a: Args) -> i32 {
     match prepare(&a) {
         Ok((jobs, expansion, shard, profile)) => render(&a, &jobs, &expansion, shard, profile),
         Err(e) => {
-            eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("illume: {}", printable(&format!("{e:#}").replace('\n', " ")));
             EXIT_USAGE
         }
     }
@@ -244,11 +246,6 @@ fn fixed_folder(template: &Path) -> PathBuf {
     folder.components().take_while(|c| !c.as_os_str().to_string_lossy().contains('{')).collect()
 }
 
-/// `dir` for a message (control and bidirectional characters escaped).
-fn shown(dir: &Path) -> String {
-    illume::scene::printable(&dir.display().to_string()).into_owned()
-}
-
 /// Creates an output folder (and those above it) if it is missing.
 fn create_folder(dir: &Path) -> anyhow::Result<()> {
     if dir.as_os_str().is_empty() {
@@ -299,7 +296,7 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
     let ctx = match a.device.context_as(profile) {
         Ok(ctx) => ctx,
         Err(e) => {
-            eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("illume: {}", printable(&format!("{e:#}").replace('\n', " ")));
             return EXIT_DEVICE;
         }
     };
@@ -331,7 +328,7 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
         // rig), not per image.
         for notice in &r.notices {
             if !a.json && told.insert((r.scene.clone(), notice.clone())) {
-                let line = format!("illume: {}: {notice}", r.scene.display());
+                let line = format!("illume: {}: {}", shown(&r.scene), printable(notice));
                 match &bar {
                     Some(bar) => bar.suspend(|| eprintln!("{line}")),
                     None => eprintln!("{line}"),
@@ -347,8 +344,14 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
         if a.json {
             let _ = writeln!(stdout, "{}", json_line(r));
         } else if let Status::Failed { class, message } = &r.status {
-            let line =
-                format!("illume: image {} (line {}, {}): {} error: {message}", r.index, r.line, r.output.display(), class.name());
+            let line = format!(
+                "illume: image {} (line {}, {}): {} error: {}",
+                r.index,
+                r.line,
+                shown(&r.output),
+                class.name(),
+                printable(message)
+            );
             match &bar {
                 Some(bar) => bar.suspend(|| eprintln!("{line}")),
                 None => eprintln!("{line}"),
@@ -365,14 +368,14 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
     }
     if let (Some(path), Some(t)) = (&a.trace, &trace) {
         if let Err(e) = t.write(path, &trace_files(a, jobs, Some(expansion))) {
-            eprintln!("illume: {e}");
+            eprintln!("illume: {}", printable(&e.to_string()));
         }
     }
     let seconds = start.elapsed().as_secs_f64();
     let summary = match summary {
         Ok(s) => s,
         Err(e) => {
-            eprintln!("illume: {}", format!("{e:#}").replace('\n', " "));
+            eprintln!("illume: {}", printable(&format!("{e:#}").replace('\n', " ")));
             return EXIT_DEVICE;
         }
     };
@@ -395,7 +398,7 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
     }
     let validation = super::check_validation(&ctx);
     if let Err(e) = &validation {
-        eprintln!("illume: {e}");
+        eprintln!("illume: {}", printable(&e.to_string()));
     }
     if summary.device_failed {
         EXIT_DEVICE
