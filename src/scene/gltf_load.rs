@@ -351,7 +351,22 @@ fn flatten(
             }
         }
         if let Some(camera) = node.camera() {
-            if matches!(root.cameras[camera.index()].type_, Checked::Valid(_)) {
+            let json = &root.cameras[camera.index()];
+            if let Checked::Valid(kind) = json.type_ {
+                // The gltf crate's `Camera::projection` unwraps the object the type names.
+                use gltf::json::camera::Type;
+                if matches!(
+                    (kind, &json.perspective, &json.orthographic),
+                    (Type::Perspective, None, _) | (Type::Orthographic, _, None)
+                ) {
+                    let name = node.name().or(camera.name());
+                    let kind = if kind == Type::Perspective { "perspective" } else { "orthographic" };
+                    return Err(format!(
+                        "{} (node {}): its type is {kind} and it has no {kind} object",
+                        label("camera", camera.index(), name),
+                        node.index()
+                    ));
+                }
                 cameras_out.push(cameras::convert(&camera, &node, &world)?);
             } else {
                 let name = node.name().or(camera.name());

@@ -167,6 +167,17 @@ fn invalid_materials_and_cameras() {
         Container::Embedded,
         &["ymag"],
     );
+    // The gltf crate unwraps the object the type names: found by the fuzzer as a panic.
+    check(
+        &camera(json!({"type": "orthographic", "perspective": {"yfov": 0.7, "znear": 0.05}})),
+        Container::Embedded,
+        &["camera 0", "its type is orthographic and it has no orthographic object"],
+    );
+    check(
+        &camera(json!({"type": "perspective"})),
+        Container::Embedded,
+        &["cameras[0]", "Missing data"],
+    );
 }
 
 #[test]
