@@ -3,8 +3,13 @@
 //! material-input shaders bind (`material_textures`, the white texel in a slot without a texture).
 //!
 //! Mip levels are made on the host, each level a box average of the one above in linear light
-//! (sRGB texels decoded first, so that a checker averages to the grey it looks like from afar), and
-//! copied with the base level in one transfer. The box is 2 texels wide along an even side and
+//! (sRGB texels decoded first, so that a checker averages to the grey it looks like from afar).
+//! Each level goes straight into the staging buffer as it is made: the base level from the scene's
+//! texels (borrowed, not copied), the level below it into one scratch level a quarter its size, and
+//! each level below that over the one above in the same scratch. The staging buffer holds at most
+//! [`STAGING_BYTES`]; textures larger than that are copied through it in turn, several submissions,
+//! so that an upload holds the scene's texels once, a quarter of the largest, the staging buffer
+//! and the images, whatever the textures' size. The box is 2 texels wide along an even side and
 //! n / ⌊n/2⌋ along an odd one (3 for 3, 2.5 for 5: weights 0.4, 0.4, 0.2 | 0.2, 0.4, 0.4), so that
 //! every texel of a level counts in the next, the last row and column of an odd size included, as a
 //! linear blit's would. A texture larger than the device's maxImageDimension2D is halved the same
@@ -15,10 +20,16 @@ use crate::gpu::interface::{MATERIAL_TEXTURES, MAX_TEXTURES};
 use crate::renderer::Context;
 use crate::scene::surface::{ColorSpace, Filter, Sampler as SamplerDesc, Wrap};
 use crate::scene::Texture;
+use crate::vulkan::commands::{copy_buffer_to_mips, LevelRows};
 use crate::vulkan::memory::MemoryLocation;
 use crate::vulkan::{Access, Buffer, Image, Sampler, Tracker, Use};
 use ash::vk;
 use std::collections::HashMap;
+
+/// The most bytes of texels staged at once. A scene's textures within it are staged whole and
+/// copied in one submission, as before any limit; larger ones pass through one buffer of this size,
+/// filled and copied in turn (a submission costs far less than filling 64 MiB).
+pub const STAGING_BYTES: u64 = 64 << 20;
 
 /// A scene's textures as the material-input shaders sample them.
 pub struct GpuTextures {
@@ -72,18 +83,18 @@ impl GpuTextures {
         let mut known: HashMap<SamplerDesc, usize> = HashMap::new();
         let mut sampler_of = Vec::new();
         let mut images = Vec::new();
-        let mut levels = Vec::new();
+        let mut fits = Vec::new();
         let mut warnings = Vec::new();
         // The effective limit (VUID-VkImageCreateInfo-extent-02252: an image's width and height are
         // at most maxImageDimension2D).
         let max_side = device.capabilities.limits.max_image_dimension2_d;
-        for (i, t) in all.iter().enumerate() {
-            let chain = mip_chain(t, alpha.get(i).copied().unwrap_or(AlphaUse::Channel), max_side);
-            if chain.skipped > 0 {
+        for t in &all {
+            let fit = Fit::of(t, max_side);
+            if fit.skipped > 0 {
                 let line = format!(
                     "{}: {} × {} texels is larger than the device's maxImageDimension2D ({max_side}) allows; \
                      uploaded at {} × {} (its first {} mip levels left out)",
-                    t.name, t.width, t.height, chain.width, chain.height, chain.skipped
+                    t.name, t.width, t.height, fit.width, fit.height, fit.skipped
                 );
                 log::warn!("{line}");
                 warnings.push(line);
@@ -93,50 +104,26 @@ impl GpuTextures {
                 ColorSpace::Srgb => vk::Format::R8G8B8A8_SRGB,
                 ColorSpace::Linear => vk::Format::R8G8B8A8_UNORM,
             };
-            let extent = vk::Extent2D { width: chain.width, height: chain.height };
+            let extent = vk::Extent2D { width: fit.width, height: fit.height };
             let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
-            let chain = chain.levels;
-            images.push(Image::with_mips(device, extent, format, usage, chain.len() as u32, &t.name)?);
+            images.push(Image::with_mips(device, extent, format, usage, fit.levels, &t.name)?);
             let next = samplers.len();
             let index = *known.entry(t.sampler).or_insert(next);
             if index == next {
                 samplers.push(Sampler::new(device, &sampler_info(&t.sampler), &format!("sampler of {}", t.name))?);
             }
             sampler_of.push(index);
-            levels.push(chain);
+            fits.push(fit);
         }
-        // One staging buffer holding every level of every texture.
-        let mut bytes = Vec::new();
-        let mut offsets = Vec::new();
-        for chain in &levels {
-            let mut mine = Vec::new();
-            for level in chain {
-                mine.push(bytes.len() as u64);
-                bytes.extend_from_slice(level);
-            }
-            offsets.push(mine);
+        let total: u64 = fits.iter().map(Fit::bytes).sum();
+        // At least one row of the widest level: rows are never split.
+        let widest = fits.iter().map(|f| f.width as u64 * 4).max().unwrap_or(4);
+        let mut staging = Staging::new(ctx, &images, total.min(STAGING_BYTES.max(widest)))?;
+        for (i, (t, fit)) in all.iter().zip(&fits).enumerate() {
+            let alpha = alpha.get(i).copied().unwrap_or(AlphaUse::Channel);
+            each_level(t, alpha, *fit, |level, texels, width, height| staging.level(i, level, texels, width, height))?;
         }
-        let mut staging = Buffer::new(
-            device,
-            bytes.len() as u64,
-            vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::Staging,
-            "textures staging",
-        )?;
-        staging.write(&bytes)?;
-        ctx.submit("upload textures", |cmd| {
-            let mut tracker = Tracker::default();
-            let writes: Vec<Use> = images.iter().map(|i| Use::image(i, Access::TransferWrite)).collect();
-            tracker.transition(device, cmd, "texture upload", &writes);
-            for (image, offsets) in images.iter().zip(&offsets) {
-                crate::vulkan::commands::copy_buffer_to_mips(device, cmd, &staging, image, offsets);
-            }
-            // The layout the fragment shaders sample in. Frames do not list textures among their
-            // passes' uses: nothing writes them again, and this submission completes (the submit
-            // waits) before any frame samples them.
-            let reads: Vec<Use> = images.iter().map(|i| Use::image(i, Access::FragmentShaderSampledRead)).collect();
-            tracker.transition(device, cmd, "texture upload", &reads);
-        })?;
+        staging.finish()?;
         Ok(GpuTextures { images, samplers, sampler_of, warnings })
     }
 
@@ -188,89 +175,233 @@ fn sampler_info(s: &SamplerDesc) -> vk::SamplerCreateInfo<'static> {
         .max_lod(max_lod)
 }
 
-/// A texture's levels as uploaded.
-struct MipChain {
-    /// The RGBA8 levels, largest first, each half the size of the one before (rounded down).
-    levels: Vec<Vec<u8>>,
-    /// The first level's size.
+/// The upload's staging buffer and the copies recorded from it that wait for their submission.
+struct Staging<'a> {
+    ctx: &'a Context,
+    /// The images being uploaded, each texture's and the white texel's.
+    images: &'a [Image],
+    buffer: Buffer,
+    /// Bytes of `buffer` filled since the last submission.
+    filled: u64,
+    /// Per image, the rows in `buffer` waiting to be copied.
+    parts: Vec<Vec<LevelRows>>,
+    /// The images' layouts and writes, across submissions.
+    tracker: Tracker,
+}
+
+impl<'a> Staging<'a> {
+    fn new(ctx: &'a Context, images: &'a [Image], bytes: u64) -> Result<Self> {
+        let buffer =
+            Buffer::new(&ctx.device, bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::Staging, "textures staging")?;
+        Ok(Staging { ctx, images, buffer, filled: 0, parts: images.iter().map(|_| Vec::new()).collect(), tracker: Tracker::default() })
+    }
+
+    /// Stages level `level` of image `image`, `texels` (width × height RGBA8, rows tightly packed),
+    /// as many rows at a time as the buffer has room for, submitting what it holds when it is full.
+    fn level(&mut self, image: usize, level: u32, texels: &[u8], width: u32, height: u32) -> Result<()> {
+        let row = width as u64 * 4;
+        if row > self.buffer.size {
+            return Err(Error::Internal(format!("a {row}-byte row is wider than the {}-byte texture staging", self.buffer.size)));
+        }
+        let mut y = 0;
+        while y < height {
+            let room = (self.buffer.size - self.filled) / row;
+            if room == 0 {
+                self.submit(false)?;
+                continue;
+            }
+            let rows = room.min((height - y) as u64) as u32;
+            let bytes = &texels[(y as u64 * row) as usize..((y + rows) as u64 * row) as usize];
+            self.buffer.write_at(self.filled, bytes)?;
+            self.parts[image].push(LevelRows { offset: self.filled, level, first_row: y, rows });
+            self.filled += bytes.len() as u64;
+            y += rows;
+        }
+        Ok(())
+    }
+
+    /// Submits the last copies and leaves every image in the layout sampling reads.
+    fn finish(mut self) -> Result<()> {
+        self.submit(true)
+    }
+
+    /// Records and submits the copies of what the buffer holds (waiting for them: the buffer is
+    /// filled again next), after the images' move to TRANSFER_DST_OPTIMAL (the first submission)
+    /// or a barrier after the copies before; the last also moves them to the layout sampling reads.
+    fn submit(&mut self, last: bool) -> Result<()> {
+        let Staging { ctx, images, buffer, parts, tracker, .. } = self;
+        let device = &ctx.device;
+        ctx.submit("upload textures", |cmd| {
+            let writes: Vec<Use> = images.iter().map(|i| Use::image(i, Access::TransferWrite)).collect();
+            tracker.transition(device, cmd, "texture upload", &writes);
+            for (image, parts) in images.iter().zip(parts.iter()) {
+                copy_buffer_to_mips(device, cmd, buffer, image, parts);
+            }
+            if last {
+                // The layout the fragment shaders sample in. Frames do not list textures among their
+                // passes' uses: nothing writes them again, and this submission completes (the submit
+                // waits) before any frame samples them.
+                let reads: Vec<Use> = images.iter().map(|i| Use::image(i, Access::FragmentShaderSampledRead)).collect();
+                tracker.transition(device, cmd, "texture upload", &reads);
+            }
+        })?;
+        self.parts.iter_mut().for_each(Vec::clear);
+        self.filled = 0;
+        Ok(())
+    }
+}
+
+/// How a texture is uploaded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Fit {
+    /// The first level's size: the texture's, halved until no side exceeds the device's limit.
     width: u32,
     height: u32,
     /// How many halvings of the texture were left out to fit the device.
     skipped: u32,
+    /// How many levels are uploaded: down to 1 × 1 when the sampler uses mipmaps, else one.
+    levels: u32,
 }
 
-/// The texture's levels: its largest level no side of which exceeds `max_side` (the texture itself
-/// where it fits), then, when its sampler uses mipmaps, each half-size level down to 1 × 1.
-fn mip_chain(t: &Texture, alpha: AlphaUse, max_side: u32) -> MipChain {
+impl Fit {
+    fn of(t: &Texture, max_side: u32) -> Fit {
+        let (mut width, mut height, mut skipped) = (t.width.max(1), t.height.max(1), 0);
+        while (width > max_side || height > max_side) && (width, height) != (1, 1) {
+            (width, height) = ((width / 2).max(1), (height / 2).max(1));
+            skipped += 1;
+        }
+        // Halving (rounded down, at least 1) reaches 1 × 1 after ⌊log2 of the longer side⌋ steps.
+        let levels = if t.sampler.mipmap.is_none() { 1 } else { u32::BITS - width.max(height).leading_zeros() };
+        Fit { width, height, skipped, levels }
+    }
+
+    /// The uploaded levels' RGBA8 bytes.
+    fn bytes(&self) -> u64 {
+        (0..self.levels).map(|l| (self.width >> l).max(1) as u64 * (self.height >> l).max(1) as u64 * 4).sum()
+    }
+}
+
+/// Makes the texture's levels as `fit` has them, largest first, and hands each to `take` (its
+/// index among the uploaded levels, its RGBA8 texels, width, height) before making the next. The
+/// texture's own texels are the first level made; the second is made into a scratch level, and
+/// each after it over the one before in that scratch ([`half_in_place`]).
+fn each_level(
+    t: &Texture,
+    alpha: AlphaUse,
+    fit: Fit,
+    mut take: impl FnMut(u32, &[u8], u32, u32) -> Result<()>,
+) -> Result<()> {
     let (mut w, mut h) = (t.width as usize, t.height as usize);
-    let mut level = t.pixels.clone();
-    let mut chain = MipChain { levels: Vec::new(), width: t.width, height: t.height, skipped: 0 };
-    loop {
-        let fits = w <= max_side as usize && h <= max_side as usize;
-        if fits && chain.levels.is_empty() {
-            (chain.width, chain.height) = (w as u32, h as u32);
+    let mut scratch = Vec::new();
+    let made = fit.skipped + fit.levels;
+    for k in 0..made {
+        let level: &[u8] = if k == 0 { &t.pixels } else { &scratch };
+        if k >= fit.skipped {
+            take(k - fit.skipped, level, w as u32, h as u32)?;
         }
-        let last = (w == 1 && h == 1) || (fits && t.sampler.mipmap.is_none());
-        if fits && last {
-            chain.levels.push(level);
-            return chain;
+        if k + 1 == made {
+            break;
         }
-        let next = half(&level, w, h, t.color_space, alpha);
-        if fits {
-            chain.levels.push(level);
+        if k == 0 {
+            scratch = half(&t.pixels, w, h, t.color_space, alpha);
         } else {
-            chain.skipped += 1;
+            half_in_place(&mut scratch, w, h, t.color_space, alpha);
         }
-        level = next;
         (w, h) = ((w / 2).max(1), (h / 2).max(1));
+    }
+    Ok(())
+}
+
+/// How one level's texels are averaged into the next's.
+struct Halving {
+    /// The level's size, and the next's.
+    w: usize,
+    h: usize,
+    nw: usize,
+    nh: usize,
+    decode: fn(u8) -> f32,
+    encode: fn(f32) -> u8,
+    alpha: AlphaUse,
+    /// Each destination column's footprint along x (the same for every row).
+    xs: Vec<Vec<(usize, f32)>>,
+}
+
+fn unorm(c: f32) -> u8 {
+    (c * 255.0).round().clamp(0.0, 255.0) as u8
+}
+
+impl Halving {
+    fn new(w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) -> Self {
+        let (decode, encode): (fn(u8) -> f32, fn(f32) -> u8) = match color_space {
+            ColorSpace::Srgb => (srgb_to_linear, linear_to_srgb),
+            ColorSpace::Linear => (|c| c as f32 / 255.0, unorm),
+        };
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        let xs = (0..nw).map(|x| footprint(w, nw, x)).collect();
+        Halving { w, h, nw, nh, decode, encode, alpha, xs }
+    }
+
+    /// Destination texel (x, y): the weighted mean of its footprint in `above` along both axes
+    /// (weight = the product of the two), in linear light. `ys` is row y's footprint along y.
+    fn texel(&self, above: &[u8], ys: &[(usize, f32)], x: usize) -> [u8; 4] {
+        // Σ weight × colour, Σ weight × alpha × colour, Σ weight × alpha.
+        let (mut straight, mut premultiplied, mut coverage) = ([0.0f32; 3], [0.0f32; 3], 0.0f32);
+        for &(yy, wy) in ys {
+            for &(xx, wx) in &self.xs[x] {
+                let texel = &above[(yy * self.w + xx) * 4..][..4];
+                let weight = wx * wy;
+                // Alpha is linear in every colour space.
+                let a = texel[3] as f32 / 255.0;
+                for c in 0..3 {
+                    let v = (self.decode)(texel[c]);
+                    straight[c] += weight * v;
+                    premultiplied[c] += weight * a * v;
+                }
+                coverage += weight * a;
+            }
+        }
+        let colour = match self.alpha {
+            AlphaUse::Coverage if coverage > 0.0 => premultiplied.map(|v| v / coverage),
+            // Nothing covered (or alpha is no coverage): the plain mean.
+            _ => straight,
+        };
+        let mut out = [0u8; 4];
+        for c in 0..3 {
+            out[c] = (self.encode)(colour[c]);
+        }
+        out[3] = unorm(coverage);
+        out
     }
 }
 
 /// The level below `above` (w × h RGBA8 texels): each texel the weighted mean of its footprint's
 /// along both axes (weight = the product of the two), in linear light.
 fn half(above: &[u8], w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) -> Vec<u8> {
-    type Decode = fn(u8) -> f32;
-    type Encode = fn(f32) -> u8;
-    let unorm: Encode = |c| (c * 255.0).round().clamp(0.0, 255.0) as u8;
-    let (decode, encode): (Decode, Encode) = match color_space {
-        ColorSpace::Srgb => (srgb_to_linear, linear_to_srgb),
-        ColorSpace::Linear => (|c| c as f32 / 255.0, unorm),
-    };
-    let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
-    let mut level = vec![0u8; nw * nh * 4];
-    for y in 0..nh {
-        let ys = footprint(h, nh, y);
-        for x in 0..nw {
-            let xs = footprint(w, nw, x);
-            // Σ weight × colour, Σ weight × alpha × colour, Σ weight × alpha.
-            let (mut straight, mut premultiplied, mut coverage) = ([0.0f32; 3], [0.0f32; 3], 0.0f32);
-            for &(yy, wy) in &ys {
-                for &(xx, wx) in &xs {
-                    let texel = &above[(yy * w + xx) * 4..][..4];
-                    let weight = wx * wy;
-                    // Alpha is linear in every colour space.
-                    let a = texel[3] as f32 / 255.0;
-                    for c in 0..3 {
-                        let v = decode(texel[c]);
-                        straight[c] += weight * v;
-                        premultiplied[c] += weight * a * v;
-                    }
-                    coverage += weight * a;
-                }
-            }
-            let colour = match alpha {
-                AlphaUse::Coverage if coverage > 0.0 => premultiplied.map(|v| v / coverage),
-                // Nothing covered (or alpha is no coverage): the plain mean.
-                _ => straight,
-            };
-            let out = &mut level[(y * nw + x) * 4..][..4];
-            for c in 0..3 {
-                out[c] = encode(colour[c]);
-            }
-            out[3] = unorm(coverage);
+    let k = Halving::new(w, h, color_space, alpha);
+    let mut level = vec![0u8; k.nw * k.nh * 4];
+    for y in 0..k.nh {
+        let ys = footprint(k.h, k.nh, y);
+        for x in 0..k.nw {
+            level[(y * k.nw + x) * 4..][..4].copy_from_slice(&k.texel(above, &ys, x));
         }
     }
     level
+}
+
+/// [`half`] of `level` (w × h texels), written over it and truncated to the new size. In row
+/// order, destination texel i = y·nw + x is written after every texel it reads, and below every
+/// texel a later one reads: those start at row ⌊y'·h/nh⌋ ≥ y' and column ⌊x'·w/nw⌋ ≥ x' (each
+/// box at least a texel wide), so at texel y'·w + x' > i for a later (x', y'), as w ≥ nw.
+fn half_in_place(level: &mut Vec<u8>, w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) {
+    let k = Halving::new(w, h, color_space, alpha);
+    for y in 0..k.nh {
+        let ys = footprint(k.h, k.nh, y);
+        for x in 0..k.nw {
+            let texel = k.texel(level, &ys, x);
+            level[(y * k.nw + x) * 4..][..4].copy_from_slice(&texel);
+        }
+    }
+    level.truncate(k.nw * k.nh * 4);
 }
 
 /// The source texels that destination texel `x` covers along an axis of `n` source and `m`
@@ -307,8 +438,61 @@ mod tests {
         Texture { name: "t".into(), width: w, height: h, pixels, color_space, sampler: SamplerDesc::default() }
     }
 
+    /// A texture's levels as uploaded, collected.
+    struct MipChain {
+        levels: Vec<Vec<u8>>,
+        width: u32,
+        height: u32,
+        skipped: u32,
+    }
+
+    fn mip_chain(t: &Texture, alpha: AlphaUse, max_side: u32) -> MipChain {
+        let fit = Fit::of(t, max_side);
+        let mut levels = Vec::new();
+        each_level(t, alpha, fit, |level, texels, w, h| {
+            assert_eq!((level as usize, texels.len()), (levels.len(), w as usize * h as usize * 4));
+            levels.push(texels.to_vec());
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(levels.len() as u32, fit.levels);
+        assert_eq!(levels.iter().map(|l| l.len() as u64).sum::<u64>(), fit.bytes());
+        MipChain { levels, width: fit.width, height: fit.height, skipped: fit.skipped }
+    }
+
     fn levels(t: &Texture) -> Vec<Vec<u8>> {
         mip_chain(t, AlphaUse::Channel, u32::MAX).levels
+    }
+
+    /// A w × h texture of texels that differ (a hash of their index), alpha 0 in places.
+    fn noise(w: u32, h: u32, color_space: ColorSpace) -> Texture {
+        let px = (0..w * h * 4).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+        texture(w, h, px, color_space)
+    }
+
+    #[test]
+    fn a_level_made_over_the_one_above_equals_one_made_beside_it() {
+        for (w, h) in (1..24).flat_map(|w| (1..24).map(move |h| (w, h))) {
+            for (color_space, alpha) in [(ColorSpace::Srgb, AlphaUse::Coverage), (ColorSpace::Linear, AlphaUse::Channel)] {
+                let t = noise(w, h, color_space);
+                let beside = half(&t.pixels, w as usize, h as usize, color_space, alpha);
+                let mut over = t.pixels.clone();
+                half_in_place(&mut over, w as usize, h as usize, color_space, alpha);
+                assert_eq!(over, beside, "{w} × {h}, {color_space:?}, {alpha:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn each_level_is_the_half_of_the_one_above() {
+        let t = noise(37, 20, ColorSpace::Srgb);
+        let chain = mip_chain(&t, AlphaUse::Coverage, u32::MAX);
+        let sizes: Vec<(usize, usize)> = [(37, 20), (18, 10), (9, 5), (4, 2), (2, 1), (1, 1)].into();
+        assert_eq!(chain.levels.len(), sizes.len());
+        for (l, pair) in sizes.windows(2).enumerate() {
+            let (w, h) = pair[0];
+            assert_eq!(chain.levels[l + 1], half(&chain.levels[l], w, h, ColorSpace::Srgb, AlphaUse::Coverage), "level {}", l + 1);
+        }
     }
 
     /// w × h opaque linear texels, white where `white(x, y)`, else black.

@@ -181,38 +181,49 @@ pub fn copy_buffer(device: &Device, cmd: vk::CommandBuffer, src: &super::Buffer,
     unsafe { device.raw.cmd_copy_buffer(cmd, src.raw, dst.raw, &[region]) };
 }
 
-/// Records a copy of a buffer holding every mip level of `image`, level after level, rows tightly
-/// packed (`offsets[i]`: where level i starts), into the image (in TRANSFER_DST_OPTIMAL).
+/// Rows of one mip level of an image, tightly packed in a buffer from `offset`: a level whole, or
+/// the part of it that one staging buffer's worth holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LevelRows {
+    /// Where the first row starts in the buffer.
+    pub offset: u64,
+    pub level: u32,
+    /// The first row's index in the level, and how many rows follow it.
+    pub first_row: u32,
+    pub rows: u32,
+}
+
+/// Records copies of rows of `image`'s mip levels from a buffer into the image (in
+/// TRANSFER_DST_OPTIMAL), each part as [`LevelRows`] places it.
 pub fn copy_buffer_to_mips(
     device: &Device,
     cmd: vk::CommandBuffer,
     buffer: &super::Buffer,
     image: &super::Image,
-    offsets: &[u64],
+    parts: &[LevelRows],
 ) {
-    let regions: Vec<vk::BufferImageCopy> = offsets
+    let regions: Vec<vk::BufferImageCopy> = parts
         .iter()
-        .enumerate()
-        .map(|(level, &offset)| vk::BufferImageCopy {
-            buffer_offset: offset,
+        .map(|p| vk::BufferImageCopy {
+            buffer_offset: p.offset,
             buffer_row_length: 0,
             buffer_image_height: 0,
             image_subresource: vk::ImageSubresourceLayers {
                 aspect_mask: image.aspect(),
-                mip_level: level as u32,
+                mip_level: p.level,
                 base_array_layer: 0,
                 layer_count: 1,
             },
-            image_offset: vk::Offset3D::default(),
-            image_extent: vk::Extent3D {
-                width: (image.extent.width >> level).max(1),
-                height: (image.extent.height >> level).max(1),
-                depth: 1,
-            },
+            image_offset: vk::Offset3D { x: 0, y: p.first_row as i32, z: 0 },
+            image_extent: vk::Extent3D { width: (image.extent.width >> p.level).max(1), height: p.rows, depth: 1 },
         })
         .collect();
-    // SAFETY: `cmd` is recording; the buffer holds every level at its offset (the caller packed
-    // them), the image has those levels and is in TRANSFER_DST_OPTIMAL; both outlive the submission.
+    if regions.is_empty() {
+        return;
+    }
+    // SAFETY: `cmd` is recording; the buffer holds each part's rows at its offset (the caller
+    // packed them), the image has those levels and rows and is in TRANSFER_DST_OPTIMAL; both
+    // outlive the submission.
     unsafe { device.raw.cmd_copy_buffer_to_image(cmd, buffer.raw, image.raw, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &regions) };
 }
 

@@ -235,32 +235,45 @@ impl Buffer {
         &self.device
     }
 
-    /// The mapped range of the first `bytes` bytes as a flush or invalidate covers it: offsets and
-    /// sizes in whole nonCoherentAtomSize units, or to the end of the allocation.
-    fn mapped_range(&self, bytes: u64) -> Option<vk::MappedMemoryRange<'static>> {
+    /// The mapped range of `bytes` bytes from `offset` as a flush or invalidate covers it: offsets
+    /// and sizes in whole nonCoherentAtomSize units, or to the end of the allocation.
+    fn mapped_range(&self, offset: u64, bytes: u64) -> Option<vk::MappedMemoryRange<'static>> {
         let memory = self.memory.as_ref()?;
         if memory.flags.contains(vk::MemoryPropertyFlags::HOST_COHERENT) {
             return None;
         }
         let atom = self.device.capabilities.limits.non_coherent_atom_size.max(1);
-        let size = bytes.div_ceil(atom) * atom;
-        let size = if size >= memory.size { vk::WHOLE_SIZE } else { size };
-        Some(vk::MappedMemoryRange::default().memory(memory.raw).offset(0).size(size))
+        let start = offset / atom * atom;
+        let end = (offset + bytes).div_ceil(atom) * atom;
+        let size = if end >= memory.size { vk::WHOLE_SIZE } else { end - start };
+        Some(vk::MappedMemoryRange::default().memory(memory.raw).offset(start).size(size))
     }
 
     /// Copies `data` to the start of a host-visible buffer, before the submission that reads it.
     /// `&mut self`: nothing else may write the mapping meanwhile.
     pub fn write<T: bytemuck::Pod>(&mut self, data: &[T]) -> Result<()> {
-        let bytes: &[u8] = bytemuck::cast_slice(data);
+        self.write_at(0, bytemuck::cast_slice(data))
+    }
+
+    /// Copies `bytes` into a host-visible buffer from byte `offset` on, before the submission that
+    /// reads them: what a staging buffer reused for several copies is filled with.
+    pub fn write_at(&mut self, offset: u64, bytes: &[u8]) -> Result<()> {
         let ptr = self.mapped.ok_or_else(|| Error::Internal(format!("write to {}, which is not host-visible", self.name)))?;
-        if bytes.len() as u64 > self.size {
-            return Err(Error::Internal(format!("write of {} bytes to {}, a {}-byte buffer", bytes.len(), self.name, self.size)));
+        if offset.checked_add(bytes.len() as u64).is_none_or(|end| end > self.size) {
+            return Err(Error::Internal(format!(
+                "write of {} bytes at {offset} to {}, a {}-byte buffer",
+                bytes.len(),
+                self.name,
+                self.size
+            )));
         }
-        // SAFETY: `ptr` maps `size` bytes and the GPU is not using the range (callers write before submit).
-        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr, bytes.len()) };
+        // SAFETY: `ptr` maps `size` bytes, of which `offset..offset + len` lie inside (checked above),
+        // and the GPU is not using the range (callers write before the submit that reads it, or after
+        // the fence of the one that read it before).
+        unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), ptr.add(offset as usize), bytes.len()) };
         // Memory that is not HOST_COHERENT keeps host writes in the host's caches until they are
         // flushed; vkQueueSubmit then makes flushed writes visible to the device.
-        if let Some(range) = self.mapped_range(bytes.len() as u64) {
+        if let Some(range) = self.mapped_range(offset, bytes.len() as u64) {
             // SAFETY: the range lies in this buffer's mapped allocation, aligned as the spec asks.
             self.device.vk("vkFlushMappedMemoryRanges", unsafe { self.device.raw.flush_mapped_memory_ranges(&[range]) })?;
             self.device.host_cache_operations.flushes.fetch_add(1, Ordering::Relaxed);
@@ -277,7 +290,7 @@ impl Buffer {
         }
         // The GPU's writes reached memory (the fence, and the barrier to HOST_READ); memory that is
         // not HOST_COHERENT may still hold stale lines of it in the host's caches: invalidate them.
-        if let Some(range) = self.mapped_range(bytes as u64) {
+        if let Some(range) = self.mapped_range(0, bytes as u64) {
             // SAFETY: as in `write`; no host write to the range is pending.
             self.device
                 .vk("vkInvalidateMappedMemoryRanges", unsafe { self.device.raw.invalidate_mapped_memory_ranges(&[range]) })?;
