@@ -144,6 +144,47 @@ fn a_base_color_texture_multiplies_kd_texel_by_texel() {
     }
 }
 
+/// A texture larger than what the upload stages at once (64 MiB) arrives whole: a 4096 × 2048
+/// texture staged first leaves room for 2048 rows of the 4096 × 4096 one drawn (the four texels
+/// as 2048 × 2048 blocks), so its top half is copied in the first submission and its bottom half
+/// in a second, from the start of the staging buffer again.
+#[test]
+fn a_texture_larger_than_the_staging_buffer_is_copied_in_parts_that_meet() {
+    let side = 4096usize;
+    let sampler = Sampler {
+        wrap_s: Wrap::ClampToEdge,
+        wrap_t: Wrap::ClampToEdge,
+        mag: Filter::Nearest,
+        min: Filter::Nearest,
+        mipmap: None,
+    };
+    let blocks = (0..side * side).flat_map(|i| TEXELS[(i % side) / (side / 2) + 2 * ((i / side) / (side / 2))]).collect();
+    let first = Texture {
+        name: "texture 0".into(),
+        width: side as u32,
+        height: side as u32 / 2,
+        pixels: vec![255; side * side / 2 * 4],
+        color_space: ColorSpace::Srgb,
+        sampler,
+    };
+    let drawn = Texture {
+        name: "texture 1".into(),
+        width: side as u32,
+        height: side as u32,
+        pixels: blocks,
+        color_space: ColorSpace::Srgb,
+        sampler,
+    };
+    let inputs = illume::scene::MaterialInputs { base_color: Some(TextureRef::new(1)), ..Default::default() };
+    let m = material(inputs, DVec3::ZERO);
+    let kd = m.kd;
+    let pixels = render(&scene_with(m, true, [1.0; 4], vec![first, drawn]), ShadingMethod::Phong);
+    for (i, texel) in TEXELS.iter().enumerate() {
+        let want = kd * DVec3::new(srgb(texel[0]), srgb(texel[1]), srgb(texel[2]));
+        assert_near(&format!("block {i}"), quadrant(&pixels, i % 2, i / 2), want);
+    }
+}
+
 #[test]
 fn the_albedo_aov_is_kd_times_the_texel() {
     let inputs = illume::scene::MaterialInputs { base_color: Some(TextureRef::new(0)), ..Default::default() };

@@ -193,7 +193,14 @@ impl<'a> Staging<'a> {
     fn new(ctx: &'a Context, images: &'a [Image], bytes: u64) -> Result<Self> {
         let buffer =
             Buffer::new(&ctx.device, bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::Staging, "textures staging")?;
-        Ok(Staging { ctx, images, buffer, filled: 0, parts: images.iter().map(|_| Vec::new()).collect(), tracker: Tracker::default() })
+        Ok(Staging {
+            ctx,
+            images,
+            buffer,
+            filled: 0,
+            parts: images.iter().map(|_| Vec::new()).collect(),
+            tracker: Tracker::default(),
+        })
     }
 
     /// Stages level `level` of image `image`, `texels` (width × height RGBA8, rows tightly packed),
@@ -285,12 +292,7 @@ impl Fit {
 /// index among the uploaded levels, its RGBA8 texels, width, height) before making the next. The
 /// texture's own texels are the first level made; the second is made into a scratch level, and
 /// each after it over the one before in that scratch ([`half_in_place`]).
-fn each_level(
-    t: &Texture,
-    alpha: AlphaUse,
-    fit: Fit,
-    mut take: impl FnMut(u32, &[u8], u32, u32) -> Result<()>,
-) -> Result<()> {
+fn each_level(t: &Texture, alpha: AlphaUse, fit: Fit, mut take: impl FnMut(u32, &[u8], u32, u32) -> Result<()>) -> Result<()> {
     let (mut w, mut h) = (t.width as usize, t.height as usize);
     let mut scratch = Vec::new();
     let made = fit.skipped + fit.levels;
@@ -491,7 +493,12 @@ mod tests {
         assert_eq!(chain.levels.len(), sizes.len());
         for (l, pair) in sizes.windows(2).enumerate() {
             let (w, h) = pair[0];
-            assert_eq!(chain.levels[l + 1], half(&chain.levels[l], w, h, ColorSpace::Srgb, AlphaUse::Coverage), "level {}", l + 1);
+            assert_eq!(
+                chain.levels[l + 1],
+                half(&chain.levels[l], w, h, ColorSpace::Srgb, AlphaUse::Coverage),
+                "level {}",
+                l + 1
+            );
         }
     }
 
