@@ -4,16 +4,18 @@
 //!
 //! Mip levels are made on the host, each level a box average of the one above in linear light
 //! (sRGB texels decoded first, so that a checker averages to the grey it looks like from afar).
+//! The box is 2 texels wide along an even side and n / ⌊n/2⌋ along an odd one (3 for 3, 2.5 for
+//! 5: weights 0.4, 0.4, 0.2 | 0.2, 0.4, 0.4), so that every texel of a level counts in the next,
+//! the last row and column of an odd size included, as a linear blit's would. A texture larger
+//! than the device's maxImageDimension2D is halved the same way until it fits (its first mip
+//! levels are skipped), with a warning.
+//!
 //! Each level goes straight into the staging buffer as it is made: the base level from the scene's
 //! texels (borrowed, not copied), the level below it into one scratch level a quarter its size, and
 //! each level below that over the one above in the same scratch. The staging buffer holds at most
-//! [`STAGING_BYTES`]; textures larger than that are copied through it in turn, several submissions,
-//! so that an upload holds the scene's texels once, a quarter of the largest, the staging buffer
-//! and the images, whatever the textures' size. The box is 2 texels wide along an even side and
-//! n / ⌊n/2⌋ along an odd one (3 for 3, 2.5 for 5: weights 0.4, 0.4, 0.2 | 0.2, 0.4, 0.4), so that
-//! every texel of a level counts in the next, the last row and column of an odd size included, as a
-//! linear blit's would. A texture larger than the device's maxImageDimension2D is halved the same
-//! way until it fits (its first mip levels are skipped), with a warning.
+//! [`STAGING_BYTES`]; textures larger than that are copied through it in turn, in several
+//! submissions, so that an upload holds the scene's texels once, a quarter of the largest, the
+//! staging buffer and the images, whatever the textures' size.
 
 use crate::error::{Error, Result};
 use crate::gpu::interface::{MATERIAL_TEXTURES, MAX_TEXTURES};
@@ -27,9 +29,9 @@ use ash::vk;
 use std::collections::HashMap;
 
 /// The most bytes of texels staged at once. A scene's textures within it are staged whole and
-/// copied in one submission, as before any limit; larger ones pass through one buffer of this size,
-/// filled and copied in turn (a submission costs far less than filling 64 MiB).
-pub const STAGING_BYTES: u64 = 64 << 20;
+/// copied in one submission; larger ones pass through one buffer of this size, filled and copied
+/// in turn (a submission and its wait cost far less than filling 64 MiB).
+const STAGING_BYTES: u64 = 64 << 20;
 
 /// A scene's textures as the material-input shaders sample them.
 pub struct GpuTextures {
@@ -314,6 +316,10 @@ fn each_level(t: &Texture, alpha: AlphaUse, fit: Fit, mut take: impl FnMut(u32, 
     Ok(())
 }
 
+/// An 8-bit code to linear light, and back.
+type Decode = fn(u8) -> f32;
+type Encode = fn(f32) -> u8;
+
 /// How one level's texels are averaged into the next's.
 struct Halving {
     /// The level's size, and the next's.
@@ -321,8 +327,8 @@ struct Halving {
     h: usize,
     nw: usize,
     nh: usize,
-    decode: fn(u8) -> f32,
-    encode: fn(f32) -> u8,
+    decode: Decode,
+    encode: Encode,
     alpha: AlphaUse,
     /// Each destination column's footprint along x (the same for every row).
     xs: Vec<Vec<(usize, f32)>>,
@@ -334,7 +340,7 @@ fn unorm(c: f32) -> u8 {
 
 impl Halving {
     fn new(w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) -> Self {
-        let (decode, encode): (fn(u8) -> f32, fn(f32) -> u8) = match color_space {
+        let (decode, encode): (Decode, Encode) = match color_space {
             ColorSpace::Srgb => (srgb_to_linear, linear_to_srgb),
             ColorSpace::Linear => (|c| c as f32 / 255.0, unorm),
         };
