@@ -11,11 +11,11 @@
 //! levels are skipped), with a warning.
 //!
 //! Each level goes straight into the staging buffer as it is made: the base level from the scene's
-//! texels (borrowed, not copied), the level below it into one scratch level a quarter its size, and
-//! each level below that over the one above in the same scratch. The staging buffer holds at most
+//! texels (borrowed, not copied), each level below row by row, keeping only the few rows of each
+//! level that the next one still reads ([`each_level`]). The staging buffer holds at most
 //! [`STAGING_BYTES`]; textures larger than that are copied through it in turn, in several
-//! submissions, so that an upload holds the scene's texels once, a quarter of the largest, the
-//! staging buffer and the images, whatever the textures' size.
+//! submissions, so that an upload holds the scene's texels once, the staging buffer and the
+//! images, whatever the textures' size.
 
 use crate::error::{Error, Result};
 use crate::gpu::interface::{MATERIAL_TEXTURES, MAX_TEXTURES};
@@ -123,7 +123,9 @@ impl GpuTextures {
         let mut staging = Staging::new(ctx, &images, total.min(STAGING_BYTES.max(widest)))?;
         for (i, (t, fit)) in all.iter().zip(&fits).enumerate() {
             let alpha = alpha.get(i).copied().unwrap_or(AlphaUse::Channel);
-            each_level(t, alpha, *fit, |level, texels, width, height| staging.level(i, level, texels, width, height))?;
+            each_level(t, alpha, *fit, |level, first_row, texels, width, rows| {
+                staging.rows(i, level, first_row, texels, width, rows)
+            })?;
         }
         staging.finish()?;
         Ok(GpuTextures { images, samplers, sampler_of, warnings })
@@ -205,9 +207,11 @@ impl<'a> Staging<'a> {
         })
     }
 
-    /// Stages level `level` of image `image`, `texels` (width × height RGBA8, rows tightly packed),
-    /// as many rows at a time as the buffer has room for, submitting what it holds when it is full.
-    fn level(&mut self, image: usize, level: u32, texels: &[u8], width: u32, height: u32) -> Result<()> {
+    /// Stages rows `first_row..first_row + height` of level `level` of image `image`, `texels`
+    /// (width × height RGBA8, rows tightly packed), as many rows at a time as the buffer has room
+    /// for, submitting what it holds when it is full. A part that continues the one staged just
+    /// before it (the next rows of the same level, right after it in the buffer) extends that one.
+    fn rows(&mut self, image: usize, level: u32, first_row: u32, texels: &[u8], width: u32, height: u32) -> Result<()> {
         let row = width as u64 * 4;
         if row > self.buffer.size {
             return Err(Error::Internal(format!("a {row}-byte row is wider than the {}-byte texture staging", self.buffer.size)));
@@ -222,7 +226,16 @@ impl<'a> Staging<'a> {
             let rows = room.min((height - y) as u64) as u32;
             let bytes = &texels[(y as u64 * row) as usize..((y + rows) as u64 * row) as usize];
             self.buffer.write_at(self.filled, bytes)?;
-            self.parts[image].push(LevelRows { offset: self.filled, level, first_row: y, rows });
+            let part = LevelRows { offset: self.filled, level, first_row: first_row + y, rows };
+            match self.parts[image].last_mut() {
+                Some(last)
+                    if (last.level, last.first_row + last.rows) == (level, part.first_row)
+                        && last.offset + last.rows as u64 * row == part.offset =>
+                {
+                    last.rows += rows
+                }
+                _ => self.parts[image].push(part),
+            }
             self.filled += bytes.len() as u64;
             y += rows;
         }
@@ -290,30 +303,83 @@ impl Fit {
     }
 }
 
-/// Makes the texture's levels as `fit` has them, largest first, and hands each to `take` (its
-/// index among the uploaded levels, its RGBA8 texels, width, height) before making the next. The
-/// texture's own texels are the first level made; the second is made into a scratch level, and
-/// each after it over the one before in that scratch ([`half_in_place`]).
-fn each_level(t: &Texture, alpha: AlphaUse, fit: Fit, mut take: impl FnMut(u32, &[u8], u32, u32) -> Result<()>) -> Result<()> {
+/// Makes the texture's levels as `fit` has them and hands them to `take` row by row as they are
+/// made (level index among the uploaded ones, first row, RGBA8 texels of whole rows, width, rows):
+/// the texture's own texels whole, then each level below one row at a time. A row is made as soon
+/// as the rows of the level above that it reads are, and a level keeps only the rows the level
+/// below still reads (at most a few: a box is at most 3 rows tall), so that no level is held whole
+/// but the texture's own.
+fn each_level(
+    t: &Texture,
+    alpha: AlphaUse,
+    fit: Fit,
+    mut take: impl FnMut(u32, u32, &[u8], u32, u32) -> Result<()>,
+) -> Result<()> {
+    let made = (fit.skipped + fit.levels) as usize;
+    let uploaded = |k: usize| (k >= fit.skipped as usize).then(|| k as u32 - fit.skipped);
+    if let Some(level) = uploaded(0) {
+        take(level, 0, &t.pixels, t.width, t.height)?;
+    }
+    // levels[k - 1]: level k, made from level k - 1 (the texture's texels for k = 1).
     let (mut w, mut h) = (t.width as usize, t.height as usize);
-    let mut scratch = Vec::new();
-    let made = fit.skipped + fit.levels;
-    for k in 0..made {
-        let level: &[u8] = if k == 0 { &t.pixels } else { &scratch };
-        if k >= fit.skipped {
-            take(k - fit.skipped, level, w as u32, h as u32)?;
+    let mut levels = Vec::new();
+    for _ in 1..made {
+        let halving = Halving::new(w, h, t.color_space, alpha);
+        (w, h) = (halving.nw, halving.nh);
+        levels.push(Rows { halving, first: 0, kept: Vec::new(), made: 0 });
+    }
+    let Some(rows_of_level_1) = levels.first().map(|l| l.halving.nh) else { return Ok(()) };
+    for _ in 0..rows_of_level_1 {
+        // One more row of level 1, then as many rows of each level below as the rows above allow.
+        for k in 1..made {
+            let (above, below) = levels.split_at_mut(k - 1);
+            let (mut above, level) = (above.last_mut(), &mut below[0]);
+            let (src, first, ready, until) = match &above {
+                // Level 1 reads the texture's texels, all there: one row of it per pass.
+                None => (&t.pixels[..], 0, usize::MAX, level.made + 1),
+                Some(a) => (&a.kept[..], a.first, a.made, level.halving.nh),
+            };
+            while level.made < until.min(level.halving.nh) {
+                let y = level.made;
+                let ys = footprint(level.halving.h, level.halving.nh, y);
+                if ys.iter().any(|&(row, _)| row >= ready) {
+                    break;
+                }
+                let row: Vec<u8> = (0..level.halving.nw).flat_map(|x| level.halving.texel(src, first, &ys, x)).collect();
+                if let Some(l) = uploaded(k) {
+                    take(l, y as u32, &row, level.halving.nw as u32, 1)?;
+                }
+                level.made += 1;
+                if k + 1 < made {
+                    level.kept.extend_from_slice(&row);
+                }
+            }
+            // Drop the rows of the level above that this level's next row no longer reads.
+            if let Some(a) = above.as_mut() {
+                let needed = if level.made < level.halving.nh {
+                    footprint(level.halving.h, level.halving.nh, level.made)[0].0
+                } else {
+                    a.made
+                };
+                let row_bytes = a.halving.nw * 4;
+                let drop = needed.saturating_sub(a.first).min(a.kept.len() / row_bytes);
+                a.kept.drain(..drop * row_bytes);
+                a.first += drop;
+            }
         }
-        if k + 1 == made {
-            break;
-        }
-        if k == 0 {
-            scratch = half(&t.pixels, w, h, t.color_space, alpha);
-        } else {
-            half_in_place(&mut scratch, w, h, t.color_space, alpha);
-        }
-        (w, h) = ((w / 2).max(1), (h / 2).max(1));
     }
     Ok(())
+}
+
+/// A level made row by row: what makes it from the level above, and the rows of it kept for the
+/// level below.
+struct Rows {
+    halving: Halving,
+    /// The index of the first kept row, and the kept rows (RGBA8, whole rows).
+    first: usize,
+    kept: Vec<u8>,
+    /// Rows made so far.
+    made: usize,
 }
 
 /// An 8-bit code to linear light, and back.
@@ -350,13 +416,14 @@ impl Halving {
     }
 
     /// Destination texel (x, y): the weighted mean of its footprint in `above` along both axes
-    /// (weight = the product of the two), in linear light. `ys` is row y's footprint along y.
-    fn texel(&self, above: &[u8], ys: &[(usize, f32)], x: usize) -> [u8; 4] {
+    /// (weight = the product of the two), in linear light. `ys` is row y's footprint along y;
+    /// `above` holds the level's rows from row `first` on.
+    fn texel(&self, above: &[u8], first: usize, ys: &[(usize, f32)], x: usize) -> [u8; 4] {
         // Σ weight × colour, Σ weight × alpha × colour, Σ weight × alpha.
         let (mut straight, mut premultiplied, mut coverage) = ([0.0f32; 3], [0.0f32; 3], 0.0f32);
         for &(yy, wy) in ys {
             for &(xx, wx) in &self.xs[x] {
-                let texel = &above[(yy * self.w + xx) * 4..][..4];
+                let texel = &above[((yy - first) * self.w + xx) * 4..][..4];
                 let weight = wx * wy;
                 // Alpha is linear in every colour space.
                 let a = texel[3] as f32 / 255.0;
@@ -380,36 +447,6 @@ impl Halving {
         out[3] = unorm(coverage);
         out
     }
-}
-
-/// The level below `above` (w × h RGBA8 texels): each texel the weighted mean of its footprint's
-/// along both axes (weight = the product of the two), in linear light.
-fn half(above: &[u8], w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) -> Vec<u8> {
-    let k = Halving::new(w, h, color_space, alpha);
-    let mut level = vec![0u8; k.nw * k.nh * 4];
-    for y in 0..k.nh {
-        let ys = footprint(k.h, k.nh, y);
-        for x in 0..k.nw {
-            level[(y * k.nw + x) * 4..][..4].copy_from_slice(&k.texel(above, &ys, x));
-        }
-    }
-    level
-}
-
-/// [`half`] of `level` (w × h texels), written over it and truncated to the new size. In row
-/// order, destination texel i = y·nw + x is written after every texel it reads, and below every
-/// texel a later one reads: those start at row ⌊y'·h/nh⌋ ≥ y' and column ⌊x'·w/nw⌋ ≥ x' (each
-/// box at least a texel wide), so at texel y'·w + x' > i for a later (x', y'), as w ≥ nw.
-fn half_in_place(level: &mut Vec<u8>, w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) {
-    let k = Halving::new(w, h, color_space, alpha);
-    for y in 0..k.nh {
-        let ys = footprint(k.h, k.nh, y);
-        for x in 0..k.nw {
-            let texel = k.texel(level, &ys, x);
-            level[(y * k.nw + x) * 4..][..4].copy_from_slice(&texel);
-        }
-    }
-    level.truncate(k.nw * k.nh * 4);
 }
 
 /// The source texels that destination texel `x` covers along an axis of `n` source and `m`
@@ -456,10 +493,16 @@ mod tests {
 
     fn mip_chain(t: &Texture, alpha: AlphaUse, max_side: u32) -> MipChain {
         let fit = Fit::of(t, max_side);
-        let mut levels = Vec::new();
-        each_level(t, alpha, fit, |level, texels, w, h| {
-            assert_eq!((level as usize, texels.len()), (levels.len(), w as usize * h as usize * 4));
-            levels.push(texels.to_vec());
+        let mut levels: Vec<Vec<u8>> = Vec::new();
+        each_level(t, alpha, fit, |level, first_row, texels, w, rows| {
+            assert_eq!(texels.len(), w as usize * rows as usize * 4);
+            if level as usize == levels.len() {
+                levels.push(Vec::new());
+            }
+            // Each level's rows in order, after the levels above began.
+            let l = &mut levels[level as usize];
+            assert_eq!(l.len(), first_row as usize * w as usize * 4, "level {level} row {first_row}");
+            l.extend_from_slice(texels);
             Ok(())
         })
         .unwrap();
@@ -478,15 +521,24 @@ mod tests {
         texture(w, h, px, color_space)
     }
 
+    /// The level below `above` (w × h texels), made whole: what the rows made one by one must equal.
+    fn half(above: &[u8], w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) -> Vec<u8> {
+        let k = Halving::new(w, h, color_space, alpha);
+        let k = &k;
+        (0..k.nh).flat_map(|y| (0..k.nw).flat_map(move |x| k.texel(above, 0, &footprint(h, k.nh, y), x))).collect()
+    }
+
     #[test]
-    fn a_level_made_over_the_one_above_equals_one_made_beside_it() {
+    fn levels_made_row_by_row_are_the_halves_of_the_levels_above() {
         for (w, h) in (1..24).flat_map(|w| (1..24).map(move |h| (w, h))) {
             for (color_space, alpha) in [(ColorSpace::Srgb, AlphaUse::Coverage), (ColorSpace::Linear, AlphaUse::Channel)] {
                 let t = noise(w, h, color_space);
-                let beside = half(&t.pixels, w as usize, h as usize, color_space, alpha);
-                let mut over = t.pixels.clone();
-                half_in_place(&mut over, w as usize, h as usize, color_space, alpha);
-                assert_eq!(over, beside, "{w} × {h}, {color_space:?}, {alpha:?}");
+                let chain = mip_chain(&t, alpha, u32::MAX);
+                let (mut lw, mut lh) = (w as usize, h as usize);
+                for l in 1..chain.levels.len() {
+                    assert_eq!(chain.levels[l], half(&chain.levels[l - 1], lw, lh, color_space, alpha), "{w} × {h} level {l}");
+                    (lw, lh) = ((lw / 2).max(1), (lh / 2).max(1));
+                }
             }
         }
     }
