@@ -3,22 +3,35 @@
 //! material-input shaders bind (`material_textures`, the white texel in a slot without a texture).
 //!
 //! Mip levels are made on the host, each level a box average of the one above in linear light
-//! (sRGB texels decoded first, so that a checker averages to the grey it looks like from afar), and
-//! copied with the base level in one transfer. The box is 2 texels wide along an even side and
-//! n / ⌊n/2⌋ along an odd one (3 for 3, 2.5 for 5: weights 0.4, 0.4, 0.2 | 0.2, 0.4, 0.4), so that
-//! every texel of a level counts in the next, the last row and column of an odd size included, as a
-//! linear blit's would. A texture larger than the device's maxImageDimension2D is halved the same
-//! way until it fits (its first mip levels are skipped), with a warning.
+//! (sRGB texels decoded first, so that a checker averages to the grey it looks like from afar).
+//! The box is 2 texels wide along an even side and n / ⌊n/2⌋ along an odd one (3 for 3, 2.5 for
+//! 5: weights 0.4, 0.4, 0.2 | 0.2, 0.4, 0.4), so that every texel of a level counts in the next,
+//! the last row and column of an odd size included, as a linear blit's would. A texture larger
+//! than the device's maxImageDimension2D is halved the same way until it fits (its first mip
+//! levels are skipped), with a warning.
+//!
+//! Each level goes straight into the staging buffer as it is made: the base level from the scene's
+//! texels (borrowed, not copied), each level below row by row, keeping only the few rows of each
+//! level that the next one still reads ([`each_level`]). The staging buffer holds at most
+//! [`STAGING_BYTES`]; textures larger than that are copied through it in turn, in several
+//! submissions, so that an upload holds the scene's texels once, the staging buffer and the
+//! images, whatever the textures' size.
 
 use crate::error::{Error, Result};
 use crate::gpu::interface::{MATERIAL_TEXTURES, MAX_TEXTURES};
 use crate::renderer::Context;
 use crate::scene::surface::{ColorSpace, Filter, Sampler as SamplerDesc, Wrap};
 use crate::scene::Texture;
+use crate::vulkan::commands::{copy_buffer_to_mips, LevelRows};
 use crate::vulkan::memory::MemoryLocation;
 use crate::vulkan::{Access, Buffer, Image, Sampler, Tracker, Use};
 use ash::vk;
 use std::collections::HashMap;
+
+/// The most bytes of texels staged at once. A scene's textures within it are staged whole and
+/// copied in one submission; larger ones pass through one buffer of this size, filled and copied
+/// in turn (a submission and its wait cost far less than filling 64 MiB).
+const STAGING_BYTES: u64 = 64 << 20;
 
 /// A scene's textures as the material-input shaders sample them.
 pub struct GpuTextures {
@@ -72,18 +85,18 @@ impl GpuTextures {
         let mut known: HashMap<SamplerDesc, usize> = HashMap::new();
         let mut sampler_of = Vec::new();
         let mut images = Vec::new();
-        let mut levels = Vec::new();
+        let mut fits = Vec::new();
         let mut warnings = Vec::new();
         // The effective limit (VUID-VkImageCreateInfo-extent-02252: an image's width and height are
         // at most maxImageDimension2D).
         let max_side = device.capabilities.limits.max_image_dimension2_d;
-        for (i, t) in all.iter().enumerate() {
-            let chain = mip_chain(t, alpha.get(i).copied().unwrap_or(AlphaUse::Channel), max_side);
-            if chain.skipped > 0 {
+        for t in &all {
+            let fit = Fit::of(t, max_side);
+            if fit.skipped > 0 {
                 let line = format!(
                     "{}: {} × {} texels is larger than the device's maxImageDimension2D ({max_side}) allows; \
                      uploaded at {} × {} (its first {} mip levels left out)",
-                    t.name, t.width, t.height, chain.width, chain.height, chain.skipped
+                    t.name, t.width, t.height, fit.width, fit.height, fit.skipped
                 );
                 log::warn!("{line}");
                 warnings.push(line);
@@ -93,50 +106,28 @@ impl GpuTextures {
                 ColorSpace::Srgb => vk::Format::R8G8B8A8_SRGB,
                 ColorSpace::Linear => vk::Format::R8G8B8A8_UNORM,
             };
-            let extent = vk::Extent2D { width: chain.width, height: chain.height };
+            let extent = vk::Extent2D { width: fit.width, height: fit.height };
             let usage = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
-            let chain = chain.levels;
-            images.push(Image::with_mips(device, extent, format, usage, chain.len() as u32, &t.name)?);
+            images.push(Image::with_mips(device, extent, format, usage, fit.levels, &t.name)?);
             let next = samplers.len();
             let index = *known.entry(t.sampler).or_insert(next);
             if index == next {
                 samplers.push(Sampler::new(device, &sampler_info(&t.sampler), &format!("sampler of {}", t.name))?);
             }
             sampler_of.push(index);
-            levels.push(chain);
+            fits.push(fit);
         }
-        // One staging buffer holding every level of every texture.
-        let mut bytes = Vec::new();
-        let mut offsets = Vec::new();
-        for chain in &levels {
-            let mut mine = Vec::new();
-            for level in chain {
-                mine.push(bytes.len() as u64);
-                bytes.extend_from_slice(level);
-            }
-            offsets.push(mine);
+        let total: u64 = fits.iter().map(Fit::bytes).sum();
+        // At least one row of the widest level: rows are never split.
+        let widest = fits.iter().map(|f| f.width as u64 * 4).max().unwrap_or(4);
+        let mut staging = Staging::new(ctx, &images, total.min(STAGING_BYTES.max(widest)))?;
+        for (i, (t, fit)) in all.iter().zip(&fits).enumerate() {
+            let alpha = alpha.get(i).copied().unwrap_or(AlphaUse::Channel);
+            each_level(t, alpha, *fit, |level, first_row, texels, width, rows| {
+                staging.rows(i, level, first_row, texels, width, rows)
+            })?;
         }
-        let mut staging = Buffer::new(
-            device,
-            bytes.len() as u64,
-            vk::BufferUsageFlags::TRANSFER_SRC,
-            MemoryLocation::Staging,
-            "textures staging",
-        )?;
-        staging.write(&bytes)?;
-        ctx.submit("upload textures", |cmd| {
-            let mut tracker = Tracker::default();
-            let writes: Vec<Use> = images.iter().map(|i| Use::image(i, Access::TransferWrite)).collect();
-            tracker.transition(device, cmd, "texture upload", &writes);
-            for (image, offsets) in images.iter().zip(&offsets) {
-                crate::vulkan::commands::copy_buffer_to_mips(device, cmd, &staging, image, offsets);
-            }
-            // The layout the fragment shaders sample in. Frames do not list textures among their
-            // passes' uses: nothing writes them again, and this submission completes (the submit
-            // waits) before any frame samples them.
-            let reads: Vec<Use> = images.iter().map(|i| Use::image(i, Access::FragmentShaderSampledRead)).collect();
-            tracker.transition(device, cmd, "texture upload", &reads);
-        })?;
+        staging.finish()?;
         Ok(GpuTextures { images, samplers, sampler_of, warnings })
     }
 
@@ -188,89 +179,274 @@ fn sampler_info(s: &SamplerDesc) -> vk::SamplerCreateInfo<'static> {
         .max_lod(max_lod)
 }
 
-/// A texture's levels as uploaded.
-struct MipChain {
-    /// The RGBA8 levels, largest first, each half the size of the one before (rounded down).
-    levels: Vec<Vec<u8>>,
-    /// The first level's size.
+/// The upload's staging buffer and the copies recorded from it that wait for their submission.
+struct Staging<'a> {
+    ctx: &'a Context,
+    /// The images being uploaded, each texture's and the white texel's.
+    images: &'a [Image],
+    buffer: Buffer,
+    /// Bytes of `buffer` filled since the last submission.
+    filled: u64,
+    /// Per image, the rows in `buffer` waiting to be copied.
+    parts: Vec<Vec<LevelRows>>,
+    /// The images' layouts and writes, across submissions.
+    tracker: Tracker,
+}
+
+impl<'a> Staging<'a> {
+    fn new(ctx: &'a Context, images: &'a [Image], bytes: u64) -> Result<Self> {
+        let buffer =
+            Buffer::new(&ctx.device, bytes, vk::BufferUsageFlags::TRANSFER_SRC, MemoryLocation::Staging, "textures staging")?;
+        Ok(Staging {
+            ctx,
+            images,
+            buffer,
+            filled: 0,
+            parts: images.iter().map(|_| Vec::new()).collect(),
+            tracker: Tracker::default(),
+        })
+    }
+
+    /// Stages rows `first_row..first_row + height` of level `level` of image `image`, `texels`
+    /// (width × height RGBA8, rows tightly packed), as many rows at a time as the buffer has room
+    /// for, submitting what it holds when it is full. A part that continues the one staged just
+    /// before it (the next rows of the same level, right after it in the buffer) extends that one.
+    fn rows(&mut self, image: usize, level: u32, first_row: u32, texels: &[u8], width: u32, height: u32) -> Result<()> {
+        let row = width as u64 * 4;
+        if row > self.buffer.size {
+            return Err(Error::Internal(format!("a {row}-byte row is wider than the {}-byte texture staging", self.buffer.size)));
+        }
+        let mut y = 0;
+        while y < height {
+            let room = (self.buffer.size - self.filled) / row;
+            if room == 0 {
+                self.submit(false)?;
+                continue;
+            }
+            let rows = room.min((height - y) as u64) as u32;
+            let bytes = &texels[(y as u64 * row) as usize..((y + rows) as u64 * row) as usize];
+            self.buffer.write_at(self.filled, bytes)?;
+            let part = LevelRows { offset: self.filled, level, first_row: first_row + y, rows };
+            match self.parts[image].last_mut() {
+                Some(last)
+                    if (last.level, last.first_row + last.rows) == (level, part.first_row)
+                        && last.offset + last.rows as u64 * row == part.offset =>
+                {
+                    last.rows += rows
+                }
+                _ => self.parts[image].push(part),
+            }
+            self.filled += bytes.len() as u64;
+            y += rows;
+        }
+        Ok(())
+    }
+
+    /// Submits the last copies and leaves every image in the layout sampling reads.
+    fn finish(mut self) -> Result<()> {
+        self.submit(true)
+    }
+
+    /// Records and submits the copies of what the buffer holds (waiting for them: the buffer is
+    /// filled again next), after the images' move to TRANSFER_DST_OPTIMAL (the first submission)
+    /// or a barrier after the copies before; the last also moves them to the layout sampling reads.
+    fn submit(&mut self, last: bool) -> Result<()> {
+        let Staging { ctx, images, buffer, parts, tracker, .. } = self;
+        let device = &ctx.device;
+        ctx.submit("upload textures", |cmd| {
+            let writes: Vec<Use> = images.iter().map(|i| Use::image(i, Access::TransferWrite)).collect();
+            tracker.transition(device, cmd, "texture upload", &writes);
+            for (image, parts) in images.iter().zip(parts.iter()) {
+                copy_buffer_to_mips(device, cmd, buffer, image, parts);
+            }
+            if last {
+                // The layout the fragment shaders sample in. Frames do not list textures among their
+                // passes' uses: nothing writes them again, and this submission completes (the submit
+                // waits) before any frame samples them.
+                let reads: Vec<Use> = images.iter().map(|i| Use::image(i, Access::FragmentShaderSampledRead)).collect();
+                tracker.transition(device, cmd, "texture upload", &reads);
+            }
+        })?;
+        self.parts.iter_mut().for_each(Vec::clear);
+        self.filled = 0;
+        Ok(())
+    }
+}
+
+/// How a texture is uploaded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Fit {
+    /// The first level's size: the texture's, halved until no side exceeds the device's limit.
     width: u32,
     height: u32,
     /// How many halvings of the texture were left out to fit the device.
     skipped: u32,
+    /// How many levels are uploaded: down to 1 × 1 when the sampler uses mipmaps, else one.
+    levels: u32,
 }
 
-/// The texture's levels: its largest level no side of which exceeds `max_side` (the texture itself
-/// where it fits), then, when its sampler uses mipmaps, each half-size level down to 1 × 1.
-fn mip_chain(t: &Texture, alpha: AlphaUse, max_side: u32) -> MipChain {
-    let (mut w, mut h) = (t.width as usize, t.height as usize);
-    let mut level = t.pixels.clone();
-    let mut chain = MipChain { levels: Vec::new(), width: t.width, height: t.height, skipped: 0 };
-    loop {
-        let fits = w <= max_side as usize && h <= max_side as usize;
-        if fits && chain.levels.is_empty() {
-            (chain.width, chain.height) = (w as u32, h as u32);
+impl Fit {
+    fn of(t: &Texture, max_side: u32) -> Fit {
+        let (mut width, mut height, mut skipped) = (t.width.max(1), t.height.max(1), 0);
+        while (width > max_side || height > max_side) && (width, height) != (1, 1) {
+            (width, height) = ((width / 2).max(1), (height / 2).max(1));
+            skipped += 1;
         }
-        let last = (w == 1 && h == 1) || (fits && t.sampler.mipmap.is_none());
-        if fits && last {
-            chain.levels.push(level);
-            return chain;
-        }
-        let next = half(&level, w, h, t.color_space, alpha);
-        if fits {
-            chain.levels.push(level);
-        } else {
-            chain.skipped += 1;
-        }
-        level = next;
-        (w, h) = ((w / 2).max(1), (h / 2).max(1));
+        // Halving (rounded down, at least 1) reaches 1 × 1 after ⌊log2 of the longer side⌋ steps.
+        let levels = if t.sampler.mipmap.is_none() { 1 } else { u32::BITS - width.max(height).leading_zeros() };
+        Fit { width, height, skipped, levels }
+    }
+
+    /// The uploaded levels' RGBA8 bytes.
+    fn bytes(&self) -> u64 {
+        (0..self.levels).map(|l| (self.width >> l).max(1) as u64 * (self.height >> l).max(1) as u64 * 4).sum()
     }
 }
 
-/// The level below `above` (w × h RGBA8 texels): each texel the weighted mean of its footprint's
-/// along both axes (weight = the product of the two), in linear light.
-fn half(above: &[u8], w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) -> Vec<u8> {
-    type Decode = fn(u8) -> f32;
-    type Encode = fn(f32) -> u8;
-    let unorm: Encode = |c| (c * 255.0).round().clamp(0.0, 255.0) as u8;
-    let (decode, encode): (Decode, Encode) = match color_space {
-        ColorSpace::Srgb => (srgb_to_linear, linear_to_srgb),
-        ColorSpace::Linear => (|c| c as f32 / 255.0, unorm),
-    };
-    let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
-    let mut level = vec![0u8; nw * nh * 4];
-    for y in 0..nh {
-        let ys = footprint(h, nh, y);
-        for x in 0..nw {
-            let xs = footprint(w, nw, x);
-            // Σ weight × colour, Σ weight × alpha × colour, Σ weight × alpha.
-            let (mut straight, mut premultiplied, mut coverage) = ([0.0f32; 3], [0.0f32; 3], 0.0f32);
-            for &(yy, wy) in &ys {
-                for &(xx, wx) in &xs {
-                    let texel = &above[(yy * w + xx) * 4..][..4];
-                    let weight = wx * wy;
-                    // Alpha is linear in every colour space.
-                    let a = texel[3] as f32 / 255.0;
-                    for c in 0..3 {
-                        let v = decode(texel[c]);
-                        straight[c] += weight * v;
-                        premultiplied[c] += weight * a * v;
-                    }
-                    coverage += weight * a;
+/// Makes the texture's levels as `fit` has them and hands them to `take` row by row as they are
+/// made (level index among the uploaded ones, first row, RGBA8 texels of whole rows, width, rows):
+/// the texture's own texels whole, then each level below one row at a time. A row is made as soon
+/// as the rows of the level above that it reads are, and a level keeps only the rows the level
+/// below still reads (at most a few: a box is at most 3 rows tall), so that no level is held whole
+/// but the texture's own.
+fn each_level(
+    t: &Texture,
+    alpha: AlphaUse,
+    fit: Fit,
+    mut take: impl FnMut(u32, u32, &[u8], u32, u32) -> Result<()>,
+) -> Result<()> {
+    let made = (fit.skipped + fit.levels) as usize;
+    let uploaded = |k: usize| (k >= fit.skipped as usize).then(|| k as u32 - fit.skipped);
+    if let Some(level) = uploaded(0) {
+        take(level, 0, &t.pixels, t.width, t.height)?;
+    }
+    // levels[k - 1]: level k, made from level k - 1 (the texture's texels for k = 1).
+    let (mut w, mut h) = (t.width as usize, t.height as usize);
+    let mut levels = Vec::new();
+    for _ in 1..made {
+        let halving = Halving::new(w, h, t.color_space, alpha);
+        (w, h) = (halving.nw, halving.nh);
+        levels.push(Rows { halving, first: 0, kept: Vec::new(), made: 0 });
+    }
+    let Some(rows_of_level_1) = levels.first().map(|l| l.halving.nh) else { return Ok(()) };
+    for _ in 0..rows_of_level_1 {
+        // One more row of level 1, then as many rows of each level below as the rows above allow.
+        for k in 1..made {
+            let (above, below) = levels.split_at_mut(k - 1);
+            let (mut above, level) = (above.last_mut(), &mut below[0]);
+            let (src, first, ready, until) = match &above {
+                // Level 1 reads the texture's texels, all there: one row of it per pass.
+                None => (&t.pixels[..], 0, usize::MAX, level.made + 1),
+                Some(a) => (&a.kept[..], a.first, a.made, level.halving.nh),
+            };
+            while level.made < until.min(level.halving.nh) {
+                let y = level.made;
+                let ys = footprint(level.halving.h, level.halving.nh, y);
+                if ys.iter().any(|&(row, _)| row >= ready) {
+                    break;
+                }
+                let row: Vec<u8> = (0..level.halving.nw).flat_map(|x| level.halving.texel(src, first, &ys, x)).collect();
+                if let Some(l) = uploaded(k) {
+                    take(l, y as u32, &row, level.halving.nw as u32, 1)?;
+                }
+                level.made += 1;
+                if k + 1 < made {
+                    level.kept.extend_from_slice(&row);
                 }
             }
-            let colour = match alpha {
-                AlphaUse::Coverage if coverage > 0.0 => premultiplied.map(|v| v / coverage),
-                // Nothing covered (or alpha is no coverage): the plain mean.
-                _ => straight,
-            };
-            let out = &mut level[(y * nw + x) * 4..][..4];
-            for c in 0..3 {
-                out[c] = encode(colour[c]);
+            // Drop the rows of the level above that this level's next row no longer reads.
+            if let Some(a) = above.as_mut() {
+                let needed = if level.made < level.halving.nh {
+                    footprint(level.halving.h, level.halving.nh, level.made)[0].0
+                } else {
+                    a.made
+                };
+                let row_bytes = a.halving.nw * 4;
+                let drop = needed.saturating_sub(a.first).min(a.kept.len() / row_bytes);
+                a.kept.drain(..drop * row_bytes);
+                a.first += drop;
             }
-            out[3] = unorm(coverage);
         }
     }
-    level
+    Ok(())
+}
+
+/// A level made row by row: what makes it from the level above, and the rows of it kept for the
+/// level below.
+struct Rows {
+    halving: Halving,
+    /// The index of the first kept row, and the kept rows (RGBA8, whole rows).
+    first: usize,
+    kept: Vec<u8>,
+    /// Rows made so far.
+    made: usize,
+}
+
+/// An 8-bit code to linear light, and back.
+type Decode = fn(u8) -> f32;
+type Encode = fn(f32) -> u8;
+
+/// How one level's texels are averaged into the next's.
+struct Halving {
+    /// The level's size, and the next's.
+    w: usize,
+    h: usize,
+    nw: usize,
+    nh: usize,
+    decode: Decode,
+    encode: Encode,
+    alpha: AlphaUse,
+    /// Each destination column's footprint along x (the same for every row).
+    xs: Vec<Vec<(usize, f32)>>,
+}
+
+fn unorm(c: f32) -> u8 {
+    (c * 255.0).round().clamp(0.0, 255.0) as u8
+}
+
+impl Halving {
+    fn new(w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) -> Self {
+        let (decode, encode): (Decode, Encode) = match color_space {
+            ColorSpace::Srgb => (srgb_to_linear, linear_to_srgb),
+            ColorSpace::Linear => (|c| c as f32 / 255.0, unorm),
+        };
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        let xs = (0..nw).map(|x| footprint(w, nw, x)).collect();
+        Halving { w, h, nw, nh, decode, encode, alpha, xs }
+    }
+
+    /// Destination texel (x, y): the weighted mean of its footprint in `above` along both axes
+    /// (weight = the product of the two), in linear light. `ys` is row y's footprint along y;
+    /// `above` holds the level's rows from row `first` on.
+    fn texel(&self, above: &[u8], first: usize, ys: &[(usize, f32)], x: usize) -> [u8; 4] {
+        // Σ weight × colour, Σ weight × alpha × colour, Σ weight × alpha.
+        let (mut straight, mut premultiplied, mut coverage) = ([0.0f32; 3], [0.0f32; 3], 0.0f32);
+        for &(yy, wy) in ys {
+            for &(xx, wx) in &self.xs[x] {
+                let texel = &above[((yy - first) * self.w + xx) * 4..][..4];
+                let weight = wx * wy;
+                // Alpha is linear in every colour space.
+                let a = texel[3] as f32 / 255.0;
+                for c in 0..3 {
+                    let v = (self.decode)(texel[c]);
+                    straight[c] += weight * v;
+                    premultiplied[c] += weight * a * v;
+                }
+                coverage += weight * a;
+            }
+        }
+        let colour = match self.alpha {
+            AlphaUse::Coverage if coverage > 0.0 => premultiplied.map(|v| v / coverage),
+            // Nothing covered (or alpha is no coverage): the plain mean.
+            _ => straight,
+        };
+        let mut out = [0u8; 4];
+        for c in 0..3 {
+            out[c] = (self.encode)(colour[c]);
+        }
+        out[3] = unorm(coverage);
+        out
+    }
 }
 
 /// The source texels that destination texel `x` covers along an axis of `n` source and `m`
@@ -307,8 +483,81 @@ mod tests {
         Texture { name: "t".into(), width: w, height: h, pixels, color_space, sampler: SamplerDesc::default() }
     }
 
+    /// A texture's levels as uploaded, collected.
+    struct MipChain {
+        levels: Vec<Vec<u8>>,
+        width: u32,
+        height: u32,
+        skipped: u32,
+    }
+
+    fn mip_chain(t: &Texture, alpha: AlphaUse, max_side: u32) -> MipChain {
+        let fit = Fit::of(t, max_side);
+        let mut levels: Vec<Vec<u8>> = Vec::new();
+        each_level(t, alpha, fit, |level, first_row, texels, w, rows| {
+            assert_eq!(texels.len(), w as usize * rows as usize * 4);
+            if level as usize == levels.len() {
+                levels.push(Vec::new());
+            }
+            // Each level's rows in order, after the levels above began.
+            let l = &mut levels[level as usize];
+            assert_eq!(l.len(), first_row as usize * w as usize * 4, "level {level} row {first_row}");
+            l.extend_from_slice(texels);
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(levels.len() as u32, fit.levels);
+        assert_eq!(levels.iter().map(|l| l.len() as u64).sum::<u64>(), fit.bytes());
+        MipChain { levels, width: fit.width, height: fit.height, skipped: fit.skipped }
+    }
+
     fn levels(t: &Texture) -> Vec<Vec<u8>> {
         mip_chain(t, AlphaUse::Channel, u32::MAX).levels
+    }
+
+    /// A w × h texture of texels that differ (a hash of their index), alpha 0 in places.
+    fn noise(w: u32, h: u32, color_space: ColorSpace) -> Texture {
+        let px = (0..w * h * 4).map(|i| (i.wrapping_mul(2_654_435_761) >> 13) as u8).collect();
+        texture(w, h, px, color_space)
+    }
+
+    /// The level below `above` (w × h texels), made whole: what the rows made one by one must equal.
+    fn half(above: &[u8], w: usize, h: usize, color_space: ColorSpace, alpha: AlphaUse) -> Vec<u8> {
+        let k = Halving::new(w, h, color_space, alpha);
+        let k = &k;
+        (0..k.nh).flat_map(|y| (0..k.nw).flat_map(move |x| k.texel(above, 0, &footprint(h, k.nh, y), x))).collect()
+    }
+
+    #[test]
+    fn levels_made_row_by_row_are_the_halves_of_the_levels_above() {
+        for (w, h) in (1..24).flat_map(|w| (1..24).map(move |h| (w, h))) {
+            for (color_space, alpha) in [(ColorSpace::Srgb, AlphaUse::Coverage), (ColorSpace::Linear, AlphaUse::Channel)] {
+                let t = noise(w, h, color_space);
+                let chain = mip_chain(&t, alpha, u32::MAX);
+                let (mut lw, mut lh) = (w as usize, h as usize);
+                for l in 1..chain.levels.len() {
+                    assert_eq!(chain.levels[l], half(&chain.levels[l - 1], lw, lh, color_space, alpha), "{w} × {h} level {l}");
+                    (lw, lh) = ((lw / 2).max(1), (lh / 2).max(1));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn each_level_is_the_half_of_the_one_above() {
+        let t = noise(37, 20, ColorSpace::Srgb);
+        let chain = mip_chain(&t, AlphaUse::Coverage, u32::MAX);
+        let sizes: Vec<(usize, usize)> = [(37, 20), (18, 10), (9, 5), (4, 2), (2, 1), (1, 1)].into();
+        assert_eq!(chain.levels.len(), sizes.len());
+        for (l, pair) in sizes.windows(2).enumerate() {
+            let (w, h) = pair[0];
+            assert_eq!(
+                chain.levels[l + 1],
+                half(&chain.levels[l], w, h, ColorSpace::Srgb, AlphaUse::Coverage),
+                "level {}",
+                l + 1
+            );
+        }
     }
 
     /// w × h opaque linear texels, white where `white(x, y)`, else black.
