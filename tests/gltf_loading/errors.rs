@@ -173,11 +173,7 @@ fn invalid_materials_and_cameras() {
         Container::Embedded,
         &["camera 0", "its type is orthographic and it has no orthographic object"],
     );
-    check(
-        &camera(json!({"type": "perspective"})),
-        Container::Embedded,
-        &["cameras[0]", "Missing data"],
-    );
+    check(&camera(json!({"type": "perspective"})), Container::Embedded, &["cameras[0]", "Missing data"]);
 }
 
 #[test]
