@@ -262,21 +262,55 @@ fn a_missing_output_folder_fails_before_the_scene_is_read() {
     assert_eq!(out.status.code(), Some(2));
 }
 
-/// A small tmpfs at `dir` (root only), unmounted on drop.
-struct Tmpfs(PathBuf);
+/// A folder where writes fail once a file passes `KIB` KiB: a tmpfs of that size where it may be
+/// mounted (root with CAP_SYS_ADMIN: a real ENOSPC), else the same folder under a file-size limit
+/// (`ulimit -f`, SIGXFSZ ignored: the write fails with EFBIG), so the test runs for any user.
+struct FullDisk {
+    dir: PathBuf,
+    mounted: bool,
+}
 
-impl Tmpfs {
-    fn mount(dir: &Path, size: &str) -> Self {
+const KIB: u32 = 96;
+
+impl FullDisk {
+    fn new(dir: &Path) -> Self {
         std::fs::create_dir_all(dir).unwrap();
-        let ok = Command::new("mount").args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"]).arg(dir).status();
-        assert!(ok.is_ok_and(|s| s.success()), "this test fills a small tmpfs, which needs root to mount");
-        Tmpfs(dir.to_owned())
+        let mounted = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={KIB}k"), "tmpfs"])
+            .arg(dir)
+            .stderr(std::process::Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        FullDisk { dir: dir.to_owned(), mounted }
+    }
+
+    /// `illume ARGS`, under the file-size limit where no tmpfs could be mounted.
+    fn illume(&self) -> Command {
+        if self.mounted {
+            return illume();
+        }
+        let mut c = Command::new("sh");
+        // POSIX `ulimit -f` counts 512-byte blocks.
+        c.arg("-c").arg(format!(r#"trap "" XFSZ; ulimit -f {}; exec "$0" "$@""#, KIB * 2)).arg(env!("CARGO_BIN_EXE_illume"));
+        c.env("ILLUME_VALIDATION", "1").env("ILLUME_PIPELINE_CACHE", "off");
+        c
+    }
+
+    /// What the failed write says.
+    fn error(&self) -> &'static str {
+        if self.mounted {
+            "No space left on device"
+        } else {
+            "File too large"
+        }
     }
 }
 
-impl Drop for Tmpfs {
+impl Drop for FullDisk {
     fn drop(&mut self) {
-        let _ = Command::new("umount").arg(&self.0).status();
+        if self.mounted {
+            let _ = Command::new("umount").arg(&self.dir).status();
+        }
     }
 }
 
@@ -285,25 +319,25 @@ fn a_job_whose_aov_write_hits_a_full_disk_leaves_none_of_its_files() {
     let dir = tempfile::tempdir().unwrap();
     let scene = scene(dir.path());
     // Room for the PNG (a few KiB at fast compression) but not for the AOV EXR (128² × 7 floats).
-    let disk = Tmpfs::mount(&dir.path().join("disk"), "96k");
+    let disk = FullDisk::new(&dir.path().join("disk"));
     let jobs = dir.path().join("jobs.jsonl");
     let job = |name: &str| {
-        serde_json::json!({ "scene": scene, "output": disk.0.join(name), "width": 128, "height": 96, "aov": ["depth", "normal", "position"] })
+        serde_json::json!({ "scene": scene, "output": disk.dir.join(name), "width": 128, "height": 96, "aov": ["depth", "normal", "position"] })
             .to_string()
     };
     std::fs::write(&jobs, job("new.png")).unwrap();
-    let out = run(illume().arg("batch").arg(&jobs));
+    let out = run(disk.illume().arg("batch").arg(&jobs));
     let err = stderr(&out);
     assert_eq!(out.status.code(), Some(1), "the job must fail: {err}");
-    assert!(err.contains("No space left on device"), "{err}");
-    let left: Vec<_> = std::fs::read_dir(&disk.0).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert!(err.contains(disk.error()), "{err}");
+    let left: Vec<_> = std::fs::read_dir(&disk.dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert!(left.is_empty(), "the failed job left {left:?}");
     // Replacing: what was there before the run stays as it was, also the PNG.
-    std::fs::write(disk.0.join("old.png"), b"previous image").unwrap();
+    std::fs::write(disk.dir.join("old.png"), b"previous image").unwrap();
     std::fs::write(&jobs, job("old.png")).unwrap();
-    let out = run(illume().arg("batch").arg(&jobs));
+    let out = run(disk.illume().arg("batch").arg(&jobs));
     assert_eq!(out.status.code(), Some(1), "{}", stderr(&out));
-    assert_eq!(std::fs::read(disk.0.join("old.png")).unwrap(), b"previous image", "the failed job replaced the PNG");
-    let left: Vec<_> = std::fs::read_dir(&disk.0).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(std::fs::read(disk.dir.join("old.png")).unwrap(), b"previous image", "the failed job replaced the PNG");
+    let left: Vec<_> = std::fs::read_dir(&disk.dir).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(left, ["old.png"], "temporaries left");
 }
