@@ -415,6 +415,17 @@ fn manifest_output_paths_are_escaped() {
 }
 
 #[test]
+fn the_written_path_is_escaped_after_a_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = default_scene();
+    let scene = scene.to_str().unwrap();
+    let name = "\u{1b}[2J\u{202e}gnp.png";
+    let result = illume_in(dir.path(), &["render", scene, "-o", name, "--width", "16", "--height", "12"], &[]);
+    assert_escaped("a rendered output named with ESC", result, 0, r"\u{1b}[2J\u{202e}gnp.png");
+    assert!(dir.path().join(name).is_file(), "the image is written under its own name");
+}
+
+#[test]
 fn shard_variables_are_escaped() {
     let dir = tempfile::tempdir().unwrap();
     let job = serde_json::json!({"scene": default_scene(), "output": "out/a.png"});

@@ -125,7 +125,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     println!("{}", summary.markdown());
     eprintln!(
         "illume chart: wrote chart.csv, chart.png, chart.svg, summary.json, summary.md to {} in {wall_s:.0} s",
-        dir.display()
+        illume::error::shown(dir)
     );
     Ok(())
 }

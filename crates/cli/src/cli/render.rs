@@ -47,12 +47,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let device_profile = a.device.profile()?;
     let (scene, view) = a.scene.load()?;
     if let Some(warning) = illume::auto::unapplied_inputs(&scene, &options.shading) {
-        eprintln!("illume: warning: {warning}");
+        eprintln!("illume: warning: {}", illume::scene::printable(&warning));
     }
     let ctx = a.device.context_as(device_profile)?;
     let gpu = GpuScene::new(&ctx, &scene)?;
     for warning in gpu.warnings() {
-        eprintln!("illume: warning: {warning}");
+        eprintln!("illume: warning: {}", illume::scene::printable(warning));
     }
     match options.shading {
         Shading::Auto { tolerance } => {
@@ -76,7 +76,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let passes: Vec<String> = image.passes.iter().map(|p| format!("{} {:.2} ms", p.name, p.ms)).collect();
     eprintln!(
         "illume: wrote {} ({}×{}, {} triangles, {} lights, {}) on {} in {:.0} ms [GPU: {}]",
-        a.output.display(),
+        illume::error::shown(&a.output),
         image.width,
         image.height,
         scene.triangle_count(),

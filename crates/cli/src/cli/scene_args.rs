@@ -182,7 +182,7 @@ impl SceneArgs {
         let r = &self.render;
         let scene = illume::scene::load_with(&self.path(), &r.load_options())?;
         for warning in &scene.warnings {
-            eprintln!("illume: warning: {warning}");
+            eprintln!("illume: warning: {}", illume::scene::printable(warning));
         }
         let camera = illume::choose_camera(&scene, r.camera.as_deref())?;
         let view = View::new(&camera, r.width, r.height);

@@ -71,8 +71,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         report::summary(&reports),
         ctx.device.info.name,
         start.elapsed().as_secs_f64(),
-        csv.display(),
-        json.display()
+        illume::error::shown(&csv),
+        illume::error::shown(&json)
     );
     if !validation.is_empty() {
         anyhow::bail!("{} validation messages, first: {}", validation.len(), validation[0]);
