@@ -160,6 +160,18 @@ pub fn layers(aovs: &[Aov], g: &GBufferReadback, view: &View, scene: &Scene) -> 
 /// - The encoding ([`encode_exr_owned`]): the lit image, the layers, the encoder's copy of the lit
 ///   image's RGB and the encoded file (at most the samples' size: ZIP falls back to storing).
 pub fn host_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
+    let (frame, encoding) = per_pixel(aovs);
+    u64::from(width) * u64::from(height) * frame.max(encoding)
+}
+
+/// About how many bytes of host memory a finished image with `aovs` holds until its files are
+/// written: the encoding phase of [`host_bytes`] (a frame queued for a worker, or being encoded).
+pub fn held_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
+    u64::from(width) * u64::from(height) * per_pixel(aovs).1
+}
+
+/// Bytes per pixel of [`host_bytes`]'s two phases: (the frame, the encoding).
+fn per_pixel(aovs: &[Aov]) -> (u64, u64) {
     let layers: u64 = aovs
         .iter()
         .map(|a| match a {
@@ -177,7 +189,7 @@ pub fn host_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
     let targets = 64 + mesh;
     let frame = targets + staged + decoded + layers;
     let encoding = 16 + layers + 12 + (layers + 12);
-    u64::from(width) * u64::from(height) * frame.max(encoding)
+    (frame, encoding)
 }
 
 /// One EXR file of `layers` (and first the lit image as layer `beauty`, channels R, G, B, when

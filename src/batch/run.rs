@@ -41,7 +41,9 @@ pub struct RunOptions {
     /// Files no image may replace besides each job's scene: the manifest the jobs came from.
     pub protected: Vec<PathBuf>,
     /// The host memory, in bytes, one image with AOVs may take ([`aov::host_bytes`], checked before
-    /// its frame renders: above it the image fails with class memory); None: not checked.
+    /// its frame renders: above it the image fails with class memory); an image that fits alone but
+    /// not beside the frames still held for the workers ([`aov::held_bytes`]) waits for them to be
+    /// written first. None: not checked.
     pub host_memory: Option<u64>,
 }
 
@@ -256,6 +258,8 @@ pub fn run(
         }
         drop(done_tx);
         let mut held = Held { scenes: Vec::new(), targets: Vec::new(), prefetch: None };
+        // The host memory each finished frame still holds until a worker has written it (by image).
+        let mut in_flight: std::collections::HashMap<usize, u64> = std::collections::HashMap::new();
         // This shard's images, each with whether it is skipped: its files are checked once, here,
         // not again by every look-ahead that passes over it.
         let mine: Vec<(&Image, bool)> = images
@@ -287,6 +291,17 @@ pub fn run(
             if skipped {
                 r.status = Status::Skipped;
             } else {
+                // Frames waiting for a worker hold memory too: an image with AOVs that would not fit
+                // beside them waits until the workers have written them (then it is checked alone).
+                if let Some(budget) = options.host_memory.filter(|_| !job.aovs.is_empty()) {
+                    let need = aov::host_bytes(job.width, job.height, &job.aovs);
+                    while !in_flight.is_empty() && need.saturating_add(in_flight.values().sum()) > budget {
+                        let Ok(done) = done_rx.recv() else { break };
+                        in_flight.remove(&done.index);
+                        count(&done, &mut summary);
+                        report(&done);
+                    }
+                }
                 // A panic (a bug) fails this image alone: what it held is dropped, the run goes on.
                 let rendered = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                     render(ctx, job, image, options, &mut held, &mut r.ms)
@@ -306,11 +321,13 @@ pub fn run(
                             exposure: job.overrides.exposure,
                             inputs: std::iter::once(&job.scene).chain(&options.protected).cloned().collect(),
                         };
+                        in_flight.insert(image.index, aov::held_bytes(job.width, job.height, &job.aovs));
                         // Blocks while every worker is busy and the queue is full: bounded memory.
                         if work_tx.send(work).is_err() {
                             break;
                         }
                         while let Ok(done) = done_rx.try_recv() {
+                            in_flight.remove(&done.index);
                             count(&done, &mut summary);
                             report(&done);
                         }
