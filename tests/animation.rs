@@ -276,9 +276,10 @@ fn a_two_bone_skin_moves_vertices_as_computed_by_hand() {
     let s = posed(&w, 0.5);
     let err = error(position(&s, 2), DVec3::new(-S, 1.0 + S, 0.0));
     assert!(err < TOL, "t = ½: {}", position(&s, 2));
-    // The rest pose is today's: unskinned, placed by the mesh node (5,0,0).
+    // At rest the skin applies with every joint at its own transform (θ = 0: J0 = J1 = I), and the
+    // mesh node's (5,0,0) does not show: vertex 2 stays at (0,2,0).
     let rest = load_at(&w, None, AnimationSelection::All).expect("rest pose");
-    assert!(error(position(&rest, 2), DVec3::new(5.0, 2.0, 0.0)) < TOL);
+    assert!(error(position(&rest, 2), DVec3::new(0.0, 2.0, 0.0)) < TOL, "rest: {}", position(&rest, 2));
     println!("two-bone skin: largest vertex error {worst:.2e}");
 }
 

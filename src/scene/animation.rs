@@ -39,8 +39,9 @@ impl AnimationSelection {
 /// When the scene is drawn.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SceneTime {
-    /// Seconds on the animations' clock. None: the rest pose (node transforms as written, no
-    /// skinning, no morph weights), exactly as a file without animations is drawn.
+    /// Seconds on the animations' clock. None: the rest pose, as glTF viewers draw a file when
+    /// nothing animates: every node at its own transform, skins applied with their joints there,
+    /// morph weights from `node.weights`, else `mesh.weights` (glTF 2.0 §3.7.3, §3.7.2.2).
     #[serde(default)]
     pub time: Option<f64>,
     #[serde(default)]
@@ -128,8 +129,9 @@ pub(crate) fn posed_local(node: &gltf::Node<'_>, pose: &NodePose) -> Option<Resu
     Some(trs(t, r, s).ok_or_else(|| format!("{owner}: animated rotation quaternion has zero length")))
 }
 
-/// The scene at one time: every node's pose, and (when a mesh is skinned) every node's posed
-/// world matrix, which the joints need before the loader's walk reaches them.
+/// The scene at one time, or at rest: every node's pose, and (when a mesh is skinned) every node's
+/// posed world matrix, which the joints need before the loader's walk reaches them. The rest pose
+/// is a pose like any other (no node overridden), so skins and morph targets take one code path.
 pub(crate) struct Pose {
     nodes: Vec<NodePose>,
     worlds: Option<Vec<Option<DMat4>>>,
@@ -142,18 +144,20 @@ pub(crate) struct Deformation {
 }
 
 impl Pose {
-    /// The pose of `scene` at `time`; None without a time (the rest pose, drawn as written).
+    /// The pose of `scene` at `time`; without a time the rest pose (no animation is read).
     pub(crate) fn new(
         document: &gltf::Document,
         scene: &gltf::Scene<'_>,
         buffers: &Buffers,
         time: &SceneTime,
-    ) -> Result<Option<Pose>, String> {
-        let Some(t) = time.check()? else { return Ok(None) };
-        let nodes = sample(document, buffers, &time.animation, t)?;
+    ) -> Result<Pose, String> {
+        let nodes = match time.check()? {
+            Some(t) => sample(document, buffers, &time.animation, t)?,
+            None => vec![NodePose::default(); document.nodes().len()],
+        };
         let skinned = document.nodes().any(|n| n.skin().is_some() && n.mesh().is_some());
         let worlds = if skinned { Some(super::skin::node_worlds(document, scene, &nodes)?) } else { None };
-        Ok(Some(Pose { nodes, worlds }))
+        Ok(Pose { nodes, worlds })
     }
 
     /// The node's posed local matrix, or None when no animation moves it.

@@ -129,7 +129,7 @@ pub(crate) fn build_with_outcomes(
         surface: surface_needed.then_some(&mut scene.surface),
         normal_maps: &normal_maps,
     };
-    flatten(document, &gltf_scene, buffers, pose.as_ref(), &mut target, &mut scene.lights, &mut scene.cameras)?;
+    flatten(document, &gltf_scene, buffers, &pose, &mut target, &mut scene.lights, &mut scene.cameras)?;
     if materials.is_empty() {
         materials.push(Material::default());
     }
@@ -305,12 +305,13 @@ fn json_path(path: &str) -> String {
 /// Walks the scene's node trees depth-first (parents before children, children in file order),
 /// composing world = parent × local in f64, and collects meshes, lights and cameras in that order.
 /// An explicit stack (not recursion) so a deep hierarchy cannot overflow the thread's stack.
-/// With a `pose`, animated nodes take their sampled transforms and meshes are morphed and skinned.
+/// Animated nodes take their `pose`d transforms, and meshes are morphed and skinned under it (the
+/// rest pose included).
 fn flatten(
     document: &gltf::Document,
     scene: &gltf::Scene<'_>,
     buffers: &Buffers,
-    pose: Option<&Pose>,
+    pose: &Pose,
     target: &mut Target<'_>,
     lights_out: &mut Vec<super::Light>,
     cameras_out: &mut Vec<super::Camera>,
@@ -324,7 +325,7 @@ fn flatten(
         if std::mem::replace(&mut visited[node.index()], true) {
             return Err(format!("{owner} is reached twice: node hierarchies must be trees"));
         }
-        let local = match pose.and_then(|p| p.local(&node)) {
+        let local = match pose.local(&node) {
             Some(posed) => posed?,
             None => local_matrix(&node.transform()).ok_or_else(|| format!("{owner}: rotation quaternion has zero length"))?,
         };
@@ -333,8 +334,8 @@ fn flatten(
             return Err(format!("{owner}: world transform is not finite"));
         }
         if let Some(mesh) = node.mesh() {
-            let deformation = pose.map(|p| p.deformation(&node, &mesh, &world, buffers)).transpose()?;
-            append_mesh(&mesh, &world, buffers, target, deformation.as_ref())?;
+            let deformation = pose.deformation(&node, &mesh, &world, buffers)?;
+            append_mesh(&mesh, &world, buffers, target, &deformation)?;
         }
         let root = document.as_json();
         if let Some(light) = node.light() {

@@ -58,6 +58,9 @@ pub struct Verdict {
     /// Triangles and vertices drawn (every mesh instance, after strips and fans are expanded).
     pub triangles: usize,
     pub vertices: usize,
+    /// The drawn vertices' world-space bounds, [min, max]: those of the posed (skinned, morphed)
+    /// meshes, which the default camera frames. None when nothing is drawn.
+    pub bounds: Option<[[f64; 3]; 2]>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -163,7 +166,8 @@ pub struct Ignored {
     pub instead: String,
 }
 
-/// What illume does with a scene's animations, skins and morph targets.
+/// What illume does with a scene's animations (skins and morph targets are always applied: at
+/// the rest pose, or at the sampled time).
 const REST_POSE: &str = "applied with --time SECONDS (--animation picks one); without it the scene is drawn at its rest pose";
 /// What lights a scene that has no light of its own.
 pub const NO_LIGHTS: &str = "none: the default rig will be used";
@@ -212,8 +216,14 @@ fn describe(
         }
     }
     let render = match &loaded {
-        Ok(s) => Verdict { loads: true, error: None, triangles: s.indices.len() / 3, vertices: s.vertices.len() },
-        Err(e) => Verdict { loads: false, error: Some(e.clone()), triangles: 0, vertices: 0 },
+        Ok(s) => Verdict {
+            loads: true,
+            error: None,
+            triangles: s.indices.len() / 3,
+            vertices: s.vertices.len(),
+            bounds: s.bounds().map(|(lo, hi)| [lo.to_array(), hi.to_array()]),
+        },
+        Err(e) => Verdict { loads: false, error: Some(e.clone()), triangles: 0, vertices: 0, bounds: None },
     };
     let lighting = match &loaded {
         Ok(s) if !s.lights.is_empty() => "scene".to_owned(),
@@ -480,14 +490,21 @@ fn ignored(document: &gltf::Document, drawn: Option<&gltf::Scene<'_>>) -> Vec<Ig
         add("metallicRoughnessTexture and occlusionTexture".into(), "not used (Blinn-Phong has no such term)");
     }
     let mut attributes = std::collections::BTreeSet::new();
-    let mut targets = 0;
     for mesh in &root.meshes {
         for p in &mesh.primitives {
-            targets += p.targets.as_ref().map_or(0, Vec::len);
             for semantic in p.attributes.keys() {
                 if let Checked::Valid(s) = semantic {
                     use gltf::json::mesh::Semantic as S;
-                    let read = matches!(s, S::Positions | S::Normals | S::Tangents | S::Colors(0) | S::TexCoords(0 | 1));
+                    let read = matches!(
+                        s,
+                        S::Positions
+                            | S::Normals
+                            | S::Tangents
+                            | S::Colors(0)
+                            | S::TexCoords(0 | 1)
+                            | S::Joints(_)
+                            | S::Weights(_)
+                    );
                     if !read {
                         attributes.insert(s.to_string());
                     }
@@ -499,14 +516,8 @@ fn ignored(document: &gltf::Document, drawn: Option<&gltf::Scene<'_>>) -> Vec<Ig
         let list: Vec<String> = attributes.into_iter().collect();
         add(
             format!("vertex attributes {}", list.join(", ")),
-            "not used: POSITION, NORMAL, TANGENT, TEXCOORD_0/1 and COLOR_0 are",
+            "not used: POSITION, NORMAL, TANGENT, TEXCOORD_0/1, COLOR_0, JOINTS_n and WEIGHTS_n are",
         );
-    }
-    if targets > 0 {
-        add(format!("morph targets ({targets})"), REST_POSE);
-    }
-    if !root.skins.is_empty() {
-        add(format!("skins ({})", root.skins.len()), REST_POSE);
     }
     if !root.animations.is_empty() {
         add(format!("animations ({})", root.animations.len()), REST_POSE);

@@ -25,15 +25,14 @@ pub(crate) struct Target<'s> {
     pub normal_maps: &'s [Option<(usize, DMat3)>],
 }
 
-/// Appends every primitive of `mesh`, transformed by the node's `world` matrix.
-/// With a `deformation` (a scene sampled at a time), positions and normals are morphed and skinned
-/// in mesh space first.
+/// Appends every primitive of `mesh`, transformed by the node's `world` matrix, its positions and
+/// normals morphed and skinned in mesh space first by the pose's `deformation` (at rest too).
 pub(crate) fn append_mesh(
     mesh: &gltf::Mesh<'_>,
     world: &DMat4,
     buffers: &Buffers,
     out: &mut Target<'_>,
-    deformation: Option<&Deformation>,
+    deformation: &Deformation,
 ) -> Result<(), String> {
     let linear = DMat3::from_mat4(*world);
     // Normals transform by the inverse-transpose so they stay perpendicular under non-uniform scale.
@@ -65,9 +64,7 @@ pub(crate) fn append_mesh(
             Some(accessor) => Some(read_vec3(&accessor, buffers, &format!("NORMAL of {owner}"))?),
             None => None,
         };
-        if let Some(deformation) = deformation {
-            deformation.apply(&primitive, buffers, &owner, &mut positions, normals.as_mut())?;
-        }
+        deformation.apply(&primitive, buffers, &owner, &mut positions, normals.as_mut())?;
         let positions: Vec<DVec3> = positions.iter().map(|p| world.transform_point3(DVec3::from(p.map(f64::from)))).collect();
         if positions.iter().any(|p| !p.as_vec3().is_finite()) {
             return Err(format!("POSITION of {owner} is not finite after the node transform"));
@@ -144,9 +141,9 @@ pub(crate) fn append_mesh(
 /// values where it has none), and whether it has TANGENT. Texture coordinates and colours are read
 /// as float or normalised integers (glTF 2.0 §3.7.2.1; KHR_mesh_quantization); COLOR_0 is linear
 /// RGB(A). Tangents are world space: xyz by the node's linear matrix, normalised, w times the
-/// sign of its determinant (a mirroring node flips the bitangent). With --time, morph targets
-/// and skins deform positions and normals but not tangents: those take the node's world matrix
-/// only, so a normal map on a skinned or morphed mesh is lit with its rest-pose tangents.
+/// sign of its determinant (a mirroring node flips the bitangent). Morph targets and skins deform
+/// positions and normals but not a file's tangents: those take the node's world matrix only, so a
+/// normal map with TANGENT on a skinned or morphed mesh is lit with its bind-space tangents.
 fn surface_inputs(
     primitive: &gltf::Primitive<'_>,
     count: usize,
