@@ -236,13 +236,18 @@ fn the_fox_at_rest_is_its_skinned_pose() {
 }
 
 /// With the default camera (no camera in the file: one framing the scene's bounds), the fox at
-/// rest covers a sensible share of a 320 × 240 image, and its covered pixels lie inside the image.
+/// rest covers a sensible share of a 320 × 240 image, and that camera looks at the centre of the
+/// skinned bounds (not the bind space's, whose centre is 4 units off in x, 1 in y, 1.9 in z).
 #[test]
 fn the_fox_at_rest_fills_the_default_cameras_view() {
     let fox = load(Path::new(FOX), None);
     assert!(fox.cameras.is_empty());
     let camera = illume::choose_camera(&fox, None).expect("default camera");
     let view = View::new(&camera, 320, 240);
+    let centre = (DVec3::from(FOX_LO) + DVec3::from(FOX_HI)) / 2.0;
+    let forward = view.camera_to_world.transform_vector3(DVec3::NEG_Z).normalize();
+    let off_axis = (centre - view.eye()).reject_from(forward).length();
+    assert!(off_axis < 1e-3, "the default camera's axis passes {off_axis} units from the skinned bounds' centre {centre}");
     let covered = coverage(&fox, &view, "fox");
     let n = covered.iter().filter(|&&c| c).count();
     println!("fox at rest, default camera, 320×240: {n} pixels covered");
