@@ -170,6 +170,26 @@ fn a_morphed_skin_at_rest_is_morphed_then_skinned() {
     assert!(error(position(&s, 0), DVec3::new(1.0, 2.0, 1.0)) < TOL, "{}", position(&s, 0));
 }
 
+#[test]
+fn a_files_tangents_follow_the_skin() {
+    // All three vertices on joint 1 (turned 90° about z), TANGENT (1,0,0,1); the mesh node is also
+    // turned 90° about x, which must not show. COLOR_0 makes the scene carry surface inputs.
+    let mut w = two_joints(&[[100.0, 0.0, 0.0], [101.0, 0.0, 0.0], [100.0, 1.0, 0.0]], &[[0.0, 1.0]; 3], &[0, 1, 2]);
+    let tangents = w.floats(&[[1.0, 0.0, 0.0, 1.0]; 3]);
+    let colors = w.floats(&[[1.0, 1.0, 1.0, 1.0]; 3]);
+    w.json["meshes"][0]["primitives"][0]["attributes"]["TANGENT"] = json!(tangents);
+    w.json["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = json!(colors);
+    w.json["nodes"][2]["rotation"] = json!([S32, 0, 0, S32]);
+    let s = load_written(&w, None);
+    // J1's linear part is Rz(90°): (1,0,0) → (0,1,0), w unchanged (no mirroring).
+    for v in 0..3 {
+        let t = s.surface[v].tangent.map(f64::from);
+        assert!(error(DVec3::new(t[0], t[1], t[2]), DVec3::Y) < TOL && t[3] == 1.0, "vertex {v}: tangent {t:?}");
+    }
+    // Positions agree: v1 (101,0,0) → (1,0,0) → (0,1,0) → (1,3,0).
+    assert!(error(position(&s, 1), DVec3::new(1.0, 3.0, 0.0)) < TOL, "{}", position(&s, 1));
+}
+
 /// Which pixels a surface covers, from the coverage AOV.
 fn coverage(scene: &Scene, view: &View, what: &str) -> Vec<bool> {
     let ctx = common::gpu::context();

@@ -10,7 +10,7 @@
 use super::accessors::check;
 use super::conventions::label;
 use super::files::Buffers;
-use glam::{DMat4, DQuat, DVec3};
+use glam::{DMat3, DMat4, DQuat, DVec3};
 use gltf::accessor::{DataType, Dimensions};
 use gltf::animation::util::ReadOutputs;
 use gltf::animation::{Interpolation, Property};
@@ -183,7 +183,8 @@ impl Pose {
 }
 
 impl Deformation {
-    /// Morphs and skins one primitive's mesh-space positions and normals in place.
+    /// Morphs and skins one primitive's mesh-space positions and normals in place. Returns, for a
+    /// skinned primitive, each vertex's mesh-space linear map for its tangents.
     pub(crate) fn apply(
         &self,
         primitive: &gltf::Primitive<'_>,
@@ -191,17 +192,17 @@ impl Deformation {
         owner: &str,
         positions: &mut [[f32; 3]],
         mut normals: Option<&mut Vec<[f32; 3]>>,
-    ) -> Result<(), String> {
+    ) -> Result<Option<Vec<DMat3>>, String> {
         if let Some(n) = &normals {
             if n.len() != positions.len() {
                 return Err(format!("{owner}: NORMAL has {} elements but POSITION has {}", n.len(), positions.len()));
             }
         }
         super::morph::apply(primitive, &self.weights, buffers, owner, positions, normals.as_deref_mut())?;
-        if let Some(joints) = &self.joints {
-            super::skin::apply(primitive, joints, buffers, owner, positions, normals)?;
+        match &self.joints {
+            Some(joints) => super::skin::apply(primitive, joints, buffers, owner, positions, normals),
+            None => Ok(None),
         }
-        Ok(())
     }
 }
 

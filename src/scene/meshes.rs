@@ -64,7 +64,7 @@ pub(crate) fn append_mesh(
             Some(accessor) => Some(read_vec3(&accessor, buffers, &format!("NORMAL of {owner}"))?),
             None => None,
         };
-        deformation.apply(&primitive, buffers, &owner, &mut positions, normals.as_mut())?;
+        let skinned = deformation.apply(&primitive, buffers, &owner, &mut positions, normals.as_mut())?;
         let positions: Vec<DVec3> = positions.iter().map(|p| world.transform_point3(DVec3::from(p.map(f64::from)))).collect();
         if positions.iter().any(|p| !p.as_vec3().is_finite()) {
             return Err(format!("POSITION of {owner} is not finite after the node transform"));
@@ -85,7 +85,7 @@ pub(crate) fn append_mesh(
         let material = (out.material_index)(primitive.material().index());
         let (first_index, first_vertex) = (out.indices.len() as u32, out.vertices.len() as u32);
         let mut surface = match out.surface.is_some() {
-            true => Some(surface_inputs(&primitive, positions.len(), &linear, buffers, &owner)?),
+            true => Some(surface_inputs(&primitive, positions.len(), &linear, skinned.as_deref(), buffers, &owner)?),
             false => None,
         };
         // Per vertex: (positions, world normals, triangles into them).
@@ -141,13 +141,14 @@ pub(crate) fn append_mesh(
 /// values where it has none), and whether it has TANGENT. Texture coordinates and colours are read
 /// as float or normalised integers (glTF 2.0 §3.7.2.1; KHR_mesh_quantization); COLOR_0 is linear
 /// RGB(A). Tangents are world space: xyz by the node's linear matrix, normalised, w times the
-/// sign of its determinant (a mirroring node flips the bitangent). Morph targets and skins deform
-/// positions and normals but not a file's tangents: those take the node's world matrix only, so a
-/// normal map with TANGENT on a skinned or morphed mesh is lit with its bind-space tangents.
+/// sign of its determinant (a mirroring node flips the bitangent). On a skinned primitive each
+/// tangent goes first through its vertex's blended joint matrix (`skinned`, mesh space), as its
+/// position does. Morph TANGENT targets are not read: a morphed mesh keeps its file's tangents.
 fn surface_inputs(
     primitive: &gltf::Primitive<'_>,
     count: usize,
     linear: &DMat3,
+    skinned: Option<&[DMat3]>,
     buffers: &Buffers,
     owner: &str,
 ) -> Result<(Vec<SurfaceVertex>, bool), String> {
@@ -176,10 +177,11 @@ fn surface_inputs(
     let tangents = read(Semantic::Tangents, &[Dimensions::Vec4], [0.0; 4])?;
     let has_tangents = tangents.is_some();
     if let Some(tangents) = tangents {
-        let sign = if linear.determinant() < 0.0 { -1.0 } else { 1.0 };
-        for (s, t) in out.iter_mut().zip(tangents) {
+        for (v, (s, t)) in out.iter_mut().zip(tangents).enumerate() {
+            let m = skinned.and_then(|b| b.get(v)).map_or(*linear, |b| *linear * *b);
+            let sign = if m.determinant() < 0.0 { -1.0 } else { 1.0 };
             let t = DVec4::from(t.map(f64::from));
-            let xyz = (*linear * t.truncate()).normalize_or_zero();
+            let xyz = (m * t.truncate()).normalize_or_zero();
             s.tangent = xyz.extend(t.w * sign).as_vec4().to_array();
         }
     }

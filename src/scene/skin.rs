@@ -81,7 +81,8 @@ pub(crate) fn joint_matrices(
 
 /// Replaces the primitive's (mesh-space) positions and normals by their skinned values:
 /// v' = Σ_sets Σ_i w_i · J[j_i] · v, normals by the inverse-transpose of that blended matrix.
-/// A primitive without JOINTS_0 is left as it is.
+/// Returns each vertex's blended linear part (what its tangent directions go through), or None
+/// for a primitive without JOINTS_0, which is left as it is.
 pub(crate) fn apply(
     primitive: &gltf::Primitive<'_>,
     joints: &[DMat4],
@@ -89,7 +90,7 @@ pub(crate) fn apply(
     owner: &str,
     positions: &mut [[f32; 3]],
     normals: Option<&mut Vec<[f32; 3]>>,
-) -> Result<(), String> {
+) -> Result<Option<Vec<DMat3>>, String> {
     use DataType::{F32, U16, U8};
     let mut blended = vec![DMat4::ZERO; positions.len()];
     let reader = primitive.reader(|b| buffers.get(b.index()).ok());
@@ -128,7 +129,7 @@ pub(crate) fn apply(
         set += 1;
     }
     if set == 0 {
-        return Ok(());
+        return Ok(None);
     }
     for (p, m) in positions.iter_mut().zip(&blended) {
         *p = m.transform_point3(DVec3::from(p.map(f64::from))).as_vec3().to_array();
@@ -142,5 +143,5 @@ pub(crate) fn apply(
             *n = out.as_vec3().to_array();
         }
     }
-    Ok(())
+    Ok(Some(blended.iter().map(|m| DMat3::from_mat4(*m)).collect()))
 }
