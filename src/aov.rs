@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::gpu::interface::material_word;
 use crate::options::{GBufferRead, Named, RenderOptions, Shading, ShadingMethod};
+use crate::output::ExrCompression;
 use crate::passes::readback::GBufferReadback;
 use crate::scene::Scene;
 use glam::DVec3;
@@ -158,7 +159,8 @@ pub fn layers(aovs: &[Aov], g: &GBufferReadback, view: &View, scene: &Scene) -> 
 /// - The frame: its targets, the lit image and the G-buffer read back (each as staged and as decoded, with the
 ///   material inputs' tint and the mesh ids), and the layers made from them.
 /// - The encoding ([`encode_exr_owned`]): the lit image, the layers, the encoder's copy of the lit
-///   image's RGB and the encoded file (at most the samples' size: ZIP falls back to storing).
+///   image's RGB and the encoded file (at most the samples' size: a block that would not shrink is stored), and the
+///   compressor's blocks in flight (a few scan lines each, not counted).
 pub fn host_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
     let layers: u64 = aovs
         .iter()
@@ -181,14 +183,16 @@ pub fn host_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
 }
 
 /// One EXR file of `layers` (and first the lit image as layer `beauty`, channels R, G, B, when
-/// given): each layer its own part, named as the AOV, f32 or u32 samples, lossless (ZIP).
+/// given): each layer its own part, named as the AOV, f32 or u32 samples, compressed as
+/// `compression` says (every choice lossless).
 pub fn encode_exr(
     width: u32,
     height: u32,
     beauty: Option<&[[f32; 4]]>,
     layers: &[&Layer],
+    compression: ExrCompression,
 ) -> std::result::Result<Vec<u8>, String> {
-    encode_exr_owned(width, height, beauty, layers.iter().map(|l| (*l).clone()).collect())
+    encode_exr_owned(width, height, beauty, layers.iter().map(|l| (*l).clone()).collect(), compression)
 }
 
 /// [`encode_exr`] of layers the caller gives up: their samples become the file's without a copy.
@@ -197,14 +201,13 @@ pub fn encode_exr_owned(
     height: u32,
     beauty: Option<&[[f32; 4]]>,
     layers: Vec<Layer>,
+    compression: ExrCompression,
 ) -> std::result::Result<Vec<u8>, String> {
-    use exr::prelude::{
-        AnyChannel, AnyChannels, Encoding, FlatSamples, ImageAttributes, IntegerBounds, LayerAttributes, WritableImage,
-    };
+    use exr::prelude::{AnyChannel, AnyChannels, FlatSamples, ImageAttributes, IntegerBounds, LayerAttributes, WritableImage};
     let size = (width as usize, height as usize);
     let n = size.0 * size.1;
     let part = |name: &str, channels: Vec<AnyChannel<FlatSamples>>| {
-        exr::prelude::Layer::new(size, LayerAttributes::named(name), Encoding::FAST_LOSSLESS, AnyChannels::sort(channels.into()))
+        exr::prelude::Layer::new(size, LayerAttributes::named(name), compression.encoding(), AnyChannels::sort(channels.into()))
     };
     let mut parts = Vec::with_capacity(layers.len() + 1);
     let mut samples = 0;
@@ -232,7 +235,8 @@ pub fn encode_exr_owned(
         samples += channels.len() * n;
         parts.push(part(layer.name, channels));
     }
-    // Room for the samples stored as they are (what ZIP falls back to), the headers and the chunk
+    // Room for the samples stored as they are (what every compression falls back to where it
+    // would not shrink a block), the headers and the chunk
     // offsets: the file never grows by doubling, and pages not written take no memory.
     let room = samples * 4 + (size.1 + 1) * 8 * parts.len() + (1 << 16);
     let image = exr::prelude::Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(size)), parts);

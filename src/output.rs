@@ -123,7 +123,7 @@ pub enum Replace {
     Force,
 }
 
-/// How hard the PNG encoder compresses (EXR is written uncompressed either way).
+/// How hard the PNG encoder compresses.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum PngCompression {
     /// Fastest, larger files: the batch default.
@@ -153,6 +153,63 @@ impl crate::options::Named for PngCompression {
     }
 }
 
+/// How EXR files (colour images and AOVs) are compressed: every choice is lossless, so a file
+/// decodes to the same samples whatever it is. [`ExrCompression::Zip`] is the default: on a typical
+/// AOV set it gives the smallest files at an encode time close to RLE's (docs/batch.md has the
+/// measurements).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ExrCompression {
+    /// Samples stored as they are: the largest files, the least work.
+    None,
+    /// Run-length encoding in 64×64 tiles (the exr crate's "fast lossless").
+    Rle,
+    /// zlib over one scan line at a time (OpenEXR's ZIPS).
+    Zips,
+    /// zlib over blocks of 16 scan lines (OpenEXR's ZIP).
+    #[default]
+    Zip,
+    /// Wavelet and Huffman coding over blocks of 32 scan lines (OpenEXR's PIZ).
+    Piz,
+}
+
+impl crate::options::Named for ExrCompression {
+    const ALL: &'static [Self] =
+        &[ExrCompression::None, ExrCompression::Rle, ExrCompression::Zips, ExrCompression::Zip, ExrCompression::Piz];
+    fn name(self) -> &'static str {
+        match self {
+            ExrCompression::None => "none",
+            ExrCompression::Rle => "rle",
+            ExrCompression::Zips => "zips",
+            ExrCompression::Zip => "zip",
+            ExrCompression::Piz => "piz",
+        }
+    }
+    fn help(self) -> &'static str {
+        match self {
+            ExrCompression::None => "uncompressed: largest files",
+            ExrCompression::Rle => "run-length, 64×64 tiles: fast, larger files",
+            ExrCompression::Zips => "zlib per scan line",
+            ExrCompression::Zip => "zlib per 16 scan lines: small files (the default)",
+            ExrCompression::Piz => "wavelet + Huffman per 32 scan lines",
+        }
+    }
+}
+
+impl ExrCompression {
+    /// The exr crate's encoding of this choice: scan lines top to bottom, except RLE's tiles.
+    pub fn encoding(self) -> exr::prelude::Encoding {
+        use exr::prelude::{Blocks, Compression, Encoding, LineOrder};
+        let compression = match self {
+            ExrCompression::None => Compression::Uncompressed,
+            ExrCompression::Rle => return Encoding::FAST_LOSSLESS,
+            ExrCompression::Zips => Compression::ZIP1,
+            ExrCompression::Zip => Compression::ZIP16,
+            ExrCompression::Piz => Compression::PIZ,
+        };
+        Encoding { compression, blocks: Blocks::ScanLines, line_order: LineOrder::Increasing }
+    }
+}
+
 /// What a write may replace: the policy of every file illume writes, whatever its format.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Policy<'a> {
@@ -172,6 +229,7 @@ pub struct WriteOptions<'a> {
     /// Files that are never replaced, whatever `replace` says (the scene that was rendered).
     pub inputs: &'a [&'a Path],
     pub png: PngCompression,
+    pub exr: ExrCompression,
     /// EV: linear values are multiplied by 2^exposure before encoding, in every format (0, the
     /// default, leaves them untouched).
     pub exposure: f64,
@@ -373,31 +431,40 @@ fn encode(
     options: &WriteOptions<'_>,
 ) -> Result<(), String> {
     let (png, pixels) = (options.png, &*expose(pixels, options.exposure));
-    let encoded = match format {
-        Format::Png => image::RgbImage::from_raw(width, height, to_rgb8(pixels, transfer)).map(image::DynamicImage::ImageRgb8),
-        Format::Exr => {
-            let data: Vec<f32> = pixels.iter().flat_map(|p| [p[0], p[1], p[2]]).collect();
-            image::Rgb32FImage::from_raw(width, height, data).map(image::DynamicImage::ImageRgb32F)
-        }
+    if pixels.len() != width as usize * height as usize {
+        return Err("pixel count does not match the image size".into());
     }
-    .ok_or("pixel count does not match the image size")?;
-    let image_format = match format {
-        Format::Png => image::ImageFormat::Png,
-        Format::Exr => image::ImageFormat::OpenExr,
-    };
     let mut w = Recording { inner: std::io::BufWriter::new(out), error: None };
-    let result = match (format, png) {
-        (Format::Png, PngCompression::Fast | PngCompression::Best) => {
+    let result = match format {
+        Format::Png => {
             use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-            let (compression, filter) = match png {
-                PngCompression::Fast => (CompressionType::Fast, FilterType::NoFilter),
-                _ => (CompressionType::Best, FilterType::Adaptive),
+            let encoded = image::RgbImage::from_raw(width, height, to_rgb8(pixels, transfer))
+                .map(image::DynamicImage::ImageRgb8)
+                .ok_or("pixel count does not match the image size")?;
+            let result = match png {
+                PngCompression::Fast | PngCompression::Best => {
+                    let (compression, filter) = match png {
+                        PngCompression::Fast => (CompressionType::Fast, FilterType::NoFilter),
+                        _ => (CompressionType::Best, FilterType::Adaptive),
+                    };
+                    encoded.write_with_encoder(PngEncoder::new_with_quality(&mut w, compression, filter))
+                }
+                PngCompression::Default => encoded.write_to(&mut w, image::ImageFormat::Png),
             };
-            encoded.write_with_encoder(PngEncoder::new_with_quality(&mut w, compression, filter))
+            result.map_err(|e| format!("encoding failed: {e}"))
         }
-        _ => encoded.write_to(&mut w, image_format),
+        Format::Exr => {
+            // One unnamed RGB layer, as image viewers expect a colour EXR.
+            use exr::prelude::{Image, Layer, LayerAttributes, SpecificChannels, WritableImage};
+            let size = (width as usize, height as usize);
+            let channels = SpecificChannels::rgb(|p: exr::math::Vec2<usize>| {
+                let [r, g, b, _] = pixels[p.1 * size.0 + p.0];
+                (r, g, b)
+            });
+            let layer = Layer::new(size, LayerAttributes::default(), options.exr.encoding(), channels);
+            Image::from_layer(layer).write().to_buffered(&mut w).map_err(|e| format!("encoding failed: {e}"))
+        }
     };
-    let result = result.map_err(|e| format!("encoding failed: {e}"));
     let result = result.and_then(|()| w.flush().map_err(|e| format!("write failed: {e}")));
     match (result, w.error.take()) {
         (Err(_), Some(io)) => Err(format!("write failed: {io}")),

@@ -10,7 +10,7 @@ use crate::aov::Aov;
 use crate::error::{Error, Result};
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::options::{Culling, Named, RenderOptions, Shading, ShadingMethod, Specialization, SpecularModel};
-use crate::output::Transfer;
+use crate::output::{ExrCompression, Transfer};
 use crate::scene::overrides::{LightSource, LightSpec, SceneOverrides};
 use crate::scene::AnimationSelection;
 use serde::Deserialize;
@@ -58,6 +58,9 @@ pub struct JobSpec {
     /// layers of the output itself when it is an EXR, else the output's path with `.aov.exr`.
     #[serde(alias = "aov_output")]
     pub aov_output: Option<String>,
+    /// How EXR files (the image and its AOVs) are compressed: `none`, `rle`, `zips`, `zip`, `piz`.
+    #[serde(alias = "exr_compression")]
+    pub exr_compression: Option<String>,
 }
 
 /// `frames`: seconds `start` to `end` at `fps` frames per second.
@@ -193,6 +196,8 @@ pub struct Job {
     pub aovs: Vec<Aov>,
     /// The AOV output template, resolved (None: the default place, see [`JobSpec::aov_output`]).
     pub aov_output: Option<PathBuf>,
+    /// How its EXR files are compressed.
+    pub exr_compression: ExrCompression,
 }
 
 impl JobSpec {
@@ -224,6 +229,7 @@ impl JobSpec {
             exposure: self.exposure.or(d.exposure),
             aov: self.aov.or(d.aov),
             aov_output: self.aov_output.or(d.aov_output),
+            exr_compression: self.exr_compression.or(d.exr_compression),
         }
     }
 
@@ -271,6 +277,7 @@ impl JobSpec {
             read_gbuffer: Default::default(),
         };
         let transfer = or_default::<Transfer>("transfer", &self.transfer)?;
+        let exr_compression = or_default::<ExrCompression>("exr-compression", &self.exr_compression)?;
         let times = match (self.time, self.frames) {
             (Some(_), Some(_)) => return Err(err("frames", "a job has either `time` or `frames`".into())),
             (Some(t), None) if !(t.is_finite() && t >= 0.0) => {
@@ -360,6 +367,7 @@ impl JobSpec {
             overrides,
             aovs,
             aov_output: self.aov_output.map(|t| base.join(t)),
+            exr_compression,
         })
     }
 }

@@ -16,7 +16,7 @@ use crate::aov::{self, Layer};
 use crate::camera::{look_at, orbit_camera, View};
 use crate::error::{Error, Result};
 use crate::options::{GBufferRead, Named, RenderOptions, SideLimit};
-use crate::output::{self, PngCompression, Replace, Transfer, WriteOptions};
+use crate::output::{self, ExrCompression, PngCompression, Replace, Transfer, WriteOptions};
 use crate::resources::{FrameTargets, GpuScene};
 use crate::scene::{LoadOptions, Scene, SceneTime};
 use crate::Context;
@@ -214,6 +214,7 @@ struct Work {
     aov_files: Vec<AovFile>,
     transfer: Transfer,
     exposure: f64,
+    exr: ExrCompression,
     /// The files none of its outputs may replace (its scene, the manifest), checked again at write time.
     inputs: Vec<PathBuf>,
 }
@@ -238,7 +239,7 @@ pub fn run(
     let (work_tx, work_rx) = mpsc::sync_channel::<Work>(workers);
     let work_rx = std::sync::Mutex::new(work_rx);
     let (done_tx, done_rx) = mpsc::channel::<ImageReport>();
-    let write_options = WriteOptions { replace: options.replace, inputs: &[], png: options.png, exposure: 0.0 };
+    let write_options = WriteOptions { replace: options.replace, inputs: &[], png: options.png, ..Default::default() };
     std::thread::scope(|scope| {
         for worker in 0..workers {
             let (rx, done) = (&work_rx, done_tx.clone());
@@ -304,6 +305,7 @@ pub fn run(
                             aov_files: image.aov_files.clone(),
                             transfer: job.transfer,
                             exposure: job.overrides.exposure,
+                            exr: job.exr_compression,
                             inputs: std::iter::once(&job.scene).chain(&options.protected).cloned().collect(),
                         };
                         // Blocks while every worker is busy and the queue is full: bounded memory.
@@ -613,7 +615,7 @@ fn upload(ctx: &Context, scene: Scene, ms: &mut Phases) -> Result<(Scene, GpuSce
 /// job whose file fails leaves none of its files, and what was at their paths stays.
 fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> ImageReport {
     let inputs: Vec<&std::path::Path> = work.inputs.iter().map(PathBuf::as_path).collect();
-    let options = &WriteOptions { exposure: work.exposure, inputs: &inputs, ..*options };
+    let options = &WriteOptions { exposure: work.exposure, exr: work.exr, inputs: &inputs, ..*options };
     let mut r = work.report;
     let (w, h) = (work.width, work.height);
     let mut timed = |encode: &dyn Fn() -> Result<Vec<u8>>, path: &std::path::Path| -> Result<output::Staged> {
@@ -649,7 +651,7 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         let exposed = output::expose(&work.pixels, work.exposure);
         let beauty = file.beauty.then_some(&*exposed);
         let encode = || {
-            aov::encode_exr_owned(w, h, beauty, mine.take().unwrap_or_default())
+            aov::encode_exr_owned(w, h, beauty, mine.take().unwrap_or_default(), work.exr)
                 .map_err(|message| Error::Output { path: file.path.clone(), message })
         };
         written = timed(&encode, &file.path).map(|f| staged.push(f));

@@ -14,7 +14,7 @@ use illume::batch::run::{run as run_batch, ImageReport, RunOptions, Status};
 use illume::batch::shard::Shard;
 use illume::error::shown;
 use illume::options::{Culling, Named};
-use illume::output::{PngCompression, Transfer};
+use illume::output::{ExrCompression, PngCompression, Transfer};
 use illume::scene::overrides::LightSource;
 use illume::scene::printable;
 use illume::vulkan::DeviceProfile;
@@ -42,6 +42,9 @@ pub struct Args {
     /// PNG compression
     #[arg(long, value_parser = named::<PngCompression>(), default_value = PngCompression::Fast.name())]
     png_compression: PngCompression,
+    /// EXR compression of images and AOV files (every choice lossless)
+    #[arg(long, value_parser = named::<ExrCompression>(), default_value = ExrCompression::default().name())]
+    exr_compression: ExrCompression,
     /// Where the lights come from (default: the scene's, the default rig when it has none)
     #[arg(long, value_parser = named::<LightSource>())]
     lights: Option<LightSource>,
@@ -150,6 +153,7 @@ fn defaults(a: &Args) -> anyhow::Result<JobSpec> {
         exposure: a.exposure,
         aov: (!a.aov.is_empty()).then(|| a.aov.iter().map(|v| v.name().to_string()).collect()),
         aov_output: a.aov_output.clone(),
+        exr_compression: Some(a.exr_compression.name().into()),
     })
 }
 

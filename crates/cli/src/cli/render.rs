@@ -22,9 +22,12 @@ pub struct Args {
     explain: bool,
     #[command(flatten)]
     force: ForceArg,
-    /// PNG compression (EXR is uncompressed)
+    /// PNG compression
     #[arg(long, value_parser = named::<output::PngCompression>(), default_value = output::PngCompression::Default.name())]
     png_compression: output::PngCompression,
+    /// EXR compression (every choice lossless)
+    #[arg(long, value_parser = named::<output::ExrCompression>(), default_value = output::ExrCompression::default().name())]
+    exr_compression: output::ExrCompression,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -37,6 +40,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         replace: a.force.replace(),
         inputs: &inputs,
         png: a.png_compression,
+        exr: a.exr_compression,
         exposure: a.scene.lighting.exposure,
     };
     // Before any loading or rendering: a refused output (or a missing folder) costs nothing.
