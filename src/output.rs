@@ -196,12 +196,21 @@ impl crate::options::Named for ExrCompression {
 }
 
 impl ExrCompression {
-    /// The exr crate's encoding of this choice: scan lines top to bottom, except RLE's tiles.
+    /// The exr crate's encoding of this choice: scan lines (RLE: 64×64 tiles), written top to
+    /// bottom — blocks compressed in parallel still go into the file in that order, so that the
+    /// same image gives the same bytes every time (the crate's own "unspecified" order writes them
+    /// as they finish).
     pub fn encoding(self) -> exr::prelude::Encoding {
-        use exr::prelude::{Blocks, Compression, Encoding, LineOrder};
+        use exr::prelude::{Blocks, Compression, Encoding, LineOrder, Vec2};
         let compression = match self {
             ExrCompression::None => Compression::Uncompressed,
-            ExrCompression::Rle => return Encoding::FAST_LOSSLESS,
+            ExrCompression::Rle => {
+                return Encoding {
+                    compression: Compression::RLE,
+                    blocks: Blocks::Tiles(Vec2(64, 64)),
+                    line_order: LineOrder::Increasing,
+                }
+            }
             ExrCompression::Zips => Compression::ZIP1,
             ExrCompression::Zip => Compression::ZIP16,
             ExrCompression::Piz => Compression::PIZ,

@@ -171,7 +171,7 @@ fn the_aov_frame_does_not_change_the_lit_image_and_exr_layers_read_back() {
     common::gpu::assert_clean(&ctx, "AOV frame");
     assert!(a.pixels == b.pixels, "reading the G-buffer and mesh ids back changed the lit image");
     let layers = aov::layers(&[Aov::Depth, Aov::Mesh], b.gbuffer.as_ref().unwrap(), &view, &scene).unwrap();
-    let bytes = aov::encode_exr(32, 24, Some(&b.pixels), &layers.iter().collect::<Vec<_>>()).unwrap();
+    let bytes = aov::encode_exr(32, 24, Some(&b.pixels), &layers.iter().collect::<Vec<_>>(), Default::default()).unwrap();
     let image = exr::prelude::read()
         .no_deep_data()
         .largest_resolution_level()
