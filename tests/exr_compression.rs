@@ -150,7 +150,7 @@ fn every_compression_writes_the_same_bytes_every_time() {
     let refs: Vec<&Layer> = layers.iter().collect();
     for &compression in ExrCompression::ALL {
         let first = aov::encode_exr(W, H, Some(&pixels), &refs, compression).unwrap();
-        for _ in 0..8 {
+        for _ in 0..32 {
             let again = aov::encode_exr(W, H, Some(&pixels), &refs, compression).unwrap();
             assert!(again == first, "{}: two encodings of the same layers differ", compression.name());
         }
