@@ -244,3 +244,82 @@ pub fn encode_exr_owned(
     image.write().to_buffered(&mut bytes).map_err(|e| format!("encoding failed: {e}"))?;
     Ok(bytes.into_inner())
 }
+
+/// A file of one image's AOVs: what it holds and how it is encoded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FileFormat {
+    /// An EXR of its layers ([`encode_exr`]).
+    Exr,
+    /// The depth layer as a 16-bit greyscale PNG ([`encode_depth_png16`]).
+    DepthPng16 {
+        /// PNG units per scene unit: the value is round(depth × scale) (1000 for millimetres of a
+        /// scene in metres).
+        scale: f64,
+    },
+    /// The depth layer as a NumPy `.npy` ([`encode_npy`]).
+    DepthNpy,
+}
+
+/// The highest value a 16-bit PNG holds: depths at or beyond 65535 / scale are clamped to it.
+pub const PNG16_MAX: u16 = u16::MAX;
+
+/// A depth channel (`width` × `height`, top row first) as a 16-bit greyscale PNG: each pixel
+/// round(depth × `scale`), clamped to [`PNG16_MAX`] where that is larger; 0 where no surface covers
+/// the pixel (depth +∞) and where depth is not a number. Covered pixels are never 0 unless
+/// depth × scale rounds to 0 (a surface within 0.5 / scale of the eye).
+pub fn encode_depth_png16(width: u32, height: u32, depth: &[f32], scale: f64) -> std::result::Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    if depth.len() != width as usize * height as usize {
+        return Err("the depth layer's size does not match the image".into());
+    }
+    let value = |d: f32| -> u16 {
+        if !d.is_finite() {
+            return 0;
+        }
+        (f64::from(d) * scale).round().clamp(0.0, f64::from(PNG16_MAX)) as u16
+    };
+    // The encoder takes native-endian samples and stores them big-endian, as PNG does.
+    let bytes: Vec<u8> = depth.iter().flat_map(|&d| value(d).to_ne_bytes()).collect();
+    let mut out = Vec::with_capacity(bytes.len() / 2 + 1024);
+    let encoder = image::codecs::png::PngEncoder::new(&mut out);
+    encoder.write_image(&bytes, width, height, image::ExtendedColorType::L16).map_err(|e| format!("encoding failed: {e}"))?;
+    Ok(out)
+}
+
+/// A depth channel as NumPy's `.npy` format 1.0: float32 little-endian (`<f4`), C order, shape
+/// (height, width), +∞ where no surface covers the pixel — the EXR layer's values, bit for bit. The
+/// header is written here (the format is a magic string, a version, a length and a Python dict
+/// literal: no crate needed), padded with spaces to a multiple of 64 bytes as NumPy writes it.
+pub fn encode_npy(width: u32, height: u32, depth: &[f32]) -> std::result::Result<Vec<u8>, String> {
+    if depth.len() != width as usize * height as usize {
+        return Err("the depth layer's size does not match the image".into());
+    }
+    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({height}, {width}), }}");
+    // magic (6) + version (2) + header length (2) + header, ending in a newline.
+    let pad = (64 - (10 + header.len() + 1) % 64) % 64;
+    header.extend(std::iter::repeat_n(' ', pad));
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + depth.len() * 4);
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    for d in depth {
+        out.extend_from_slice(&d.to_le_bytes());
+    }
+    Ok(out)
+}
+
+/// The (height, width) a `.npy` header of [`encode_npy`]'s form gives, and the offset of its data.
+pub fn npy_shape(head: &[u8]) -> Option<((u32, u32), usize)> {
+    if head.get(..8)? != b"\x93NUMPY\x01\x00" {
+        return None;
+    }
+    let len = u16::from_le_bytes(head.get(8..10)?.try_into().ok()?) as usize;
+    let dict = std::str::from_utf8(head.get(10..10 + len)?).ok()?;
+    if !dict.contains("'descr': '<f4'") || !dict.contains("'fortran_order': False") {
+        return None;
+    }
+    let shape = dict.split_once("'shape': (")?.1.split_once(')')?.0;
+    let (h, w) = shape.split_once(',')?;
+    Some(((h.trim().parse().ok()?, w.trim().parse().ok()?), 10 + len))
+}

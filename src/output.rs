@@ -517,7 +517,8 @@ pub fn remove_stale_once(dir: &Path) {
 
 /// Whether `path` holds a complete image of its format. Images are renamed into place only when
 /// finished, so this is a check that the file is one of ours and intact at both ends: the PNG
-/// signature and the final IEND chunk; the EXR magic number and a header's worth of bytes. Only a
+/// signature and the final IEND chunk; the EXR magic number and a header's worth of bytes; a depth
+/// `.npy`'s header and exactly the samples its shape says. Only a
 /// regular file is opened, and without waiting (a FIFO swapped in after the check does not block).
 pub fn is_complete(path: &Path) -> bool {
     complete_image_size(path).is_some()
@@ -534,7 +535,9 @@ pub fn is_complete_of_size(path: &Path, width: u32, height: u32) -> bool {
 fn complete_image_size(path: &Path) -> Option<Option<(u32, u32)>> {
     use std::io::{Read, Seek, SeekFrom};
     use std::os::unix::fs::OpenOptionsExt;
-    let format = format_of(path).ok()?;
+    // A depth `.npy` beside an image is one of a batch's files too.
+    let npy = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("npy"));
+    let format = if npy { None } else { Some(format_of(path).ok()?) };
     if !std::fs::metadata(path).ok()?.is_file() {
         return None;
     }
@@ -545,6 +548,14 @@ fn complete_image_size(path: &Path) -> Option<Option<(u32, u32)>> {
         return None;
     }
     let mut head = [0u8; 24];
+    let Some(format) = format else {
+        // The header, then exactly height × width f32 samples.
+        let mut header = Vec::new();
+        f.take(4096).read_to_end(&mut header).ok()?;
+        let ((h, w), data) = crate::aov::npy_shape(&header)?;
+        let whole = meta.len() == data as u64 + u64::from(w) * u64::from(h) * 4;
+        return whole.then_some(Some((w, h)));
+    };
     match format {
         Format::Png => {
             const IEND: [u8; 12] = [0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82];

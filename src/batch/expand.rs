@@ -4,7 +4,7 @@
 
 use super::manifest::{Cameras, Job};
 use super::shard::Shard;
-use crate::aov::Aov;
+use crate::aov::{Aov, FileFormat};
 use crate::error::{Error, Result, Shortage};
 use crate::options::Named;
 use std::collections::HashMap;
@@ -56,6 +56,7 @@ pub struct AovFile {
     pub aovs: Vec<Aov>,
     /// The file is the image's output: the lit image is its first layer.
     pub beauty: bool,
+    pub format: crate::aov::FileFormat,
 }
 
 impl Image {
@@ -315,18 +316,29 @@ fn aov_files(job: &Job, output: &Path, fill: &dyn Fn(&str) -> Result<String>) ->
     let Some(template) = &job.aov_output else {
         let beauty = output.extension().is_some_and(|e| e == "exr");
         let path = if beauty { output.to_path_buf() } else { output.with_extension("aov.exr") };
-        return Ok(vec![AovFile { path, aovs: job.aovs.clone(), beauty }]);
+        return Ok(depth_files(job, output)
+            .chain([AovFile { path, aovs: job.aovs.clone(), beauty, format: FileFormat::Exr }])
+            .collect());
     };
     let template = template.to_string_lossy();
     let file = |t: &str, aovs: Vec<Aov>| -> Result<AovFile> {
         let path = PathBuf::from(fill(t)?);
-        Ok(AovFile { beauty: path == output, path, aovs })
+        Ok(AovFile { beauty: path == output, path, aovs, format: FileFormat::Exr })
     };
-    if template.contains("{aov}") {
-        job.aovs.iter().map(|a| file(&template.replace("{aov}", a.name()), vec![*a])).collect()
+    let exrs: Vec<AovFile> = if template.contains("{aov}") {
+        job.aovs.iter().map(|a| file(&template.replace("{aov}", a.name()), vec![*a])).collect::<Result<_>>()?
     } else {
-        Ok(vec![file(&template, job.aovs.clone())?])
-    }
+        vec![file(&template, job.aovs.clone())?]
+    };
+    Ok(depth_files(job, output).chain(exrs).collect())
+}
+
+/// The job's depth files beside `output` (`NAME.depth.png`, `NAME.depth.npy`): first, since they
+/// read the depth layer that an EXR file then takes.
+fn depth_files(job: &Job, output: &Path) -> impl Iterator<Item = AovFile> {
+    let png = job.depth_png16.map(|scale| (output.with_extension("depth.png"), FileFormat::DepthPng16 { scale }));
+    let npy = job.depth_npy.then(|| (output.with_extension("depth.npy"), FileFormat::DepthNpy));
+    png.into_iter().chain(npy).map(|(path, format)| AovFile { path, aovs: vec![Aov::Depth], beauty: false, format })
 }
 
 /// `template` with `{scene}` (the scene's file stem), `{camera}`, `{index}` (the job's line) filled in

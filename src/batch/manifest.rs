@@ -61,6 +61,13 @@ pub struct JobSpec {
     /// How EXR files (the image and its AOVs) are compressed: `none`, `rle`, `zips`, `zip`, `piz`.
     #[serde(alias = "exr_compression")]
     pub exr_compression: Option<String>,
+    /// The depth AOV also as a 16-bit PNG beside the output (`NAME.depth.png`): each pixel
+    /// round(depth × this scale), PNG units per scene unit (1000: millimetres of a scene in metres).
+    #[serde(alias = "depth_png16")]
+    pub depth_png16: Option<f64>,
+    /// The depth AOV also as a float32 NumPy `.npy` beside the output (`NAME.depth.npy`).
+    #[serde(alias = "depth_npy")]
+    pub depth_npy: Option<bool>,
 }
 
 /// `frames`: seconds `start` to `end` at `fps` frames per second.
@@ -198,6 +205,10 @@ pub struct Job {
     pub aov_output: Option<PathBuf>,
     /// How its EXR files are compressed.
     pub exr_compression: ExrCompression,
+    /// The scale of its 16-bit depth PNG, when it writes one ([`JobSpec::depth_png16`]).
+    pub depth_png16: Option<f64>,
+    /// Whether it writes depth as `.npy` too.
+    pub depth_npy: bool,
 }
 
 impl JobSpec {
@@ -230,6 +241,8 @@ impl JobSpec {
             aov: self.aov.or(d.aov),
             aov_output: self.aov_output.or(d.aov_output),
             exr_compression: self.exr_compression.or(d.exr_compression),
+            depth_png16: self.depth_png16.or(d.depth_png16),
+            depth_npy: self.depth_npy.or(d.depth_npy),
         }
     }
 
@@ -332,6 +345,17 @@ impl JobSpec {
                 return Err(err("aov-output", format!("{t}: AOVs are written as EXR: end it in .exr")));
             }
         }
+        if let Some(scale) = self.depth_png16 {
+            if !(scale.is_finite() && scale > 0.0) {
+                return Err(err("depth-png16", format!("{} must be a finite scale > 0", crate::error::number(scale))));
+            }
+        }
+        let depth_npy = self.depth_npy.unwrap_or(false);
+        for (key, asked) in [("depth-png16", self.depth_png16.is_some()), ("depth-npy", depth_npy)] {
+            if asked && !aovs.contains(&Aov::Depth) {
+                return Err(err(key, "needs `depth` in `aov`".into()));
+            }
+        }
         let cameras = match (self.camera, self.orbit) {
             (Some(_), Some(_)) => return Err(err("orbit", "a job has either `camera` or `orbit`".into())),
             (None, Some(o)) if o.count == 0 => return Err(err("orbit", "count must be at least 1".into())),
@@ -368,6 +392,8 @@ impl JobSpec {
             aovs,
             aov_output: self.aov_output.map(|t| base.join(t)),
             exr_compression,
+            depth_png16: self.depth_png16,
+            depth_npy,
         })
     }
 }
@@ -462,6 +488,15 @@ mod tests {
             ),
             ("{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"width\": 0}", "line 2: `width`"),
             ("{\"scene\": ", "line 2:"),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a.exr\", \"exr-compression\": \"lzma\"}",
+                "line 2: `exr-compression` 'lzma' is not one of none, rle, zips, zip, piz",
+            ),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"aov\": [\"depth\"], \"depth-png16\": 0}",
+                "line 2: `depth-png16` 0 must be a finite scale > 0",
+            ),
+            ("{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"depth-npy\": true}", "line 2: `depth-npy` needs `depth` in `aov`"),
         ];
         for (line, expected) in cases {
             let e = jobs(&format!("{ok}{line}")).unwrap_err().to_string();

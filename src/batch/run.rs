@@ -184,6 +184,8 @@ pub struct ImageReport {
     pub ms: Phases,
     /// What the user should know about this image (the scene had no lights: the default rig).
     pub notices: Vec<String>,
+    /// The scale of its 16-bit depth PNG (value = round(depth × scale)), when it writes one.
+    pub depth_png16_scale: Option<f64>,
 }
 
 /// What the run did, in sum.
@@ -284,6 +286,7 @@ pub fn run(
                 status: Status::Ok,
                 ms: Phases::default(),
                 notices: Vec::new(),
+                depth_png16_scale: job.depth_png16,
             };
             if skipped {
                 r.status = Status::Skipped;
@@ -458,8 +461,11 @@ fn render(
     let Held { scenes, targets, prefetch } = held;
     let inputs: Vec<&std::path::Path> =
         std::iter::once(job.scene.as_path()).chain(options.protected.iter().map(PathBuf::as_path)).collect();
-    for path in image.files() {
-        output::check_target(path, &WriteOptions { replace: options.replace, inputs: &inputs, ..Default::default() })?;
+    // The output's format from its extension; the AOV files' formats are the manifest's.
+    let write = WriteOptions { replace: options.replace, inputs: &inputs, ..Default::default() };
+    output::check_target(&image.output, &write)?;
+    for path in image.files().skip(1) {
+        output::check_path(path, &write.policy())?;
     }
     if let Some(budget) = options.host_memory.filter(|_| !job.aovs.is_empty()) {
         let need = aov::host_bytes(job.width, job.height, &job.aovs);
@@ -644,6 +650,20 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         if written.is_err() {
             break;
         }
+        if let Some(encode) = depth_encoding(file.format) {
+            // Read from the depth layer, which an EXR file after it takes.
+            let depth = layers.iter().find(|l| l.name == aov::Aov::Depth.name()).and_then(|l| match &l.channels[..] {
+                [(_, aov::Samples::F32(d))] => Some(d.as_slice()),
+                _ => None,
+            });
+            let encode = || {
+                let depth = depth.ok_or("the image has no depth layer")?;
+                encode(w, h, depth)
+            };
+            let encode = || encode().map_err(|message| Error::Output { path: file.path.clone(), message });
+            written = timed(&encode, &file.path).map(|f| staged.push(f));
+            continue;
+        }
         let (mine, rest): (Vec<Layer>, Vec<Layer>) =
             layers.into_iter().partition(|l| file.aovs.iter().any(|a| a.name() == l.name));
         layers = rest;
@@ -667,4 +687,15 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         r.status = Status::Failed { class: ErrorClass::of(&e), message: crate::scene::printable(&e.to_string()).into_owned() };
     }
     r
+}
+
+/// The encoder of a depth file, None for an EXR.
+type DepthEncoder = Box<dyn Fn(u32, u32, &[f32]) -> std::result::Result<Vec<u8>, String>>;
+
+fn depth_encoding(format: aov::FileFormat) -> Option<DepthEncoder> {
+    match format {
+        aov::FileFormat::Exr => None,
+        aov::FileFormat::DepthPng16 { scale } => Some(Box::new(move |w, h, d| aov::encode_depth_png16(w, h, d, scale))),
+        aov::FileFormat::DepthNpy => Some(Box::new(aov::encode_npy)),
+    }
 }

@@ -67,6 +67,13 @@ pub struct Args {
     /// when it is an .exr, else the output's path with .aov.exr
     #[arg(long)]
     aov_output: Option<String>,
+    /// Also write the depth AOV as a 16-bit PNG beside the output (NAME.depth.png): each pixel
+    /// round(depth × SCALE), clamped to 65535, 0 where nothing is hit (1000: millimetres in a metre scene)
+    #[arg(long, value_name = "SCALE")]
+    depth_png16: Option<f64>,
+    /// Also write the depth AOV as a float32 NumPy array beside the output (NAME.depth.npy, H×W, +inf where nothing is hit)
+    #[arg(long)]
+    depth_npy: bool,
     /// Skip jobs whose output already holds a complete image (resumes a killed run)
     #[arg(long)]
     skip_existing: bool,
@@ -154,6 +161,8 @@ fn defaults(a: &Args) -> anyhow::Result<JobSpec> {
         aov: (!a.aov.is_empty()).then(|| a.aov.iter().map(|v| v.name().to_string()).collect()),
         aov_output: a.aov_output.clone(),
         exr_compression: Some(a.exr_compression.name().into()),
+        depth_png16: a.depth_png16,
+        depth_npy: a.depth_npy.then_some(true),
     })
 }
 
@@ -452,7 +461,7 @@ fn json_line(r: &ImageReport) -> serde_json::Value {
         Status::Failed { class, message } => ("failed", serde_json::json!({ "class": class.name(), "message": message })),
     };
     let m = &r.ms;
-    serde_json::json!({
+    let mut line = serde_json::json!({
         "index": r.index,
         "line": r.line,
         "scene": r.scene.display().to_string(),
@@ -464,5 +473,10 @@ fn json_line(r: &ImageReport) -> serde_json::Value {
         "error": error,
         "notices": r.notices,
         "ms": { "load": m.load, "upload": m.upload, "gpu": m.gpu, "readback": m.readback, "render": m.render, "encode": m.encode, "write": m.write },
-    })
+    });
+    // The one number a reader needs to turn the depth PNG back into scene units.
+    if let Some(scale) = r.depth_png16_scale {
+        line["depth_png16_scale"] = scale.into();
+    }
+    line
 }
