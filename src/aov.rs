@@ -236,9 +236,11 @@ pub fn encode_exr_owned(
         parts.push(part(layer.name, channels));
     }
     // Room for the samples stored as they are (what every compression falls back to where it
-    // would not shrink a block), the headers and the chunk
-    // offsets: the file never grows by doubling, and pages not written take no memory.
-    let room = samples * 4 + (size.1 + 1) * 8 * parts.len() + (1 << 16);
+    // would not shrink a block), the headers, and per block (at most a scan line or a 64×64 tile)
+    // its offset and chunk header (at most 28 bytes): the file never grows by doubling, and pages
+    // not written take no memory.
+    let blocks = size.1.max(size.0.div_ceil(64) * size.1.div_ceil(64));
+    let room = samples * 4 + blocks * 28 * parts.len() + (1 << 16);
     let image = exr::prelude::Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(size)), parts);
     let mut bytes = std::io::Cursor::new(Vec::with_capacity(room));
     image.write().to_buffered(&mut bytes).map_err(|e| format!("encoding failed: {e}"))?;

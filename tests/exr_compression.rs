@@ -169,3 +169,21 @@ fn compressed_files_are_complete_and_of_their_size() {
         assert!(!illume::output::is_complete_of_size(&path, W, H + 1), "{}", compression.name());
     }
 }
+
+#[test]
+fn an_uncompressed_file_fits_the_buffer_reserved_for_it() {
+    // The largest file there is, tall (a chunk per scan line per part): if its bytes outgrow the
+    // buffer reserved for them, the buffer doubles, and the memory `aov::host_bytes` counts on with it.
+    let (w, h) = (8u32, 4096u32);
+    let n = (w * h) as usize;
+    let ramp = |k: usize| Samples::F32((0..n).map(|i| (i * k) as f32 * 0.25).collect());
+    let layers: Vec<Layer> = Aov::ALL
+        .iter()
+        .enumerate()
+        .map(|(k, a)| Layer { name: a.name(), channels: vec![("X", ramp(k)), ("Y", ramp(k + 1)), ("Z", ramp(k + 2))] })
+        .collect();
+    let refs: Vec<&Layer> = layers.iter().collect();
+    let pixels = vec![[0.5f32, 0.25, 0.125, 1.0]; n];
+    let bytes = aov::encode_exr(w, h, Some(&pixels), &refs, ExrCompression::None).unwrap();
+    assert!(bytes.capacity() < bytes.len() + bytes.len() / 4, "{} bytes in a buffer of {}", bytes.len(), bytes.capacity());
+}
