@@ -155,12 +155,14 @@ pub fn layers(aovs: &[Aov], g: &GBufferReadback, view: &View, scene: &Scene) -> 
 
 /// About how many bytes of host memory one image with `aovs` holds at its peak at `width` ×
 /// `height`, for checking before its frame renders: the larger of its two phases, measured (with
-/// all seven AOVs at 4096², [`tests/aov.rs`] and docs/aov.md give the figures).
+/// all seven AOVs at 4096², docs/batch.md gives the figures).
 /// - The frame: its targets, the lit image and the G-buffer read back (each as staged and as decoded, with the
 ///   material inputs' tint and the mesh ids), and the layers made from them.
-/// - The encoding ([`encode_exr_owned`]): the lit image, the layers, the encoder's copy of the lit
-///   image's RGB and the encoded file (at most the samples' size: a block that would not shrink is stored), and the
-///   compressor's blocks in flight (a few scan lines each, not counted).
+/// - The encoding ([`encode_exr_owned`]): the targets and staging buffers, which the batch keeps for
+///   the next frame, the lit image, the layers, the encoder's copy of the lit image's RGB and the
+///   encoded file — at most the samples' size whatever the compression (a block that would not
+///   shrink is stored), so the figure holds for every [`ExrCompression`]; the compressor's blocks
+///   in flight (a few scan lines each) are not counted.
 pub fn host_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
     let layers: u64 = aovs
         .iter()
@@ -178,7 +180,7 @@ pub fn host_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
     // CPU device such as lavapipe.
     let targets = 64 + mesh;
     let frame = targets + staged + decoded + layers;
-    let encoding = 16 + layers + 12 + (layers + 12);
+    let encoding = targets + staged + 16 + layers + 12 + (layers + 12);
     u64::from(width) * u64::from(height) * frame.max(encoding)
 }
 

@@ -41,7 +41,10 @@ fn frame() -> (Vec<[f32; 4]>, Vec<Layer>) {
 
 /// A decoded file: per layer (part) its name, its compression and its channels as (name, sample
 /// bit patterns).
-type Decoded = Vec<(String, exr::compression::Compression, Vec<(String, Vec<u32>)>)>;
+type Decoded = Vec<(String, exr::compression::Compression, Channels)>;
+
+/// A layer's channels: (name, sample bit patterns).
+type Channels = Vec<(String, Vec<u32>)>;
 
 fn decode(bytes: &[u8]) -> Decoded {
     let image = exr::prelude::read()
@@ -75,8 +78,8 @@ fn decode(bytes: &[u8]) -> Decoded {
 }
 
 /// The layers as given, in the decoded form (channels sorted by name, as EXR stores them).
-fn given(pixels: &[[f32; 4]], layers: &[Layer]) -> Vec<(String, Vec<(String, Vec<u32>)>)> {
-    let mut beauty: Vec<(String, Vec<u32>)> = ["R", "G", "B"]
+fn given(pixels: &[[f32; 4]], layers: &[Layer]) -> Vec<(String, Channels)> {
+    let mut beauty: Channels = ["R", "G", "B"]
         .iter()
         .enumerate()
         .map(|(c, n)| (n.to_string(), pixels.iter().map(|p| p[c].to_bits()).collect()))
@@ -84,7 +87,7 @@ fn given(pixels: &[[f32; 4]], layers: &[Layer]) -> Vec<(String, Vec<(String, Vec
     beauty.sort();
     let mut out = vec![("beauty".to_string(), beauty)];
     for l in layers {
-        let mut channels: Vec<(String, Vec<u32>)> = l
+        let mut channels: Channels = l
             .channels
             .iter()
             .map(|(n, s)| {

@@ -17,9 +17,11 @@ fn scene() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/default.gltf")
 }
 
-/// Every layer of an EXR file: (layer name, channel name, samples as bit patterns), and each
-/// layer's compression.
-fn layers(path: &Path) -> (Vec<(String, String, Vec<u32>)>, Vec<exr::compression::Compression>) {
+/// Every channel of an EXR file: (layer name, channel name, samples as bit patterns).
+type Channels = Vec<(String, String, Vec<u32>)>;
+
+/// Every channel of an EXR file, and each layer's compression.
+fn layers(path: &Path) -> (Channels, Vec<exr::compression::Compression>) {
     let image = exr::prelude::read()
         .no_deep_data()
         .largest_resolution_level()
