@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 use crate::gbuffer_layout::{GBufferLayout, NormalEncoding, PositionEncoding};
 use crate::gpu::interface::material_word;
 use crate::options::{GBufferRead, Named, RenderOptions, Shading, ShadingMethod};
+use crate::output::ExrCompression;
 use crate::passes::readback::GBufferReadback;
 use crate::scene::Scene;
 use glam::DVec3;
@@ -154,24 +155,29 @@ pub fn layers(aovs: &[Aov], g: &GBufferReadback, view: &View, scene: &Scene) -> 
 
 /// About how many bytes of host memory one image with `aovs` holds at its peak at `width` ×
 /// `height`, for checking before its frame renders: the larger of its two phases, measured (with
-/// all seven AOVs at 4096², [`tests/aov.rs`] and docs/aov.md give the figures).
+/// all seven AOVs at 4096², docs/batch.md gives the figures).
 /// - The frame: its targets, the lit image and the G-buffer read back (each as staged and as decoded, with the
 ///   material inputs' tint and the mesh ids), and the layers made from them.
-/// - The encoding ([`encode_exr_owned`]): the lit image, the layers, the encoder's copy of the lit
-///   image's RGB and the encoded file (at most the samples' size: ZIP falls back to storing).
+/// - The encoding ([`encode_exr_owned`]): the targets and staging buffers, which the batch keeps for
+///   the next frame, the lit image, the layers, the encoder's copy of the lit image's RGB and the
+///   encoded file — at most the samples' size whatever the compression (a block that would not
+///   shrink is stored), so the figure holds for every [`ExrCompression`]; the compressor's blocks
+///   in flight (a few scan lines each) are not counted.
 pub fn host_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
-    let (frame, encoding) = per_pixel(aovs);
+    let (frame, encoding, _) = per_pixel(aovs);
     u64::from(width) * u64::from(height) * frame.max(encoding)
 }
 
-/// About how many bytes of host memory a finished image with `aovs` holds until its files are
-/// written: the encoding phase of [`host_bytes`] (a frame queued for a worker, or being encoded).
+/// About how many bytes of host memory a finished image with `aovs` holds of its own until its
+/// files are written (queued for a worker, or being encoded): the encoding phase of
+/// [`host_bytes`] without the targets and staging buffers, which the batch keeps once.
 pub fn held_bytes(width: u32, height: u32, aovs: &[Aov]) -> u64 {
-    u64::from(width) * u64::from(height) * per_pixel(aovs).1
+    u64::from(width) * u64::from(height) * per_pixel(aovs).2
 }
 
-/// Bytes per pixel of [`host_bytes`]'s two phases: (the frame, the encoding).
-fn per_pixel(aovs: &[Aov]) -> (u64, u64) {
+/// Bytes per pixel of [`host_bytes`]'s two phases and of [`held_bytes`]: (the frame, the
+/// encoding, what the encoding holds of its own).
+fn per_pixel(aovs: &[Aov]) -> (u64, u64, u64) {
     let layers: u64 = aovs
         .iter()
         .map(|a| match a {
@@ -188,19 +194,24 @@ fn per_pixel(aovs: &[Aov]) -> (u64, u64) {
     // CPU device such as lavapipe.
     let targets = 64 + mesh;
     let frame = targets + staged + decoded + layers;
-    let encoding = 16 + layers + 12 + (layers + 12);
-    (frame, encoding)
+    // What one finished image holds of its own while a worker encodes it: the lit image, the
+    // layers, the encoder's RGB copy and the encoded file; the targets and staging buffers beside
+    // it are the batch's, kept once for the next frame.
+    let own = 16 + layers + 12 + (layers + 12);
+    (frame, targets + staged + own, own)
 }
 
 /// One EXR file of `layers` (and first the lit image as layer `beauty`, channels R, G, B, when
-/// given): each layer its own part, named as the AOV, f32 or u32 samples, lossless (ZIP).
+/// given): each layer its own part, named as the AOV, f32 or u32 samples, compressed as
+/// `compression` says (every choice lossless).
 pub fn encode_exr(
     width: u32,
     height: u32,
     beauty: Option<&[[f32; 4]]>,
     layers: &[&Layer],
+    compression: ExrCompression,
 ) -> std::result::Result<Vec<u8>, String> {
-    encode_exr_owned(width, height, beauty, layers.iter().map(|l| (*l).clone()).collect())
+    encode_exr_owned(width, height, beauty, layers.iter().map(|l| (*l).clone()).collect(), compression)
 }
 
 /// [`encode_exr`] of layers the caller gives up: their samples become the file's without a copy.
@@ -209,14 +220,13 @@ pub fn encode_exr_owned(
     height: u32,
     beauty: Option<&[[f32; 4]]>,
     layers: Vec<Layer>,
+    compression: ExrCompression,
 ) -> std::result::Result<Vec<u8>, String> {
-    use exr::prelude::{
-        AnyChannel, AnyChannels, Encoding, FlatSamples, ImageAttributes, IntegerBounds, LayerAttributes, WritableImage,
-    };
+    use exr::prelude::{AnyChannel, AnyChannels, FlatSamples, ImageAttributes, IntegerBounds, LayerAttributes, WritableImage};
     let size = (width as usize, height as usize);
     let n = size.0 * size.1;
     let part = |name: &str, channels: Vec<AnyChannel<FlatSamples>>| {
-        exr::prelude::Layer::new(size, LayerAttributes::named(name), Encoding::FAST_LOSSLESS, AnyChannels::sort(channels.into()))
+        exr::prelude::Layer::new(size, LayerAttributes::named(name), compression.encoding(), AnyChannels::sort(channels.into()))
     };
     let mut parts = Vec::with_capacity(layers.len() + 1);
     let mut samples = 0;
@@ -244,11 +254,93 @@ pub fn encode_exr_owned(
         samples += channels.len() * n;
         parts.push(part(layer.name, channels));
     }
-    // Room for the samples stored as they are (what ZIP falls back to), the headers and the chunk
-    // offsets: the file never grows by doubling, and pages not written take no memory.
-    let room = samples * 4 + (size.1 + 1) * 8 * parts.len() + (1 << 16);
+    // Room for the samples stored as they are (what every compression falls back to where it
+    // would not shrink a block), the headers, and per block (at most a scan line or a 64×64 tile)
+    // its offset and chunk header (at most 28 bytes): the file never grows by doubling, and pages
+    // not written take no memory.
+    let blocks = size.1.max(size.0.div_ceil(64) * size.1.div_ceil(64));
+    let room = samples * 4 + blocks * 28 * parts.len() + (1 << 16);
     let image = exr::prelude::Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(size)), parts);
     let mut bytes = std::io::Cursor::new(Vec::with_capacity(room));
     image.write().to_buffered(&mut bytes).map_err(|e| format!("encoding failed: {e}"))?;
     Ok(bytes.into_inner())
+}
+
+/// A file of one image's AOVs: what it holds and how it is encoded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum FileFormat {
+    /// An EXR of its layers ([`encode_exr`]).
+    Exr,
+    /// The depth layer as a 16-bit greyscale PNG ([`encode_depth_png16`]).
+    DepthPng16 {
+        /// PNG units per scene unit: the value is round(depth × scale) (1000 for millimetres of a
+        /// scene in metres).
+        scale: f64,
+    },
+    /// The depth layer as a NumPy `.npy` ([`encode_npy`]).
+    DepthNpy,
+}
+
+/// The highest value a 16-bit PNG holds: depths at or beyond 65535 / scale are clamped to it.
+pub const PNG16_MAX: u16 = u16::MAX;
+
+/// A depth channel (`width` × `height`, top row first) as a 16-bit greyscale PNG: each pixel
+/// round(depth × `scale`), clamped to [`PNG16_MAX`] where that is larger; 0 where no surface covers
+/// the pixel (depth +∞) and where depth is not a number. Covered pixels are never 0 unless
+/// depth × scale rounds to 0 (a surface within 0.5 / scale of the eye).
+pub fn encode_depth_png16(width: u32, height: u32, depth: &[f32], scale: f64) -> std::result::Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    if depth.len() != width as usize * height as usize {
+        return Err("the depth layer's size does not match the image".into());
+    }
+    let value = |d: f32| -> u16 {
+        if !d.is_finite() {
+            return 0;
+        }
+        (f64::from(d) * scale).round().clamp(0.0, f64::from(PNG16_MAX)) as u16
+    };
+    // The encoder takes native-endian samples and stores them big-endian, as PNG does.
+    let bytes: Vec<u8> = depth.iter().flat_map(|&d| value(d).to_ne_bytes()).collect();
+    let mut out = Vec::with_capacity(bytes.len() / 2 + 1024);
+    let encoder = image::codecs::png::PngEncoder::new(&mut out);
+    encoder.write_image(&bytes, width, height, image::ExtendedColorType::L16).map_err(|e| format!("encoding failed: {e}"))?;
+    Ok(out)
+}
+
+/// A depth channel as NumPy's `.npy` format 1.0: float32 little-endian (`<f4`), C order, shape
+/// (height, width), +∞ where no surface covers the pixel — the EXR layer's values, bit for bit. The
+/// header is written here (the format is a magic string, a version, a length and a Python dict
+/// literal: no crate needed), padded with spaces to a multiple of 64 bytes as NumPy writes it.
+pub fn encode_npy(width: u32, height: u32, depth: &[f32]) -> std::result::Result<Vec<u8>, String> {
+    if depth.len() != width as usize * height as usize {
+        return Err("the depth layer's size does not match the image".into());
+    }
+    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({height}, {width}), }}");
+    // magic (6) + version (2) + header length (2) + header, ending in a newline.
+    let pad = (64 - (10 + header.len() + 1) % 64) % 64;
+    header.extend(std::iter::repeat_n(' ', pad));
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + depth.len() * 4);
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    for d in depth {
+        out.extend_from_slice(&d.to_le_bytes());
+    }
+    Ok(out)
+}
+
+/// The (height, width) a `.npy` header of [`encode_npy`]'s form gives, and the offset of its data.
+pub fn npy_shape(head: &[u8]) -> Option<((u32, u32), usize)> {
+    if head.get(..8)? != b"\x93NUMPY\x01\x00" {
+        return None;
+    }
+    let len = u16::from_le_bytes(head.get(8..10)?.try_into().ok()?) as usize;
+    let dict = std::str::from_utf8(head.get(10..10 + len)?).ok()?;
+    if !dict.contains("'descr': '<f4'") || !dict.contains("'fortran_order': False") {
+        return None;
+    }
+    let shape = dict.split_once("'shape': (")?.1.split_once(')')?.0;
+    let (h, w) = shape.split_once(',')?;
+    Some(((h.trim().parse().ok()?, w.trim().parse().ok()?), 10 + len))
 }

@@ -16,7 +16,7 @@ use crate::aov::{self, Layer};
 use crate::camera::{look_at, orbit_camera, View};
 use crate::error::{Error, Result};
 use crate::options::{GBufferRead, Named, RenderOptions, SideLimit};
-use crate::output::{self, PngCompression, Replace, Transfer, WriteOptions};
+use crate::output::{self, ExrCompression, PngCompression, Replace, Transfer, WriteOptions};
 use crate::resources::{FrameTargets, GpuScene};
 use crate::scene::{LoadOptions, Scene, SceneTime};
 use crate::Context;
@@ -186,6 +186,8 @@ pub struct ImageReport {
     pub ms: Phases,
     /// What the user should know about this image (the scene had no lights: the default rig).
     pub notices: Vec<String>,
+    /// The scale of its 16-bit depth PNG (value = round(depth × scale)), when it writes one.
+    pub depth_png16_scale: Option<f64>,
 }
 
 /// What the run did, in sum.
@@ -216,6 +218,7 @@ struct Work {
     aov_files: Vec<AovFile>,
     transfer: Transfer,
     exposure: f64,
+    exr: ExrCompression,
     /// The files none of its outputs may replace (its scene, the manifest), checked again at write time.
     inputs: Vec<PathBuf>,
 }
@@ -240,7 +243,7 @@ pub fn run(
     let (work_tx, work_rx) = mpsc::sync_channel::<Work>(workers);
     let work_rx = std::sync::Mutex::new(work_rx);
     let (done_tx, done_rx) = mpsc::channel::<ImageReport>();
-    let write_options = WriteOptions { replace: options.replace, inputs: &[], png: options.png, exposure: 0.0 };
+    let write_options = WriteOptions { replace: options.replace, inputs: &[], png: options.png, ..Default::default() };
     std::thread::scope(|scope| {
         for worker in 0..workers {
             let (rx, done) = (&work_rx, done_tx.clone());
@@ -287,6 +290,7 @@ pub fn run(
                 status: Status::Ok,
                 ms: Phases::default(),
                 notices: Vec::new(),
+                depth_png16_scale: job.depth_png16,
             };
             if skipped {
                 r.status = Status::Skipped;
@@ -319,6 +323,7 @@ pub fn run(
                             aov_files: image.aov_files.clone(),
                             transfer: job.transfer,
                             exposure: job.overrides.exposure,
+                            exr: job.exr_compression,
                             inputs: std::iter::once(&job.scene).chain(&options.protected).cloned().collect(),
                         };
                         in_flight.insert(image.index, aov::held_bytes(job.width, job.height, &job.aovs));
@@ -473,8 +478,11 @@ fn render(
     let Held { scenes, targets, prefetch } = held;
     let inputs: Vec<&std::path::Path> =
         std::iter::once(job.scene.as_path()).chain(options.protected.iter().map(PathBuf::as_path)).collect();
-    for path in image.files() {
-        output::check_target(path, &WriteOptions { replace: options.replace, inputs: &inputs, ..Default::default() })?;
+    // The output's format from its extension; the AOV files' formats are the manifest's.
+    let write = WriteOptions { replace: options.replace, inputs: &inputs, ..Default::default() };
+    output::check_target(&image.output, &write)?;
+    for path in image.files().skip(1) {
+        output::check_path(path, &write.policy())?;
     }
     if let Some(budget) = options.host_memory.filter(|_| !job.aovs.is_empty()) {
         let need = aov::host_bytes(job.width, job.height, &job.aovs);
@@ -630,7 +638,7 @@ fn upload(ctx: &Context, scene: Scene, ms: &mut Phases) -> Result<(Scene, GpuSce
 /// job whose file fails leaves none of its files, and what was at their paths stays.
 fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> ImageReport {
     let inputs: Vec<&std::path::Path> = work.inputs.iter().map(PathBuf::as_path).collect();
-    let options = &WriteOptions { exposure: work.exposure, inputs: &inputs, ..*options };
+    let options = &WriteOptions { exposure: work.exposure, exr: work.exr, inputs: &inputs, ..*options };
     let mut r = work.report;
     let (w, h) = (work.width, work.height);
     let mut timed = |encode: &dyn Fn() -> Result<Vec<u8>>, path: &std::path::Path| -> Result<output::Staged> {
@@ -659,6 +667,20 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         if written.is_err() {
             break;
         }
+        if let Some(encode) = depth_encoding(file.format) {
+            // Read from the depth layer, which an EXR file after it takes.
+            let depth = layers.iter().find(|l| l.name == aov::Aov::Depth.name()).and_then(|l| match &l.channels[..] {
+                [(_, aov::Samples::F32(d))] => Some(d.as_slice()),
+                _ => None,
+            });
+            let encode = || {
+                let depth = depth.ok_or("the image has no depth layer")?;
+                encode(w, h, depth)
+            };
+            let encode = || encode().map_err(|message| Error::Output { path: file.path.clone(), message });
+            written = timed(&encode, &file.path).map(|f| staged.push(f));
+            continue;
+        }
         let (mine, rest): (Vec<Layer>, Vec<Layer>) =
             layers.into_iter().partition(|l| file.aovs.iter().any(|a| a.name() == l.name));
         layers = rest;
@@ -666,7 +688,7 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         let exposed = output::expose(&work.pixels, work.exposure);
         let beauty = file.beauty.then_some(&*exposed);
         let encode = || {
-            aov::encode_exr_owned(w, h, beauty, mine.take().unwrap_or_default())
+            aov::encode_exr_owned(w, h, beauty, mine.take().unwrap_or_default(), work.exr)
                 .map_err(|message| Error::Output { path: file.path.clone(), message })
         };
         written = timed(&encode, &file.path).map(|f| staged.push(f));
@@ -682,4 +704,15 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         r.status = Status::Failed { class: ErrorClass::of(&e), message: crate::scene::printable(&e.to_string()).into_owned() };
     }
     r
+}
+
+/// The encoder of a depth file, None for an EXR.
+type DepthEncoder = Box<dyn Fn(u32, u32, &[f32]) -> std::result::Result<Vec<u8>, String>>;
+
+fn depth_encoding(format: aov::FileFormat) -> Option<DepthEncoder> {
+    match format {
+        aov::FileFormat::Exr => None,
+        aov::FileFormat::DepthPng16 { scale } => Some(Box::new(move |w, h, d| aov::encode_depth_png16(w, h, d, scale))),
+        aov::FileFormat::DepthNpy => Some(Box::new(aov::encode_npy)),
+    }
 }
