@@ -274,11 +274,14 @@ static PENDING: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
 /// Removes the temporary files this process is writing (call it from a signal-handling thread
 /// before the process ends; it is not async-signal-safe). An image already renamed into place stays.
+/// The registry stays locked afterwards, so no thread makes a temporary between this and the end
+/// of the process.
 pub fn remove_temporaries() {
     let pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
     for path in pending.iter() {
         let _ = std::fs::remove_file(path);
     }
+    std::mem::forget(pending);
 }
 
 fn kind(t: std::fs::FileType) -> &'static str {
@@ -702,6 +705,9 @@ pub fn stage(path: &Path, policy: &Policy<'_>, fill: impl FnOnce(&std::fs::File)
     // program's output does.
     let existing = present.as_ref().filter(|m| m.is_file()).map(|m| m.permissions());
     let prefix = format!("{TEMP_PREFIX}{}-", std::process::id());
+    // Made and registered under the lock, so a signal-handling thread either finds it registered
+    // or runs before it exists: never a temporary it does not know of.
+    let mut pending = PENDING.lock().unwrap_or_else(|e| e.into_inner());
     let tmp = tempfile::Builder::new()
         .prefix(&prefix)
         .suffix(TEMP_SUFFIX)
@@ -709,7 +715,8 @@ pub fn stage(path: &Path, policy: &Policy<'_>, fill: impl FnOnce(&std::fs::File)
         .permissions(std::fs::Permissions::from_mode(0o666))
         .tempfile_in(dir)
         .map_err(|e| err(format!("cannot create a file in {}: {e}", shown(dir))))?;
-    PENDING.lock().unwrap_or_else(|e| e.into_inner()).push(tmp.path().to_owned());
+    pending.push(tmp.path().to_owned());
+    drop(pending);
     let registered = Registered(tmp.path().to_owned());
     fill(tmp.as_file()).map_err(err)?;
     if let Some(mode) = existing {
