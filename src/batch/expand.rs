@@ -66,6 +66,28 @@ impl Image {
             .chain(self.aov_files.iter().map(|f| f.path.as_path()).filter(|p| *p != self.output))
     }
 
+    /// Every file this image writes, each under the name a reader looks it up by: `color` (the
+    /// output), `beauty` (the AOV EXR whose first layer is the lit image, when there is one), each
+    /// AOV's name (its EXR; layers of one file each name that file), `depth_png16`, `depth_npy`.
+    /// One name per file and the order of [`Image::files`]' files, so a new kind of file is named here.
+    pub fn named_files(&self) -> Vec<(String, &Path)> {
+        let mut named = vec![("color".to_string(), self.output.as_path())];
+        for file in &self.aov_files {
+            let path = file.path.as_path();
+            match file.format {
+                FileFormat::DepthPng16 { .. } => named.push(("depth_png16".into(), path)),
+                FileFormat::DepthNpy => named.push(("depth_npy".into(), path)),
+                FileFormat::Exr => {
+                    if file.beauty {
+                        named.push(("beauty".into(), path));
+                    }
+                    named.extend(file.aovs.iter().map(|a| (a.name().to_string(), path)));
+                }
+            }
+        }
+        named
+    }
+
     /// Whether the output itself is written as an EXR of the lit image and AOV layers.
     pub fn output_has_aovs(&self) -> bool {
         self.aov_files.iter().any(|f| f.beauty)

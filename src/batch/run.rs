@@ -184,8 +184,11 @@ pub struct ImageReport {
     pub output: PathBuf,
     pub status: Status,
     pub ms: Phases,
-    /// What the user should know about this image (the scene had no lights: the default rig).
+    /// What the user should know about this image (the scene had no lights: the default rig), on
+    /// the first image of its scene the run renders only.
     pub notices: Vec<String>,
+    /// Every file it writes, by name ([`Image::named_files`]).
+    pub files: Vec<(String, PathBuf)>,
     /// The scale of its 16-bit depth PNG (value = round(depth × scale)), when it writes one.
     pub depth_png16_scale: Option<f64>,
 }
@@ -263,6 +266,8 @@ pub fn run(
         let mut held = Held { scenes: Vec::new(), targets: Vec::new(), prefetch: None };
         // The host memory each finished frame still holds until a worker has written it (by image).
         let mut in_flight: std::collections::HashMap<usize, u64> = std::collections::HashMap::new();
+        // The notices already given, by scene: each is said once per scene, not on every image.
+        let mut told: std::collections::HashSet<(PathBuf, String)> = std::collections::HashSet::new();
         // This shard's images, each with whether it is skipped: its files are checked once, here,
         // not again by every look-ahead that passes over it.
         let mine: Vec<(&Image, bool)> = images
@@ -290,6 +295,7 @@ pub fn run(
                 status: Status::Ok,
                 ms: Phases::default(),
                 notices: Vec::new(),
+                files: image.named_files().into_iter().map(|(name, path)| (name, path.to_path_buf())).collect(),
                 depth_png16_scale: job.depth_png16,
             };
             if skipped {
@@ -313,7 +319,9 @@ pub fn run(
                 .unwrap_or_else(|panic| Err(Failure::Known((ErrorClass::Internal, internal_error(&*panic)))));
                 match rendered {
                     Ok(Rendered { pixels, layers, notices }) => {
-                        r.notices = notices;
+                        // Said with the first image of its scene this run renders (the render
+                        // thread's order is the index order, whichever worker finishes first).
+                        r.notices = notices.into_iter().filter(|n| told.insert((job.scene.clone(), n.clone()))).collect();
                         let work = Work {
                             report: r,
                             width: job.width,

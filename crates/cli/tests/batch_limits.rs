@@ -105,7 +105,8 @@ fn an_exr_with_aovs_larger_than_the_memory_left_fails_before_rendering() {
     let failed: Vec<&str> = stderr.lines().filter(|l| l.contains("error")).collect();
     assert_eq!(failed.len(), 1, "{stderr}");
     assert!(
-        failed[0].contains("(line 1, ") && failed[0].contains("memory error: out of memory: a 4096×4096 image with 7 AOVs"),
+        failed[0].contains("jobs.jsonl line 1: image ")
+            && failed[0].contains("memory error: out of memory: a 4096×4096 image with 7 AOVs"),
         "{stderr}"
     );
     assert!(failed[0].contains("of host memory, more than the"), "{stderr}");

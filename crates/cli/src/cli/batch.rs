@@ -115,7 +115,7 @@ pub fn run(a: Args) -> i32 {
         eprintln!("illume: internal error (a bug): {}", illume::scene::printable(&text));
     }));
     match prepare(&a) {
-        Ok((jobs, expansion, shard, profile)) => render(&a, &jobs, &expansion, shard, profile),
+        Ok((jobs, expansion, shard, profile, source)) => render(&a, &jobs, &expansion, shard, profile, source.as_deref()),
         Err(e) => {
             eprintln!("illume: {}", printable(&format!("{e:#}").replace('\n', " ")));
             EXIT_USAGE
@@ -173,14 +173,15 @@ fn is_scene_path(p: &Path) -> bool {
     matches!(p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref(), Some("gltf" | "glb"))
 }
 
-/// What a run needs before its device: the jobs, their images, this shard, and the device profile
-/// (read first, so that a bad one is a usage error before any scene is read).
-type Prepared = (Vec<Job>, Expansion, Shard, Option<DeviceProfile>);
+/// What a run needs before its device: the jobs, their images, this shard, the device profile
+/// (read first, so that a bad one is a usage error before any scene is read), and the manifest's
+/// name for messages (None for scenes on the command line).
+type Prepared = (Vec<Job>, Expansion, Shard, Option<DeviceProfile>, Option<String>);
 
 fn prepare(a: &Args) -> anyhow::Result<Prepared> {
     let profile = a.device.profile()?;
     let defaults = defaults(a)?;
-    let (jobs, name) = if a.inputs.iter().all(|p| is_scene_path(p)) {
+    let (jobs, name, source) = if a.inputs.iter().all(|p| is_scene_path(p)) {
         anyhow::ensure!(
             a.output.is_some(),
             "scenes given without -o/--output (a path or a template such as 'out/{{scene}}.png')"
@@ -188,7 +189,7 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
         let cwd = Path::new(".");
         let lines: Vec<String> = a.inputs.iter().map(|p| serde_json::json!({ "scene": p }).to_string()).collect();
         let name = "the command line's scene".to_string();
-        (manifest::parse(&lines.join("\n"), &defaults, cwd, &name)?, name)
+        (manifest::parse(&lines.join("\n"), &defaults, cwd, &name)?, name, None)
     } else {
         let [path] = a.inputs.as_slice() else {
             anyhow::bail!("give one manifest (.jsonl, or - for standard input) or only scenes (.gltf, .glb)");
@@ -203,7 +204,7 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
             let base = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new(".")).to_path_buf();
             (text, base, path.display().to_string())
         };
-        (manifest::parse(&text, &defaults, &base, &name)?, name)
+        (manifest::parse(&text, &defaults, &base, &name)?, name.clone(), Some(name))
     };
     // Before any scene is read (expanding `camera: "all"` reads them): the folders the outputs name
     // up to their first placeholder can be made, and the trace's path (again below with the images'
@@ -250,7 +251,7 @@ fn prepare(a: &Args) -> anyhow::Result<Prepared> {
         }
         trace_files(a, &jobs, Some(&expansion)).check(path)?;
     }
-    Ok((jobs, expansion, shard, profile))
+    Ok((jobs, expansion, shard, profile, source))
 }
 
 /// The folder of an output template up to its first placeholder: what every image of the job has.
@@ -292,7 +293,14 @@ fn trace_files(a: &Args, jobs: &[Job], expansion: Option<&Expansion>) -> super::
     super::batch_trace::TraceFiles { replace: a.force.replace(), inputs, outputs }
 }
 
-fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: Option<DeviceProfile>) -> i32 {
+fn render(
+    a: &Args,
+    jobs: &[Job],
+    expansion: &Expansion,
+    shard: Shard,
+    profile: Option<DeviceProfile>,
+    source: Option<&str>,
+) -> i32 {
     let images = &expansion.images;
     let total = images.len();
     let first = format!("{}: {total} of {} images", shard.describe(), expansion.total);
@@ -335,13 +343,12 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
     let mut trace = a.trace.as_ref().map(|_| super::batch_trace::BatchTrace::new(start, options.worker_threads()));
     let bar = progress(total, a.json);
     let mut failures = 0;
-    let mut told = std::collections::HashSet::new();
     let mut report = |r: &ImageReport| {
-        // A notice once per scene (a loader warning, a scene without lights lit by the default
-        // rig), not per image.
+        // The run gives each notice (a loader warning, a scene without lights lit by the default
+        // rig) with the first image of its scene only.
         for notice in &r.notices {
-            if !a.json && told.insert((r.scene.clone(), notice.clone())) {
-                let line = format!("illume: {}: {}", shown(&r.scene), printable(notice));
+            if !a.json {
+                let line = format!("illume: {}: {}", shown(&tidy(&r.scene)), printable(notice));
                 match &bar {
                     Some(bar) => bar.suspend(|| eprintln!("{line}")),
                     None => eprintln!("{line}"),
@@ -355,13 +362,13 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
             t.image(r);
         }
         if a.json {
-            let _ = writeln!(stdout, "{}", json_line(r));
+            let _ = writeln!(stdout, "{}", json_line(r, source));
         } else if let Status::Failed { class, message } = &r.status {
             let line = format!(
-                "illume: image {} (line {}, {}): {} error: {}",
+                "illume: {}image {} ({}): {} error: {}",
+                where_from(source, r.line),
                 r.index,
-                r.line,
-                shown(&r.output),
+                shown(&tidy(&r.output)),
                 class.name(),
                 printable(message)
             );
@@ -404,7 +411,7 @@ fn render(a: &Args, jobs: &[Job], expansion: &Expansion, shard: Shard, profile: 
         let _ = writeln!(
             stdout,
             "{}",
-            serde_json::json!({ "summary": { "ok": summary.ok, "skipped": summary.skipped, "failed": summary.failed, "device_failed": summary.device_failed, "seconds": seconds } })
+            serde_json::json!({ "summary": { "ok": summary.ok, "skipped": summary.skipped, "failed": summary.failed, "device_failed": summary.device_failed, "seconds": (seconds * 1e6).round() / 1e6 } })
         );
     } else {
         eprintln!("illume batch: {line}");
@@ -454,25 +461,69 @@ fn progress(total: usize, json: bool) -> Option<indicatif::ProgressBar> {
     Some(bar)
 }
 
-fn json_line(r: &ImageReport) -> serde_json::Value {
+/// Where a failed image's job is: `jobs.jsonl line 3: ` (nothing for scenes on the command line,
+/// whose messages name the scene).
+fn where_from(source: Option<&str>, line: usize) -> String {
+    source.map_or_else(String::new, |name| format!("{} line {line}: ", printable(name)))
+}
+
+/// A path as a reader of the report wants it: `.` components dropped and `x/..` pairs folded, as
+/// written (no file system is asked). A manifest in the current folder so gives its outputs as
+/// written (`out/x.png`, not `./out/x.png`), one elsewhere the joined path without detours
+/// (`data/../out/x.png` is `out/x.png`); leading `..` and absolute paths stay.
+fn tidy(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out = PathBuf::new();
+    for c in path.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.components().next_back(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            c => out.push(c),
+        }
+    }
+    if out.as_os_str().is_empty() {
+        out.push(".");
+    }
+    out
+}
+
+/// A time in milliseconds to the microsecond (3 decimals), as the JSON number it is.
+fn micros(ms: f64) -> f64 {
+    (ms * 1e3).round() / 1e3
+}
+
+fn json_line(r: &ImageReport, source: Option<&str>) -> serde_json::Value {
     let (status, error) = match &r.status {
         Status::Ok => ("ok", serde_json::Value::Null),
         Status::Skipped => ("skipped", serde_json::Value::Null),
-        Status::Failed { class, message } => ("failed", serde_json::json!({ "class": class.name(), "message": message })),
+        Status::Failed { class, message } => (
+            "failed",
+            serde_json::json!({ "class": class.name(), "message": format!("{}{message}", where_from(source, r.line)) }),
+        ),
     };
     let m = &r.ms;
+    let path = |p: &Path| tidy(p).display().to_string();
+    // Every file by name (`color`, each AOV, the sidecars), from the one list the run writes.
+    let files: serde_json::Map<String, serde_json::Value> =
+        r.files.iter().map(|(name, p)| (name.clone(), path(p).into())).collect();
     let mut line = serde_json::json!({
         "index": r.index,
         "line": r.line,
-        "scene": r.scene.display().to_string(),
+        "scene": path(&r.scene),
         "camera": r.camera,
         "frame": r.frame,
         "time": r.time,
-        "output": r.output.display().to_string(),
+        "output": path(&r.output),
+        "files": files,
         "status": status,
         "error": error,
         "notices": r.notices,
-        "ms": { "load": m.load, "upload": m.upload, "gpu": m.gpu, "readback": m.readback, "render": m.render, "encode": m.encode, "write": m.write },
+        "ms": {
+            "load": micros(m.load), "upload": micros(m.upload), "gpu": micros(m.gpu), "readback": micros(m.readback),
+            "render": micros(m.render), "encode": micros(m.encode), "write": micros(m.write)
+        },
     });
     // The one number a reader needs to turn the depth PNG back into scene units.
     if let Some(scale) = r.depth_png16_scale {
