@@ -93,6 +93,77 @@ impl View {
     }
 }
 
+/// A 4×4 matrix as rows (row-major nested lists: `m[row][column]`), as NumPy reads it.
+fn rows(m: DMat4) -> [[f64; 4]; 4] {
+    m.transpose().to_cols_array_2d()
+}
+
+/// glTF/OpenGL camera axes (x right, y up, looking down −z) ↔ OpenCV's (x right, y down, looking
+/// down +z): its own inverse.
+const GL_TO_CV: DMat4 = DMat4::from_diagonal(DVec4::new(1.0, -1.0, -1.0, 1.0));
+
+/// The camera an image was rendered through, in the conventions dataset tools read: what a batch
+/// reports with each image (`"view"`), writes beside it (`camera-json`) and what Python's
+/// `out.camera` is. Serialised with these field names; matrices are row-major nested lists.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ViewMetadata {
+    /// The 3×3 intrinsics in OpenCV's pixel convention: origin at the top-left corner of the
+    /// top-left pixel, x right, y down, pixel (u, v)'s centre at (u + ½, v + ½); a camera-space
+    /// point (x, y, z) in OpenCV axes lands at (fx·x/z + cx, fy·y/z + cy). fx = fy =
+    /// (height / 2) / tan(yfov / 2), cx = width / 2, cy = height / 2. None (null) for an
+    /// orthographic camera, which has no pinhole intrinsics: there u = (x / xmag + 1) · width / 2
+    /// and v = (y / ymag + 1) · height / 2 (OpenCV axes, xmag = ymag · width / height), which
+    /// `projection` gives.
+    #[serde(rename = "K")]
+    pub k: Option<[[f64; 3]; 3]>,
+    /// Camera → world, glTF/OpenGL camera axes (x right, y up, looking down −z).
+    pub camera_to_world: [[f64; 4]; 4],
+    /// World → camera, glTF/OpenGL camera axes.
+    pub world_to_camera: [[f64; 4]; 4],
+    /// Camera → world, OpenCV camera axes (x right, y down, looking down +z):
+    /// `camera_to_world` × diag(1, −1, −1, 1).
+    pub camera_to_world_cv: [[f64; 4]; 4],
+    /// World → camera, OpenCV camera axes: diag(1, −1, −1, 1) × `world_to_camera`.
+    pub world_to_camera_cv: [[f64; 4]; 4],
+    /// The G-buffer pass's projection: glTF camera space → Vulkan clip space, reversed-Z (near → 1,
+    /// far or infinity → 0), Y flipped ([`View::projection_matrix`]).
+    pub projection: [[f64; 4]; 4],
+    /// The near plane's distance along the view axis, scene units.
+    pub near: f64,
+    /// The far plane's distance; None (null) when it is at infinity.
+    pub far: Option<f64>,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl View {
+    /// This view in the conventions of [`ViewMetadata`].
+    pub fn metadata(&self) -> ViewMetadata {
+        let to_world = self.camera_to_world;
+        let to_camera = self.world_to_camera();
+        let (k, near, far) = match self.projection {
+            Projection::Perspective { yfov, znear, zfar } => {
+                let f = self.height as f64 / 2.0 / (yfov / 2.0).tan();
+                let (cx, cy) = (self.width as f64 / 2.0, self.height as f64 / 2.0);
+                (Some([[f, 0.0, cx], [0.0, f, cy], [0.0, 0.0, 1.0]]), znear, zfar)
+            }
+            Projection::Orthographic { znear, zfar, .. } => (None, znear, Some(zfar)),
+        };
+        ViewMetadata {
+            k,
+            camera_to_world: rows(to_world),
+            world_to_camera: rows(to_camera),
+            camera_to_world_cv: rows(to_world * GL_TO_CV),
+            world_to_camera_cv: rows(GL_TO_CV * to_camera),
+            projection: rows(self.projection_matrix()),
+            near,
+            far,
+            width: self.width,
+            height: self.height,
+        }
+    }
+}
+
 /// Largest |x| or |y| in normalised device coordinates (1 = the image's edge) of a vertex in front
 /// of the camera: 2^22. lavapipe's rasteriser drops or cuts triangles whose vertices project
 /// beyond about 1.3e7 (a quad of half-extent 1e8 seen from 2 units loses half the image); its near
@@ -202,5 +273,47 @@ pub fn look_at(eye: DVec3, target: DVec3, up: DVec3, yfov: f64, znear: f64) -> C
         name: None,
         camera_to_world: camera_to_world(eye, target, up),
         projection: Projection::Perspective { yfov, znear, zfar: None },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A camera at (1, 2, 3) turned 90° about +Y (looking down world −X), 640×480, yfov 60°:
+    /// K and the four matrices worked out by hand.
+    #[test]
+    fn metadata_k_and_axes_are_the_hand_computed_ones() {
+        let rotation = DMat4::from_rotation_y(std::f64::consts::FRAC_PI_2);
+        let view = View {
+            camera_to_world: DMat4::from_translation(DVec3::new(1.0, 2.0, 3.0)) * rotation,
+            projection: Projection::Perspective { yfov: 60f64.to_radians(), znear: 0.1, zfar: None },
+            width: 640,
+            height: 480,
+        };
+        let m = view.metadata();
+        let close = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+        // fx = fy = 240 / tan(30°) = 240·√3.
+        let f = 240.0 * 3f64.sqrt();
+        let k = m.k.expect("perspective");
+        assert!(close(&k.concat(), &[f, 0.0, 320.0, 0.0, f, 240.0, 0.0, 0.0, 1.0]), "{k:?}");
+        let c2w = [[0.0, 0.0, 1.0, 1.0], [0.0, 1.0, 0.0, 2.0], [-1.0, 0.0, 0.0, 3.0], [0.0, 0.0, 0.0, 1.0]];
+        let c2w_cv = [[0.0, 0.0, -1.0, 1.0], [0.0, -1.0, 0.0, 2.0], [-1.0, 0.0, 0.0, 3.0], [0.0, 0.0, 0.0, 1.0]];
+        let w2c_cv = [[0.0, 0.0, -1.0, 3.0], [0.0, -1.0, 0.0, 2.0], [-1.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]];
+        let w2c = [[0.0, 0.0, -1.0, 3.0], [0.0, 1.0, 0.0, -2.0], [1.0, 0.0, 0.0, -1.0], [0.0, 0.0, 0.0, 1.0]];
+        assert!(close(&m.camera_to_world.concat(), &c2w.concat()), "{:?}", m.camera_to_world);
+        assert!(close(&m.camera_to_world_cv.concat(), &c2w_cv.concat()), "{:?}", m.camera_to_world_cv);
+        assert!(close(&m.world_to_camera_cv.concat(), &w2c_cv.concat()), "{:?}", m.world_to_camera_cv);
+        assert!(close(&m.world_to_camera.concat(), &w2c.concat()), "{:?}", m.world_to_camera);
+        // Row-major: the projection's w row is (0, 0, −1, 0).
+        assert!(close(&m.projection[3], &[0.0, 0.0, -1.0, 0.0]), "{:?}", m.projection);
+        assert_eq!((m.near, m.far, m.width, m.height), (0.1, None, 640, 480));
+        let json = serde_json::to_value(&m).expect("serialises");
+        for key in
+            ["K", "camera_to_world", "world_to_camera", "camera_to_world_cv", "world_to_camera_cv", "projection", "near", "far", "width", "height"]
+        {
+            assert!(json.get(key).is_some(), "{key} missing from {json}");
+        }
+        assert!(json["far"].is_null());
     }
 }
