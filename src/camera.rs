@@ -309,9 +309,18 @@ mod tests {
         assert!(close(&m.projection[3], &[0.0, 0.0, -1.0, 0.0]), "{:?}", m.projection);
         assert_eq!((m.near, m.far, m.width, m.height), (0.1, None, 640, 480));
         let json = serde_json::to_value(&m).expect("serialises");
-        for key in
-            ["K", "camera_to_world", "world_to_camera", "camera_to_world_cv", "world_to_camera_cv", "projection", "near", "far", "width", "height"]
-        {
+        for key in [
+            "K",
+            "camera_to_world",
+            "world_to_camera",
+            "camera_to_world_cv",
+            "world_to_camera_cv",
+            "projection",
+            "near",
+            "far",
+            "width",
+            "height",
+        ] {
             assert!(json.get(key).is_some(), "{key} missing from {json}");
         }
         assert!(json["far"].is_null());

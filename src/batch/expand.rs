@@ -47,6 +47,8 @@ pub struct Image {
     pub output: PathBuf,
     /// The EXR files its AOVs go to (none when the job asks for none).
     pub aov_files: Vec<AovFile>,
+    /// Where its camera goes as JSON (`camera-json`: the output's path with `.json`).
+    pub camera_json: Option<PathBuf>,
 }
 
 /// One EXR file of AOV layers.
@@ -60,10 +62,11 @@ pub struct AovFile {
 }
 
 impl Image {
-    /// Every file this image writes: its output, and its AOV files.
+    /// Every file this image writes: its output, its AOV files and its camera JSON.
     pub fn files(&self) -> impl Iterator<Item = &Path> {
         std::iter::once(self.output.as_path())
             .chain(self.aov_files.iter().map(|f| f.path.as_path()).filter(|p| *p != self.output))
+            .chain(self.camera_json.as_deref())
     }
 
     /// Whether the output itself is written as an EXR of the lit image and AOV layers.
@@ -207,8 +210,18 @@ pub fn expand_with(
                     |t: &str| fill(&t.replace("{frame}", frame_label.as_deref().unwrap_or("0")), &job.scene, &label, job.line);
                 let output = PathBuf::from(filled(&template)?);
                 let aov_files = aov_files(job, &output, &|t: &str| filled(t))?;
-                let image =
-                    Image { index, job: j, camera: camera.clone(), camera_label: label.clone(), time, frame, output, aov_files };
+                let camera_json = job.camera_json.then(|| output.with_extension("json"));
+                let image = Image {
+                    index,
+                    job: j,
+                    camera: camera.clone(),
+                    camera_label: label.clone(),
+                    time,
+                    frame,
+                    output,
+                    aov_files,
+                    camera_json,
+                };
                 for path in image.files() {
                     if let Some(other) = seen.insert(path, job.line) {
                         return Err(Error::Options(format!(

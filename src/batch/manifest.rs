@@ -68,6 +68,10 @@ pub struct JobSpec {
     /// The depth AOV also as a float32 NumPy `.npy` beside the output (`NAME.depth.npy`).
     #[serde(alias = "depth_npy")]
     pub depth_npy: Option<bool>,
+    /// The camera each image was rendered through ([`crate::camera::ViewMetadata`]) as JSON beside
+    /// the output (`NAME.json`).
+    #[serde(alias = "camera_json")]
+    pub camera_json: Option<bool>,
 }
 
 /// `frames`: seconds `start` to `end` at `fps` frames per second.
@@ -209,6 +213,8 @@ pub struct Job {
     pub depth_png16: Option<f64>,
     /// Whether it writes depth as `.npy` too.
     pub depth_npy: bool,
+    /// Whether it writes its camera as `NAME.json` beside the output.
+    pub camera_json: bool,
 }
 
 impl JobSpec {
@@ -243,6 +249,7 @@ impl JobSpec {
             exr_compression: self.exr_compression.or(d.exr_compression),
             depth_png16: self.depth_png16.or(d.depth_png16),
             depth_npy: self.depth_npy.or(d.depth_npy),
+            camera_json: self.camera_json.or(d.camera_json),
         }
     }
 
@@ -394,6 +401,7 @@ impl JobSpec {
             exr_compression,
             depth_png16: self.depth_png16,
             depth_npy,
+            camera_json: self.camera_json.unwrap_or(false),
         })
     }
 }

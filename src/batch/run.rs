@@ -13,7 +13,7 @@ use super::expand::{AovFile, CameraPick, Image};
 use super::manifest::Job;
 use super::shard::Shard;
 use crate::aov::{self, Layer};
-use crate::camera::{look_at, orbit_camera, View};
+use crate::camera::{look_at, orbit_camera, View, ViewMetadata};
 use crate::error::{Error, Result};
 use crate::options::{GBufferRead, Named, RenderOptions, SideLimit};
 use crate::output::{self, ExrCompression, PngCompression, Replace, Transfer, WriteOptions};
@@ -188,6 +188,9 @@ pub struct ImageReport {
     pub notices: Vec<String>,
     /// The scale of its 16-bit depth PNG (value = round(depth × scale)), when it writes one.
     pub depth_png16_scale: Option<f64>,
+    /// The camera it was rendered through (None when it was not rendered: skipped, or failed
+    /// before its view was made).
+    pub view: Option<ViewMetadata>,
 }
 
 /// What the run did, in sum.
@@ -216,6 +219,8 @@ struct Work {
     /// The AOV layers, and the files they go to.
     layers: Vec<Layer>,
     aov_files: Vec<AovFile>,
+    /// Where the view goes as JSON, when the job asks.
+    camera_json: Option<PathBuf>,
     transfer: Transfer,
     exposure: f64,
     exr: ExrCompression,
@@ -270,7 +275,16 @@ pub fn run(
             .filter(|i| shard.takes(i.index))
             .map(|i| {
                 let job = &jobs[i.job];
-                (i, options.skip_existing && i.files().all(|f| output::is_complete_of_size(f, job.width, job.height)))
+                // A camera JSON is renamed into place whole with the image's other files: it is
+                // complete when it is there.
+                let complete = |f: &std::path::Path| {
+                    if i.camera_json.as_deref() == Some(f) {
+                        f.is_file()
+                    } else {
+                        output::is_complete_of_size(f, job.width, job.height)
+                    }
+                };
+                (i, options.skip_existing && i.files().all(complete))
             })
             .collect();
         for (k, &(image, skipped)) in mine.iter().enumerate() {
@@ -291,6 +305,7 @@ pub fn run(
                 ms: Phases::default(),
                 notices: Vec::new(),
                 depth_png16_scale: job.depth_png16,
+                view: None,
             };
             if skipped {
                 r.status = Status::Skipped;
@@ -312,8 +327,9 @@ pub fn run(
                 }))
                 .unwrap_or_else(|panic| Err(Failure::Known((ErrorClass::Internal, internal_error(&*panic)))));
                 match rendered {
-                    Ok(Rendered { pixels, layers, notices }) => {
+                    Ok(Rendered { pixels, layers, notices, view }) => {
                         r.notices = notices;
+                        r.view = Some(view.metadata());
                         let work = Work {
                             report: r,
                             width: job.width,
@@ -321,6 +337,7 @@ pub fn run(
                             pixels,
                             layers,
                             aov_files: image.aov_files.clone(),
+                            camera_json: image.camera_json.clone(),
                             transfer: job.transfer,
                             exposure: job.overrides.exposure,
                             exr: job.exr_compression,
@@ -390,6 +407,8 @@ struct Rendered {
     pixels: Vec<[f32; 4]>,
     layers: Vec<Layer>,
     notices: Vec<String>,
+    /// The view it was rendered through (after the job's overrides).
+    view: View,
 }
 
 /// A scene as loaded: its file at a time of its animations (each time is its own scene: the
@@ -557,7 +576,7 @@ fn render(
             .cloned()
             .chain(crate::auto::unapplied_inputs(scene, &job.options.shading));
         let notices = warnings.map(|w| format!("warning: {w}")).chain(overrides).collect();
-        Ok(Rendered { pixels, layers, notices })
+        Ok(Rendered { pixels, layers, notices, view })
     });
     (scene.lights, scene.ambient, scene.background) = kept;
     Ok(rendered?)
@@ -692,6 +711,13 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
                 .map_err(|message| Error::Output { path: file.path.clone(), message })
         };
         written = timed(&encode, &file.path).map(|f| staged.push(f));
+    }
+    if let (Some(path), Some(view), Ok(())) = (&work.camera_json, r.view.clone(), &written) {
+        let encode = || {
+            serde_json::to_vec_pretty(&view)
+                .map_err(|e| Error::Output { path: path.clone(), message: format!("encoding failed: {e}") })
+        };
+        written = timed(&encode, path).map(|f| staged.push(f));
     }
     // Dropped uncommitted on a failure: the temporaries go, nothing of the job is renamed.
     let written = written.and_then(|()| {

@@ -74,6 +74,10 @@ pub struct Args {
     /// Also write the depth AOV as a float32 NumPy array beside the output (NAME.depth.npy, H×W, +inf where nothing is hit)
     #[arg(long)]
     depth_npy: bool,
+    /// Also write the camera each image was rendered through as JSON beside the output (NAME.json:
+    /// K, camera_to_world, world_to_camera and their OpenCV-axes forms, projection, near, far, size)
+    #[arg(long)]
+    camera_json: bool,
     /// Skip jobs whose output already holds a complete image (resumes a killed run)
     #[arg(long)]
     skip_existing: bool,
@@ -163,6 +167,7 @@ fn defaults(a: &Args) -> anyhow::Result<JobSpec> {
         exr_compression: Some(a.exr_compression.name().into()),
         depth_png16: a.depth_png16,
         depth_npy: a.depth_npy.then_some(true),
+        camera_json: a.camera_json.then_some(true),
     })
 }
 
@@ -478,5 +483,7 @@ fn json_line(r: &ImageReport) -> serde_json::Value {
     if let Some(scale) = r.depth_png16_scale {
         line["depth_png16_scale"] = scale.into();
     }
+    // The camera the image was rendered through, null when it was not rendered.
+    line["view"] = serde_json::to_value(&r.view).unwrap_or_default();
     line
 }

@@ -28,6 +28,10 @@ pub struct Args {
     /// EXR compression (every choice lossless)
     #[arg(long, value_parser = named::<output::ExrCompression>(), default_value = output::ExrCompression::default().name())]
     exr_compression: output::ExrCompression,
+    /// Also write the camera the image was rendered through as JSON beside the output (NAME.json:
+    /// K, camera_to_world, world_to_camera and their OpenCV-axes forms, projection, near, far, size)
+    #[arg(long)]
+    camera_json: bool,
     #[command(flatten)]
     device: DeviceArgs,
 }
@@ -45,6 +49,10 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     };
     // Before any loading or rendering: a refused output (or a missing folder) costs nothing.
     output::check_target(&a.output, &write_options)?;
+    let camera_json = a.camera_json.then(|| a.output.with_extension("json"));
+    if let Some(path) = &camera_json {
+        output::check_path(path, &write_options.policy())?;
+    }
     let mut options = a.scene.options()?;
     // Bad lighting or camera flags, or a bad device profile, fail before the scene is read.
     a.scene.lighting.overrides()?;
@@ -76,7 +84,19 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let image = ctx.render(&scene, &gpu, &view, &options)?;
     // Before the write: an image whose frame drew validation messages is not written.
     super::check_validation(&ctx)?;
-    output::write_with(&a.output, image.width, image.height, &image.pixels, a.transfer, &write_options)?;
+    match &camera_json {
+        None => output::write_with(&a.output, image.width, image.height, &image.pixels, a.transfer, &write_options)?,
+        // Both files or neither: each is staged beside its place, then both are renamed.
+        Some(path) => {
+            let bytes = output::encode_for(&a.output, image.width, image.height, &image.pixels, a.transfer, &write_options)?;
+            let json = serde_json::to_vec_pretty(&view.metadata())?;
+            let staged = vec![
+                output::stage_bytes(&a.output, &bytes, &write_options.policy())?,
+                output::stage_bytes(path, &json, &write_options.policy())?,
+            ];
+            output::commit_all(staged)?;
+        }
+    }
     let passes: Vec<String> = image.passes.iter().map(|p| format!("{} {:.2} ms", p.name, p.ms)).collect();
     eprintln!(
         "illume: wrote {} ({}×{}, {} triangles, {} lights, {}) on {} in {:.0} ms [GPU: {}]",
