@@ -242,6 +242,87 @@ pub fn orbit_camera(scene: &Scene, k: u32, count: u32, elevation: f64) -> Camera
     framing(scene, DVec3::new(cos_e * azimuth.sin(), sin_e, cos_e * azimuth.cos()), &format!("orbit {k} of {count}"))
 }
 
+/// `camera: {"random": ...}`: `count` seeded random poses around the scene's bounds, as BlenderProc
+/// and kubric sample them. Angles in degrees; each range `[lo, hi]` is sampled uniformly.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomPoses {
+    pub count: u32,
+    pub seed: u64,
+    /// The eye's distance from the target in bounding-sphere radii (one of this and `radius_abs`).
+    pub radius: Option<[f64; 2]>,
+    /// The eye's distance from the target in scene units.
+    pub radius_abs: Option<[f64; 2]>,
+    /// Degrees above the horizontal plane through the target (+Y up), −90 to 90.
+    pub elevation: [f64; 2],
+    /// Degrees about +Y; 0 looks from +Z, 90 from +X (as `orbit`).
+    pub azimuth: [f64; 2],
+    /// The target is the bounds' centre plus a uniform offset in the cube ±`target_jitter` ×
+    /// the bounding sphere's radius.
+    #[serde(default)]
+    pub target_jitter: f64,
+    /// Vertical field of view in degrees, between 0 and 180.
+    pub yfov: [f64; 2],
+}
+
+/// SplitMix64 (Steele, Lea and Flood 2014): the generator of [`random_camera`], written here so
+/// that a seed gives the same poses on every platform and build.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 1): the top 53 bits.
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    fn range(&mut self, [lo, hi]: [f64; 2]) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+/// Pose `k` of `poses`: a generator started at `seed XOR (k × 0x9E3779B97F4A7C15)` draws, in this
+/// order, the radius, elevation, azimuth, yfov and the target's x, y, z jitter (each
+/// `lo + (hi − lo) × u`, u = the draw's top 53 bits / 2^53; jitter ranges ±target_jitter × R), all in
+/// f64. The eye is at target + distance × (cos e sin a, sin e, cos e cos a), looking at the target.
+pub fn random_camera(scene: &Scene, poses: &RandomPoses, k: u32) -> Camera {
+    let (lo, hi) = scene.bounds().unwrap_or((DVec3::splat(-1.0), DVec3::splat(1.0)));
+    random_pose((lo + hi) / 2.0, ((hi - lo).length() / 2.0).max(1e-6), poses, k)
+}
+
+/// Pose `k` of `poses` around a bounding sphere of centre `center` and radius `r`.
+fn random_pose(center: DVec3, r: f64, poses: &RandomPoses, k: u32) -> Camera {
+    let mut rng = SplitMix64(poses.seed ^ u64::from(k).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let distance = match (poses.radius, poses.radius_abs) {
+        (Some(radius), _) => rng.range(radius) * r,
+        (None, Some(radius)) => rng.range(radius),
+        (None, None) => rng.range([2.0, 2.0]) * r,
+    };
+    let elevation = rng.range(poses.elevation).to_radians();
+    let azimuth = rng.range(poses.azimuth).to_radians();
+    let yfov = rng.range(poses.yfov).to_radians();
+    let j = poses.target_jitter * r;
+    let target = center + DVec3::new(rng.range([-j, j]), rng.range([-j, j]), rng.range([-j, j]));
+    let (sin_e, cos_e) = elevation.sin_cos();
+    let direction = DVec3::new(cos_e * azimuth.sin(), sin_e, cos_e * azimuth.cos());
+    let eye = target + direction * distance;
+    let up = if direction.cross(DVec3::Y).length_squared() < 1e-12 { DVec3::Z } else { DVec3::Y };
+    // The near plane in front of the bounds when the eye is outside them.
+    let to_center = (center - eye).length();
+    Camera {
+        name: Some(format!("random {k} of {}", poses.count)),
+        camera_to_world: camera_to_world(eye, target, up),
+        projection: Projection::Perspective { yfov, znear: (to_center - r).max(distance * 1e-3), zfar: None },
+    }
+}
+
 /// A camera looking at the centre of the scene's bounds from `direction` (unit), at the distance
 /// where the bounding sphere fits the vertical field of view, plus a margin.
 fn framing(scene: &Scene, direction: DVec3, name: &str) -> Camera {
@@ -324,5 +405,54 @@ mod tests {
             assert!(json.get(key).is_some(), "{key} missing from {json}");
         }
         assert!(json["far"].is_null());
+    }
+
+    fn poses() -> RandomPoses {
+        RandomPoses {
+            count: 100,
+            seed: 7,
+            radius: Some([2.0, 4.0]),
+            radius_abs: None,
+            elevation: [10.0, 60.0],
+            azimuth: [0.0, 360.0],
+            target_jitter: 0.1,
+            yfov: [30.0, 50.0],
+        }
+    }
+
+    /// The published first output of SplitMix64 from state 0, and pose 0 of seed 7 around the unit
+    /// sphere, worked out from the definition in `random_camera`'s comment by a separate
+    /// implementation (Python integers, masked to 64 bits).
+    #[test]
+    fn random_pose_0_of_seed_7_is_the_hand_computed_one() {
+        assert_eq!(SplitMix64(0).next(), 0xE220_A839_7B1D_CDAF);
+        let c = random_pose(DVec3::ZERO, 1.0, &poses(), 0);
+        let eye = c.camera_to_world.w_axis.truncate();
+        let expected = DVec3::new(-1.6036290281487113, 0.4726207361355471, 2.2099040543544275);
+        assert!((eye - expected).length() < 1e-12, "{eye}");
+        let target = DVec3::new(-0.009511620997706333, -0.05011369554345133, -0.006409399155425308);
+        // The camera looks down −Z at the target, 2.7796594967825428 away.
+        let forward = -c.camera_to_world.z_axis.truncate();
+        assert!((eye + forward * 2.7796594967825428 - target).length() < 1e-12);
+        let Projection::Perspective { yfov, .. } = c.projection else { panic!("perspective") };
+        assert!((yfov - 0.7270798340574051).abs() < 1e-15, "{yfov}");
+    }
+
+    #[test]
+    fn random_poses_lie_within_their_ranges() {
+        let p = poses();
+        for k in 0..1000 {
+            let c = random_pose(DVec3::new(1.0, 2.0, 3.0), 0.5, &p, k);
+            let Projection::Perspective { yfov, .. } = c.projection else { panic!("perspective") };
+            assert!((30.0..=50.0).contains(&yfov.to_degrees()), "pose {k}: yfov {}", yfov.to_degrees());
+            let back = c.camera_to_world.z_axis.truncate();
+            let elevation = back.y.asin().to_degrees();
+            assert!((10.0 - 1e-9..=60.0 + 1e-9).contains(&elevation), "pose {k}: elevation {elevation}");
+            // The target is within 0.1 × 0.5 of the centre on each axis; the eye 1 to 2 from it.
+            let d = (c.camera_to_world.w_axis.truncate() - DVec3::new(1.0, 2.0, 3.0)).length();
+            let slack = 0.05 * 3f64.sqrt();
+            assert!(d >= 1.0 - slack && d <= 2.0 + slack, "pose {k}: {d} from the centre");
+        }
+        assert_ne!(random_pose(DVec3::ZERO, 1.0, &p, 1).camera_to_world, random_pose(DVec3::ZERO, 1.0, &p, 0).camera_to_world);
     }
 }

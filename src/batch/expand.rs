@@ -29,6 +29,11 @@ pub enum CameraPick {
         count: u32,
         elevation: f64,
     },
+    /// Pose `k` of a job's seeded random poses.
+    Random {
+        k: u32,
+        poses: crate::camera::RandomPoses,
+    },
 }
 
 /// One image to render.
@@ -139,6 +144,7 @@ pub fn expand_with(
         let n = match &job.cameras {
             Cameras::Default | Cameras::Index(_) | Cameras::Name(_) | Cameras::Pose { .. } => 1,
             Cameras::Orbit(o) => o.count as usize,
+            Cameras::Random(r) => r.count as usize,
             Cameras::All => {
                 let n = match counts.get(&job.scene) {
                     Some(&n) => n,
@@ -254,6 +260,10 @@ fn pick(job: &Job, p: usize, count: usize) -> (CameraPick, String) {
         Cameras::Orbit(o) => {
             let digits = count.to_string().len();
             (CameraPick::Orbit { k: p as u32, count: o.count, elevation: o.elevation }, format!("{p:0digits$}"))
+        }
+        Cameras::Random(r) => {
+            let digits = count.to_string().len();
+            (CameraPick::Random { k: p as u32, poses: *r }, format!("{p:0digits$}"))
         }
     }
 }

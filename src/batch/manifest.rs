@@ -74,6 +74,41 @@ pub struct JobSpec {
     pub camera_json: Option<bool>,
 }
 
+/// `random`'s values checked: a count, one radius range, ranges low ≤ high and finite, angles in range.
+fn check_random(r: crate::camera::RandomPoses) -> std::result::Result<crate::camera::RandomPoses, String> {
+    use crate::error::number;
+    if r.count == 0 {
+        return Err("random: count must be at least 1".into());
+    }
+    let radius = match (r.radius, r.radius_abs) {
+        (Some(radius), None) => ("radius", radius),
+        (None, Some(radius)) => ("radius_abs", radius),
+        _ => return Err("random: give one of radius (bounding-sphere radii) and radius_abs (scene units)".into()),
+    };
+    let ranges = [radius, ("elevation", r.elevation), ("azimuth", r.azimuth), ("yfov", r.yfov)];
+    for (name, [lo, hi]) in ranges {
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(format!("random: {name} [{}, {}] must be finite with low ≤ high", number(lo), number(hi)));
+        }
+    }
+    let within = |name: &str, [lo, hi]: [f64; 2], min: f64, max: f64, open: bool| {
+        let bad = if open { lo <= min || hi >= max } else { lo < min || hi > max };
+        bad.then(|| format!("random: {name} [{}, {}] must lie within {min} to {max}", number(lo), number(hi)))
+    };
+    let checks = [
+        within(radius.0, radius.1, 0.0, f64::INFINITY, true),
+        within("elevation", r.elevation, -90.0, 90.0, false),
+        within("yfov", r.yfov, 0.0, 180.0, true),
+    ];
+    if let Some(message) = checks.into_iter().flatten().next() {
+        return Err(message);
+    }
+    if !(r.target_jitter.is_finite() && r.target_jitter >= 0.0) {
+        return Err(format!("random: target_jitter {} must be finite and ≥ 0", number(r.target_jitter)));
+    }
+    Ok(r)
+}
+
 /// `frames`: seconds `start` to `end` at `fps` frames per second.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -148,6 +183,10 @@ pub enum CameraSpec {
         #[serde(default = "default_yfov")]
         yfov: f64,
     },
+    /// `{"random": {...}}`: seeded random poses around the scene's bounds.
+    Random {
+        random: crate::camera::RandomPoses,
+    },
 }
 
 fn default_up() -> [f64; 3] {
@@ -184,6 +223,8 @@ pub enum Cameras {
         yfov: f64,
     },
     Orbit(Orbit),
+    /// Seeded random poses, one image each.
+    Random(crate::camera::RandomPoses),
 }
 
 /// A job with its keys checked and its paths resolved.
@@ -383,6 +424,7 @@ impl JobSpec {
                 }
                 Cameras::Pose { eye, target, up, yfov }
             }
+            (Some(CameraSpec::Random { random }), None) => Cameras::Random(check_random(random).map_err(|m| err("camera", m))?),
         };
         Ok(Job {
             line,

@@ -13,7 +13,7 @@ use super::expand::{AovFile, CameraPick, Image};
 use super::manifest::Job;
 use super::shard::Shard;
 use crate::aov::{self, Layer};
-use crate::camera::{look_at, orbit_camera, View, ViewMetadata};
+use crate::camera::{look_at, orbit_camera, random_camera, View, ViewMetadata};
 use crate::error::{Error, Result};
 use crate::options::{GBufferRead, Named, RenderOptions, SideLimit};
 use crate::output::{self, ExrCompression, PngCompression, Replace, Transfer, WriteOptions};
@@ -557,6 +557,7 @@ fn render(
             look_at(eye, target, DVec3::from(*up), *yfov, (eye - target).length() * 1e-3)
         }
         CameraPick::Orbit { k, count, elevation } => orbit_camera(scene, *k, *count, *elevation),
+        CameraPick::Random { k, poses } => random_camera(scene, poses, *k),
     };
     // render_into checks the view's range (after the overrides); the size is checked here, before
     // targets of that size are made.

@@ -145,3 +145,42 @@ fn render_writes_the_same_view_as_the_batch_for_the_same_camera() {
         .unwrap();
     assert!(String::from_utf8_lossy(&again.stdout).contains("\"skipped\":1"), "{}", String::from_utf8_lossy(&again.stdout));
 }
+
+/// The views of a batch with seeded random poses, by image index.
+fn random_views(d: &Path, extra: &[&str]) -> Vec<(u64, serde_json::Value)> {
+    let jobs = d.join("random.jsonl");
+    let job = serde_json::json!({
+        "scene": scene(), "output": "r-{camera}.png", "width": 32, "height": 24,
+        "camera": {"random": {"count": 6, "seed": 7, "radius": [2, 4], "elevation": [10, 60], "azimuth": [0, 360], "target_jitter": 0.1, "yfov": [30, 50]}},
+    });
+    std::fs::write(&jobs, job.to_string()).unwrap();
+    let out = illume().current_dir(d).arg("batch").arg(&jobs).args(["--json", "--force"]).args(extra).output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}\n{stdout}", String::from_utf8_lossy(&out.stderr));
+    let mut views: Vec<(u64, serde_json::Value)> = stdout
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter(|v| v.get("status").is_some())
+        .map(|v| (v["index"].as_u64().unwrap(), v["view"].clone()))
+        .collect();
+    views.sort_by_key(|v| v.0);
+    views
+}
+
+#[test]
+fn random_poses_are_the_same_across_runs_and_shards() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let whole = random_views(d, &[]);
+    assert_eq!(whole.len(), 6);
+    assert_eq!(random_views(d, &[]), whole, "a second run drew other poses");
+    let mut sharded = random_views(d, &["--shard", "0/2"]);
+    sharded.extend(random_views(d, &["--shard", "1/2"]));
+    sharded.sort_by_key(|v| v.0);
+    assert_eq!(sharded, whole, "the shards drew other poses");
+    // Six different poses, each a perspective view with K.
+    for (i, (_, v)) in whole.iter().enumerate() {
+        assert!(v["K"].is_array(), "{v}");
+        assert!(whole[..i].iter().all(|(_, w)| w["camera_to_world"] != v["camera_to_world"]));
+    }
+}
