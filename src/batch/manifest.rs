@@ -547,6 +547,18 @@ mod tests {
                 "line 2: `depth-png16` 0 must be a finite scale > 0",
             ),
             ("{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"depth-npy\": true}", "line 2: `depth-npy` needs `depth` in `aov`"),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1, \"radius\": [4, 2], \"elevation\": [0, 0], \"azimuth\": [0, 360], \"yfov\": [40, 40]}}}",
+                "line 2: `camera` random: radius [4, 2] must be finite with low ≤ high",
+            ),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1, \"elevation\": [0, 0], \"azimuth\": [0, 360], \"yfov\": [40, 40]}}}",
+                "line 2: `camera` random: give one of radius",
+            ),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1, \"radius\": [2, 3], \"elevation\": [0, 0], \"azimuth\": [0, 360], \"yfov\": [40, 180]}}}",
+                "line 2: `camera` random: yfov [40, 180] must lie within 0 to 180",
+            ),
         ];
         for (line, expected) in cases {
             let e = jobs(&format!("{ok}{line}")).unwrap_err().to_string();
