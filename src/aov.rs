@@ -222,6 +222,22 @@ pub fn encode_exr_owned(
     layers: Vec<Layer>,
     compression: ExrCompression,
 ) -> std::result::Result<Vec<u8>, String> {
+    encode_exr_with_view(width, height, beauty, layers, compression, None)
+}
+
+/// The header attribute holding the view an EXR was rendered through: the JSON text of
+/// [`crate::camera::ViewMetadata`] (f64 values in full, which the f32 matrix attributes would round).
+pub const VIEW_ATTRIBUTE: &str = "illume:view";
+
+/// [`encode_exr_owned`] with `view`, when given, in every part's header as [`VIEW_ATTRIBUTE`].
+pub fn encode_exr_with_view(
+    width: u32,
+    height: u32,
+    beauty: Option<&[[f32; 4]]>,
+    layers: Vec<Layer>,
+    compression: ExrCompression,
+    view: Option<&crate::camera::ViewMetadata>,
+) -> std::result::Result<Vec<u8>, String> {
     use exr::prelude::{AnyChannel, AnyChannels, FlatSamples, ImageAttributes, IntegerBounds, LayerAttributes, WritableImage};
     let size = (width as usize, height as usize);
     let n = size.0 * size.1;
@@ -260,7 +276,14 @@ pub fn encode_exr_owned(
     // not written take no memory.
     let blocks = size.1.max(size.0.div_ceil(64) * size.1.div_ceil(64));
     let room = samples * 4 + blocks * 28 * parts.len() + (1 << 16);
-    let image = exr::prelude::Image::from_layers(ImageAttributes::new(IntegerBounds::from_dimensions(size)), parts);
+    let mut attributes = ImageAttributes::new(IntegerBounds::from_dimensions(size));
+    if let Some(view) = view {
+        let json = serde_json::to_string(view).map_err(|e| format!("encoding the view failed: {e}"))?;
+        // JSON of numbers and ASCII names: always a valid EXR text.
+        let text = exr::meta::attribute::Text::new_or_none(json).ok_or("the view is not EXR text")?;
+        attributes.other.insert(VIEW_ATTRIBUTE.into(), exr::meta::attribute::AttributeValue::Text(text));
+    }
+    let image = exr::prelude::Image::from_layers(attributes, parts);
     let mut bytes = std::io::Cursor::new(Vec::with_capacity(room));
     image.write().to_buffered(&mut bytes).map_err(|e| format!("encoding failed: {e}"))?;
     Ok(bytes.into_inner())

@@ -708,7 +708,7 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         let exposed = output::expose(&work.pixels, work.exposure);
         let beauty = file.beauty.then_some(&*exposed);
         let encode = || {
-            aov::encode_exr_owned(w, h, beauty, mine.take().unwrap_or_default(), work.exr)
+            aov::encode_exr_with_view(w, h, beauty, mine.take().unwrap_or_default(), work.exr, r.view.as_ref())
                 .map_err(|message| Error::Output { path: file.path.clone(), message })
         };
         written = timed(&encode, &file.path).map(|f| staged.push(f));

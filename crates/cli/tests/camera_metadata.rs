@@ -38,6 +38,26 @@ fn channels(path: &Path) -> HashMap<String, Vec<f32>> {
     out
 }
 
+/// The view in an EXR's header (`illume:view`, JSON text), as every part of the file has it.
+fn header_view(path: &Path) -> serde_json::Value {
+    let meta = exr::meta::MetaData::read_from_file(path, false).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let views: Vec<serde_json::Value> = meta
+        .headers
+        .iter()
+        .map(|h| {
+            // The reader files an attribute it does not know under the part's own attributes.
+            let name = exr::meta::attribute::Text::from("illume:view");
+            let value = h.shared_attributes.other.get(&name).or_else(|| h.own_attributes.other.get(&name));
+            let Some(exr::meta::attribute::AttributeValue::Text(text)) = value else {
+                panic!("no illume:view in a header: {value:?}")
+            };
+            serde_json::from_str(&text.to_string()).unwrap()
+        })
+        .collect();
+    assert!(!views.is_empty() && views.iter().all(|v| *v == views[0]));
+    views[0].clone()
+}
+
 fn matrix<const N: usize>(v: &serde_json::Value) -> [[f64; N]; N] {
     let mut m = [[0.0; N]; N];
     for (r, row) in m.iter_mut().enumerate() {
@@ -76,6 +96,8 @@ fn depth_back_projected_through_the_view_lands_on_the_position_aov() {
         // The file beside the image is the same object as the line's.
         let file: serde_json::Value = serde_json::from_slice(&std::fs::read(output.with_extension("json")).unwrap()).unwrap();
         assert_eq!(&file, view);
+        // And the EXR's header.
+        assert_eq!(&header_view(&output), view);
         let (w, h) = (view["width"].as_u64().unwrap() as usize, view["height"].as_u64().unwrap() as usize);
         assert_eq!((w, h), (96, 64));
         let k = matrix::<3>(&view["K"]);
