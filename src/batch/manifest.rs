@@ -167,9 +167,8 @@ impl Times {
     }
 }
 
-/// `camera`: an index, a name, `"all"`, or a camera given by its pose.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(untagged)]
+/// `camera`: an index, a name, `"all"`, a camera given by its pose, or seeded random poses.
+#[derive(Clone, Debug, PartialEq)]
 pub enum CameraSpec {
     Index(usize),
     /// A camera's name, or `"all"`: every camera of the scene.
@@ -177,16 +176,52 @@ pub enum CameraSpec {
     Pose {
         eye: [f64; 3],
         target: [f64; 3],
-        #[serde(default = "default_up")]
         up: [f64; 3],
         /// Vertical field of view in radians.
-        #[serde(default = "default_yfov")]
         yfov: f64,
     },
     /// `{"random": {...}}`: seeded random poses around the scene's bounds.
     Random {
         random: crate::camera::RandomPoses,
     },
+}
+
+/// Told apart by the value's shape, so that a bad value's error says what is wrong with it (an
+/// untagged enum's says only that nothing matched).
+impl<'de> Deserialize<'de> for CameraSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::Error as _;
+        use serde_json::Value;
+        #[derive(Deserialize)]
+        struct Pose {
+            eye: [f64; 3],
+            target: [f64; 3],
+            #[serde(default = "default_up")]
+            up: [f64; 3],
+            #[serde(default = "default_yfov")]
+            yfov: f64,
+        }
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Random {
+            random: crate::camera::RandomPoses,
+        }
+        let value = Value::deserialize(d)?;
+        match value {
+            Value::Number(n) => match n.as_u64().and_then(|i| usize::try_from(i).ok()) {
+                Some(i) => Ok(CameraSpec::Index(i)),
+                None => Err(D::Error::custom(format!("{n} is not a camera index"))),
+            },
+            Value::String(s) => Ok(CameraSpec::Name(s)),
+            Value::Object(ref m) if m.contains_key("random") => serde_json::from_value::<Random>(value)
+                .map(|r| CameraSpec::Random { random: r.random })
+                .map_err(|e| D::Error::custom(format!("random: {e}"))),
+            Value::Object(_) => serde_json::from_value::<Pose>(value)
+                .map(|p| CameraSpec::Pose { eye: p.eye, target: p.target, up: p.up, yfov: p.yfov })
+                .map_err(|e| D::Error::custom(format!("pose: {e}"))),
+            _ => Err(D::Error::custom("must be an index, a name, \"all\", {\"eye\", \"target\", ...} or {\"random\": {...}}")),
+        }
+    }
 }
 
 fn default_up() -> [f64; 3] {
@@ -554,6 +589,10 @@ mod tests {
             (
                 "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1, \"elevation\": [0, 0], \"azimuth\": [0, 360], \"yfov\": [40, 40]}}}",
                 "line 2: `camera` random: give one of radius",
+            ),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1}}}",
+                "line 2: `camera` random: missing field `elevation`",
             ),
             (
                 "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1, \"radius\": [2, 3], \"elevation\": [0, 0], \"azimuth\": [0, 360], \"yfov\": [40, 180]}}}",
