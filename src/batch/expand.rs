@@ -29,6 +29,11 @@ pub enum CameraPick {
         count: u32,
         elevation: f64,
     },
+    /// Pose `k` of a job's seeded random poses.
+    Random {
+        k: u32,
+        poses: crate::camera::RandomPoses,
+    },
 }
 
 /// One image to render.
@@ -47,6 +52,8 @@ pub struct Image {
     pub output: PathBuf,
     /// The EXR files its AOVs go to (none when the job asks for none).
     pub aov_files: Vec<AovFile>,
+    /// Where its camera goes as JSON (`camera-json`: the output's path with `.json`).
+    pub camera_json: Option<PathBuf>,
 }
 
 /// One EXR file of AOV layers.
@@ -60,16 +67,18 @@ pub struct AovFile {
 }
 
 impl Image {
-    /// Every file this image writes: its output, and its AOV files.
+    /// Every file this image writes: its output, its AOV files and its camera JSON.
     pub fn files(&self) -> impl Iterator<Item = &Path> {
         std::iter::once(self.output.as_path())
             .chain(self.aov_files.iter().map(|f| f.path.as_path()).filter(|p| *p != self.output))
+            .chain(self.camera_json.as_deref())
     }
 
     /// Every file this image writes, each under the name a reader looks it up by: `color` (the
     /// output), `beauty` (the AOV EXR whose first layer is the lit image, when there is one), each
-    /// AOV's name (its EXR; layers of one file each name that file), `depth_png16`, `depth_npy`.
-    /// One name per file and the order of [`Image::files`]' files, so a new kind of file is named here.
+    /// AOV's name (its EXR; layers of one file each name that file), `depth_png16`, `depth_npy`,
+    /// `camera_json`. One name per file and the order of [`Image::files`]' files, so a new kind of
+    /// file is named here.
     pub fn named_files(&self) -> Vec<(String, &Path)> {
         let mut named = vec![("color".to_string(), self.output.as_path())];
         for file in &self.aov_files {
@@ -85,6 +94,7 @@ impl Image {
                 }
             }
         }
+        named.extend(self.camera_json.as_deref().map(|p| ("camera_json".to_string(), p)));
         named
     }
 
@@ -158,6 +168,7 @@ pub fn expand_with(
         let n = match &job.cameras {
             Cameras::Default | Cameras::Index(_) | Cameras::Name(_) | Cameras::Pose { .. } => 1,
             Cameras::Orbit(o) => o.count as usize,
+            Cameras::Random(r) => r.count as usize,
             Cameras::All => {
                 let n = match counts.get(&job.scene) {
                     Some(&n) => n,
@@ -229,8 +240,18 @@ pub fn expand_with(
                     |t: &str| fill(&t.replace("{frame}", frame_label.as_deref().unwrap_or("0")), &job.scene, &label, job.line);
                 let output = PathBuf::from(filled(&template)?);
                 let aov_files = aov_files(job, &output, &|t: &str| filled(t))?;
-                let image =
-                    Image { index, job: j, camera: camera.clone(), camera_label: label.clone(), time, frame, output, aov_files };
+                let camera_json = job.camera_json.then(|| output.with_extension("json"));
+                let image = Image {
+                    index,
+                    job: j,
+                    camera: camera.clone(),
+                    camera_label: label.clone(),
+                    time,
+                    frame,
+                    output,
+                    aov_files,
+                    camera_json,
+                };
                 for path in image.files() {
                     if let Some(other) = seen.insert(path, job.line) {
                         return Err(Error::Options(format!(
@@ -263,6 +284,10 @@ fn pick(job: &Job, p: usize, count: usize) -> (CameraPick, String) {
         Cameras::Orbit(o) => {
             let digits = count.to_string().len();
             (CameraPick::Orbit { k: p as u32, count: o.count, elevation: o.elevation }, format!("{p:0digits$}"))
+        }
+        Cameras::Random(r) => {
+            let digits = count.to_string().len();
+            (CameraPick::Random { k: p as u32, poses: *r }, format!("{p:0digits$}"))
         }
     }
 }

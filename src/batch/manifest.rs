@@ -68,6 +68,45 @@ pub struct JobSpec {
     /// The depth AOV also as a float32 NumPy `.npy` beside the output (`NAME.depth.npy`).
     #[serde(alias = "depth_npy")]
     pub depth_npy: Option<bool>,
+    /// The camera each image was rendered through ([`crate::camera::ViewMetadata`]) as JSON beside
+    /// the output (`NAME.json`).
+    #[serde(alias = "camera_json")]
+    pub camera_json: Option<bool>,
+}
+
+/// `random`'s values checked: a count, one radius range, ranges low ≤ high and finite, angles in range.
+fn check_random(r: crate::camera::RandomPoses) -> std::result::Result<crate::camera::RandomPoses, String> {
+    use crate::error::number;
+    if r.count == 0 {
+        return Err("random: count must be at least 1".into());
+    }
+    let radius = match (r.radius, r.radius_abs) {
+        (Some(radius), None) => ("radius", radius),
+        (None, Some(radius)) => ("radius_abs", radius),
+        _ => return Err("random: give one of radius (bounding-sphere radii) and radius_abs (scene units)".into()),
+    };
+    let ranges = [radius, ("elevation", r.elevation), ("azimuth", r.azimuth), ("yfov", r.yfov)];
+    for (name, [lo, hi]) in ranges {
+        if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+            return Err(format!("random: {name} [{}, {}] must be finite with low ≤ high", number(lo), number(hi)));
+        }
+    }
+    let within = |name: &str, [lo, hi]: [f64; 2], min: f64, max: f64, open: bool| {
+        let bad = if open { lo <= min || hi >= max } else { lo < min || hi > max };
+        bad.then(|| format!("random: {name} [{}, {}] must lie within {min} to {max}", number(lo), number(hi)))
+    };
+    let checks = [
+        within(radius.0, radius.1, 0.0, f64::INFINITY, true),
+        within("elevation", r.elevation, -90.0, 90.0, false),
+        within("yfov", r.yfov, 0.0, 180.0, true),
+    ];
+    if let Some(message) = checks.into_iter().flatten().next() {
+        return Err(message);
+    }
+    if !(r.target_jitter.is_finite() && r.target_jitter >= 0.0) {
+        return Err(format!("random: target_jitter {} must be finite and ≥ 0", number(r.target_jitter)));
+    }
+    Ok(r)
 }
 
 /// `frames`: seconds `start` to `end` at `fps` frames per second.
@@ -128,9 +167,8 @@ impl Times {
     }
 }
 
-/// `camera`: an index, a name, `"all"`, or a camera given by its pose.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(untagged)]
+/// `camera`: an index, a name, `"all"`, a camera given by its pose, or seeded random poses.
+#[derive(Clone, Debug, PartialEq)]
 pub enum CameraSpec {
     Index(usize),
     /// A camera's name, or `"all"`: every camera of the scene.
@@ -138,12 +176,52 @@ pub enum CameraSpec {
     Pose {
         eye: [f64; 3],
         target: [f64; 3],
-        #[serde(default = "default_up")]
         up: [f64; 3],
         /// Vertical field of view in radians.
-        #[serde(default = "default_yfov")]
         yfov: f64,
     },
+    /// `{"random": {...}}`: seeded random poses around the scene's bounds.
+    Random {
+        random: crate::camera::RandomPoses,
+    },
+}
+
+/// Told apart by the value's shape, so that a bad value's error says what is wrong with it (an
+/// untagged enum's says only that nothing matched).
+impl<'de> Deserialize<'de> for CameraSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::Error as _;
+        use serde_json::Value;
+        #[derive(Deserialize)]
+        struct Pose {
+            eye: [f64; 3],
+            target: [f64; 3],
+            #[serde(default = "default_up")]
+            up: [f64; 3],
+            #[serde(default = "default_yfov")]
+            yfov: f64,
+        }
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Random {
+            random: crate::camera::RandomPoses,
+        }
+        let value = Value::deserialize(d)?;
+        match value {
+            Value::Number(n) => match n.as_u64().and_then(|i| usize::try_from(i).ok()) {
+                Some(i) => Ok(CameraSpec::Index(i)),
+                None => Err(D::Error::custom(format!("{n} is not a camera index"))),
+            },
+            Value::String(s) => Ok(CameraSpec::Name(s)),
+            Value::Object(ref m) if m.contains_key("random") => serde_json::from_value::<Random>(value)
+                .map(|r| CameraSpec::Random { random: r.random })
+                .map_err(|e| D::Error::custom(format!("random: {e}"))),
+            Value::Object(_) => serde_json::from_value::<Pose>(value)
+                .map(|p| CameraSpec::Pose { eye: p.eye, target: p.target, up: p.up, yfov: p.yfov })
+                .map_err(|e| D::Error::custom(format!("pose: {e}"))),
+            _ => Err(D::Error::custom("must be an index, a name, \"all\", {\"eye\", \"target\", ...} or {\"random\": {...}}")),
+        }
+    }
 }
 
 fn default_up() -> [f64; 3] {
@@ -180,6 +258,8 @@ pub enum Cameras {
         yfov: f64,
     },
     Orbit(Orbit),
+    /// Seeded random poses, one image each.
+    Random(crate::camera::RandomPoses),
 }
 
 /// A job with its keys checked and its paths resolved.
@@ -209,6 +289,8 @@ pub struct Job {
     pub depth_png16: Option<f64>,
     /// Whether it writes depth as `.npy` too.
     pub depth_npy: bool,
+    /// Whether it writes its camera as `NAME.json` beside the output.
+    pub camera_json: bool,
 }
 
 impl JobSpec {
@@ -243,6 +325,7 @@ impl JobSpec {
             exr_compression: self.exr_compression.or(d.exr_compression),
             depth_png16: self.depth_png16.or(d.depth_png16),
             depth_npy: self.depth_npy.or(d.depth_npy),
+            camera_json: self.camera_json.or(d.camera_json),
         }
     }
 
@@ -376,6 +459,7 @@ impl JobSpec {
                 }
                 Cameras::Pose { eye, target, up, yfov }
             }
+            (Some(CameraSpec::Random { random }), None) => Cameras::Random(check_random(random).map_err(|m| err("camera", m))?),
         };
         Ok(Job {
             line,
@@ -394,6 +478,7 @@ impl JobSpec {
             exr_compression,
             depth_png16: self.depth_png16,
             depth_npy,
+            camera_json: self.camera_json.unwrap_or(false),
         })
     }
 }
@@ -497,6 +582,22 @@ mod tests {
                 "line 2: `depth-png16` 0 must be a finite scale > 0",
             ),
             ("{\"scene\": \"a.gltf\", \"output\": \"a.png\", \"depth-npy\": true}", "line 2: `depth-npy` needs `depth` in `aov`"),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1, \"radius\": [4, 2], \"elevation\": [0, 0], \"azimuth\": [0, 360], \"yfov\": [40, 40]}}}",
+                "line 2: `camera` random: radius [4, 2] must be finite with low ≤ high",
+            ),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1, \"elevation\": [0, 0], \"azimuth\": [0, 360], \"yfov\": [40, 40]}}}",
+                "line 2: `camera` random: give one of radius",
+            ),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1}}}",
+                "line 2: `camera` random: missing field `elevation`",
+            ),
+            (
+                "{\"scene\": \"a.gltf\", \"output\": \"a-{camera}.png\", \"camera\": {\"random\": {\"count\": 3, \"seed\": 1, \"radius\": [2, 3], \"elevation\": [0, 0], \"azimuth\": [0, 360], \"yfov\": [40, 180]}}}",
+                "line 2: `camera` random: yfov [40, 180] must lie within 0 to 180",
+            ),
         ];
         for (line, expected) in cases {
             let e = jobs(&format!("{ok}{line}")).unwrap_err().to_string();

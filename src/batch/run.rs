@@ -13,7 +13,7 @@ use super::expand::{AovFile, CameraPick, Image};
 use super::manifest::Job;
 use super::shard::Shard;
 use crate::aov::{self, Layer};
-use crate::camera::{look_at, orbit_camera, View};
+use crate::camera::{look_at, orbit_camera, random_camera, View, ViewMetadata};
 use crate::error::{Error, Result};
 use crate::options::{GBufferRead, Named, RenderOptions, SideLimit};
 use crate::output::{self, ExrCompression, PngCompression, Replace, Transfer, WriteOptions};
@@ -191,6 +191,9 @@ pub struct ImageReport {
     pub files: Vec<(String, PathBuf)>,
     /// The scale of its 16-bit depth PNG (value = round(depth × scale)), when it writes one.
     pub depth_png16_scale: Option<f64>,
+    /// The camera it was rendered through (None when it was not rendered: skipped, or failed
+    /// before its view was made).
+    pub view: Option<ViewMetadata>,
 }
 
 /// What the run did, in sum.
@@ -219,6 +222,8 @@ struct Work {
     /// The AOV layers, and the files they go to.
     layers: Vec<Layer>,
     aov_files: Vec<AovFile>,
+    /// Where the view goes as JSON, when the job asks.
+    camera_json: Option<PathBuf>,
     transfer: Transfer,
     exposure: f64,
     exr: ExrCompression,
@@ -275,7 +280,16 @@ pub fn run(
             .filter(|i| shard.takes(i.index))
             .map(|i| {
                 let job = &jobs[i.job];
-                (i, options.skip_existing && i.files().all(|f| output::is_complete_of_size(f, job.width, job.height)))
+                // A camera JSON is renamed into place whole with the image's other files: it is
+                // complete when it is there.
+                let complete = |f: &std::path::Path| {
+                    if i.camera_json.as_deref() == Some(f) {
+                        f.is_file()
+                    } else {
+                        output::is_complete_of_size(f, job.width, job.height)
+                    }
+                };
+                (i, options.skip_existing && i.files().all(complete))
             })
             .collect();
         for (k, &(image, skipped)) in mine.iter().enumerate() {
@@ -297,6 +311,7 @@ pub fn run(
                 notices: Vec::new(),
                 files: image.named_files().into_iter().map(|(name, path)| (name, path.to_path_buf())).collect(),
                 depth_png16_scale: job.depth_png16,
+                view: None,
             };
             if skipped {
                 r.status = Status::Skipped;
@@ -318,10 +333,11 @@ pub fn run(
                 }))
                 .unwrap_or_else(|panic| Err(Failure::Known((ErrorClass::Internal, internal_error(&*panic)))));
                 match rendered {
-                    Ok(Rendered { pixels, layers, notices }) => {
+                    Ok(Rendered { pixels, layers, notices, view }) => {
                         // Said with the first image of its scene this run renders (the render
                         // thread's order is the index order, whichever worker finishes first).
                         r.notices = notices.into_iter().filter(|n| told.insert((job.scene.clone(), n.clone()))).collect();
+                        r.view = Some(view.metadata());
                         let work = Work {
                             report: r,
                             width: job.width,
@@ -329,6 +345,7 @@ pub fn run(
                             pixels,
                             layers,
                             aov_files: image.aov_files.clone(),
+                            camera_json: image.camera_json.clone(),
                             transfer: job.transfer,
                             exposure: job.overrides.exposure,
                             exr: job.exr_compression,
@@ -398,6 +415,8 @@ struct Rendered {
     pixels: Vec<[f32; 4]>,
     layers: Vec<Layer>,
     notices: Vec<String>,
+    /// The view it was rendered through (after the job's overrides).
+    view: View,
 }
 
 /// A scene as loaded: its file at a time of its animations (each time is its own scene: the
@@ -546,6 +565,7 @@ fn render(
             look_at(eye, target, DVec3::from(*up), *yfov, (eye - target).length() * 1e-3)
         }
         CameraPick::Orbit { k, count, elevation } => orbit_camera(scene, *k, *count, *elevation),
+        CameraPick::Random { k, poses } => random_camera(scene, poses, *k),
     };
     // render_into checks the view's range (after the overrides); the size is checked here, before
     // targets of that size are made.
@@ -565,7 +585,7 @@ fn render(
             .cloned()
             .chain(crate::auto::unapplied_inputs(scene, &job.options.shading));
         let notices = warnings.map(|w| format!("warning: {w}")).chain(overrides).collect();
-        Ok(Rendered { pixels, layers, notices })
+        Ok(Rendered { pixels, layers, notices, view })
     });
     (scene.lights, scene.ambient, scene.background) = kept;
     Ok(rendered?)
@@ -696,10 +716,17 @@ fn encode_and_write(work: Work, options: &WriteOptions<'_>, worker: usize) -> Im
         let exposed = output::expose(&work.pixels, work.exposure);
         let beauty = file.beauty.then_some(&*exposed);
         let encode = || {
-            aov::encode_exr_owned(w, h, beauty, mine.take().unwrap_or_default(), work.exr)
+            aov::encode_exr_with_view(w, h, beauty, mine.take().unwrap_or_default(), work.exr, r.view.as_ref())
                 .map_err(|message| Error::Output { path: file.path.clone(), message })
         };
         written = timed(&encode, &file.path).map(|f| staged.push(f));
+    }
+    if let (Some(path), Some(view), Ok(())) = (&work.camera_json, r.view.clone(), &written) {
+        let encode = || {
+            serde_json::to_vec_pretty(&view)
+                .map_err(|e| Error::Output { path: path.clone(), message: format!("encoding failed: {e}") })
+        };
+        written = timed(&encode, path).map(|f| staged.push(f));
     }
     // Dropped uncommitted on a failure: the temporaries go, nothing of the job is renamed.
     let written = written.and_then(|()| {
