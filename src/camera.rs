@@ -5,6 +5,7 @@
 //! D32_SFLOAT buffer, which keeps depth precision nearly constant with distance (Reed 2015).
 //! Vulkan's NDC has +Y pointing down, so the projection flips Y.
 
+use crate::random::SplitMix64;
 use crate::scene::{Camera, Projection, Scene};
 use glam::{DMat4, DVec3, DVec4};
 
@@ -265,29 +266,6 @@ pub struct RandomPoses {
     pub yfov: [f64; 2],
 }
 
-/// SplitMix64 (Steele, Lea and Flood 2014): the generator of [`random_camera`], written here so
-/// that a seed gives the same poses on every platform and build.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in [0, 1): the top 53 bits.
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
-    }
-
-    fn range(&mut self, [lo, hi]: [f64; 2]) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
-
 /// Pose `k` of `poses`: a generator started at `seed XOR (k × 0x9E3779B97F4A7C15)` draws, in this
 /// order, the radius, elevation, azimuth, yfov and the target's x, y, z jitter (each
 /// `lo + (hi − lo) × u`, u = the draw's top 53 bits / 2^53; jitter ranges ±target_jitter × R), all in
@@ -299,7 +277,7 @@ pub fn random_camera(scene: &Scene, poses: &RandomPoses, k: u32) -> Camera {
 
 /// Pose `k` of `poses` around a bounding sphere of centre `center` and radius `r`.
 fn random_pose(center: DVec3, r: f64, poses: &RandomPoses, k: u32) -> Camera {
-    let mut rng = SplitMix64(poses.seed ^ u64::from(k).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut rng = SplitMix64::new(poses.seed ^ u64::from(k).wrapping_mul(0x9E37_79B9_7F4A_7C15));
     let distance = match (poses.radius, poses.radius_abs) {
         (Some(radius), _) => rng.range(radius) * r,
         (None, Some(radius)) => rng.range(radius),
@@ -425,7 +403,7 @@ mod tests {
     /// implementation (Python integers, masked to 64 bits).
     #[test]
     fn random_pose_0_of_seed_7_is_the_hand_computed_one() {
-        assert_eq!(SplitMix64(0).next(), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(SplitMix64::new(0).next_u64(), 0xE220_A839_7B1D_CDAF);
         let c = random_pose(DVec3::ZERO, 1.0, &poses(), 0);
         let eye = c.camera_to_world.w_axis.truncate();
         let expected = DVec3::new(-1.6036290281487113, 0.4726207361355471, 2.2099040543544275);

@@ -20,6 +20,7 @@ pub mod gpu;
 pub mod options;
 pub mod output;
 pub mod passes;
+pub mod random;
 pub mod reference;
 pub mod renderer;
 pub mod resources;

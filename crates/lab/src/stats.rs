@@ -9,6 +9,7 @@
 //! every run and machine.
 
 pub use illume::compare::percentile;
+use illume::random::SplitMix64;
 
 /// Resamples per bootstrap interval: the 2.5 % and 97.5 % points of 10 000 resampled statistics
 /// sit on ranks 250 and 9750, whose Monte-Carlo error is a small fraction of the interval's width.
@@ -77,25 +78,6 @@ impl Summary {
     }
 }
 
-/// SplitMix64 (Steele, Lea & Flood, OOPSLA 2014): a tiny, well-mixed generator whose stream
-/// depends on nothing but its seed.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in 0..n (multiply-shift; its bias, n/2⁶⁴, is nil for sample counts).
-    fn below(&mut self, n: usize) -> usize {
-        ((self.next() as u128 * n as u128) >> 64) as usize
-    }
-}
-
 /// Fills `out` with a resample of `values` (with replacement).
 fn resample(rng: &mut SplitMix64, values: &[f64], out: &mut Vec<f64>) {
     out.clear();
@@ -117,7 +99,7 @@ pub fn median_ci95(values: &[f64]) -> Option<[f64; 2]> {
     if values.len() < MIN_INTERVAL_SAMPLES || values.iter().any(|v| !v.is_finite()) {
         return None;
     }
-    let mut rng = SplitMix64(BOOTSTRAP_SEED);
+    let mut rng = SplitMix64::new(BOOTSTRAP_SEED);
     let mut buf = Vec::with_capacity(values.len());
     let mut medians: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
         .map(|_| {
@@ -187,7 +169,7 @@ pub fn unpaired_ratio(a: &[f64], b: &[f64]) -> UnpairedRatio {
     let ratio = median(b.iter().copied()) / median(a.iter().copied());
     let enough = |v: &[f64]| v.len() >= MIN_INTERVAL_SAMPLES && v.iter().all(|x| x.is_finite() && *x > 0.0);
     let ci95 = (enough(a) && enough(b)).then(|| {
-        let mut rng = SplitMix64(BOOTSTRAP_SEED);
+        let mut rng = SplitMix64::new(BOOTSTRAP_SEED);
         let (mut ra, mut rb) = (Vec::with_capacity(a.len()), Vec::with_capacity(b.len()));
         let mut ratios: Vec<f64> = (0..BOOTSTRAP_RESAMPLES)
             .map(|_| {
@@ -247,7 +229,7 @@ mod tests {
 
     #[test]
     fn the_generator_is_uniform_enough() {
-        let mut rng = SplitMix64(BOOTSTRAP_SEED);
+        let mut rng = SplitMix64::new(BOOTSTRAP_SEED);
         let mut counts = [0usize; 10];
         for _ in 0..100_000 {
             counts[rng.below(10)] += 1;
@@ -258,8 +240,8 @@ mod tests {
     /// A synthetic A/B run: A's frames drift slowly (±30 %, as the machine's speed does over
     /// minutes) and jitter frame to frame (±3 %); B is A times `factor` with its own jitter.
     fn drifting_pairs(pairs: usize, factor: f64) -> (Vec<f64>, Vec<f64>) {
-        let mut rng = SplitMix64(7);
-        let mut jitter = || 1.0 + 0.06 * (rng.next() as f64 / u64::MAX as f64 - 0.5);
+        let mut rng = SplitMix64::new(7);
+        let mut jitter = || 1.0 + 0.06 * (rng.next_u64() as f64 / u64::MAX as f64 - 0.5);
         let drift = |i: usize| 1.0 + 0.3 * (i as f64 / 7.0).sin();
         let (mut a, mut b) = (Vec::new(), Vec::new());
         for i in 0..pairs {
